@@ -1,0 +1,1 @@
+"""Subcommand plug-ins of ``selfsense``: each module defines ``register(subparsers)``."""

@@ -1,0 +1,38 @@
+"""``selfsense reproduce FIGURE``: a thesis figure as PNG plus its data as CSV."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("reproduce", help="reproduce a simulation figure of the thesis (PNG + CSV)",
+                       description=__doc__)
+    p.add_argument("figure", nargs="+", help='figure number(s), e.g. 5.13, or "all" or "list"')
+    p.add_argument("--out", default="build/figures", help="output folder (default build/figures)")
+    p.add_argument("--fast", action="store_true", help="coarser, quicker computation")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from .. import figures
+    from ..figure import write_figure
+
+    avail = figures.available()
+    if args.figure == ["list"]:
+        for num, mod in avail.items():
+            import importlib
+
+            print(f"{num:>6}  {importlib.import_module(mod).TITLE}")
+        return 0
+    wanted = list(avail) if args.figure == ["all"] else args.figure
+    for num in wanted:
+        mod = figures.get(num)
+        data = mod.compute(fast=args.fast)
+        csv_path, png_path = write_figure(data, Path(args.out))
+        print(f"Fig. {num}: {csv_path} {png_path}")
+        for k, v in data.notes.items():
+            print(f"    {k} = {v}")
+    return 0

@@ -1,0 +1,127 @@
+"""The data of one reproduced thesis figure, and how it is written (CSV + PNG).
+
+Every ``cosim/figures/fig_*.py`` module defines ``FIGURE`` (the thesis number, e.g.
+``"5.4"``), ``TITLE`` and ``compute(fast=False) -> FigureData``. ``selfsense reproduce``
+writes ``fig_<n>.csv`` (long format: a ``series`` column naming each curve as in the
+legend, the x-axis column, one column per plotted quantity) and ``fig_<n>.png``.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .results import atomic_path, save_figure
+
+__all__ = ["Curve", "Panel", "FigureData", "write_figure"]
+
+
+@dataclass
+class Curve:
+    """One legend entry: an x array and one or more y arrays of the same length.
+
+    Parameters
+    ----------
+    series : str
+        Legend label, e.g. ``"F_ex = 20 N"``.
+    x : array_like
+        Values of the figure's x-axis column.
+    y : dict of str to array_like
+        Quantity name (a column of the CSV) to values.
+    """
+
+    series: str
+    x: np.ndarray
+    y: dict[str, np.ndarray]
+
+
+@dataclass
+class Panel:
+    """One subplot: plots quantity ``y`` against the x-axis column, or against the
+    quantity ``x`` when given (e.g. a path ``y_e`` against ``x_e``)."""
+
+    y: str
+    ylabel: str
+    x: str | None = None
+    xlabel: str | None = None
+    scale: float = 1.0       # multiply y for display only (e.g. 1e3 for mA)
+    xscale: float = 1.0
+    equal_aspect: bool = False
+
+
+@dataclass
+class FigureData:
+    """Everything needed to write a figure's CSV and PNG.
+
+    ``notes`` are scalar results (name to value) printed by ``selfsense reproduce`` and
+    written into ``fig_<n>.json``.
+    """
+
+    figure: str
+    title: str
+    x_name: str
+    x_label: str
+    curves: list[Curve]
+    panels: list[Panel]
+    notes: dict = field(default_factory=dict)
+
+    def quantities(self) -> list[str]:
+        names: list[str] = []
+        for c in self.curves:
+            for k in c.y:
+                if k not in names:
+                    names.append(k)
+        return names
+
+
+def _stem(figure: str) -> str:
+    return "fig_" + figure.replace(".", "_")
+
+
+def write_figure(data: FigureData, outdir: str | Path) -> tuple[Path, Path]:
+    """Write ``fig_<n>.csv`` and ``fig_<n>.png`` (and ``fig_<n>.json`` with notes)."""
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    stem = _stem(data.figure)
+    names = data.quantities()
+    csv_path = outdir / f"{stem}.csv"
+    with atomic_path(csv_path) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["series", data.x_name] + names)
+        for c in data.curves:
+            x = np.asarray(c.x, dtype=float)
+            cols = [np.asarray(c.y[k], dtype=float) if k in c.y else None for k in names]
+            for j in range(x.size):
+                w.writerow([c.series, f"{x[j]:.10g}"]
+                           + ["" if col is None else f"{col[j]:.10g}" for col in cols])
+    n = len(data.panels)
+    fig, axes = plt.subplots(n, 1, figsize=(7, 2.6 * n + 0.6), squeeze=False)
+    for ax, p in zip(axes[:, 0], data.panels):
+        for c in data.curves:
+            if p.y not in c.y:
+                continue
+            xv = np.asarray(c.y[p.x] if p.x else c.x, dtype=float) * p.xscale
+            ax.plot(xv, np.asarray(c.y[p.y], dtype=float) * p.scale, label=c.series)
+        ax.set_ylabel(p.ylabel)
+        ax.set_xlabel(p.xlabel or data.x_label)
+        ax.grid(True, alpha=0.3)
+        if p.equal_aspect:
+            ax.set_aspect("equal", adjustable="datalim")
+        if len(data.curves) > 1:
+            ax.legend(fontsize=8)
+    axes[0, 0].set_title(f"Fig. {data.figure}: {data.title}")
+    png_path = save_figure(fig, outdir / f"{stem}.png")
+    if data.notes:
+        with atomic_path(outdir / f"{stem}.json") as tmp:
+            tmp.write_text(json.dumps(data.notes, indent=2, default=float) + "\n")
+    return csv_path, png_path
