@@ -121,3 +121,58 @@ def ram_impact(pullback: float, ram_mass: float = UL_RAM_MASS, cable_length: flo
     yy = sol.sol(tt)
     fb = np.array([force(d, w) for d, w in zip(yy[0], yy[1])])
     return RamImpact(tt, fb, t_end, v0, 0.5 * ram_mass * v0**2)
+
+
+def _ram_function(sec: dict):
+    """``F_ex(t)`` of the UL 1034 ram described by a ``[load]`` section, with its dense
+    solution (not an interpolation table) so both engines can be compared closely."""
+    v0 = ram_speed(sec["pullback"], sec["cable_length"])
+    k, n, c, mass, eta = sec["buffer_k"], sec["buffer_n"], sec["buffer_c"], sec["ram_mass"], sec["transfer"]
+
+    def fb(d, w):
+        return max(0.0, k * d**n * (1.0 + c * w)) if d > 0 else 0.0
+
+    def rhs(_t, y):
+        return [y[1], -fb(y[0], y[1]) / mass]
+
+    def left(_t, y):
+        return y[0]
+
+    left.terminal, left.direction = True, -1
+    sol = solve_ivp(rhs, (0.0, 1.0 + 40.0 * UL_CRUSH / v0), [0.0, v0], events=left,
+                    rtol=1e-12, atol=[1e-15, 1e-13], dense_output=True, method="DOP853")
+    t_end = float(sol.t_events[0][0]) if sol.t_events[0].size else float(sol.t[-1])
+    t0 = sec["t_start"]
+
+    def f(t):
+        s = t - t0
+        if s <= 0.0 or s >= t_end:
+            return 0.0
+        d, w = sol.sol(s)
+        return eta * fb(d, w)
+
+    return f, [t0, t0 + t_end]
+
+
+def load_function(sec: dict):
+    """``(F_ex, breakpoints)`` for a checked ``[load]`` section: the force in N as a
+    function of time in s, and the times where it is not smooth (integrators stop there)."""
+    kind, t0 = sec["kind"], sec["t_start"]
+    if kind == "step":
+        F = sec["F"]
+        return (lambda t: F if t >= t0 else 0.0), [t0]
+    if kind == "pulse":
+        Fp, dur = sec["F_peak"], sec["duration"]
+
+        def f(t):
+            s = (t - t0) / dur
+            return Fp * math.sin(math.pi * s) ** 2 if 0.0 <= s <= 1.0 else 0.0
+
+        return f, [t0, t0 + dur]
+    if kind == "ul1034":
+        return _ram_function(sec)
+    if kind == "table":
+        tab = np.loadtxt(sec["file"], delimiter=",", skiprows=1, ndmin=2)
+        tt, ff = tab[:, 0], tab[:, 1]
+        return (lambda t: float(np.interp(t, tt, ff))), [float(v) for v in tt]
+    raise ValueError(f"unknown load kind {kind!r}")

@@ -1,0 +1,128 @@
+"""The sampled change detector of Section 5.4 (Python twin of the detector FMU).
+
+Streaming: :class:`Detector` takes one sample of ``V_sens`` at a time (``t_k = k T_s``),
+adds the seeded noise of :mod:`cosim.noise`, optionally quantises it, learns ``theta0``
+and ``sigma`` from the first ``n_learn`` samples where asked, and runs the
+sliding-window GLR (5.55) or the threshold check. Offline: :func:`change_time` is the
+maximum-likelihood change time (5.58, an argmin; the thesis prints argmax).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .noise import normal
+
+__all__ = ["Detector", "glr_statistic", "change_time"]
+
+
+def glr_statistic(window: np.ndarray, theta0: float, sigma: float) -> float:
+    """GLR decision function (5.53)/(5.55) over the samples of ``window`` (oldest first).
+
+    ``g = max_j (k - j + 1)/2 * (mean(y_j..y_k) - theta0)^2 / sigma^2``, the maximum over
+    every start ``j`` inside the window, ``k`` the newest sample.
+
+    Examples
+    --------
+    >>> glr_statistic(np.array([1.0, 1.0]), 0.0, 1.0)   # j = 1: 2/2 * 1^2
+    1.0
+    """
+    y = np.asarray(window, dtype=float)[::-1]          # newest first
+    n = np.arange(1, y.size + 1)
+    means = np.cumsum(y) / n
+    return float(np.max(n / 2.0 * (means - theta0) ** 2) / sigma**2)
+
+
+@dataclass
+class Detector:
+    """Streaming detector; parameters are the scenario's ``[detector]`` keys (SI units).
+
+    Call :meth:`sample` with the sample index ``k`` and the noise-free ``V_sens`` (V).
+    """
+
+    method: str = "glr"
+    M: int = 20
+    h: float = 50.0
+    noise_sigma: float = 0.0
+    theta0: float | str = "learn"
+    sigma: float | str = "learn"
+    n_learn: int = 50
+    threshold: float = 0.12
+    adc_lsb: float = 0.0
+    seed: int = 0
+    T_s: float = 1e-3
+    alarm: bool = False
+    g: float = 0.0
+    t_alarm: float = -1.0
+    _learn: list = field(default_factory=list)
+    _window: deque = field(default_factory=deque)
+
+    def __post_init__(self):
+        self._window = deque(maxlen=int(self.M))
+        self._th = None if self.theta0 == "learn" else float(self.theta0)
+        self._sg = None if self.sigma == "learn" else float(self.sigma)
+
+    @property
+    def learning(self) -> bool:
+        return self._th is None or (self.method == "glr" and self._sg is None)
+
+    def observe(self, k: int, v_sens: float) -> float:
+        """The observation ``y_k``: noise added, then ADC quantisation (V)."""
+        y = v_sens + self.noise_sigma * normal(self.seed, k)
+        if self.adc_lsb > 0:
+            y = self.adc_lsb * np.round(y / self.adc_lsb)
+        return float(y)
+
+    def sample(self, k: int, v_sens: float) -> bool:
+        """Process sample ``k`` (taken at ``k T_s``); returns the (latched) alarm."""
+        if self.method == "none":
+            return False
+        y = self.observe(k, v_sens)
+        if self.learning:
+            self._learn.append(y)
+            if len(self._learn) >= self.n_learn:
+                arr = np.array(self._learn)
+                if self._th is None:
+                    self._th = float(arr.mean())
+                if self._sg is None:
+                    self._sg = float(arr.std(ddof=1))
+                    if not self._sg > 0:
+                        raise ValueError("detector.sigma: learned sigma is 0 (noise-free "
+                                         "samples); give sigma or noise_sigma > 0")
+            return self.alarm
+        if self.method == "glr":
+            self._window.append(y)
+            self.g = glr_statistic(np.array(self._window), self._th, self._sg)
+            hit = self.g >= self.h
+        else:
+            self.g = self._th - y
+            hit = self.g >= self.threshold
+        if hit and not self.alarm:
+            self.alarm, self.t_alarm = True, k * self.T_s
+        return self.alarm
+
+
+def change_time(y) -> int:
+    """Maximum-likelihood change index of a mean shift in Gaussian noise (5.58).
+
+    Returns the 0-based index ``k`` of the first sample after the change, minimising the
+    total squared residual about the means before and after (``1 <= k <= S - 1``). The
+    thesis writes argmax; the likelihood is largest where the residual is smallest.
+
+    Examples
+    --------
+    >>> change_time([0.0, 0.0, 0.0, 1.0, 1.0])
+    3
+    """
+    y = np.asarray(y, dtype=float)
+    s = y.size
+    if s < 2:
+        raise ValueError("change_time needs at least 2 samples")
+    c1, c2 = np.cumsum(y), np.cumsum(y**2)
+    k = np.arange(1, s)                          # samples 0..k-1 before, k..s-1 after
+    before = c2[k - 1] - c1[k - 1] ** 2 / k
+    after = (c2[-1] - c2[k - 1]) - (c1[-1] - c1[k - 1]) ** 2 / (s - k)
+    return int(k[np.argmin(before + after)])
