@@ -236,8 +236,8 @@ def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
     run, circ, det = sc["run"], sc["circuit"], sc["detector"]
     T, dt = run["stop_time"], run["output_interval"]
     n_out = int(math.floor(T / dt + 1e-9)) + 1
-    t_out = np.arange(n_out) * dt
-    if t_out[-1] < T - 1e-12:
+    t_out = np.minimum(np.arange(n_out) * dt, T)      # t = n dt, never a running sum
+    if t_out[-1] < T * (1 - 1e-12):
         t_out = np.append(t_out, T)
     rows = {k: np.full(t_out.size, np.nan) for k in
             ("i", "V_sens", "x", "v", "f_m", "phi", "psi", "x_eddy", "F_ex", "v_C",

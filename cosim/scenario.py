@@ -65,7 +65,8 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         "t_switch": Key("float", 0.0, lo=0, unit="s", doc="switching delay after the alarm"),
     },
     "detector": {
-        "method": Key("str", "glr", choices=("glr", "threshold", "none")),
+        "method": Key("str", "none", choices=("glr", "threshold", "none"),
+                      doc="no detector unless the scenario asks for one"),
         "T_s": Key("float", 1e-3, lo=0, lo_open=True, unit="s", doc="sampling period"),
         "M": Key("int", 20, lo=1, hi=100000, doc="GLR window size, samples"),
         "h": Key("float", 50.0, lo=0, lo_open=True, doc="GLR threshold"),
@@ -115,6 +116,8 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
                          missing=True)
     if load_["kind"] == "table" and not load_["file"]:
         raise InputError(where, "load.file", "", "a CSV file when load.kind = 'table'", missing=True)
+    if load_["kind"] == "table":
+        _check_table(load_["file"], where)
     if load_["kind"] == "ul1034" and load_["pullback"] >= load_["cable_length"]:
         raise InputError(where, "load.pullback", load_["pullback"],
                          f"a number < cable_length = {load_['cable_length']} (m)")
@@ -126,6 +129,23 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
                          "a number > 0 (V): sigma cannot be learned from noise-free samples "
                          "(detector.noise_sigma = 0)")
     return sc
+
+
+def _check_table(path: str, where: str) -> None:
+    import numpy as np
+
+    with open(path) as fh:
+        header = fh.readline().strip().replace(" ", "")
+    if header != "time,F_ex":
+        raise InputError(where, "load.file", path, f"a CSV whose header is 'time,F_ex' (found {header!r})")
+    try:
+        tab = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as exc:
+        raise InputError(where, "load.file", path, f"a CSV of numbers ({exc})") from None
+    if tab.shape[0] < 2 or tab.shape[1] != 2 or not np.all(np.isfinite(tab)) \
+            or not np.all(np.diff(tab[:, 0]) > 0):
+        raise InputError(where, "load.file", path,
+                         "at least 2 rows of 2 finite numbers with increasing time")
 
 
 def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict[str, Any]]:
