@@ -153,7 +153,7 @@ class Reference:
             a = (Rm + coil.eddy.R_e.sum()) / coil.N
             b = (phi * dx / (MU0 * coil.A_eq) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
             dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
-        dvC = i if (self.mode == ACTIVATION and self.circ["activation"] == "capacitor") else 0.0
+        dvC = i / self.circ["C"] if (self.mode == ACTIVATION and self.circ["activation"] == "capacitor") else 0.0
         out = np.empty_like(y)
         out[0] = dphi
         out[1:1 + ne] = dphik
@@ -285,7 +285,7 @@ def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
             m.det.sample(k_next, v_sens)
             if m.det.alarm and not was:
                 events.append((t, "alarm"))
-                if circ["activation"] != "none":
+                if circ["activation"] != "none" and t_act is None:
                     t_act = t + circ["t_switch"]
             k_next += 1
         if t_act is not None and m.mode == STANDBY and t >= t_act - 1e-12 * max(1.0, t):
@@ -307,6 +307,8 @@ def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
                 events.append((t, "restoration"))
         return y
 
+    if circ["t_trigger"] != "none" and circ["activation"] != "none":
+        t_act = float(circ["t_trigger"])
     t = 0.0
     y = discrete_at(t, y)
     while t < T - 1e-15:

@@ -63,6 +63,8 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         "i_safe": Key("float", 0.18, lo=0, lo_open=True, unit="A",
                       doc="current at which activation ends (restoration)"),
         "t_switch": Key("float", 0.0, lo=0, unit="s", doc="switching delay after the alarm"),
+        "t_trigger": Key("float", "none", lo=0, words=("none",), unit="s",
+                         doc="start activation at this time whatever the detector says"),
     },
     "detector": {
         "method": Key("str", "none", choices=("glr", "threshold", "none"),

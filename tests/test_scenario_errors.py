@@ -1,0 +1,68 @@
+"""Bad scenario input: exit code 2 and one line naming file, key, value and the range."""
+
+import pytest
+
+GOOD = """
+[coil]
+R_c = 54.5
+[load]
+kind = "step"
+F = 20.0
+"""
+
+
+def _write(tmp_path, text, name="s.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("text,key,value,allowed", [
+    ("[coil]\nR_x = 1.0\n", "coil.R_x", "1.0", "a known key of [coil]"),
+    ("[coil]\nR_c = -5.0\n", "coil.R_c", "-5.0", "a number > 0 (ohm)"),
+    ("[coil]\nN = 0\n", "coil.N", "0", "a number > 0"),
+    ("[circuit]\nV_sup = \"twelve\"\n", "circuit.V_sup", "'twelve'", "a number > 0 (V)"),
+    ("[load]\nkind = \"table\"\nfile = \"nope.csv\"\n", "load.file", "'nope.csv'", "the path of an existing file"),
+    ("[detector]\nM = 0\n", "detector.M", "0", "an integer >= 1"),
+    ("[nonsense]\na = 1\n", "nonsense", "'[section]'", "one of the sections"),
+    ("[circuit]\nactivation = \"magic\"\n", "circuit.activation", "'magic'", "one of 'none', 'direct'"),
+])
+def test_bad_input_exits_2_with_one_line(cli, tmp_path, text, key, value, allowed):
+    path = _write(tmp_path, text)
+    code, out, err = cli("reference", path, "--out", tmp_path / "out")
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert str(path) in lines[0] and key in lines[0] and value in lines[0] and allowed in lines[0]
+    assert not (tmp_path / "out").exists()          # nothing written for a rejected scenario
+
+
+def test_missing_scenario_file(cli, tmp_path):
+    code, _, err = cli("reference", tmp_path / "absent.toml")
+    assert code == 2 and "absent.toml" in err and "no such file" in err
+
+
+def test_bad_override_names_set(cli, tmp_path):
+    path = _write(tmp_path, GOOD)
+    code, _, err = cli("reference", path, "--set", "coil.R_c=-1")
+    assert code == 2 and "--set" in err and "coil.R_c" in err and "> 0" in err
+    code, _, err = cli("reference", path, "--set", "coil.bogus=1")
+    assert code == 2 and "coil.bogus" in err
+
+
+def test_malformed_toml_and_bad_table(cli, tmp_path):
+    code, _, err = cli("reference", _write(tmp_path, "[coil\nR_c = 1"))
+    assert code == 2 and "not valid TOML" in err
+    csv = tmp_path / "f.csv"
+    csv.write_text("t,F\n0,1\n")
+    code, _, err = cli("reference", _write(tmp_path, f'[load]\nkind = "table"\nfile = "{csv}"\n', "t.toml"))
+    assert code == 2 and "time,F_ex" in err
+
+
+def test_good_scenario_runs_and_writes_files(cli, tmp_path):
+    path = _write(tmp_path, GOOD + "[run]\nstop_time = 0.03\n")
+    code, out, err = cli("reference", path, "--out", tmp_path / "o", "--no-plot")
+    assert code == 0, err
+    assert (tmp_path / "o" / "results.csv").read_text().startswith("time,i,V_sens")
+    assert "x_max" in (tmp_path / "o" / "summary.json").read_text()
+    assert not list((tmp_path / "o").glob("*.part"))
