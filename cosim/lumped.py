@@ -34,7 +34,7 @@ class CoilParams:
     R_c : float
         Coil resistance, ohm.
     m : float
-        Armature mass, kg.
+        Moving mass (armature plus any door mass moving with it), kg.
     eddy : EddyCells
         Foster eddy cells (empty for none).
     """
@@ -87,4 +87,5 @@ def coil_from_scenario(coil: dict) -> CoilParams:
     from .calibration import load_eddy
 
     eddy = load_eddy(coil["calibration"]) if coil["eddy"] == "calibration" else NO_EDDY
-    return CoilParams(coil["N"], coil["A_eq"], coil["l"], coil["x0"], coil["R_c"], coil["m"], eddy)
+    m = coil["m"] + coil.get("m_door", 0.0)
+    return CoilParams(coil["N"], coil["A_eq"], coil["l"], coil["x0"], coil["R_c"], m, eddy)

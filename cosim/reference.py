@@ -198,11 +198,20 @@ class Reference:
             ev.append(impact)
         if self.mode == ACTIVATION:
             def safe(t, y):
-                return self.coil.current(y[0], y[1:1 + self.ne], y[self.ix]) - self.circ["i_safe"]
+                return self.restore_margin(y)
             safe.terminal, safe.direction = True, 1
             safe.kind = "safe"
             ev.append(safe)
         return ev
+
+    def restore_margin(self, y: np.ndarray) -> float:
+        """Positive once activation may end: ``i - i_safe`` (``restore = "current"``) or
+        ``(psi - L(0) i_safe)/L(0)`` (``restore = "flux"``), A."""
+        i_safe = self.circ["i_safe"]
+        if self.circ["restore"] == "flux":
+            L0 = self.coil.inductance(0.0)
+            return (self.coil.N * y[0] - L0 * i_safe) / L0
+        return self.coil.current(y[0], y[1:1 + self.ne], y[self.ix]) - i_safe
 
     def initial_state(self) -> np.ndarray:
         y = np.zeros(self.nstate)
@@ -301,7 +310,7 @@ def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
                 p, ia = junction_current(m.coil, y[0], phik, x, circ["L_s"], circ["i_2"], circ["junction"])
                 y[0] = p
                 spark += e_before - (m.coil.magnetic_energy(p, phik, x) + 0.5 * circ["L_s"] * ia**2)
-            if m.coil.current(y[0], y[1:1 + m.ne], y[m.ix]) >= circ["i_safe"]:
+            if m.restore_margin(y) >= 0.0:
                 m.mode = RESTORATION
                 i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
                 events.append((t, "restoration"))

@@ -42,6 +42,8 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         "x0": Key("float", 0.0, lo=0, unit="m", doc="residual gap (surface roughness)"),
         "R_c": Key("float", 54.5, lo=0, lo_open=True, unit="ohm", doc="coil resistance"),
         "m": Key("float", 1.58, lo=0, lo_open=True, unit="kg", doc="armature mass"),
+        "m_door": Key("float", 0.0, lo=0, unit="kg",
+                      doc="effective mass of the door moving with the armature (moving mass m + m_door)"),
         "eddy": Key("str", "none", choices=("none", "calibration"),
                     doc="lumped eddy cells from a calibration file"),
         "calibration": Key("path", "", doc="calibration TOML with [eddy] R_e, G_e lists"),
@@ -63,6 +65,9 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         "i_safe": Key("float", 0.18, lo=0, lo_open=True, unit="A",
                       doc="current at which activation ends (restoration)"),
         "t_switch": Key("float", 0.0, lo=0, unit="s", doc="switching delay after the alarm"),
+        "restore": Key("str", "current", choices=("current", "flux"),
+                       doc="end activation when i >= i_safe (thesis) or when the flux linkage "
+                           ">= L(0) i_safe (the flux the controller integrates from V_sens - R_c i)"),
         "t_trigger": Key("float", "none", lo=0, words=("none",), unit="s",
                          doc="start activation at this time whatever the detector says"),
     },

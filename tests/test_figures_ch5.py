@@ -1,0 +1,59 @@
+"""Every lumped chapter-5 figure is computed (fast) and written as CSV + PNG, and its
+headline number is checked against the closed form it illustrates."""
+
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from cosim import figures
+from cosim.figure import write_figure
+
+CH5 = ["5.4", "5.5", "5.6", "5.7", "5.8", "5.18", "5.21", "5.24", "5.25", "5.26", "5.28", "5.29",
+       "5.30", "5.32", "5.33"]
+
+
+
+@pytest.mark.parametrize("num", CH5)
+def test_figure_csv_written(num, tmp_path):
+    data = figures.get(num).compute(fast=True)
+    csv_path, png_path = write_figure(data, tmp_path)
+    assert png_path.stat().st_size > 1000
+    with open(csv_path) as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0][:2] == ["series", data.x_name]
+    assert {r[0] for r in rows[1:]} == {c.series for c in data.curves}
+    vals = np.array([[float(v) for v in r[1:] if v != ""] for r in rows[1:]], dtype=object)
+    assert all(np.all(np.isfinite(np.array(v, dtype=float))) for v in vals)
+
+
+def test_fig_5_4_time_constant():
+    n = figures.get("5.4").compute(fast=True).notes
+    # the 63.2 % time of the simulated current equals L/(R_c + Z_x) from the equations
+    assert n["tau_measured_63pct_s"] == pytest.approx(n["tau_from_equations_s"], rel=2e-3)
+    assert n["L_from_equations_H"] == pytest.approx(2 * n["L_stated_H"], rel=2e-3)   # the thesis's 3.14 H
+
+
+def test_fig_5_18_time_to_level_is_the_closed_form():
+    n = figures.get("5.18").compute(fast=False).notes
+    for V in (12.0, 24.0, 48.0, 96.0):
+        exact = -0.01 * math.log(1 - 0.1 * 100.0 / V)     # tau = L/R = 10 ms
+        assert n[f"t_to_100mA_at_{V:g}V_s"] == pytest.approx(exact, rel=1e-3)
+
+
+def test_fig_5_30_slopes():
+    d = figures.get("5.30").compute(fast=True)
+    for c in d.curves:
+        Ls = float(c.series.split()[2])
+        slope = math.sqrt(Ls / (20.0 + Ls)) if "energy" in c.series else Ls / (20.0 + Ls)
+        assert np.allclose(c.y["i_a"], slope * c.x, rtol=1e-9, atol=1e-12)
+
+
+def test_sensing_dip_grows_with_force_and_stand_by_current():
+    n6 = figures.get("5.6").compute(fast=True).notes
+    dips = [n6[f"F_ex = {F:g} N: largest dip_V"] for F in (15.0, 20.0, 30.0, 50.0)]
+    assert all(a < b for a, b in zip(dips, dips[1:]))
+    n8 = figures.get("5.8").compute(fast=True).notes
+    dips8 = [v for k, v in n8.items() if k.endswith("largest dip_V")]
+    assert all(a > b for a, b in zip(dips8, dips8[1:]))     # falling i_sb, falling dip
