@@ -17,7 +17,7 @@ from typing import Any, Mapping, Sequence
 
 from .errors import InputError, UserError
 
-__all__ = ["REQUIRED", "Key", "load", "load_file", "check", "parse_override"]
+__all__ = ["REQUIRED", "Key", "load", "load_file", "check", "parse_override", "spec_markdown"]
 
 
 class _Required:
@@ -250,3 +250,15 @@ def load(path: str | Path, spec: Mapping[str, Mapping[str, Key]],
         data.setdefault(sec, {})[key] = _check_value(spec[sec][key], value, "--set",
                                                      f"{sec}.{key}", Path.cwd())
     return check(data, spec, str(path), base=path.parent)
+
+
+def spec_markdown(spec: Mapping[str, Mapping[str, Key]]) -> str:
+    """A Markdown table per section: key, default, allowed values (with unit), meaning."""
+    lines = []
+    for sec, keys in spec.items():
+        lines += [f"### [{sec}]", "", "| key | default | allowed | meaning |", "|---|---|---|---|"]
+        for name, key in keys.items():
+            default = "required" if key.default is REQUIRED else f"`{key.default!r}`"
+            lines.append(f"| `{name}` | {default} | {key.allowed()} | {key.doc} |")
+        lines.append("")
+    return "\n".join(lines)

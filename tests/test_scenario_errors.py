@@ -66,3 +66,19 @@ def test_good_scenario_runs_and_writes_files(cli, tmp_path):
     assert (tmp_path / "o" / "results.csv").read_text().startswith("time,i,V_sens")
     assert "x_max" in (tmp_path / "o" / "summary.json").read_text()
     assert not list((tmp_path / "o").glob("*.part"))
+
+
+def test_docs_scenarios_in_step_with_the_spec():
+    from cosim.docs_scenarios import PATH, render
+
+    assert PATH.read_text() == render(), "run: python -m cosim.docs_scenarios"
+
+
+def test_every_shipped_scenario_loads():
+    from cosim.scenario import load_scenario
+    from cosim.thesis_data import DATA
+
+    paths = sorted((DATA / "scenarios").glob("*.toml"))
+    assert len(paths) >= 7
+    for p in paths:
+        load_scenario(p)
