@@ -1,0 +1,207 @@
+"""Compile and package the model FMUs (FMI 2.0 co-simulation, C sources inside).
+
+``build_all(out)`` writes ``<out>/<name>.fmu`` for every model in ``fmus/models``, with
+``modelDescription.xml``, ``binaries/<platform>/<name>.<ext>``, ``sources/`` (all C
+files, flat, with the generated ``vars.h``), ``documentation/README.md`` and
+``resources/``. An FMU is rebuilt only when the hash of its inputs (spec, C sources,
+generator, compiler and flags) differs from the one stored beside it
+(``<name>.fmu.sha256``). With no C compiler on the PATH the binary is built by
+``fmpy.build.build_platform_binary`` (CMake) from the sources in the FMU.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import platform as _platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+from .errors import BuildError
+from .generate import SOURCE_FILES, model_description, vars_header
+from .spec import MODELS_DIR, load_spec
+
+__all__ = ["MODELS", "build_fmu", "build_all", "build_fuzzer", "platform_dir", "compiler", "CFLAGS"]
+
+MODELS = ("coil", "circuit", "detector", "load")
+RUNTIME_DIR = Path(__file__).parent / "runtime"
+FUZZ_SOURCE = Path(__file__).parent / "fuzz" / "fuzz.c"
+RUNTIME_HEADERS = ("fmi2.h", "runtime.h", "noise.h", "ode.h")
+CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-fno-fast-math"]
+SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g", "-O1"]
+_ZIP_DATE = (2026, 1, 1, 0, 0, 0)
+
+
+def platform_dir() -> tuple[str, str]:
+    """FMI 2.0 binaries folder and shared-library suffix of this machine."""
+    bits = "64" if sys.maxsize > 2**32 else "32"
+    if sys.platform.startswith("win"):
+        return "win" + bits, ".dll"
+    if sys.platform == "darwin":
+        return "darwin" + bits, ".dylib"
+    return "linux" + bits, ".so"
+
+
+def compiler() -> str | None:
+    """The C compiler to use: ``$CC``, else gcc or cc on the PATH, else None."""
+    for cand in (os.environ.get("CC"), "gcc", "cc"):
+        if cand and shutil.which(cand):
+            return shutil.which(cand)
+    return None
+
+
+def _sources(name: str) -> list[Path]:
+    mdir = MODELS_DIR / name
+    files = [RUNTIME_DIR / f for f in SOURCE_FILES + RUNTIME_HEADERS]
+    files += [mdir / f"{name}.c", mdir / "model.h"]
+    return files
+
+
+def _input_hash(name: str, extra: list[str]) -> str:
+    h = hashlib.sha256()
+    here = Path(__file__).parent
+    mdir = MODELS_DIR / name
+    files = _sources(name) + [here / "spec.py", here / "generate.py", here / "build.py"]
+    files += sorted(p for p in mdir.rglob("*") if p.is_file() and p not in files and "__pycache__" not in p.parts)
+    for p in files:
+        h.update(str(p.relative_to(here)).encode())
+        h.update(p.read_bytes())
+    h.update(" ".join(extra).encode())
+    return h.hexdigest()
+
+
+def _run(cmd: list[str], what: str) -> None:
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise BuildError(f"{what} failed ({' '.join(cmd)}):\n{res.stdout}{res.stderr}")
+
+
+def _stage(name: str, stage: Path):
+    spec = load_spec(name)
+    src = stage / "sources"
+    src.mkdir(parents=True)
+    for p in _sources(name):
+        shutil.copy2(p, src / p.name)
+    (src / "vars.h").write_text(vars_header(spec))
+    (stage / "modelDescription.xml").write_text(model_description(spec))
+    return spec
+
+
+def _compile_shared(cc: str, src: Path, name: str, out: Path, extra: list[str]) -> None:
+    c_files = [str(src / f) for f in SOURCE_FILES] + [str(src / f"{name}.c")]
+    flags = CFLAGS + ["-fPIC", "-shared", "-fvisibility=hidden"] + extra
+    if sys.platform == "darwin":
+        flags += ["-undefined", "error"]
+    _run([cc, *flags, f"-I{src}", *c_files, "-o", str(out), "-lm"], f"compiling {name}")
+
+
+def build_fmu(name: str, out="build/fmus", force: bool = False, cc: str | None = None,
+              extra_flags: list[str] | None = None) -> Path:
+    """Build ``<out>/<name>.fmu`` if its sources changed; returns its path.
+
+    Parameters
+    ----------
+    name : str
+        Model name, one of :data:`MODELS`.
+    out : path
+        Output folder (created).
+    force : bool
+        Rebuild even if the stored source hash matches.
+    cc : str, optional
+        C compiler (default :func:`compiler`); ``""`` forces the CMake route of FMPy.
+    extra_flags : list of str, optional
+        Additional compiler flags (e.g. sanitizers); part of the hash.
+    """
+    if name not in MODELS:
+        raise BuildError(f"unknown model {name!r}; models are {', '.join(MODELS)}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cc = compiler() if cc is None else (shutil.which(cc) if cc else None)
+    extra = list(extra_flags or [])
+    digest = _input_hash(name, extra + [cc or "fmpy-cmake"])
+    fmu = out / f"{name}.fmu"
+    stamp = out / f"{name}.fmu.sha256"
+    if not force and fmu.is_file() and stamp.is_file() and stamp.read_text().strip() == digest:
+        return fmu
+    plat, ext = platform_dir()
+    with tempfile.TemporaryDirectory(prefix=f"fmu-{name}-") as tmp:
+        stage = Path(tmp) / "fmu"
+        spec = _stage(name, stage)
+        bindir = stage / "binaries" / plat
+        bindir.mkdir(parents=True)
+        if cc:
+            _compile_shared(cc, stage / "sources", name, bindir / f"{name}{ext}", extra)
+        doc = stage / "documentation"
+        doc.mkdir()
+        readme = spec.model_dir / "README.md"
+        if readme.is_file():
+            shutil.copy2(readme, doc / "README.md")
+        res = stage / "resources"
+        res.mkdir()
+        for r in spec.resources:
+            shutil.copy2(spec.model_dir / r, res / Path(r).name)
+        if not cc:
+            try:
+                from fmpy.build import build_platform_binary
+            except ImportError as exc:  # pragma: no cover - fmpy is a dependency
+                raise BuildError("no C compiler and no fmpy.build to fall back on") from exc
+            try:
+                build_platform_binary(stage)
+            except Exception as exc:  # cmake missing or failing: say what happened
+                raise BuildError(f"no C compiler on the PATH and fmpy.build (CMake) failed: {exc}") from exc
+        tmp_fmu = out / f".{name}.fmu.tmp"
+        with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
+            for p in sorted(stage.rglob("*")):
+                arc = p.relative_to(stage).as_posix()
+                if p.is_dir():
+                    continue
+                info = zipfile.ZipInfo(arc, _ZIP_DATE)
+                info.compress_type = zipfile.ZIP_DEFLATED
+                info.external_attr = 0o644 << 16
+                zf.writestr(info, p.read_bytes())
+        os.replace(tmp_fmu, fmu)
+    stamp.write_text(digest + "\n")
+    return fmu
+
+
+def build_all(out="build/fmus", force: bool = False, names=None, cc: str | None = None) -> dict:
+    """Build every model FMU (cached); returns ``{name: path}``."""
+    return {n: build_fmu(n, out, force=force, cc=cc) for n in (names or MODELS)}
+
+
+def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None) -> Path:
+    """Compile the random-call fuzz driver (``fmus/fuzz/fuzz.c``) linked with model ``name``.
+
+    With ``sanitize`` the executable is built with ``-fsanitize=address,undefined``
+    (exits non-zero at the first memory error or undefined behaviour). Cached by hash.
+    """
+    cc = cc or compiler()
+    if not cc:
+        raise BuildError("the fuzz driver needs a C compiler (gcc or clang)")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    flags = SANITIZE if sanitize else ["-g"]
+    digest = _input_hash(name, flags + [cc, FUZZ_SOURCE.read_text()])
+    exe = out / f"fuzz_{name}{'_asan' if sanitize else ''}"
+    stamp = out / (exe.name + ".sha256")
+    if exe.is_file() and stamp.is_file() and stamp.read_text().strip() == digest:
+        return exe
+    with tempfile.TemporaryDirectory(prefix=f"fuzz-{name}-") as tmp:
+        stage = Path(tmp) / "fmu"
+        _stage(name, stage)
+        src = stage / "sources"
+        c_files = [str(src / f) for f in SOURCE_FILES] + [str(src / f"{name}.c"), str(FUZZ_SOURCE)]
+        tmp_exe = out / (exe.name + ".tmp")
+        _run([cc, *CFLAGS, *flags, f"-I{src}", *c_files, "-o", str(tmp_exe), "-lm"], f"compiling fuzz_{name}")
+        os.replace(tmp_exe, exe)
+    stamp.write_text(digest + "\n")
+    return exe
+
+
+def describe() -> str:
+    """One line about the build machine (for benchmark notes)."""
+    return f"{_platform.system()} {_platform.machine()}, {compiler() or 'no C compiler'}"
