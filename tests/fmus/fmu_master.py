@@ -1,0 +1,124 @@
+"""A minimal FMI 2.0 co-simulation master on fmpy's raw FMU2Slave (no fmpy helpers),
+used by the FMU tests to drive one FMU alone with given inputs."""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+__all__ = ["Slave", "FMICallException", "run"]
+
+_EXTRACTED: dict = {}
+_libc = ctypes.CDLL(None)
+_libc.calloc.restype = ctypes.c_void_p
+_libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
+_libc.free.argtypes = [ctypes.c_void_p]
+
+
+def _unzipped(path):
+    path = str(path)
+    if path not in _EXTRACTED:
+        _EXTRACTED[path] = (read_model_description(path), extract(path))
+    return _EXTRACTED[path]
+
+
+class Slave:
+    """One FMU instance: instantiate, set parameters, initialize, step, get.
+
+    Every message the FMU logs is kept in ``messages`` as (status, category, text).
+    """
+
+    def __init__(self, path, name="inst", params=None, inputs=None, start=0.0, stop=None, logging=False):
+        md, unzip = _unzipped(path)
+        self.md = md
+        self.vars = {v.name: v for v in md.modelVariables}
+        self.messages = []
+
+        def log(env, inst, status, category, message):
+            self.messages.append((status, category.decode(), message.decode()))
+
+        self._cb = fmi2CallbackFunctions()
+        self._cb.logger = fmi2CallbackLoggerTYPE(log)
+        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(lambda n, s: _libc.calloc(n, s))
+        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(lambda p: _libc.free(p))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate(callbacks=self._cb, loggingOn=logging)
+        self.fmu.setupExperiment(startTime=start, stopTime=stop)
+        self.t = start
+        if params:
+            self.set(**params)
+        self.fmu.enterInitializationMode()
+        if inputs:
+            self.set(**inputs)
+        self.fmu.exitInitializationMode()
+
+    def _split(self, names):
+        out = {}
+        for n in names:
+            v = self.vars[n]
+            out.setdefault(v.type, []).append((n, v.valueReference))
+        return out
+
+    def set(self, **values):
+        """Set variables by name (any type)."""
+        for typ, items in self._split(values).items():
+            vrs = [vr for _, vr in items]
+            vals = [values[n] for n, _ in items]
+            if typ == "Real":
+                self.fmu.setReal(vrs, [float(x) for x in vals])
+            elif typ == "Integer":
+                self.fmu.setInteger(vrs, [int(x) for x in vals])
+            elif typ == "Boolean":
+                self.fmu.setBoolean(vrs, [bool(x) for x in vals])
+            else:
+                self.fmu.setString(vrs, [str(x) for x in vals])
+
+    def get(self, *names):
+        """Values of the named variables, in order."""
+        res = {}
+        for typ, items in self._split(names).items():
+            vrs = [vr for _, vr in items]
+            got = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
+                   "Boolean": self.fmu.getBoolean, "String": self.fmu.getString}[typ](vrs)
+            res.update({n: g for (n, _), g in zip(items, got)})
+        return [res[n] for n in names]
+
+    def step(self, h):
+        self.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
+        self.t += h
+
+    def free(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+def run(path, stop, h, outputs, params=None, inputs=None, start=0.0):
+    """Drive one FMU alone with fixed step ``h``.
+
+    ``inputs`` maps an input name to a constant or a function of time (evaluated at each
+    communication point). Returns ``(time, {output: array})`` including t = start.
+    """
+    inputs = inputs or {}
+
+    def at(t):
+        return {k: (f(t) if callable(f) else f) for k, f in inputs.items()}
+
+    s = Slave(path, params=params, inputs=at(start), start=start)
+    n = int(round((stop - start) / h))
+    time = start + h * np.arange(n + 1)
+    rec = {k: np.empty(n + 1) for k in outputs}
+    for j, t in enumerate(time):
+        if j:
+            s.step(h)
+            if inputs:
+                s.set(**at(t))
+        for k, v in zip(outputs, s.get(*outputs)):
+            rec[k][j] = v
+    s.free()
+    return time, rec
