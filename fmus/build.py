@@ -25,7 +25,7 @@ from .errors import BuildError
 from .generate import SOURCE_FILES, model_description, vars_header
 from .spec import MODELS_DIR, load_spec
 
-__all__ = ["MODELS", "build_fmu", "build_all", "build_fuzzer", "platform_dir", "compiler", "CFLAGS"]
+__all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler", "CFLAGS"]
 
 MODELS = ("coil", "circuit", "detector", "load")
 RUNTIME_DIR = Path(__file__).parent / "runtime"
@@ -120,12 +120,12 @@ def build_fmu(name: str, out="build/fmus", force: bool = False, cc: str | None =
         raise BuildError(f"unknown model {name!r}; models are {', '.join(MODELS)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    cc = compiler() if cc is None else (shutil.which(cc) if cc else None)
+    cc = _cc(cc)
+    digest = _input_hash(name, list(extra_flags or []) + [cc or "fmpy-cmake"])
     extra = list(extra_flags or [])
-    digest = _input_hash(name, extra + [cc or "fmpy-cmake"])
     fmu = out / f"{name}.fmu"
     stamp = out / f"{name}.fmu.sha256"
-    if not force and fmu.is_file() and stamp.is_file() and stamp.read_text().strip() == digest:
+    if not force and up_to_date(name, out, cc=cc, extra_flags=extra_flags):
         return fmu
     plat, ext = platform_dir()
     with tempfile.TemporaryDirectory(prefix=f"fmu-{name}-") as tmp:
@@ -166,6 +166,20 @@ def build_fmu(name: str, out="build/fmus", force: bool = False, cc: str | None =
         os.replace(tmp_fmu, fmu)
     stamp.write_text(digest + "\n")
     return fmu
+
+
+def _cc(cc):
+    return compiler() if cc is None else (shutil.which(cc) if cc else None)
+
+
+def up_to_date(name: str, out="build/fmus", cc: str | None = None, extra_flags=None) -> bool:
+    """True if ``<out>/<name>.fmu`` exists and was built from the current sources."""
+    out = Path(out)
+    fmu, stamp = out / f"{name}.fmu", out / f"{name}.fmu.sha256"
+    if not (fmu.is_file() and stamp.is_file()):
+        return False
+    digest = _input_hash(name, list(extra_flags or []) + [_cc(cc) or "fmpy-cmake"])
+    return stamp.read_text().strip() == digest
 
 
 def build_all(out="build/fmus", force: bool = False, names=None, cc: str | None = None) -> dict:
