@@ -67,3 +67,37 @@ def test_spec_errors_name_the_variable(tmp_path):
     p.write_text('[model]\nname = "x"\n[[variables]]\nname = "a"\ncausality = "output"\ndepends = ["b"]\n')
     with pytest.raises(SpecError, match="not an input"):
         load_spec(p)
+
+
+def test_plain_c_master_runs_every_fmu(fmu_paths, tmp_path):
+    # benchmarks/fmus_master.c: dlopen + dlsym of the fmi2 functions, no FMPy involved
+    import subprocess
+    from pathlib import Path
+
+    from fmpy import extract, read_model_description
+
+    from fmus.build import CFLAGS, RUNTIME_DIR, compiler
+
+    exe = tmp_path / "master"
+    src = Path(__file__).parents[2] / "benchmarks" / "fmus_master.c"
+    subprocess.run([compiler(), *CFLAGS, "-D_GNU_SOURCE", f"-I{RUNTIME_DIR}", str(src), "-o", str(exe), "-ldl"],
+                   check=True)
+    for name, path in fmu_paths.items():
+        unzip = Path(extract(str(path)))
+        md = read_model_description(str(path))
+        res = subprocess.run([str(exe), str(unzip / "binaries" / "linux64" / f"{name}.so"), md.guid,
+                              (unzip / "resources").as_uri(), "100", "1e-4"], capture_output=True, text=True)
+        assert res.returncode == 0, res.stderr
+        ns_step, ns_state = map(float, res.stdout.split())
+        assert ns_step > 0 and ns_state > 0
+
+
+@pytest.mark.skipif(__import__("shutil").which("cmake") is None, reason="needs cmake")
+def test_build_without_a_compiler_goes_through_fmpy_cmake(tmp_path):
+    from fmpy import simulate_fmu
+    from fmpy.validation import validate_fmu
+
+    p = build_fmu("circuit", tmp_path, cc="")  # "" = no compiler: fmpy.build (CMake) from sources/
+    assert validate_fmu(str(p)) == []
+    res = simulate_fmu(str(p), stop_time=1e-3, step_size=1e-4, start_values={"V_sup": 11.0})
+    assert res["V_th"][-1] == 11.0
