@@ -150,6 +150,7 @@ def build_fmu(name: str, out="build/fmus", force: bool = False, cc: str | None =
             except ImportError as exc:  # pragma: no cover - fmpy is a dependency
                 raise BuildError("no C compiler and no fmpy.build to fall back on") from exc
             try:
+                (Path(tmp) / "cmake").mkdir()
                 build_platform_binary(stage, build_dir=Path(tmp) / "cmake")
             except Exception as exc:  # cmake missing or failing: say what happened
                 raise BuildError(f"no C compiler on the PATH and fmpy.build (CMake) failed: {exc}") from exc
