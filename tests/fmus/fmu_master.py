@@ -122,3 +122,50 @@ def run(path, stop, h, outputs, params=None, inputs=None, start=0.0):
             rec[k][j] = v
     s.free()
     return time, rec
+
+
+# connections of the EM lock: (from instance, output) -> (to instance, input)
+LOCK_CONNECTIONS = [
+    (("load", "F_ex"), ("coil", "F_ex")),
+    (("circuit", "V_th"), ("coil", "V_th")), (("circuit", "R_th"), ("coil", "R_th")),
+    (("circuit", "L_th"), ("coil", "L_th")), (("circuit", "S_th"), ("coil", "S_th")),
+    (("circuit", "i_join"), ("coil", "i_join")),
+    (("coil", "i"), ("circuit", "i")), (("coil", "q"), ("circuit", "q")),
+    (("coil", "V_sens"), ("detector", "V_sens")),
+    (("detector", "alarm"), ("circuit", "alarm")), (("detector", "t_alarm"), ("circuit", "t_alarm")),
+]
+ORDER = ["load", "circuit", "coil", "detector"]  # propagation order at a communication point
+
+
+def cosimulate(paths, params, stop, h, record):
+    """Fixed-step co-simulation of the four lock FMUs (Jacobi steps; at each communication
+    point the outputs are propagated in ORDER, which follows the direct feedthrough, so
+    every input holds the value of its source at that point). Returns (time, {"inst.var": array})."""
+    s = {}
+    for name in ORDER:
+        s[name] = Slave(paths[name], name=name, params=params.get(name))
+
+    def propagate():
+        for name in ORDER:
+            ins = {dst[1]: None for src, dst in LOCK_CONNECTIONS if dst[0] == name}
+            if ins:
+                vals = {}
+                for src, dst in LOCK_CONNECTIONS:
+                    if dst[0] == name:
+                        vals[dst[1]] = s[src[0]].get(src[1])[0]
+                s[name].set(**vals)
+
+    n = int(round(stop / h))
+    time = h * np.arange(n + 1)
+    rec = {k: np.empty(n + 1) for k in record}
+    for j in range(n + 1):
+        if j:
+            for name in ORDER:
+                s[name].step(h)
+        propagate()
+        for k in record:
+            inst, var = k.split(".")
+            rec[k][j] = s[inst].get(var)[0]
+    for x in s.values():
+        x.free()
+    return time, rec
