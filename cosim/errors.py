@@ -34,8 +34,8 @@ class InputError(UserError):
 
     Examples
     --------
-    >>> str(InputError("s.toml", "coil.R_c", -1.0, "a number > 0 (ohm)"))
-    "s.toml: coil.R_c = -1.0 is not allowed: expected a number > 0 (ohm)"
+    >>> print(InputError("s.toml", "coil.R_c", -1.0, "a number > 0 (ohm)"))
+    s.toml: coil.R_c = -1.0 is not allowed: expected a number > 0 (ohm)
     """
 
     def __init__(self, file: str, key: str, value: object, allowed: str, *, missing: bool = False):

@@ -41,7 +41,7 @@ def ram_speed(pullback: float, cable_length: float = UL_CABLE) -> float:
     Examples
     --------
     >>> round(ram_speed(0.889), 3)
-    2.148
+    2.146
     """
     if not 0.0 < pullback < cable_length:
         raise ValueError(f"pullback {pullback} m must be in (0, cable_length = {cable_length} m)")

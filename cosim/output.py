@@ -10,7 +10,7 @@ from .results import save_figure, write_results, write_summary
 
 __all__ = ["write_run", "plot_run", "SUMMARY_UNITS"]
 
-#: Units of the summary figures (docs: README and docs/outputs.md).
+#: Units of the summary figures (README.md lists them too).
 SUMMARY_UNITS = {
     "t_detect": "s", "t_activate": "s", "t_safe": "s", "x_max": "m", "x_final": "m",
     "held": "-", "i_sb": "A", "V_sb": "V", "P_standby": "W", "i_max": "A",

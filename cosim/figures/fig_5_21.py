@@ -26,7 +26,7 @@ def compute(fast: bool = False) -> FigureData:
                          coil=rl_coil(s["L_rl"], s["R_rl"]),
                          circuit={"V_sup": s["V_sup_rl"], "Z_x": Rp, "activation": "none"})
         curves.append(c)
-        notes[f"initial slope at R'={Rp:g}_A_per_s"] = float(np.diff(c.y["i"][:2])[0] / np.diff(c.x[:2])[0])
+        notes[f"slope over the first output interval at R'={Rp:g}_A_per_s"] = float(np.diff(c.y["i"][:2])[0] / np.diff(c.x[:2])[0])
         notes[f"tau at R'={Rp:g}_s"] = s["L_rl"] / (s["R_rl"] + Rp)
     return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
                       [Panel("i", "i (mA)", scale=1e3, xscale=1e3)], notes)
