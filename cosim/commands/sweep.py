@@ -1,0 +1,40 @@
+"""``selfsense sweep SWEEP.toml``: a scenario over a grid of parameter values, on Dask."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sweep", help="run a scenario over parameter values on Dask", description=__doc__)
+    p.add_argument("sweep", help="sweep TOML file ([sweep] scenario, outputs; [parameters] key = [values])")
+    p.add_argument("--out", default=None, help="output folder (default build/sweeps/<name>)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="address of a running Dask scheduler (default: a local cluster)")
+    p.add_argument("--workers", type=int, default=2, help="processes of the local cluster (default 2)")
+    p.add_argument("--local", action="store_true", help="run in this process, without Dask")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..errors import UserError
+    from ..sweep import load_sweep, run_sweep
+
+    if args.workers < 1:
+        raise UserError(f"--workers {args.workers}: expected an integer >= 1")
+    sweep = load_sweep(args.sweep)
+    out = Path(args.out) if args.out else Path("build/sweeps") / Path(args.sweep).stem
+    where = "in this process" if args.local else (args.scheduler or f"a local Dask cluster of {args.workers}")
+    print(f"sweep {args.sweep}: {len(sweep.cases)} cases of {sweep.scenario.name} on {where}")
+
+    def progress(done, n):
+        width = 30
+        bar = "#" * (width * done // n) + "." * (width - width * done // n)
+        print(f"\r  [{bar}] {done}/{n}", end="" if done < n else "\n", file=sys.stderr, flush=True)
+
+    path = run_sweep(sweep, out, args.scheduler, args.workers, progress, local=args.local)
+    print(f"wrote {path}")
+    return 0

@@ -1,0 +1,189 @@
+"""Parameter sweeps of a scenario on Dask: a local cluster by default, any Dask
+scheduler when one machine is not enough.
+
+A sweep file names a scenario and the keys to vary::
+
+    [sweep]
+    scenario = "../scenarios/ul1034_35in.toml"   # relative to the sweep file
+    engine = "reference"
+    combine = "grid"            # every combination, or "zip": the i-th values together
+    outputs = ["t_detect", "t_safe", "x_max", "held"]
+    write_runs = false          # also write each case's results.csv and summary.json
+
+    [parameters]
+    "circuit.V_up" = [40.0, 60.0, 95.0]
+    "load.pullback" = [0.8, 0.889]
+
+Every case is checked against the scenario schema before anything runs (a bad value is
+a user error naming the sweep file and key). The results table ``sweep.csv`` has one row
+per case: ``case``, the varied keys, then the chosen summary outputs.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+from .errors import InputError, UserError
+from .results import atomic_path
+from .scenario import SCENARIO_SPEC, load_scenario
+from .schema import Key, check, load_file
+
+__all__ = ["SWEEP_SPEC", "Sweep", "load_sweep", "run_case", "run_sweep"]
+
+SWEEP_SPEC = {
+    "sweep": {
+        "scenario": Key("path", doc="scenario file, relative to the sweep file"),
+        "engine": Key("str", "reference", choices=("reference",), doc="which engine runs each case"),
+        "combine": Key("str", "grid", choices=("grid", "zip")),
+        "outputs": Key("table", {}, doc="(list) summary keys tabulated in sweep.csv"),
+        "write_runs": Key("bool", False, doc="write each case's results.csv and summary.json"),
+    },
+    "parameters": {},
+}
+
+DEFAULT_OUTPUTS = ["t_detect", "t_activate", "t_safe", "x_max", "held", "E_supply"]
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A checked sweep: the scenario path, the cases (lists of ``--set`` overrides)."""
+
+    path: Path
+    scenario: Path
+    engine: str
+    keys: list[str]
+    cases: list[list[Any]]
+    outputs: list[str]
+    write_runs: bool
+
+    def overrides(self, j: int) -> list[str]:
+        return [f"{k}={_toml(v)}" for k, v in zip(self.keys, self.cases[j])]
+
+
+def _toml(v) -> str:
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return repr(v)
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Read and check a sweep file and every case it generates."""
+    path = Path(path)
+    data = load_file(path)
+    where = str(path)
+    params = data.pop("parameters", None)
+    outputs = data.get("sweep", {}).pop("outputs", DEFAULT_OUTPUTS) if isinstance(data.get("sweep"), dict) else DEFAULT_OUTPUTS
+    spec = {"sweep": {k: v for k, v in SWEEP_SPEC["sweep"].items() if k != "outputs"}}
+    sw = check(data, spec, where, base=path.parent)["sweep"]
+    if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs) or not outputs:
+        raise InputError(where, "sweep.outputs", outputs, "a non-empty list of summary key names")
+    if not isinstance(params, dict) or not params:
+        raise InputError(where, "parameters", params, "a [parameters] table of 'section.key' = [values]",
+                         missing=params is None)
+    keys = list(params)
+    for k in keys:
+        sec, _, name = k.partition(".")
+        if sec not in SCENARIO_SPEC or name not in SCENARIO_SPEC[sec]:
+            raise InputError(where, f"parameters.{k}", params[k], "a scenario key 'section.key' of docs/scenarios.md")
+        if not isinstance(params[k], list) or not params[k]:
+            raise InputError(where, f"parameters.{k}", params[k], "a non-empty list of values")
+    lists = [params[k] for k in keys]
+    if sw["combine"] == "zip":
+        if len({len(v) for v in lists}) != 1:
+            raise InputError(where, "sweep.combine", "zip", "lists of equal length under [parameters] for 'zip'")
+        cases = [list(t) for t in zip(*lists)]
+    else:
+        cases = [list(t) for t in itertools.product(*lists)]
+    sweep = Sweep(path, Path(sw["scenario"]), sw["engine"], keys, cases, outputs, sw["write_runs"])
+    for j in range(len(cases)):         # fail before anything runs
+        try:
+            load_scenario(sweep.scenario, sweep.overrides(j))
+        except InputError as exc:
+            raise InputError(where, f"parameters.{exc.key}", exc.value, exc.allowed) from None
+    return sweep
+
+
+def run_case(scenario: str, overrides: list[str], engine: str, outdir: str | None) -> dict:
+    """Run one case (on a Dask worker or in-process); returns its summary."""
+    from .reference import simulate
+
+    sc = load_scenario(scenario, overrides)
+    res = simulate(sc)
+    summary = dict(res.summary, engine=engine, overrides=overrides)
+    if outdir is not None:
+        from .output import write_run
+
+        write_run(outdir, res.time, res.columns, summary, sc["meta"]["title"], plot=False)
+    return summary
+
+
+def _client(scheduler: str | None, workers: int):
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout="3s"), None
+        except OSError as exc:
+            raise UserError(f"--scheduler {scheduler}: no Dask scheduler answers there ({exc})") from None
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=40)
+    return Client(cluster), cluster
+
+
+def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, workers: int = 2,
+              progress: Callable[[int, int], None] | None = None, local: bool = False) -> Path:
+    """Run every case and write ``sweep.csv`` (and each case's folder if asked).
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        Address of a running Dask scheduler (``tcp://host:8786``); a local cluster of
+        ``workers`` processes is started when omitted.
+    local : bool
+        Run in this process without Dask (for debugging and small sweeps).
+
+    Returns
+    -------
+    Path
+        The ``sweep.csv`` written (atomically, once every case has finished).
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    n = len(sweep.cases)
+    dirs = [str(out / f"case_{j:04d}") if sweep.write_runs else None for j in range(n)]
+    results: list[dict | None] = [None] * n
+    if local:
+        for j in range(n):
+            results[j] = run_case(str(sweep.scenario), sweep.overrides(j), sweep.engine, dirs[j])
+            if progress:
+                progress(j + 1, n)
+    else:
+        from dask.distributed import as_completed
+
+        client, cluster = _client(scheduler, workers)
+        try:
+            futs = [client.submit(run_case, str(sweep.scenario), sweep.overrides(j), sweep.engine, dirs[j],
+                                  key=f"selfsense-case-{j}-{sweep.path.stem}", pure=False) for j in range(n)]
+            index = {f.key: j for j, f in enumerate(futs)}
+            for done, fut in enumerate(as_completed(futs), 1):
+                results[index[fut.key]] = fut.result()
+                if progress:
+                    progress(done, n)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    path = out / "sweep.csv"
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["case"] + sweep.keys + sweep.outputs)
+        for j, (vals, s) in enumerate(zip(sweep.cases, results)):
+            w.writerow([j] + vals + ["" if s.get(o) is None else s.get(o) for o in sweep.outputs])
+    return path

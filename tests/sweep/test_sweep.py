@@ -1,0 +1,73 @@
+"""Sweeps: the cases, their checks, and Dask (local cluster and an external scheduler)
+giving the same table as a plain in-process loop."""
+
+import csv
+
+import pytest
+
+from cosim.sweep import load_sweep, run_sweep
+from cosim.thesis_data import DATA
+
+SCEN = DATA / "scenarios" / "activation_direct.toml"
+
+
+def _sweep(tmp_path, params, combine="grid", extra=""):
+    p = tmp_path / "sw.toml"
+    p.write_text(f'[sweep]\nscenario = "{SCEN}"\ncombine = "{combine}"\n'
+                 f'outputs = ["t_detect", "x_max", "held"]\n{extra}\n[parameters]\n{params}')
+    return p
+
+
+def _rows(path):
+    with open(path) as fh:
+        return list(csv.reader(fh))
+
+
+def test_grid_and_zip_cases(tmp_path):
+    sw = load_sweep(_sweep(tmp_path, '"load.F" = [10.0, 20.0]\n"circuit.V_up" = [30.0, 40.0, 50.0]\n'))
+    assert len(sw.cases) == 6 and sw.cases[1] == [10.0, 40.0]
+    sw = load_sweep(_sweep(tmp_path, '"load.F" = [10.0, 20.0]\n"circuit.V_up" = [30.0, 40.0]\n', "zip"))
+    assert sw.cases == [[10.0, 30.0], [20.0, 40.0]]
+
+
+@pytest.mark.parametrize("params,combine,key", [
+    ('"coil.bogus" = [1.0]\n', "grid", "parameters.coil.bogus"),
+    ('"coil.R_c" = [10.0, -1.0]\n', "grid", "parameters.coil.R_c"),
+    ('"load.F" = [1.0]\n"circuit.V_up" = [1.0, 2.0]\n', "zip", "sweep.combine"),
+    ('"load.F" = []\n', "grid", "parameters.load.F"),
+])
+def test_bad_sweeps_exit_2_naming_the_key(cli, tmp_path, params, combine, key):
+    code, _, err = cli("sweep", _sweep(tmp_path, params, combine), "--local", "--out", tmp_path / "o")
+    assert code == 2 and key in err and "sw.toml" in err
+    assert not (tmp_path / "o" / "sweep.csv").exists()
+
+
+def test_dask_local_cluster_matches_in_process_loop(tmp_path):
+    sw = load_sweep(_sweep(tmp_path, '"load.F" = [10.0, 40.0]\n"circuit.V_up" = [40.0]\n',
+                           extra="write_runs = true"))
+    a = _rows(run_sweep(sw, tmp_path / "local", local=True))
+    b = _rows(run_sweep(sw, tmp_path / "dask", workers=2))
+    # same cases and outcomes; numbers agree to 1e-9 (another process may sum in another order)
+    assert a[0] == b[0] and [r[-1] for r in a] == [r[-1] for r in b]
+    for ra, rb in zip(a[1:], b[1:]):
+        assert [float(v) for v in ra[:-1]] == pytest.approx([float(v) for v in rb[:-1]], rel=1e-9)
+    assert a[0] == ["case", "load.F", "circuit.V_up", "t_detect", "x_max", "held"]
+    assert [r[-1] for r in a[1:]] == ["True", "False"]        # 10 N held, 40 N not (fig 5.26)
+    assert (tmp_path / "dask" / "case_0001" / "results.csv").is_file()
+
+
+def test_external_scheduler(tmp_path, cli):
+    from dask.distributed import LocalCluster
+
+    sw = _sweep(tmp_path, '"load.F" = [10.0]\n')
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=40) as cluster:
+        code, out, err = cli("sweep", sw, "--scheduler", cluster.scheduler_address, "--out", tmp_path / "ext")
+    assert code == 0, err
+    assert len(_rows(tmp_path / "ext" / "sweep.csv")) == 2
+
+
+def test_unreachable_scheduler_is_a_user_error(cli, tmp_path):
+    code, _, err = cli("sweep", _sweep(tmp_path, '"load.F" = [10.0]\n'), "--scheduler", "tcp://127.0.0.1:9",
+                       "--out", tmp_path / "o")
+    assert code == 2 and "tcp://127.0.0.1:9" in err
