@@ -3,6 +3,7 @@ headline number is checked against the closed form it illustrates."""
 
 import csv
 import math
+from functools import lru_cache
 
 import numpy as np
 import pytest
@@ -10,14 +11,20 @@ import pytest
 from cosim import figures
 from cosim.figure import write_figure
 
-CH5 = ["5.4", "5.5", "5.6", "5.7", "5.8", "5.18", "5.21", "5.24", "5.25", "5.26", "5.28", "5.29",
+CH5 = ["5.4", "5.5", "5.6", "5.7", "5.8", "5.14", "5.15", "5.16", "5.17", "5.18", "5.21", "5.24", "5.25", "5.26", "5.28", "5.29",
        "5.30", "5.32", "5.33"]
 
 
 
+@lru_cache(maxsize=None)
+def fast(num):
+    """Each figure computed once (fast) for all the tests of this module."""
+    return figures.get(num).compute(fast=True)
+
+
 @pytest.mark.parametrize("num", CH5)
 def test_figure_csv_written(num, tmp_path):
-    data = figures.get(num).compute(fast=True)
+    data = fast(num)
     csv_path, png_path = write_figure(data, tmp_path)
     assert png_path.stat().st_size > 1000
     with open(csv_path) as fh:
@@ -29,7 +36,7 @@ def test_figure_csv_written(num, tmp_path):
 
 
 def test_fig_5_4_time_constant():
-    n = figures.get("5.4").compute(fast=True).notes
+    n = fast("5.4").notes
     # the 63.2 % time of the simulated current equals L/(R_c + Z_x) from the equations
     assert n["tau_measured_63pct_s"] == pytest.approx(n["tau_from_equations_s"], rel=2e-3)
     assert n["L_from_equations_H"] == pytest.approx(2 * n["L_stated_H"], rel=2e-3)   # the thesis's 3.14 H
@@ -43,7 +50,7 @@ def test_fig_5_18_time_to_level_is_the_closed_form():
 
 
 def test_fig_5_30_slopes():
-    d = figures.get("5.30").compute(fast=True)
+    d = fast("5.30")
     for c in d.curves:
         Ls = float(c.series.split()[2])
         slope = math.sqrt(Ls / (20.0 + Ls)) if "energy" in c.series else Ls / (20.0 + Ls)
@@ -51,9 +58,18 @@ def test_fig_5_30_slopes():
 
 
 def test_sensing_dip_grows_with_force_and_stand_by_current():
-    n6 = figures.get("5.6").compute(fast=True).notes
+    n6 = fast("5.6").notes
     dips = [n6[f"F_ex = {F:g} N: largest dip_V"] for F in (15.0, 20.0, 30.0, 50.0)]
     assert all(a < b for a, b in zip(dips, dips[1:]))
-    n8 = figures.get("5.8").compute(fast=True).notes
+    n8 = fast("5.8").notes
     dips8 = [v for k, v in n8.items() if k.endswith("largest dip_V")]
     assert all(a > b for a, b in zip(dips8, dips8[1:]))     # falling i_sb, falling dip
+
+
+def test_detection_trade_off():
+    d = fast("5.14")
+    for c in d.curves:
+        fa = c.y["false_alarms"]
+        assert fa[0] >= fa[-1] and fa[-1] == 0.0        # a higher threshold never adds false alarms
+        ok = np.isfinite(c.y["delay_after_onset"])
+        assert np.all(c.y["delay_after_onset"][ok] >= 0) and np.all(c.y["delay_after_onset"][ok] <= 0.005)

@@ -1,0 +1,22 @@
+"""Fig 5.16: the noise added to the sensing samples (SplitMix64 + Box-Muller, seed 0,
+200 mV, the middle level of Figs 5.14 and 5.17), the same numbers in the Python reference
+and the detector FMU."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..figure import Curve, FigureData, Panel
+from ..noise import normals
+from ._detection import NOISE_LEVELS, samples
+
+FIGURE = "5.16"
+TITLE = "Noise signal (seed 0)"
+
+
+def compute(fast: bool = False) -> FigureData:
+    t, v, det, onset = samples()
+    n = NOISE_LEVELS[1] * normals(0, 0, v.size)
+    return FigureData(FIGURE, TITLE, "time", "time (ms)", [Curve("noise", t, {"noise": n})],
+                      [Panel("noise", "noise (mV)", scale=1e3, xscale=1e3)],
+                      {"std_V": float(np.std(n)), "sigma_V": NOISE_LEVELS[1]})
