@@ -1,1 +1,15 @@
-"""selfsense.fem"""
+"""selfsense.fem: 2-D transient magnetodiffusion of the E-core lock (scikit-fem).
+
+Modules, one concept each: :mod:`~fem.geometry` (parametric half model),
+:mod:`~fem.mesh` (tagged tensor mesh, skin-depth check, meshio export),
+:mod:`~fem.materials` (linear and B-H materials, lamination), :mod:`~fem.assembly`
+(forms and the assembled problem), :mod:`~fem.build` (parameters -> problem),
+:mod:`~fem.statics` (L, co-energy, force), :mod:`~fem.timestep` (implicit Euler / BDF2,
+Newton), :mod:`~fem.transient` (field-circuit coupling), :mod:`~fem.slab` (1-D
+diffusion oracle), :mod:`~fem.fields` (XDMF/VTU and flux-line plots).
+
+This package never imports :mod:`cosim`.
+"""
+
+__all__ = ["errors", "geometry", "mesh", "materials", "assembly", "build", "statics",
+           "timestep", "transient"]

@@ -1,0 +1,80 @@
+"""From plain parameters to an assembled :class:`~fem.assembly.Problem`.
+
+:class:`MaterialSpec` names the core and armature materials and the armature's
+lamination; :func:`build_problem` checks the geometry, meshes it (refusing a mesh too
+coarse for the armature's skin depth) and assembles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .assembly import Problem, make_problem
+from .errors import MaterialError
+from .geometry import EcoreGeometry
+from .materials import LinearMaterial, bh_material, lamination_conductivity
+from .mesh import MeshSpec, build_mesh, skin_depth
+
+__all__ = ["MaterialSpec", "build_problem", "armature_material", "core_material"]
+
+
+@dataclass(frozen=True)
+class MaterialSpec:
+    """Materials of the lock.
+
+    Parameters
+    ----------
+    armature : {"laminated", "partial", "solid"}
+        Lamination of the armature plate.
+    partial_factor : float
+        Conductivity factor of a partially laminated armature (-).
+    core_model, armature_model : {"linear", "bh"}
+        Constant permeability or the B-H curve.
+    core_mu_r, armature_mu_r : float
+        Relative permeabilities of the linear models (-).
+    armature_sigma : float
+        Conductivity of the solid armature steel (S/m).
+    core_bh, armature_bh : str
+        Library B-H curves (see :mod:`fem.materials`).
+    """
+
+    armature: str = "solid"
+    partial_factor: float = 0.1
+    core_model: str = "linear"
+    armature_model: str = "linear"
+    core_mu_r: float = 680.0
+    armature_mu_r: float = 1000.0
+    armature_sigma: float = 7.0e6
+    core_bh: str = "M940-100A"
+    armature_bh: str = "1010"
+
+    def __post_init__(self):
+        for k in ("core_model", "armature_model"):
+            if getattr(self, k) not in ("linear", "bh"):
+                raise MaterialError(f"materials.{k} = {getattr(self, k)!r}: expected 'linear' "
+                                    "or 'bh'", k, getattr(self, k))
+        lamination_conductivity(1.0, self.armature, self.partial_factor)
+
+
+def armature_material(ms: MaterialSpec):
+    sigma = lamination_conductivity(ms.armature_sigma, ms.armature, ms.partial_factor)
+    if ms.armature_model == "bh":
+        return bh_material(ms.armature_bh, sigma)
+    return LinearMaterial("armature steel", ms.armature_mu_r, sigma)
+
+
+def core_material(ms: MaterialSpec):
+    # laminated core: eddy currents across the sheets neglected (sigma_eff = 0)
+    if ms.core_model == "bh":
+        return bh_material(ms.core_bh, 0.0)
+    return LinearMaterial("laminated core", ms.core_mu_r, 0.0)
+
+
+def build_problem(geom: EcoreGeometry, N: float, ms: MaterialSpec = MaterialSpec(),
+                  spec: MeshSpec = MeshSpec()) -> Problem:
+    """Mesh and assemble the lock of ``geom`` with ``N`` turns."""
+    arm = armature_material(ms)
+    mu = ms.armature_mu_r if ms.armature_model == "linear" else arm.mu_r_initial
+    delta = skin_depth(mu, arm.sigma, spec.skin_time)
+    tm = build_mesh(geom, spec, delta)
+    return make_problem(tm, N, core_material(ms), arm)

@@ -1,0 +1,110 @@
+"""Magnetostatics: flux linkage, inductance, co-energy and force at a fixed current.
+
+Force two ways:
+
+* virtual work: ``f_m = -dW_co/dg`` at constant current, by a central difference of
+  the co-energy ``W_co = i psi - W`` over two meshes whose gap band differs by
+  ``+-dg`` (same topology, only the band rows move);
+* eggshell (a volume-averaged Maxwell stress): ``F = -k int_shell T . grad xi`` with
+  ``xi = 1`` on the armature nodes and 0 elsewhere, so the shell is the single layer of
+  air elements around the armature, ``T = nu0 (B B - |B|^2 I / 2)``.
+
+``f_m > 0`` is the attraction (the armature pulled towards the pole face).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .assembly import Problem
+from .materials import MU0
+
+__all__ = ["StaticResult", "solve_static", "eggshell_force", "NewtonError"]
+
+
+class NewtonError(ArithmeticError):
+    """Newton's method did not converge."""
+
+
+@dataclass
+class StaticResult:
+    """One magnetostatic solution.
+
+    Attributes
+    ----------
+    i : float
+        Coil current (A).
+    A : ndarray
+        Nodal A_z (Wb/m).
+    psi : float
+        Flux linkage (Wb).
+    L : float
+        Secant inductance psi / i (H).
+    W : float
+        Magnetic energy (J).
+    W_co : float
+        Co-energy ``i psi - W`` (J).
+    f_egg : float
+        Eggshell force on the armature (N, > 0 attraction).
+    newton_iterations : int
+    """
+
+    i: float
+    A: np.ndarray
+    psi: float
+    L: float
+    W: float
+    W_co: float
+    f_egg: float
+    newton_iterations: int
+
+
+def _solve_free(P: Problem, mat, rhs):
+    from scipy.sparse.linalg import spsolve
+
+    f = P.free
+    x = np.zeros(P.ndof)
+    x[f] = spsolve(mat[f][:, f].tocsc(), rhs[f])
+    return x
+
+
+def solve_static(P: Problem, i: float, tol: float = 1e-10, maxit: int = 40,
+                 A0=None) -> StaticResult:
+    """Solve ``K(A) A = c i`` (Newton for a nonlinear material)."""
+    rhs = P.c * i
+    A = _solve_free(P, P.stiffness(A0), rhs) if A0 is None or not P.nonlinear else A0.copy()
+    it = 0
+    if P.nonlinear:
+        f = P.free
+        r0 = np.linalg.norm(rhs[f]) + 1e-300
+        for it in range(1, maxit + 1):
+            r = P.stiffness(A) @ A - rhs
+            if np.linalg.norm(r[f]) <= tol * r0:
+                break
+            A = A - _solve_free(P, P.tangent(A), r)
+        else:
+            raise NewtonError(f"static Newton did not converge in {maxit} iterations at i = {i} A")
+    psi = P.psi(A)
+    W = P.energy(A)
+    return StaticResult(i, A, psi, psi / i if i else float("nan"), W, i * psi - W,
+                        eggshell_force(P, A), it)
+
+
+def eggshell_force(P: Problem, A) -> float:
+    """Attraction on the armature by the eggshell Maxwell-stress integral (N)."""
+    from skfem import Functional, asm
+
+    tm = P.tm
+    xi = np.zeros(P.ndof)
+    xi[np.unique(tm.mesh.t[:, tm.elements("armature")])] = 1.0
+    b = P.basis.interpolate(A).grad
+    Bx, By = b[1], -b[0]
+    gx = P.basis.interpolate(xi).grad
+    nu0 = 1 / MU0
+    # force on the armature in +Y: F_y = -int (T_yx dxi/dx + T_yy dxi/dy)
+    Tyx = nu0 * By * Bx
+    Tyy = nu0 * 0.5 * (By ** 2 - Bx ** 2)
+    dens = -(Tyx * gx[0] + Tyy * gx[1])
+    return float(P.k * asm(Functional(lambda w: w["d"]), P.basis, d=dens))

@@ -1,0 +1,106 @@
+"""Implicit time stepping of ``Mx du/dt + G(u) = f(t)`` (a linear-in-time DAE).
+
+``Mx`` may be singular (non-conducting regions, algebraic circuit rows). Schemes:
+implicit Euler (order 1) and BDF2 (order 2, started by one implicit-Euler step).
+Linear ``G(u) = Kx u``: the matrix ``alpha Mx + Kx`` is factorised once per ``alpha``
+(one for the start step, one for all BDF2 steps) and reused. Nonlinear ``G``: Newton
+with the Jacobian ``alpha Mx + dG/du``.
+
+Time is ``t = t0 + n h`` (integer step count).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["Stepper", "SCHEMES"]
+
+SCHEMES = ("euler", "bdf2")
+
+
+@dataclass
+class Stepper:
+    """Advance ``Mx du/dt + G(u) = f(t)``.
+
+    Parameters
+    ----------
+    Mx : sparse matrix
+    f : callable
+        ``f(t) -> ndarray``, the load at time ``t``.
+    Kx : sparse matrix, optional
+        ``G(u) = Kx u`` (linear problem).
+    G, J : callable, optional
+        Nonlinear ``G(u)`` and its Jacobian ``J(u)`` (sparse).
+    scheme : {"euler", "bdf2"}
+    newton_tol : float
+        Relative residual of Newton (-).
+    """
+
+    Mx: object
+    f: Callable
+    Kx: object = None
+    G: Callable | None = None
+    J: Callable | None = None
+    scheme: str = "bdf2"
+    newton_tol: float = 1e-9
+    newton_maxit: int = 30
+
+    def __post_init__(self):
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"scheme {self.scheme!r}: expected one of {SCHEMES}")
+        self._lu = {}
+        self.factorizations = 0
+        self.newton_iterations = 0
+
+    def _coeffs(self, n_done: int, h: float):
+        """(alpha, beta-weights) of du/dt ~ alpha u_{n+1} - (w1 u_n + w2 u_{n-1})."""
+        if self.scheme == "euler" or n_done == 0:
+            return 1.0 / h, (1.0 / h, 0.0)
+        return 1.5 / h, (2.0 / h, -0.5 / h)
+
+    def _factor(self, alpha):
+        from scipy.sparse.linalg import splu
+
+        key = round(alpha, 12)
+        if key not in self._lu:
+            self._lu[key] = splu((alpha * self.Mx + self.Kx).tocsc())
+            self.factorizations += 1
+        return self._lu[key]
+
+    def run(self, u0, h: float, n_steps: int, t0: float = 0.0, callback=None):
+        """Take ``n_steps`` steps of size ``h`` from ``u0`` at ``t0``.
+
+        ``callback(n, t, u, udot)`` is called after every step (``udot`` is the scheme's
+        discrete derivative). Returns the final ``u``.
+        """
+        from scipy.sparse.linalg import splu
+
+        u_prev, u = None, np.array(u0, float)
+        for n in range(n_steps):
+            t = t0 + (n + 1) * h
+            alpha, (w1, w2) = self._coeffs(n, h)
+            hist = w1 * u + (w2 * u_prev if w2 else 0.0)
+            b = self.f(t) + self.Mx @ hist
+            if self.Kx is not None:
+                u_new = self._factor(alpha).solve(b)
+            else:
+                u_new = u.copy()
+                r0 = np.linalg.norm(b) + 1e-300
+                for it in range(self.newton_maxit):
+                    r = alpha * (self.Mx @ u_new) + self.G(u_new) - b
+                    if np.linalg.norm(r) <= self.newton_tol * r0:
+                        break
+                    lu = splu((alpha * self.Mx + self.J(u_new)).tocsc())
+                    self.factorizations += 1
+                    u_new = u_new - lu.solve(r)
+                    self.newton_iterations += 1
+                else:
+                    raise ArithmeticError(f"Newton did not converge at t = {t:g} s")
+            udot = alpha * u_new - hist
+            u_prev, u = u, u_new
+            if callback is not None:
+                callback(n + 1, t, u, udot)
+        return u

@@ -1,0 +1,157 @@
+"""Transient magnetodiffusion coupled to the voltage-driven coil, armature fixed.
+
+Unknowns ``u = (A_free, i)``, solved monolithically::
+
+    M dA/dt + K(A) A - c i          = 0                 (field, per unit depth)
+    k c^T dA/dt + (R_c + R_th) i    = V_th(t)           (coil: V_sens = R_c i + dpsi/dt)
+
+with ``psi = k c^T A`` and the Thevenin drive ``V_sens = V_th - R_th i`` (stand-by:
+``V_th = V_sup``, ``R_th = Z_x``).
+
+Energy bookkeeping per step (``Adot`` the scheme's discrete derivative): the terminal
+power ``V_sens i = R_c i^2 + i dpsi/dt`` and ``i k c^T Adot = P_eddy + k Adot^T K A``; the
+last term integrates to the change of magnetic energy up to the scheme's numerical
+dissipation (O(h) for Euler, smaller for BDF2), which is reported as ``E_numerical``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .assembly import Problem
+from .statics import eggshell_force, solve_static
+from .timestep import Stepper
+
+__all__ = ["TransientResult", "run_transient"]
+
+
+@dataclass
+class TransientResult:
+    """Time series of a transient (full-model quantities, SI units).
+
+    ``columns`` has ``i, V_sens, psi, phi, f_m, P_eddy, W_mag, P_ohm`` (A, V, Wb, Wb, N,
+    W, J, W); ``snapshots`` maps step index -> (t, A, dA/dt) for the field output.
+    """
+
+    time: np.ndarray
+    columns: dict
+    snapshots: dict = field(default_factory=dict)
+    factorizations: int = 0
+    newton_iterations: int = 0
+
+    def energy_balance(self) -> dict:
+        """Integrated energies (J): input at the coil terminals, ohmic, eddy, change of
+        magnetic energy, and the relative mismatch ``(in - out) / in``."""
+        c, t = self.columns, self.time
+        h = np.diff(t)
+        # right-point rule: the implicit schemes satisfy their identities at t_{n+1}
+        E_in = float(np.sum(h * (c["V_sens"] * c["i"])[1:]))
+        E_ohm = float(np.sum(h * c["P_ohm"][1:]))
+        E_eddy = float(np.sum(h * c["P_eddy"][1:]))
+        dW = float(c["W_mag"][-1] - c["W_mag"][0])
+        return {"E_in": E_in, "E_ohm": E_ohm, "E_eddy": E_eddy, "dW_mag": dW,
+                "rel_mismatch": (E_in - E_ohm - E_eddy - dW) / E_in if E_in else 0.0}
+
+
+def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float, R_th: float,
+                  h: float, n_steps: int, scheme: str = "bdf2", initial: str = "zero",
+                  i0: float | None = None, snapshot_every: int = 0,
+                  force: bool = True) -> TransientResult:
+    """Step the coupled field-circuit problem.
+
+    Parameters
+    ----------
+    P : Problem
+    V_th : callable
+        Thevenin source voltage ``V_th(t)`` (V).
+    R_c, R_th : float
+        Coil resistance and source resistance (ohm).
+    h : float
+        Time step (s).
+    n_steps : int
+    scheme : {"euler", "bdf2"}
+    initial : {"zero", "standby"}
+        Start from A = 0, i = 0, or from the static state at ``i0`` (default
+        ``V_th(0) / (R_c + R_th)``).
+    snapshot_every : int
+        Keep the field every so many steps (0: only the first and last).
+    force : bool
+        Compute the eggshell force every step.
+    """
+    import scipy.sparse as sp
+
+    f = P.free
+    nf = f.size
+    R = R_c + R_th
+    M_ff = P.M[f][:, f]
+    c_f = P.c[f]
+    Mx = sp.bmat([[M_ff, None], [sp.csr_matrix(P.k * c_f[None, :]), None]], format="csr")
+    Mx.resize((nf + 1, nf + 1))
+    col = sp.csr_matrix(-c_f[:, None])
+
+    def load(t):
+        b = np.zeros(nf + 1)
+        b[-1] = V_th(t)
+        return b
+
+    A_full = np.zeros(P.ndof)
+
+    def full(u):
+        A_full[f] = u[:nf]
+        return A_full.copy()
+
+    if P.nonlinear:
+        def G(u):
+            A = full(u)
+            r = np.empty(nf + 1)
+            r[:nf] = (P.stiffness(A) @ A)[f] - c_f * u[-1]
+            r[-1] = R * u[-1]
+            return r
+
+        def J(u):
+            Kt = P.tangent(full(u))[f][:, f]
+            return sp.bmat([[Kt, col], [None, sp.csr_matrix([[R]])]], format="csr")
+
+        stepper = Stepper(Mx, load, G=G, J=J, scheme=scheme)
+    else:
+        K_ff = P.stiffness()[f][:, f]
+        Kx = sp.bmat([[K_ff, col], [None, sp.csr_matrix([[R]])]], format="csr")
+        stepper = Stepper(Mx, load, Kx=Kx, scheme=scheme)
+
+    u0 = np.zeros(nf + 1)
+    if initial == "standby":
+        i_s = V_th(0.0) / R if i0 is None else i0
+        st = solve_static(P, i_s)
+        u0[:nf], u0[-1] = st.A[f], i_s
+    elif initial != "zero":
+        raise ValueError(f"initial {initial!r}: expected 'zero' or 'standby'")
+
+    names = ("i", "V_sens", "psi", "phi", "f_m", "P_eddy", "W_mag", "P_ohm")
+    cols = {k: np.zeros(n_steps + 1) for k in names}
+    time = np.zeros(n_steps + 1)
+    snaps = {}
+
+    def record(n, t, u, udot):
+        A = full(u)
+        Ad = full(udot)
+        i = u[-1]
+        time[n] = t
+        psi = P.psi(A)
+        cols["i"][n] = i
+        cols["V_sens"][n] = V_th(t) - R_th * i
+        cols["psi"][n] = psi
+        cols["phi"][n] = psi / P.N
+        cols["f_m"][n] = eggshell_force(P, A) if force else np.nan
+        cols["P_eddy"][n] = P.eddy_power(Ad)
+        cols["W_mag"][n] = P.energy(A)
+        cols["P_ohm"][n] = R_c * i * i
+        if n == 0 or n == n_steps or (snapshot_every and n % snapshot_every == 0):
+            snaps[n] = (t, A, Ad)
+
+    record(0, 0.0, u0, np.zeros_like(u0))
+    cols["V_sens"][0] = V_th(0.0) - R_th * u0[-1]
+    stepper.run(u0, h, n_steps, 0.0, record)
+    return TransientResult(time, cols, snaps, stepper.factorizations, stepper.newton_iterations)
