@@ -123,9 +123,10 @@ class EcoreGeometry:
                                     f.name, v)
             if f.name in positive and v <= 0:
                 raise GeometryError(f"geometry.{f.name} = {v!r}: must be > 0 (m)", f.name, v)
-            if f.name not in positive and v < 0:
+            if f.name not in positive and f.name != "coil_clearance" and v < 0:
                 raise GeometryError(f"geometry.{f.name} = {v!r}: must be >= 0 (m)", f.name, v)
-        if 2 * self.coil_clearance >= min(self.w_window, self.h_window):
+        if self.coil_clearance >= 0 and 2 * self.coil_clearance >= min(self.w_window,
+                                                                        self.h_window):
             raise GeometryError(
                 f"geometry.coil_clearance = {self.coil_clearance!r}: the coil would vanish or "
                 f"overlap the legs; must be < {min(self.w_window, self.h_window) / 2:g} m "

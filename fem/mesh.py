@@ -201,7 +201,9 @@ def build_mesh(geom: EcoreGeometry, spec: MeshSpec = MeshSpec(),
     yb_low = [(box.y0, ha), (arm.y0, hs), (arm.y1, hs)]
     ys_low = _axis(yb_low, [ha, hc], gr)
     ys_gap = np.linspace(-gap, 0.0, spec.n_gap + 1)
-    h0 = max(min(hc / 2, 4 * gap), hs)  # size just above the pole face
+    # size just above the pole face: from the residual gap x0 only, so the mesh topology
+    # does not depend on the opening x (virtual work, motion)
+    h0 = max(min(hc / 2, 4 * g.x0), hs)
     yb_up = [(0.0, h0), (g.coil.y0, hc), (g.coil.y1, hc), (g.h_window, hc), (g.y_top, hc),
              (box.y1, ha)]
     ys_up = _axis(yb_up, [hc] * 4 + [ha], gr)

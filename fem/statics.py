@@ -6,8 +6,8 @@ Force two ways:
   the co-energy ``W_co = i psi - W`` over two meshes whose gap band differs by
   ``+-dg`` (same topology, only the band rows move);
 * eggshell (a volume-averaged Maxwell stress): ``F = -k int_shell T . grad xi`` with
-  ``xi = 1`` on the armature nodes and 0 elsewhere, so the shell is the single layer of
-  air elements around the armature, ``T = nu0 (B B - |B|^2 I / 2)``.
+  ``xi`` = 1 on the armature, falling to 0 across the gap band and over a layer of air
+  beside and below it (:func:`shell_function`), ``T = nu0 (B B - |B|^2 I / 2)``.
 
 ``f_m > 0`` is the attraction (the armature pulled towards the pole face).
 """
@@ -21,7 +21,7 @@ import numpy as np
 from .assembly import Problem
 from .materials import MU0
 
-__all__ = ["StaticResult", "solve_static", "eggshell_force", "NewtonError"]
+__all__ = ["StaticResult", "solve_static", "eggshell_force", "shell_function", "NewtonError"]
 
 
 class NewtonError(ArithmeticError):
@@ -70,7 +70,7 @@ def _solve_free(P: Problem, mat, rhs):
     return x
 
 
-def solve_static(P: Problem, i: float, tol: float = 1e-10, maxit: int = 40,
+def solve_static(P: Problem, i: float, tol: float = 1e-8, maxit: int = 40,
                  A0=None) -> StaticResult:
     """Solve ``K(A) A = c i`` (Newton for a nonlinear material)."""
     rhs = P.c * i
@@ -92,13 +92,29 @@ def solve_static(P: Problem, i: float, tol: float = 1e-10, maxit: int = 40,
                         eggshell_force(P, A), it)
 
 
-def eggshell_force(P: Problem, A) -> float:
+def shell_function(P: Problem, width: float | None = None) -> np.ndarray:
+    """Nodal eggshell function: 1 on the armature, 0 on the core and far air.
+
+    Above the armature it falls linearly across the gap band (to 0 at the pole face);
+    beside and below it falls linearly over ``width`` (default: the armature thickness
+    or half the air margin, whichever is smaller). Its support outside the armature is
+    air only.
+    """
+    g = P.tm.geometry
+    arm = g.armature
+    d = width or min(g.armature_thickness, g.air_margin / 2)
+    X, Y = P.tm.mesh.p
+    fx = np.clip(1 - (X - arm.x1) / d, 0, 1)
+    fy = np.where(Y > arm.y1, np.clip(1 - (Y - arm.y1) / g.gap, 0, 1),
+                  np.where(Y < arm.y0, np.clip(1 - (arm.y0 - Y) / d, 0, 1), 1.0))
+    return fx * fy
+
+
+def eggshell_force(P: Problem, A, width: float | None = None) -> float:
     """Attraction on the armature by the eggshell Maxwell-stress integral (N)."""
     from skfem import Functional, asm
 
-    tm = P.tm
-    xi = np.zeros(P.ndof)
-    xi[np.unique(tm.mesh.t[:, tm.elements("armature")])] = 1.0
+    xi = shell_function(P, width)
     b = P.basis.interpolate(A).grad
     Bx, By = b[1], -b[0]
     gx = P.basis.interpolate(xi).grad

@@ -45,7 +45,7 @@ class Stepper:
     G: Callable | None = None
     J: Callable | None = None
     scheme: str = "bdf2"
-    newton_tol: float = 1e-9
+    newton_tol: float = 1e-8
     newton_maxit: int = 30
 
     def __post_init__(self):
