@@ -99,7 +99,7 @@ def graded_points(a: float, b: float, h_a: float, h_b: float, h_max: float,
     Examples
     --------
     >>> p = graded_points(0.0, 1.0, 0.1, 0.1, 0.1, 0.3)
-    >>> len(p), p[0], p[-1]
+    >>> len(p), float(p[0]), float(p[-1])
     (11, 0.0, 1.0)
     """
     if b <= a:

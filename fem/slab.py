@@ -32,7 +32,7 @@ def slab_B(X, t, a=1.0, mu=1.0, sigma=1.0, B0=1.0, terms=400):
 
     Examples
     --------
-    >>> round(float(slab_B(1.0, 0.05)), 6)   # the surface value is B0
+    >>> round(float(slab_B(1.0, 0.05)[0]), 6)   # the surface value is B0
     1.0
     """
     n = np.arange(terms)[:, None]

@@ -30,8 +30,10 @@ class Stepper:
     Mx : sparse matrix
     f : callable
         ``f(t) -> ndarray``, the load at time ``t``.
-    Kx : sparse matrix, optional
-        ``G(u) = Kx u`` (linear problem).
+    Kx : sparse matrix or callable, optional
+        ``G(u) = Kx u`` (linear problem); a callable ``Kx(t) -> (key, matrix)`` for a
+        piecewise-constant matrix (e.g. a circuit switching resistance): factorisations
+        are cached per ``(alpha, key)``.
     G, J : callable, optional
         Nonlinear ``G(u)`` and its Jacobian ``J(u)`` (sparse).
     scheme : {"euler", "bdf2"}
@@ -61,12 +63,16 @@ class Stepper:
             return 1.0 / h, (1.0 / h, 0.0)
         return 1.5 / h, (2.0 / h, -0.5 / h)
 
-    def _factor(self, alpha):
+    def _factor(self, alpha, t):
         from scipy.sparse.linalg import splu
 
-        key = round(alpha, 12)
+        if callable(self.Kx):
+            kkey, K = self.Kx(t)
+        else:
+            kkey, K = None, self.Kx
+        key = (round(alpha, 12), kkey)
         if key not in self._lu:
-            self._lu[key] = splu((alpha * self.Mx + self.Kx).tocsc())
+            self._lu[key] = splu((alpha * self.Mx + K).tocsc())
             self.factorizations += 1
         return self._lu[key]
 
@@ -85,7 +91,7 @@ class Stepper:
             hist = w1 * u + (w2 * u_prev if w2 else 0.0)
             b = self.f(t) + self.Mx @ hist
             if self.Kx is not None:
-                u_new = self._factor(alpha).solve(b)
+                u_new = self._factor(alpha, t).solve(b)
             else:
                 u_new = u.copy()
                 r0 = np.linalg.norm(b) + 1e-300

@@ -56,8 +56,9 @@ class TransientResult:
                 "rel_mismatch": (E_in - E_ohm - E_eddy - dW) / E_in if E_in else 0.0}
 
 
-def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float, R_th: float,
-                  h: float, n_steps: int, scheme: str = "bdf2", initial: str = "zero",
+def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
+                  R_th: float | Callable[[float], float], h: float, n_steps: int,
+                  scheme: str = "bdf2", initial: str = "zero",
                   i0: float | None = None, snapshot_every: int = 0,
                   force: bool = True) -> TransientResult:
     """Step the coupled field-circuit problem.
@@ -67,8 +68,11 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float, R_th: 
     P : Problem
     V_th : callable
         Thevenin source voltage ``V_th(t)`` (V).
-    R_c, R_th : float
-        Coil resistance and source resistance (ohm).
+    R_c : float
+        Coil resistance (ohm).
+    R_th : float or callable
+        Source resistance (ohm), or a piecewise-constant ``R_th(t)`` (a switching
+        circuit: one factorisation per value, reused).
     h : float
         Time step (s).
     n_steps : int
@@ -85,7 +89,7 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float, R_th: 
 
     f = P.free
     nf = f.size
-    R = R_c + R_th
+    Rth = R_th if callable(R_th) else (lambda t, _r=float(R_th): _r)
     M_ff = P.M[f][:, f]
     c_f = P.c[f]
     Mx = sp.bmat([[M_ff, None], [sp.csr_matrix(P.k * c_f[None, :]), None]], format="csr")
@@ -98,6 +102,7 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float, R_th: 
         return b
 
     A_full = np.zeros(P.ndof)
+    now = [0.0]   # time of the step being solved (for R_th(t) inside Newton)
 
     def full(u):
         A_full[f] = u[:nf]
@@ -108,22 +113,31 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float, R_th: 
             A = full(u)
             r = np.empty(nf + 1)
             r[:nf] = (P.stiffness(A) @ A)[f] - c_f * u[-1]
-            r[-1] = R * u[-1]
+            r[-1] = (R_c + Rth(now[0])) * u[-1]
             return r
 
         def J(u):
             Kt = P.tangent(full(u))[f][:, f]
+            R = R_c + Rth(now[0])
             return sp.bmat([[Kt, col], [None, sp.csr_matrix([[R]])]], format="csr")
 
-        stepper = Stepper(Mx, load, G=G, J=J, scheme=scheme)
+        def load_nl(t):
+            now[0] = t
+            return load(t)
+
+        stepper = Stepper(Mx, load_nl, G=G, J=J, scheme=scheme)
     else:
         K_ff = P.stiffness()[f][:, f]
-        Kx = sp.bmat([[K_ff, col], [None, sp.csr_matrix([[R]])]], format="csr")
+
+        def Kx(t):
+            R = R_c + Rth(t)
+            return R, sp.bmat([[K_ff, col], [None, sp.csr_matrix([[R]])]], format="csr")
+
         stepper = Stepper(Mx, load, Kx=Kx, scheme=scheme)
 
     u0 = np.zeros(nf + 1)
     if initial == "standby":
-        i_s = V_th(0.0) / R if i0 is None else i0
+        i_s = V_th(0.0) / (R_c + Rth(0.0)) if i0 is None else i0
         st = solve_static(P, i_s)
         u0[:nf], u0[-1] = st.A[f], i_s
     elif initial != "zero":
@@ -141,7 +155,7 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float, R_th: 
         time[n] = t
         psi = P.psi(A)
         cols["i"][n] = i
-        cols["V_sens"][n] = V_th(t) - R_th * i
+        cols["V_sens"][n] = V_th(t) - Rth(t) * i
         cols["psi"][n] = psi
         cols["phi"][n] = psi / P.N
         cols["f_m"][n] = eggshell_force(P, A) if force else np.nan
@@ -152,6 +166,5 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float, R_th: 
             snaps[n] = (t, A, Ad)
 
     record(0, 0.0, u0, np.zeros_like(u0))
-    cols["V_sens"][0] = V_th(0.0) - R_th * u0[-1]
     stepper.run(u0, h, n_steps, 0.0, record)
     return TransientResult(time, cols, snaps, stepper.factorizations, stepper.newton_iterations)

@@ -1,0 +1,90 @@
+"""Field output: XDMF time series (ParaView) and flux-line pictures like Fig. 6.3.
+
+Point data ``A_z`` (Wb/m); cell data ``B`` (T, 3 components with B_z = 0), ``J_eddy``
+(eddy current density ``-sigma dA/dt``, A/m^2) and ``region`` (tags of
+:data:`fem.mesh.REGIONS`). The XDMF file is plain XML (no HDF5 needed).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .assembly import Problem
+
+__all__ = ["cell_fields", "write_xdmf_series", "plot_flux_lines"]
+
+
+def cell_fields(P: Problem, A, dA_dt) -> dict:
+    """Per-element B (T, shape (n, 3)) and eddy current density (A/m^2, shape (n,))."""
+    B = P.element_B(A)
+    dA = P.basis.interpolate(dA_dt).value.mean(axis=1)
+    return {"B": np.column_stack([B[0], B[1], np.zeros(B.shape[1])]),
+            "J_eddy": -P.element_sigma() * dA}
+
+
+def write_xdmf_series(path, P: Problem, snapshots: dict) -> Path:
+    """Write ``snapshots`` (step -> (t, A, dA/dt)) as an XDMF time series at ``path``."""
+    import meshio
+
+    path = Path(path)
+    pts = np.column_stack([P.tm.mesh.p.T, np.zeros(P.tm.mesh.p.shape[1])])
+    cells = [("quad", P.tm.mesh.t.T.astype(np.int64))]
+    with meshio.xdmf.TimeSeriesWriter(str(path), data_format="XML") as w:
+        w.write_points_cells(pts, cells)
+        for n in sorted(snapshots):
+            t, A, dA = snapshots[n]
+            cf = cell_fields(P, A, dA)
+            w.write_data(float(t), point_data={"A_z": np.asarray(A, float)},
+                         cell_data={"B": [cf["B"]], "J_eddy": [cf["J_eddy"]],
+                                    "region": [P.tm.region.astype(float)]})
+    return path
+
+
+def _outline(ax, g, sign):
+    import matplotlib.patches as mp
+
+    for b, col in ((g.centre_leg, "0.4"), (g.outer_leg, "0.4"), (g.back_iron, "0.4"),
+                   (g.coil, "tab:orange"), (g.armature, "tab:blue")):
+        x0, x1 = (b.x0, b.x1) if sign > 0 else (-b.x1, -b.x0)
+        ax.add_patch(mp.Rectangle((x0 * 1e3, b.y0 * 1e3), (x1 - x0) * 1e3,
+                                  (b.y1 - b.y0) * 1e3, fill=False, ec=col, lw=0.8))
+
+
+def plot_flux_lines(P: Problem, frames, n_lines: int = 12):
+    """Figure of flux lines (contours of A_z, mirrored to the full section) and |B|.
+
+    Parameters
+    ----------
+    frames : list of (title, A)
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.tri import Triangulation
+
+    tm, g = P.tm, P.tm.geometry
+    X, Y = tm.mesh.p
+    q = tm.mesh.t
+    tri = np.vstack([q[[0, 1, 2]].T, q[[0, 2, 3]].T])
+    amax = max(np.abs(A).max() for _, A in frames) or 1.0
+    bmax = max(np.hypot(*P.element_B(A)).max() for _, A in frames) or 1e-12
+    levels = np.linspace(-amax, amax, 2 * n_lines + 1)
+    fig, axes = plt.subplots(1, len(frames), figsize=(4.2 * len(frames), 4.2), squeeze=False)
+    for ax, (title, A) in zip(axes[0], frames):
+        Bm = np.hypot(*P.element_B(A))
+        for sign in (1, -1):   # A_z is odd in X: the mirror half has -A
+            T = Triangulation(sign * X * 1e3, Y * 1e3, tri)
+            ax.tripcolor(T, facecolors=np.concatenate([Bm, Bm]), cmap="magma_r",
+                         vmin=0, vmax=bmax, shading="flat")
+            ax.tricontour(T, sign * A, levels=levels, colors="k", linewidths=0.5,
+                          linestyles="solid")
+            _outline(ax, g, sign)
+        lim = g.x_armature + 0.3 * g.air_margin
+        ax.set_xlim(-lim * 1e3, lim * 1e3)
+        ax.set_ylim((g.armature.y0 - 0.2 * g.air_margin) * 1e3, (g.y_top + 0.2 * g.air_margin) * 1e3)
+        ax.set_aspect("equal")
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("X (mm)")
+    axes[0][0].set_ylabel("Y (mm)")
+    fig.tight_layout()
+    return fig
