@@ -1,0 +1,218 @@
+"""``selfsense fem run|static CASE.toml``: the 2-D FEM of the lock (armature fixed).
+
+``fem run`` steps the coupled field-circuit transient and writes ``results.csv``
+(``time, i, V_sens, psi, phi, x, v, f_m, P_eddy, W_mag, P_ohm``), ``summary.json``
+(energy balance, DOFs, timings), ``fields.xdmf`` (A_z, B, J_eddy, region; ParaView),
+``mesh.vtu``, ``flux_lines.png`` (like Fig. 6.3) and ``transient.png``.
+``fem static`` writes ``static.csv`` (L(x, i), F(x, i), eggshell and virtual work,
+the lumped model beside), ``summary.json`` and ``static.png``.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["register", "run", "static"]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("fem", help="2-D FEM of the E-core lock (scikit-fem)", description=__doc__)
+    fsub = p.add_subparsers(dest="fem_command", metavar="{run,static}")
+    r = fsub.add_parser("run", help="transient with the armature fixed",
+                        description="Coupled field-circuit transient (armature fixed).")
+    r.add_argument("case", help="FEM case TOML (e.g. data/fem/cases/default.toml)")
+    r.add_argument("--out", default="build/fem/run", help="output folder (default build/fem/run)")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a case key, e.g. --set materials.armature=laminated")
+    r.set_defaults(func=run)
+    s = fsub.add_parser("static", help="tables of L(x, i) and F(x, i)",
+                        description="Magnetostatic tables of inductance and force.")
+    s.add_argument("case", help="FEM case TOML")
+    s.add_argument("--out", default="build/fem/static", help="output folder")
+    s.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a case key")
+    s.set_defaults(func=static)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def _drive(case):
+    c, s = case["circuit"], case["solver"]
+    t_act, V_sup, Z_x = s["t_activate"], c["V_sup"], c["Z_x"]
+    if t_act < 0 or c["activation"] == "none":
+        return (lambda t: V_sup), (lambda t: Z_x)
+    V_up, R_on = c["V_up"], c["R_on"]
+    return (lambda t: V_up if t > t_act + 1e-12 else V_sup), \
+        (lambda t: R_on if t > t_act + 1e-12 else Z_x)
+
+
+def run(args) -> int:
+    from fem.fields import plot_flux_lines, write_xdmf_series
+    from fem.mesh import to_meshio
+    from fem.statics import solve_static
+    from fem.transient import run_transient
+
+    from ..fem_case import build, load_case
+    from ..results import atomic_path, save_figure, write_results, write_summary
+
+    case = load_case(args.case, args.set)
+    fi, P = build(case)
+    out = Path(args.out)
+    r, s, coil = case["run"], case["solver"], case["coil"]
+    h = s["step"]
+    n = int(round(r["stop_time"] / h))
+    every = int(round(r["output_interval"] / h))
+    snap = s["snapshot_interval"] or r["stop_time"] / 10
+    V_th, R_th = _drive(case)
+    i_sb = case["circuit"]["V_sup"] / (coil["R_c"] + case["circuit"]["Z_x"])
+    L0 = solve_static(P, i_sb).L
+    t0 = _time.perf_counter()
+    res = run_transient(P, V_th, coil["R_c"], R_th, h, n, scheme=s["scheme"],
+                        initial=r["initial"], snapshot_every=max(1, int(round(snap / h))))
+    wall = _time.perf_counter() - t0
+    eb = res.energy_balance()
+    cols = res.columns
+    k = np.arange(0, n + 1, every)
+    g = fi.geometry
+    table = {"i": cols["i"][k], "V_sens": cols["V_sens"][k], "psi": cols["psi"][k],
+             "phi": cols["phi"][k], "x": np.full(k.size, g.x), "v": np.zeros(k.size),
+             "f_m": cols["f_m"][k], "P_eddy": cols["P_eddy"][k], "W_mag": cols["W_mag"][k],
+             "P_ohm": cols["P_ohm"][k]}
+    out.mkdir(parents=True, exist_ok=True)
+    write_results(out / "results.csv", res.time[k], table)
+    with atomic_path(out / "fields.xdmf") as tmp:
+        write_xdmf_series(tmp.with_suffix(".xdmf"), P, res.snapshots)
+        tmp.with_suffix(".xdmf").replace(tmp)
+    with atomic_path(out / "mesh.vtu") as tmp:
+        to_meshio(P.tm).write(tmp, file_format="vtu")
+    picks = sorted(res.snapshots)
+    sel = [picks[0], picks[len(picks) // 2], picks[-1]]
+    frames = [(f"t = {res.snapshots[j][0] * 1e3:.2f} ms, i = {cols['i'][j] * 1e3:.1f} mA",
+               res.snapshots[j][1]) for j in sel]
+    save_figure(plot_flux_lines(P, frames), out / "flux_lines.png")
+    save_figure(_transient_figure(res, L0), out / "transient.png")
+    summary = {
+        "armature": fi.materials.armature, "x": g.x, "x0": g.x0, "ndof": P.ndof + 1,
+        "n_steps": n, "step": h, "scheme": s["scheme"], "wall_time_s": wall,
+        "time_per_step_s": wall / n, "factorizations": res.factorizations,
+        "newton_iterations": res.newton_iterations,
+        "L_static_standby_H": L0, "tau_static_s": L0 / (coil["R_c"] + case["circuit"]["Z_x"]),
+        "i_final_A": float(cols["i"][-1]), "psi_final_Wb": float(cols["psi"][-1]),
+        "f_m_final_N": float(cols["f_m"][-1]), "armature_mass_kg": g.armature_mass,
+        "A_eq_m2": g.A_eq, **{f"energy_{a}": b for a, b in eb.items()},
+        "energy_balance_ok": abs(eb["rel_mismatch"]) < 0.01,
+        "note": "armature fixed (issue 5): [load] is read but not applied",
+    }
+    write_summary(out / "summary.json", summary)
+    print(f"fem run: {n} steps, {P.ndof + 1} unknowns, {wall:.2f} s "
+          f"({wall / n * 1e3:.2f} ms/step); energy mismatch {eb['rel_mismatch'] * 100:.3f} %")
+    print(f"    results: {out / 'results.csv'}")
+    return 0
+
+
+def _transient_figure(res, L0):
+    import matplotlib.pyplot as plt
+
+    c, t = res.columns, res.time * 1e3
+    fig, ax = plt.subplots(3, 1, figsize=(6.4, 7.0), sharex=True)
+    ax[0].plot(t, c["i"] * 1e3)
+    ax[0].set_ylabel("i (mA)")
+    ax[1].plot(t, c["psi"], label="psi (FEM)")
+    ax[1].plot(t, L0 * c["i"], "--", label="L(x) i (static L, no eddy)")
+    ax[1].set_ylabel("psi (Wb)")
+    ax[1].legend(fontsize=8)
+    ax[2].plot(t, c["P_eddy"], label="P_eddy (W)")
+    ax[2].plot(t, c["P_ohm"], label="R_c i^2 (W)")
+    ax[2].set_ylabel("power (W)")
+    ax[2].set_xlabel("t (ms)")
+    ax[2].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def static(args) -> int:
+    from dataclasses import replace
+
+    from fem.assembly import make_problem
+    from fem.materials import MU0
+    from fem.mesh import build_mesh
+    from fem.statics import solve_static
+
+    from ..fem_case import build, load_case
+    from ..results import atomic_path, save_figure, write_summary
+
+    case = load_case(args.case, args.set)
+    fi, P0 = build(case)
+    coil = case["coil"]
+    st = case["static"]
+    out = Path(args.out)
+    N, A_eq, l = coil["N"], coil["A_eq"], coil["l"]
+    dg = 1e-7
+
+    def problem(x):
+        g = replace(fi.geometry, x=x)
+        return make_problem(build_mesh(g, fi.mesh), N, fi.core, fi.armature)
+
+    rows, t0, n_solves = [], _time.perf_counter(), 0
+    for x in st["openings"]:
+        P = problem(x)
+        Pp, Pm = (problem(x + dg), problem(max(x - dg, 0.0))) if st["virtual_work"] else (None, None)
+        for i in st["currents"]:
+            r = solve_static(P, i)
+            n_solves += 1
+            f_vw = float("nan")
+            if Pp is not None:
+                wp, wm = solve_static(Pp, i).W_co, solve_static(Pm, i).W_co
+                f_vw = -(wp - wm) / (x + dg - max(x - dg, 0.0))
+                n_solves += 2
+            gap = x + fi.geometry.x0
+            L_l = MU0 * N ** 2 * A_eq / (l + gap)
+            rows.append([x, i, r.L, r.psi, r.W_co, r.f_egg, f_vw, L_l, 0.5 * L_l / (l + gap) * i * i,
+                         MU0 * N ** 2 * A_eq / r.L - gap])
+    wall = _time.perf_counter() - t0
+    rows = np.array(rows)
+    header = "x,i,L,psi,W_co,f_m,f_m_virtual_work,L_lumped,f_m_lumped,l_eff"
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out / "static.csv") as tmp:
+        np.savetxt(tmp, rows, delimiter=",", header=header, comments="", fmt="%.8g")
+    save_figure(_static_figure(rows, st["currents"]), out / "static.png")
+    i_sb = case["circuit"]["V_sup"] / (coil["R_c"] + case["circuit"]["Z_x"])
+    r_sb = solve_static(P0, i_sb)
+    vw = rows[:, 6]
+    summary = {"ndof": P0.ndof, "static_solves": n_solves, "wall_time_s": wall,
+               "time_per_solve_s": wall / n_solves, "x0": fi.geometry.x0,
+               "i_standby_A": i_sb, "L_standby_x_H": r_sb.L, "f_m_standby_x_N": r_sb.f_egg,
+               "l_eff_smallest_opening_m": float(rows[0, -1]),
+               "max_rel_diff_eggshell_vs_virtual_work":
+                   float(np.nanmax(abs(rows[:, 5] / vw - 1))) if np.isfinite(vw).any() else None}
+    write_summary(out / "summary.json", summary)
+    print(f"fem static: {len(rows)} table rows, {P0.ndof} DOFs, {wall:.2f} s")
+    print(f"    stand-by i = {i_sb * 1e3:.2f} mA at x = {fi.geometry.x:g} m: L = {r_sb.L:.3f} H, "
+          f"f_m = {r_sb.f_egg:.2f} N; l_eff = {rows[0, -1]:.4g} m")
+    print(f"    table: {out / 'static.csv'}")
+    return 0
+
+
+def _static_figure(rows, currents):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    i0 = currents[0]
+    m = rows[:, 1] == i0
+    x = rows[m, 0] + 1e-7
+    ax[0].loglog(x * 1e3, rows[m, 2], "o-", label="FEM")
+    ax[0].loglog(x * 1e3, rows[m, 7], "--", label="lumped mu0 N^2 A_eq/(l + x0 + x)")
+    ax[0].set_xlabel("opening x (mm)")
+    ax[0].set_ylabel(f"L at i = {i0 * 1e3:.1f} mA (H)")
+    ax[0].legend(fontsize=8)
+    for i in currents:
+        m = rows[:, 1] == i
+        ax[1].loglog(rows[m, 0] * 1e3 + 1e-4, rows[m, 5], "o-", label=f"FEM {i * 1e3:.1f} mA")
+        ax[1].loglog(rows[m, 0] * 1e3 + 1e-4, rows[m, 8], ":", color=ax[1].lines[-1].get_color())
+    ax[1].set_xlabel("opening x (mm)")
+    ax[1].set_ylabel("f_m (N); dotted: lumped")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
