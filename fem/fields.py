@@ -19,7 +19,7 @@ __all__ = ["cell_fields", "write_xdmf_series", "plot_flux_lines"]
 def cell_fields(P: Problem, A, dA_dt) -> dict:
     """Per-element B (T, shape (n, 3)) and eddy current density (A/m^2, shape (n,))."""
     B = P.element_B(A)
-    dA = P.basis.interpolate(dA_dt).value.mean(axis=1)
+    dA = np.asarray(P.basis.interpolate(dA_dt)).mean(axis=1)
     return {"B": np.column_stack([B[0], B[1], np.zeros(B.shape[1])]),
             "J_eddy": -P.element_sigma() * dA}
 

@@ -1,0 +1,75 @@
+"""``selfsense fem run|static``: outputs, and bad input refused before anything is solved."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosim.results import read_results
+
+REPO = Path(__file__).resolve().parents[2]
+CASE = REPO / "data" / "fem" / "cases" / "default.toml"
+FAST = ["--set", "mesh.h_core=2e-3", "--set", "mesh.h_air=1.6e-2", "--set", "mesh.h_skin=1.5e-4"]
+
+
+def test_run_writes_results_fields_and_figures(cli, tmp_path):
+    out = tmp_path / "run"
+    code, text, err = cli("fem", "run", CASE, "--out", out, *FAST, "--set", "run.stop_time=0.02",
+                          "--set", "run.output_interval=1e-3", "--set", "solver.step=5e-4",
+                          "--set", "solver.snapshot_interval=5e-3")
+    assert code == 0, err
+    res = read_results(out / "results.csv")
+    for k in ("time", "i", "V_sens", "psi", "phi", "x", "v", "f_m", "P_eddy", "W_mag"):
+        assert k in res
+    assert res["time"][-1] == pytest.approx(0.02)
+    assert np.all(np.diff(res["i"]) > 0)                     # switch-on: the current rises
+    s = json.loads((out / "summary.json").read_text())
+    assert s["energy_balance_ok"] and s["factorizations"] == 2
+    import meshio
+    from meshio.xdmf import TimeSeriesReader
+    r = TimeSeriesReader(str(out / "fields.xdmf"))
+    r.read_points_cells()
+    assert r.num_steps == 5
+    _, pd, cd = r.read_data(r.num_steps - 1)
+    assert {"A_z"} <= set(pd) and {"B", "J_eddy", "region"} <= set(cd)
+    assert meshio.read(out / "mesh.vtu").cell_data["region"][0].max() == 4
+    assert (out / "flux_lines.png").stat().st_size > 1000
+
+
+def test_static_tables(cli, tmp_path):
+    out = tmp_path / "static"
+    code, text, err = cli("fem", "static", CASE, "--out", out, *FAST,
+                          "--set", "static.openings=[0.0, 1e-4]", "--set", "static.currents=[0.0216]")
+    assert code == 0, err
+    data = np.loadtxt(out / "static.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert data.shape == (2, 10)
+    # eggshell and virtual work agree (1 %), the force falls with the opening
+    assert np.allclose(data[:, 5], data[:, 6], rtol=0.01)
+    assert data[1, 5] < data[0, 5]
+    assert "stand-by" in text
+
+
+@pytest.mark.parametrize("setting, words", [
+    ("geometry.w_outer=0.0", "geometry.w_outer"),
+    ("geometry.coil_clearance=-0.002", "overlap"),
+    ("coil.x0=0.0", "coil.x0"),
+    ("mesh.h_skin=6e-4", "too coarse for the armature skin depth"),
+    ("coil.A_eq=0.002", "coil.A_eq"),
+    ("materials.armature=woven", "materials.armature"),
+    ("solver.step=3e-3", "solver.step"),
+])
+def test_bad_input_refused_before_solving(cli, tmp_path, setting, words):
+    out = tmp_path / "bad"
+    code, text, err = cli("fem", "run", CASE, "--out", out, "--set", setting)
+    assert code == 2 and words in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert not out.exists()                                 # nothing written
+
+
+def test_laminated_coarse_mesh_is_fine(cli, tmp_path):
+    # no eddy currents in a laminated armature: the skin-depth check does not apply
+    code, _, err = cli("fem", "run", CASE, "--out", tmp_path, "--set", "mesh.h_skin=6e-4",
+                       "--set", "materials.armature=laminated", "--set", "run.stop_time=0.005",
+                       "--set", "solver.step=5e-4")
+    assert code == 0, err
