@@ -21,7 +21,7 @@ import numpy as np
 from .assembly import Problem
 from .materials import MU0
 
-__all__ = ["StaticResult", "solve_static", "eggshell_force", "shell_function", "NewtonError"]
+__all__ = ["StaticResult", "solve_static", "eggshell_force", "eggshell_matrix", "shell_function", "NewtonError"]
 
 
 class NewtonError(ArithmeticError):
@@ -108,6 +108,28 @@ def shell_function(P: Problem, width: float | None = None) -> np.ndarray:
     fy = np.where(Y > arm.y1, np.clip(1 - (Y - arm.y1) / g.gap, 0, 1),
                   np.where(Y < arm.y0, np.clip(1 - (arm.y0 - Y) / d, 0, 1), 1.0))
     return fx * fy
+
+
+def eggshell_matrix(P: Problem, width: float | None = None):
+    """Sparse symmetric ``Q`` with ``eggshell_force(P, A) == A @ Q @ A`` (N per (Wb/m)^2).
+
+    The Maxwell stress is quadratic in grad A, so the eggshell force is a quadratic form;
+    assembling it once makes the force of every time step one sparse product.
+    """
+    from skfem import BilinearForm, asm
+
+    xi = P.basis.interpolate(shell_function(P, width))
+    nu0 = 1 / MU0
+
+    @BilinearForm
+    def q(u, v, w):
+        gx, gy = w["xi"].grad
+        ux, uy = u.grad
+        vx, vy = v.grad
+        # -(T_yx xi_x + T_yy xi_y) with T_yx = -nu0 A_x A_y, T_yy = nu0 (A_x^2 - A_y^2) / 2
+        return -nu0 * (-0.5 * (ux * vy + uy * vx) * gx + 0.5 * (ux * vx - uy * vy) * gy)
+
+    return (P.k * asm(q, P.basis, xi=xi)).tocsr()
 
 
 def eggshell_force(P: Problem, A, width: float | None = None) -> float:

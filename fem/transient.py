@@ -22,7 +22,7 @@ from typing import Callable
 import numpy as np
 
 from .assembly import Problem
-from .statics import eggshell_force, solve_static
+from .statics import eggshell_matrix, solve_static
 from .timestep import Stepper
 
 __all__ = ["TransientResult", "run_transient"]
@@ -143,6 +143,8 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
     elif initial != "zero":
         raise ValueError(f"initial {initial!r}: expected 'zero' or 'standby'")
 
+    Q = eggshell_matrix(P) if force else None
+    K_lin = None if P.nonlinear else P.stiffness()
     names = ("i", "V_sens", "psi", "phi", "f_m", "P_eddy", "W_mag", "P_ohm")
     cols = {k: np.zeros(n_steps + 1) for k in names}
     time = np.zeros(n_steps + 1)
@@ -158,9 +160,10 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
         cols["V_sens"][n] = V_th(t) - Rth(t) * i
         cols["psi"][n] = psi
         cols["phi"][n] = psi / P.N
-        cols["f_m"][n] = eggshell_force(P, A) if force else np.nan
+        cols["f_m"][n] = float(A @ (Q @ A)) if force else np.nan
         cols["P_eddy"][n] = P.eddy_power(Ad)
-        cols["W_mag"][n] = P.energy(A)
+        cols["W_mag"][n] = 0.5 * P.k * float(A @ (K_lin @ A)) if K_lin is not None \
+            else P.energy(A)
         cols["P_ohm"][n] = R_c * i * i
         if n == 0 or n == n_steps or (snapshot_every and n % snapshot_every == 0):
             snaps[n] = (t, A, Ad)

@@ -67,3 +67,13 @@ def test_mesh_convergence_of_L_and_F():
     # successive changes shrink and the finest change is below 1 %
     assert dL[1] < dL[0] and dL[1] / res[2].L < 0.01
     assert dF[1] < dF[0] * 1.5 and dF[1] / res[2].f_egg < 0.01
+
+
+def test_eggshell_quadratic_form_equals_direct_integral():
+    from fem.statics import eggshell_force, eggshell_matrix
+
+    P = build_problem(EcoreGeometry(x=1e-4), N, spec=COARSE)
+    A = solve_static(P, I_SB).A
+    Q = eggshell_matrix(P)
+    assert A @ (Q @ A) == pytest.approx(eggshell_force(P, A), rel=1e-10)
+    assert abs(Q - Q.T).max() < 1e-12 * abs(Q).max()
