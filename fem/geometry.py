@@ -227,6 +227,12 @@ class EcoreGeometry:
         return 2 * self.x_armature * self.armature_thickness * self.depth * self.density
 
     @property
+    def armature_path(self) -> float:
+        """Flux path length in the armature, from the centre-leg axis to the outer-leg
+        centre line (m): the thesis's non-laminated length l_nl (5.37)."""
+        return self.w_centre_half + self.w_window + self.w_outer / 2
+
+    @property
     def symmetry_factor(self) -> float:
         """Full-model quantity per half-model quantity per unit depth: ``2 * depth`` (m)."""
         return 2 * self.depth

@@ -1,7 +1,8 @@
 """``selfsense fem run|static CASE.toml``: the 2-D FEM of the lock (armature fixed).
 
 ``fem run`` steps the coupled field-circuit transient and writes ``results.csv``
-(``time, i, V_sens, psi, phi, x, v, f_m, P_eddy, W_mag, P_ohm``), ``summary.json``
+(``time, i, V_sens, psi, phi, x, v, f_m, P_eddy, W_mag, P_ohm`` and the thesis's eddy
+variables ``phi_fl, i_eddy_aux, x_eddy, x_eddy_aux``, eqs 5.36-5.45), ``summary.json``
 (energy balance, DOFs, timings), ``fields.xdmf`` (A_z, B, J_eddy, region; ParaView),
 ``mesh.vtu``, ``flux_lines.png`` (like Fig. 6.3) and ``transient.png``.
 ``fem static`` writes ``static.csv`` (L(x, i), F(x, i), eggshell and virtual work,
@@ -49,6 +50,7 @@ def _drive(case):
 
 
 def run(args) -> int:
+    from fem.extraction import eddy_quantities
     from fem.fields import plot_flux_lines, write_xdmf_series
     from fem.mesh import to_meshio
     from fem.statics import solve_static
@@ -80,6 +82,10 @@ def run(args) -> int:
              "phi": cols["phi"][k], "x": np.full(k.size, g.x), "v": np.zeros(k.size),
              "f_m": cols["f_m"][k], "P_eddy": cols["P_eddy"][k], "W_mag": cols["W_mag"][k],
              "P_ohm": cols["P_ohm"][k]}
+    mu_a = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" \
+        else fi.armature.mu_r_initial
+    table.update(eddy_quantities(table["i"], table["phi"], table["x"], coil["N"], coil["A_eq"],
+                                 coil["l"], g.x0, g.armature_path / mu_a))
     out.mkdir(parents=True, exist_ok=True)
     write_results(out / "results.csv", res.time[k], table)
     with atomic_path(out / "fields.xdmf") as tmp:

@@ -73,3 +73,20 @@ def test_laminated_coarse_mesh_is_fine(cli, tmp_path):
                        "--set", "materials.armature=laminated", "--set", "run.stop_time=0.005",
                        "--set", "solver.step=5e-4")
     assert code == 0, err
+
+
+def test_run_eddy_extraction_columns(cli, tmp_path):
+    # solid vs laminated: the eddy-displacement (5.43) is large while the flux builds up
+    # in the solid armature and only the small leakage/length offset when laminated
+    x_e = {}
+    for arm in ("laminated", "solid"):
+        code, _, err = cli("fem", "run", CASE, "--out", tmp_path / arm, *FAST,
+                           "--set", f"materials.armature={arm}", "--set", "run.stop_time=0.02",
+                           "--set", "solver.step=5e-4", "--set", "run.output_interval=5e-4")
+        assert code == 0, err
+        r = read_results(tmp_path / arm / "results.csv")
+        assert {"phi_fl", "i_eddy_aux", "x_eddy", "x_eddy_aux"} <= set(r)
+        x_e[arm] = r["x_eddy"][1:]
+    assert np.all(abs(x_e["laminated"]) < 0.05 * 6.11e-5)     # FEM l_eff within 5 % of l
+    assert x_e["solid"][0] > 2 * 6.11e-5                       # eddy currents: x_eddy > l
+    assert np.all(np.diff(x_e["solid"]) < 0)                   # decays as the eddies die
