@@ -1,0 +1,159 @@
+"""Coupled field - circuit - armature transient (the armature moves).
+
+Per step ``t_n -> t_{n+1} = t0 + (n+1) h``:
+
+1. mechanics with the latest force estimate (semi-implicit Euler),
+   ``m dv/dt = F_ex - f_m``, ``dx/dt = v``, with contact: at ``x = 0`` the armature stays
+   while ``f_m >= F_ex``; reaching ``x = 0`` with ``v < 0`` is perfectly inelastic;
+2. the field-circuit step (implicit Euler / BDF2 as in :mod:`fem.transient`) on the mesh
+   at the new gap ``x0 + x``, solved by :class:`fem.motion.BandSolver` (one sparse LU
+   per scheme coefficient and source resistance, a small dense Schur complement per gap);
+3. the force ``f_m(A_{n+1}, x_{n+1})`` (eggshell), and a corrector pass of 1.-2. with
+   the trapezoidal mean force (``coupling_passes`` passes in all).
+
+Energy: ``V_sens i = R_c i^2 + P_eddy + dW_mag/dt + P_mech`` with ``P_mech = -f_m v``
+(power the magnetic force delivers to the armature).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from .assembly import Problem
+from .motion import BandSolver, GapBand
+from .statics import solve_static
+from .transient import TransientResult
+
+__all__ = ["run_moving"]
+
+
+def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mass: float,
+               h: float, n_steps: int, scheme: str = "bdf2", initial: str = "standby",
+               i0: float | None = None, coupling_passes: int = 2,
+               snapshot_every: int = 0) -> TransientResult:
+    """Step the moving-armature problem from the opening of ``P``'s geometry.
+
+    Parameters
+    ----------
+    P : Problem
+        Linear materials; its geometry's ``x`` is the initial opening.
+    V_th, R_th : callable or float
+        Thevenin drive (V) and source resistance (ohm, piecewise constant).
+    R_c : float
+        Coil resistance (ohm).
+    F_ex : callable
+        External force ``F_ex(t)`` (N, > 0 pulls the armature away).
+    mass : float
+        Armature mass (kg).
+    h, n_steps, scheme, initial, i0, snapshot_every
+        As in :func:`fem.transient.run_transient`.
+    coupling_passes : int
+        Mechanics-field passes per step (1: staggered, 2: predictor-corrector).
+
+    Returns
+    -------
+    TransientResult
+        Columns as :func:`~fem.transient.run_transient` plus ``x, v, F_ex, P_mech``.
+    """
+    import scipy.sparse as sp
+
+    geom = P.tm.geometry
+    x0 = geom.x0
+    band = GapBand(P)
+    Rth = R_th if callable(R_th) else (lambda t, _r=float(R_th): _r)
+    f = P.free
+    nf = f.size
+    pos = -np.ones(P.ndof, dtype=int)
+    pos[f] = np.arange(nf)
+    band_u = pos[band.band_nodes]
+    band_u = band_u[band_u >= 0]
+    M_ff = P.M[f][:, f]
+    c_f = P.c[f]
+
+    def ext(K, R=0.0):
+        Z = sp.csr_matrix((nf + 1, nf + 1))
+        out = sp.bmat([[K[f][:, f], None], [None, sp.csr_matrix([[R]])]], format="csr")
+        return out + Z
+
+    Mx = sp.bmat([[M_ff, None], [sp.csr_matrix(P.k * c_f[None, :]), None]], format="csr")
+    Mx.resize((nf + 1, nf + 1))
+    coup = sp.lil_matrix((nf + 1, nf + 1))
+    coup[:nf, nf] = -c_f[:, None]
+    coup = coup.tocsr()
+    K1, K2 = ext(band.Kxx), ext(band.Kyy)
+    Kfix = ext(band.K_fixed)
+    solvers = {}
+
+    def solver(alpha, R):
+        key = (round(alpha, 12), R)
+        if key not in solvers:
+            Rm = sp.csr_matrix(([R], ([nf], [nf])), shape=(nf + 1, nf + 1))
+            solvers[key] = BandSolver((alpha * Mx + Kfix + coup + Rm).tocsr(), K1, K2, band_u)
+        return solvers[key]
+
+    A_full = np.zeros(P.ndof)
+
+    def full(u):
+        A_full[f] = u[:nf]
+        return A_full.copy()
+
+    u = np.zeros(nf + 1)
+    if initial == "standby":
+        i_s = V_th(0.0) / (R_c + Rth(0.0)) if i0 is None else i0
+        st = solve_static(P, i_s)
+        u[:nf], u[-1] = st.A[f], i_s
+    elif initial != "zero":
+        raise ValueError(f"initial {initial!r}: expected 'zero' or 'standby'")
+
+    names = ("i", "V_sens", "psi", "phi", "f_m", "P_eddy", "W_mag", "P_ohm", "x", "v",
+             "F_ex", "P_mech")
+    cols = {k: np.zeros(n_steps + 1) for k in names}
+    time = np.zeros(n_steps + 1)
+    snaps = {}
+    x, v = geom.x, 0.0
+    A = full(u)
+    fm = band.force(A, x0 + x)
+
+    def record(n, t, u, udot, x, v, fm, p_mech):
+        A, Ad = full(u), full(udot)
+        time[n] = t
+        psi = P.psi(A)
+        c = cols
+        c["i"][n], c["V_sens"][n], c["psi"][n], c["phi"][n] = u[-1], V_th(t) - Rth(t) * u[-1], \
+            psi, psi / P.N
+        c["f_m"][n], c["P_eddy"][n] = fm, P.eddy_power(Ad)
+        c["W_mag"][n], c["P_ohm"][n] = band.energy(A, x0 + x), R_c * u[-1] ** 2
+        c["x"][n], c["v"][n], c["F_ex"][n], c["P_mech"][n] = x, v, F_ex(t), p_mech
+        if n == 0 or n == n_steps or (snapshot_every and n % snapshot_every == 0):
+            snaps[n] = (t, A, Ad, x)
+
+    record(0, 0.0, u, np.zeros_like(u), x, v, fm, 0.0)
+    u_prev = None
+    for n in range(n_steps):
+        t = (n + 1) * h
+        if scheme == "euler" or n == 0:
+            alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
+        else:
+            alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
+        hist = w1 * u + (w2 * u_prev if w2 else 0.0)
+        b = Mx @ hist
+        b[-1] += V_th(t)
+        S = solver(alpha, R_c + Rth(t))
+        Fx = F_ex(t)
+        f_use = fm
+        for _ in range(max(1, coupling_passes)):
+            v_new = v + h * (Fx - f_use) / mass
+            x_new = x + h * v_new
+            if x_new <= 0.0:                      # contact: held, or inelastic impact
+                x_new, v_new = 0.0, 0.0
+            u_new = S.solve((x0 + x_new) / band.g_ref, b)
+            fm_new = band.force(full(u_new), x0 + x_new)
+            f_use = 0.5 * (fm + fm_new)
+        p_mech = -f_use * (x_new - x) / h
+        udot = alpha * u_new - hist
+        u_prev, u = u, u_new
+        x, v, fm = x_new, v_new, fm_new
+        record(n + 1, t, u, udot, x, v, fm, p_mech)
+    return TransientResult(time, cols, snaps, len(solvers), 0)

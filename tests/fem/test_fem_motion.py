@@ -1,0 +1,87 @@
+"""Armature motion: exact gap-band matrices, Schur solver, mechanics, energy with work."""
+
+import numpy as np
+import pytest
+
+from fem.build import MaterialSpec, build_problem
+from fem.dynamics import run_moving
+from fem.geometry import EcoreGeometry
+from fem.mesh import MeshSpec
+from fem.motion import BandSolver, GapBand, moved_points
+from fem.statics import eggshell_matrix, solve_static
+from fem.transient import run_transient
+
+N, R_C, Z_X, V, M = 870, 54.5, 500.0, 12.0, 1.58
+COARSE = MeshSpec(h_core=2e-3, h_air=1.6e-2, h_skin=1.5e-4)
+
+
+@pytest.mark.parametrize("x", [0.0, 3e-4, 2e-3])
+def test_gap_band_matrices_equal_reassembly(x):
+    P = build_problem(EcoreGeometry(x=1e-4), N, spec=COARSE)
+    band = GapBand(P)
+    P2 = build_problem(EcoreGeometry(x=x), N, spec=COARSE)
+    g = P2.tm.geometry.gap
+    K2, Q2 = P2.stiffness(), eggshell_matrix(P2)
+    # exact for rectangles: agreement to rounding (1e-12 of the largest entry)
+    assert abs(band.K(g) - K2).max() < 1e-12 * abs(K2).max()
+    assert abs(band.Q(g) - Q2).max() < 1e-12 * abs(Q2).max()
+    assert np.abs(moved_points(P, g) - P2.tm.mesh.p).max() < 1e-15
+    A = solve_static(P2, 0.05).A
+    assert band.force(A, g) == pytest.approx(solve_static(P2, 0.05).f_egg, rel=1e-10)
+
+
+def test_band_solver_equals_sparse_solve():
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import spsolve
+
+    rng = np.random.default_rng(1)
+    n, band = 60, np.arange(20, 26)
+    S = sp.random(n, n, density=0.1, random_state=2) + 10 * sp.eye(n)
+    d1 = sp.lil_matrix((n, n))
+    d2 = sp.lil_matrix((n, n))
+    for a in band:
+        for b in band:
+            d1[a, b], d2[a, b] = rng.normal(), rng.normal()
+    bs = BandSolver(S.tocsr(), d1.tocsr(), d2.tocsr(), band)
+    rhs = rng.normal(size=n)
+    for s in (0.5, 1.0, 3.0):
+        ref = spsolve((S + s * d1 + d2 / s).tocsc(), rhs)
+        assert np.allclose(bs.solve(s, rhs), ref, rtol=1e-10, atol=1e-12)
+
+
+def test_no_force_means_no_motion_and_the_fixed_solution():
+    P = build_problem(EcoreGeometry(), N, MaterialSpec(armature="solid"), COARSE)
+    a = run_moving(P, lambda t: V, R_C, Z_X, lambda t: 0.0, M, 5e-4, 60, initial="zero")
+    b = run_transient(P, lambda t: V, R_C, Z_X, 5e-4, 60, initial="zero")
+    assert a.columns["x"].max() == 0.0
+    assert np.allclose(a.columns["i"], b.columns["i"], rtol=1e-10, atol=1e-14)
+
+
+def test_free_flight_without_current():
+    # no current, no field: x = x_init + F t^2 / (2 m) (semi-implicit Euler: + F h t / 2m)
+    P = build_problem(EcoreGeometry(x=1e-4), N, MaterialSpec(armature="laminated"), COARSE)
+    h, n, F = 1e-4, 100, 10.0
+    r = run_moving(P, lambda t: 0.0, R_C, Z_X, lambda t: F, M, h, n, initial="zero")
+    t = r.time
+    assert r.columns["x"] == pytest.approx(1e-4 + F / (2 * M) * t * (t + h), rel=1e-9)
+    # pushed into the pole face: contact, stays at x = 0
+    r = run_moving(P, lambda t: 0.0, R_C, Z_X, lambda t: -F, M, h, n, initial="zero")
+    assert r.columns["x"][-1] == 0.0 and r.columns["v"][-1] == 0.0
+
+
+@pytest.mark.parametrize("armature", ["laminated", "solid"])
+def test_pull_off_energy_balance(armature):
+    # 100 N against the 65 N stand-by holding force: the armature leaves the pole face
+    P = build_problem(EcoreGeometry(), N, MaterialSpec(armature=armature), COARSE)
+    r = run_moving(P, lambda t: V, R_C, Z_X, lambda t: 100.0 if t > 1e-3 else 0.0, M,
+                   2e-4, 100, initial="standby")
+    c, dt = r.columns, np.diff(r.time)
+    assert c["x"][5] == 0.0 and c["x"][-1] > 5e-3            # held, then pulled off
+    E_in = np.sum(dt * (c["V_sens"] * c["i"])[1:])
+    E_mech = np.sum(dt * c["P_mech"][1:])
+    E_out = np.sum(dt * (c["P_ohm"] + c["P_eddy"])[1:]) + c["W_mag"][-1] - c["W_mag"][0] + E_mech
+    # terminal energy = losses + field energy change + work of the magnetic force, to 1 %
+    # of the largest term (the mechanical work)
+    assert abs(E_in - E_out) < 0.01 * abs(E_mech)
+    # the opening induces a negative swing of the sensing voltage (self-sensing)
+    assert c["V_sens"].min() < c["V_sens"][0] - 1.0
