@@ -87,6 +87,10 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
                                  doc="field snapshots (0: stop_time / 10)"),
         "t_activate": Key("float", -1.0, unit="s",
                           doc="switch to circuit.V_up through R_on at this time (< 0: never)"),
+        "motion": Key("bool", False,
+                      doc="move the armature under [load] and f_m (linear materials only)"),
+        "coupling_passes": Key("int", 2, lo=1, hi=10,
+                               doc="mechanics-field passes per step (2: predictor-corrector)"),
     },
     "static": {
         "openings": Key("floats", [0.0, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3],
@@ -113,6 +117,11 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict
     if s["t_activate"] >= 0 and case["circuit"]["activation"] not in ("direct", "none"):
         raise InputError(where, "circuit.activation", case["circuit"]["activation"],
                          "'direct' or 'none' in selfsense fem run with a fixed armature")
+    if s["motion"]:
+        for k in ("core_model", "armature_model"):
+            if case["materials"][k] != "linear":
+                raise InputError(where, f"materials.{k}", case["materials"][k],
+                                 "'linear' when solver.motion = true (moving B-H: not yet)")
     case["_file"] = where
     return case
 

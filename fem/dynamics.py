@@ -22,7 +22,7 @@ from typing import Callable
 import numpy as np
 
 from .assembly import Problem
-from .motion import BandSolver, GapBand
+from .motion import BandSolver, GapBand, single_thread_blas
 from .statics import solve_static
 from .transient import TransientResult
 
@@ -129,31 +129,32 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         if n == 0 or n == n_steps or (snapshot_every and n % snapshot_every == 0):
             snaps[n] = (t, A, Ad, x)
 
-    record(0, 0.0, u, np.zeros_like(u), x, v, fm, 0.0)
-    u_prev = None
-    for n in range(n_steps):
-        t = (n + 1) * h
-        if scheme == "euler" or n == 0:
-            alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
-        else:
-            alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
-        hist = w1 * u + (w2 * u_prev if w2 else 0.0)
-        b = Mx @ hist
-        b[-1] += V_th(t)
-        S = solver(alpha, R_c + Rth(t))
-        Fx = F_ex(t)
-        f_use = fm
-        for _ in range(max(1, coupling_passes)):
-            v_new = v + h * (Fx - f_use) / mass
-            x_new = x + h * v_new
-            if x_new <= 0.0:                      # contact: held, or inelastic impact
-                x_new, v_new = 0.0, 0.0
-            u_new = S.solve((x0 + x_new) / band.g_ref, b)
-            fm_new = band.force(full(u_new), x0 + x_new)
-            f_use = 0.5 * (fm + fm_new)
-        p_mech = -f_use * (x_new - x) / h
-        udot = alpha * u_new - hist
-        u_prev, u = u, u_new
-        x, v, fm = x_new, v_new, fm_new
-        record(n + 1, t, u, udot, x, v, fm, p_mech)
+    with single_thread_blas():
+        record(0, 0.0, u, np.zeros_like(u), x, v, fm, 0.0)
+        u_prev = None
+        for n in range(n_steps):
+            t = (n + 1) * h
+            if scheme == "euler" or n == 0:
+                alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
+            else:
+                alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
+            hist = w1 * u + (w2 * u_prev if w2 else 0.0)
+            b = Mx @ hist
+            b[-1] += V_th(t)
+            S = solver(alpha, R_c + Rth(t))
+            Fx = F_ex(t)
+            f_use = fm
+            for _ in range(max(1, coupling_passes)):
+                v_new = v + h * (Fx - f_use) / mass
+                x_new = x + h * v_new
+                if x_new <= 0.0:                      # contact: held, or inelastic impact
+                    x_new, v_new = 0.0, 0.0
+                u_new = S.solve((x0 + x_new) / band.g_ref, b)
+                fm_new = band.force(full(u_new), x0 + x_new)
+                f_use = 0.5 * (fm + fm_new)
+            p_mech = -f_use * (x_new - x) / h
+            udot = alpha * u_new - hist
+            u_prev, u = u, u_new
+            x, v, fm = x_new, v_new, fm_new
+            record(n + 1, t, u, udot, x, v, fm, p_mech)
     return TransientResult(time, cols, snaps, len(solvers), 0)

@@ -25,8 +25,15 @@ def cell_fields(P: Problem, A, dA_dt) -> dict:
 
 
 def write_xdmf_series(path, P: Problem, snapshots: dict) -> Path:
-    """Write ``snapshots`` (step -> (t, A, dA/dt)) as an XDMF time series at ``path``."""
+    """Write ``snapshots`` (step -> (t, A, dA/dt[, x])) as an XDMF time series at ``path``.
+
+    With a moving armature (4-tuples with the opening ``x``) the point data
+    ``displacement`` (m) moves the reference mesh to the snapshot's gap (ParaView:
+    Warp By Vector).
+    """
     import meshio
+
+    from .motion import moved_points
 
     path = Path(path)
     pts = np.column_stack([P.tm.mesh.p.T, np.zeros(P.tm.mesh.p.shape[1])])
@@ -34,9 +41,14 @@ def write_xdmf_series(path, P: Problem, snapshots: dict) -> Path:
     with meshio.xdmf.TimeSeriesWriter(str(path), data_format="XML") as w:
         w.write_points_cells(pts, cells)
         for n in sorted(snapshots):
-            t, A, dA = snapshots[n]
+            t, A, dA = snapshots[n][:3]
             cf = cell_fields(P, A, dA)
-            w.write_data(float(t), point_data={"A_z": np.asarray(A, float)},
+            pd = {"A_z": np.asarray(A, float)}
+            if len(snapshots[n]) > 3:
+                g = P.tm.geometry
+                d = moved_points(P, g.x0 + snapshots[n][3]) - P.tm.mesh.p
+                pd["displacement"] = np.column_stack([d.T, np.zeros(d.shape[1])])
+            w.write_data(float(t), point_data=pd,
                          cell_data={"B": [cf["B"]], "J_eddy": [cf["J_eddy"]],
                                     "region": [P.tm.region.astype(float)]})
     return path
@@ -57,31 +69,41 @@ def plot_flux_lines(P: Problem, frames, n_lines: int = 12):
 
     Parameters
     ----------
-    frames : list of (title, A)
+    frames : list of (title, A) or (title, A, x)
+        ``x``: armature opening of a moving-armature frame (m).
     """
+    from .motion import moved_points
+
     import matplotlib.pyplot as plt
     from matplotlib.tri import Triangulation
 
     tm, g = P.tm, P.tm.geometry
-    X, Y = tm.mesh.p
     q = tm.mesh.t
     tri = np.vstack([q[[0, 1, 2]].T, q[[0, 2, 3]].T])
-    amax = max(np.abs(A).max() for _, A in frames) or 1.0
-    bmax = max(np.hypot(*P.element_B(A)).max() for _, A in frames) or 1e-12
+    amax = max(np.abs(fr[1]).max() for fr in frames) or 1.0
+    bmax = max(np.hypot(*P.element_B(fr[1])).max() for fr in frames) or 1e-12
     levels = np.linspace(-amax, amax, 2 * n_lines + 1)
     fig, axes = plt.subplots(1, len(frames), figsize=(4.2 * len(frames), 4.2), squeeze=False)
-    for ax, (title, A) in zip(axes[0], frames):
-        Bm = np.hypot(*P.element_B(A))
+    for ax, fr in zip(axes[0], frames):
+        title, A = fr[:2]
+        if len(fr) > 2:
+            X, Y = moved_points(P, g.x0 + fr[2])
+            g_fr = g.with_(x=fr[2])
+        else:
+            X, Y = tm.mesh.p
+            g_fr = g
+        Bm = np.hypot(*P.element_B(A))   # B of the reference mesh (gap band: scaled)
         for sign in (1, -1):   # A_z is odd in X: the mirror half has -A
             T = Triangulation(sign * X * 1e3, Y * 1e3, tri)
             ax.tripcolor(T, facecolors=np.concatenate([Bm, Bm]), cmap="magma_r",
                          vmin=0, vmax=bmax, shading="flat")
             ax.tricontour(T, sign * A, levels=levels, colors="k", linewidths=0.5,
                           linestyles="solid")
-            _outline(ax, g, sign)
+            _outline(ax, g_fr, sign)
         lim = g.x_armature + 0.3 * g.air_margin
         ax.set_xlim(-lim * 1e3, lim * 1e3)
-        ax.set_ylim((g.armature.y0 - 0.2 * g.air_margin) * 1e3, (g.y_top + 0.2 * g.air_margin) * 1e3)
+        ax.set_ylim((g_fr.armature.y0 - 0.2 * g.air_margin) * 1e3,
+                    (g.y_top + 0.2 * g.air_margin) * 1e3)
         ax.set_aspect("equal")
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("X (mm)")

@@ -26,7 +26,22 @@ from .assembly import Problem
 from .materials import MU0
 from .statics import shell_function
 
-__all__ = ["GapBand", "BandSolver", "moved_points"]
+__all__ = ["GapBand", "BandSolver", "moved_points", "single_thread_blas"]
+
+
+def single_thread_blas():
+    """Context limiting BLAS/LAPACK to one thread (``threadpoolctl``, if installed).
+
+    The Schur complement is small and dense; on a loaded machine a multi-threaded BLAS
+    makes its factorisation 10-100 times slower (measured: 0.5 ms vs 30-100 ms).
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - optional
+        import contextlib
+
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def moved_points(P: Problem, g: float) -> np.ndarray:
@@ -104,6 +119,13 @@ class GapBand:
                                       + (A @ (self.Kyy @ A)) / s)
 
 
+def _flush(a: np.ndarray) -> np.ndarray:
+    """Zero the entries below 1e-250 of the largest: subnormal numbers (from the decaying
+    tail of ``S_OO^-1 S_OB``) make dense LAPACK calls about 100 times slower."""
+    a[np.abs(a) < 1e-250 * np.abs(a).max()] = 0.0
+    return a
+
+
 @dataclass
 class BandSolver:
     """Solve ``(S_fixed + s S1 + S2 / s) u = b`` for many ``s`` with one sparse LU.
@@ -127,8 +149,8 @@ class BandSolver:
         self._O, self._B = O, B
         self._lu = splu(S[O][:, O].tocsc())
         S_OB = S[O][:, B].toarray()
-        self._X = self._lu.solve(S_OB)                           # S_OO^-1 S_OB
-        self._C0 = S[B][:, B].toarray() - S[B][:, O] @ self._X   # fixed Schur part
+        self._X = _flush(self._lu.solve(S_OB))                   # S_OO^-1 S_OB
+        self._C0 = _flush(S[B][:, B].toarray() - S[B][:, O] @ self._X)   # fixed Schur part
         self._S_BO = S[B][:, O].tocsr()
         self._S1 = self.S1.tocsr()[B][:, B].toarray()
         self._S2 = self.S2.tocsr()[B][:, B].toarray()

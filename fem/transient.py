@@ -44,16 +44,19 @@ class TransientResult:
 
     def energy_balance(self) -> dict:
         """Integrated energies (J): input at the coil terminals, ohmic, eddy, change of
-        magnetic energy, and the relative mismatch ``(in - out) / in``."""
+        magnetic energy, work of the magnetic force on a moving armature (``E_mech``), and
+        the relative mismatch ``(in - out) / max(|in|, |E_mech|)``."""
         c, t = self.columns, self.time
         h = np.diff(t)
         # right-point rule: the implicit schemes satisfy their identities at t_{n+1}
         E_in = float(np.sum(h * (c["V_sens"] * c["i"])[1:]))
         E_ohm = float(np.sum(h * c["P_ohm"][1:]))
+        E_mech = float(np.sum(h * c["P_mech"][1:])) if "P_mech" in c else 0.0
         E_eddy = float(np.sum(h * c["P_eddy"][1:]))
         dW = float(c["W_mag"][-1] - c["W_mag"][0])
-        return {"E_in": E_in, "E_ohm": E_ohm, "E_eddy": E_eddy, "dW_mag": dW,
-                "rel_mismatch": (E_in - E_ohm - E_eddy - dW) / E_in if E_in else 0.0}
+        ref = max(abs(E_in), abs(E_mech))
+        return {"E_in": E_in, "E_ohm": E_ohm, "E_eddy": E_eddy, "dW_mag": dW, "E_mech": E_mech,
+                "rel_mismatch": (E_in - E_ohm - E_eddy - dW - E_mech) / ref if ref else 0.0}
 
 
 def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,

@@ -49,6 +49,34 @@ def _drive(case):
         (lambda t: R_on if t > t_act + 1e-12 else Z_x)
 
 
+def load_force(case):
+    """``F_ex(t)`` (N) of the case's ``[load]`` (lumped-model.md: step, pulse, table, ul1034)."""
+    ld = case["load"]
+    kind, t0 = ld["kind"], ld["t_start"]
+    if kind == "step":
+        F = ld["F"]
+        return lambda t: F if t >= t0 else 0.0
+    if kind == "pulse":
+        Fp, d = ld["F_peak"], ld["duration"]
+        return lambda t: Fp * np.sin(np.pi * (t - t0) / d) ** 2 if t0 <= t <= t0 + d else 0.0
+    if kind == "table":
+        from ..errors import InputError
+
+        try:
+            data = np.loadtxt(ld["file"], delimiter=",", skiprows=1, ndmin=2)
+        except (OSError, ValueError) as exc:
+            raise InputError(case["_file"], "load.file", ld["file"],
+                             f"a CSV with header time,F_ex ({exc})") from None
+        tt, ff = data[:, 0], data[:, 1]
+        return lambda t: float(np.interp(t, tt, ff))
+    from ..loads import ram_impact
+
+    imp = ram_impact(ld["pullback"], ld["ram_mass"], ld["cable_length"], ld["buffer_k"],
+                     ld["buffer_n"], ld["buffer_c"])
+    eta = ld["transfer"]
+    return lambda t: eta * float(np.interp(t - t0, imp.t, imp.F_b, left=0.0, right=0.0))
+
+
 def run(args) -> int:
     from fem.extraction import eddy_quantities
     from fem.fields import plot_flux_lines, write_xdmf_series
@@ -71,17 +99,30 @@ def run(args) -> int:
     i_sb = case["circuit"]["V_sup"] / (coil["R_c"] + case["circuit"]["Z_x"])
     L0 = solve_static(P, i_sb).L
     t0 = _time.perf_counter()
-    res = run_transient(P, V_th, coil["R_c"], R_th, h, n, scheme=s["scheme"],
-                        initial=r["initial"], snapshot_every=max(1, int(round(snap / h))))
+    every_snap = max(1, int(round(snap / h)))
+    if s["motion"]:
+        from fem.dynamics import run_moving
+
+        res = run_moving(P, V_th, coil["R_c"], R_th, load_force(case), coil["m"], h, n,
+                         scheme=s["scheme"], initial=r["initial"],
+                         coupling_passes=s["coupling_passes"], snapshot_every=every_snap)
+    else:
+        res = run_transient(P, V_th, coil["R_c"], R_th, h, n, scheme=s["scheme"],
+                            initial=r["initial"], snapshot_every=every_snap)
     wall = _time.perf_counter() - t0
     eb = res.energy_balance()
     cols = res.columns
     k = np.arange(0, n + 1, every)
     g = fi.geometry
+    moving = "x" in cols
     table = {"i": cols["i"][k], "V_sens": cols["V_sens"][k], "psi": cols["psi"][k],
-             "phi": cols["phi"][k], "x": np.full(k.size, g.x), "v": np.zeros(k.size),
+             "phi": cols["phi"][k],
+             "x": cols["x"][k] if moving else np.full(k.size, g.x),
+             "v": cols["v"][k] if moving else np.zeros(k.size),
              "f_m": cols["f_m"][k], "P_eddy": cols["P_eddy"][k], "W_mag": cols["W_mag"][k],
              "P_ohm": cols["P_ohm"][k]}
+    if moving:
+        table.update(F_ex=cols["F_ex"][k], P_mech=cols["P_mech"][k])
     mu_a = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" \
         else fi.armature.mu_r_initial
     table.update(eddy_quantities(table["i"], table["phi"], table["x"], coil["N"], coil["A_eq"],
@@ -95,8 +136,9 @@ def run(args) -> int:
         to_meshio(P.tm).write(tmp, file_format="vtu")
     picks = sorted(res.snapshots)
     sel = [picks[0], picks[len(picks) // 2], picks[-1]]
-    frames = [(f"t = {res.snapshots[j][0] * 1e3:.2f} ms, i = {cols['i'][j] * 1e3:.1f} mA",
-               res.snapshots[j][1]) for j in sel]
+    frames = [(f"t = {res.snapshots[j][0] * 1e3:.2f} ms, i = {cols['i'][j] * 1e3:.1f} mA"
+               + (f", x = {res.snapshots[j][3] * 1e3:.2f} mm" if moving else ""),
+               *res.snapshots[j][1:2], *res.snapshots[j][3:4]) for j in sel]
     save_figure(plot_flux_lines(P, frames), out / "flux_lines.png")
     save_figure(_transient_figure(res, L0), out / "transient.png")
     summary = {
@@ -109,7 +151,9 @@ def run(args) -> int:
         "f_m_final_N": float(cols["f_m"][-1]), "armature_mass_kg": g.armature_mass,
         "A_eq_m2": g.A_eq, **{f"energy_{a}": b for a, b in eb.items()},
         "energy_balance_ok": abs(eb["rel_mismatch"]) < 0.01,
-        "note": "armature fixed (issue 5): [load] is read but not applied",
+        "motion": bool(moving),
+        "x_max_m": float(cols["x"].max()) if moving else g.x,
+        "note": "" if moving else "armature fixed (solver.motion = false): [load] not applied",
     }
     write_summary(out / "summary.json", summary)
     print(f"fem run: {n} steps, {P.ndof + 1} unknowns, {wall:.2f} s "

@@ -90,3 +90,22 @@ def test_run_eddy_extraction_columns(cli, tmp_path):
     assert np.all(abs(x_e["laminated"]) < 0.05 * 6.11e-5)     # FEM l_eff within 5 % of l
     assert x_e["solid"][0] > 2 * 6.11e-5                       # eddy currents: x_eddy > l
     assert np.all(np.diff(x_e["solid"]) < 0)                   # decays as the eddies die
+
+
+def test_run_with_motion_pulls_the_armature_off(cli, tmp_path):
+    code, _, err = cli("fem", "run", CASE, "--out", tmp_path, *FAST, "--set", "solver.motion=true",
+                       "--set", "load.F=100", "--set", "load.t_start=0.002",
+                       "--set", "run.initial=standby", "--set", "run.stop_time=0.02",
+                       "--set", "solver.step=2e-4", "--set", "run.output_interval=2e-4")
+    assert code == 0, err
+    r = read_results(tmp_path / "results.csv")
+    assert r["x"][r["time"] < 0.002].max() == 0.0 and r["x"][-1] > 1e-3
+    assert {"F_ex", "P_mech"} <= set(r)
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["motion"] and s["energy_balance_ok"]
+
+
+def test_motion_refuses_bh_materials(cli, tmp_path):
+    code, _, err = cli("fem", "run", CASE, "--out", tmp_path / "x", "--set", "solver.motion=true",
+                       "--set", "materials.core_model=bh")
+    assert code == 2 and "materials.core_model" in err
