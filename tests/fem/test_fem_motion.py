@@ -58,12 +58,12 @@ def test_no_force_means_no_motion_and_the_fixed_solution():
 
 
 def test_free_flight_without_current():
-    # no current, no field: x = x_init + F t^2 / (2 m) (semi-implicit Euler: + F h t / 2m)
+    # no current, no field: x = x_init + F t^2 / (2 m), exact for the trapezoidal rule
     P = build_problem(EcoreGeometry(x=1e-4), N, MaterialSpec(armature="laminated"), COARSE)
     h, n, F = 1e-4, 100, 10.0
     r = run_moving(P, lambda t: 0.0, R_C, Z_X, lambda t: F, M, h, n, initial="zero")
     t = r.time
-    assert r.columns["x"] == pytest.approx(1e-4 + F / (2 * M) * t * (t + h), rel=1e-9)
+    assert r.columns["x"] == pytest.approx(1e-4 + F / (2 * M) * t ** 2, rel=1e-9)
     # pushed into the pole face: contact, stays at x = 0
     r = run_moving(P, lambda t: 0.0, R_C, Z_X, lambda t: -F, M, h, n, initial="zero")
     assert r.columns["x"][-1] == 0.0 and r.columns["v"][-1] == 0.0
@@ -85,3 +85,47 @@ def test_pull_off_energy_balance(armature):
     assert abs(E_in - E_out) < 0.01 * abs(E_mech)
     # the opening induces a negative swing of the sensing voltage (self-sensing)
     assert c["V_sens"].min() < c["V_sens"][0] - 1.0
+
+
+def test_laminated_motion_matches_lumped_ode_with_fem_inductance():
+    """Laminated armature (no eddy currents): the FEM is exactly the ODE
+    psi = L(x) i, d psi/dt = V - R i, m x'' = F_ex - f_u(x) i^2, with L and the unit-current
+    force f_u tabulated from FEM statics. The moving solver must converge to it at second
+    order in the time step."""
+    from scipy.integrate import solve_ivp
+    from scipy.interpolate import CubicSpline
+
+    ms = MaterialSpec(armature="laminated")
+    x0 = EcoreGeometry().x0
+    xs = np.concatenate([[0.0], np.geomspace(1e-6, 2e-2, 30)])
+    tab = [solve_static(build_problem(EcoreGeometry(x=x), N, ms, COARSE), 1.0) for x in xs]
+    lg = np.log(xs + x0)
+    sL = CubicSpline(lg, np.log([r.L for r in tab]))
+    sF = CubicSpline(lg, np.log([r.f_egg for r in tab]))
+    L = lambda x: np.exp(sL(np.log(x + x0)))              # noqa: E731
+    f_u = lambda x: np.exp(sF(np.log(x + x0)))            # noqa: E731
+    F_ex = lambda t: 100.0 if t > 1e-3 else 0.0           # noqa: E731
+    R = R_C + Z_X
+
+    def rhs(t, y):
+        psi, x, v = y
+        x = max(x, 0.0)
+        i = psi / L(x)
+        a = (F_ex(t) - f_u(x) * i * i) / M
+        if x <= 0 and a <= 0 and v <= 0:
+            a, v = 0.0, 0.0
+        return [V - R * i, v, a]
+
+    T = 0.01
+    sol = solve_ivp(rhs, (0, T), [L(0.0) * V / R, 0.0, 0.0], max_step=1e-5, rtol=1e-10,
+                    atol=1e-13, dense_output=True)
+    P = build_problem(EcoreGeometry(), N, ms, COARSE)
+    hs = np.array([2e-4, 1e-4, 5e-5])
+    err = []
+    for h in hs:
+        r = run_moving(P, lambda t: V, R_C, Z_X, F_ex, M, float(h), int(round(T / h)),
+                       initial="standby")
+        y = sol.sol(r.time)
+        err.append(np.abs(r.columns["x"] - y[1]).max() / y[1].max())
+    assert err[1] < 1e-3                                   # 0.1 % of the travel at 0.1 ms
+    assert 1.7 < np.polyfit(np.log(hs), np.log(err), 1)[0] < 2.3
