@@ -89,6 +89,8 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
                           doc="switch to circuit.V_up through R_on at this time (< 0: never)"),
         "motion": Key("bool", False,
                       doc="move the armature under [load] and f_m (linear materials only)"),
+        "hold_until": Key("float", 0.0, lo=0, unit="s",
+                          doc="armature held at geometry.x until this time (a spacer)"),
         "coupling_passes": Key("int", 2, lo=1, hi=10,
                                doc="mechanics-field passes per step (2: predictor-corrector)"),
     },

@@ -34,7 +34,7 @@ __all__ = ["run_moving"]
 def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mass: float,
                h: float, n_steps: int, scheme: str = "bdf2", initial: str = "standby",
                i0: float | None = None, coupling_passes: int = 2,
-               snapshot_every: int = 0) -> TransientResult:
+               snapshot_every: int = 0, hold_until: float = 0.0) -> TransientResult:
     """Step the moving-armature problem from the opening of ``P``'s geometry.
 
     Parameters
@@ -53,6 +53,9 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         As in :func:`fem.transient.run_transient`.
     coupling_passes : int
         Mechanics-field passes per step (1: staggered, 2: predictor-corrector).
+    hold_until : float
+        The armature is held at its initial opening until this time (s), e.g. by a
+        spacer, so that a run can start at an opening where ``f_m`` exceeds ``F_ex``.
 
     Returns
     -------
@@ -149,7 +152,9 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
             for _ in range(max(1, coupling_passes)):
                 v_new = v + h * (Fx - f_use) / mass
                 x_new = x + 0.5 * h * (v + v_new)
-                if x_new <= 0.0:                      # contact: held, or inelastic impact
+                if t <= hold_until:                   # held by a spacer
+                    x_new, v_new = x, 0.0
+                elif x_new <= 0.0:                    # contact: held, or inelastic impact
                     x_new, v_new = 0.0, 0.0
                 u_new = S.solve((x0 + x_new) / band.g_ref, b)
                 fm_new = band.force(full(u_new), x0 + x_new)

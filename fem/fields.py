@@ -13,12 +13,24 @@ import numpy as np
 
 from .assembly import Problem
 
-__all__ = ["cell_fields", "write_xdmf_series", "plot_flux_lines"]
+__all__ = ["element_B", "cell_fields", "write_xdmf_series", "plot_flux_lines"]
 
 
-def cell_fields(P: Problem, A, dA_dt) -> dict:
-    """Per-element B (T, shape (n, 3)) and eddy current density (A/m^2, shape (n,))."""
+def element_B(P: Problem, A, x: float | None = None) -> np.ndarray:
+    """Per-element B (T, shape (2, n)) on the mesh moved to the opening ``x`` (m): in the
+    stretched gap band ``dA/dY`` (= B_X) scales by ``g_ref / g``."""
     B = P.element_B(A)
+    if x is not None:
+        g = P.tm.geometry
+        Yc = P.tm.mesh.p[1, P.tm.mesh.t].mean(axis=0)
+        band = (Yc > -g.gap) & (Yc < 0)
+        B[0, band] *= g.gap / (g.x0 + x)
+    return B
+
+
+def cell_fields(P: Problem, A, dA_dt, x: float | None = None) -> dict:
+    """Per-element B (T, shape (n, 3)) and eddy current density (A/m^2, shape (n,))."""
+    B = element_B(P, A, x)
     dA = np.asarray(P.basis.interpolate(dA_dt)).mean(axis=1)
     return {"B": np.column_stack([B[0], B[1], np.zeros(B.shape[1])]),
             "J_eddy": -P.element_sigma() * dA}
@@ -42,7 +54,7 @@ def write_xdmf_series(path, P: Problem, snapshots: dict) -> Path:
         w.write_points_cells(pts, cells)
         for n in sorted(snapshots):
             t, A, dA = snapshots[n][:3]
-            cf = cell_fields(P, A, dA)
+            cf = cell_fields(P, A, dA, snapshots[n][3] if len(snapshots[n]) > 3 else None)
             pd = {"A_z": np.asarray(A, float)}
             if len(snapshots[n]) > 3:
                 g = P.tm.geometry
@@ -81,7 +93,7 @@ def plot_flux_lines(P: Problem, frames, n_lines: int = 12):
     q = tm.mesh.t
     tri = np.vstack([q[[0, 1, 2]].T, q[[0, 2, 3]].T])
     amax = max(np.abs(fr[1]).max() for fr in frames) or 1.0
-    bmax = max(np.hypot(*P.element_B(fr[1])).max() for fr in frames) or 1e-12
+    bmax = max(np.hypot(*element_B(P, *fr[1:3])).max() for fr in frames) or 1e-12
     levels = np.linspace(-amax, amax, 2 * n_lines + 1)
     fig, axes = plt.subplots(1, len(frames), figsize=(4.2 * len(frames), 4.2), squeeze=False)
     for ax, fr in zip(axes[0], frames):
@@ -92,7 +104,7 @@ def plot_flux_lines(P: Problem, frames, n_lines: int = 12):
         else:
             X, Y = tm.mesh.p
             g_fr = g
-        Bm = np.hypot(*P.element_B(A))   # B of the reference mesh (gap band: scaled)
+        Bm = np.hypot(*element_B(P, A, fr[2] if len(fr) > 2 else None))
         for sign in (1, -1):   # A_z is odd in X: the mirror half has -A
             T = Triangulation(sign * X * 1e3, Y * 1e3, tri)
             ax.tripcolor(T, facecolors=np.concatenate([Bm, Bm]), cmap="magma_r",

@@ -105,7 +105,8 @@ def run(args) -> int:
 
         res = run_moving(P, V_th, coil["R_c"], R_th, load_force(case), coil["m"], h, n,
                          scheme=s["scheme"], initial=r["initial"],
-                         coupling_passes=s["coupling_passes"], snapshot_every=every_snap)
+                         coupling_passes=s["coupling_passes"], snapshot_every=every_snap,
+                         hold_until=s["hold_until"])
     else:
         res = run_transient(P, V_th, coil["R_c"], R_th, h, n, scheme=s["scheme"],
                             initial=r["initial"], snapshot_every=every_snap)

@@ -43,3 +43,21 @@ def test_default_run_energy_balance(cli, tmp_path, armature):
         i_inf = 12.0 / 554.5
         ia = i_inf * (1 - np.exp(-r["time"] / tau))
         assert np.max(abs(r["i"] - ia)) < 0.02 * i_inf
+
+
+@pytest.mark.slow
+def test_separation_case_solid_vs_laminated(cli, tmp_path):
+    from cosim.results import read_results
+
+    case = REPO / "data" / "fem" / "cases" / "separation.toml"
+    swing = {}
+    for arm in ("laminated", "solid"):
+        code, _, err = cli("fem", "run", case, "--out", tmp_path / arm,
+                           "--set", f"materials.armature={arm}")
+        assert code == 0, err
+        r = read_results(tmp_path / arm / "results.csv")
+        s = json.loads((tmp_path / arm / "summary.json").read_text())
+        assert s["energy_balance_ok"] and r["x"][-1] > 5e-3
+        swing[arm] = r["V_sens"][0] - r["V_sens"].min()
+    # eddy currents reduce the sensing-voltage swing (docs/fem.md: by about 7 % here)
+    assert 0.8 * swing["laminated"] < swing["solid"] < 0.99 * swing["laminated"]

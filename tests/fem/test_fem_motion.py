@@ -129,3 +129,23 @@ def test_laminated_motion_matches_lumped_ode_with_fem_inductance():
         err.append(np.abs(r.columns["x"] - y[1]).max() / y[1].max())
     assert err[1] < 1e-3                                   # 0.1 % of the travel at 0.1 ms
     assert 1.7 < np.polyfit(np.log(hs), np.log(err), 1)[0] < 2.3
+
+
+def test_hold_until_keeps_the_opening_then_releases():
+    P = build_problem(EcoreGeometry(x=1e-4), N, MaterialSpec(armature="laminated"), COARSE)
+    r = run_moving(P, lambda t: V, R_C, Z_X, lambda t: 16.0 if t > 2e-3 else 0.0, M, 2e-4, 50,
+                   initial="standby", hold_until=2e-3)
+    held = r.time <= 2e-3
+    assert np.all(r.columns["x"][held] == 1e-4)
+    # 16 N exceeds f_m = 11.4 N at the 112.6 um gap: the armature separates
+    assert r.columns["x"][-1] > 1.2e-4
+
+
+def test_moved_field_B_in_the_gap_band():
+    from fem.fields import element_B
+
+    P = build_problem(EcoreGeometry(x=1e-4), N, spec=COARSE)
+    P2 = build_problem(EcoreGeometry(x=3e-4), N, spec=COARSE)
+    A = solve_static(P2, 0.05).A
+    # the reference mesh with the field of the moved one: B corrected in the band
+    assert np.allclose(element_B(P, A, 3e-4), P2.element_B(A), rtol=1e-9, atol=1e-12)
