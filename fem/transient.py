@@ -172,5 +172,8 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
             snaps[n] = (t, A, Ad)
 
     record(0, 0.0, u0, np.zeros_like(u0))
-    stepper.run(u0, h, n_steps, 0.0, record)
+    from .motion import single_thread_blas
+
+    with single_thread_blas():   # small BLAS calls inside SuperLU: threads only contend
+        stepper.run(u0, h, n_steps, 0.0, record)
     return TransientResult(time, cols, snaps, stepper.factorizations, stepper.newton_iterations)
