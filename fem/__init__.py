@@ -5,11 +5,13 @@ Modules, one concept each: :mod:`~fem.geometry` (parametric half model),
 :mod:`~fem.materials` (linear and B-H materials, lamination), :mod:`~fem.assembly`
 (forms and the assembled problem), :mod:`~fem.build` (parameters -> problem),
 :mod:`~fem.statics` (L, co-energy, force), :mod:`~fem.timestep` (implicit Euler / BDF2,
-Newton), :mod:`~fem.transient` (field-circuit coupling), :mod:`~fem.slab` (1-D
+Newton), :mod:`~fem.transient` (field-circuit coupling, armature fixed), :mod:`~fem.motion`
+(gap band and Schur solver), :mod:`~fem.dynamics` (moving armature),
+:mod:`~fem.extraction` (eddy variables of eqs 5.36-5.45), :mod:`~fem.slab` (1-D
 diffusion oracle), :mod:`~fem.fields` (XDMF/VTU and flux-line plots).
 
 This package never imports :mod:`cosim`.
 """
 
 __all__ = ["errors", "geometry", "mesh", "materials", "assembly", "build", "statics",
-           "timestep", "transient"]
+           "timestep", "transient", "motion", "dynamics", "extraction", "slab", "fields"]

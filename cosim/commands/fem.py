@@ -1,4 +1,8 @@
-"""``selfsense fem run|static CASE.toml``: the 2-D FEM of the lock (armature fixed).
+"""``selfsense fem run|static CASE.toml``: the 2-D FEM of the lock.
+
+``fem run`` keeps the armature fixed unless ``solver.motion = true`` (then ``[load]``
+and ``f_m`` move it); ``solver.t_activate`` switches the coil to ``circuit.V_up``
+through ``R_on`` (direct high-voltage activation).
 
 ``fem run`` steps the coupled field-circuit transient and writes ``results.csv``
 (``time, i, V_sens, psi, phi, x, v, f_m, P_eddy, W_mag, P_ohm`` and the thesis's eddy
@@ -22,8 +26,8 @@ __all__ = ["register", "run", "static"]
 def register(sub) -> None:
     p = sub.add_parser("fem", help="2-D FEM of the E-core lock (scikit-fem)", description=__doc__)
     fsub = p.add_subparsers(dest="fem_command", metavar="{run,static}")
-    r = fsub.add_parser("run", help="transient with the armature fixed",
-                        description="Coupled field-circuit transient (armature fixed).")
+    r = fsub.add_parser("run", help="transient (armature fixed, or moving with solver.motion)",
+                        description="Coupled field-circuit(-armature) transient.")
     r.add_argument("case", help="FEM case TOML (e.g. data/fem/cases/default.toml)")
     r.add_argument("--out", default="build/fem/run", help="output folder (default build/fem/run)")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",

@@ -109,3 +109,19 @@ def test_motion_refuses_bh_materials(cli, tmp_path):
     code, _, err = cli("fem", "run", CASE, "--out", tmp_path / "x", "--set", "solver.motion=true",
                        "--set", "materials.core_model=bh")
     assert code == 2 and "materials.core_model" in err
+
+
+def test_high_voltage_activation_recovers_the_armature(cli, tmp_path):
+    case = REPO / "data" / "fem" / "cases" / "separation.toml"
+    code, _, err = cli("fem", "run", case, "--out", tmp_path, *FAST,
+                       "--set", "circuit.activation=direct", "--set", "solver.t_activate=0.012",
+                       "--set", "run.stop_time=0.03")
+    assert code == 0, err
+    r = read_results(tmp_path / "results.csv")
+    before = r["time"] <= 0.012
+    assert r["x"][before][-1] > 1.5e-4                      # separating under 16 N
+    assert r["x"][-1] == 0.0 and r["i"][-1] > 0.1           # 95 V: pulled back, held
+    assert np.all(r["V_sens"][~before] == 95.0)             # R_on = 0: terminals at V_up
+    s = json.loads((tmp_path / "summary.json").read_text())
+    # one sparse LU each: Euler start + BDF2 in stand-by, BDF2 after the switch
+    assert s["energy_balance_ok"] and s["factorizations"] == 3
