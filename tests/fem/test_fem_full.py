@@ -61,3 +61,15 @@ def test_separation_case_solid_vs_laminated(cli, tmp_path):
         swing[arm] = r["V_sens"][0] - r["V_sens"].min()
     # eddy currents reduce the sensing-voltage swing (docs/fem.md: by about 7 % here)
     assert 0.8 * swing["laminated"] < swing["solid"] < 0.99 * swing["laminated"]
+
+
+@pytest.mark.slow
+def test_curated_static_table_is_reproduced(cli, tmp_path):
+    # data/fem/static_default.csv was written by `selfsense fem static` on the default case;
+    # a change of the solver that moves any entry by more than 1e-6 must be deliberate
+    code, _, err = cli("fem", "static", CASE, "--out", tmp_path)
+    assert code == 0, err
+    new = np.loadtxt(tmp_path / "static.csv", delimiter=",", skiprows=1)
+    ref = np.loadtxt(REPO / "data" / "fem" / "static_default.csv", delimiter=",", skiprows=1)
+    assert new.shape == ref.shape
+    assert np.allclose(new, ref, rtol=1e-6, atol=0.0)
