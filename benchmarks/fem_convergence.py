@@ -6,8 +6,6 @@ Run: ``PYTHONPATH=. python benchmarks/fem_convergence.py``; the tables go into d
 
 from __future__ import annotations
 
-import numpy as np
-
 from fem.build import build_problem
 from fem.geometry import EcoreGeometry
 from fem.materials import MU0

@@ -136,6 +136,8 @@ class FemInputs:
     materials: Any
     mesh: Any
     N: float
+    core: Any = None
+    armature: Any = None
 
 
 def _read_bh(path: str, where: str, key: str):
@@ -159,8 +161,6 @@ def fem_error(exc, where: str, section_of: dict | None = None) -> InputError:
 def to_fem(case: dict) -> FemInputs:
     """Build geometry, material and mesh specs from a checked case (library errors ->
     :class:`InputError`)."""
-    from dataclasses import replace
-
     from fem.build import MaterialSpec, armature_material, core_material
     from fem.errors import FemError
     from fem.geometry import EcoreGeometry
@@ -189,9 +189,7 @@ def to_fem(case: dict) -> FemInputs:
     if not math.isclose(A_eq, geom.A_eq, rel_tol=0.01):
         raise InputError(where, "coil.A_eq", A_eq,
                          f"the geometry's A_eq = {geom.A_eq:.6g} m^2 (eq. 5.7) within 1 %")
-    out = FemInputs(geom, ms, spec, case["coil"]["N"])
-    out.core, out.armature = core, arm
-    return out
+    return FemInputs(geom, ms, spec, case["coil"]["N"], core, arm)
 
 
 def build(case: dict):

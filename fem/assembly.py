@@ -60,14 +60,16 @@ class Problem:
     materials : dict
         Region name -> material.
     M : sparse matrix
-        ``int sigma u v`` (per unit depth, half model), S s/m... (units S).
+        ``int sigma u v`` (per unit depth, half model; S/m times m^2).
     c : ndarray
-        Coil vector ``int_coil N/S_coil phi_j`` (1/m... turns per m^2 times m^2).
+        Coil vector ``int_coil (N / S_coil) phi_j`` (turns).
     k : float
         ``2 * depth`` (m): full model per half model per unit depth.
     free : ndarray of int
         Degrees of freedom not on the Dirichlet boundary.
     nonlinear : bool
+    N : float
+        Coil turns.
     """
 
     tm: TaggedMesh
@@ -146,19 +148,6 @@ class Problem:
         for name, mat in self.materials.items():
             s[self.tm.elements(name)] = mat.sigma
         return s
-
-    def centre_flux(self, A) -> float:
-        """Flux through the centre leg at mid-height (full model, Wb): ``2 depth A(X_c)``
-        at the leg edge (``A = 0`` on the symmetry line)."""
-        g = self.tm.geometry
-        xs, ys = self.tm.xs, self.tm.ys
-        ix = int(np.argmin(abs(xs - g.w_centre_half)))
-        iy = int(np.argmin(abs(ys - g.h_window / 2)))
-        node = iy * len(xs) + ix
-        p = self.tm.mesh.p[:, node]
-        if abs(p[0] - xs[ix]) > 1e-12 or abs(p[1] - ys[iy]) > 1e-12:  # node ordering check
-            node = int(np.argmin(np.hypot(*(self.tm.mesh.p - [[xs[ix]], [ys[iy]]]))))
-        return float(self.k * abs(A[node]))
 
 
 def make_problem(tm: TaggedMesh, N: float, core, armature, coil=COPPER, air=AIR) -> Problem:

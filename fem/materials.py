@@ -183,7 +183,8 @@ def bh_material(name: str, sigma: float | None = None) -> BHMaterial:
     """A library B-H material by name: ``"1010"`` or ``"M940-100A"``."""
     if name == "1010":
         H, B = STEEL_1010_BH
-        return BHMaterial("1010 steel (FEMM)", tuple(B), tuple(H), 7.0e6 if sigma is None else sigma)
+        return BHMaterial("1010 steel (FEMM)", tuple(B), tuple(H),
+                          7.0e6 if sigma is None else sigma)
     if name == "M940-100A":
         B, H = roschke_bh(680.0, 1.26, 17760.0, 3.13, 13.9)
         return BHMaterial("M940-100A (Roschke)", B, H, 0.0 if sigma is None else sigma)

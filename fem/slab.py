@@ -10,7 +10,8 @@ forms (:mod:`fem.assembly`), element (bilinear quads, one row) and time stepper
 Analytic (separation of variables)::
 
     B(X, t) / B0 = 1 - sum_n 4 (-1)^n / ((2n+1) pi) exp(-(2n+1)^2 t / tau) cos((2n+1) pi X / 2a)
-    Phi(t) / (B0 a) = 1 - sum_n 8 / ((2n+1)^2 pi^2) exp(-(2n+1)^2 t / tau),  tau = 4 a^2 mu sigma / pi^2
+    Phi(t) / (B0 a) = 1 - sum_n 8 / ((2n+1)^2 pi^2) exp(-(2n+1)^2 t / tau)
+    tau = 4 a^2 mu sigma / pi^2
 """
 
 from __future__ import annotations

@@ -21,7 +21,8 @@ import numpy as np
 from .assembly import Problem
 from .materials import MU0
 
-__all__ = ["StaticResult", "solve_static", "eggshell_force", "eggshell_matrix", "shell_function", "NewtonError"]
+__all__ = ["StaticResult", "solve_static", "eggshell_force", "eggshell_matrix", "shell_function",
+           "NewtonError"]
 
 
 class NewtonError(ArithmeticError):

@@ -213,7 +213,8 @@ def static(args) -> int:
     rows, t0, n_solves = [], _time.perf_counter(), 0
     for x in st["openings"]:
         P = problem(x)
-        Pp, Pm = (problem(x + dg), problem(max(x - dg, 0.0))) if st["virtual_work"] else (None, None)
+        Pp, Pm = ((problem(x + dg), problem(max(x - dg, 0.0))) if st["virtual_work"]
+                  else (None, None))
         for i in st["currents"]:
             r = solve_static(P, i)
             n_solves += 1
@@ -224,7 +225,8 @@ def static(args) -> int:
                 n_solves += 2
             gap = x + fi.geometry.x0
             L_l = MU0 * N ** 2 * A_eq / (l + gap)
-            rows.append([x, i, r.L, r.psi, r.W_co, r.f_egg, f_vw, L_l, 0.5 * L_l / (l + gap) * i * i,
+            rows.append([x, i, r.L, r.psi, r.W_co, r.f_egg, f_vw, L_l,
+                         0.5 * L_l / (l + gap) * i * i,
                          MU0 * N ** 2 * A_eq / r.L - gap])
     wall = _time.perf_counter() - t0
     rows = np.array(rows)
