@@ -57,6 +57,16 @@ class MaterialSpec:
 
 
 def armature_material(ms: MaterialSpec):
+    """The armature material of ``ms`` with its effective (lamination) conductivity.
+
+    Parameters
+    ----------
+    ms : MaterialSpec
+
+    Returns
+    -------
+    LinearMaterial or BHMaterial
+    """
     sigma = lamination_conductivity(ms.armature_sigma, ms.armature, ms.partial_factor)
     if ms.armature_model == "bh":
         return bh_material(ms.armature_bh, sigma)
@@ -64,6 +74,16 @@ def armature_material(ms: MaterialSpec):
 
 
 def core_material(ms: MaterialSpec):
+    """The laminated core material of ``ms`` (conductivity 0).
+
+    Parameters
+    ----------
+    ms : MaterialSpec
+
+    Returns
+    -------
+    LinearMaterial or BHMaterial
+    """
     # laminated core: eddy currents across the sheets neglected (sigma_eff = 0)
     if ms.core_model == "bh":
         return bh_material(ms.core_bh, 0.0)
@@ -72,7 +92,30 @@ def core_material(ms: MaterialSpec):
 
 def build_problem(geom: EcoreGeometry, N: float, ms: MaterialSpec = MaterialSpec(),
                   spec: MeshSpec = MeshSpec()) -> Problem:
-    """Mesh and assemble the lock of ``geom`` with ``N`` turns."""
+    """Mesh and assemble the lock of ``geom`` with ``N`` turns.
+
+    Parameters
+    ----------
+    geom : EcoreGeometry
+    N : float
+        Coil turns.
+    ms : MaterialSpec
+        Materials and lamination.
+    spec : MeshSpec
+        Mesh sizes; refused if too coarse for the armature's skin depth.
+
+    Returns
+    -------
+    Problem
+
+    Examples
+    --------
+    >>> from fem.statics import solve_static
+    >>> P = build_problem(EcoreGeometry(), 870, spec=MeshSpec(h_core=3e-3, h_air=2e-2,
+    ...                                                      h_skin=1.5e-4))
+    >>> 19.0 < solve_static(P, 0.0216).L < 22.0      # Table 5.3: L_c = 20 H
+    True
+    """
     arm = armature_material(ms)
     mu = ms.armature_mu_r if ms.armature_model == "linear" else arm.mu_r_initial
     delta = skin_depth(mu, arm.sigma, spec.skin_time)

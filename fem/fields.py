@@ -29,7 +29,16 @@ def element_B(P: Problem, A, x: float | None = None) -> np.ndarray:
 
 
 def cell_fields(P: Problem, A, dA_dt, x: float | None = None) -> dict:
-    """Per-element B (T, shape (n, 3)) and eddy current density (A/m^2, shape (n,))."""
+    """Per-element B (T, shape (n, 3)) and eddy current density (A/m^2, shape (n,)).
+
+    Parameters
+    ----------
+    P : Problem
+    A, dA_dt : ndarray
+        Nodal A_z (Wb/m) and its time derivative (V/m).
+    x : float, optional
+        Armature opening of a moving-armature snapshot (m).
+    """
     B = element_B(P, A, x)
     dA = np.asarray(P.basis.interpolate(dA_dt)).mean(axis=1)
     return {"B": np.column_stack([B[0], B[1], np.zeros(B.shape[1])]),
@@ -81,8 +90,12 @@ def plot_flux_lines(P: Problem, frames, n_lines: int = 12):
 
     Parameters
     ----------
+    P : Problem
     frames : list of (title, A) or (title, A, x)
         ``x``: armature opening of a moving-armature frame (m).
+    n_lines : int
+        Flux lines per half model at the largest ``|A_z|`` of all frames (equal flux
+        between lines in every frame).
     """
     from .motion import moved_points
 

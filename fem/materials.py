@@ -167,7 +167,17 @@ STEEL_1010_BH = (
 
 def roschke_bh(mu_i, B_mymax, c_a, c_b, n, b_max=2.0, npts=60):
     """Points (B, H) of Roschke's approximation ``mu_r(B_N) = 1 + (mu_i - 1 + c_a B_N) /
-    (1 + c_b B_N + B_N^n)``, ``B_N = B / B_mymax``, ``H = B / (mu0 mu_r)``."""
+    (1 + c_b B_N + B_N^n)``, ``B_N = B / B_mymax``, ``H = B / (mu0 mu_r)``.
+
+    Parameters
+    ----------
+    mu_i, B_mymax, c_a, c_b, n : float
+        Roschke's parameters (-, T, -, -, -).
+    b_max : float
+        Largest B of the table (T).
+    npts : int
+        Number of points.
+    """
     B = np.linspace(0.0, b_max, npts)
     bn = B / B_mymax
     mu_r = 1 + (mu_i - 1 + c_a * bn) / (1 + c_b * bn + bn ** n)
@@ -180,7 +190,14 @@ COPPER = LinearMaterial("copper (stranded coil)", 1.0, 0.0)   # stranded: no edd
 
 
 def bh_material(name: str, sigma: float | None = None) -> BHMaterial:
-    """A library B-H material by name: ``"1010"`` or ``"M940-100A"``."""
+    """A library B-H material by name.
+
+    Parameters
+    ----------
+    name : {"1010", "M940-100A"}
+    sigma : float, optional
+        Conductivity (S/m); default: the library value (7.0e6 for 1010, 0 for the sheet).
+    """
     if name == "1010":
         H, B = STEEL_1010_BH
         return BHMaterial("1010 steel (FEMM)", tuple(B), tuple(H),
@@ -194,6 +211,14 @@ def bh_material(name: str, sigma: float | None = None) -> BHMaterial:
 
 def lamination_conductivity(sigma: float, kind: str, partial_factor: float = 0.1) -> float:
     """Effective conductivity (S/m) along z of a part with lamination ``kind``.
+
+    Parameters
+    ----------
+    sigma : float
+        Conductivity of the solid material (S/m).
+    kind : {"laminated", "partial", "solid"}
+    partial_factor : float
+        Factor of a partially laminated part, in (0, 1).
 
     Examples
     --------

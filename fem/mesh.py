@@ -231,7 +231,14 @@ def _tag(mesh, g: EcoreGeometry) -> np.ndarray:
 
 
 def to_meshio(tm: TaggedMesh, point_data: dict | None = None, cell_data: dict | None = None):
-    """The mesh as a ``meshio.Mesh`` with the cell data ``region`` (tags of REGIONS)."""
+    """The mesh as a ``meshio.Mesh`` with the cell data ``region`` (tags of REGIONS).
+
+    Parameters
+    ----------
+    tm : TaggedMesh
+    point_data, cell_data : dict, optional
+        Extra fields (name -> array per node / per element).
+    """
     import meshio
 
     pts = np.column_stack([tm.mesh.p.T, np.zeros(tm.mesh.p.shape[1])])

@@ -31,6 +31,17 @@ def _tau(a, mu, sigma):
 def slab_B(X, t, a=1.0, mu=1.0, sigma=1.0, B0=1.0, terms=400):
     """Analytic B_y(X, t) (T) in the slab after the surface step ``B0``.
 
+    Parameters
+    ----------
+    X : array_like
+        Positions in ``[0, a]`` (m).
+    t : float
+        Time after the step (s).
+    a, mu, sigma, B0 : float
+        Half thickness (m), permeability (H/m), conductivity (S/m), surface field (T).
+    terms : int
+        Terms of the series.
+
     Examples
     --------
     >>> round(float(slab_B(1.0, 0.05)[0]), 6)   # the surface value is B0
@@ -45,7 +56,17 @@ def slab_B(X, t, a=1.0, mu=1.0, sigma=1.0, B0=1.0, terms=400):
 
 
 def slab_flux(t, a=1.0, mu=1.0, sigma=1.0, B0=1.0, terms=400):
-    """Analytic flux per unit depth in ``0 < X < a``, ``int_0^a B dX`` (Wb/m)."""
+    """Analytic flux per unit depth in ``0 < X < a``, ``int_0^a B dX`` (Wb/m).
+
+    Parameters
+    ----------
+    t : float
+        Time after the step (s).
+    a, mu, sigma, B0 : float
+        Half thickness (m), permeability (H/m), conductivity (S/m), surface field (T).
+    terms : int
+        Terms of the series.
+    """
     k = 2 * np.arange(terms) + 1
     return B0 * a * (1 - np.sum(8 / (k ** 2 * np.pi ** 2)
                                 * np.exp(-k ** 2 * t / _tau(a, mu, sigma))))
@@ -54,6 +75,18 @@ def slab_flux(t, a=1.0, mu=1.0, sigma=1.0, B0=1.0, terms=400):
 def solve_slab(nx: int, dt: float, T: float, scheme: str = "bdf2", a=1.0, mu=1.0, sigma=1.0,
                B0=1.0):
     """FEM solution at time ``T``.
+
+    Parameters
+    ----------
+    nx : int
+        Elements across the half slab.
+    dt : float
+        Time step (s).
+    T : float
+        End time (s), a multiple of ``dt``.
+    scheme : {"bdf2", "euler"}
+    a, mu, sigma, B0 : float
+        Half thickness (m), permeability (H/m), conductivity (S/m), surface field (T).
 
     Returns
     -------

@@ -73,7 +73,28 @@ def _solve_free(P: Problem, mat, rhs):
 
 def solve_static(P: Problem, i: float, tol: float = 1e-8, maxit: int = 40,
                  A0=None) -> StaticResult:
-    """Solve ``K(A) A = c i`` (Newton for a nonlinear material)."""
+    """Solve ``K(A) A = c i`` (Newton for a nonlinear material).
+
+    Parameters
+    ----------
+    P : Problem
+    i : float
+        Coil current (A).
+    tol : float
+        Relative residual at which Newton stops (-).
+    maxit : int
+        Newton iterations allowed.
+    A0 : ndarray, optional
+        Start of Newton (default: the solution with the initial permeabilities).
+
+    Returns
+    -------
+    StaticResult
+
+    Raises
+    ------
+    NewtonError
+    """
     rhs = P.c * i
     A = _solve_free(P, P.stiffness(A0), rhs) if A0 is None or not P.nonlinear else A0.copy()
     it = 0
@@ -96,6 +117,12 @@ def solve_static(P: Problem, i: float, tol: float = 1e-8, maxit: int = 40,
 def shell_function(P: Problem, width: float | None = None) -> np.ndarray:
     """Nodal eggshell function: 1 on the armature, 0 on the core and far air.
 
+    Parameters
+    ----------
+    P : Problem
+    width : float, optional
+        Thickness of the shell beside and below the armature (m).
+
     Above the armature it falls linearly across the gap band (to 0 at the pole face);
     beside and below it falls linearly over ``width`` (default: the armature thickness
     or half the air margin, whichever is smaller). Its support outside the armature is
@@ -116,6 +143,12 @@ def eggshell_matrix(P: Problem, width: float | None = None):
 
     The Maxwell stress is quadratic in grad A, so the eggshell force is a quadratic form;
     assembling it once makes the force of every time step one sparse product.
+
+    Parameters
+    ----------
+    P : Problem
+    width : float, optional
+        Shell thickness (m), see :func:`shell_function`.
     """
     from skfem import BilinearForm, asm
 
@@ -134,7 +167,16 @@ def eggshell_matrix(P: Problem, width: float | None = None):
 
 
 def eggshell_force(P: Problem, A, width: float | None = None) -> float:
-    """Attraction on the armature by the eggshell Maxwell-stress integral (N)."""
+    """Attraction on the armature by the eggshell Maxwell-stress integral (N).
+
+    Parameters
+    ----------
+    P : Problem
+    A : ndarray
+        Nodal A_z (Wb/m).
+    width : float, optional
+        Shell thickness (m), see :func:`shell_function`.
+    """
     from skfem import Functional, asm
 
     xi = shell_function(P, width)
