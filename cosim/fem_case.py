@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from .errors import InputError
-from .scenario import SCENARIO_SPEC
+from .scenario import SCENARIO_SPEC, check_table
 from .schema import Key, load
 
 __all__ = ["FEM_SPEC", "load_case", "to_fem", "build", "FemInputs", "fem_error"]
@@ -124,6 +124,8 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict
             if case["materials"][k] != "linear":
                 raise InputError(where, f"materials.{k}", case["materials"][k],
                                  "'linear' when solver.motion = true (moving B-H: not yet)")
+    if case["load"]["kind"] == "table":
+        check_table(case["load"]["file"], where)
     case["_file"] = where
     return case
 

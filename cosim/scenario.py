@@ -15,7 +15,7 @@ from . import loads
 from .errors import InputError
 from .schema import REQUIRED, Key, load
 
-__all__ = ["SCENARIO_SPEC", "load_scenario", "check_scenario", "DEFAULTS_DOC"]
+__all__ = ["SCENARIO_SPEC", "load_scenario", "check_scenario", "check_table", "DEFAULTS_DOC"]
 
 INF = math.inf
 
@@ -124,7 +124,7 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
     if load_["kind"] == "table" and not load_["file"]:
         raise InputError(where, "load.file", "", "a CSV file when load.kind = 'table'", missing=True)
     if load_["kind"] == "table":
-        _check_table(load_["file"], where)
+        check_table(load_["file"], where)
     if load_["kind"] == "ul1034" and load_["pullback"] >= load_["cable_length"]:
         raise InputError(where, "load.pullback", load_["pullback"],
                          f"a number < cable_length = {load_['cable_length']} (m)")
@@ -138,7 +138,8 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
     return sc
 
 
-def _check_table(path: str, where: str) -> None:
+def check_table(path: str, where: str) -> None:
+    """Check a ``load.kind = "table"`` CSV: header ``time,F_ex``, numbers, increasing time."""
     import numpy as np
 
     with open(path) as fh:

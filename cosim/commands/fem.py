@@ -54,31 +54,11 @@ def _drive(case):
 
 
 def load_force(case):
-    """``F_ex(t)`` (N) of the case's ``[load]`` (lumped-model.md: step, pulse, table, ul1034)."""
-    ld = case["load"]
-    kind, t0 = ld["kind"], ld["t_start"]
-    if kind == "step":
-        F = ld["F"]
-        return lambda t: F if t >= t0 else 0.0
-    if kind == "pulse":
-        Fp, d = ld["F_peak"], ld["duration"]
-        return lambda t: Fp * np.sin(np.pi * (t - t0) / d) ** 2 if t0 <= t <= t0 + d else 0.0
-    if kind == "table":
-        from ..errors import InputError
+    """``F_ex(t)`` (N) of the case's ``[load]``: the same load models as the lumped
+    reference (:func:`cosim.loads.load_function`)."""
+    from ..loads import load_function
 
-        try:
-            data = np.loadtxt(ld["file"], delimiter=",", skiprows=1, ndmin=2)
-        except (OSError, ValueError) as exc:
-            raise InputError(case["_file"], "load.file", ld["file"],
-                             f"a CSV with header time,F_ex ({exc})") from None
-        tt, ff = data[:, 0], data[:, 1]
-        return lambda t: float(np.interp(t, tt, ff))
-    from ..loads import ram_impact
-
-    imp = ram_impact(ld["pullback"], ld["ram_mass"], ld["cable_length"], ld["buffer_k"],
-                     ld["buffer_n"], ld["buffer_c"])
-    eta = ld["transfer"]
-    return lambda t: eta * float(np.interp(t - t0, imp.t, imp.F_b, left=0.0, right=0.0))
+    return load_function(case["load"])[0]
 
 
 def run(args) -> int:
