@@ -77,15 +77,21 @@ def _design(t, psi, taus, N):
     return np.column_stack(cols)
 
 
-def _solve(t, i, psi, taus, N):
+def _solve(t, i, psi, taus, N, R_m=None):
+    """Reluctances (R_m, R_e...) >= 0 for the time constants ``taus``; ``R_m`` fixed if given."""
     A = _design(t, psi, taus, N)
-    scale = np.linalg.norm(A, axis=0)
+    rhs = i if R_m is None else i - R_m * A[:, 0]
+    B = A if R_m is None else A[:, 1:]
+    if B.shape[1] == 0:
+        return np.array([R_m]), float(np.linalg.norm(rhs))
+    scale = np.linalg.norm(B, axis=0)
     scale[scale == 0] = 1.0
-    coef, res = nnls(A / scale, i)
-    return coef / scale, res
+    coef, res = nnls(B / scale, rhs)
+    coef = coef / scale
+    return (coef if R_m is None else np.concatenate([[R_m], coef])), res
 
 
-def fit_cells(t, i, psi, N: float, cells: int) -> Fit:
+def fit_cells(t, i, psi, N: float, cells: int, R_m: float | None = None) -> Fit:
     """Fit ``cells`` Foster eddy cells (and ``R_m``) to a held-armature transient.
 
     Parameters
@@ -96,6 +102,9 @@ def fit_cells(t, i, psi, N: float, cells: int) -> Fit:
         Turns.
     cells : int
         Number of eddy cells (0: the static reluctance only).
+    R_m : float, optional
+        Static reluctance (A/Wb) if known (from statics or a laminated run, which have
+        the same DC field); fitted when omitted.
 
     Returns
     -------
@@ -107,7 +116,7 @@ def fit_cells(t, i, psi, N: float, cells: int) -> Fit:
     span = t[-1] - t[0]
     h_min = float(np.min(np.diff(t)))
     if cells == 0:
-        coef, _ = _solve(t, i, psi, [], N)
+        coef, _ = _solve(t, i, psi, [], N, R_m)
         taus = np.zeros(0)
     else:
         lo, hi = math.log(h_min) - 3.0, math.log(span) + 3.0
@@ -115,7 +124,7 @@ def fit_cells(t, i, psi, N: float, cells: int) -> Fit:
         def residual(u):
             taus = np.exp(u)
             A = _design(t, psi, taus, N)
-            coef, _ = _solve(t, i, psi, taus, N)
+            coef, _ = _solve(t, i, psi, taus, N, R_m)
             return (A @ coef - i) / max(float(np.ptp(i)), 1e-30)
 
         best = None
@@ -127,7 +136,7 @@ def fit_cells(t, i, psi, N: float, cells: int) -> Fit:
             if best is None or r.cost < best.cost:
                 best = r
         taus = np.exp(best.x)
-        coef, _ = _solve(t, i, psi, taus, N)
+        coef, _ = _solve(t, i, psi, taus, N, R_m)
     R_m, R_e = coef[0], coef[1:]
     keep = R_e > 0
     R_e, taus = R_e[keep], taus[keep]

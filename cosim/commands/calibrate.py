@@ -1,0 +1,68 @@
+"""``selfsense calibrate RESULTS.csv``: fit the lumped coil's eddy cells to a FEM
+transient with the armature held (``selfsense fem run`` output or ``data/fem/*.csv``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("calibrate", help="fit lumped eddy cells to a held-armature FEM transient",
+                       description=__doc__)
+    p.add_argument("results", help="results.csv with time, i and psi columns (armature held)")
+    p.add_argument("--N", type=float, default=870.0, help="turns (default 870, Table 6.1)")
+    p.add_argument("--A-eq", dest="A_eq", type=float, default=0.0016,
+                   help="equivalent cross-section, m^2 (default 0.0016, Table 6.1)")
+    p.add_argument("--cells", type=int, default=4, help="number of Foster eddy cells (default 4)")
+    p.add_argument("--static", default=None, metavar="CSV",
+                   help="a transient of the same coil without eddy currents (laminated armature) "
+                        "that fixes the static reluctance; fitted with the cells when omitted")
+    p.add_argument("--out", required=True, help="calibration TOML to write")
+    p.set_defaults(func=run)
+
+
+def _series(path: str):
+    from ..errors import UserError
+    from ..results import read_results
+
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"{p}: no such file")
+    try:
+        d = read_results(p)
+    except ValueError as exc:
+        raise UserError(f"{p}: not a results CSV of numbers ({exc})") from None
+    for k in ("time", "i", "psi"):
+        if k not in d:
+            raise UserError(f"{p}: column {k!r} is missing (need time, i, psi)")
+    if "x" in d and float(d["x"].max() - d["x"].min()) > 0.0:
+        raise UserError(f"{p}: the armature moves (column x is not constant); calibrate on a "
+                        "held-armature transient")
+    return d
+
+
+def run(args) -> int:
+    from ..calibrate import fit_cells, write_calibration
+    from ..errors import UserError
+
+    if not 0 <= args.cells <= 12:
+        raise UserError(f"--cells {args.cells}: expected an integer from 0 to 12")
+    if not (args.N > 0 and args.A_eq > 0):
+        raise UserError("--N and --A-eq: expected numbers > 0")
+    d = _series(args.results)
+    R_m = None
+    if args.static:
+        s = _series(args.static)
+        R_m = fit_cells(s["time"], s["i"], s["psi"], args.N, 0).R_m
+    try:
+        fit = fit_cells(d["time"], d["i"], d["psi"], args.N, args.cells, R_m)
+    except ValueError as exc:
+        raise UserError(f"{args.results}: {exc}") from None
+    src = f"selfsense calibrate {args.results} --cells {args.cells}" + (f" --static {args.static}" if args.static else "")
+    path = write_calibration(args.out, fit, args.A_eq, src)
+    print(f"{len(fit.R_e)} cells, time constants (ms): " + ", ".join(f"{1e3 * v:.3g}" for v in fit.tau))
+    print(f"current error: max {fit.max_err / fit.i_range:.3%} of its range, rms {fit.rms:.3g} A")
+    print(f"wrote {path}")
+    return 0

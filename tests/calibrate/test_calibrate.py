@@ -1,0 +1,71 @@
+"""Calibration of lumped eddy cells: recovery of known cells, and the FEM solid-armature
+transient reproduced by the reference model with the fitted cells."""
+
+import numpy as np
+import pytest
+
+from cosim.calibrate import fit_cells, lowpass
+from cosim.lumped import MU0
+from cosim.reference import simulate
+from cosim.results import read_results
+from cosim.thesis_data import DATA, scenario
+
+
+def test_lowpass_is_exact_for_a_ramp():
+    # tau z' = y - z with y = t, z(0) = 0: z = t - tau (1 - exp(-t/tau)); uniform and not
+    for t in (np.linspace(0, 1, 101), np.sort(np.r_[np.linspace(0, 1, 60), [0.3001, 0.5002]])):
+        z = lowpass(t, t.copy(), 0.1)
+        assert np.max(np.abs(z - (t - 0.1 * (1 - np.exp(-t / 0.1))))) < 1e-13
+
+
+def test_recovers_known_cells(tmp_path):
+    cal = tmp_path / "true.toml"
+    cal.write_text("[eddy]\nR_e = [3e5, 1.5e6]\nG_e = [600.0, 300.0]\n")
+    sc = scenario("t", run={"stop_time": 0.05, "output_interval": 2e-5, "initial": "zero"},
+                  coil={"N": 870.0, "A_eq": 0.0016, "l": 6.11e-5, "x0": 1.26e-5, "R_c": 54.5,
+                        "eddy": "calibration", "calibration": str(cal)},
+                  circuit={"V_sup": 12.2, "Z_x": 189.5, "activation": "none"})
+    r = simulate(sc)
+    f = fit_cells(r.time, r.columns["i"], r.columns["psi"], 870.0, 2)
+    # 10 samples per fastest time constant: the piecewise-linear flux between samples
+    # costs about 1e-4 in the parameters; 1e-3 is the bound, far below the cells' spread
+    assert f.tau == pytest.approx([2e-4, 2e-3], rel=1e-3)
+    assert f.R_e == pytest.approx([1.5e6, 3e5], rel=1e-3)
+    assert f.R_m == pytest.approx((6.11e-5 + 1.26e-5) / (MU0 * 0.0016), rel=1e-6)
+
+
+def test_fem_solid_armature_reproduced_by_the_calibrated_reference(cli, tmp_path):
+    lam, sol = DATA / "fem" / "switch_on_laminated.csv", DATA / "fem" / "switch_on_solid.csv"
+    out = tmp_path / "solid.toml"
+    code, text, err = cli("calibrate", sol, "--static", lam, "--cells", "4", "--out", out)
+    assert code == 0, err
+    d = read_results(sol)
+    gap = float(out.read_text().split("gap_length = ")[1].split()[0])
+    # the same switch-on (12 V through 500 ohm from zero) on the lumped reference with the cells
+    sc = scenario("t", run={"stop_time": float(d["time"][-1]), "output_interval": float(d["time"][1]),
+                            "initial": "zero"},
+                  coil={"N": 870.0, "A_eq": 0.0016, "l": gap - 1.26e-5, "x0": 1.26e-5, "R_c": 54.5,
+                        "eddy": "calibration", "calibration": str(out)},
+                  circuit={"V_sup": 12.0, "Z_x": 500.0, "activation": "none"})
+    r = simulate(sc)
+    err = np.max(np.abs(r.columns["i"] - d["i"])) / np.ptp(d["i"])
+    assert err < 5e-3            # 4 cells fit the FEM current to 0.11 %; the ODE adds nothing visible
+    # without the cells (the laminated lumped coil) the same current is far off
+    sc["coil"]["eddy"] = "none"
+    assert np.max(np.abs(simulate(sc).columns["i"] - d["i"])) / np.ptp(d["i"]) > 0.1
+
+
+def test_laminated_needs_no_cell():
+    d = read_results(DATA / "fem" / "switch_on_laminated.csv")
+    f = fit_cells(d["time"], d["i"], d["psi"], 870.0, 0)
+    assert f.max_err < 1e-6 * f.i_range
+
+
+def test_cli_refuses_a_moving_armature_and_bad_files(cli, tmp_path):
+    code, _, err = cli("calibrate", DATA / "fem" / "separation_solid.csv", "--out", tmp_path / "c.toml")
+    assert code == 2 and "armature moves" in err
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time,i\n0,0\n1,1\n")
+    code, _, err = cli("calibrate", bad, "--out", tmp_path / "c.toml")
+    assert code == 2 and "'psi'" in err
+    assert not (tmp_path / "c.toml").exists()
