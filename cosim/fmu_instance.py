@@ -1,0 +1,130 @@
+"""One FMI 2.0 co-simulation instance on FMPy's raw ``FMU2Slave``, with typed get/set by
+variable name and one-line errors for a missing or broken FMU."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+from .errors import UserError
+
+__all__ = ["FMUError", "Instance", "check_fmu"]
+
+REBUILD = "rebuild it with `selfsense fmus build --out {out}`"
+
+
+class FMUError(UserError):
+    """A missing, broken or outdated FMU, or a failing FMI call (one line)."""
+
+
+def check_fmu(path: str | Path, needs: tuple[str, ...] = ()):
+    """The model description of ``path``; raises :class:`FMUError` naming the file and how
+    to rebuild it if the file is missing, unreadable, or lacks a variable in ``needs``."""
+    from fmpy import read_model_description
+
+    path = Path(path)
+    how = REBUILD.format(out=path.parent)
+    if not path.is_file():
+        raise FMUError(f"FMU {path} is missing: {how}")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as exc:  # fmpy raises plain Exception / zipfile / lxml errors
+        raise FMUError(f"FMU {path} is broken ({type(exc).__name__}: {exc}): {how}") from None
+    if md.coSimulation is None:
+        raise FMUError(f"FMU {path} has no co-simulation interface: {how}")
+    names = {v.name for v in md.modelVariables}
+    missing = [n for n in needs if n not in names]
+    if missing:
+        raise FMUError(f"FMU {path} is outdated (no variable {', '.join(missing)}): "
+                       f"rebuild it with `selfsense fmus build --force --out {path.parent}`")
+    return md
+
+
+class Instance:
+    """An instantiated FMU.
+
+    Parameters
+    ----------
+    path : path-like
+        The ``.fmu`` file.
+    name : str
+        Instance name (used in messages and results columns).
+    """
+
+    def __init__(self, path: str | Path, name: str):
+        from fmpy import extract
+        from fmpy.fmi2 import FMU2Slave
+
+        self.path, self.name = Path(path), name
+        self.md = check_fmu(path)
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.messages: list[str] = []
+        self._dir = extract(str(path))
+        try:
+            self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
+                                 modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+            self.fmu.instantiate(callbacks=None, loggingOn=False)
+        except Exception as exc:
+            shutil.rmtree(self._dir, ignore_errors=True)
+            raise FMUError(f"FMU {path} cannot be loaded ({exc}): "
+                           + REBUILD.format(out=self.path.parent)) from None
+        self._live = True
+
+    def vr(self, names) -> list[int]:
+        return [self.vars[n].valueReference for n in names]
+
+    def set(self, values: dict) -> None:
+        """Set variables by name; the FMI type comes from the model description."""
+        groups: dict[str, tuple[list, list]] = {}
+        for n, v in values.items():
+            var = self.vars.get(n)
+            if var is None:
+                raise FMUError(f"FMU {self.path} has no variable {n}: "
+                               f"rebuild it with `selfsense fmus build --force --out {self.path.parent}`")
+            vrs, vals = groups.setdefault(var.type, ([], []))
+            vrs.append(var.valueReference)
+            vals.append(v)
+        for typ, (vrs, vals) in groups.items():
+            if typ == "Real":
+                self.fmu.setReal(vrs, [float(x) for x in vals])
+            elif typ in ("Integer", "Enumeration"):
+                self.fmu.setInteger(vrs, [int(x) for x in vals])
+            elif typ == "Boolean":
+                self.fmu.setBoolean(vrs, [bool(x) for x in vals])
+            else:
+                self.fmu.setString(vrs, [str(x) for x in vals])
+
+    def getter(self, names):
+        """A fast function returning the Real/Integer/Boolean ``names`` as floats, in order."""
+        typed = {}
+        for j, n in enumerate(names):
+            var = self.vars[n]
+            typed.setdefault(var.type, ([], []))
+            typed[var.type][0].append(j)
+            typed[var.type][1].append(var.valueReference)
+        fns = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger, "Enumeration": self.fmu.getInteger,
+               "Boolean": self.fmu.getBoolean}
+        parts = [(idx, vrs, fns[t]) for t, (idx, vrs) in typed.items()]
+        out = [0.0] * len(names)
+
+        def get():
+            for idx, vrs, fn in parts:
+                for j, v in zip(idx, fn(vrs)):
+                    out[j] = float(v)
+            return list(out)
+
+        return get
+
+    def close(self) -> None:
+        """Terminate (if possible), free the instance and remove its unzipped copy."""
+        if not self._live:
+            return
+        self._live = False
+        try:
+            try:
+                self.fmu.terminate()
+            except Exception:  # an instance in the error state cannot terminate; free it anyway
+                pass
+            self.fmu.freeInstance()
+        finally:
+            shutil.rmtree(self._dir, ignore_errors=True)
