@@ -84,7 +84,7 @@ def grid(sc: dict, where: str = "scenario") -> tuple[float, int, int]:
 
 
 def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
-               progress: Callable[[float], None] | None = None) -> RunResult:
+               progress: Callable[[float], None] | None = None, compat: str | None = None) -> RunResult:
     """Run a checked scenario on the FMUs.
 
     Parameters
@@ -98,6 +98,10 @@ def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
         Scenario file name for messages.
     progress : callable, optional
         Called with the fraction done (0..1) now and then.
+    compat : {None, "fmpy-ssp"}
+        ``"fmpy-ssp"``: reproduce the conventions of ``fmpy.ssp.simulate_ssp`` (Jacobi,
+        every connected input 0 during the first step, no input derivatives), to test
+        the exported SSP file against FMPy's own SSP master (docs/cosim.md).
 
     Returns
     -------
@@ -114,16 +118,18 @@ def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
     try:
         for name in INSTANCES:
             inst[name] = Instance(paths[name], name)
-        return _run(sc, system, inst, H, n_steps, every, progress)
+        return _run(sc, system, inst, H, n_steps, every, progress, compat)
     finally:
         for x in inst.values():
             x.close()
 
 
-def _run(sc, system: LockSystem, inst, H, n_steps, every, progress) -> RunResult:
+def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat) -> RunResult:
     coil, circ, det, load = inst["coil"], inst["circuit"], inst["detector"], inst["load"]
     rules = system.rules
-    gs = sc["cosim"]["coupling"] == "gauss-seidel"
+    if compat not in (None, "fmpy-ssp"):
+        raise ValueError(f"compat = {compat!r}: expected None or 'fmpy-ssp'")
+    gs = sc["cosim"]["coupling"] == "gauss-seidel" and compat is None
     T = sc["run"]["stop_time"]
     for x in inst.values():
         x.fmu.setupExperiment(startTime=0.0, stopTime=T)
@@ -163,7 +169,7 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress) -> RunResult
         drive = get_drive()[:5]
         F = get_force()[0]
         coil.fmu.setReal(vr_drive_in, drive + [F])
-        if stepping[0]:   # input derivatives of F_ex over the next step (orders 1 and 2)
+        if stepping[0] and compat is None:   # input derivatives of F_ex over the next step (orders 1 and 2)
             d1 = load.fmu.getRealOutputDerivatives(vr_Fout, [1])
             d2 = load.fmu.getRealOutputDerivatives(vr_Fout, [2])
             coil.fmu.setRealInputDerivatives(vr_F, [1], d1)
@@ -181,6 +187,9 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress) -> RunResult
         x.fmu.exitInitializationMode()
     stepping[0] = True
     propagate()
+    if compat == "fmpy-ssp":      # simulate_ssp starts every connector at 0
+        for (_src, (dst, var)) in system.connections:
+            inst[dst].set({var: False if inst[dst].vars[var].type == "Boolean" else 0.0})
 
     n_rows = n_steps // every + 1
     names = [f"{k}.{v}" for k, vs in RECORD.items() for v in vs]

@@ -1,0 +1,103 @@
+"""``selfsense run SCENARIO.toml``: the scenario as an FMI 2.0 co-simulation of the lock FMUs.
+
+Writes ``results.csv`` (columns ``instance.variable``), ``summary.json`` (the run's figures
+and the energy report) and ``signals.png`` into the output folder. Ctrl-C stops the run
+and still writes complete files of the part done (``summary.json`` says
+``"interrupted": true``). FMUs come from ``--fmus`` (build them with
+``selfsense fmus build`` or pass ``--build``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["register", "run", "execute", "PLOT_NAMES"]
+
+#: results.csv column -> short name used by the signals plot
+PLOT_NAMES = {"coil.i": "i", "coil.V_sens": "V_sens", "coil.x": "x", "load.F_ex": "F_ex", "coil.f_m": "f_m",
+              "circuit.mode": "mode", "detector.alarm": "alarm"}
+
+
+def register(sub) -> None:
+    p = sub.add_parser("run", help="run a scenario as a co-simulation of the FMUs (results, summary, plots)",
+                       description=__doc__)
+    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument("--out", default=None, help="output folder (default build/run/<name>)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario key, e.g. --set cosim.step=5e-5 (repeatable)")
+    p.add_argument("--fmus", default="build/fmus", help="folder of the FMUs (default build/fmus)")
+    p.add_argument("--build", action="store_true", help="build missing or outdated FMUs first")
+    p.add_argument("--no-plot", action="store_true", help="skip the PNG")
+    p.add_argument("--ssp", default=None, metavar="FILE.ssp",
+                   help="also export the scenario's system as an SSP file (FMUs and parameters)")
+    p.set_defaults(func=run)
+
+
+def ensure_fmus(folder, build: bool):
+    """Checked ``{instance: path}``; builds first when ``build``."""
+    from ..master import fmu_paths
+
+    if build:
+        from fmus.build import build_all
+        from fmus.errors import BuildError
+
+        from ..errors import UserError
+
+        try:
+            build_all(folder)
+        except BuildError as exc:
+            raise UserError(f"building the FMUs into {folder} failed: {str(exc).splitlines()[0]}") from None
+    return fmu_paths(folder)
+
+
+def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, title: str = "",
+            quiet: bool = False):
+    """Run, write the folder, return the result (its summary has the energy report)."""
+    from ..energy import energy_report
+    from ..master import cosimulate
+    from ..output import plot_run
+    from ..progress import ProgressBar
+    from ..results import save_figure, write_results, write_summary
+
+    bar = ProgressBar(f"run {Path(scenario).stem}") if not quiet else None
+    try:
+        res = cosimulate(sc, fmus, where=scenario, progress=bar)
+    finally:
+        if bar:
+            bar.close()
+    c, s = res.columns, res.summary
+    s["energy"] = energy_report(sc, res.time, c["circuit.E_supply"], s["t_activate"], s["t_safe"],
+                                c["circuit.P_supply"])
+    summary = dict(s, engine="cosim", scenario=str(scenario), step=sc["cosim"]["step"],
+                   coupling=sc["cosim"]["coupling"])
+    res.summary = summary
+    out.mkdir(parents=True, exist_ok=True)
+    write_results(out / "results.csv", res.time, c)
+    write_summary(out / "summary.json", summary)
+    if plot and res.time.size > 1:
+        short = {PLOT_NAMES[k]: v for k, v in c.items() if k in PLOT_NAMES}
+        save_figure(plot_run(res.time, short, title or Path(scenario).stem), out / "signals.png")
+    return res
+
+
+def run(args) -> int:
+    from ..energy import format_energy
+    from ..scenario import load_scenario
+    from ..summary_text import print_summary
+
+    sc = load_scenario(args.scenario, args.overrides)
+    fmus = ensure_fmus(args.fmus, args.build)
+    out = Path(args.out) if args.out else Path("build/run") / Path(args.scenario).stem
+    if args.ssp:
+        from ..ssp import export_ssp
+
+        export_ssp(sc, fmus, args.ssp, where=args.scenario)
+        print(f"wrote {args.ssp}")
+    res = execute(sc, args.scenario, out, fmus, plot=not args.no_plot, title=sc["meta"]["title"])
+    print_summary(res.summary, res.events)
+    print(format_energy(res.summary["energy"]))
+    print(f"wrote {out}/results.csv, summary.json" + ("" if args.no_plot else ", signals.png"))
+    if res.summary["interrupted"]:
+        print(f"selfsense: interrupted at t = {res.summary['t_end']:.6g} s; the files hold the part done")
+        return 130
+    return 0
