@@ -228,6 +228,8 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat) -> R
                     circ.fmu.doStep(currentCommunicationPoint=t - H, communicationStepSize=H)
                     propagate()
                     mode = get_drive()[5]
+                    if n % every == 0:     # the row at t holds the values just after t
+                        record(n // every)
                 coil.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
                 i1, _q1, psi1 = get_coil_state()
                 i_dec = decision_current(i1, psi1, mode)

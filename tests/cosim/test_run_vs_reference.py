@@ -1,0 +1,46 @@
+"""`selfsense run` (FMUs, default step and coupling) against `selfsense reference` on
+every shipped scenario: i, x and V_sens within 0.5 % of their range (tolerance band of
+two communication steps in time, where the mode changes fall), detection time within
+one detector sample, the same mode sequence and the same outcome."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosim.agreement import relative_band_error
+from cosim.master import cosimulate
+from cosim.reference import simulate
+from cosim.scenario import load_scenario
+from cosim.thesis_data import DATA
+
+SCENARIOS = sorted(p.stem for p in (DATA / "scenarios").glob("*.toml"))
+TOL = 0.005        # 0.5 % of the signal's range (the issue's acceptance figure)
+
+
+def modes(m):
+    m = np.asarray(m)
+    return [int(v) for j, v in enumerate(m) if j == 0 or v != m[j - 1]]
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_cosim_agrees_with_reference(name, fmu_dir):
+    sc = load_scenario(DATA / "scenarios" / f"{name}.toml")
+    ref, co = simulate(sc), cosimulate(sc, fmu_dir)
+    H = sc["cosim"]["step"]
+    assert np.allclose(co.time, ref.time, atol=1e-12)
+    errs = {q: relative_band_error(ref.time, ref.columns[q], co.columns[f"coil.{q}"], tau=2 * H)
+            for q in ("i", "x", "V_sens")}
+    assert max(errs.values()) <= TOL, errs
+    rs, cs = ref.summary, co.summary
+    if rs["t_detect"] is None:
+        assert cs["t_detect"] is None
+    else:
+        assert abs(cs["t_detect"] - rs["t_detect"]) <= sc["detector"]["T_s"] + 1e-12
+    assert modes(co.columns["circuit.mode"]) == modes(ref.columns["mode"])
+    assert cs["held"] == rs["held"]
+    for k in ("t_activate", "t_safe"):   # mode changes fall on the grid, at most 2 H late
+        if rs[k] is None:
+            assert cs[k] is None
+        else:
+            assert -1e-12 <= cs[k] - rs[k] <= 2 * H + 1e-12, (k, cs[k], rs[k])
