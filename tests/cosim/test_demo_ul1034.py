@@ -1,0 +1,41 @@
+"""`selfsense demo` (UL 1034 at 35 in, laminated vs solid, co-simulation) and the UL 1034
+outcomes the issue asks to record: the 35 in test with i_sb = 50 mA holds and the
+current reaches i_n within tens of milliseconds of activation."""
+
+import json
+
+import pytest
+
+from cosim.commands.demo import ramp_time
+from cosim.master import cosimulate
+from cosim.scenario import load_scenario
+from cosim.thesis_data import DATA, values
+
+
+def test_demo_table_and_plots(cli, fmu_dir, tmp_path):
+    code, out, err = cli("demo", "--out", tmp_path, "--fmus", fmu_dir)
+    assert code == 0, err
+    assert "laminated" in out and "solid" in out and "E_activation" in out
+    lam = json.loads((tmp_path / "ul1034_35in" / "summary.json").read_text())
+    sol = json.loads((tmp_path / "ul1034_35in_solid" / "summary.json").read_text())
+    assert lam["held"] and lam["engine"] == "cosim"
+    # the solid armature's eddy cells slow the flux: larger opening, later restoration
+    assert sol["x_max"] > lam["x_max"] and sol["t_safe"] > lam["t_safe"]
+    assert sol["E_eddy"] > 0 and lam["E_eddy"] == 0
+    assert (tmp_path / "ul1034_laminated_vs_solid.png").stat().st_size > 1000
+    assert (tmp_path / "ul1034_35in" / "signals.png").is_file()
+
+
+@pytest.mark.parametrize("name, thesis_key", [("ul1034_35in", "t_ramp_35"), ("ul1034_39in", "t_ramp_39")])
+def test_ul1034_ramp_to_nominal_current(name, thesis_key, fmu_dir):
+    sc = load_scenario(DATA / "scenarios" / f"{name}.toml")
+    assert sc["circuit"]["V_sup"] / (sc["coil"]["R_c"] + sc["circuit"]["Z_x"]) == pytest.approx(0.05, rel=1e-3)
+    r = cosimulate(sc, fmu_dir)
+    t_ramp = ramp_time(r.time, r.columns["coil.i"], r.summary["t_activate"])
+    thesis = values("settings_text")[thesis_key]
+    # measured: 5.6 ms (35 in) and 5.2 ms (39 in) against the thesis's 20 and 25 ms: the
+    # lumped current rises faster because the opening gap lowers the inductance
+    # (docs/thesis-notes-cosim.md); the order of magnitude (a few to tens of ms) agrees
+    assert 0.1 * thesis < t_ramp < thesis
+    if name == "ul1034_35in":
+        assert r.summary["held"] and r.summary["x_max"] < 2e-3
