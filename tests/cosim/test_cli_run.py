@@ -101,3 +101,12 @@ def test_build_flag_builds_into_an_empty_folder(cli, tmp_path):
                          "--fmus", tmp_path / "fmus", "--build", "--no-plot", "--set", "run.stop_time=0.12")
     assert code == 0, err
     assert (tmp_path / "fmus" / "coil.fmu").is_file()
+
+
+def test_run_exports_ssp(cli, fmu_dir, tmp_path):
+    code, out, err = cli("run", UL, "--out", tmp_path / "o", "--fmus", fmu_dir, "--no-plot", "--ssp",
+                         tmp_path / "lock.ssp", "--set", "circuit.restore=current", *SHORT)
+    assert code == 0, err
+    from fmpy.ssp.ssd import read_ssd
+
+    assert read_ssd(str(tmp_path / "lock.ssp")).system.name == "lock"
