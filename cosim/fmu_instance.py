@@ -63,12 +63,24 @@ class Instance:
         try:
             self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
                                  modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-            self.fmu.instantiate(callbacks=None, loggingOn=False)
+            from fmpy.fmi2 import (calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                                   fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+
+            def log(env, inst, status, category, message):
+                self.messages.append(message.decode(errors="replace"))
+
+            cb = fmi2CallbackFunctions()
+            cb.logger = fmi2CallbackLoggerTYPE(log)
+            cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            self._callbacks = cb          # keep the ctypes callbacks alive
+            self.fmu.instantiate(callbacks=cb, loggingOn=False)
         except Exception as exc:
             shutil.rmtree(self._dir, ignore_errors=True)
             raise FMUError(f"FMU {path} cannot be loaded ({exc}): "
                            + REBUILD.format(out=self.path.parent)) from None
         self._live = True
+        self.started = False      # set by the master after fmi2ExitInitializationMode
 
     def vr(self, names) -> list[int]:
         return [self.vars[n].valueReference for n in names]
@@ -115,16 +127,21 @@ class Instance:
 
         return get
 
+    def last_message(self) -> str:
+        """The FMU's last logged message (or an empty string)."""
+        return self.messages[-1] if self.messages else ""
+
     def close(self) -> None:
         """Terminate (if possible), free the instance and remove its unzipped copy."""
         if not self._live:
             return
         self._live = False
         try:
-            try:
-                self.fmu.terminate()
-            except Exception:  # an instance in the error state cannot terminate; free it anyway
-                pass
+            if self.started:
+                try:
+                    self.fmu.terminate()
+                except Exception:  # an instance in the error state cannot terminate; free it anyway
+                    pass
             self.fmu.freeInstance()
         finally:
             shutil.rmtree(self._dir, ignore_errors=True)

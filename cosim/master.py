@@ -39,9 +39,11 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import InputError
+from fmpy.fmi1 import FMICallException
+
+from .errors import InputError, UserError
 from .fmu_instance import Instance, check_fmu
-from .fmu_system import INSTANCES, LockSystem, lock_system
+from .fmu_system import CONNECTIONS, INSTANCES, LockSystem, lock_system
 from .reference import RunResult
 
 __all__ = ["RECORD", "cosimulate", "grid", "fmu_paths"]
@@ -63,7 +65,8 @@ def fmu_paths(folder: str | Path) -> dict[str, Path]:
     out = {}
     for n in INSTANCES:
         p = folder / f"{n}.fmu"
-        check_fmu(p, RECORD[n])
+        inputs = tuple(var for _src, (dst, var) in CONNECTIONS if dst == n)
+        check_fmu(p, RECORD[n] + inputs)
         out[n] = p
     return out
 
@@ -118,13 +121,13 @@ def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
     try:
         for name in INSTANCES:
             inst[name] = Instance(paths[name], name)
-        return _run(sc, system, inst, H, n_steps, every, progress, compat)
+        return _run(sc, system, inst, H, n_steps, every, progress, compat, where)
     finally:
         for x in inst.values():
             x.close()
 
 
-def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat) -> RunResult:
+def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat, where) -> RunResult:
     coil, circ, det, load = inst["coil"], inst["circuit"], inst["detector"], inst["load"]
     rules = system.rules
     if compat not in (None, "fmpy-ssp"):
@@ -134,7 +137,12 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat) -> R
     for x in inst.values():
         x.fmu.setupExperiment(startTime=0.0, stopTime=T)
     for name, x in inst.items():
-        x.set(system.params[name])
+        for var, value in system.params[name].items():
+            try:
+                x.set({var: value})
+            except FMICallException:
+                raise UserError(f"{where}: the {name} FMU refuses {var} = {value!r}: {x.last_message()} "
+                                f"(see fmus/models/{name}/README.md)") from None
     for x in inst.values():
         x.fmu.enterInitializationMode()
 
@@ -185,6 +193,7 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat) -> R
     propagate()
     for x in inst.values():
         x.fmu.exitInitializationMode()
+        x.started = True
     stepping[0] = True
     propagate()
     if compat == "fmpy-ssp":      # simulate_ssp starts every connector at 0

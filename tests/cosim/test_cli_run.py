@@ -110,3 +110,11 @@ def test_run_exports_ssp(cli, fmu_dir, tmp_path):
     from fmpy.ssp.ssd import read_ssd
 
     assert read_ssd(str(tmp_path / "lock.ssp")).system.name == "lock"
+
+
+def test_value_an_fmu_refuses_is_one_line(cli, fmu_dir, tmp_path):
+    # the scenario allows l = 0 when x0 > 0; the coil FMU needs l > 0
+    code, out, err = cli("run", UL, "--out", tmp_path, "--fmus", fmu_dir, "--set", "coil.l=0",
+                         "--set", "coil.x0=1e-4")
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "coil FMU refuses l = 0.0" in err and out == ""
