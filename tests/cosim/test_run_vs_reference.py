@@ -44,3 +44,15 @@ def test_cosim_agrees_with_reference(name, fmu_dir):
             assert cs[k] is None
         else:
             assert -1e-12 <= cs[k] - rs[k] <= 2 * H + 1e-12, (k, cs[k], rs[k])
+
+
+def test_cli_run_and_reference_files_agree(cli, fmu_dir, tmp_path):
+    from cosim.results import read_results
+
+    path = DATA / "scenarios" / "lab_weights.toml"
+    over = ["--set", "run.stop_time=0.16", "--no-plot"]
+    assert cli("reference", path, "--out", tmp_path / "ref", *over)[0] == 0
+    assert cli("run", path, "--out", tmp_path / "run", "--fmus", fmu_dir, *over)[0] == 0
+    ref, co = read_results(tmp_path / "ref" / "results.csv"), read_results(tmp_path / "run" / "results.csv")
+    for q in ("i", "x", "V_sens"):
+        assert relative_band_error(ref["time"], ref[q], co[f"coil.{q}"], tau=2e-4) <= TOL, q
