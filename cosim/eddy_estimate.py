@@ -30,6 +30,7 @@ so the flux crosses from the centre pole to each outer pole over half the pole p
 
 from __future__ import annotations
 
+import cmath
 import math
 
 __all__ = ["slab_cells", "STEEL", "ARMATURE", "slab_reluctance_ratio", "main"]
@@ -61,8 +62,8 @@ def slab_cells(n_cells: int = 6, steel=STEEL, armature=ARMATURE) -> dict:
 def slab_reluctance_ratio(s: complex, n_cells: int, steel=STEEL, armature=ARMATURE) -> tuple[complex, complex]:
     """``R(s)/R_a`` exactly (``u coth u``) and from ``n_cells`` Foster terms."""
     c = slab_cells(n_cells, steel, armature)
-    u = math.sqrt(1.0) * (s * c["tau_d"]) ** 0.5
-    exact = u / complex(__import__("cmath").tanh(u))
+    u = cmath.sqrt(s * c["tau_d"])
+    exact = u / cmath.tanh(u)
     fos = 1.0 + sum(2.0 * s / (s + 1.0 / t) for t in c["tau"])
     return exact, fos
 
