@@ -3,9 +3,8 @@ as an FMI 2.0 co-simulation of the lock FMUs.
 
 Builds the FMUs if needed (``build/fmus``, cached by source hash), runs
 ``data/scenarios/ul1034_35in.toml`` (laminated: no eddy cells) and
-``ul1034_35in_solid.toml`` (solid: eddy cells from the physics estimate
-``data/calibration/solid_armature_estimate.toml``, to be replaced by the FEM
-calibration), prints a comparison table with the energy report and writes each run's
+``ul1034_35in_solid.toml`` (solid: four eddy cells fitted to the FEM transient of the
+solid armature, ``data/calibration/fem_solid.toml``), prints a comparison table with the energy report and writes each run's
 results, summary and plots plus a comparison plot under ``build/demo/``.
 """
 
@@ -71,8 +70,8 @@ def run(args) -> int:
     out = Path(args.out)
     fmus = ensure_fmus(args.fmus, build=True)
     print("selfsense demo: UL 1034 dynamic test at 35 in, FMI 2.0 co-simulation of the lock FMUs "
-          "(lumped coil; the solid armature's eddy cells are a physics estimate until the FEM "
-          "calibration exists)")
+          "(lumped coil; the solid armature's eddy cells are fitted to the FEM, "
+          "data/calibration/fem_solid.toml)")
     runs, rows = [], []
     for label, name in DEMO_SCENARIOS:
         path = DATA / "scenarios" / f"{name}.toml"
