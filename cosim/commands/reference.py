@@ -19,6 +19,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..energy import energy_report, format_energy
     from ..output import write_run
     from ..reference import simulate
     from ..scenario import load_scenario
@@ -28,8 +29,11 @@ def run(args) -> int:
     out = Path(args.out) if args.out else Path("build/reference") / Path(args.scenario).stem
     res = simulate(sc)
     summary = dict(res.summary, engine="reference", scenario=str(args.scenario))
+    summary["energy"] = energy_report(sc, res.time, res.columns["E_supply"], summary["t_activate"],
+                                      summary["t_safe"], res.columns["P_supply"])
     write_run(out, res.time, res.columns, summary, sc["meta"]["title"] or Path(args.scenario).stem,
               plot=not args.no_plot)
     print_summary(summary, res.events)
+    print(format_energy(summary["energy"]))
     print(f"wrote {out}/results.csv, summary.json" + ("" if args.no_plot else ", signals.png"))
     return 0
