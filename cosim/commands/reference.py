@@ -4,17 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ._args import add_scenario_args
+
 __all__ = ["register", "run"]
 
 
 def register(sub) -> None:
     p = sub.add_parser("reference", help="run a scenario on the monolithic reference model",
                        description=__doc__)
-    p.add_argument("scenario", help="scenario TOML file")
-    p.add_argument("--out", default=None, help="output folder (default build/reference/<name>)")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario key, e.g. --set circuit.V_up=40 (repeatable)")
-    p.add_argument("--no-plot", action="store_true", help="skip the PNG")
+    add_scenario_args(p, "build/reference", "circuit.V_up=40")
     p.set_defaults(func=run)
 
 

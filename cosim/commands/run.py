@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ._args import add_scenario_args
+
 __all__ = ["register", "run", "execute", "PLOT_NAMES"]
 
 #: results.csv column -> short name used by the signals plot
@@ -21,13 +23,9 @@ PLOT_NAMES = {"coil.i": "i", "coil.V_sens": "V_sens", "coil.x": "x", "load.F_ex"
 def register(sub) -> None:
     p = sub.add_parser("run", help="run a scenario as a co-simulation of the FMUs (results, summary, plots)",
                        description=__doc__)
-    p.add_argument("scenario", help="scenario TOML file")
-    p.add_argument("--out", default=None, help="output folder (default build/run/<name>)")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario key, e.g. --set cosim.step=5e-5 (repeatable)")
+    add_scenario_args(p, "build/run", "cosim.step=5e-5")
     p.add_argument("--fmus", default="build/fmus", help="folder of the FMUs (default build/fmus)")
     p.add_argument("--build", action="store_true", help="build missing or outdated FMUs first")
-    p.add_argument("--no-plot", action="store_true", help="skip the PNG")
     p.add_argument("--ssp", default=None, metavar="FILE.ssp",
                    help="also export the scenario's system as an SSP file (FMUs and parameters)")
     p.set_defaults(func=run)

@@ -11,7 +11,7 @@ from __future__ import annotations
 from ..thesis_data import values
 from ._lumped import circuit_of, coil_of, run_curve
 
-__all__ = ["activation_run", "T_START", "DETECTOR", "I_SAFE"]
+__all__ = ["activation_run", "activation_figure", "outcome", "T_START", "DETECTOR", "I_SAFE"]
 
 T_START = 0.06          # s: after the 50 ms learning window
 I_SAFE = 0.30           # A
@@ -46,3 +46,19 @@ def outcome(res) -> dict:
     return {"t_detect_after_step_s": None if s["t_detect"] is None else s["t_detect"] - T_START,
             "t_safe_after_step_s": None if s["t_safe"] is None else s["t_safe"] - T_START,
             "x_max_m": s["x_max"], "held": s["held"]}
+
+
+def activation_figure(figure: str, title: str, cases, fast: bool, panels=None):
+    """A figure of one curve per case ``(legend, note prefix, F_ex, activation, circuit
+    overrides)``; the notes hold each case's :func:`outcome` (and spark energy)."""
+    from ..figure import FigureData, Panel
+
+    curves, notes = [], {}
+    for label, prefix, F, activation, over in cases:
+        c, res = activation_run(figure, label, F, activation, fast, **over)
+        curves.append(c)
+        notes.update({f"{prefix}: {k}": val for k, val in outcome(res).items()})
+        if activation == "inductor":
+            notes[f"{prefix}: E_spark_J"] = res.summary["E_spark"]
+    panels = panels or [Panel("x", "x (mm)", scale=1e3, xscale=1e3), Panel("i", "i (mA)", scale=1e3, xscale=1e3)]
+    return FigureData(figure, title, "time", "time since 5 ms before the step (ms)", curves, panels, notes)

@@ -6,9 +6,8 @@ the time to 100 mA."""
 from __future__ import annotations
 
 from ..figure import FigureData, Panel
-from ..thesis_data import values
-from ._lumped import run_curve, time_to
-from ._rl import rl_coil
+from ._lumped import time_to
+from ._rl import rl_curves
 
 FIGURE = "5.18"
 TITLE = "RL current for several supply voltages (R = 100 ohm, L = 1 H)"
@@ -17,15 +16,7 @@ LEVEL = 0.1   # A
 
 
 def compute(fast: bool = False) -> FigureData:
-    s = values("settings_text")
-    dt = 2e-4 if fast else 5e-5
-    curves, notes = [], {}
-    for V in VOLTAGES:
-        c, _ = run_curve("Fig 5.18", f"V = {V:g} V", {"i": "i"},
-                         run={"stop_time": 0.05, "output_interval": dt, "initial": "zero"},
-                         coil=rl_coil(s["L_rl"], s["R_rl"]),
-                         circuit={"V_sup": V, "Z_x": 0.0, "activation": "none"})
-        curves.append(c)
-        notes[f"t_to_100mA_at_{V:g}V_s"] = time_to(c.x, c.y["i"], LEVEL)
+    curves = rl_curves(FIGURE, [(f"V = {V:g} V", V, 0.0) for V in VOLTAGES], fast)
+    notes = {f"t_to_100mA_at_{V:g}V_s": time_to(c.x, c.y["i"], LEVEL) for V, c in zip(VOLTAGES, curves)}
     return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
                       [Panel("i", "i (mA)", scale=1e3, xscale=1e3)], notes)

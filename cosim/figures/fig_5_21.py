@@ -8,8 +8,7 @@ import numpy as np
 
 from ..figure import FigureData, Panel
 from ..thesis_data import values
-from ._lumped import run_curve
-from ._rl import rl_coil
+from ._rl import rl_curves
 
 FIGURE = "5.21"
 TITLE = "RL current with an external resistor (L = 1 H, R = 100 ohm, 12 V)"
@@ -18,15 +17,11 @@ RESISTORS = (0.0, 100.0, 200.0, 400.0)
 
 def compute(fast: bool = False) -> FigureData:
     s = values("settings_text")
-    dt = 2e-4 if fast else 5e-5
-    curves, notes = [], {}
-    for Rp in RESISTORS:
-        c, _ = run_curve("Fig 5.21", f"R' = {Rp:g} ohm", {"i": "i"},
-                         run={"stop_time": 0.05, "output_interval": dt, "initial": "zero"},
-                         coil=rl_coil(s["L_rl"], s["R_rl"]),
-                         circuit={"V_sup": s["V_sup_rl"], "Z_x": Rp, "activation": "none"})
-        curves.append(c)
-        notes[f"slope over the first output interval at R'={Rp:g}_A_per_s"] = float(np.diff(c.y["i"][:2])[0] / np.diff(c.x[:2])[0])
+    curves = rl_curves(FIGURE, [(f"R' = {Rp:g} ohm", s["V_sup_rl"], Rp) for Rp in RESISTORS], fast)
+    notes = {}
+    for Rp, c in zip(RESISTORS, curves):
+        notes[f"slope over the first output interval at R'={Rp:g}_A_per_s"] = float(np.diff(c.y["i"][:2])[0]
+                                                                                     / np.diff(c.x[:2])[0])
         notes[f"tau at R'={Rp:g}_s"] = s["L_rl"] / (s["R_rl"] + Rp)
     return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
                       [Panel("i", "i (mA)", scale=1e3, xscale=1e3)], notes)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from ..figure import FigureData, Panel
 from ..thesis_data import values
-from ._activation import activation_run, outcome
+from ._activation import activation_figure
 
 FIGURE = "5.24"
 TITLE = "Response with high-voltage activation (Table 5.4, 40 V)"
@@ -14,14 +14,9 @@ FORCES = (20.0, 80.0)
 
 
 def compute(fast: bool = False) -> FigureData:
-    v = values("table_5_4")
-    curves, notes = [], {}
-    for F in FORCES:
-        c, res = activation_run(FIGURE, f"F_ex = {F:g} N, V_up = {v['V_up']:g} V", F,
-                                "direct", fast, V_up=v["V_up"])
-        curves.append(c)
-        notes.update({f"F_ex={F:g}: {k}": val for k, val in outcome(res).items()})
-    return FigureData(FIGURE, TITLE, "time", "time since 5 ms before the step (ms)", curves,
-                      [Panel("F_ex", "F_ex (N)", xscale=1e3), Panel("x", "x (mm)", scale=1e3, xscale=1e3),
-                       Panel("i", "i (mA)", scale=1e3, xscale=1e3), Panel("V_sens", "V_sens (V)", xscale=1e3),
-                       Panel("mode", "mode", xscale=1e3)], notes)
+    V_up = values("table_5_4")["V_up"]
+    panels = [Panel("F_ex", "F_ex (N)", xscale=1e3), Panel("x", "x (mm)", scale=1e3, xscale=1e3),
+              Panel("i", "i (mA)", scale=1e3, xscale=1e3), Panel("V_sens", "V_sens (V)", xscale=1e3),
+              Panel("mode", "mode", xscale=1e3)]
+    return activation_figure(FIGURE, TITLE, [(f"F_ex = {F:g} N, V_up = {V_up:g} V", f"F_ex={F:g}", F, "direct",
+                                              {"V_up": V_up}) for F in FORCES], fast, panels)
