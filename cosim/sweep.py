@@ -5,7 +5,7 @@ A sweep file names a scenario and the keys to vary::
 
     [sweep]
     scenario = "../scenarios/ul1034_35in.toml"   # relative to the sweep file
-    engine = "reference"
+    engine = "reference"        # or "cosim": the FMU co-simulation (FMUs built once, first)
     combine = "grid"            # every combination, or "zip": the i-th values together
     outputs = ["t_detect", "t_safe", "x_max", "held"]
     write_runs = false          # also write each case's results.csv and summary.json
@@ -38,7 +38,8 @@ __all__ = ["SWEEP_SPEC", "Sweep", "load_sweep", "run_case", "run_sweep"]
 SWEEP_SPEC = {
     "sweep": {
         "scenario": Key("path", doc="scenario file, relative to the sweep file"),
-        "engine": Key("str", "reference", choices=("reference",), doc="which engine runs each case"),
+        "engine": Key("str", "reference", choices=("reference", "cosim"),
+                      doc="which engine runs each case: the monolithic reference or the FMU co-simulation"),
         "combine": Key("str", "grid", choices=("grid", "zip")),
         "outputs": Key("table", {}, doc="(list) summary keys tabulated in sweep.csv"),
         "write_runs": Key("bool", False, doc="write each case's results.csv and summary.json"),
@@ -110,12 +111,21 @@ def load_sweep(path: str | Path) -> Sweep:
     return sweep
 
 
-def run_case(scenario: str, overrides: list[str], engine: str, outdir: str | None) -> dict:
-    """Run one case (on a Dask worker or in-process); returns its summary."""
-    from .reference import simulate
+def run_case(scenario: str, overrides: list[str], engine: str, outdir: str | None,
+             fmus: dict | None = None) -> dict:
+    """Run one case (on a Dask worker or in-process); returns its summary.
 
+    ``fmus`` (``{instance: path}``, built beforehand) is needed for ``engine = "cosim"``.
+    """
     sc = load_scenario(scenario, overrides)
-    res = simulate(sc)
+    if engine == "cosim":
+        from .master import cosimulate
+
+        res = cosimulate(sc, fmus, where=scenario)
+    else:
+        from .reference import simulate
+
+        res = simulate(sc)
     summary = dict(res.summary, engine=engine, overrides=overrides)
     if outdir is not None:
         from .output import write_run
@@ -138,7 +148,8 @@ def _client(scheduler: str | None, workers: int):
 
 
 def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, workers: int = 2,
-              progress: Callable[[int, int], None] | None = None, local: bool = False) -> Path:
+              progress: Callable[[int, int], None] | None = None, local: bool = False,
+              fmus: dict | None = None) -> Path:
     """Run every case and write ``sweep.csv`` (and each case's folder if asked).
 
     Parameters
@@ -148,6 +159,9 @@ def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, worke
         ``workers`` processes is started when omitted.
     local : bool
         Run in this process without Dask (for debugging and small sweeps).
+    fmus : dict, optional
+        ``{instance: path}`` of built FMUs, for ``engine = "cosim"`` (the workers must
+        see the same paths: a shared folder on a multi-machine cluster).
 
     Returns
     -------
@@ -161,7 +175,7 @@ def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, worke
     results: list[dict | None] = [None] * n
     if local:
         for j in range(n):
-            results[j] = run_case(str(sweep.scenario), sweep.overrides(j), sweep.engine, dirs[j])
+            results[j] = run_case(str(sweep.scenario), sweep.overrides(j), sweep.engine, dirs[j], fmus)
             if progress:
                 progress(j + 1, n)
     else:
@@ -169,7 +183,7 @@ def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, worke
 
         client, cluster = _client(scheduler, workers)
         try:
-            futs = [client.submit(run_case, str(sweep.scenario), sweep.overrides(j), sweep.engine, dirs[j],
+            futs = [client.submit(run_case, str(sweep.scenario), sweep.overrides(j), sweep.engine, dirs[j], fmus,
                                   key=f"selfsense-case-{j}-{sweep.path.stem}", pure=False) for j in range(n)]
             index = {f.key: j for j, f in enumerate(futs)}
             for done, fut in enumerate(as_completed(futs), 1):

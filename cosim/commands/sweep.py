@@ -16,6 +16,8 @@ def register(sub) -> None:
                    help="address of a running Dask scheduler (default: a local cluster)")
     p.add_argument("--workers", type=int, default=2, help="processes of the local cluster (default 2)")
     p.add_argument("--local", action="store_true", help="run in this process, without Dask")
+    p.add_argument("--fmus", default="build/fmus",
+                   help="folder of the FMUs for engine = 'cosim' (built there if missing; default build/fmus)")
     p.set_defaults(func=run)
 
 
@@ -35,6 +37,11 @@ def run(args) -> int:
         bar = "#" * (width * done // n) + "." * (width - width * done // n)
         print(f"\r  [{bar}] {done}/{n}", end="" if done < n else "\n", file=sys.stderr, flush=True)
 
-    path = run_sweep(sweep, out, args.scheduler, args.workers, progress, local=args.local)
+    fmus = None
+    if sweep.engine == "cosim":
+        from .run import ensure_fmus
+
+        fmus = {k: str(Path(v).resolve()) for k, v in ensure_fmus(args.fmus, build=True).items()}
+    path = run_sweep(sweep, out, args.scheduler, args.workers, progress, local=args.local, fmus=fmus)
     print(f"wrote {path}")
     return 0

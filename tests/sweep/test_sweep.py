@@ -71,3 +71,19 @@ def test_unreachable_scheduler_is_a_user_error(cli, tmp_path):
     code, _, err = cli("sweep", _sweep(tmp_path, '"load.F" = [10.0]\n'), "--scheduler", "tcp://127.0.0.1:9",
                        "--out", tmp_path / "o")
     assert code == 2 and "tcp://127.0.0.1:9" in err
+
+
+def test_cosim_engine_agrees_with_reference(tmp_path, cli):
+    # the same two cases on both engines: same outcome, x_max within 0.5 % (docs/cosim.md)
+    params = '"load.F" = [10.0, 40.0]\n'
+    ref = _sweep(tmp_path, params)
+    cos = tmp_path / "cos.toml"
+    cos.write_text(ref.read_text().replace('combine = "grid"', 'combine = "grid"\nengine = "cosim"'))
+    code, _, err = cli("sweep", ref, "--local", "--out", tmp_path / "r")
+    assert code == 0, err
+    code, _, err = cli("sweep", cos, "--out", tmp_path / "c", "--fmus", tmp_path / "fmus")
+    assert code == 0, err
+    a, b = _rows(tmp_path / "r" / "sweep.csv"), _rows(tmp_path / "c" / "sweep.csv")
+    assert [r[-1] for r in a] == [r[-1] for r in b]
+    for ra, rb in zip(a[1:], b[1:]):
+        assert float(rb[3]) == pytest.approx(float(ra[3]), rel=5e-3)
