@@ -1,0 +1,74 @@
+"""``selfsense compare FIRST SECOND``: the largest difference of every common quantity
+of two runs (folders or results.csv files), as a fraction of the first run's range.
+
+Columns match by variable name (``coil.i`` matches ``i``), so a co-simulation compares
+with the reference, and a FEM run with the lumped model on the same case. ``--tau``
+widens the comparison to a time band (switching instants one step apart).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("compare", help="compare two runs' results.csv quantity by quantity", description=__doc__)
+    p.add_argument("first", help="results.csv or a run folder (the reference of the comparison)")
+    p.add_argument("second", help="results.csv or a run folder")
+    p.add_argument("--only", nargs="+", default=None, metavar="NAME", help="quantities to compare (e.g. i x V_sens)")
+    p.add_argument("--tau", type=float, default=0.0, help="half-width of the time band, s (default 0)")
+    p.add_argument("--plot", default=None, metavar="PNG", help="write a plot of the compared quantities")
+    p.set_defaults(func=run)
+
+
+def _csv(path: str) -> Path:
+    from ..errors import UserError
+
+    p = Path(path)
+    if p.is_dir():
+        p = p / "results.csv"
+    if not p.is_file():
+        raise UserError(f"{p}: no such file (give a results.csv or a run folder)")
+    return p
+
+
+def run(args) -> int:
+    from ..compare import compare_results
+    from ..errors import UserError
+
+    if args.tau < 0:
+        raise UserError(f"--tau {args.tau}: expected a number >= 0 (s)")
+    a, b = _csv(args.first), _csv(args.second)
+    try:
+        c = compare_results(a, b, args.only, args.tau)
+    except KeyError as exc:
+        raise UserError(f"{a} / {b}: {exc.args[0]}") from None
+    except ValueError as exc:
+        raise UserError(f"{a} / {b}: not results CSVs of numbers ({exc})") from None
+    if not c.names:
+        raise UserError(f"{a} / {b}: no quantity in common")
+    print(f"{'quantity':<12}{'max error':>14}{'of range':>12}")
+    for n in c.names:
+        print(f"{n:<12}{c.abs_error[n]:>14.4g}{c.error[n]:>12.3%}")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from ..results import save_figure
+
+        fig, axes = plt.subplots(len(c.names), 1, figsize=(7, 1.8 * len(c.names) + 0.8), sharex=True,
+                                 squeeze=False)
+        for ax, n in zip(axes[:, 0], c.names):
+            ax.plot(c.time * 1e3, c.first[n], label=str(a))
+            ax.plot(c.time * 1e3, c.second[n], "--", label=str(b))
+            ax.set_ylabel(n)
+            ax.grid(True, alpha=0.3)
+        axes[0, 0].legend(fontsize=7)
+        axes[-1, 0].set_xlabel("time (ms)")
+        save_figure(fig, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
