@@ -1,0 +1,547 @@
+"""Controllers of chapters 2-4: joint PD, Jacobian transpose (plain, with a second spring
+toward the start-target line, active/abridged), the minimally-attended regulator in
+continuous (ICMAR) and discrete (IDMAR) time, and two controllers of the thesis's
+future work (section 4.3): a task-space minimally-attended regulator on the abridged
+(passive-joint) arm and a controller that recruits the passive joint progressively.
+
+Every controller has the interface :func:`arm.simulate.simulate` expects:
+``torque(t, q, qd, a)`` (N m), ``n_aux`` controller states ``a`` with
+``aux0(q, qd)`` and ``aux_rate(t, q, qd, a)``, and ``update_period`` (s, or None)
+with ``update(t, q, qd, a)`` refreshing held quantities (LQR gains).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import expm, solve_continuous_are, solve_continuous_lyapunov, solve_discrete_are
+
+from .dynamics import PlanarArm
+from .errors import ArmParameterError
+
+__all__ = [
+    "Controller", "JointPD", "JacobianTranspose", "ModifiedJacobianTranspose",
+    "ActiveJacobianTranspose", "ICMAR", "IDMAR", "TaskICMAR", "RecruitingJacobianTranspose",
+    "line_offset", "auxiliary_target", "smoothstep",
+]
+
+
+def _gain(name: str, value, size: int) -> np.ndarray:
+    """A diagonal gain from a scalar or a list of ``size`` values (all > 0)."""
+    v = np.asarray(value, dtype=float).reshape(-1)
+    if v.size == 1:
+        v = np.full(size, v[0])
+    if v.size != size:
+        raise ArmParameterError(f"{name} needs 1 or {size} values, got {v.size}")
+    if not np.all(np.isfinite(v)) or np.any(v <= 0):
+        raise ArmParameterError(f"{name} must be > 0, got {v.tolist()}")
+    return np.diag(v)
+
+
+def _damping(name: str, value, size: int) -> np.ndarray:
+    v = np.asarray(value, dtype=float).reshape(-1)
+    if v.size == 1:
+        v = np.full(size, v[0])
+    if v.size != size or not np.all(np.isfinite(v)) or np.any(v < 0):
+        raise ArmParameterError(f"{name} needs 1 or {size} values >= 0, got {np.ravel(value).tolist()}")
+    return np.diag(v)
+
+
+def smoothstep(s):
+    """``3 s^2 - 2 s^3`` clipped to [0, 1] (C1 ramp from 0 to 1)."""
+    s = np.clip(s, 0.0, 1.0)
+    return s * s * (3.0 - 2.0 * s)
+
+
+class Controller:
+    """Base class: stateless, no held quantities."""
+
+    n_aux = 0
+    update_period: float | None = None
+
+    def aux0(self, q, qd):
+        return np.zeros(self.n_aux)
+
+    def aux_rate(self, t, q, qd, a):
+        return np.zeros(self.n_aux)
+
+    def update(self, t, q, qd, a) -> None:
+        pass
+
+    def torque(self, t, q, qd, a) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+class JointPD(Controller):
+    """Joint-space PD (4.26): ``u = -K (q - q_d) - C qd``.
+
+    Parameters
+    ----------
+    q_d : array_like
+        Target joint angles, rad.
+    K : float or array_like
+        Joint stiffness (diagonal), N m/rad.
+    C : float or array_like
+        Joint damping (diagonal), N m s/rad.
+    """
+
+    def __init__(self, q_d, K, C):
+        self.q_d = np.asarray(q_d, dtype=float).reshape(-1)
+        n = self.q_d.size
+        self.K, self.C = _gain("K", K, n), _damping("C", C, n)
+
+    def torque(self, t, q, qd, a):
+        return -self.K @ (q - self.q_d) - self.C @ qd
+
+
+class JacobianTranspose(Controller):
+    """Jacobian transpose (2.1-2.2): ``u = -C qd - J^T K (x - x_d) + g(q)``.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    x_d : array_like
+        Target point, m (checked to be reachable).
+    K : float or array_like
+        Task stiffness, a scalar or the 2 diagonal values, N/m.
+    C : float or array_like
+        Joint damping (diagonal, one value per joint), N m s/rad.
+    """
+
+    def __init__(self, arm: PlanarArm, x_d, K, C):
+        self.arm = arm
+        self.x_d = arm.check_reachable(x_d)
+        self.K = _gain("K", K, 2)
+        self.C = _damping("C", C, arm.n)
+
+    def force(self, x) -> np.ndarray:
+        """Task-space spring force, N."""
+        return -self.K @ (x - self.x_d)
+
+    def torque(self, t, q, qd, a):
+        x = self.arm.forward_kinematics(q)
+        J = self.arm.jacobian(q)
+        return J.T @ self.force(x) - self.C @ qd + self.arm.gravity_vector(q)
+
+
+def line_offset(x, x0, x_d) -> np.ndarray:
+    """Vector from the start-target line L1 to the point ``x`` (Appendix C, corrected).
+
+    ``P_dn`` is the foot of the perpendicular L2 from the current point ``P = x`` on L1
+    (L2 passes through P, not through P0 as C.4 prints); the returned ``Delta x^2 =
+    P - P_dn = (I - e e^T)(x - x0)`` with ``e`` the unit vector from ``x0`` to ``x_d``.
+    Its length is the distance of ``x`` to L1, m.
+
+    Examples
+    --------
+    >>> line_offset([0.5, 1.0], [0.0, 0.0], [1.0, 0.0]).round(12).tolist()
+    [0.0, 1.0]
+    """
+    x, x0, x_d = (np.asarray(v, dtype=float) for v in (x, x0, x_d))
+    d = x_d - x0
+    L = np.hypot(*d)
+    if L == 0:
+        raise ArmParameterError("the start and the target coincide: no line to follow")
+    e = d / L
+    r = x - x0
+    return r - (r @ e) * e
+
+
+class ModifiedJacobianTranspose(JacobianTranspose):
+    """Jacobian transpose with a second spring toward the start-target line (2.36-2.37):
+
+        u = -C qd - J^T k (w1 Delta x^1 + w2 Delta x^2),
+
+    ``Delta x^1 = x - x_d``, ``Delta x^2`` from :func:`line_offset` and ``w1 + w2 = 1``
+    (2.39). Since ``Delta x^2`` is the projection ``(I - e e^T)(x - x0)``, the torque is
+    the exact gradient of ``k/2 (w1 |Delta x^1|^2 + w2 |Delta x^2|^2)``.
+
+    Parameters
+    ----------
+    arm, x_d, C : see :class:`JacobianTranspose`
+    k : float
+        Stiffness, N/m; the thesis keeps ``k w1`` = 10 N/m for every ``w2``.
+    w2 : float
+        Weight of the line spring, 0 <= w2 < 1 (w2 = 0 is plain JT).
+    x0 : array_like
+        Start point of the line, m.
+    """
+
+    def __init__(self, arm: PlanarArm, x_d, k: float, w2: float, C, x0):
+        if not 0.0 <= w2 < 1.0:
+            raise ArmParameterError(f"w2 must be in [0, 1), got {w2!r}")
+        super().__init__(arm, x_d, k, C)
+        self.k, self.w1, self.w2 = float(k), 1.0 - w2, float(w2)
+        self.x0 = np.asarray(x0, dtype=float).reshape(2)
+        line_offset(self.x0, self.x0, self.x_d)  # start != target
+
+    def force(self, x):
+        d1 = x - self.x_d
+        d2 = line_offset(x, self.x0, self.x_d)
+        return -self.k * (self.w1 * d1 + self.w2 * d2)
+
+
+def auxiliary_target(arm: PlanarArm, q, x_d, n_passive: int) -> tuple[np.ndarray, np.ndarray]:
+    """End-effector and target in the auxiliary frame of the first active joint
+    (3.1 and 3.6): returns ``(x*, x_d*)``, m.
+
+    The frame sits on joint ``n_passive`` (0-based, the first active joint) with its x
+    axis along link ``n_passive - 1``; ``x_d*`` moves with the passive joints.
+    """
+    q = np.asarray(q, dtype=float)
+    th = np.cumsum(q)
+    l = arm.lengths
+    rel = np.cumsum(q[n_passive:])
+    xs = np.array([l[n_passive:] @ np.cos(rel), l[n_passive:] @ np.sin(rel)])
+    phi = th[n_passive - 1]
+    c, s = np.cos(phi), np.sin(phi)
+    R = np.array([[c, s], [-s, c]])                      # R_{-q_{1:n}}
+    p = np.array([l[:n_passive] @ np.cos(th[:n_passive]), l[:n_passive] @ np.sin(th[:n_passive])])
+    return xs, R @ (np.asarray(x_d, dtype=float) - p)
+
+
+class ActiveJacobianTranspose(Controller):
+    """Active (abridged) Jacobian transpose (3.1-3.8) for an arm whose first joints are
+    passive: ``v = -[0; J*^T K Delta x*] - C qd`` on the actuated joints only, with
+    ``Delta x* = x* - x_d*`` and the target ``x_d*`` moving with the passive joints (3.6).
+
+    Parameters
+    ----------
+    arm : PlanarArm
+        Its ``passive`` joints must be the first ones, ``0 .. n_p - 1``; their friction is
+        part of the arm.
+    x_d : array_like
+        Target in the base frame, m.
+    K : float or array_like
+        Stiffness in the auxiliary frame (scalar or 2 diagonal values), N/m.
+    C : float or array_like
+        Damping of the actuated joints, N m s/rad.
+    """
+
+    def __init__(self, arm: PlanarArm, x_d, K, C):
+        p = arm.passive
+        if not p or sorted(p) != list(range(len(p))):
+            raise ArmParameterError("the active-Jacobian controller needs the first joints passive, "
+                                    f"got passive = {list(p)}")
+        self.arm, self.np_ = arm, len(p)
+        self.x_d = arm.check_reachable(x_d)
+        self.K = _gain("K", K, 2)
+        self.C = _damping("C", C, arm.n - self.np_)
+
+    def torque(self, t, q, qd, a):
+        n0 = self.np_
+        xs, xds = auxiliary_target(self.arm, q, self.x_d, n0)
+        rel = np.cumsum(q[n0:])
+        l = self.arm.lengths[n0:]
+        Jt = np.vstack([-l * np.sin(rel), l * np.cos(rel)])
+        Js = Jt @ np.tril(np.ones((rel.size, rel.size)))      # J* = dx*/dq* (3.2)
+        u = np.zeros(self.arm.n)
+        u[n0:] = -Js.T @ self.K @ (xs - xds) - self.C @ qd[n0:]
+        return u + self.arm.gravity_vector(q)
+
+
+# ---------------------------------------------------------------- minimally attended
+def _frozen_model(arm: PlanarArm, q, qd, D, Bsel):
+    """Frozen-coefficient linearisation ``qdd = H^-1 (Bsel u - (C(q, qd) + D) qd)`` of the
+    arm at the current state (4.16 with the damping of 4.28), as matrices of the state
+    ``[q, qd]``: returns (A2, B2)."""
+    n = arm.n
+    Hinv = np.linalg.inv(arm.mass_matrix(q))
+    A2 = np.zeros((2 * n, 2 * n))
+    A2[:n, n:] = np.eye(n)
+    A2[n:, n:] = -Hinv @ (arm.coriolis_matrix(q, qd) + D)
+    B2 = np.vstack([np.zeros((n, Bsel.shape[1])), Hinv @ Bsel])
+    return A2, B2
+
+
+def _lqr_gain(A, B, Q, R, G_prev=None):
+    """Continuous LQR gain ``G = R^-1 B^T P`` of the Riccati equation
+    ``A^T P + P A - P B R^-1 B^T P + Q = 0``.
+
+    The Schur method of :func:`scipy.linalg.solve_continuous_are` is tried first; when the
+    attention schedule has made ``Q`` and ``R`` many decades apart it can report the
+    pencil too ill-conditioned, and then Newton-Kleinman iterations (one Lyapunov
+    equation each) start from the previous, stabilising gain ``G_prev``.
+    """
+    try:
+        P = solve_continuous_are(A, B, Q, R)
+        G = np.linalg.solve(R, B.T @ P)
+        if np.all(np.isfinite(G)):
+            return G
+    except (ValueError, np.linalg.LinAlgError):
+        pass
+    if G_prev is None:
+        raise ArmParameterError("the Riccati equation of the minimally-attended regulator has no "
+                                "stabilising solution at the start; check K, R and C")
+    G = G_prev
+    for _ in range(60):
+        Acl = A - B @ G
+        P = solve_continuous_lyapunov(Acl.T, -(Q + G.T @ R @ G))
+        G_new = np.linalg.solve(R, B.T @ P)
+        if np.max(np.abs(G_new - G)) <= 1e-10 * max(1.0, np.max(np.abs(G_new))):
+            return G_new
+        G = G_new
+    return G
+
+
+def _augment_continuous(A2, B2):
+    """Augmented system of (4.11)-(4.13): state ``z = [x, u]``, input ``v = du/dt``."""
+    nx, m = B2.shape
+    A = np.zeros((nx + m, nx + m))
+    A[:nx, :nx], A[:nx, nx:] = A2, B2
+    B = np.vstack([np.zeros((nx, m)), np.eye(m)])
+    return A, B
+
+
+class ICMAR(Controller):
+    """Infinite-horizon continuous-time minimally-attended regulator (4.4-4.17, 4.28-4.29)
+    for joint-space regulation.
+
+    The torque ``u`` is a controller state; its rate ``v = du/dt`` minimises
+    ``1/2 int (v^T R v + z^T Q z) dt`` for ``z = [q - q_d, qd, u]`` with
+
+        R(t) = e^{-alpha t} expm(beta diag(q - q_d)) R*,   Q(t) = e^{alpha t} diag(K, 0, 0).
+
+    Update rule (stated in docs/arm.md): every ``update_period`` the dynamics are
+    linearised with frozen coefficients at the current state (``H(q)``, the Coriolis
+    matrix ``C(q, qd)`` and the joint damping ``C_d`` of 4.28), the weights are
+    evaluated at the current ``t`` and ``q``, the algebraic Riccati equation is solved
+    and the gain ``G = R^-1 B^T P`` is held, ``v = -G z``, until the next update. The
+    joint damping ``-C_d qd`` of 4.28 acts continuously.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    q_d : array_like
+        Target joint angles, rad.
+    K : array_like
+        ``Q*`` joint block (4.29), one value per joint.
+    C : array_like
+        Joint damping appended to the dynamics (4.28), N m s/rad.
+    R : array_like
+        ``R*`` diagonal, one value per actuated joint.
+    alpha, beta : float
+        Attention adaptation rates, 1/s and 1/rad.
+    update_period : float
+        Gain update interval, s.
+    """
+
+    n_aux = 0
+
+    def __init__(self, arm: PlanarArm, q_d, K, C, R, alpha: float, beta: float,
+                 update_period: float = 0.01):
+        self.arm = arm
+        n = arm.n
+        self.q_d = np.asarray(q_d, dtype=float).reshape(-1)
+        if self.q_d.size != n:
+            raise ArmParameterError(f"q_d needs {n} values, got {self.q_d.size}")
+        self.Kq = _gain("K", K, n)
+        self.Cd = _damping("C", C, n)
+        self.act = list(arm.active)
+        self.Bsel = np.eye(n)[:, self.act]
+        self.Rstar = _gain("R", R, len(self.act))
+        if alpha < 0 or beta < 0:
+            raise ArmParameterError(f"alpha and beta must be >= 0, got {alpha!r}, {beta!r}")
+        if not update_period > 0:
+            raise ArmParameterError(f"update_period must be > 0, got {update_period!r}")
+        self.alpha, self.beta, self.update_period = float(alpha), float(beta), float(update_period)
+        self.n_aux = len(self.act)
+        self.G = None
+
+    # weights and model at the current state --------------------------------------
+    def weights(self, t, q):
+        """``(Q, R)`` of the attention schedule at time t (s) and angles q (rad)."""
+        n, m = self.arm.n, len(self.act)
+        dq = (np.asarray(q) - self.q_d)[self.act]
+        R = np.exp(-self.alpha * t) * expm(self.beta * np.diag(dq)) @ self.Rstar
+        Q = np.zeros((2 * n + m, 2 * n + m))
+        Q[:n, :n] = np.exp(self.alpha * t) * self.Kq
+        return Q, R
+
+    def model(self, q, qd):
+        """Augmented linear model ``(A, B)`` at the current state."""
+        A2, B2 = _frozen_model(self.arm, q, qd, self.Cd, self.Bsel)
+        return _augment_continuous(A2, B2)
+
+    def state(self, q, qd, a):
+        return np.concatenate([q - self.q_d, qd, a])
+
+    def update(self, t, q, qd, a):
+        A, B = self.model(q, qd)
+        Q, R = self.weights(t, q)
+        # only the ratio of Q to R matters: scale both by e^{-alpha t} for conditioning
+        s = np.exp(-self.alpha * t)
+        self.G = _lqr_gain(A, B, Q * s, R * s, self.G)
+
+    def aux0(self, q, qd):
+        return np.zeros(self.n_aux)
+
+    def aux_rate(self, t, q, qd, a):
+        return -self.G @ self.state(q, qd, a)
+
+    def torque(self, t, q, qd, a):
+        u = np.zeros(self.arm.n)
+        u[self.act] = a
+        return u - self.Cd @ qd + self.arm.gravity_vector(q)
+
+
+class IDMAR(ICMAR):
+    """Infinite-horizon discrete-time minimally-attended regulator (4.20-4.24).
+
+    The torque is held constant over each sample ``T_s = update_period`` (zero-order
+    hold). At sample k the frozen-coefficient model is discretised exactly (matrix
+    exponential), augmented with the previous torque, ``zeta_k = [q_k - q_d, qd_k,
+    u_{k-1}]``, input ``du_k = u_k - u_{k-1}``, and the discrete Riccati equation of the
+    cost ``1/2 sum (du^T R du + x^T Q x)`` (4.21, the ``R_2`` term of 4.22) is solved;
+    ``u_k = u_{k-1} - G zeta_k``. This carries the same cost as the thesis's
+    ``z_k = [x_{k-1}, x_k]`` of (4.23)-(4.24) with a smaller state.
+    """
+
+    n_aux = 0
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.n_aux = 0
+        self.u_hold = np.zeros(len(self.act))
+
+    def update(self, t, q, qd, a):
+        n, m, h = self.arm.n, len(self.act), self.update_period
+        A2, B2 = _frozen_model(self.arm, q, qd, self.Cd, self.Bsel)
+        nx = 2 * n
+        E = np.zeros((nx + m, nx + m))
+        E[:nx, :nx], E[:nx, nx:] = A2, B2
+        Phi = expm(E * h)
+        Ad, Bd = Phi[:nx, :nx], Phi[:nx, nx:]
+        Az = np.block([[Ad, Bd], [np.zeros((m, nx)), np.eye(m)]])
+        Bz = np.vstack([Bd, np.eye(m)])
+        Q, R = self.weights(t, q)
+        s = np.exp(-self.alpha * t)
+        Qd, Rd = Q * s * h, R * s / h          # rectangle rule of the integral cost
+        P = solve_discrete_are(Az, Bz, Qd, Rd)
+        G = np.linalg.solve(Rd + Bz.T @ P @ Bz, Bz.T @ P @ Az)
+        zeta = np.concatenate([q - self.q_d, qd, self.u_hold])
+        self.u_hold = self.u_hold - G @ zeta
+
+    def aux_rate(self, t, q, qd, a):
+        return np.zeros(0)
+
+    def torque(self, t, q, qd, a):
+        u = np.zeros(self.arm.n)
+        u[self.act] = self.u_hold
+        return u - self.Cd @ qd + self.arm.gravity_vector(q)
+
+
+class TaskICMAR(ICMAR):
+    """Task-space minimally-attended regulator on an arm with passive joints (future
+    work 1 of section 4.3): inputs are the actuated torques only, the passive joints
+    keep their friction.
+
+    At each update the task cost ``(x - x_d)^T K_x (x - x_d)`` (4.19) is linearised at
+    the current posture: with ``J`` the full Jacobian and ``q_g = q + J^+ (x_d - x)``
+    the nearest joint-space goal, the state is ``z = [q - q_g, qd, u_a]`` and
+    ``Q = e^{alpha t} diag(J^T K_x J + eps I, 0, 0)``; ``R = e^{-alpha t} expm(beta
+    diag(q_a - q_g,a)) R*``. The small ``eps`` (relative to ``|J^T K_x J|``) anchors
+    the self-motion so the Riccati equation is well posed.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    x_d : array_like
+        Target, m.
+    Kx : float or array_like
+        Task weight (scalar or 2 diagonal values), N/m.
+    C : array_like
+        Damping of the actuated joints, N m s/rad (the passive joints' friction is in
+        the arm).
+    R : array_like
+        ``R*`` of the actuated joints.
+    alpha, beta, update_period : see :class:`ICMAR`
+    eps : float
+        Relative self-motion weight.
+    """
+
+    def __init__(self, arm: PlanarArm, x_d, Kx, C, R, alpha, beta, update_period=0.01,
+                 eps: float = 1e-3):
+        n = arm.n
+        act = list(arm.active)
+        Cfull = np.zeros(n)
+        Cfull[act] = np.diag(_damping("C", C, len(act)))
+        # the passive friction is in the plant; the model needs it too
+        D = np.zeros(n)
+        D[list(arm.passive)] = arm.friction
+        self._D_model = np.diag(Cfull + D)
+        super().__init__(arm, np.zeros(n), np.ones(n), Cfull, R, alpha, beta, update_period)
+        self.Cd = np.diag(Cfull)
+        self.x_d = arm.check_reachable(x_d)
+        self.Kx = _gain("Kx", Kx, 2)
+        self.eps = float(eps)
+
+    def update(self, t, q, qd, a):
+        arm, n = self.arm, self.arm.n
+        J = arm.jacobian(q)
+        x = arm.forward_kinematics(q)
+        self.q_d = q + np.linalg.pinv(J) @ (self.x_d - x)
+        Qq = J.T @ self.Kx @ J
+        Qq = Qq + self.eps * np.trace(Qq) * np.eye(n)
+        A2, B2 = _frozen_model(arm, q, qd, self._D_model, self.Bsel)
+        A, B = _augment_continuous(A2, B2)
+        m = len(self.act)
+        dq = (q - self.q_d)[self.act]
+        R = np.exp(-self.alpha * t) * expm(self.beta * np.diag(dq)) @ self.Rstar
+        Q = np.zeros((2 * n + m, 2 * n + m))
+        Q[:n, :n] = np.exp(self.alpha * t) * Qq
+        s = np.exp(-self.alpha * t)
+        self.G = _lqr_gain(A, B, Q * s, R * s, self.G)
+
+
+class RecruitingJacobianTranspose(Controller):
+    """Progressive recruitment of joints (future work 2 of section 4.3).
+
+    The arm's first joint has an actuator that is off far from the target: the
+    controller starts as the active-Jacobian controller (joint 1 left to its friction)
+    and blends into the plain Jacobian transpose as the end-effector nears the target,
+
+        u = (1 - s) u_active + s u_JT,   s = smoothstep((d_on - d) / (d_on - d_full)),
+
+    with ``d = |x - x_d| / |x0 - x_d|`` the remaining fraction of the reach.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+        Fully actuated model (no passive joints) of the same arm.
+    x_d, K : see :class:`ActiveJacobianTranspose`
+    C : array_like
+        Joint damping of the plain controller, one value per joint; its first value is
+        the joint-1 friction ``mu``, which acts whether or not the joint is recruited.
+    x0 : array_like
+        Start point, m.
+    d_on, d_full : float
+        Remaining fractions at which recruiting starts and is complete (0 <= d_full <
+        d_on <= 1).
+    """
+
+    def __init__(self, arm: PlanarArm, x_d, K, C, x0, d_on=0.5, d_full=0.1):
+        if arm.passive:
+            raise ArmParameterError("give the fully actuated arm; joint 1 is recruited")
+        if not 0.0 <= d_full < d_on <= 1.0:
+            raise ArmParameterError(f"need 0 <= d_full < d_on <= 1, got {d_full!r}, {d_on!r}")
+        self.arm = arm
+        self.jt = JacobianTranspose(arm, x_d, K, C)
+        Cv = np.diag(self.jt.C)
+        self.mu = Cv[0]
+        shadow = PlanarArm(arm.lengths, arm.masses, arm.inertias, arm.com, arm.gravity,
+                           passive=(0,), friction=(self.mu,))
+        self.active_ctrl = ActiveJacobianTranspose(shadow, x_d, K, Cv[1:])
+        self.x_d = self.jt.x_d
+        self.L0 = float(np.hypot(*(np.asarray(x0, dtype=float) - self.x_d)))
+        self.d_on, self.d_full = float(d_on), float(d_full)
+
+    def share(self, q) -> float:
+        """Recruitment ``s`` in [0, 1] at posture q."""
+        d = np.hypot(*(self.arm.forward_kinematics(q) - self.x_d)) / self.L0
+        return float(smoothstep((self.d_on - d) / (self.d_on - self.d_full)))
+
+    def torque(self, t, q, qd, a):
+        s = self.share(q)
+        ua = self.active_ctrl.torque(t, q, qd, a)
+        ua[0] = -self.mu * qd[0]                  # joint friction while not recruited
+        return (1.0 - s) * ua + s * self.jt.torque(t, q, qd, a)

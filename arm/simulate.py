@@ -1,0 +1,145 @@
+"""Closed-loop simulation of a :class:`~arm.dynamics.PlanarArm` under a controller.
+
+A controller (see :mod:`arm.controllers`) gives joint torques ``u(t, q, qd, a)``; it may
+carry its own states ``a`` (e.g. ICMAR integrates ``u`` itself, 4.11-4.13) with rates
+``a_rate(t, q, qd, a)``, and it may refresh held quantities (gains of a time-varying
+LQR) every ``update_period`` seconds through ``update(t, q, qd, a)``. The plant is
+
+    H(q) qdd + (1/2 dH/dt + S) qd + g(q) = u_act - mu qd_passive
+
+integrated with an implicit-capable solver (LSODA by default: the distal joints of the
+thesis arms have damping-to-inertia ratios of thousands per second, a stiff problem).
+Output times are ``t = n * dt`` (integer count, never a running sum).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .dynamics import PlanarArm
+from .errors import ArmParameterError, DivergenceError
+
+__all__ = ["Trajectory", "simulate"]
+
+
+@dataclass
+class Trajectory:
+    """A simulated reach; arrays are sampled at the output times.
+
+    Attributes
+    ----------
+    t : ndarray (N,)
+        Time, s.
+    q, qd : ndarray (N, n)
+        Joint angles (rad) and rates (rad/s).
+    u : ndarray (N, n)
+        Actuator torques applied (passive entries zero), N m.
+    x, v : ndarray (N, 2)
+        End-effector position (m) and velocity (m/s).
+    aux : ndarray (N, k)
+        Controller states (empty when the controller has none).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    u: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    aux: np.ndarray
+
+    @property
+    def speed(self) -> np.ndarray:
+        """End-effector speed ``|v|``, m/s."""
+        return np.hypot(self.v[:, 0], self.v[:, 1])
+
+
+def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0=None,
+             rtol: float = 1e-8, atol: float = 1e-10, method: str = "LSODA",
+             max_speed: float = 1e3) -> Trajectory:
+    """Integrate the closed loop from ``(q0, qd0)`` to ``t_end``.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    controller : object
+        With ``n_aux``, ``aux0(q, qd)``, ``torque(t, q, qd, a)``, ``aux_rate(t, q, qd, a)``,
+        ``update_period`` (s or None) and ``update(t, q, qd, a)``.
+    q0, qd0 : array_like
+        Initial joint angles (rad) and rates (rad/s, default zero).
+    t_end, dt : float
+        Final time and output interval, s.
+    rtol, atol : float
+        Solver tolerances.
+    method : str
+        A :func:`scipy.integrate.solve_ivp` method.
+    max_speed : float
+        Joint rate (rad/s) above which the run is declared divergent.
+
+    Returns
+    -------
+    Trajectory
+
+    Raises
+    ------
+    DivergenceError
+        If the state becomes non-finite or a joint rate exceeds ``max_speed``.
+    """
+    n = arm.n
+    q0 = np.asarray(q0, dtype=float).reshape(-1)
+    if q0.size != n or not np.all(np.isfinite(q0)):
+        raise ArmParameterError(f"initial angles must be {n} finite numbers, got {q0.tolist()}")
+    qd0 = np.zeros(n) if qd0 is None else np.asarray(qd0, dtype=float).reshape(-1)
+    if not (t_end > 0 and dt > 0 and np.isfinite(t_end) and np.isfinite(dt)):
+        raise ArmParameterError(f"t_end and dt must be > 0, got {t_end!r}, {dt!r}")
+    steps = int(round(t_end / dt))
+    t_out = np.arange(steps + 1) * dt
+    k = int(getattr(controller, "n_aux", 0))
+    a0 = np.asarray(controller.aux0(q0, qd0), dtype=float).reshape(-1) if k else np.zeros(0)
+    period = getattr(controller, "update_period", None)
+
+    def rhs(t, y):
+        q, qd, a = y[:n], y[n:2 * n], y[2 * n:]
+        u = controller.torque(t, q, qd, a)
+        qdd = arm.acceleration(q, qd, u)
+        out = np.empty_like(y)
+        out[:n], out[n:2 * n] = qd, qdd
+        if k:
+            out[2 * n:] = controller.aux_rate(t, q, qd, a)
+        return out
+
+    # break points: every update of held quantities (a multiple of dt), else one interval
+    if period:
+        every = max(1, int(round(period / dt)))
+        marks = list(range(0, steps, every)) + [steps]
+    else:
+        marks = [0, steps]
+    y = np.concatenate([q0, qd0, a0])
+    Y = np.empty((steps + 1, y.size))
+    Y[0] = y
+    U = np.empty((steps + 1, n))
+    for i0, i1 in zip(marks[:-1], marks[1:]):
+        if period:
+            controller.update(t_out[i0], y[:n], y[n:2 * n], y[2 * n:])
+        sol = solve_ivp(rhs, (t_out[i0], t_out[i1]), y, method=method, rtol=rtol, atol=atol,
+                        t_eval=t_out[i0:i1 + 1])
+        if not sol.success or sol.y.shape[1] != i1 - i0 + 1:
+            raise DivergenceError(f"integration failed at t = {t_out[i0]:.4g} s: {sol.message}")
+        seg = sol.y.T
+        if not np.all(np.isfinite(seg)) or np.abs(seg[:, n:2 * n]).max() > max_speed:
+            raise DivergenceError(
+                f"the reach diverged between t = {t_out[i0]:.4g} s and {t_out[i1]:.4g} s "
+                f"(joint rate above {max_speed:g} rad/s): lower the gains or raise the damping")
+        Y[i0:i1 + 1] = seg
+        # torques at the samples of this interval, with the gains held over it
+        for j in range(i0, i1 + (1 if i1 == steps else 0)):
+            s = seg[j - i0]
+            U[j] = arm.actuated(controller.torque(t_out[j], s[:n], s[n:2 * n], s[2 * n:]))
+        y = seg[-1].copy()
+    q, qd, a = Y[:, :n], Y[:, n:2 * n], Y[:, 2 * n:]
+    x = np.array([arm.forward_kinematics(qq) for qq in q])
+    v = np.array([arm.end_velocity(qq, dd) for qq, dd in zip(q, qd)])
+    return Trajectory(t_out, q, qd, U, x, v, a)
