@@ -253,15 +253,39 @@ def _frozen_model(arm: PlanarArm, q, qd, D, Bsel):
     return A2, B2
 
 
+def _kleinman(A, B, Q, R, G, iters: int = 30, tol: float = 1e-9):
+    """Newton-Kleinman iterations from a stabilising gain ``G``; None if they fail."""
+    for _ in range(iters):
+        Acl = A - B @ G
+        try:
+            P = solve_continuous_lyapunov(Acl.T, -(Q + G.T @ R @ G))
+        except (ValueError, np.linalg.LinAlgError):
+            return None
+        G_new = np.linalg.solve(R, B.T @ P)
+        if not np.all(np.isfinite(G_new)):
+            return None
+        if np.max(np.abs(G_new - G)) <= tol * max(1.0, np.max(np.abs(G_new))):
+            # a stabilising solution has P >= 0; a diverged iteration does not
+            return G_new if np.min(np.linalg.eigvalsh(0.5 * (P + P.T))) > -1e-9 * np.abs(P).max() else None
+        G = G_new
+    return None
+
+
 def _lqr_gain(A, B, Q, R, G_prev=None):
     """Continuous LQR gain ``G = R^-1 B^T P`` of the Riccati equation
     ``A^T P + P A - P B R^-1 B^T P + Q = 0``.
 
-    The Schur method of :func:`scipy.linalg.solve_continuous_are` is tried first; when the
-    attention schedule has made ``Q`` and ``R`` many decades apart it can report the
-    pencil too ill-conditioned, and then Newton-Kleinman iterations (one Lyapunov
-    equation each) start from the previous, stabilising gain ``G_prev``.
+    With a previous gain (the last update's, which stabilises the slightly changed model)
+    Newton-Kleinman iterations (one Lyapunov equation each, quadratic convergence) are
+    used; otherwise, or if they fail, the Schur method of
+    :func:`scipy.linalg.solve_continuous_are`. The Schur method can call the pencil too
+    ill-conditioned once the attention schedule has put ``Q`` and ``R`` many decades
+    apart, which the iterations do not mind.
     """
+    if G_prev is not None:
+        G = _kleinman(A, B, Q, R, G_prev)
+        if G is not None:
+            return G
     try:
         P = solve_continuous_are(A, B, Q, R)
         G = np.linalg.solve(R, B.T @ P)
@@ -269,18 +293,8 @@ def _lqr_gain(A, B, Q, R, G_prev=None):
             return G
     except (ValueError, np.linalg.LinAlgError):
         pass
-    if G_prev is None:
-        raise ArmParameterError("the Riccati equation of the minimally-attended regulator has no "
-                                "stabilising solution at the start; check K, R and C")
-    G = G_prev
-    for _ in range(60):
-        Acl = A - B @ G
-        P = solve_continuous_lyapunov(Acl.T, -(Q + G.T @ R @ G))
-        G_new = np.linalg.solve(R, B.T @ P)
-        if np.max(np.abs(G_new - G)) <= 1e-10 * max(1.0, np.max(np.abs(G_new))):
-            return G_new
-        G = G_new
-    return G
+    raise ArmParameterError("the Riccati equation of the minimally-attended regulator has no "
+                            "stabilising solution; check K, R and C")
 
 
 def _augment_continuous(A2, B2):

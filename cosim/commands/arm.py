@@ -1,0 +1,43 @@
+"""``selfsense arm run CASE.toml``: one reach of a planar arm under a chosen controller.
+
+Writes ``results.csv`` (time, q1.., qd1.., u1.., x_e, y_e, vx_e, vy_e, speed; SI units,
+angles in rad), ``summary.json`` (the reach metrics, and the checks of the controller's
+stability conditions where they apply) and ``path.png``, ``speed.png``, ``joints.png``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("arm", help="redundant planar arm reaches (thesis chapters 2-4)",
+                       description=__doc__)
+    armsub = p.add_subparsers(dest="arm_command", metavar="ARM_COMMAND")
+    r = armsub.add_parser("run", help="simulate one reach from a case file", description=__doc__)
+    r.add_argument("case", help="case file (TOML), e.g. data/arm/ch2_reach.toml")
+    r.add_argument("--out", default=None, help="output folder (default build/arm/<case name>)")
+    r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a key, e.g. --set controller.w2=0.9 (repeatable)")
+    r.set_defaults(func=run)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def run(args) -> int:
+    from ..arm_case import load_case, run_case, write_outputs
+
+    case = load_case(args.case, args.overrides)
+    out = Path(args.out) if args.out else Path("build/arm") / Path(args.case).stem
+    arm, traj, summary = run_case(case)
+    summary["case"] = str(args.case)
+    summary["overrides"] = list(args.overrides)
+    write_outputs(out, arm, traj, summary, summary["x_d"])
+    keys = ("straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks", "settling_time",
+            "log_dimensionless_jerk", "final_error")
+    print(f"{args.case}: {summary['controller']} reach written to {out}")
+    for k in keys:
+        print(f"    {k} = {json.dumps(summary[k])}")
+    return 0
