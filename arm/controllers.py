@@ -253,7 +253,7 @@ def _frozen_model(arm: PlanarArm, q, qd, D, Bsel):
     return A2, B2
 
 
-def _kleinman(A, B, Q, R, G, iters: int = 30, tol: float = 1e-9):
+def _kleinman(A, B, Q, R, G, iters: int = 200, tol: float = 1e-9):
     """Newton-Kleinman iterations from a stabilising gain ``G``; None if they fail."""
     for _ in range(iters):
         Acl = A - B @ G
