@@ -21,7 +21,7 @@ from .errors import ArmParameterError
 __all__ = [
     "Controller", "JointPD", "JacobianTranspose", "ModifiedJacobianTranspose",
     "ActiveJacobianTranspose", "ICMAR", "IDMAR", "TaskICMAR", "RecruitingJacobianTranspose",
-    "line_offset", "auxiliary_target", "smoothstep",
+    "line_offset", "auxiliary_target", "smoothstep", "MAX_SCHEDULE_RATIO",
 ]
 
 
@@ -306,6 +306,33 @@ def _augment_continuous(A2, B2):
     return A, B
 
 
+def _attention(word: str) -> str:
+    if word not in ("signed", "abs"):
+        raise ArmParameterError(f"attention must be 'signed' or 'abs', got {word!r}")
+    return word
+
+
+#: largest ratio e^{2 alpha t} of the attention schedule; beyond it the weights are held
+MAX_SCHEDULE_RATIO = 1e10
+
+
+def _schedule_time(t: float, alpha: float) -> float:
+    """Time used in the weights ``e^{+-alpha t}``: ``t`` until ``e^{2 alpha t}`` reaches
+    :data:`MAX_SCHEDULE_RATIO`, then held (the Riccati equation loses double precision
+    when Q and R are more than ~1e10 apart; at alpha = 5 this is t = 2.30 s, after the
+    thesis's reaches have settled)."""
+    if alpha <= 0:
+        return t
+    return min(t, np.log(MAX_SCHEDULE_RATIO) / (2 * alpha))
+
+
+def _distance_weight(beta: float, dq, attention: str) -> np.ndarray:
+    """``expm(beta diag(q - q_d))`` as printed ("signed"), or with ``|q - q_d|`` ("abs":
+    the weight then falls as the joint nears its goal whatever the side it comes from)."""
+    dq = np.asarray(dq, dtype=float)
+    return expm(beta * np.diag(np.abs(dq) if attention == "abs" else dq))
+
+
 class ICMAR(Controller):
     """Infinite-horizon continuous-time minimally-attended regulator (4.4-4.17, 4.28-4.29)
     for joint-space regulation.
@@ -337,13 +364,16 @@ class ICMAR(Controller):
         Attention adaptation rates, 1/s and 1/rad.
     update_period : float
         Gain update interval, s.
+    attention : {"signed", "abs"}
+        ``expm(beta diag(q - q_d))`` as the thesis prints it, or with ``|q - q_d|``.
     """
 
     n_aux = 0
 
     def __init__(self, arm: PlanarArm, q_d, K, C, R, alpha: float, beta: float,
-                 update_period: float = 0.01):
+                 update_period: float = 0.01, attention: str = "signed"):
         self.arm = arm
+        self.attention = _attention(attention)
         n = arm.n
         self.q_d = np.asarray(q_d, dtype=float).reshape(-1)
         if self.q_d.size != n:
@@ -365,8 +395,9 @@ class ICMAR(Controller):
     def weights(self, t, q):
         """``(Q, R)`` of the attention schedule at time t (s) and angles q (rad)."""
         n, m = self.arm.n, len(self.act)
+        t = _schedule_time(t, self.alpha)
         dq = (np.asarray(q) - self.q_d)[self.act]
-        R = np.exp(-self.alpha * t) * expm(self.beta * np.diag(dq)) @ self.Rstar
+        R = np.exp(-self.alpha * t) * _distance_weight(self.beta, dq, self.attention) @ self.Rstar
         Q = np.zeros((2 * n + m, 2 * n + m))
         Q[:n, :n] = np.exp(self.alpha * t) * self.Kq
         return Q, R
@@ -383,7 +414,7 @@ class ICMAR(Controller):
         A, B = self.model(q, qd)
         Q, R = self.weights(t, q)
         # only the ratio of Q to R matters: scale both by e^{-alpha t} for conditioning
-        s = np.exp(-self.alpha * t)
+        s = np.exp(-self.alpha * _schedule_time(t, self.alpha))
         self.G = _lqr_gain(A, B, Q * s, R * s, self.G)
 
     def aux0(self, q, qd):
@@ -428,7 +459,7 @@ class IDMAR(ICMAR):
         Az = np.block([[Ad, Bd], [np.zeros((m, nx)), np.eye(m)]])
         Bz = np.vstack([Bd, np.eye(m)])
         Q, R = self.weights(t, q)
-        s = np.exp(-self.alpha * t)
+        s = np.exp(-self.alpha * _schedule_time(t, self.alpha))
         Qd, Rd = Q * s * h, R * s / h          # rectangle rule of the integral cost
         P = solve_discrete_are(Az, Bz, Qd, Rd)
         G = np.linalg.solve(Rd + Bz.T @ P @ Bz, Bz.T @ P @ Az)
@@ -444,67 +475,108 @@ class IDMAR(ICMAR):
         return u - self.Cd @ qd + self.arm.gravity_vector(q)
 
 
-class TaskICMAR(ICMAR):
-    """Task-space minimally-attended regulator on an arm with passive joints (future
-    work 1 of section 4.3): inputs are the actuated torques only, the passive joints
-    keep their friction.
+class TaskICMAR(Controller):
+    """Task-space minimally-attended regulator on the abridged arm (future work 1 of
+    section 4.3): only the actuated joints are attended.
 
-    At each update the task cost ``(x - x_d)^T K_x (x - x_d)`` (4.19) is linearised at
-    the current posture: with ``J`` the full Jacobian and ``q_g = q + J^+ (x_d - x)``
-    the nearest joint-space goal, the state is ``z = [q - q_g, qd, u_a]`` and
-    ``Q = e^{alpha t} diag(J^T K_x J + eps I, 0, 0)``; ``R = e^{-alpha t} expm(beta
-    diag(q_a - q_g,a)) R*``. The small ``eps`` (relative to ``|J^T K_x J|``) anchors
-    the self-motion so the Riccati equation is well posed.
+    The passive joints cannot be regulated at all: with viscous friction the momentum
+    of a passive cyclic joint obeys (3.15), ``H_1l qd^l + mu (q_1 - q_1(0)) = 0``, a
+    conserved combination that no actuated torque changes, so a Riccati equation over
+    the full state has no stabilising solution. Like the active-Jacobian controller,
+    this regulator therefore works on the abridged dynamics of the actuated joints
+    (passive joints frozen in its model: ``H_aa``, ``C_aa`` and the damping ``C``) and
+    on the task error in the auxiliary frame of the first active joint (3.1-3.6),
+    ``Delta x* = R Delta x``, ``J* = R J_a``. At each update it linearises the cost
+    ``Delta x*^T K Delta x*`` (4.19) about the current posture through the nearest goal
+    ``q_g = q_a - J*^+ Delta x*``, and solves the LQR of ``z = [q_a - q_g, qd_a, u_a]``,
+    ``v = du_a/dt`` with
+
+        Q = e^{alpha t} diag(J*^T K J* + eps tr(J*^T K J*) I, 0, 0),
+        R = e^{-alpha t} expm(beta diag(q_a - q_g)) R*.
+
+    On an arm without passive joints it is the full-model task-space ICMAR.
 
     Parameters
     ----------
     arm : PlanarArm
+        Its passive joints, if any, must be the first ones.
     x_d : array_like
         Target, m.
-    Kx : float or array_like
+    K : float or array_like
         Task weight (scalar or 2 diagonal values), N/m.
     C : array_like
-        Damping of the actuated joints, N m s/rad (the passive joints' friction is in
-        the arm).
+        Damping of the actuated joints, N m s/rad.
     R : array_like
         ``R*`` of the actuated joints.
     alpha, beta, update_period : see :class:`ICMAR`
     eps : float
-        Relative self-motion weight.
+        Relative weight of the self-motion (keeps the Riccati equation well posed).
+    attention : {"signed", "abs"}
+        Distance weight of ``R`` (default "abs": attention grows near the goal).
     """
 
-    def __init__(self, arm: PlanarArm, x_d, Kx, C, R, alpha, beta, update_period=0.01,
-                 eps: float = 1e-3):
-        n = arm.n
-        act = list(arm.active)
-        Cfull = np.zeros(n)
-        Cfull[act] = np.diag(_damping("C", C, len(act)))
-        # the passive friction is in the plant; the model needs it too
-        D = np.zeros(n)
-        D[list(arm.passive)] = arm.friction
-        self._D_model = np.diag(Cfull + D)
-        super().__init__(arm, np.zeros(n), np.ones(n), Cfull, R, alpha, beta, update_period)
-        self.Cd = np.diag(Cfull)
+    def __init__(self, arm: PlanarArm, x_d, K, C, R, alpha, beta, update_period=0.01,
+                 eps: float = 1e-3, attention: str = "abs"):
+        self.attention = _attention(attention)
+        p = arm.passive
+        if p and sorted(p) != list(range(len(p))):
+            raise ArmParameterError(f"the passive joints must be the first ones, got {list(p)}")
+        self.arm, self.np_ = arm, len(p)
+        self.act = list(arm.active)
+        m = len(self.act)
         self.x_d = arm.check_reachable(x_d)
-        self.Kx = _gain("Kx", Kx, 2)
+        self.K = _gain("K", K, 2)
+        self.Cd = _damping("C", C, m)
+        self.Rstar = _gain("R", R, m)
+        if alpha < 0 or beta < 0:
+            raise ArmParameterError(f"alpha and beta must be >= 0, got {alpha!r}, {beta!r}")
+        if not update_period > 0:
+            raise ArmParameterError(f"update_period must be > 0, got {update_period!r}")
+        self.alpha, self.beta, self.update_period = float(alpha), float(beta), float(update_period)
         self.eps = float(eps)
+        self.n_aux = m
+        self.G = None
+        self.q_g = None
+
+    def _frame(self, q):
+        """Rotation ``R_{-q_{1:n}}`` into the auxiliary frame (identity without passive joints)."""
+        if not self.np_:
+            return np.eye(2)
+        phi = float(np.sum(q[:self.np_]))
+        c, s = np.cos(phi), np.sin(phi)
+        return np.array([[c, s], [-s, c]])
 
     def update(self, t, q, qd, a):
-        arm, n = self.arm, self.arm.n
-        J = arm.jacobian(q)
-        x = arm.forward_kinematics(q)
-        self.q_d = q + np.linalg.pinv(J) @ (self.x_d - x)
-        Qq = J.T @ self.Kx @ J
-        Qq = Qq + self.eps * np.trace(Qq) * np.eye(n)
-        A2, B2 = _frozen_model(arm, q, qd, self._D_model, self.Bsel)
+        arm, act, m = self.arm, self.act, len(self.act)
+        Rot = self._frame(q)
+        Js = Rot @ arm.jacobian(q)[:, act]
+        dxs = Rot @ (arm.forward_kinematics(q) - self.x_d)
+        self.q_g = q[act] - np.linalg.pinv(Js) @ dxs
+        Qq = Js.T @ self.K @ Js
+        Qq = Qq + self.eps * np.trace(Qq) * np.eye(m)
+        H = arm.mass_matrix(q)[np.ix_(act, act)]
+        Cc = arm.coriolis_matrix(q, qd)[np.ix_(act, act)]
+        Hinv = np.linalg.inv(H)
+        A2 = np.zeros((2 * m, 2 * m))
+        A2[:m, m:] = np.eye(m)
+        A2[m:, m:] = -Hinv @ (Cc + self.Cd)
+        B2 = np.vstack([np.zeros((m, m)), Hinv])
         A, B = _augment_continuous(A2, B2)
-        m = len(self.act)
-        dq = (q - self.q_d)[self.act]
-        R = np.exp(-self.alpha * t) * expm(self.beta * np.diag(dq)) @ self.Rstar
-        Q = np.zeros((2 * n + m, 2 * n + m))
-        Q[:n, :n] = np.exp(self.alpha * t) * Qq
+        t = _schedule_time(t, self.alpha)
+        R = np.exp(-self.alpha * t) * _distance_weight(self.beta, q[act] - self.q_g, self.attention) @ self.Rstar
+        Q = np.zeros((3 * m, 3 * m))
+        Q[:m, :m] = np.exp(self.alpha * t) * Qq
         s = np.exp(-self.alpha * t)
         self.G = _lqr_gain(A, B, Q * s, R * s, self.G)
+
+    def aux_rate(self, t, q, qd, a):
+        z = np.concatenate([q[self.act] - self.q_g, qd[self.act], a])
+        return -self.G @ z
+
+    def torque(self, t, q, qd, a):
+        u = np.zeros(self.arm.n)
+        u[self.act] = a - self.Cd @ qd[self.act]
+        return u + self.arm.gravity_vector(q)
 
 
 class RecruitingJacobianTranspose(Controller):

@@ -74,6 +74,8 @@ SPEC = {
         "beta": Key("float", 5.0, lo=0.0, hi=50.0, unit="1/rad", doc="attention schedule in distance"),
         "R": Key("floats", None, lo=0.0, lo_open=True, doc="R* diagonal (minimally-attended regulators)"),
         "update_period": Key("float", 0.01, lo=1e-4, hi=0.5, unit="s", doc="gain update interval / sample time"),
+        "attention": Key("str", None, choices=("signed", "abs"),
+                         doc="distance weight of R: expm(beta diag(q - q_d)) as printed, or with |q - q_d| (default: signed for icmar/idmar, abs for task_icmar)"),
         "eps": Key("float", 1e-3, lo=0.0, hi=1.0, lo_open=True, doc="self-motion weight of task_icmar"),
         "d_on": Key("float", 0.5, lo=0.0, hi=1.0, doc="remaining reach fraction where recruiting starts"),
         "d_full": Key("float", 0.1, lo=0.0, hi=1.0, doc="remaining reach fraction where recruiting is complete"),
@@ -242,11 +244,13 @@ def build(case: dict):
         elif kind in ("icmar", "idmar"):
             cls = ctl.ICMAR if kind == "icmar" else ctl.IDMAR
             ctrl = cls(arm, q_d, _need(case, "controller", "K"), _need(case, "controller", "C"),
-                       _need(case, "controller", "R"), c["alpha"], c["beta"], c["update_period"])
+                       _need(case, "controller", "R"), c["alpha"], c["beta"], c["update_period"],
+                       c["attention"] or "signed")
         elif kind == "task_icmar":
             K = c["K"] if c["K"] is not None else _need(case, "controller", "k")
             ctrl = ctl.TaskICMAR(arm, x_d, K, _need(case, "controller", "C"), _need(case, "controller", "R"),
-                                 c["alpha"], c["beta"], c["update_period"], c["eps"])
+                                 c["alpha"], c["beta"], c["update_period"], c["eps"],
+                                 c["attention"] or "abs")
         else:  # recruiting
             K = c["K"] if c["K"] is not None else _need(case, "controller", "k")
             ctrl = ctl.RecruitingJacobianTranspose(arm, x_d, K, _need(case, "controller", "C"), x0,
