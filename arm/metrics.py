@@ -116,7 +116,7 @@ def log_dimensionless_jerk(t, v) -> float:
     on a uniform grid ``t`` (the window is the whole record)."""
     t, v = np.asarray(t, dtype=float), np.asarray(v, dtype=float)
     h = t[1] - t[0]
-    a2 = np.gradient(np.gradient(v, h, axis=0), h, axis=0)
+    a2 = np.gradient(np.gradient(v, h, axis=0, edge_order=2), h, axis=0, edge_order=2)
     T = t[-1] - t[0]
     vpk = np.hypot(v[:, 0], v[:, 1]).max()
     integral = np.trapezoid(np.sum(a2 ** 2, axis=1), t)

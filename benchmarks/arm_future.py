@@ -33,12 +33,14 @@ def main(fast: bool) -> None:
         arm, ctrl, q0, _, _ = build(load_case(DATA / "arm" / f"{name}.toml"))
         qd, a = np.zeros(arm.n), np.zeros(ctrl.n_aux)
         ctrl.update(0.0, q0, qd, a)
-        t0 = time.perf_counter()
-        for _ in range(50):
-            ctrl.G = None                      # a cold Riccati solve each time
-            ctrl.update(0.0, q0, qd, a)
-        per = (time.perf_counter() - t0) / 50
-        print(f"{name}: Riccati state size {3 * ctrl.n_aux}, {per * 1e3:.2f} ms per cold gain update")
+        best = np.inf
+        for _ in range(7):                     # best of 7 batches: the machine is shared
+            t0 = time.perf_counter()
+            for _ in range(20):
+                ctrl.G = None                  # a cold Riccati solve each time
+                ctrl.update(0.0, q0, qd, a)
+            best = min(best, (time.perf_counter() - t0) / 20)
+        print(f"{name}: Riccati state size {3 * ctrl.n_aux}, {best * 1e3:.2f} ms per cold gain update")
 
 
 if __name__ == "__main__":

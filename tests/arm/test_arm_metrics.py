@@ -1,0 +1,127 @@
+"""Metrics against analytic profiles, and the stability checks of chapter 2."""
+
+import doctest
+
+import numpy as np
+import pytest
+
+import arm.controllers
+import arm.dynamics
+import arm.metrics
+from arm import PlanarArm, simulate
+from arm.controllers import JacobianTranspose
+from arm.metrics import (accel_decel_ratio, damping_bound, log_dimensionless_jerk,
+                         peak_to_mean_speed, reach_metrics, settling_time, speed_peaks,
+                         stability_conditions, straightness)
+
+L, T = 0.3, 0.8
+
+
+def minimum_jerk(n=4001):
+    t = np.linspace(0, T, n)
+    tau = t / T
+    s = L * (10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5)
+    v = L / T * (30 * tau ** 2 - 60 * tau ** 3 + 30 * tau ** 4)
+    e = np.array([0.6, 0.8])
+    return t, np.outer(s, e), np.outer(v, e)
+
+
+def test_minimum_jerk_values():
+    t, x, v = minimum_jerk()
+    speed = np.hypot(*v.T)
+    # 1.875 = v_peak / (L/T); trapezoid error on 4001 points ~1e-7
+    assert peak_to_mean_speed(t, speed) == pytest.approx(1.875, abs=1e-6)
+    assert accel_decel_ratio(t, speed) == pytest.approx(1.0, abs=1e-3)
+    assert speed_peaks(speed) == 1
+    assert straightness(x) == pytest.approx(0.0, abs=1e-12)
+    # T^3/v_pk^2 * int jerk^2 = 720 / 1.875^2 = 204.8 for minimum jerk
+    # second-order differences on 4001 points: error ~4e-6
+    assert log_dimensionless_jerk(t, v) == pytest.approx(-np.log(204.8), abs=2e-5)
+
+
+def test_dimensionless_jerk_converges_at_second_order():
+    errs, hs = [], []
+    for n in (101, 201, 401, 801):
+        t, _, v = minimum_jerk(n)
+        errs.append(abs(log_dimensionless_jerk(t, v) + np.log(204.8)))
+        hs.append(t[1] - t[0])
+    slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
+    assert 1.8 < slope < 2.2   # second-order differences (edge_order=2): rate 2
+
+
+def test_two_peaks_and_settling():
+    t = np.linspace(0, 2, 2001)
+    speed = np.exp(-((t - 0.4) / 0.1) ** 2) + 0.5 * np.exp(-((t - 1.2) / 0.1) ** 2)
+    assert speed_peaks(speed) == 2
+    assert speed_peaks(speed, prominence=0.6) == 1
+    x = np.column_stack([1 - np.exp(-3 * t), np.zeros_like(t)])
+    # |x - 1| = e^{-3t} <= 0.02 from t = ln(50)/3 = 1.304 s
+    assert settling_time(t, x, [1.0, 0.0]) == pytest.approx(np.log(50) / 3, abs=2e-3)
+    assert settling_time(t, x, [1.0, 0.0], tol=1e-6) == np.inf
+
+
+def test_straightness_of_a_half_circle():
+    th = np.linspace(np.pi, 0, 501)
+    x = np.column_stack([np.cos(th), np.sin(th)])
+    assert straightness(x) == pytest.approx(0.5, abs=1e-12)   # radius over diameter
+
+
+@pytest.mark.parametrize("module", [arm.dynamics, arm.metrics, arm.controllers])
+def test_docstring_examples(module):
+    failures, _ = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert failures == 0
+
+
+ARM4 = dict(lengths=[0.3, 0.31, 0.1, 0.1], masses=[1.75, 1.25, 0.3, 0.05],
+            inertias=[0.01, 0.01, 0.0002, 0.00002])
+
+
+def jt_reach(C, t_end=1.0):
+    a = PlanarArm(**ARM4)
+    q0 = np.radians([80, 40, 50, 70])
+    x_d = np.array([0.0, 0.1])
+    traj = simulate(a, JacobianTranspose(a, x_d, 10.0, C), q0, t_end, 2e-3, rtol=1e-9, atol=1e-11)
+    return a, traj, x_d
+
+
+def test_condition_2_9_depends_on_damping_as_the_theorem_says():
+    # b of (2.9) tends to 2 as the damping grows (K J C^-1 H C^-1 J^T -> 0) and turns
+    # negative for weak damping: Table 2.2's set one violates it, set two satisfies it.
+    results = {}
+    for name, C in (("one", [1.2, 0.5, 0.1, 0.1]), ("two", [1.0, 0.9, 0.8, 0.7]),
+                    ("stiff", [20.0, 20.0, 20.0, 20.0])):
+        a, traj, x_d = jt_reach(C)
+        results[name] = stability_conditions(a, traj, 10.0, C, x_d, gamma=0.5)
+    assert results["one"]["b"] < 0 < results["two"]["b"] < results["stiff"]["b"] < 2
+    assert results["stiff"]["b"] > 1.99
+    assert 0 <= results["two"]["holds_2_8"] <= 1
+
+
+def test_condition_2_8_vanishes_at_rest_on_target():
+    a = PlanarArm(**ARM4)
+    from arm.simulate import Trajectory
+    q = np.radians([[80, 40, 50, 70]])
+    x = a.forward_kinematics(q[0])[None]
+    tr = Trajectory(np.zeros(1), q, np.zeros((1, 4)), np.zeros((1, 4)), x, np.zeros((1, 2)), np.zeros((1, 0)))
+    st = stability_conditions(a, tr, 10.0, [1, 1, 1, 1], x[0], gamma=0.5)
+    assert st["lhs"][0] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_integrated_closed_loop_2_13_and_damping_bound():
+    C = [1.0, 0.9, 0.8, 0.7]
+    a, traj, x_d = jt_reach(C, t_end=2.0)
+    db = damping_bound(a, traj, 10.0, C, x_d)
+    # trapezoid quadrature on 2 ms samples: error O(h^2) of momenta ~0.1 N m s -> < 1e-5
+    assert db["identity_residual"] < 1e-5
+    assert np.all(db["satisfied"]) == bool(np.all(traj.q[:, 1:] >= 0))
+    # a wrong bias would break the identity: (2.13) is not satisfied by a JT run with
+    # the stiffness misreported
+    db_bad = damping_bound(a, traj, 11.0, C, x_d)
+    assert db_bad["identity_residual"] > 100 * db["identity_residual"]
+
+
+def test_reach_metrics_keys():
+    a, traj, x_d = jt_reach([1.0, 0.9, 0.8, 0.7])
+    m = reach_metrics(traj.t, traj.x, traj.v, x_d)
+    assert set(m) >= {"straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks",
+                      "settling_time", "log_dimensionless_jerk", "final_error", "t_peak"}
