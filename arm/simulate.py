@@ -59,7 +59,7 @@ class Trajectory:
 
 def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0=None,
              rtol: float = 1e-8, atol: float = 1e-10, method: str = "LSODA",
-             max_speed: float = 1e3) -> Trajectory:
+             max_speed: float = 1e3, max_evals: int | None = None) -> Trajectory:
     """Integrate the closed loop from ``(q0, qd0)`` to ``t_end``.
 
     Parameters
@@ -78,6 +78,11 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
         A :func:`scipy.integrate.solve_ivp` method.
     max_speed : float
         Joint rate (rad/s) above which the run is declared divergent.
+    max_evals : int, optional
+        Budget of right-hand-side evaluations (default ``100000 + 25000 t_end/s``, about
+        five times what the stiffest shipped case needs); a run that needs more (an
+        extremely stiff or runaway closed loop) stops with :class:`DivergenceError`
+        instead of hanging.
 
     Returns
     -------
@@ -86,7 +91,8 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
     Raises
     ------
     DivergenceError
-        If the state becomes non-finite or a joint rate exceeds ``max_speed``.
+        If the state becomes non-finite, a joint rate exceeds ``max_speed`` or the
+        integration exceeds ``max_evals``.
     """
     n = arm.n
     q0 = np.asarray(q0, dtype=float).reshape(-1)
@@ -101,7 +107,21 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
     a0 = np.asarray(controller.aux0(q0, qd0), dtype=float).reshape(-1) if k else np.zeros(0)
     period = getattr(controller, "update_period", None)
 
+    evals = [0]
+    if max_evals is None:
+        max_evals = int(100_000 + 25_000 * t_end)
+
+    def runaway(t, y):                      # checked on accepted steps only
+        return max_speed - np.abs(y[n:2 * n]).max()
+
+    runaway.terminal = True
+
     def rhs(t, y):
+        evals[0] += 1
+        if evals[0] > max_evals:
+            raise DivergenceError(
+                f"the integration needed more than {max_evals} evaluations by t = {t:.4g} s: "
+                "the closed loop is too stiff or runs away; lower the gains or raise the damping")
         q, qd, a = y[:n], y[n:2 * n], y[2 * n:]
         u = controller.torque(t, q, qd, a)
         qdd = arm.acceleration(q, qd, u)
@@ -111,12 +131,10 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
             out[2 * n:] = controller.aux_rate(t, q, qd, a)
         return out
 
-    # break points: every update of held quantities (a multiple of dt), else one interval
-    if period:
-        every = max(1, int(round(period / dt)))
-        marks = list(range(0, steps, every)) + [steps]
-    else:
-        marks = [0, steps]
+    # break points: every update of held quantities (a multiple of dt); without updates,
+    # chunks of about 0.25 s so that a runaway is caught early
+    every = max(1, int(round((period or 0.25) / dt)))
+    marks = list(range(0, steps, every)) + [steps]
     y = np.concatenate([q0, qd0, a0])
     Y = np.empty((steps + 1, y.size))
     Y[0] = y
@@ -125,7 +143,11 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
         if period:
             controller.update(t_out[i0], y[:n], y[n:2 * n], y[2 * n:])
         sol = solve_ivp(rhs, (t_out[i0], t_out[i1]), y, method=method, rtol=rtol, atol=atol,
-                        t_eval=t_out[i0:i1 + 1])
+                        t_eval=t_out[i0:i1 + 1], events=runaway)
+        if sol.status == 1:
+            raise DivergenceError(
+                f"the reach diverged at t = {sol.t_events[0][0]:.4g} s (a joint rate reached "
+                f"{max_speed:g} rad/s): lower the gains or raise the damping")
         if not sol.success or sol.y.shape[1] != i1 - i0 + 1:
             raise DivergenceError(f"integration failed at t = {t_out[i0]:.4g} s: {sol.message}")
         seg = sol.y.T
