@@ -102,10 +102,10 @@ def test_icmar_starts_with_zero_torque_and_reaches_the_goal():
 def test_idmar_approaches_icmar_as_the_sample_time_shrinks():
     q0, qd_ = np.radians([80, 40, 50, 70]), np.radians([100, 60, 70, 80])
     args = (ARM4, qd_, [8, 7, 6, 5], [1, .9, .8, .7], [7, 6, 5, 4], 5, 5)
-    ref = simulate(ARM4, ICMAR(*args, update_period=0.01), q0, 1.5, 1e-3, rtol=1e-6, atol=1e-8)
+    ref = simulate(ARM4, ICMAR(*args, update_period=0.01), q0, 1.5, 2e-3, rtol=1e-6, atol=1e-8)
     errs = []
     for Ts in (0.04, 0.01):
-        tr = simulate(ARM4, IDMAR(*args, update_period=Ts), q0, 1.5, 1e-3, rtol=1e-6, atol=1e-8)
+        tr = simulate(ARM4, IDMAR(*args, update_period=Ts), q0, 1.5, 2e-3, rtol=1e-6, atol=1e-8)
         errs.append(np.abs(tr.speed - ref.speed).max())
     assert errs[1] < errs[0]
     assert errs[1] < 0.1 * ref.speed.max()

@@ -1,0 +1,93 @@
+"""The thesis's claims of chapters 2-4, measured on the reproduced figures (fast mode),
+and every arm figure's CSV written by ``selfsense reproduce``.
+
+The numbers asserted here are the ones docs/arm.md reports; the bounds leave room for
+the coarser fast integration (checked against full size in the slow tests).
+"""
+
+import csv
+import importlib
+import json
+
+import numpy as np
+import pytest
+
+ARM_FIGURES = ["2.3", "2.4", "2.5", "2.6", "2.7", "2.8", "2.9",
+               "3.3", "3.4", "3.5", "3.6", "4.1", "4.2", "4.3", "4.4"]
+
+
+def notes(fig, fast=True):
+    mod = importlib.import_module("cosim.figures.fig_" + "_".join(f"{int(p):02d}" if i else p
+                                                                  for i, p in enumerate(fig.split("."))))
+    return mod.compute(fast=fast).notes
+
+
+def test_every_arm_figure_csv_is_written(cli, tmp_path):
+    code, out, err = cli("reproduce", *ARM_FIGURES, "--fast", "--out", tmp_path)
+    assert code == 0, err
+    for fig in ARM_FIGURES:
+        stem = "fig_" + fig.replace(".", "_")
+        with open(tmp_path / f"{stem}.csv") as fh:
+            rows = list(csv.reader(fh))
+        assert rows[0][:2] == ["series", "time"] and len(rows) > 100
+        assert (tmp_path / f"{stem}.png").stat().st_size > 5000
+        assert json.loads((tmp_path / f"{stem}.json").read_text())
+
+
+@pytest.mark.parametrize("fig", ["2.3", "2.4", "2.5", "2.6"])
+def test_ch2_straightness_improves_as_w2_grows(fig):
+    n = notes(fig)
+    assert n["straightness_decreases_with_w2"] is True
+    # plain JT bends by 4-19 % of the chord; w2 = 0.99 keeps within 0.8 %
+    assert n["w2=0.straightness"] > 0.04
+    assert n["w2=0.99.straightness"] < 0.008 + 1e-4
+
+
+def test_ch2_speed_is_not_bell_shaped():
+    n = notes("2.9")
+    # the peak comes in the first 1 % of the movement; minimum jerk has it at 50 %
+    assert n["w2=0.99.accel_decel_ratio"] < 0.02
+    assert n["w2=0.99.peak_to_mean"] > 4 * 1.875
+
+
+def test_ch2_p2_overshoots_with_several_speed_peaks():
+    n = notes("2.5")
+    assert max(n[f"w2={w:g}.n_peaks"] for w in (0.9, 0.95, 0.99)) >= 2
+
+
+def test_ch2_damping_changes_the_final_posture():
+    assert notes("2.8")["largest_final_joint_difference_deg"] > 10
+
+
+def test_ch3_passive_joint_recovers_and_active_path_is_straighter():
+    n = notes("3.5")
+    assert abs(n["active_jt.passive_joint_change_deg"]) < 0.05     # of a 3.7 deg excursion
+    assert n["active_jt.passive_joint_peak_change_deg"] > 1
+    assert n["active_jt.identity_3_15_residual"] < 1e-6
+    assert n["active_straighter_than_simple"] is True
+    assert n["active_jt.straightness"] < 0.5 * n["simple_jt.straightness"]
+    assert notes("3.6")["active_jt.v_peak"] < notes("3.6")["simple_jt.v_peak"]
+
+
+def test_ch4_icmar_bell_settles_in_about_1_1_s_and_beats_pd():
+    n = notes("4.3")
+    assert n["icmar.n_peaks"] == 1
+    assert 1.0 < n["icmar.settling_time"] < 1.3             # thesis: about 1.1 s
+    assert n["icmar_more_symmetric_than_pd"] is True
+    assert n["icmar_straighter_than_pd"] is True
+    assert n["icmar.asymmetry"] < 0.5 * n["joint_pd.asymmetry"]
+    # measured, against the thesis's "peak near mid-movement": the peak is late
+    assert 0.6 < n["icmar.peak_fraction_of_movement"] < 0.8
+
+
+def test_ch4_duality_over_table_4_1():
+    n = notes("4.4")
+    # straighter path <-> peak-to-mean closer to the minimum-jerk 1.875 (rank correlation)
+    assert n["spearman_straightness_vs_peak_to_mean_gap"] == pytest.approx(1.0)
+    sets = ("one", "two", "three", "four")
+    for s in sets:
+        assert 1.1 < n[f"set {s}.settling_time"] < 1.25
+    # the least straight path (set two) is also the only profile with a second peak
+    worst = max(sets, key=lambda s: n[f"set {s}.straightness"])
+    assert worst == "two" and n["set two.n_peaks"] == 2
+    assert all(n[f"set {s}.n_peaks"] == 1 for s in sets if s != worst)

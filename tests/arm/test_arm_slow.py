@@ -1,0 +1,34 @@
+"""Full-size runs: the fast figures agree with full resolution, and IDMAR runs as a case."""
+
+import json
+
+import pytest
+
+from cosim.arm_case import DATA
+
+from test_arm_claims import notes
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.mark.parametrize("fig, keys", [
+    ("2.3", ["w2=0.straightness", "w2=0.99.straightness", "w2=0.9.settling_time"]),
+    ("3.5", ["active_jt.straightness", "simple_jt.straightness", "simple_jt.settling_time"]),
+    ("4.3", ["icmar.settling_time", "icmar.t_peak", "icmar.straightness", "icmar.peak_to_mean",
+             "joint_pd.straightness"]),
+    ("4.4", ["set two.straightness", "set four.settling_time", "spearman_straightness_vs_peak_to_mean_gap"]),
+])
+def test_fast_figures_match_full_size(fig, keys):
+    fast, full = notes(fig, fast=True), notes(fig, fast=False)
+    for k in keys:
+        # fast: 2 ms samples, rtol 1e-6, gains every 20 ms; the metrics move < 2 %
+        assert fast[k] == pytest.approx(full[k], rel=0.02), k
+
+
+def test_idmar_case_runs_and_settles_like_icmar(cli, tmp_path):
+    code, _, err = cli("arm", "run", DATA / "arm" / "ch4_icmar.toml", "--out", tmp_path,
+                       "--set", "controller.kind=idmar", "--set", "controller.update_period=0.01")
+    assert code == 0, err
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["n_peaks"] == 1
+    assert s["settling_time"] == pytest.approx(notes("4.1", fast=False)["icmar.settling_time"], rel=0.05)
