@@ -111,20 +111,27 @@ def movement_window(t, x, x_d, tol: float = 0.02) -> slice:
     return slice(0, max(end, 3))
 
 
-def log_dimensionless_jerk(t, v) -> float:
+def log_dimensionless_jerk(t, v, a=None) -> float:
     """``-ln(T^3 / v_peak^2 * int |d^2 v / dt^2|^2 dt)`` of a velocity record ``v`` (N, 2)
-    on a uniform grid ``t`` (the window is the whole record)."""
+    on a uniform grid ``t`` (the window is the whole record).
+
+    With the acceleration ``a`` (N, 2) from the model, the jerk is one difference of it
+    (second order); otherwise two differences of ``v``, which amplify integration noise.
+    """
     t, v = np.asarray(t, dtype=float), np.asarray(v, dtype=float)
     h = t[1] - t[0]
-    a2 = np.gradient(np.gradient(v, h, axis=0, edge_order=2), h, axis=0, edge_order=2)
+    if a is None:
+        a = np.gradient(v, h, axis=0, edge_order=2)
+    a2 = np.gradient(np.asarray(a, dtype=float), h, axis=0, edge_order=2)
     T = t[-1] - t[0]
     vpk = np.hypot(v[:, 0], v[:, 1]).max()
     integral = np.trapezoid(np.sum(a2 ** 2, axis=1), t)
     return float(-np.log(T ** 3 / vpk ** 2 * integral))
 
 
-def reach_metrics(t, x, v, x_d, tol: float = 0.02) -> dict:
-    """All the metrics of a reach, computed over its movement window.
+def reach_metrics(t, x, v, x_d, tol: float = 0.02, a=None) -> dict:
+    """All the metrics of a reach, computed over its movement window (``a``: the
+    end-effector acceleration, m/s^2, for the jerk; optional).
 
     Returns
     -------
@@ -145,7 +152,7 @@ def reach_metrics(t, x, v, x_d, tol: float = 0.02) -> dict:
         "settling_time": settling_time(t, x, x_d, tol),
         "t_peak": float(t[w][i]),
         "v_peak": float(s[w][i]),
-        "log_dimensionless_jerk": log_dimensionless_jerk(t[w], v[w]),
+        "log_dimensionless_jerk": log_dimensionless_jerk(t[w], v[w], None if a is None else np.asarray(a)[w]),
         "final_error": float(np.hypot(*(x[-1] - np.asarray(x_d, dtype=float)))),
     }
 

@@ -41,6 +41,9 @@ class Trajectory:
         End-effector position (m) and velocity (m/s).
     aux : ndarray (N, k)
         Controller states (empty when the controller has none).
+    a : ndarray (N, 2)
+        End-effector acceleration ``J qdd + Jdot qd`` from the dynamics at the samples,
+        m/s^2 (exact, not differenced).
     """
 
     t: np.ndarray
@@ -50,6 +53,7 @@ class Trajectory:
     x: np.ndarray
     v: np.ndarray
     aux: np.ndarray
+    a: np.ndarray | None = None
 
     @property
     def speed(self) -> np.ndarray:
@@ -164,4 +168,6 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
     q, qd, a = Y[:, :n], Y[:, n:2 * n], Y[:, 2 * n:]
     x = np.array([arm.forward_kinematics(qq) for qq in q])
     v = np.array([arm.end_velocity(qq, dd) for qq, dd in zip(q, qd)])
-    return Trajectory(t_out, q, qd, U, x, v, a)
+    acc = np.array([arm.jacobian(qq) @ arm.acceleration(qq, dd, uu) + arm.jacobian_dot(qq, dd) @ dd
+                    for qq, dd, uu in zip(q, qd, U)])
+    return Trajectory(t_out, q, qd, U, x, v, a, acc)

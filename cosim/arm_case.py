@@ -276,7 +276,7 @@ def run_case(case: dict):
         raise UserError(f"{case.get('_file', 'case')}: {exc}") from None
     summary = {"controller": case["controller"]["kind"], "n_joints": arm.n,
                "x_0": traj.x[0].tolist(), "x_d": np.asarray(x_d).tolist()}
-    summary.update(metrics.reach_metrics(traj.t, traj.x, traj.v, x_d, r["settle_tol"]))
+    summary.update(metrics.reach_metrics(traj.t, traj.x, traj.v, x_d, r["settle_tol"], traj.a))
     kind = case["controller"]["kind"]
     if q_d is not None:
         summary["final_joint_error_deg"] = float(np.degrees(np.abs(traj.q[-1] - q_d)).max())

@@ -37,6 +37,10 @@ def test_minimum_jerk_values():
     # T^3/v_pk^2 * int jerk^2 = 720 / 1.875^2 = 204.8 for minimum jerk
     # second-order differences on 4001 points: error ~4e-6
     assert log_dimensionless_jerk(t, v) == pytest.approx(-np.log(204.8), abs=2e-5)
+    # with the exact acceleration only one difference is taken
+    tau = t / T
+    acc = np.outer(L / T ** 2 * (60 * tau - 180 * tau ** 2 + 120 * tau ** 3), [0.6, 0.8])
+    assert log_dimensionless_jerk(t, v, acc) == pytest.approx(-np.log(204.8), abs=2e-5)
 
 
 def test_dimensionless_jerk_converges_at_second_order():
