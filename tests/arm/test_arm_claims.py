@@ -17,9 +17,8 @@ ARM_FIGURES = ["2.3", "2.4", "2.5", "2.6", "2.7", "2.8", "2.9",
 
 
 def notes(fig, fast=True):
-    mod = importlib.import_module("cosim.figures.fig_" + "_".join(f"{int(p):02d}" if i else p
-                                                                  for i, p in enumerate(fig.split("."))))
-    return mod.compute(fast=fast).notes
+    chapter, number = fig.split(".")
+    return importlib.import_module(f"cosim.figures.fig_{chapter}_{int(number):02d}").compute(fast=fast).notes
 
 
 def test_every_arm_figure_csv_is_written(cli, tmp_path):

@@ -121,3 +121,30 @@ def test_a_stiff_runaway_run_stops_within_its_budget():
     ctrl = JacobianTranspose(a, [0.2, 0.3], 1e5, [0.0, 0.0])  # undamped and stiff
     with pytest.raises(DivergenceError, match="evaluations"):
         simulate(a, ctrl, [0.5, 0.5], 1.0, 0.01, max_evals=2_000)
+
+
+def test_thesis_tables_follow_the_project_format():
+    import tomllib
+
+    names = ["table_2_1", "table_2_2", "table_2_3", "table_3_1", "table_4_1",
+             "ch2_controller", "ch3_controller", "ch4_controller"]
+    for name in names:
+        with open(DATA / "thesis" / f"{name}.toml", "rb") as fh:
+            t = tomllib.load(fh)
+        assert t["source"].startswith(("Table", "Section")) and t["title"]
+        for key, entry in t.items():
+            if isinstance(entry, dict):
+                assert set(entry) == {"value", "unit", "doc"}, (name, key)
+    # Table 2.3 and 3.1 share links 1-2 (the thesis's arm); Table 3.1's link 3 is 0.2 m
+    from cosim.arm_case import thesis_value
+    assert thesis_value("table_3_1", "l_*") == [0.3, 0.31, 0.2]
+    assert thesis_value("table_2_3", "m_*")[:3] == thesis_value("table_3_1", "m_*")
+
+
+def test_arm_command_help(cli, capsys):
+    code, out, _ = cli("arm")                  # no sub-command: help, user error
+    assert code == 2 and "run" in out
+    with pytest.raises(SystemExit) as exc:
+        cli("arm", "run", "--help")
+    assert exc.value.code == 0
+    assert "--set KEY=VALUE" in capsys.readouterr().out

@@ -1,12 +1,16 @@
 """Full-size runs: the fast figures agree with full resolution, and IDMAR runs as a case."""
 
+import importlib
 import json
 
 import pytest
 
 from cosim.arm_case import DATA
 
-from test_arm_claims import notes
+
+def notes(fig, fast):
+    chapter, number = fig.split(".")
+    return importlib.import_module(f"cosim.figures.fig_{chapter}_{int(number):02d}").compute(fast=fast).notes
 
 pytestmark = pytest.mark.slow
 
