@@ -47,7 +47,13 @@ def _damping(name: str, value, size: int) -> np.ndarray:
 
 
 def smoothstep(s):
-    """``3 s^2 - 2 s^3`` clipped to [0, 1] (C1 ramp from 0 to 1)."""
+    """``3 s^2 - 2 s^3`` clipped to [0, 1] (C1 ramp from 0 to 1).
+
+    Parameters
+    ----------
+    s : float or array_like
+        Ramp coordinate; 0 and below gives 0, 1 and above gives 1.
+    """
     s = np.clip(s, 0.0, 1.0)
     return s * s * (3.0 - 2.0 * s)
 
@@ -66,6 +72,9 @@ class Controller:
 
     def update(self, t, q, qd, a) -> None:
         pass
+
+    def reset(self) -> None:
+        """Forget held quantities before a new simulation."""
 
     def torque(self, t, q, qd, a) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -131,6 +140,15 @@ def line_offset(x, x0, x_d) -> np.ndarray:
     P - P_dn = (I - e e^T)(x - x0)`` with ``e`` the unit vector from ``x0`` to ``x_d``.
     Its length is the distance of ``x`` to L1, m.
 
+    Parameters
+    ----------
+    x : array_like
+        Current point P, m.
+    x0 : array_like
+        Start point P0, m.
+    x_d : array_like
+        Target point P_d, m.
+
     Examples
     --------
     >>> line_offset([0.5, 1.0], [0.0, 0.0], [1.0, 0.0]).round(12).tolist()
@@ -186,6 +204,16 @@ def auxiliary_target(arm: PlanarArm, q, x_d, n_passive: int) -> tuple[np.ndarray
 
     The frame sits on joint ``n_passive`` (0-based, the first active joint) with its x
     axis along link ``n_passive - 1``; ``x_d*`` moves with the passive joints.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    q : array_like
+        Joint angles, rad.
+    x_d : array_like
+        Target in the base frame, m.
+    n_passive : int
+        Number of passive joints at the base (>= 1).
     """
     q = np.asarray(q, dtype=float)
     th = np.cumsum(q)
@@ -420,6 +448,9 @@ class ICMAR(Controller):
     def aux0(self, q, qd):
         return np.zeros(self.n_aux)
 
+    def reset(self):
+        self.G = None
+
     def aux_rate(self, t, q, qd, a):
         return -self.G @ self.state(q, qd, a)
 
@@ -446,6 +477,10 @@ class IDMAR(ICMAR):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self.n_aux = 0
+        self.u_hold = np.zeros(len(self.act))
+
+    def reset(self):
+        self.G = None
         self.u_hold = np.zeros(len(self.act))
 
     def update(self, t, q, qd, a):
@@ -535,6 +570,10 @@ class TaskICMAR(Controller):
         self.alpha, self.beta, self.update_period = float(alpha), float(beta), float(update_period)
         self.eps = float(eps)
         self.n_aux = m
+        self.G = None
+        self.q_g = None
+
+    def reset(self):
         self.G = None
         self.q_g = None
 

@@ -65,14 +65,30 @@ def straightness(x, x_d=None) -> float:
 
 
 def peak_to_mean_speed(t, speed) -> float:
-    """Peak speed over the mean speed on the given window (1.875 for minimum jerk)."""
+    """Peak speed over the mean speed on the given window (1.875 for minimum jerk).
+
+    Parameters
+    ----------
+    t : array_like
+        Time, s.
+    speed : array_like
+        End-effector speed at ``t``, m/s.
+    """
     t, s = np.asarray(t, dtype=float), np.asarray(speed, dtype=float)
     mean = np.trapezoid(s, t) / (t[-1] - t[0])
     return float(s.max() / mean)
 
 
 def accel_decel_ratio(t, speed) -> float:
-    """Time from the window start to the peak over the time from the peak to the end."""
+    """Time from the window start to the peak over the time from the peak to the end.
+
+    Parameters
+    ----------
+    t : array_like
+        Time, s.
+    speed : array_like
+        End-effector speed at ``t``, m/s.
+    """
     t, s = np.asarray(t, dtype=float), np.asarray(speed, dtype=float)
     i = int(np.argmax(s))
     dec = t[-1] - t[i]
@@ -81,7 +97,15 @@ def accel_decel_ratio(t, speed) -> float:
 
 def speed_peaks(speed, prominence: float = 0.05) -> int:
     """Number of local maxima of the speed with a prominence of at least ``prominence``
-    times the peak speed (the global peak counts, also at an end of the window)."""
+    times the peak speed (the global peak counts, also at an end of the window).
+
+    Parameters
+    ----------
+    speed : array_like
+        End-effector speed, m/s.
+    prominence : float
+        Relative prominence a maximum needs to count.
+    """
     s = np.asarray(speed, dtype=float)
     top = s.max()
     if top <= 0:
@@ -93,7 +117,19 @@ def speed_peaks(speed, prominence: float = 0.05) -> int:
 
 def settling_time(t, x, x_d, tol: float = 0.02) -> float:
     """First time after which ``|x - x_d|`` stays below ``tol`` times its initial value, s
-    (``inf`` if it never does within the record)."""
+    (``inf`` if it never does within the record).
+
+    Parameters
+    ----------
+    t : array_like
+        Time, s.
+    x : array_like (N, 2)
+        Path, m.
+    x_d : array_like
+        Target, m.
+    tol : float
+        Settling band as a fraction of the initial distance.
+    """
     t, x = np.asarray(t, dtype=float), _path(x)
     dist = np.hypot(*(x - np.asarray(x_d, dtype=float)).T)
     bound = tol * dist[0]
@@ -105,7 +141,19 @@ def settling_time(t, x, x_d, tol: float = 0.02) -> float:
 
 
 def movement_window(t, x, x_d, tol: float = 0.02) -> slice:
-    """Samples from the start to the settling time (the whole record if it never settles)."""
+    """Samples from the start to the settling time (the whole record if it never settles).
+
+    Parameters
+    ----------
+    t : array_like
+        Time, s.
+    x : array_like (N, 2)
+        Path, m.
+    x_d : array_like
+        Target, m.
+    tol : float
+        Settling band as a fraction of the initial distance.
+    """
     ts = settling_time(t, x, x_d, tol)
     end = t.size if not np.isfinite(ts) else int(np.searchsorted(t, ts)) + 1
     return slice(0, max(end, 3))
@@ -117,6 +165,15 @@ def log_dimensionless_jerk(t, v, a=None) -> float:
 
     With the acceleration ``a`` (N, 2) from the model, the jerk is one difference of it
     (second order); otherwise two differences of ``v``, which amplify integration noise.
+
+    Parameters
+    ----------
+    t : array_like
+        Time, s (uniform grid).
+    v : array_like (N, 2)
+        End-effector velocity, m/s.
+    a : array_like (N, 2), optional
+        End-effector acceleration, m/s^2.
     """
     t, v = np.asarray(t, dtype=float), np.asarray(v, dtype=float)
     h = t[1] - t[0]
@@ -130,8 +187,20 @@ def log_dimensionless_jerk(t, v, a=None) -> float:
 
 
 def reach_metrics(t, x, v, x_d, tol: float = 0.02, a=None) -> dict:
-    """All the metrics of a reach, computed over its movement window (``a``: the
-    end-effector acceleration, m/s^2, for the jerk; optional).
+    """All the metrics of a reach, computed over its movement window.
+
+    Parameters
+    ----------
+    t : array_like
+        Time, s (uniform grid).
+    x, v : array_like (N, 2)
+        End-effector path (m) and velocity (m/s).
+    x_d : array_like
+        Target, m.
+    tol : float
+        Settling band as a fraction of the initial distance.
+    a : array_like (N, 2), optional
+        End-effector acceleration, m/s^2, for the jerk.
 
     Returns
     -------
@@ -207,6 +276,18 @@ def stability_conditions(arm, traj, k: float, C, x_d, gamma: float) -> dict:
 
 def damping_bound(arm, traj, k: float, C, x_d) -> dict:
     """A-posteriori form of the singularity-avoidance damping bound (2.33).
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    traj : Trajectory
+        A reach under ``u = -C qd - k J^T (x - x_d)``.
+    k : float
+        Scalar stiffness, N/m.
+    C : array_like
+        Joint damping, N m s/rad.
+    x_d : array_like
+        Target, m.
 
     Integrating the closed loop gives (2.13):
     ``C (q(t) - q(0)) = r(t) = -H qd + H0 qd0 + int (1/2 dH/dt - S) qd - k int J^T dx``.

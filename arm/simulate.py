@@ -107,6 +107,8 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
         raise ArmParameterError(f"t_end and dt must be > 0, got {t_end!r}, {dt!r}")
     steps = int(round(t_end / dt))
     t_out = np.arange(steps + 1) * dt
+    if hasattr(controller, "reset"):
+        controller.reset()
     k = int(getattr(controller, "n_aux", 0))
     a0 = np.asarray(controller.aux0(q0, qd0), dtype=float).reshape(-1) if k else np.zeros(0)
     period = getattr(controller, "update_period", None)
