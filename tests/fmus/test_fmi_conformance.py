@@ -217,3 +217,24 @@ def test_stop_time_and_guid(fmu_paths):
     bad = FMU2Slave(guid="{not-the-guid}", unzipDirectory=unzip, modelIdentifier="load", instanceName="x")
     with pytest.raises(Exception, match="instantiate"):
         bad.instantiate()
+
+
+def test_initial_unknowns_in_initialization_mode(fmu_paths):
+    # a master propagating the initial drive (circuit -> coil) reads outputs in
+    # initializationMode: they are computed from the current parameters and inputs
+    c = _raw(fmu_paths["circuit"])
+    c.fmu.setupExperiment(startTime=0.0)
+    c.fmu.enterInitializationMode()
+    vr = c.vars["V_th"].valueReference
+    assert c.fmu.getReal([vr]) == [12.0]
+    c.fmu.setReal([c.vars["V_sup"].valueReference], [11.0])
+    assert c.fmu.getReal([vr]) == [11.0]
+    c.fmu.exitInitializationMode()
+    c.fmu.freeInstance()
+    k = _raw(fmu_paths["coil"])
+    k.fmu.setupExperiment(startTime=0.0)
+    k.fmu.enterInitializationMode()
+    k.fmu.setReal([k.vars["V_th"].valueReference, k.vars["R_th"].valueReference], [11.0, 500.0])
+    assert k.fmu.getReal([k.vars["i"].valueReference])[0] == pytest.approx(11.0 / 554.5, rel=1e-15)
+    k.fmu.exitInitializationMode()
+    k.fmu.freeInstance()
