@@ -8,7 +8,7 @@ from scipy.linalg import expm
 
 from fmu_master import run
 
-MU0 = 1.25663706212e-6
+MU0 = 4e-7 * np.pi
 P = dict(N=870.0, A_eq=0.0016, l=6.11e-5, R_c=54.5, m=1.6)
 OUT = ["i", "V_sens", "x", "v", "phi", "f_m", "q", "W_mag", "E_eddy", "x_eddy", "contact", "E_join"]
 

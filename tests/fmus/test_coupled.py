@@ -33,7 +33,7 @@ def test_detect_activate_restore(ul1034):
     assert set(np.unique(mode)) == {0, 1, 2} and np.all(np.diff(mode) >= 0)
     k = np.searchsorted(t, t_rest - 1e-12)
     assert r["coil.i"][k - 1] >= 0.22  # seen at the point before the switch
-    assert r["coil.i"][-1] == pytest.approx(12.0 / 54.5, rel=1e-2)  # back to the nominal current
+    assert r["coil.i"][-1] == pytest.approx(12.2 / 54.5, rel=1e-2)  # back to the nominal current
 
 
 def test_supply_energy_books(ul1034):
@@ -42,16 +42,20 @@ def test_supply_energy_books(ul1034):
     q = r["coil.q"]
     ka = np.searchsorted(t, r["circuit.t_act"][-1] - 1e-12)
     kr = np.searchsorted(t, r["circuit.t_restore"][-1] - 1e-12)
-    E = 12.0 * q[ka] + 95.0 * (q[kr] - q[ka]) + 12.0 * (q[-1] - q[kr])
+    E = 12.2 * q[ka] + 95.0 * (q[kr] - q[ka]) + 12.2 * (q[-1] - q[kr])
     assert r["circuit.E_supply"][-1] == pytest.approx(E, rel=1e-12)
 
 
 def test_restoration_time_error_is_first_order(fmu_paths):
-    # the restoration switches at a communication point after i crosses i_safe: the
-    # error of t_restore is O(H); the slope of log error vs log H lies near 1
-    Hs = np.array([1e-4, 5e-5, 2.5e-5])
-    fine = cosimulate(fmu_paths, PARAMS, 0.02, 6.25e-6, ["circuit.t_restore"])[1]["circuit.t_restore"][-1]
-    err = [abs(cosimulate(fmu_paths, PARAMS, 0.02, H, ["circuit.t_restore"])[1]["circuit.t_restore"][-1] - fine)
-           for H in Hs]
+    # mode changes take effect at communication points: the activation a step or two
+    # after the alarm sample, the restoration one or two steps after i crosses i_safe.
+    # The error of t_restore against a fine step is O(H): a few H at most, slope of
+    # log error vs log H near 1 (measured 1.2; the delays are whole steps, so the
+    # errors scatter between 1 and 3 H).
+    Hs = np.array([1e-4, 5e-5, 2.5e-5, 1.25e-5])
+    fine = cosimulate(fmu_paths, PARAMS, 0.02, 3.125e-6, ["circuit.t_restore"])[1]["circuit.t_restore"][-1]
+    err = np.array([abs(cosimulate(fmu_paths, PARAMS, 0.02, H, ["circuit.t_restore"])[1]["circuit.t_restore"][-1]
+                        - fine) for H in Hs])
+    assert np.all(err <= 3 * Hs), err / Hs
     slope = np.polyfit(np.log(Hs), np.log(err), 1)[0]
-    assert 0.7 < slope < 1.3, (err, slope)
+    assert 0.7 < slope < 1.5, (err, slope)

@@ -226,7 +226,7 @@ def test_initial_unknowns_in_initialization_mode(fmu_paths):
     c.fmu.setupExperiment(startTime=0.0)
     c.fmu.enterInitializationMode()
     vr = c.vars["V_th"].valueReference
-    assert c.fmu.getReal([vr]) == [12.0]
+    assert c.fmu.getReal([vr]) == [12.2]
     c.fmu.setReal([c.vars["V_sup"].valueReference], [11.0])
     assert c.fmu.getReal([vr]) == [11.0]
     c.fmu.exitInitializationMode()

@@ -52,14 +52,19 @@ fmi2Status model_step(Instance *c, double t, double h) {
     ModelState *s = &c->d.m;
     double t_end = t + h, tol = 1e-9 * h;
     commit(c);
-    if (s->mode == 0 && IV(activation) != VR_activation_NONE && BV(alarm)) {
-        double ta;
-        if (s->t_seen < 0.0) s->t_seen = t;
-        ta = RV(t_alarm) >= 0.0 ? RV(t_alarm) : s->t_seen;
-        /* activation at t_alarm + t_switch, at the first communication point not before it */
-        if (ta + RV(t_switch) <= t_end + tol) switch_mode(c, 1, t_end);
-    } else if (s->mode == 1 && RV(i) >= RV(i_safe)) {
-        switch_mode(c, 2, t_end);
+    if (s->mode == 0 && IV(activation) != VR_activation_NONE) {
+        double t_go = RV(t_trigger) >= 0.0 ? RV(t_trigger) : -1.0;
+        if (BV(alarm)) {
+            double ta;
+            if (s->t_seen < 0.0) s->t_seen = t;
+            ta = RV(t_alarm) >= 0.0 ? RV(t_alarm) : s->t_seen;
+            if (t_go < 0.0 || ta + RV(t_switch) < t_go) t_go = ta + RV(t_switch);
+        }
+        /* activation at t_go, at the first communication point not before it */
+        if (t_go >= 0.0 && t_go <= t_end + tol) switch_mode(c, 1, t_end);
+    } else if (s->mode == 1) {
+        double margin = IV(restore) == VR_restore_FLUX ? RV(psi) - RV(L_0) * RV(i_safe) : RV(i) - RV(i_safe);
+        if (margin >= 0.0) switch_mode(c, 2, t_end);
     }
     return fmi2OK;
 }

@@ -5,7 +5,7 @@
 #include "ode.h"
 #include "runtime.h"
 
-#define MU0 1.25663706212e-6 /* vacuum permeability, H/m (CODATA 2018) */
+#define MU0 (4e-7 * 3.141592653589793) /* permeability of free space, H/m (the thesis's value) */
 
 typedef struct {
     Instance *c;

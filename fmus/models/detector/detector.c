@@ -4,7 +4,8 @@
 #include "noise.h"
 #include "runtime.h"
 
-static int learns(const Instance *c) { return BV(learn_theta0) || BV(learn_sigma); }
+/* learning is needed for theta0, and for sigma only by the GLR */
+static int learns(const Instance *c) { return BV(learn_theta0) || (IV(method) == VR_method_GLR && BV(learn_sigma)); }
 
 fmi2Status model_check(Instance *c) {
     if (IV(method) == VR_method_GLR && BV(learn_sigma) && IV(n_learn) < 2)
@@ -34,7 +35,7 @@ static fmi2Status learn(Instance *c) {
     mean /= n;
     for (k = 0; k < n; k++) ss += (s->buf[k] - mean) * (s->buf[k] - mean);
     if (BV(learn_theta0)) s->theta0 = mean;
-    if (BV(learn_sigma) && n >= 2) {
+    if (BV(learn_sigma) && IV(method) == VR_method_GLR && n >= 2) {
         s->sigma = sqrt(ss / (n - 1));
         if (IV(method) == VR_method_GLR && !(s->sigma > 0.0))
             return FMU_ERROR(c, "detector: learned sigma = %g: the learning samples are constant (set "
