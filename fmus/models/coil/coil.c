@@ -189,10 +189,11 @@ fmi2Status model_step(Instance *c, double t, double h) {
 
 void model_outputs(Instance *c) {
     ModelState *s = &c->d.m;
-    double dy[NY], st, i, phi = s->y[Y_PHI], Rm;
+    double dy[NY], st, i, phi, Rm;
     Ctx ctx;
     int k;
-    input_events(c);
+    input_events(c); /* may change the state (junction): read it afterwards */
+    phi = s->y[Y_PHI];
     ctx.c = c;
     ctx.t0 = c->d.time;
     deriv(&ctx, c->d.time, s->y, dy);
