@@ -33,7 +33,8 @@ class Slave:
     Every message the FMU logs is kept in ``messages`` as (status, category, text).
     """
 
-    def __init__(self, path, name="inst", params=None, inputs=None, start=0.0, stop=None, logging=False):
+    def __init__(self, path, name="inst", params=None, inputs=None, start=0.0, stop=None, logging=False,
+                 initialize=True):
         md, unzip = _unzipped(path)
         self.md = md
         self.vars = {v.name: v for v in md.modelVariables}
@@ -56,7 +57,8 @@ class Slave:
         self.fmu.enterInitializationMode()
         if inputs:
             self.set(**inputs)
-        self.fmu.exitInitializationMode()
+        if initialize:
+            self.fmu.exitInitializationMode()
 
     def _split(self, names):
         out = {}
@@ -130,22 +132,24 @@ LOCK_CONNECTIONS = [
     (("circuit", "V_th"), ("coil", "V_th")), (("circuit", "R_th"), ("coil", "R_th")),
     (("circuit", "L_th"), ("coil", "L_th")), (("circuit", "S_th"), ("coil", "S_th")),
     (("circuit", "i_join"), ("coil", "i_join")),
-    (("coil", "i"), ("circuit", "i")), (("coil", "q"), ("circuit", "q")),
+    (("coil", "i"), ("circuit", "i")), (("coil", "q"), ("circuit", "q")), (("coil", "psi"), ("circuit", "psi")),
     (("coil", "V_sens"), ("detector", "V_sens")),
     (("detector", "alarm"), ("circuit", "alarm")), (("detector", "t_alarm"), ("circuit", "t_alarm")),
 ]
 ORDER = ["load", "circuit", "coil", "detector"]  # propagation order at a communication point
 
 
-def cosimulate(paths, params, stop, h, record):
+def cosimulate(paths, params, stop, h, record, derivatives=True):
     """Fixed-step co-simulation of the four lock FMUs (Jacobi steps; at each communication
     point the outputs are propagated in ORDER, which follows the direct feedthrough, so
-    every input holds the value of its source at that point). Returns (time, {"inst.var": array})."""
+    every input holds the value of its source at that point; with ``derivatives`` the
+    load's dF_ex/dt and d2F_ex/dt2 go to the coil's input derivatives).
+    Returns (time, {"inst.var": array})."""
     s = {}
     for name in ORDER:
-        s[name] = Slave(paths[name], name=name, params=params.get(name))
+        s[name] = Slave(paths[name], name=name, params=params.get(name), initialize=False)
 
-    def propagate():
+    def propagate(init=False):
         for name in ORDER:
             ins = {dst[1]: None for src, dst in LOCK_CONNECTIONS if dst[0] == name}
             if ins:
@@ -154,7 +158,14 @@ def cosimulate(paths, params, stop, h, record):
                     if dst[0] == name:
                         vals[dst[1]] = s[src[0]].get(src[1])[0]
                 s[name].set(**vals)
+                if derivatives and name == "coil" and not init:  # F_ex follows its Taylor polynomial over the step
+                    vr_l, vr_c = s["load"].vars["F_ex"].valueReference, s["coil"].vars["F_ex"].valueReference
+                    d = s["load"].fmu.getRealOutputDerivatives([vr_l, vr_l], [1, 2])
+                    s["coil"].fmu.setRealInputDerivatives([vr_c, vr_c], [1, 2], d)
 
+    propagate(init=True)  # the initial drive reaches the coil before its stand-by state is computed
+    for name in ORDER:
+        s[name].fmu.exitInitializationMode()
     n = int(round(stop / h))
     time = h * np.arange(n + 1)
     rec = {k: np.empty(n + 1) for k in record}

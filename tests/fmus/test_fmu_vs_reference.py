@@ -180,3 +180,63 @@ def test_load_alone_reproduces_the_reference(fmu_paths, tmp_path, load):
     ref = np.array([f(tt) for tt in t])
     assert math.isclose(np.max(ref), np.max(r["F_ex"]), rel_tol=1e-4)
     assert rel(r["F_ex"], ref) < 1e-4
+
+
+@pytest.mark.parametrize("scenario", ["ul1034_35in", "activation_direct"])
+def test_cosimulation_against_the_reference(fmu_paths, scenario):
+    # The four FMUs coupled (parameters from fmus.parameters, the load's output
+    # derivatives passed to the coil) against the monolithic reference on a shipped
+    # scenario, with a switching delay of 1 ms (on the communication grid): the alarm
+    # sample, the activation and the whole motion up to the restoration agree; the
+    # restoration itself lands on the first communication point after the crossing.
+    from fmu_master import cosimulate
+    from fmus.parameters import fmu_parameters
+
+    sc = load_scenario(DATA / f"{scenario}.toml", ["circuit.t_switch=1e-3"])
+    ref = simulate(sc)
+    rec = ["coil.x", "coil.i", "circuit.t_act", "circuit.t_restore", "detector.t_alarm"]
+    t, r = cosimulate(fmu_paths, fmu_parameters(sc), sc["run"]["stop_time"], H, rec)
+    s = ref.summary
+    assert r["detector.t_alarm"][-1] == pytest.approx(s["t_detect"], abs=1e-12)
+    assert r["circuit.t_act"][-1] == pytest.approx(s["t_activate"], abs=1e-12)
+    t_rest = r["circuit.t_restore"][-1]
+    if s["t_safe"] is not None:
+        assert s["t_safe"] < t_rest <= s["t_safe"] + H + 1e-12
+        until = t <= s["t_safe"]
+    else:
+        assert t_rest == -1.0
+        until = t >= 0
+    # 1e-4 relative: the coil's and the reference's solver tolerances are 1e-9 / 1e-10
+    assert rel(r["coil.i"][until], ref.columns["i"][until]) < 1e-4
+    assert rel(r["coil.x"][until], ref.columns["x"][until]) < 1e-4
+    assert r["coil.x"].max() == pytest.approx(s["x_max"], rel=1e-4)
+    assert (r["coil.x"][-1] < sc["run"]["x_fail"]) == s["held"]
+
+
+def test_cosimulation_without_switching_delay_activates_one_step_late(fmu_paths):
+    # t_switch = 0: the reference activates at the alarm sample, the co-simulation one
+    # communication step later (the alarm is an output of the detector's step).
+    from fmu_master import cosimulate
+    from fmus.parameters import fmu_parameters
+
+    sc = load_scenario(DATA / "ul1034_35in.toml")
+    ref = simulate(sc)
+    t, r = cosimulate(fmu_paths, fmu_parameters(sc), 0.15, H, ["coil.x", "circuit.t_act"])
+    assert r["circuit.t_act"][-1] == pytest.approx(ref.summary["t_activate"] + H, abs=1e-12)
+    # the armature moves further: x_max +29 % at H = 1e-4 s (measured; +6 % at 2.5e-5 s)
+    assert 1.0 < r["coil.x"].max() / ref.summary["x_max"] < 1.4
+
+
+def test_cosimulation_converges_to_the_reference_first_order(fmu_paths):
+    # t_switch = 0: x_max of the coupled FMUs against the reference for H = 1e-4, 5e-5,
+    # 2.5e-5 s (errors 12 %, 6 %, 3 %): slope of log error vs log H near 1 (measured 1.01)
+    from fmu_master import cosimulate
+    from fmus.parameters import fmu_parameters
+
+    sc = load_scenario(DATA / "activation_direct.toml")
+    x_ref = simulate(sc).summary["x_max"]
+    Hs = np.array([1e-4, 5e-5, 2.5e-5])
+    err = [abs(cosimulate(fmu_paths, fmu_parameters(sc), 0.1, h, ["coil.x"])[1]["coil.x"].max() - x_ref) / x_ref
+           for h in Hs]
+    slope = np.polyfit(np.log(Hs), np.log(err), 1)[0]
+    assert 0.85 < slope < 1.15, (err, slope)
