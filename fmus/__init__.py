@@ -1,1 +1,14 @@
-"""selfsense.fmus"""
+"""selfsense.fmus: the EM-lock models as FMI 2.0 co-simulation FMUs in C (see README.md).
+
+>>> from fmus import MODELS
+>>> MODELS
+('coil', 'circuit', 'detector', 'load')
+"""
+
+from .build import MODELS, build_all, build_fmu, build_fuzzer, up_to_date
+from .errors import BuildError, FmuError, SpecError
+from .parameters import fmu_parameters
+from .spec import load_spec
+
+__all__ = ["MODELS", "build_all", "build_fmu", "build_fuzzer", "up_to_date", "load_spec", "fmu_parameters",
+           "FmuError", "SpecError", "BuildError"]
