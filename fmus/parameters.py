@@ -15,9 +15,22 @@ import math
 from .errors import FmuError
 from .spec import load_spec
 
-__all__ = ["fmu_parameters", "MU0"]
+__all__ = ["fmu_parameters", "split_seed", "MU0"]
 
 MU0 = 4e-7 * math.pi  # H/m, as in the coil FMU
+
+
+def split_seed(seed: int) -> tuple[int, int]:
+    """The 64-bit seed as the detector FMU's two signed 32-bit Integers (seed, seed_high).
+
+    Examples
+    --------
+    >>> split_seed(9223372036854775813)
+    (5, -2147483648)
+    """
+    def signed(u):
+        return u - 2**32 if u >= 2**31 else u
+    return signed(seed & 0xFFFFFFFF), signed((seed >> 32) & 0xFFFFFFFF)
 
 
 def _code(model: str, key: str, word: str) -> int:
@@ -58,8 +71,8 @@ def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
     run, coil, circ, det, load = (dict(sc[k]) for k in ("run", "coil", "circuit", "detector", "load"))
     if len(R_e) != len(G_e) or len(R_e) > 8:
         raise FmuError(f"eddy cells: {len(R_e)} R_e and {len(G_e)} G_e; need equal lengths <= 8")
-    if not 0 <= int(run["seed"]) <= 2**31 - 1:
-        raise FmuError(f"run.seed = {run['seed']}: the detector FMU takes seeds 0 .. 2^31 - 1")
+    if not 0 <= int(run["seed"]) <= 2**64 - 1:
+        raise FmuError(f"run.seed = {run['seed']}: seeds are 0 .. 2^64 - 1")
     c = {k: float(coil[k]) for k in ("N", "A_eq", "l", "x0", "R_c")}
     c["m"] = float(coil["m"]) + float(coil.get("m_door", 0.0))
     c["n_e"] = len(R_e)
@@ -76,7 +89,7 @@ def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
     ci["L_0"] = c["N"] ** 2 * MU0 * c["A_eq"] / (c["l"] + c["x0"])
     d = {k: det[k] for k in ("T_s", "M", "h", "noise_sigma", "n_learn", "threshold", "adc_lsb") if k in det}
     d["method"] = _code("detector", "method", det["method"])
-    d["seed"] = int(run["seed"])
+    d["seed"], d["seed_high"] = split_seed(int(run["seed"]))
     for key in ("theta0", "sigma"):
         learn = det.get(key, "learn") == "learn"
         d[f"learn_{key}"] = learn

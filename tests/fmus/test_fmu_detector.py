@@ -41,10 +41,11 @@ def test_c_noise_reproduces_shared_vectors(c_noise):
 def test_fmu_samples_are_the_shared_vectors(fmu_paths):
     # method none, V_sens = 0, noise_sigma = 1: y_k = n(seed, k). T_s = 1 s so that the
     # start time k selects sample k exactly.
+    from fmus.parameters import split_seed
+
     for seed, k, n in rows():
-        if seed > 2**31 - 1:
-            continue  # the FMI Integer seed is 32-bit; the C function is checked above
-        s = Slave(fmu_paths["detector"], params=dict(method=0, T_s=1.0, noise_sigma=1.0, seed=seed),
+        lo, hi = split_seed(seed)  # 64-bit seed as two FMI Integers
+        s = Slave(fmu_paths["detector"], params=dict(method=0, T_s=1.0, noise_sigma=1.0, seed=lo, seed_high=hi),
                   start=float(k))
         s.step(1.0)
         assert s.get("y")[0] == n

@@ -47,7 +47,8 @@ static fmi2Status learn(Instance *c) {
 
 static fmi2Status sample(Instance *c, long long k, double tau) {
     ModelState *s = &c->d.m;
-    double y = fmu_input(c, VR_V_sens, tau) + RV(noise_sigma) * noise_normal((uint64_t)IV(seed), (uint64_t)k);
+    uint64_t seed = ((uint64_t)(uint32_t)IV(seed_high) << 32) | (uint64_t)(uint32_t)IV(seed);
+    double y = fmu_input(c, VR_V_sens, tau) + RV(noise_sigma) * noise_normal(seed, (uint64_t)k);
     int M = IV(M), n, j;
     if (RV(adc_lsb) > 0.0) y = RV(adc_lsb) * nearbyint(y / RV(adc_lsb));
     s->y = y;
