@@ -28,9 +28,9 @@ def test_modes_timing_and_drive(fmu_paths, mech, V_th, R_th, L_th, S_th):
     assert np.all(r["mode"][sb] == 0) and np.all(r["V_th"][sb] == 12.0) and np.all(r["R_th"][sb] == 500.0)
     assert np.all(r["V_th"][act] == V_th) and np.all(r["R_th"][act] == R_th)
     assert np.all(r["L_th"][act] == L_th) and np.all(r["S_th"][act] == S_th)
-    # restoration at the first communication point where i >= i_safe:
-    # i = 0.02 + 10 (t - 0.008) reaches 0.05 at 11 ms -> mode 2 from 11 ms
-    assert r["t_restore"][-1] == pytest.approx(0.011, abs=1e-12)
+    # restoration at the first communication point after the one where i >= i_safe:
+    # i = 0.02 + 10 (t - 0.008) reaches 0.05 at 11 ms -> mode 2 at 11.1 ms (delay h)
+    assert r["t_restore"][-1] == pytest.approx(0.0111, abs=1e-12)
     rest = r["mode"] == 2
     assert np.all(r["V_th"][rest] == 12.0) and np.all(r["R_th"][rest] == 1.0) and np.all(r["L_th"][rest] == 0.0)
     if mech == 3:
@@ -45,7 +45,7 @@ def test_supply_energy_is_exact_for_the_charge_input(fmu_paths):
     i = np.array([drive()["i"](tk) for tk in t])
     V = np.where(r["mode"] == 1, 95.0, 12.0)
     assert np.allclose(r["P_supply"], V * i, rtol=1e-14, atol=0)
-    t1, t2 = 0.007, 0.011
+    t1, t2 = 0.007, 0.0111
     qa, qb, qe = (drive()["q"](x) for x in (t1, t2, 0.02))
     E = 12.0 * qa + 95.0 * (qb - qa) + 12.0 * (qe - qb)
     assert r["E_supply"][-1] == pytest.approx(E, rel=1e-12)
@@ -56,9 +56,9 @@ def test_supply_energy_is_exact_for_the_charge_input(fmu_paths):
 def test_capacitor_voltage_follows_the_charge(fmu_paths):
     params = dict(activation=2, V_up=95.0, C=1e-4, V_C0=3.0, i_safe=1.0, t_switch=0.0)
     t, r = run(fmu_paths["circuit"], 0.02, 1e-4, OUT, params=params, inputs=drive(t_alarm=0.004))
-    # alarm input at 4 ms with t_switch = 0: activation at that point (direct feedthrough)
+    # alarm seen at 4 ms with t_switch = 0: activation at the next point, 4.1 ms
     ta = r["t_act"][-1]
-    assert ta == pytest.approx(0.004, abs=1e-12)
+    assert ta == pytest.approx(0.0041, abs=1e-12)
     k = np.searchsorted(t, ta + 1e-12)
     qa = drive()["q"](ta)
     q = np.array([drive()["q"](x) for x in t[k:]])

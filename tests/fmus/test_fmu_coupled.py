@@ -26,13 +26,13 @@ def test_detect_activate_restore(ul1034):
     t, r = ul1034
     t_alarm, t_act, t_rest = r["detector.t_alarm"][-1], r["circuit.t_act"][-1], r["circuit.t_restore"][-1]
     assert 0.005 < t_alarm < 0.01
-    # t_switch = 4 T_s >= H: activation exactly at t_alarm + t_switch (both on the grid)
+    # t_switch = 4 T_s >= 2 H: activation exactly at t_alarm + t_switch (both on the grid)
     assert t_act == pytest.approx(t_alarm + 4e-4, abs=1e-12)
     assert t_act < t_rest < 0.05
     mode = r["circuit.mode"]
     assert set(np.unique(mode)) == {0, 1, 2} and np.all(np.diff(mode) >= 0)
     k = np.searchsorted(t, t_rest - 1e-12)
-    assert r["coil.i"][k] >= 0.22 > r["coil.i"][k - 1]  # the first point that sees i >= i_safe
+    assert r["coil.i"][k - 1] >= 0.22  # seen at the point before the switch
     assert r["coil.i"][-1] == pytest.approx(12.2 / 54.5, rel=1e-2)  # back to the nominal current
 
 
@@ -47,9 +47,8 @@ def test_supply_energy_books(ul1034):
 
 
 def test_restoration_time_error_is_first_order(fmu_paths):
-    # mode changes take effect at communication points: the activation one step after
-    # the alarm sample (t_switch = 4 T_s here: exact), the restoration at the first point
-    # after i crosses i_safe.
+    # mode changes take effect at communication points: the activation a step or two
+    # after the alarm sample, the restoration one or two steps after i crosses i_safe.
     # The error of t_restore against a fine step is O(H): a few H at most, slope of
     # log error vs log H near 1 (measured 1.2; the delays are whole steps, so the
     # errors scatter between 1 and 3 H).

@@ -186,9 +186,9 @@ def test_load_alone_reproduces_the_reference(fmu_paths, tmp_path, load):
 def test_cosimulation_against_the_reference(fmu_paths, scenario):
     # The four FMUs coupled (parameters from fmus.parameters, the load's output
     # derivatives passed to the coil) against the monolithic reference on a shipped
-    # scenario, with a switching delay of 1 ms (on the communication grid): the alarm
-    # sample, the activation and the whole motion up to the restoration agree; the
-    # restoration itself lands on the first communication point after the crossing.
+    # scenario, with a switching delay of 1 ms (on the communication grid, >= 2 H): the
+    # alarm sample, the activation and the whole motion up to the restoration agree; the
+    # restoration itself lands one or two communication points after the crossing.
     from fmu_master import cosimulate
     from fmus.parameters import fmu_parameters
 
@@ -201,7 +201,7 @@ def test_cosimulation_against_the_reference(fmu_paths, scenario):
     assert r["circuit.t_act"][-1] == pytest.approx(s["t_activate"], abs=1e-12)
     t_rest = r["circuit.t_restore"][-1]
     if s["t_safe"] is not None:
-        assert s["t_safe"] < t_rest <= s["t_safe"] + H + 1e-12
+        assert s["t_safe"] < t_rest <= s["t_safe"] + 2 * H + 1e-12
         until = t <= s["t_safe"]
     else:
         assert t_rest == -1.0
@@ -213,23 +213,25 @@ def test_cosimulation_against_the_reference(fmu_paths, scenario):
     assert (r["coil.x"][-1] < sc["run"]["x_fail"]) == s["held"]
 
 
-def test_cosimulation_without_switching_delay_activates_one_step_late(fmu_paths):
-    # t_switch = 0: the reference activates at the alarm sample, the co-simulation one
-    # communication step later (the alarm is an output of the detector's step).
+def test_cosimulation_without_switching_delay_activates_two_steps_late(fmu_paths):
+    # t_switch = 0: the reference activates at the alarm sample; this Jacobi master two
+    # communication steps later (the alarm is an output of the detector's step from t_k,
+    # the circuit sees it at t_k + H and switches at the end of its next step).
     from fmu_master import cosimulate
     from fmus.parameters import fmu_parameters
 
     sc = load_scenario(DATA / "ul1034_35in.toml")
     ref = simulate(sc)
     t, r = cosimulate(fmu_paths, fmu_parameters(sc), 0.15, H, ["coil.x", "circuit.t_act"])
-    assert r["circuit.t_act"][-1] == pytest.approx(ref.summary["t_activate"] + H, abs=1e-12)
-    # the armature moves further: x_max +29 % at H = 1e-4 s (measured; +6 % at 2.5e-5 s)
-    assert 1.0 < r["coil.x"].max() / ref.summary["x_max"] < 1.4
+    assert r["circuit.t_act"][-1] == pytest.approx(ref.summary["t_activate"] + 2 * H, abs=1e-12)
+    # the armature moves further: x_max +88 % at H = 1e-4 s (measured; +29 % at 5e-5 s,
+    # +13 % at 2.5e-5 s)
+    assert 1.0 < r["coil.x"].max() / ref.summary["x_max"] < 2.0
 
 
 def test_cosimulation_converges_to_the_reference_first_order(fmu_paths):
     # t_switch = 0: x_max of the coupled FMUs against the reference for H = 1e-4, 5e-5,
-    # 2.5e-5 s (errors 12 %, 6 %, 3 %): slope of log error vs log H near 1 (measured 1.01)
+    # 2.5e-5 s (errors 25 %, 12 %, 6 %): slope of log error vs log H near 1 (measured 1.04)
     from fmu_master import cosimulate
     from fmus.parameters import fmu_parameters
 

@@ -1,9 +1,4 @@
-/* circuit FMU callbacks: modes and Thevenin drive, equations in README.md.
- *
- * Mode changes happen at communication points, decided from the inputs there (alarm,
- * t_alarm, i, psi, q): the drive outputs depend directly on these inputs. The change is
- * provisional while the master may still set inputs at that point (the outputs are
- * computed on a copy of the state) and is committed by the next doStep. */
+/* circuit FMU callbacks: modes and Thevenin drive, equations in README.md. */
 #include <math.h>
 
 #include "runtime.h"
@@ -15,44 +10,26 @@ static double supply_voltage(const Instance *c, int mode) {
     return RV(V_sup);
 }
 
-static void enter_mode(Instance *c, ModelState *s, int mode, double t) {
-    s->E_mark += s->V_seg * (RV(q) - s->q_mark); /* close the energy segment at q(t) */
+/* Close the energy segment at the communication point (input q is the charge there). */
+static void commit(Instance *c) {
+    ModelState *s = &c->d.m;
+    if (!s->pending) return;
+    s->E_mark += s->V_seg * (RV(q) - s->q_mark);
     s->q_mark = RV(q);
-    if (mode == 1) {
-        s->t_act = t;
-        s->q_act = RV(q);
-    } else if (mode == 2) {
-        s->t_restore = t;
-        if (IV(activation) == VR_activation_CAPACITOR) s->v_C = RV(V_C0) + (RV(q) - s->q_act) / RV(C);
-    }
-    s->mode = mode;
-    s->V_seg = supply_voltage(c, mode);
+    s->V_seg = supply_voltage(c, s->mode);
+    if (s->mode == 1) s->q_act = RV(q);
+    if (s->mode == 2 && IV(activation) == VR_activation_CAPACITOR)
+        s->v_C = RV(V_C0) + (RV(q) - s->q_act) / RV(C);
+    s->pending = 0;
 }
 
-/* Mode changes at the present communication point t from the present inputs. */
-static void transitions(Instance *c, ModelState *s, int log) {
-    double t = c->d.time, tol = 1e-9 * (fabs(t) + 1e-6);
-    if (s->mode == 0 && IV(activation) != VR_activation_NONE) {
-        double t_go = RV(t_trigger) >= 0.0 ? RV(t_trigger) : -1.0;
-        if (BV(alarm)) {
-            double ta;
-            if (s->t_seen < 0.0) s->t_seen = t;
-            ta = RV(t_alarm) >= 0.0 ? RV(t_alarm) : s->t_seen;
-            if (t_go < 0.0 || ta + RV(t_switch) < t_go) t_go = ta + RV(t_switch);
-        }
-        /* activation at t_go, at the first communication point not before it */
-        if (t_go >= 0.0 && t_go <= t + tol) {
-            enter_mode(c, s, 1, t);
-            if (log) FMU_EVENT(c, "activation at t = %.9g s", t);
-        }
-    }
-    if (s->mode == 1) {
-        double margin = IV(restore) == VR_restore_FLUX ? RV(psi) - RV(L_0) * RV(i_safe) : RV(i) - RV(i_safe);
-        if (margin >= 0.0) {
-            enter_mode(c, s, 2, t);
-            if (log) FMU_EVENT(c, "restoration at t = %.9g s", t);
-        }
-    }
+static void switch_mode(Instance *c, int mode, double t) {
+    ModelState *s = &c->d.m;
+    s->mode = mode;
+    s->pending = 1;
+    if (mode == 1) s->t_act = t;
+    if (mode == 2) s->t_restore = t;
+    FMU_EVENT(c, "mode %d at t = %.9g s", mode, t);
 }
 
 fmi2Status model_check(Instance *c) {
@@ -72,20 +49,33 @@ fmi2Status model_init(Instance *c) {
 }
 
 fmi2Status model_step(Instance *c, double t, double h) {
-    (void)t, (void)h;
-    transitions(c, &c->d.m, 1); /* commit the changes at the communication point t */
+    ModelState *s = &c->d.m;
+    double t_end = t + h, tol = 1e-9 * h;
+    commit(c);
+    if (s->mode == 0 && IV(activation) != VR_activation_NONE) {
+        double t_go = RV(t_trigger) >= 0.0 ? RV(t_trigger) : -1.0;
+        if (BV(alarm)) {
+            double ta;
+            if (s->t_seen < 0.0) s->t_seen = t;
+            ta = RV(t_alarm) >= 0.0 ? RV(t_alarm) : s->t_seen;
+            if (t_go < 0.0 || ta + RV(t_switch) < t_go) t_go = ta + RV(t_switch);
+        }
+        /* activation at t_go, at the first communication point not before it */
+        if (t_go >= 0.0 && t_go <= t_end + tol) switch_mode(c, 1, t_end);
+    } else if (s->mode == 1) {
+        double margin = IV(restore) == VR_restore_FLUX ? RV(psi) - RV(L_0) * RV(i_safe) : RV(i) - RV(i_safe);
+        if (margin >= 0.0) switch_mode(c, 2, t_end);
+    }
     return fmi2OK;
 }
 
 void model_outputs(Instance *c) {
-    ModelState s = c->d.m; /* provisional: the inputs at this point may still change */
-    int mech = IV(activation), act;
-    transitions(c, &s, 0);
-    act = s.mode == 1;
+    ModelState *s = &c->d.m;
+    int mech = IV(activation), act = s->mode == 1;
     RV(V_th) = RV(V_sup);
     RV(R_th) = RV(R_on);
-    RV(L_th) = RV(S_th) = 0.0;
-    if (s.mode == 0) {
+    RV(L_th) = RV(S_th) = RV(i_join) = 0.0;
+    if (s->mode == 0) {
         RV(R_th) = RV(Z_x);
     } else if (act && mech == VR_activation_DIRECT) {
         RV(V_th) = RV(V_up);
@@ -96,13 +86,16 @@ void model_outputs(Instance *c) {
         RV(R_th) = RV(R_on) + RV(R_s);
         RV(L_th) = RV(L_s);
     }
-    RV(i_join) = mech == VR_activation_INDUCTOR ? RV(i_2) : 0.0;
-    IV(mode) = s.mode;
-    RV(t_act) = s.t_act;
-    RV(t_restore) = s.t_restore;
-    RV(v_C) = mech == VR_activation_CAPACITOR && act ? RV(V_C0) + (RV(q) - s.q_act) / RV(C) : s.v_C;
-    RV(P_supply) = supply_voltage(c, s.mode) * RV(i);
-    RV(E_supply) = s.E_mark + s.V_seg * (RV(q) - s.q_mark);
+    if (mech == VR_activation_INDUCTOR) RV(i_join) = RV(i_2);
+    IV(mode) = s->mode;
+    RV(t_act) = s->t_act;
+    RV(t_restore) = s->t_restore;
+    if (mech == VR_activation_CAPACITOR && ((act && !s->pending) || (s->mode == 2 && s->pending)))
+        RV(v_C) = RV(V_C0) + (RV(q) - s->q_act) / RV(C); /* charge since the capacitor entered */
+    else
+        RV(v_C) = s->v_C;
+    RV(P_supply) = supply_voltage(c, s->mode) * RV(i);
+    RV(E_supply) = s->E_mark + s->V_seg * (RV(q) - s->q_mark);
 }
 
 void model_free(Instance *c) { (void)c; }

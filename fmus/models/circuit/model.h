@@ -4,6 +4,8 @@
 
 typedef struct {
     int mode;
+    int pending;       /* a mode change happened at the current communication point; the
+                          energy books are closed with the charge input there */
     double t_act, t_restore, t_seen;
     double q_mark;     /* charge at the start of the current energy segment */
     double E_mark;     /* energy before it */
