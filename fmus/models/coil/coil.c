@@ -5,7 +5,7 @@
 #include "ode.h"
 #include "runtime.h"
 
-#define MU0 1.25663706212e-6 /* vacuum permeability, H/m (CODATA 2018) */
+#define MU0 (4e-7 * 3.141592653589793) /* permeability of free space, H/m (the thesis's value) */
 
 typedef struct {
     Instance *c;
@@ -189,10 +189,11 @@ fmi2Status model_step(Instance *c, double t, double h) {
 
 void model_outputs(Instance *c) {
     ModelState *s = &c->d.m;
-    double dy[NY], st, i, phi = s->y[Y_PHI], Rm;
+    double dy[NY], st, i, phi, Rm;
     Ctx ctx;
     int k;
-    input_events(c);
+    input_events(c); /* may change the state (junction): read it afterwards */
+    phi = s->y[Y_PHI];
     ctx.c = c;
     ctx.t0 = c->d.time;
     deriv(&ctx, c->d.time, s->y, dy);

@@ -182,7 +182,7 @@ INVALID = [("coil", "R_c", 0.0), ("coil", "R_c", -1.0), ("coil", "N", 0.0), ("co
            ("circuit", "t_switch", -1e-3), ("circuit", "activation", 4),
            ("detector", "T_s", 0.0), ("detector", "T_s", -1e-3), ("detector", "M", 0), ("detector", "h", 0.0),
            ("detector", "sigma", 0.0), ("detector", "noise_sigma", -1.0), ("detector", "n_learn", 0),
-           ("detector", "seed", -1), ("detector", "method", 3),
+           ("detector", "method", 3), ("detector", "method", -1),
            ("load", "duration", 0.0), ("load", "ram_mass", 0.0), ("load", "kind", 4), ("load", "transfer", 2.0),
            ("load", "buffer_n", 0.5)]
 
@@ -217,3 +217,24 @@ def test_stop_time_and_guid(fmu_paths):
     bad = FMU2Slave(guid="{not-the-guid}", unzipDirectory=unzip, modelIdentifier="load", instanceName="x")
     with pytest.raises(Exception, match="instantiate"):
         bad.instantiate()
+
+
+def test_initial_unknowns_in_initialization_mode(fmu_paths):
+    # a master propagating the initial drive (circuit -> coil) reads outputs in
+    # initializationMode: they are computed from the current parameters and inputs
+    c = _raw(fmu_paths["circuit"])
+    c.fmu.setupExperiment(startTime=0.0)
+    c.fmu.enterInitializationMode()
+    vr = c.vars["V_th"].valueReference
+    assert c.fmu.getReal([vr]) == [12.2]
+    c.fmu.setReal([c.vars["V_sup"].valueReference], [11.0])
+    assert c.fmu.getReal([vr]) == [11.0]
+    c.fmu.exitInitializationMode()
+    c.fmu.freeInstance()
+    k = _raw(fmu_paths["coil"])
+    k.fmu.setupExperiment(startTime=0.0)
+    k.fmu.enterInitializationMode()
+    k.fmu.setReal([k.vars["V_th"].valueReference, k.vars["R_th"].valueReference], [11.0, 500.0])
+    assert k.fmu.getReal([k.vars["i"].valueReference])[0] == pytest.approx(11.0 / 554.5, rel=1e-15)
+    k.fmu.exitInitializationMode()
+    k.fmu.freeInstance()
