@@ -24,10 +24,8 @@ outputs (``i``, ``q``) and the detector's alarm go to the circuit, the circuit's
 and the load's force to the coil, then the coil's ``V_sens`` (which depends directly on
 the drive) to the detector.
 
-Master-side rules (:class:`cosim.fmu_system.MasterRules`): ``restore = "flux"`` feeds
-the circuit's restoration test with ``psi / L(0)`` during activation (and the true
-current again before the outputs are read, so ``P_supply`` stays right);
-``t_trigger`` drives the circuit's alarm inputs. Mode changes take effect at
+The FMUs carry every rule themselves: ``restore = "flux"`` (the circuit reads the coil's
+``psi``) and ``t_trigger`` (a circuit parameter). Mode changes take effect at
 communication points: the error in their times is O(H) (docs/cosim.md).
 """
 
@@ -129,7 +127,6 @@ def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
 
 def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat, where) -> RunResult:
     coil, circ, det, load = inst["coil"], inst["circuit"], inst["detector"], inst["load"]
-    rules = system.rules
     if compat not in (None, "fmpy-ssp"):
         raise ValueError(f"compat = {compat!r}: expected None or 'fmpy-ssp'")
     gs = sc["cosim"]["coupling"] == "gauss-seidel" and compat is None
@@ -147,6 +144,7 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat, wher
         x.fmu.enterInitializationMode()
 
     get_coil_state = coil.getter(("i", "q", "psi"))
+    t_switch = sc["circuit"]["t_switch"]
     get_alarm = det.getter(("alarm", "t_alarm"))
     get_drive = circ.getter(_DRIVE + ("mode",))
     get_force = load.getter(("F_ex",))
@@ -154,26 +152,21 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat, wher
     getters = {k: inst[k].getter(v) for k, v in RECORD.items()}
     vr_F = coil.vr(["F_ex"])
     vr_Fout = load.vr(["F_ex"])
-    vr_circ_in = circ.vr(["i", "q", "alarm", "t_alarm"])
-    vr_circ_i = circ.vr(["i"])
+    vr_circ_in = circ.vr(["i", "q", "psi", "alarm", "t_alarm"])
     vr_drive_in = coil.vr(list(_DRIVE) + ["F_ex"])
     vr_vsens_in = det.vr(["V_sens"])
     stepping = [False]
-    trig = rules.t_trigger
 
     def alarm_inputs():
-        if trig is not None:
-            return 1.0, trig - rules.t_switch
         return tuple(get_alarm())
 
-    def set_circuit(i, q, alarm, t_alarm):
-        circ.fmu.setReal(vr_circ_in[:2] + vr_circ_in[3:], [i, q, t_alarm])
-        circ.fmu.setBoolean(vr_circ_in[2:3], [bool(alarm)])
+    def set_circuit(i, q, psi, alarm, t_alarm):
+        circ.fmu.setReal(vr_circ_in[:3] + vr_circ_in[4:], [i, q, psi, t_alarm])
+        circ.fmu.setBoolean(vr_circ_in[3:4], [bool(alarm)])
 
     def propagate():
         """Outputs at the present communication point -> inputs, in feedthrough order."""
-        i, q, _psi = get_coil_state()
-        set_circuit(i, q, *alarm_inputs())
+        set_circuit(*get_coil_state(), *alarm_inputs())
         drive = get_drive()[:5]
         F = get_force()[0]
         coil.fmu.setReal(vr_drive_in, drive + [F])
@@ -183,12 +176,6 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat, wher
             coil.fmu.setRealInputDerivatives(vr_F, [1], d1)
             coil.fmu.setRealInputDerivatives(vr_F, [2], d2)
         det.fmu.setReal(vr_vsens_in, get_vsens())
-
-    def decision_current(i, psi, mode):
-        """What the circuit's restoration test sees: i, or psi/L(0) for the flux rule."""
-        if rules.flux_restore_L0 is not None and mode == 1:
-            return psi / rules.flux_restore_L0
-        return i
 
     propagate()
     for x in inst.values():
@@ -216,7 +203,7 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat, wher
     x_max = float(data[0, ix])
     get_x = coil.getter(("x",))
     interrupted = False
-    can_activate = sc["circuit"]["activation"] != "none" and trig is None
+    can_activate = sc["circuit"]["activation"] != "none"
     saved = None          # circuit state before its last step (Gauss-Seidel activation)
     done = 0
     last_report = 0
@@ -224,16 +211,16 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat, wher
         for n in range(n_steps):
             t = n * H
             mode = get_drive()[5]
-            i, q, psi = get_coil_state()
+            _i, q, _psi = get_coil_state()
             if gs:
                 det.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
                 alarm = alarm_inputs()
                 if (mode == 0 and can_activate and alarm[0] and saved is not None
-                        and alarm[1] + rules.t_switch <= t + 1e-9 * H):
+                        and alarm[1] + t_switch <= t + 1e-9 * H):
                     # the alarm sampled at t is due now: retake the circuit's last step
                     # with it, so that it switches at t (its decisions fall at step ends)
                     circ.fmu.setFMUstate(saved[0])
-                    set_circuit(saved[1], saved[2], *alarm)
+                    set_circuit(*saved[1:], *alarm)
                     circ.fmu.doStep(currentCommunicationPoint=t - H, communicationStepSize=H)
                     propagate()
                     mode = get_drive()[5]
@@ -241,20 +228,17 @@ def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat, wher
                         record(n // every)
                 coil.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
                 i1, _q1, psi1 = get_coil_state()
-                i_dec = decision_current(i1, psi1, mode)
-                set_circuit(i_dec, q, *alarm)
+                set_circuit(i1, q, psi1, *alarm)
                 if can_activate and mode == 0:
                     if saved is not None:
                         circ.fmu.freeFMUstate(saved[0])
-                    saved = (circ.fmu.getFMUstate(), i_dec, q)
+                    saved = (circ.fmu.getFMUstate(), i1, q, psi1)
                 elif saved is not None:
                     circ.fmu.freeFMUstate(saved[0])
                     saved = None
                 circ.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
                 load.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
             else:
-                if rules.flux_restore_L0 is not None and mode == 1:
-                    circ.fmu.setReal(vr_circ_i, [decision_current(i, psi, mode)])
                 for x in (load, det, coil, circ):
                     x.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
             propagate()

@@ -5,8 +5,9 @@ the connections of :data:`cosim.fmu_system.CONNECTIONS`), the FMUs under
 ``resources/`` and the scenario's parameters as ``resources/parameters.ssv`` (bound at
 the system level; names ``instance.variable``). The initial values of the connected
 inputs are in the parameter set too, so an SSP tool initialises the coil in the
-scenario's stand-by state. Master-side rules (``restore = "flux"``, ``t_trigger``) have
-no SSP form: the export refuses scenarios that need them.
+scenario's stand-by state. Every rule of a scenario lives in the FMUs (the circuit's
+``restore = "flux"`` reads the coil's ``psi``; ``t_trigger`` is a circuit parameter), so
+every scenario exports.
 
 Note on ``fmpy.ssp.simulate_ssp`` (FMPy 0.3): it ignores the SSD's parameter bindings
 (pass ``read_ssv(ssp, "resources/parameters.ssv")`` as ``parameter_set``), reads
@@ -23,7 +24,6 @@ import zipfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
-from .errors import UserError
 from .fmu_system import INSTANCES, lock_system
 from .results import atomic_path
 
@@ -65,17 +65,10 @@ def export_ssp(sc: dict, fmus: dict, path: str | Path, where: str = "scenario",
         ``{"instance.input": value}`` start values of connected inputs; by default the
         scenario's stand-by drive of the coil (``V_th = V_sup``, ``R_th = Z_x``).
 
-    Raises
-    ------
-    UserError
-        If the scenario needs a master-side rule.
     """
     from fmpy import read_model_description
 
     system = lock_system(sc, where)
-    if system.rules.flux_restore_L0 is not None or system.rules.t_trigger is not None:
-        raise UserError(f"{where}: circuit.restore = 'flux' and circuit.t_trigger are master-side rules "
-                        "with no SSP form; export with circuit.restore = 'current' and t_trigger = 'none'")
     mds = {n: read_model_description(str(fmus[n]), validate=False) for n in INSTANCES}
     inputs = {"coil.V_th": sc["circuit"]["V_sup"], "coil.R_th": sc["circuit"]["Z_x"]}
     inputs.update(initial_inputs or {})

@@ -4,20 +4,20 @@ reproduces our Jacobi master (run with simulate_ssp's conventions, compat="fmpy-
 import numpy as np
 import pytest
 
-from cosim.errors import UserError
 from cosim.master import cosimulate, fmu_paths
 from cosim.scenario import load_scenario
 from cosim.ssp import PARAMETERS, export_ssp
 from cosim.thesis_data import DATA
 
-OVER = ["circuit.restore=current", "run.stop_time=0.12", "cosim.coupling=jacobi"]
+OVER = ["run.stop_time=0.12", "cosim.coupling=jacobi"]
 
 
-def test_simulate_ssp_equals_jacobi_master(fmu_dir, tmp_path):
+@pytest.mark.parametrize("restore", ["current", "flux"])   # the flux rule lives in the circuit FMU
+def test_simulate_ssp_equals_jacobi_master(fmu_dir, tmp_path, restore):
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import read_ssd, read_ssv
 
-    sc = load_scenario(DATA / "scenarios" / "ul1034_35in.toml", OVER)
+    sc = load_scenario(DATA / "scenarios" / "ul1034_35in.toml", OVER + [f"circuit.restore={restore}"])
     fmus = fmu_paths(fmu_dir)
     ssp = export_ssp(sc, fmus, tmp_path / "lock.ssp")
     ssd = read_ssd(str(ssp))            # validates against the SSP 1.0 schema
@@ -33,10 +33,3 @@ def test_simulate_ssp_equals_jacobi_master(fmu_dir, tmp_path):
         a, b = np.asarray(r[k], dtype=float), co.columns[k][1:n + 1]
         assert np.array_equal(a, b), k
     assert co.summary["t_detect"] == pytest.approx(0.089)
-
-
-def test_export_refuses_master_side_rules(fmu_dir, tmp_path):
-    sc = load_scenario(DATA / "scenarios" / "ul1034_35in.toml")   # restore = "flux"
-    with pytest.raises(UserError, match="restore"):
-        export_ssp(sc, fmu_paths(fmu_dir), tmp_path / "x.ssp")
-    assert not (tmp_path / "x.ssp").exists()
