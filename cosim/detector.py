@@ -87,7 +87,7 @@ class Detector:
                 arr = np.array(self._learn)
                 if self._th is None:
                     self._th = float(arr.mean())
-                if self._sg is None:
+                if self._sg is None and self.method == "glr":   # the threshold check needs no sigma
                     self._sg = float(arr.std(ddof=1))
                     if not self._sg > 0:
                         raise ValueError("detector.sigma: learned sigma is 0 (noise-free "

@@ -26,6 +26,7 @@ def splitmix64(z: int) -> int:
 
 def uniform(seed: int, k: int, j: int) -> float:
     """Uniform number in the open interval (0, 1) for seed, sample ``k``, stream ``j``."""
+    seed, k, j = int(seed), int(k), int(j)        # numpy integers would overflow in 2k + j
     z = splitmix64(splitmix64(seed & _MASK) ^ ((2 * k + j) & _MASK))
     return ((z >> 11) + 0.5) * 2.0 ** -53
 

@@ -55,3 +55,17 @@ def test_change_time_is_the_argmin_of_5_58():
     # a 2-sigma shift: the ML estimate is within 2 samples in the large majority of trials
     assert hits > 160
     assert change_time([5, 5, 5, 5, 0, 0]) == 4
+
+
+def test_threshold_learns_theta0_from_noise_free_samples():
+    det = Detector(method="threshold", theta0="learn", sigma="learn", threshold=0.1, n_learn=5)
+    assert not any(det.sample(k, 2.0) for k in range(5))
+    assert det.sample(5, 1.85) and det.t_alarm == pytest.approx(5e-3)
+
+
+def test_noise_index_may_be_a_numpy_integer():
+    import numpy as np
+
+    from cosim.noise import normal
+
+    assert normal(3, np.int64(2**62)) == normal(3, 2**62)
