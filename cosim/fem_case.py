@@ -27,7 +27,8 @@ from .errors import InputError
 from .scenario import SCENARIO_SPEC, check_table
 from .schema import Key, load
 
-__all__ = ["FEM_SPEC", "load_case", "to_fem", "build", "FemInputs", "fem_error"]
+__all__ = ["FEM_SPEC", "load_case", "to_fem", "build", "FemInputs", "fem_error", "drive",
+           "FemRun", "simulate"]
 
 _G = "half-model dimension"
 FEM_SPEC: dict[str, dict[str, Key]] = {
@@ -210,3 +211,96 @@ def build(case: dict):
         raise fem_error(exc, case.get("_file", "case"),
                         {k: "mesh" for k in FEM_SPEC["mesh"]}) from None
     return fi, make_problem(tm, fi.N, fi.core, fi.armature)
+
+
+def drive(case: dict):
+    """Thevenin drive ``(V_th(t), R_th(t))`` of the case: stand-by ``V_sup`` through
+    ``Z_x``, switched to ``V_up`` through ``R_on`` after ``solver.t_activate`` (direct
+    high-voltage activation)."""
+    c, s = case["circuit"], case["solver"]
+    t_act, V_sup, Z_x = s["t_activate"], c["V_sup"], c["Z_x"]
+    if t_act < 0 or c["activation"] == "none":
+        return (lambda t: V_sup), (lambda t: Z_x)
+    V_up, R_on = c["V_up"], c["R_on"]
+    return (lambda t: V_up if t > t_act + 1e-12 else V_sup), \
+        (lambda t: R_on if t > t_act + 1e-12 else Z_x)
+
+
+@dataclass
+class FemRun:
+    """A computed ``fem run``: the inputs, the problem, the full-rate result, the
+    output-rate ``table`` (results.csv columns incl. the eddy variables of eqs
+    5.36-5.45) at ``time``, the static stand-by inductance ``L0`` (H) and the wall
+    time of the stepping (s)."""
+
+    fi: Any
+    P: Any
+    res: Any
+    time: Any
+    table: dict
+    L0: float
+    wall: float
+
+    @property
+    def interrupted(self) -> bool:
+        return bool(self.res.interrupted)
+
+
+def simulate(case: dict, progress=None, P=None) -> FemRun:
+    """Run the case's transient (armature moving if ``solver.motion``).
+
+    ``progress(frac)`` is called after every step; a ``KeyboardInterrupt`` ends the run
+    early with the steps done so far (``FemRun.interrupted``). ``P`` reuses an already
+    built problem of the same case.
+    """
+    import time as _time
+
+    import numpy as np
+    from fem.extraction import eddy_quantities
+    from fem.statics import solve_static
+    from fem.transient import run_transient
+
+    from .loads import load_function
+
+    if P is None:
+        fi, P = build(case)
+    else:
+        fi = to_fem(case)
+    r, s, coil = case["run"], case["solver"], case["coil"]
+    h = s["step"]
+    n = int(round(r["stop_time"] / h))
+    every = int(round(r["output_interval"] / h))
+    snap = s["snapshot_interval"] or r["stop_time"] / 10
+    every_snap = max(1, int(round(snap / h)))
+    V_th, R_th = drive(case)
+    i_sb = case["circuit"]["V_sup"] / (coil["R_c"] + case["circuit"]["Z_x"])
+    L0 = solve_static(P, i_sb).L
+    t0 = _time.perf_counter()
+    if s["motion"]:
+        from fem.dynamics import run_moving
+
+        res = run_moving(P, V_th, coil["R_c"], R_th, load_function(case["load"])[0], coil["m"],
+                         h, n, scheme=s["scheme"], initial=r["initial"],
+                         coupling_passes=s["coupling_passes"], snapshot_every=every_snap,
+                         hold_until=s["hold_until"], progress=progress)
+    else:
+        res = run_transient(P, V_th, coil["R_c"], R_th, h, n, scheme=s["scheme"],
+                            initial=r["initial"], snapshot_every=every_snap, progress=progress)
+    wall = _time.perf_counter() - t0
+    cols = res.columns
+    k = np.arange(0, res.time.size, every)
+    g = fi.geometry
+    moving = "x" in cols
+    table = {"i": cols["i"][k], "V_sens": cols["V_sens"][k], "psi": cols["psi"][k],
+             "phi": cols["phi"][k],
+             "x": cols["x"][k] if moving else np.full(k.size, g.x),
+             "v": cols["v"][k] if moving else np.zeros(k.size),
+             "f_m": cols["f_m"][k], "P_eddy": cols["P_eddy"][k], "W_mag": cols["W_mag"][k],
+             "P_ohm": cols["P_ohm"][k]}
+    if moving:
+        table.update(F_ex=cols["F_ex"][k], P_mech=cols["P_mech"][k])
+    mu_a = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" \
+        else fi.armature.mu_r_initial
+    table.update(eddy_quantities(table["i"], table["phi"], table["x"], coil["N"], coil["A_eq"],
+                                 coil["l"], g.x0, g.armature_path / mu_a))
+    return FemRun(fi, P, res, res.time[k], table, L0, wall)

@@ -34,7 +34,8 @@ __all__ = ["run_moving"]
 def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mass: float,
                h: float, n_steps: int, scheme: str = "bdf2", initial: str = "standby",
                i0: float | None = None, coupling_passes: int = 2,
-               snapshot_every: int = 0, hold_until: float = 0.0) -> TransientResult:
+               snapshot_every: int = 0, hold_until: float = 0.0,
+               progress: Callable[[float], None] | None = None) -> TransientResult:
     """Step the moving-armature problem from the opening of ``P``'s geometry.
 
     Parameters
@@ -56,11 +57,14 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     hold_until : float
         The armature is held at its initial opening until this time (s), e.g. by a
         spacer, so that a run can start at an opening where ``f_m`` exceeds ``F_ex``.
+    progress : callable, optional
+        Called with the fraction of steps done after each step.
 
     Returns
     -------
     TransientResult
-        Columns as :func:`~fem.transient.run_transient` plus ``x, v, F_ex, P_mech``.
+        Columns as :func:`~fem.transient.run_transient` plus ``x, v, F_ex, P_mech``;
+        on ``KeyboardInterrupt`` the steps completed so far, ``interrupted = True``.
     """
     import scipy.sparse as sp
 
@@ -134,34 +138,41 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         if n == 0 or n == n_steps or (snapshot_every and n % snapshot_every == 0):
             snaps[n] = (t, A, Ad, x)
 
-    with single_thread_blas():
-        record(0, 0.0, u, np.zeros_like(u), x, v, fm, 0.0)
-        u_prev = None
-        for n in range(n_steps):
-            t = (n + 1) * h
-            if scheme == "euler" or n == 0:
-                alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
-            else:
-                alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
-            hist = w1 * u + (w2 * u_prev if w2 else 0.0)
-            b = Mx @ hist
-            b[-1] += V_th(t)
-            S = solver(alpha, R_c + Rth(t))
-            Fx = F_ex(t)
-            f_use = fm
-            for _ in range(max(1, coupling_passes)):
-                v_new = v + h * (Fx - f_use) / mass
-                x_new = x + 0.5 * h * (v + v_new)
-                if t <= hold_until:                   # held by a spacer
-                    x_new, v_new = x, 0.0
-                elif x_new <= 0.0:                    # contact: held, or inelastic impact
-                    x_new, v_new = 0.0, 0.0
-                u_new = S.solve((x0 + x_new) / band.g_ref, b)
-                fm_new = band.force(full(u_new), x0 + x_new)
-                f_use = 0.5 * (fm + fm_new)
-            p_mech = -f_use * (x_new - x) / h
-            udot = alpha * u_new - hist
-            u_prev, u = u, u_new
-            x, v, fm = x_new, v_new, fm_new
-            record(n + 1, t, u, udot, x, v, fm, p_mech)
+    done = 0
+    try:
+        with single_thread_blas():
+            record(0, 0.0, u, np.zeros_like(u), x, v, fm, 0.0)
+            u_prev = None
+            for n in range(n_steps):
+                t = (n + 1) * h
+                if scheme == "euler" or n == 0:
+                    alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
+                else:
+                    alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
+                hist = w1 * u + (w2 * u_prev if w2 else 0.0)
+                b = Mx @ hist
+                b[-1] += V_th(t)
+                S = solver(alpha, R_c + Rth(t))
+                Fx = F_ex(t)
+                f_use = fm
+                for _ in range(max(1, coupling_passes)):
+                    v_new = v + h * (Fx - f_use) / mass
+                    x_new = x + 0.5 * h * (v + v_new)
+                    if t <= hold_until:                   # held by a spacer
+                        x_new, v_new = x, 0.0
+                    elif x_new <= 0.0:                    # contact: held, or inelastic impact
+                        x_new, v_new = 0.0, 0.0
+                    u_new = S.solve((x0 + x_new) / band.g_ref, b)
+                    fm_new = band.force(full(u_new), x0 + x_new)
+                    f_use = 0.5 * (fm + fm_new)
+                p_mech = -f_use * (x_new - x) / h
+                udot = alpha * u_new - hist
+                u_prev, u = u, u_new
+                x, v, fm = x_new, v_new, fm_new
+                record(n + 1, t, u, udot, x, v, fm, p_mech)
+                done = n + 1
+                if progress is not None:
+                    progress(done / n_steps)
+    except KeyboardInterrupt:
+        return TransientResult(time, cols, snaps, len(solvers), 0).truncated(done)
     return TransientResult(time, cols, snaps, len(solvers), 0)

@@ -41,6 +41,14 @@ class TransientResult:
     snapshots: dict = field(default_factory=dict)
     factorizations: int = 0
     newton_iterations: int = 0
+    interrupted: bool = False
+
+    def truncated(self, n_done: int) -> "TransientResult":
+        """The first ``n_done + 1`` records (after an interruption), flagged."""
+        k = n_done + 1
+        snaps = {j: v for j, v in self.snapshots.items() if j <= n_done}
+        return TransientResult(self.time[:k].copy(), {a: b[:k].copy() for a, b in self.columns.items()},
+                               snaps, self.factorizations, self.newton_iterations, True)
 
     def energy_balance(self) -> dict:
         """Integrated energies (J): input at the coil terminals, ohmic, eddy, change of
@@ -63,7 +71,8 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
                   R_th: float | Callable[[float], float], h: float, n_steps: int,
                   scheme: str = "bdf2", initial: str = "zero",
                   i0: float | None = None, snapshot_every: int = 0,
-                  force: bool = True) -> TransientResult:
+                  force: bool = True, progress: Callable[[float], None] | None = None
+                  ) -> TransientResult:
     """Step the coupled field-circuit problem.
 
     Parameters
@@ -87,6 +96,13 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
         Keep the field every so many steps (0: only the first and last).
     force : bool
         Compute the eggshell force every step.
+    progress : callable, optional
+        Called with the fraction of steps done after each step.
+
+    Returns
+    -------
+    TransientResult
+        On ``KeyboardInterrupt`` the steps completed so far, ``interrupted = True``.
     """
     import scipy.sparse as sp
 
@@ -153,6 +169,8 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
     time = np.zeros(n_steps + 1)
     snaps = {}
 
+    done = [0]
+
     def record(n, t, u, udot):
         A = full(u)
         Ad = full(udot)
@@ -170,10 +188,17 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
         cols["P_ohm"][n] = R_c * i * i
         if n == 0 or n == n_steps or (snapshot_every and n % snapshot_every == 0):
             snaps[n] = (t, A, Ad)
+        done[0] = n
+        if progress is not None and n:
+            progress(n / n_steps)
 
     record(0, 0.0, u0, np.zeros_like(u0))
     from .motion import single_thread_blas
 
-    with single_thread_blas():   # small BLAS calls inside SuperLU: threads only contend
-        stepper.run(u0, h, n_steps, 0.0, record)
+    try:
+        with single_thread_blas():   # small BLAS calls inside SuperLU: threads only contend
+            stepper.run(u0, h, n_steps, 0.0, record)
+    except KeyboardInterrupt:
+        res = TransientResult(time, cols, snaps, stepper.factorizations, stepper.newton_iterations)
+        return res.truncated(done[0])
     return TransientResult(time, cols, snaps, stepper.factorizations, stepper.newton_iterations)

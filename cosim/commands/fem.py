@@ -15,6 +15,7 @@ the lumped model beside), ``summary.json`` and ``static.png``.
 
 from __future__ import annotations
 
+import sys
 import time as _time
 from pathlib import Path
 
@@ -43,16 +44,6 @@ def register(sub) -> None:
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
 
-def _drive(case):
-    c, s = case["circuit"], case["solver"]
-    t_act, V_sup, Z_x = s["t_activate"], c["V_sup"], c["Z_x"]
-    if t_act < 0 or c["activation"] == "none":
-        return (lambda t: V_sup), (lambda t: Z_x)
-    V_up, R_on = c["V_up"], c["R_on"]
-    return (lambda t: V_up if t > t_act + 1e-12 else V_sup), \
-        (lambda t: R_on if t > t_act + 1e-12 else Z_x)
-
-
 def load_force(case):
     """``F_ex(t)`` (N) of the case's ``[load]``: the same load models as the lumped
     reference (:func:`cosim.loads.load_function`)."""
@@ -62,65 +53,37 @@ def load_force(case):
 
 
 def run(args) -> int:
-    from fem.extraction import eddy_quantities
     from fem.fields import plot_flux_lines, write_xdmf_series
     from fem.mesh import to_meshio
-    from fem.statics import solve_static
-    from fem.transient import run_transient
 
-    from ..fem_case import build, load_case
+    from ..fem_case import load_case, simulate
+    from ..progress import ProgressBar
     from ..results import atomic_path, save_figure, write_results, write_summary
 
     case = load_case(args.case, args.set)
-    fi, P = build(case)
+    bar = ProgressBar("fem run")
+    try:
+        fr = simulate(case, progress=bar)
+    finally:
+        bar.close()
+    fi, P, res, L0, wall = fr.fi, fr.P, fr.res, fr.L0, fr.wall
     out = Path(args.out)
     r, s, coil = case["run"], case["solver"], case["coil"]
     h = s["step"]
-    n = int(round(r["stop_time"] / h))
-    every = int(round(r["output_interval"] / h))
-    snap = s["snapshot_interval"] or r["stop_time"] / 10
-    V_th, R_th = _drive(case)
-    i_sb = case["circuit"]["V_sup"] / (coil["R_c"] + case["circuit"]["Z_x"])
-    L0 = solve_static(P, i_sb).L
-    t0 = _time.perf_counter()
-    every_snap = max(1, int(round(snap / h)))
-    if s["motion"]:
-        from fem.dynamics import run_moving
-
-        res = run_moving(P, V_th, coil["R_c"], R_th, load_force(case), coil["m"], h, n,
-                         scheme=s["scheme"], initial=r["initial"],
-                         coupling_passes=s["coupling_passes"], snapshot_every=every_snap,
-                         hold_until=s["hold_until"])
-    else:
-        res = run_transient(P, V_th, coil["R_c"], R_th, h, n, scheme=s["scheme"],
-                            initial=r["initial"], snapshot_every=every_snap)
-    wall = _time.perf_counter() - t0
+    n = res.time.size - 1
     eb = res.energy_balance()
     cols = res.columns
-    k = np.arange(0, n + 1, every)
     g = fi.geometry
     moving = "x" in cols
-    table = {"i": cols["i"][k], "V_sens": cols["V_sens"][k], "psi": cols["psi"][k],
-             "phi": cols["phi"][k],
-             "x": cols["x"][k] if moving else np.full(k.size, g.x),
-             "v": cols["v"][k] if moving else np.zeros(k.size),
-             "f_m": cols["f_m"][k], "P_eddy": cols["P_eddy"][k], "W_mag": cols["W_mag"][k],
-             "P_ohm": cols["P_ohm"][k]}
-    if moving:
-        table.update(F_ex=cols["F_ex"][k], P_mech=cols["P_mech"][k])
-    mu_a = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" \
-        else fi.armature.mu_r_initial
-    table.update(eddy_quantities(table["i"], table["phi"], table["x"], coil["N"], coil["A_eq"],
-                                 coil["l"], g.x0, g.armature_path / mu_a))
     out.mkdir(parents=True, exist_ok=True)
-    write_results(out / "results.csv", res.time[k], table)
+    write_results(out / "results.csv", fr.time, fr.table)
     with atomic_path(out / "fields.xdmf") as tmp:
         write_xdmf_series(tmp.with_suffix(".xdmf"), P, res.snapshots)
         tmp.with_suffix(".xdmf").replace(tmp)
     with atomic_path(out / "mesh.vtu") as tmp:
         to_meshio(P.tm).write(tmp, file_format="vtu")
     picks = sorted(res.snapshots)
-    sel = [picks[0], picks[len(picks) // 2], picks[-1]]
+    sel = sorted({picks[0], picks[len(picks) // 2], picks[-1]})
     frames = [(f"t = {res.snapshots[j][0] * 1e3:.2f} ms, i = {cols['i'][j] * 1e3:.1f} mA"
                + (f", x = {res.snapshots[j][3] * 1e3:.2f} mm" if moving else ""),
                *res.snapshots[j][1:2], *res.snapshots[j][3:4]) for j in sel]
@@ -128,9 +91,11 @@ def run(args) -> int:
     save_figure(_transient_figure(res, L0), out / "transient.png")
     summary = {
         "armature": fi.materials.armature, "x": g.x, "x0": g.x0, "ndof": P.ndof + 1,
-        "n_steps": n, "step": h, "scheme": s["scheme"], "wall_time_s": wall,
-        "time_per_step_s": wall / n, "factorizations": res.factorizations,
-        "newton_iterations": res.newton_iterations,
+        "n_steps": n, "n_steps_requested": int(round(r["stop_time"] / h)), "step": h,
+        "scheme": s["scheme"], "wall_time_s": wall,
+        "time_per_step_s": wall / max(n, 1), "factorizations": res.factorizations,
+        "newton_iterations": res.newton_iterations, "interrupted": res.interrupted,
+        "t_end_s": float(res.time[-1]),
         "L_static_standby_H": L0, "tau_static_s": L0 / (coil["R_c"] + case["circuit"]["Z_x"]),
         "i_final_A": float(cols["i"][-1]), "psi_final_Wb": float(cols["psi"][-1]),
         "f_m_final_N": float(cols["f_m"][-1]), "armature_mass_kg": g.armature_mass,
@@ -141,8 +106,13 @@ def run(args) -> int:
         "note": "" if moving else "armature fixed (solver.motion = false): [load] not applied",
     }
     write_summary(out / "summary.json", summary)
+    if res.interrupted:
+        print(f"fem run: interrupted at t = {res.time[-1] * 1e3:.2f} ms after {n} steps; "
+              f"the files hold the steps computed", file=sys.stderr)
+        print(f"    results: {out / 'results.csv'}")
+        return 130
     print(f"fem run: {n} steps, {P.ndof + 1} unknowns, {wall:.2f} s "
-          f"({wall / n * 1e3:.2f} ms/step); energy mismatch {eb['rel_mismatch'] * 100:.3f} %")
+          f"({wall / max(n, 1) * 1e3:.2f} ms/step); energy mismatch {eb['rel_mismatch'] * 100:.3f} %")
     print(f"    results: {out / 'results.csv'}")
     return 0
 

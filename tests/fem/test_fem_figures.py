@@ -1,0 +1,97 @@
+"""The FEM figures (5.9-5.13, 6.3, 6.5) are written (fast variants) and show the
+thesis's findings with our numbers (docs/fem.md, "Figures")."""
+
+import csv
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+from cosim import figures
+from cosim.figure import write_figure
+from cosim.figures import _fem
+
+FEM_FIGS = ["5.9", "5.10", "5.11", "5.12", "5.13", "6.3", "6.5"]
+
+
+@lru_cache(maxsize=None)
+def fast(num):
+    return figures.get(num).compute(fast=True)
+
+
+@pytest.mark.parametrize("num", FEM_FIGS)
+def test_fem_figure_written(num, tmp_path):
+    data = fast(num)
+    csv_path, png_path = write_figure(data, tmp_path)
+    assert png_path.stat().st_size > 1000
+    with open(csv_path) as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0][:2] == ["series", data.x_name]
+    assert {r[0] for r in rows[1:]} == {c.series for c in data.curves}
+    assert len(rows) - 1 == sum(len(c.x) for c in data.curves)
+    assert all(np.isfinite(float(v)) for r in rows[1:] for v in r[1:] if v != "")
+
+
+def test_reproduce_cli_writes_fig_5_13(cli, tmp_path, monkeypatch):
+    # the CLI path of one FEM figure (fast: the real run is the same code on a finer mesh)
+    mod = figures.get("5.13")
+    monkeypatch.setattr(mod, "compute", lambda fast=False, _c=mod.compute: _c(fast=True))
+    code, out, err = cli("reproduce", "5.13", "--out", tmp_path)
+    assert code == 0, err
+    assert (tmp_path / "fig_5_13.csv").exists() and (tmp_path / "fig_5_13.png").exists()
+
+
+def test_dip_largest_for_laminated_smallest_for_solid():
+    f = _fem.findings(True)
+    dips = [f[a]["dip_V"] for a in ("laminated", "partial", "solid")]
+    # ordering of the thesis (Fig 5.13); margins well above the coarse-mesh error
+    # (the fast and full runs differ by < 0.2 % in the dip, 9.70 vs 9.71 V laminated)
+    assert dips[0] > dips[1] * 1.01 and dips[1] > dips[2] * 1.03
+    early = [f[a]["dip_5ms_V"] for a in ("laminated", "partial", "solid")]
+    assert early[0] > early[1] > early[2]          # smaller initial gradient when solid
+    assert 0.85 < dips[2] / dips[0] < 0.97         # measured 0.93 (thesis: about 0.5)
+
+
+def test_x_eddy_grows_as_lamination_is_removed():
+    f = _fem.findings(True)
+    # x_eddy < 0: the eddy currents hold the flux up, the coil "sees" a smaller opening
+    parts = [f[a]["x_eddy_eddy_part_m"] for a in ("laminated", "partial", "solid")]
+    assert parts[0] == 0.0 and parts[2] < parts[1] < -5e-6
+    mags = [abs(f[a]["x_eddy_at_dip_m"]) for a in ("laminated", "partial", "solid")]
+    assert mags[0] < mags[1] < mags[2]
+
+
+def test_solid_flux_lags_the_ideal_flux():
+    f = _fem.findings(True)
+    # half-way fall of phi_eddy after that of phi_fl: the laminated lag (leakage
+    # only) is the baseline; eddy currents add to it
+    assert f["solid"]["flux_lag_s"] > 0
+    assert f["solid"]["flux_lag_s"] > 1.5 * f["laminated"]["flux_lag_s"]
+    assert f["laminated"]["flux_lag_s"] < f["partial"]["flux_lag_s"] < f["solid"]["flux_lag_s"]
+    fr = _fem.separation("solid", True)
+    T = fr.table
+    moving = fr.time > _fem.t_load(True) + 2e-3
+    assert np.all(T["phi"][moving] > T["phi_fl"][moving])
+
+
+def test_moving_energy_balance_within_one_percent():
+    f = _fem.findings(True)
+    for a in ("laminated", "partial", "solid"):
+        assert abs(f[a]["energy_rel_mismatch"]) < 0.01
+
+
+def test_fig_6_3_eddy_currents_grow_at_the_surface():
+    n = fast("6.3").notes
+    J = [v for k, v in n.items() if k.endswith("J_eddy_max_A_m2")]
+    s = [v for k, v in n.items() if k.endswith("BX_surface_over_mid")]
+    assert J[0] == 0.0 and J[2] > J[1] > 0
+    assert s[-1] > 3 * s[0]
+
+
+def test_fig_6_5_fem_below_lumped_without_eddy():
+    n = fast("6.5").notes
+    fem = n["FEM (solid armature): dip_V"]
+    assert n["lumped, no eddy current: dip_V"] > 1.05 * fem
+    # the fitted eddy cells bring the lumped curve closer to the FEM
+    assert n["lumped, FEM-fitted eddy cells: rms_V_sens_minus_FEM_V"] < \
+        0.6 * n["lumped, no eddy current: rms_V_sens_minus_FEM_V"]
