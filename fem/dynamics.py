@@ -103,6 +103,15 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         return solvers[key]
 
     A_full = np.zeros(P.ndof)
+    # unknowns the eggshell force couples (the predictor passes need only these)
+    Qs = (abs(band.Q_fixed) + abs(band.Qyy)).tocoo()
+    shell = np.unique(pos[np.unique(np.r_[Qs.row, Qs.col])])
+    shell = shell[shell >= 0]
+    A_shell = np.zeros(P.ndof)
+
+    def force_at(vals, g):
+        A_shell[f[shell]] = vals
+        return band.force(A_shell, g)
 
     def full(u):
         A_full[f] = u[:nf]
@@ -155,15 +164,21 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                 S = solver(alpha, R_c + Rth(t))
                 Fx = F_ex(t)
                 f_use = fm
-                for _ in range(max(1, coupling_passes)):
+                y = S.prepare(b)                          # gap-independent, once per step
+                passes = max(1, coupling_passes)
+                for p in range(passes):
                     v_new = v + h * (Fx - f_use) / mass
                     x_new = x + 0.5 * h * (v + v_new)
                     if t <= hold_until:                   # held by a spacer
                         x_new, v_new = x, 0.0
                     elif x_new <= 0.0:                    # contact: held, or inelastic impact
                         x_new, v_new = 0.0, 0.0
-                    u_new = S.solve((x0 + x_new) / band.g_ref, b)
-                    fm_new = band.force(full(u_new), x0 + x_new)
+                    s_gap = (x0 + x_new) / band.g_ref
+                    if p < passes - 1:                    # predictor: the force only
+                        fm_new = force_at(S.solve_at(s_gap, b, y, shell), x0 + x_new)
+                    else:
+                        u_new = S.solve(s_gap, b, y)
+                        fm_new = band.force(full(u_new), x0 + x_new)
                     f_use = 0.5 * (fm + fm_new)
                 p_mech = -f_use * (x_new - x) / h
                 udot = alpha * u_new - hist

@@ -1,0 +1,140 @@
+"""Cost of a moving-armature step: Schur update on the gap band vs refactor every step.
+
+Run: ``PYTHONPATH=. python benchmarks/fem_moving_step.py [--refine 1]``. On the default
+mesh of the separation case (solid armature) it measures, in one run:
+
+* ``solve``: one solve with an existing sparse LU of the whole field-circuit system
+  (the cost of a fixed-armature step's linear algebra);
+* ``schur``: one solve at a new gap with :class:`fem.motion.BandSolver` (dense LU of the
+  Schur complement on the band + two sparse triangular solves);
+* ``refactor``: ``splu`` of the whole system at the new gap + its solve (the baseline);
+* ``fixed step``: a fixed-armature step of :func:`fem.transient.run_transient` (one
+  solve with the stored LU + force + post-processing);
+* ``step_schur`` / ``step_refactor``: a whole moving step of :func:`fem.dynamics.run_moving`
+  (two coupling passes: two new gaps, force and post-processing), with the Schur update
+  and with the solver replaced by refactor-every-solve;
+
+and prints the times and the ratios to ``solve``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+
+def _best(fn, repeat=5):
+    best = float("inf")
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+class Refactor:
+    """Drop-in for BandSolver that factorises the whole system for every gap."""
+
+    def __init__(self, S_fixed, S1, S2, band):
+        self.S0, self.S1, self.S2 = S_fixed.tocsc(), S1.tocsc(), S2.tocsc()
+        self._cache = (None, None)
+
+    def prepare(self, b):
+        return None
+
+    def solve(self, s, b, y=None):
+        from scipy.sparse.linalg import splu
+
+        if self._cache[0] != s:
+            self._cache = (s, splu((self.S0 + s * self.S1 + self.S2 / s).tocsc()))
+        return self._cache[1].solve(b)
+
+    def solve_at(self, s, b, y, idx):
+        return self.solve(s, b)[idx]
+
+
+def main(argv=None):
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import splu
+
+    from cosim.fem_case import build, drive, load_case
+    from cosim.figures import _fem
+    from cosim.loads import load_function
+    import fem.dynamics as dyn
+    from fem.motion import BandSolver, GapBand, single_thread_blas
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--refine", type=int, default=0)
+    a = ap.parse_args(argv)
+    case = load_case(_fem.CASE, ("materials.armature=solid", f"mesh.refine={a.refine}"))
+    fi, P = build(case)
+    band = GapBand(P)
+    f = P.free
+    nf = f.size
+    pos = -np.ones(P.ndof, dtype=int)
+    pos[f] = np.arange(nf)
+    bu = pos[band.band_nodes]
+    bu = bu[bu >= 0]
+    h, R = 2e-4, 554.5
+
+    def ext(K, r=0.0):
+        return sp.bmat([[K[f][:, f], None], [None, sp.csr_matrix([[r]])]], format="csr")
+
+    Mx = sp.bmat([[P.M[f][:, f], None], [sp.csr_matrix(P.k * P.c[f][None, :]), None]],
+                 format="csr")
+    Mx.resize((nf + 1, nf + 1))
+    coup = sp.lil_matrix((nf + 1, nf + 1))
+    coup[:nf, nf] = -P.c[f][:, None]
+    S0 = (1.5 / h * Mx + ext(band.K_fixed, R) + coup.tocsr()).tocsr()
+    K1, K2 = ext(band.Kxx), ext(band.Kyy)
+    b = np.random.default_rng(0).standard_normal(nf + 1)
+    s_vals = iter(np.linspace(1.01, 30.0, 10000))
+    with single_thread_blas():
+        S13 = (S0 + 1.3 * K1 + K2 / 1.3).tocsc()
+        lu = splu(S13)                                      # as fem.timestep (COLAMD)
+        t_colamd = _best(lambda: lu.solve(b), 20)
+        lu_m = splu(S13, permc_spec="MMD_AT_PLUS_A")        # as BandSolver's LU
+        t_mmd = _best(lambda: lu_m.solve(b), 20)
+        t_solve = min(t_colamd, t_mmd)                      # the faster: a strict baseline
+        bs = BandSolver(S0, K1, K2, bu)
+        t_schur = _best(lambda: bs.solve(next(s_vals), b), 20)
+        t_ref = _best(lambda: splu((S0 + (s := next(s_vals)) * K1 + K2 / s).tocsc()).solve(b), 5)
+        u1 = bs.solve(2.0, b)
+        u2 = splu((S0 + 2.0 * K1 + K2 / 2.0).tocsc()).solve(b)
+    err = float(np.max(abs(u1 - u2)) / np.max(abs(u2)))
+
+    V_th, R_th = drive(case)
+    F = lambda t: 100.0                                         # noqa: E731  (pull-off)
+    n = 60
+
+    def run(steps):
+        return dyn.run_moving(P, V_th, 54.5, R_th, F, 1.6, h, steps, initial="standby")
+
+    t_mov = (_best(lambda: run(n), 3) - _best(lambda: run(1), 3)) / (n - 1)
+    from fem.transient import run_transient
+
+    t_fix = (_best(lambda: run_transient(P, V_th, 54.5, R_th, h, n, initial="standby"), 3)
+             - _best(lambda: run_transient(P, V_th, 54.5, R_th, h, 1, initial="standby"), 3)) / (n - 1)
+    dyn.BandSolver = Refactor
+    try:
+        t_movr = (_best(lambda: run(n), 2) - _best(lambda: run(1), 2)) / (n - 1)
+    finally:
+        dyn.BandSolver = BandSolver
+    ms = lambda x: f"{x * 1e3:.3f} ms"                          # noqa: E731
+    print(f"mesh refine {a.refine}: {nf + 1} unknowns, {bu.size} band unknowns; "
+          f"Schur vs sparse solution agree to {err:.1e}")
+    print(f"  one solve, existing LU: COLAMD {ms(t_colamd)}, MMD(A'+A) {ms(t_mmd)}; "
+          f"baseline {ms(t_solve)}")
+    print(f"  one solve at a new gap, Schur  {ms(t_schur)}   = {t_schur / t_solve:.2f} x solve")
+    print(f"  one solve at a new gap, refactor {ms(t_ref)} = {t_ref / t_solve:.2f} x solve")
+    print(f"  fixed-armature step            {ms(t_fix)}   = {t_fix / t_solve:.2f} x solve")
+    print(f"  moving step, Schur             {ms(t_mov)}   = {t_mov / t_solve:.2f} x solve")
+    print(f"  moving step, refactor          {ms(t_movr)}   = {t_movr / t_solve:.2f} x solve")
+    print(f"  refactor / Schur: per solve {t_ref / t_schur:.1f}, per step {t_movr / t_mov:.1f}; "
+          f"moving / fixed step {t_mov / t_fix:.2f}")
+
+
+if __name__ == "__main__":
+    main()
