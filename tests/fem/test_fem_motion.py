@@ -47,6 +47,12 @@ def test_band_solver_equals_sparse_solve():
     for s in (0.5, 1.0, 3.0):
         ref = spsolve((S + s * d1 + d2 / s).tocsc(), rhs)
         assert np.allclose(bs.solve(s, rhs), ref, rtol=1e-10, atol=1e-12)
+        # the shared gap-independent part and the partial back-substitution of the
+        # predictor pass give the same numbers
+        y = bs.prepare(rhs)
+        assert np.allclose(bs.solve(s, rhs, y), ref, rtol=1e-10, atol=1e-12)
+        idx = np.array([0, 21, 25, 40, 59])          # inside and outside the band
+        assert np.allclose(bs.solve_at(s, rhs, y, idx), ref[idx], rtol=1e-10, atol=1e-12)
 
 
 def test_no_force_means_no_motion_and_the_fixed_solution():
