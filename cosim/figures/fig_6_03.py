@@ -6,9 +6,12 @@ density ``J_eddy = -sigma dA/dt`` (A/m^2) at 0, 12, 20 and 28 ms. Notes: per sna
 the opening, the coil flux per turn, the flux carried by the armature at that section
 and their ratio, ``|B_X|`` at the pole-side surface against the mid-thickness, and
 the largest eddy current density. Measured: as the armature leaves, the eddy currents
-grow at the surface (0 -> 0.19 MA/m^2 at 20 ms) and the surface ``B_X`` changes from
-1.5x to 5-8x the mid-thickness value (the flux is pushed into a skin), while the net
-flux across the section follows the coil flux (its share falls from 0.49 to 0.45). The flux-line pictures themselves are ``flux_lines.png`` /
+grow at the surface (0 -> 0.19 MA/m^2 at 20 ms, within about 3 mm of it) and their own
+field reverses ``B_X`` just inside the surface (+0.05 T at stand-by, -0.17 T at 20 ms,
+-0.27 T at 28 ms, while mid-thickness stays near +0.03 T): a flux closing around the
+eddy-current sheet inside the armature, the "induced magnetic field ... especially on
+the surface" of the thesis. The net flux across the section follows the coil flux (its
+share falls from 0.49 to 0.45). The flux-line pictures themselves are ``flux_lines.png`` /
 ``fields.xdmf`` of ``selfsense fem run data/fem/cases/separation.toml``."""
 
 import numpy as np
@@ -51,6 +54,7 @@ def profiles(fr, times=TIMES):
         out.append((f"t = {ts * 1e3:.0f} ms, x = {x * 1e3:.2f} mm", depth, BX, J,
                     {"t_s": ts, "x_m": x, "phi_coil_Wb": phi_coil, "phi_armature_Wb": phi_arm,
                      "armature_over_coil": phi_arm / phi_coil if phi_coil else float("nan"),
+                     "BX_surface_T": float(BX[0]), "BX_mid_T": float(BX[mid]),
                      "BX_surface_over_mid": abs(BX[0]) / abs(BX[mid]) if BX[mid] else float("nan"),
                      "J_eddy_max_A_m2": float(np.max(abs(J)))}))
     return out

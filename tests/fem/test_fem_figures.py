@@ -86,6 +86,12 @@ def test_fig_6_3_eddy_currents_grow_at_the_surface():
     s = [v for k, v in n.items() if k.endswith("BX_surface_over_mid")]
     assert J[0] == 0.0 and J[2] > J[1] > 0
     assert s[-1] > 3 * s[0]
+    # the eddy currents' own field reverses B_X just inside the pole-side surface, the
+    # mid-thickness (8 mm deep, diffusion time ~2.5 s) is untouched within 1 %
+    BX = [v for k, v in n.items() if k.endswith("BX_surface_T")]
+    mid = [v for k, v in n.items() if k.endswith("BX_mid_T")]
+    assert BX[0] > 0 > BX[-1] and abs(BX[-1]) > 2 * BX[0]
+    assert np.allclose(mid, mid[0], rtol=1e-2)
 
 
 def test_fig_6_5_fem_below_lumped_without_eddy():
