@@ -61,7 +61,6 @@ def main(argv=None):
 
     from cosim.fem_case import build, drive, load_case
     from cosim.figures import _fem
-    from cosim.loads import load_function
     import fem.dynamics as dyn
     from fem.motion import BandSolver, GapBand, single_thread_blas
 

@@ -8,7 +8,9 @@ through ``R_on`` (direct high-voltage activation).
 (``time, i, V_sens, psi, phi, x, v, f_m, P_eddy, W_mag, P_ohm`` and the thesis's eddy
 variables ``phi_fl, i_eddy_aux, x_eddy, x_eddy_aux``, eqs 5.36-5.45), ``summary.json``
 (energy balance, DOFs, timings), ``fields.xdmf`` (A_z, B, J_eddy, region; ParaView),
-``mesh.vtu``, ``flux_lines.png`` (like Fig. 6.3) and ``transient.png``.
+``mesh.vtu``, ``flux_lines.png`` (like Fig. 6.3) and ``transient.png``. A progress bar
+is drawn on a terminal; Ctrl-C writes all files for the steps done (``summary.json``:
+``"interrupted": true``) and exits with 130.
 ``fem static`` writes ``static.csv`` (L(x, i), F(x, i), eggshell and virtual work,
 the lumped model beside), ``summary.json`` and ``static.png``.
 """
