@@ -101,3 +101,17 @@ def test_fig_6_5_fem_below_lumped_without_eddy():
     # the fitted eddy cells bring the lumped curve closer to the FEM
     assert n["lumped, FEM-fitted eddy cells: rms_V_sens_minus_FEM_V"] < \
         0.6 * n["lumped, no eddy current: rms_V_sens_minus_FEM_V"]
+
+
+@pytest.mark.slow
+def test_fast_variant_gives_the_full_findings():
+    """The fast figures are the full ones on a coarser mesh and step: the findings agree
+    (measured: dips within 0.3 %, flux lags within 0.6 ms, x_eddy within 9 um)."""
+    fa, fu = _fem.findings(True), _fem.findings(False)
+    for a in ("laminated", "partial", "solid"):
+        assert fa[a]["dip_V"] == pytest.approx(fu[a]["dip_V"], rel=0.01)
+        assert fa[a]["flux_lag_s"] == pytest.approx(fu[a]["flux_lag_s"], abs=1e-3)
+        assert fa[a]["x_eddy_at_dip_m"] == pytest.approx(fu[a]["x_eddy_at_dip_m"], abs=2e-5)
+    r = [f["solid"]["dip_V"] / f["laminated"]["dip_V"] for f in (fa, fu)]
+    assert r[0] == pytest.approx(r[1], abs=0.01)
+    assert abs(fu["solid"]["energy_rel_mismatch"]) < 1e-3      # full: 1.1e-4
