@@ -3,7 +3,7 @@ pull-back (``data/scenarios/ul1034_35in.toml``, ``ul1034_39in.toml``: i_sb = 50 
 threshold check 120 mV, 95 V). The thesis measured about 20 ms (35 in) and 25 ms (39 in)
 for the current to reach i_n = 220 mA; the notes give ours. Lumped model: the opening
 gap lowers the inductance, so the lumped current rises faster than measured
-(docs/thesis-notes-cosim.md)."""
+(docs/thesis-notes.md, C1)."""
 
 from __future__ import annotations
 

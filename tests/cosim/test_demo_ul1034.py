@@ -35,7 +35,7 @@ def test_ul1034_ramp_to_nominal_current(name, thesis_key, fmu_dir):
     thesis = values("settings_text")[thesis_key]
     # measured: 5.6 ms (35 in) and 5.2 ms (39 in) against the thesis's 20 and 25 ms: the
     # lumped current rises faster because the opening gap lowers the inductance
-    # (docs/thesis-notes-cosim.md); the order of magnitude (a few to tens of ms) agrees
+    # (docs/thesis-notes.md, C1); the order of magnitude (a few to tens of ms) agrees
     assert 0.1 * thesis < t_ramp < thesis
     if name == "ul1034_35in":
         assert r.summary["held"] and r.summary["x_max"] < 2e-3
