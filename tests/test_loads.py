@@ -43,3 +43,16 @@ def test_load_functions():
 def test_bad_pullback():
     with pytest.raises(ValueError, match="pullback"):
         loads.ram_speed(2.0, 1.8)
+
+
+def test_fig_6_11_peak_rises_and_pulse_shortens_with_energy(tmp_path):
+    from cosim import figures
+    from cosim.figure import write_figure
+
+    d = figures.get("6.11").compute(fast=True)
+    write_figure(d, tmp_path)
+    rows = [d.notes[k] for k in d.notes]
+    energies, peaks, durations = zip(*rows)
+    assert list(energies) == sorted(energies)
+    assert list(peaks) == sorted(peaks) and list(durations) == sorted(durations, reverse=True)
+    assert peaks[2] == pytest.approx(1400.0, rel=1e-3)          # 35 in: the thesis's peak
