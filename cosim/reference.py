@@ -250,7 +250,7 @@ def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
         t_out = np.append(t_out, T)
     rows = {k: np.full(t_out.size, np.nan) for k in
             ("i", "V_sens", "x", "v", "f_m", "phi", "psi", "x_eddy", "F_ex", "v_C",
-             "P_supply", "W_mag", "E_supply", "E_ohm", "E_eddy", "W_mech", "mode", "alarm", "g")}
+             "P_supply", "W_mag", "E_supply", "mode", "alarm", "g")}
     y = m.initial_state()
     i_sb = circ["V_sup"] / (m.coil.R_c + circ["Z_x"])
     phi_scale = max(abs(y[0]), m.coil.flux_for_current(circ["V_sup"] / m.coil.R_c, 0.0) * 1e-2)
@@ -277,9 +277,7 @@ def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
             a = m.algebraic(tt, yy)
             for kk, vv in a.items():
                 rows[kk][out_j] = vv
-            q = m.iq
-            rows["E_supply"][out_j], rows["E_ohm"][out_j] = yy[q], yy[q + 1]
-            rows["E_eddy"][out_j], rows["W_mech"][out_j] = yy[q + 2], yy[q + 3]
+            rows["E_supply"][out_j] = yy[m.iq]
             rows["mode"][out_j] = m.mode
             rows["alarm"][out_j] = float(m.det.alarm)
             rows["g"][out_j] = m.det.g
@@ -384,8 +382,9 @@ def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
         "W_mag_change": float(rows["W_mag"][-1]) - W0,
         "seed": run["seed"],
     }
-    cap = 0.5 * circ["C"] * (y[m.ic] ** 2 - (circ["V_C0"] ** 2 if summary["t_activate"] is not None else 0.0)) \
-        if circ["activation"] == "capacitor" else 0.0
+    cap = 0.0            # energy stored in the activation capacitor since it was connected
+    if circ["activation"] == "capacitor" and summary["t_activate"] is not None:
+        cap = 0.5 * circ["C"] * (y[m.ic] ** 2 - circ["V_C0"] ** 2)
     summary["E_capacitor_change"] = cap
     stored = summary["W_mag_change"] + cap
     if circ["activation"] == "inductor" and summary["t_activate"] is not None:
