@@ -29,20 +29,16 @@ __all__ = ["register", "run", "static"]
 def register(sub) -> None:
     p = sub.add_parser("fem", help="2-D FEM of the E-core lock (scikit-fem)", description=__doc__)
     fsub = p.add_subparsers(dest="fem_command", metavar="{run,static}")
-    r = fsub.add_parser("run", help="transient (armature fixed, or moving with solver.motion)",
-                        description="Coupled field-circuit(-armature) transient.")
-    r.add_argument("case", help="FEM case TOML (e.g. data/fem/cases/default.toml)")
-    r.add_argument("--out", default="build/fem/run", help="output folder (default build/fem/run)")
-    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a case key, e.g. --set materials.armature=laminated")
-    r.set_defaults(func=run)
-    s = fsub.add_parser("static", help="tables of L(x, i) and F(x, i)",
-                        description="Magnetostatic tables of inductance and force.")
-    s.add_argument("case", help="FEM case TOML")
-    s.add_argument("--out", default="build/fem/static", help="output folder")
-    s.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a case key")
-    s.set_defaults(func=static)
+    for name, func, help_, desc in (
+            ("run", run, "transient (armature fixed, or moving with solver.motion)",
+             "Coupled field-circuit(-armature) transient."),
+            ("static", static, "tables of L(x, i) and F(x, i)", "Magnetostatic tables of inductance and force.")):
+        c = fsub.add_parser(name, help=help_, description=desc)
+        c.add_argument("case", help="FEM case TOML (e.g. data/fem/cases/default.toml)")
+        c.add_argument("--out", default=f"build/fem/{name}", help=f"output folder (default build/fem/{name})")
+        c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a case key, e.g. --set materials.armature=laminated")
+        c.set_defaults(func=func)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
 
