@@ -35,7 +35,8 @@ def _best(fn, repeat=5):
 
 
 class Refactor:
-    """Drop-in for BandSolver that factorises the whole system for every gap."""
+    """Drop-in for BandSolver that factorises the whole system for every gap: its "band
+    solution" is the whole solution."""
 
     def __init__(self, S_fixed, S1, S2, band):
         self.S0, self.S1, self.S2 = S_fixed.tocsc(), S1.tocsc(), S2.tocsc()
@@ -44,15 +45,24 @@ class Refactor:
     def prepare(self, b):
         return None
 
-    def solve(self, s, b, y=None):
+    def band_solution(self, s, b, y):
         from scipy.sparse.linalg import splu
 
         if self._cache[0] != s:
             self._cache = (s, splu((self.S0 + s * self.S1 + self.S2 / s).tocsc()))
         return self._cache[1].solve(b)
 
+    def recover(self, y, u, idx=None):
+        return u if idx is None else u[idx]
+
+    def functional(self, w, y, u):
+        return float(w @ u)
+
+    def solve(self, s, b, y=None):
+        return self.band_solution(s, b, y)
+
     def solve_at(self, s, b, y, idx):
-        return self.solve(s, b)[idx]
+        return self.band_solution(s, b, y)[idx]
 
 
 def main(argv=None):
@@ -111,14 +121,16 @@ def main(argv=None):
     def run(steps):
         return dyn.run_moving(P, V_th, 54.5, R_th, F, 1.6, h, steps, initial="standby")
 
-    t_mov = (_best(lambda: run(n), 3) - _best(lambda: run(1), 3)) / (n - 1)
+    # steady step: (n steps - 2 steps) / (n - 2), so that the one-off work (static start,
+    # the factorisations of the Euler start step and of BDF2) is not counted
+    t_mov = (_best(lambda: run(n), 3) - _best(lambda: run(2), 3)) / (n - 2)
     from fem.transient import run_transient
 
     t_fix = (_best(lambda: run_transient(P, V_th, 54.5, R_th, h, n, initial="standby"), 3)
-             - _best(lambda: run_transient(P, V_th, 54.5, R_th, h, 1, initial="standby"), 3)) / (n - 1)
+             - _best(lambda: run_transient(P, V_th, 54.5, R_th, h, 2, initial="standby"), 3)) / (n - 2)
     dyn.BandSolver = Refactor
     try:
-        t_movr = (_best(lambda: run(n), 2) - _best(lambda: run(1), 2)) / (n - 1)
+        t_movr = (_best(lambda: run(n), 2) - _best(lambda: run(2), 2)) / (n - 2)
     finally:
         dyn.BandSolver = BandSolver
     ms = lambda x: f"{x * 1e3:.3f} ms"                          # noqa: E731

@@ -107,11 +107,25 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     Qs = (abs(band.Q_fixed) + abs(band.Qyy)).tocoo()
     shell = np.unique(pos[np.unique(np.r_[Qs.row, Qs.col])])
     shell = shell[shell >= 0]
-    A_shell = np.zeros(P.ndof)
+    fs = f[shell]
+    Qf_s = band.Q_fixed[fs][:, fs].tocsr()          # f_m = a.Qf_s a + (g_ref/g)^2 a.Qyy_s a
+    Qyy_s = band.Qyy[fs][:, fs].tocsr()
 
-    def force_at(vals, g):
-        A_shell[f[shell]] = vals
-        return band.force(A_shell, g)
+    def force_at(a, g):
+        return float(a @ (Qf_s @ a) + (band.g_ref / g) ** 2 * (a @ (Qyy_s @ a)))
+
+    # Per step only the unknowns the next step and the outputs need are recovered from
+    # the band solution: the conductors (history, P_eddy, W_mag), the shell (force) and
+    # the current; psi = k c.A as a functional of the solution (the circuit row of the
+    # history is k c.(w1 A_n + w2 A_n-1) = w1 psi_n + w2 psi_n-1); the whole field only
+    # near snapshots.
+    Mfull = ext(P.M)
+    keep = np.unique(np.r_[Mfull.tocoo().col, shell, nf])
+    Mb = Mfull[:, keep].tocsr()                      # field rows of Mx (circuit row: psi)
+    M_k = Mfull[keep][:, keep].tocsr()
+    cw = np.zeros(nf + 1)
+    cw[:nf] = c_f
+    shell_k = np.searchsorted(keep, shell)
 
     def full(u):
         A_full[f] = u[:nf]
@@ -134,38 +148,51 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     A = full(u)
     fm = band.force(A, x0 + x)
 
-    def record(n, t, u, udot, x, v, fm, p_mech):
-        A, Ad = full(u), full(udot)
-        time[n] = t
-        psi = P.psi(A)
+    def snap_step(n):
+        return n == 0 or n == n_steps or bool(snapshot_every and n % snapshot_every == 0)
+
+    def need_full(n):            # a snapshot at n, n+1 or n+2 needs u_n (BDF2 history)
+        return any(snap_step(m) for m in (n, n + 1, n + 2) if m <= n_steps)
+
+    def record(n, t, uk, udk, psi, x, v, fm, p_mech, Fx, Rt, W=None):
+        """Output row n from the kept unknowns (W_mag from the field equation:
+        k A.K(g)A = i psi - k A.M dA/dt, exact for the solved step)."""
+        i = uk[-1]
+        MAd = M_k @ udk
         c = cols
-        c["i"][n], c["V_sens"][n], c["psi"][n], c["phi"][n] = u[-1], V_th(t) - Rth(t) * u[-1], \
-            psi, psi / P.N
-        c["f_m"][n], c["P_eddy"][n] = fm, P.eddy_power(Ad)
-        c["W_mag"][n], c["P_ohm"][n] = band.energy(A, x0 + x), R_c * u[-1] ** 2
-        c["x"][n], c["v"][n], c["F_ex"][n], c["P_mech"][n] = x, v, F_ex(t), p_mech
-        if n == 0 or n == n_steps or (snapshot_every and n % snapshot_every == 0):
-            snaps[n] = (t, A, Ad, x)
+        time[n] = t
+        c["i"][n], c["V_sens"][n], c["psi"][n], c["phi"][n] = i, V_th(t) - Rt * i, psi, psi / P.N
+        c["f_m"][n], c["P_eddy"][n] = fm, P.k * float(udk @ MAd)
+        c["W_mag"][n] = 0.5 * (i * psi - P.k * float(uk @ MAd)) if W is None else W
+        c["P_ohm"][n] = R_c * i * i
+        c["x"][n], c["v"][n], c["F_ex"][n], c["P_mech"][n] = x, v, Fx, p_mech
 
     done = 0
     try:
         with single_thread_blas():
-            record(0, 0.0, u, np.zeros_like(u), x, v, fm, 0.0)
-            u_prev = None
+            uk = u[keep]
+            psi = P.psi(A)
+            record(0, 0.0, uk, np.zeros(keep.size), psi, x, v, fm, 0.0, F_ex(0.0), Rth(0.0),
+                   W=band.energy(A, x0 + x))
+            snaps[0] = (0.0, A, np.zeros(P.ndof), x)
+            uf, uf_prev = u, None            # full solutions of the last two steps (or None)
+            uk_prev, psi_prev = None, None
             for n in range(n_steps):
                 t = (n + 1) * h
                 if scheme == "euler" or n == 0:
                     alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
                 else:
                     alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
-                hist = w1 * u + (w2 * u_prev if w2 else 0.0)
-                b = Mx @ hist
-                b[-1] += V_th(t)
-                S = solver(alpha, R_c + Rth(t))
+                hist = w1 * uk + (w2 * uk_prev if w2 else 0.0)
+                b = Mb @ hist
+                b[-1] = (w1 * psi + (w2 * psi_prev if w2 else 0.0)) + V_th(t)
+                Rt = Rth(t)
+                S = solver(alpha, R_c + Rt)
                 Fx = F_ex(t)
                 f_use = fm
                 y = S.prepare(b)                          # gap-independent, once per step
                 passes = max(1, coupling_passes)
+                full_now = need_full(n + 1)
                 for p in range(passes):
                     v_new = v + h * (Fx - f_use) / mass
                     x_new = x + 0.5 * h * (v + v_new)
@@ -177,14 +204,26 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                     if p < passes - 1:                    # predictor: the force only
                         fm_new = force_at(S.solve_at(s_gap, b, y, shell), x0 + x_new)
                     else:
-                        u_new = S.solve(s_gap, b, y)
-                        fm_new = band.force(full(u_new), x0 + x_new)
+                        uB = S.band_solution(s_gap, b, y)
+                        if full_now:
+                            uf_new = S.recover(y, uB)
+                            uk_new = uf_new[keep]
+                        else:
+                            uf_new = None
+                            uk_new = S.recover(y, uB, keep)
+                        psi_new = P.k * S.functional(cw, y, uB)
+                        fm_new = force_at(uk_new[shell_k], x0 + x_new)
                     f_use = 0.5 * (fm + fm_new)
                 p_mech = -f_use * (x_new - x) / h
-                udot = alpha * u_new - hist
-                u_prev, u = u, u_new
+                udk = alpha * uk_new - hist
+                if snap_step(n + 1):
+                    hist_f = w1 * uf + (w2 * uf_prev if w2 else 0.0)
+                    snaps[n + 1] = (t, full(uf_new), full(alpha * uf_new - hist_f), x_new)
+                uk_prev, uk = uk, uk_new
+                psi_prev, psi = psi, psi_new
+                uf_prev, uf = uf, uf_new
                 x, v, fm = x_new, v_new, fm_new
-                record(n + 1, t, u, udot, x, v, fm, p_mech)
+                record(n + 1, t, uk, udk, psi, x, v, fm, p_mech, Fx, Rt)
                 done = n + 1
                 if progress is not None:
                     progress(done / n_steps)

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dpotrs as _potrs
 
 from .assembly import Problem
 from .materials import MU0
@@ -131,13 +132,34 @@ class BandSolver:
     """Solve ``(S_fixed + s S1 + S2 / s) u = b`` for many ``s`` with one sparse LU.
 
     ``S1``, ``S2`` must be nonzero only in the rows and columns ``band`` (indices into
-    ``u``). The Schur complement on ``band`` is formed densely per ``s``.
+    ``u``). The Schur complement ``C(s) = C0 + s S1_BB + S2_BB / s`` on ``band`` is dense;
+    per new ``s`` it is either factorised (Cholesky when ``C0``, ``S1``, ``S2`` are
+    symmetric, as for the lock: the circuit row is a scaled copy of its column, LU
+    otherwise), or, when ``s`` is close to the ``s_ref`` of the stored factorisation,
+    solved by the Neumann series ``z = sum_k (-C(s_ref)^-1 dC)^k C(s_ref)^-1 r`` with the
+    sparse ``dC = (s - s_ref) S1_BB + (1/s - 1/s_ref) S2_BB``. For positive semidefinite
+    ``C0, S1, S2`` its ratio is at most ``eps = max(|s/s_ref - 1|, |s_ref/s - 1|)``; it is
+    used when ``eps^kmax`` reaches the tolerance within ``kmax`` terms (each costs one
+    dense triangular solve pair, ``kmax`` about a factorisation's cost), and it is
+    iterated until the last term is below ``tol`` of the sum (else: factorise).
+
+    Parameters
+    ----------
+    S_fixed, S1, S2 : sparse matrices (n, n)
+    band : ndarray of int
+    tol : float
+        Relative size (max norm) of the last Neumann term at which the series stops (-).
+    kmax : int, optional
+        Most Neumann terms before a factorisation is cheaper (default ``max(2, |B| // 40)``,
+        from the measured cost ratio of a Cholesky factorisation to a solve).
     """
 
     S_fixed: object
     S1: object
     S2: object
     band: np.ndarray
+    tol: float = 1e-14
+    kmax: int | None = None
 
     def __post_init__(self):
         from scipy.sparse.linalg import splu
@@ -153,45 +175,121 @@ class BandSolver:
         self._X = _flush(self._lu.solve(S_OB))                   # S_OO^-1 S_OB
         self._C0 = _flush(S[B][:, B].toarray() - S[B][:, O] @ self._X)   # fixed Schur part
         self._S_BO = S[B][:, O].tocsr()
-        self._S1 = self.S1.tocsr()[B][:, B].toarray()
-        self._S2 = self.S2.tocsr()[B][:, B].toarray()
-        self._cache = (None, None)
+        S1B = self.S1.tocsr()[B][:, B]
+        S2B = self.S2.tocsr()[B][:, B]
+        self._S1B, self._S2B = S1B.tocsr(), S2B.tocsr()
+        pat = (abs(S1B) + abs(S2B)).tocoo()
+        nb = B.size
+        self._flat = pat.row * nb + pat.col                     # band-block entries
+        self._v1 = np.asarray(S1B[pat.row, pat.col]).ravel()
+        self._v2 = np.asarray(S2B[pat.row, pat.col]).ravel()
+
+        def sym(a):
+            a = a.toarray() if hasattr(a, "toarray") else a
+            m = np.abs(a).max()
+            return m == 0 or np.abs(a - a.T).max() <= 1e-12 * m
+
+        self.symmetric = bool(sym(self._C0) and sym(S1B) and sym(S2B))
+        if self.kmax is None:
+            self.kmax = max(2, nb // 40)
+        self._rows = {}
+        self._cache = (None, None, None)
+        self.factorizations = 0       # dense factorisations of the Schur complement
+        self.neumann_terms = 0        # Neumann terms (dense solves) instead of those
 
     def prepare(self, b: np.ndarray) -> np.ndarray:
         """The gap-independent part ``S_OO^-1 b_O`` of a solve (one sparse LU solve):
         pass it to :meth:`solve` for every gap tried with the same right-hand side."""
         return self._lu.solve(b[self._O])
 
-    def _band(self, s: float, b: np.ndarray, y: np.ndarray) -> np.ndarray:
+    def _factor(self, s: float):
         import scipy.linalg as sl
 
+        C = self._C0.copy()
+        C.flat[self._flat] += s * self._v1 + self._v2 / s
+        fac = None
+        if self.symmetric:
+            try:
+                fac = ("chol", sl.cho_factor(C, lower=True, check_finite=False))
+            except np.linalg.LinAlgError:   # symmetric but indefinite: LU
+                fac = None
+        if fac is None:
+            fac = ("lu", sl.lu_factor(C, check_finite=False))
+        self._cache = (s, fac[0], fac[1])
+        self.factorizations += 1
+
+    def _csolve(self, r: np.ndarray) -> np.ndarray:
+        import scipy.linalg as sl
+
+        _, kind, fac = self._cache
+        if kind == "chol":
+            return _potrs(fac[0], r, lower=1)[0]    # cho_solve without its checks
+        return sl.lu_solve(fac, r, check_finite=False)
+
+    def band_solution(self, s: float, b: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The band unknowns ``u_B`` at the gap ratio ``s`` (``y`` from :meth:`prepare`)."""
+        r = b[self._B] - self._S_BO @ y
+        s_ref = self._cache[0]
+        if s_ref is not None and s != s_ref:
+            eps = max(abs(s / s_ref - 1.0), abs(s_ref / s - 1.0))
+            if eps < 0.5 and np.log(self.tol) / np.log(eps) <= self.kmax:
+                d1, d2 = s - s_ref, 1.0 / s - 1.0 / s_ref
+                z = d = self._csolve(r)
+                size = np.abs(d).max()
+                for _ in range(self.kmax + 2):
+                    d = -self._csolve(d1 * (self._S1B @ d) + d2 * (self._S2B @ d))
+                    z = z + d
+                    self.neumann_terms += 1
+                    new = np.abs(d).max()
+                    q = new / size if size else 0.0       # measured ratio of the series
+                    size = new
+                    # the rest of the series, q/(1-q) of the last term, below tol of z
+                    if q < 0.5 and new * q / (1.0 - q) <= self.tol * np.abs(z).max():
+                        return z
+                # not converged (matrices not semidefinite): factorise below
         if self._cache[0] != s:
-            C = self._C0 + s * self._S1 + self._S2 / s
-            self._cache = (s, sl.lu_factor(C, check_finite=False))
-        return sl.lu_solve(self._cache[1], b[self._B] - self._S_BO @ y, check_finite=False)
+            self._factor(s)
+        return self._csolve(r)
 
-    def solve(self, s: float, b: np.ndarray, y: np.ndarray | None = None) -> np.ndarray:
-        """``u`` at the gap ratio ``s``; ``y`` from :meth:`prepare` (computed if absent)."""
-        y = self.prepare(b) if y is None else y
-        uB = self._band(s, b, y)
-        u = np.empty_like(b)
-        u[self._B] = uB
-        u[self._O] = y - self._X @ uB
-        return u
-
-    def solve_at(self, s: float, b: np.ndarray, y: np.ndarray, idx: np.ndarray) -> np.ndarray:
-        """Only the entries ``idx`` of the solution (cheap: the dense back-substitution
-        runs over those rows only), e.g. the unknowns the force needs."""
-        uB = self._band(s, b, y)
-        if not hasattr(self, "_rows") or self._rows[0] is not idx:
-            where = -np.ones(b.size, dtype=int)
+    def recover(self, y: np.ndarray, uB: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
+        """The solution (or its entries ``idx``, reusing the rows of ``S_OO^-1 S_OB`` stored
+        per ``idx`` object) from ``y`` and the band unknowns ``uB``."""
+        if idx is None:
+            u = np.empty(y.size + uB.size)
+            u[self._B] = uB
+            u[self._O] = y - self._X @ uB
+            return u
+        rows = self._rows.get(id(idx))
+        if rows is None or rows[0] is not idx:
+            where = -np.ones(self._O.size + self._B.size, dtype=int)
             where[self._O] = np.arange(self._O.size)
             iO = where[idx]
             inB = np.isin(idx, self._B)
             posB = np.searchsorted(self._B, idx[inB])
-            self._rows = (idx, iO, inB, posB, self._X[iO[~inB]])
-        _, iO, inB, posB, Xr = self._rows
+            rows = self._rows[id(idx)] = (idx, iO[~inB], inB, posB,
+                                          np.ascontiguousarray(self._X[iO[~inB]]))
+        _, iOo, inB, posB, Xr = rows
         out = np.empty(idx.size)
         out[inB] = uB[posB]
-        out[~inB] = y[iO[~inB]] - Xr @ uB
+        out[~inB] = y[iOo] - Xr @ uB
         return out
+
+    def functional(self, w: np.ndarray, y: np.ndarray, uB: np.ndarray) -> float:
+        """``w . u`` from ``y`` and ``uB`` without recovering ``u`` (``X^T w`` stored per
+        ``w`` object)."""
+        key = ("w", id(w))
+        got = self._rows.get(key)
+        if got is None or got[0] is not w:
+            wO = w[self._O]
+            got = self._rows[key] = (w, wO, w[self._B] - self._X.T @ wO)
+        return float(got[1] @ y + got[2] @ uB)
+
+    def solve(self, s: float, b: np.ndarray, y: np.ndarray | None = None) -> np.ndarray:
+        """``u`` at the gap ratio ``s``; ``y`` from :meth:`prepare` (computed if absent)."""
+        y = self.prepare(b) if y is None else y
+        return self.recover(y, self.band_solution(s, b, y))
+
+    def solve_at(self, s: float, b: np.ndarray, y: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """Only the entries ``idx`` of the solution (cheap: the dense back-substitution
+        runs over those rows only), e.g. the unknowns the force needs."""
+        return self.recover(y, self.band_solution(s, b, y), idx)
