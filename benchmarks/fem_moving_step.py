@@ -58,6 +58,9 @@ class Refactor:
     def functional(self, w, y, u):
         return float(w @ u)
 
+    def quadratic(self, Q):
+        return lambda y, u: float(u @ (Q @ u))
+
     def solve(self, s, b, y=None):
         return self.band_solution(s, b, y)
 

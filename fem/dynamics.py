@@ -103,29 +103,24 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         return solvers[key]
 
     A_full = np.zeros(P.ndof)
-    # unknowns the eggshell force couples (the predictor passes need only these)
-    Qs = (abs(band.Q_fixed) + abs(band.Qyy)).tocoo()
-    shell = np.unique(pos[np.unique(np.r_[Qs.row, Qs.col])])
-    shell = shell[shell >= 0]
-    fs = f[shell]
-    Qf_s = band.Q_fixed[fs][:, fs].tocsr()          # f_m = a.Qf_s a + (g_ref/g)^2 a.Qyy_s a
-    Qyy_s = band.Qyy[fs][:, fs].tocsr()
+    # the eggshell force f_m = A.Q_fixed A + (g_ref/g)^2 A.Qyy A as quadratic forms of the
+    # band solution (BandSolver.quadratic): no recovery of the field for the force
+    Qf_u, Qy_u = ext(band.Q_fixed), ext(band.Qyy)
 
-    def force_at(a, g):
-        return float(a @ (Qf_s @ a) + (band.g_ref / g) ** 2 * (a @ (Qyy_s @ a)))
+    def force(S, y, uB, g):
+        return S.quadratic(Qf_u)(y, uB) + (band.g_ref / g) ** 2 * S.quadratic(Qy_u)(y, uB)
 
     # Per step only the unknowns the next step and the outputs need are recovered from
-    # the band solution: the conductors (history, P_eddy, W_mag), the shell (force) and
-    # the current; psi = k c.A as a functional of the solution (the circuit row of the
-    # history is k c.(w1 A_n + w2 A_n-1) = w1 psi_n + w2 psi_n-1); the whole field only
-    # near snapshots.
+    # the band solution: the conductors (history, P_eddy, W_mag) and the current;
+    # psi = k c.A as a functional of the solution (the circuit row of the history is
+    # k c.(w1 A_n + w2 A_n-1) = w1 psi_n + w2 psi_n-1); the whole field only near
+    # snapshots.
     Mfull = ext(P.M)
-    keep = np.unique(np.r_[Mfull.tocoo().col, shell, nf])
+    keep = np.unique(np.r_[Mfull.tocoo().col, nf])
     Mb = Mfull[:, keep].tocsr()                      # field rows of Mx (circuit row: psi)
     M_k = Mfull[keep][:, keep].tocsr()
     cw = np.zeros(nf + 1)
     cw[:nf] = c_f
-    shell_k = np.searchsorted(keep, shell)
 
     def full(u):
         A_full[f] = u[:nf]
@@ -201,10 +196,9 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                     elif x_new <= 0.0:                    # contact: held, or inelastic impact
                         x_new, v_new = 0.0, 0.0
                     s_gap = (x0 + x_new) / band.g_ref
-                    if p < passes - 1:                    # predictor: the force only
-                        fm_new = force_at(S.solve_at(s_gap, b, y, shell), x0 + x_new)
-                    else:
-                        uB = S.band_solution(s_gap, b, y)
+                    uB = S.band_solution(s_gap, b, y)
+                    fm_new = force(S, y, uB, x0 + x_new)
+                    if p == passes - 1:                   # predictor passes: the force only
                         if full_now:
                             uf_new = S.recover(y, uB)
                             uk_new = uf_new[keep]
@@ -212,7 +206,6 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                             uf_new = None
                             uk_new = S.recover(y, uB, keep)
                         psi_new = P.k * S.functional(cw, y, uB)
-                        fm_new = force_at(uk_new[shell_k], x0 + x_new)
                     f_use = 0.5 * (fm + fm_new)
                 p_mech = -f_use * (x_new - x) / h
                 udk = alpha * uk_new - hist

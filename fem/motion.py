@@ -27,7 +27,7 @@ from .assembly import Problem
 from .materials import MU0
 from .statics import shell_function
 
-__all__ = ["GapBand", "BandSolver", "moved_points", "single_thread_blas"]
+__all__ = ["GapBand", "BandSolver", "BandQuadratic", "moved_points", "single_thread_blas"]
 
 
 def single_thread_blas():
@@ -293,3 +293,48 @@ class BandSolver:
         """Only the entries ``idx`` of the solution (cheap: the dense back-substitution
         runs over those rows only), e.g. the unknowns the force needs."""
         return self.recover(y, self.band_solution(s, b, y), idx)
+
+    def quadratic(self, Q) -> "BandQuadratic":
+        """The quadratic form ``u . Q u`` (sparse ``Q``, n x n) of the solution as a
+        function of ``y`` and ``uB`` (see :class:`BandQuadratic`), stored per ``Q`` object."""
+        key = ("q", id(Q))
+        got = self._rows.get(key)
+        if got is None or got[0] is not Q:
+            got = self._rows[key] = (Q, BandQuadratic(self, Q))
+        return got[1]
+
+
+class BandQuadratic:
+    """``u . Q u`` for ``u_O = y - X uB``, ``u_B = uB`` of a :class:`BandSolver`:
+    ``c0(y) + 2 g(y) . uB + uB . H uB`` with ``c0 = y.Q_OO y``, ``g = G^T y``,
+    ``G = Q_OB - Q_OO X`` and ``H = Q_BB - X^T G - Q_OB^T X`` (symmetric part of ``Q``,
+    restricted to its support). ``c0, g`` cost one pass over the support per ``y``; every
+    further ``uB`` (another gap with the same right-hand side) costs ``|B|^2``.
+    """
+
+    def __init__(self, solver: BandSolver, Q):
+        Q = Q.tocsr()
+        Qs = ((Q + Q.T) * 0.5).tocsr()
+        Qs.eliminate_zeros()
+        c = Qs.tocoo()
+        sup = np.unique(np.r_[c.row, c.col])
+        O, B = solver._O, solver._B
+        inB = np.isin(sup, B)
+        so, sb = sup[~inB], sup[inB]
+        where = -np.ones(O.size + B.size, dtype=int)
+        where[O] = np.arange(O.size)
+        self._iO = where[so]
+        Xo = solver._X[self._iO]
+        Q_OO = Qs[so][:, so].tocsr()
+        Q_OB = Qs[so][:, B].toarray()
+        Q_BB = Qs[B][:, B].toarray()
+        G = Q_OB - Q_OO @ Xo
+        H = Q_BB - Xo.T @ G - Q_OB.T @ Xo
+        self._Q_OO, self._Gt, self._H = Q_OO, np.ascontiguousarray(G.T), 0.5 * (H + H.T)
+        self._y = None
+
+    def __call__(self, y: np.ndarray, uB: np.ndarray) -> float:
+        if self._y is not y:
+            yo = y[self._iO]
+            self._c0, self._g, self._y = float(yo @ (self._Q_OO @ yo)), self._Gt @ yo, y
+        return self._c0 + 2.0 * float(self._g @ uB) + float(uB @ (self._H @ uB))
