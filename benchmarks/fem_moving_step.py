@@ -58,6 +58,9 @@ class Refactor:
     def functional(self, w, y, u):
         return float(w @ u)
 
+    def rows(self, idx):
+        return None
+
     def quadratic(self, Q):
         return lambda y, u: float(u @ (Q @ u))
 

@@ -99,7 +99,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         key = (round(alpha, 12), R)
         if key not in solvers:
             Rm = sp.csr_matrix(([R], ([nf], [nf])), shape=(nf + 1, nf + 1))
-            solvers[key] = BandSolver((alpha * Mx + Kfix + coup + Rm).tocsr(), K1, K2, band_u)
+            S = solvers[key] = BandSolver((alpha * Mx + Kfix + coup + Rm).tocsr(), K1, K2, band_u)
+            S.rows(keep), S.quadratic(Qf_u), S.quadratic(Qy_u)    # set-up work, not per step
         return solvers[key]
 
     A_full = np.zeros(P.ndof)

@@ -127,6 +127,30 @@ def _flush(a: np.ndarray) -> np.ndarray:
     return a
 
 
+class _LowRank:
+    """A dense matrix as ``L @ R`` truncated where its singular values fall below ``rtol``
+    of the largest (rounding level), when that is cheaper to apply; else itself.
+
+    The couplings from the band to the conductors or to the force shell are smooth
+    (diffusion and Laplace responses): on the lock their numerical rank is 40-60 of 165.
+    """
+
+    def __init__(self, A: np.ndarray, rtol: float = 1e-15):
+        m, n = A.shape
+        self.A = self.L = self.R = None
+        if min(m, n) > 16:
+            U, sv, Vt = np.linalg.svd(A, full_matrices=False)
+            r = int(np.sum(sv > rtol * sv[0])) if sv.size and sv[0] > 0 else 0
+            if r * (m + n) < 0.7 * m * n:
+                self.L = np.ascontiguousarray(U[:, :r] * sv[:r])
+                self.R = np.ascontiguousarray(Vt[:r])
+                return
+        self.A = np.ascontiguousarray(A)
+
+    def __matmul__(self, v: np.ndarray) -> np.ndarray:
+        return self.A @ v if self.A is not None else self.L @ (self.R @ v)
+
+
 @dataclass
 class BandSolver:
     """Solve ``(S_fixed + s S1 + S2 / s) u = b`` for many ``s`` with one sparse LU.
@@ -194,6 +218,7 @@ class BandSolver:
             self.kmax = max(2, nb // 40)
         self._rows = {}
         self._cache = (None, None, None)
+        self._last = None             # (y, band rhs, its solve, s of that factorisation)
         self.factorizations = 0       # dense factorisations of the Schur complement
         self.neumann_terms = 0        # Neumann terms (dense solves) instead of those
 
@@ -205,16 +230,20 @@ class BandSolver:
     def _factor(self, s: float):
         import scipy.linalg as sl
 
-        C = self._C0.copy()
-        C.flat[self._flat] += s * self._v1 + self._v2 / s
+        def form():
+            C = self._C0.copy()
+            C.flat[self._flat] += s * self._v1 + self._v2 / s
+            return C
+
         fac = None
         if self.symmetric:
             try:
-                fac = ("chol", sl.cho_factor(C, lower=True, check_finite=False))
+                fac = ("chol", sl.cho_factor(form(), lower=True, overwrite_a=True,
+                                             check_finite=False))
             except np.linalg.LinAlgError:   # symmetric but indefinite: LU
                 fac = None
         if fac is None:
-            fac = ("lu", sl.lu_factor(C, check_finite=False))
+            fac = ("lu", sl.lu_factor(form(), overwrite_a=True, check_finite=False))
         self._cache = (s, fac[0], fac[1])
         self.factorizations += 1
 
@@ -227,14 +256,25 @@ class BandSolver:
         return sl.lu_solve(fac, r, check_finite=False)
 
     def band_solution(self, s: float, b: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """The band unknowns ``u_B`` at the gap ratio ``s`` (``y`` from :meth:`prepare`)."""
-        r = b[self._B] - self._S_BO @ y
+        """The band unknowns ``u_B`` at the gap ratio ``s`` (``y`` from :meth:`prepare`).
+
+        For the same ``y`` object (another gap with the same right-hand side, e.g. the
+        corrector pass) the band right-hand side and its solve with the stored
+        factorisation are reused."""
+        last = self._last
+        if last is not None and last[0] is y:
+            r, z0 = last[1], last[2] if last[3] == self._cache[0] else None
+        else:
+            r, z0 = b[self._B] - self._S_BO @ y, None
         s_ref = self._cache[0]
         if s_ref is not None and s != s_ref:
             eps = max(abs(s / s_ref - 1.0), abs(s_ref / s - 1.0))
             if eps < 0.5 and np.log(self.tol) / np.log(eps) <= self.kmax:
                 d1, d2 = s - s_ref, 1.0 / s - 1.0 / s_ref
-                z = d = self._csolve(r)
+                if z0 is None:
+                    z0 = self._csolve(r)
+                    self._last = (y, r, z0, s_ref)
+                z = d = z0
                 size = np.abs(d).max()
                 for _ in range(self.kmax + 2):
                     d = -self._csolve(d1 * (self._S1B @ d) + d2 * (self._S2B @ d))
@@ -249,7 +289,11 @@ class BandSolver:
                 # not converged (matrices not semidefinite): factorise below
         if self._cache[0] != s:
             self._factor(s)
-        return self._csolve(r)
+            z0 = None
+        if z0 is None:
+            z0 = self._csolve(r)
+            self._last = (y, r, z0, s)
+        return z0
 
     def recover(self, y: np.ndarray, uB: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
         """The solution (or its entries ``idx``, reusing the rows of ``S_OO^-1 S_OB`` stored
@@ -259,6 +303,15 @@ class BandSolver:
             u[self._B] = uB
             u[self._O] = y - self._X @ uB
             return u
+        _, iOo, inB, posB, Xr = self.rows(idx)
+        out = np.empty(idx.size)
+        out[inB] = uB[posB]
+        out[~inB] = y[iOo] - Xr @ uB
+        return out
+
+    def rows(self, idx: np.ndarray) -> tuple:
+        """The rows ``idx`` of ``S_OO^-1 S_OB`` (compressed) that :meth:`recover` uses,
+        computed once per ``idx`` object (call it at set-up to keep it out of the steps)."""
         rows = self._rows.get(id(idx))
         if rows is None or rows[0] is not idx:
             where = -np.ones(self._O.size + self._B.size, dtype=int)
@@ -267,12 +320,8 @@ class BandSolver:
             inB = np.isin(idx, self._B)
             posB = np.searchsorted(self._B, idx[inB])
             rows = self._rows[id(idx)] = (idx, iO[~inB], inB, posB,
-                                          np.ascontiguousarray(self._X[iO[~inB]]))
-        _, iOo, inB, posB, Xr = rows
-        out = np.empty(idx.size)
-        out[inB] = uB[posB]
-        out[~inB] = y[iOo] - Xr @ uB
-        return out
+                                          _LowRank(self._X[iO[~inB]]))
+        return rows
 
     def functional(self, w: np.ndarray, y: np.ndarray, uB: np.ndarray) -> float:
         """``w . u`` from ``y`` and ``uB`` without recovering ``u`` (``X^T w`` stored per
@@ -330,7 +379,7 @@ class BandQuadratic:
         Q_BB = Qs[B][:, B].toarray()
         G = Q_OB - Q_OO @ Xo
         H = Q_BB - Xo.T @ G - Q_OB.T @ Xo
-        self._Q_OO, self._Gt, self._H = Q_OO, np.ascontiguousarray(G.T), 0.5 * (H + H.T)
+        self._Q_OO, self._Gt, self._H = Q_OO, _LowRank(G.T), 0.5 * (H + H.T)
         self._y = None
 
     def __call__(self, y: np.ndarray, uB: np.ndarray) -> float:
