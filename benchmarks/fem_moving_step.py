@@ -124,19 +124,30 @@ def main(argv=None):
     F = lambda t: 100.0                                         # noqa: E731  (pull-off)
     n = 60
 
-    def run(steps):
-        return dyn.run_moving(P, V_th, 54.5, R_th, F, 1.6, h, steps, initial="standby")
+    def per_step(fn, repeat):
+        """Steady cost of a step: the time from the end of step 2 to the end of step n,
+        taken from the progress callback inside one run (so that the one-off work, the
+        static start and the factorisations of the Euler start step and of BDF2, is not
+        counted), per step, best of ``repeat`` runs."""
+        best = float("inf")
+        for _ in range(repeat):
+            stamps = []
+            fn(lambda frac: stamps.append(time.perf_counter()))
+            best = min(best, (stamps[-1] - stamps[1]) / (len(stamps) - 2))
+        return best
 
-    # steady step: (n steps - 2 steps) / (n - 2), so that the one-off work (static start,
-    # the factorisations of the Euler start step and of BDF2) is not counted
-    t_mov = (_best(lambda: run(n), 3) - _best(lambda: run(2), 3)) / (n - 2)
+    def run(progress):
+        return dyn.run_moving(P, V_th, 54.5, R_th, F, 1.6, h, n, initial="standby",
+                              progress=progress)
+
     from fem.transient import run_transient
 
-    t_fix = (_best(lambda: run_transient(P, V_th, 54.5, R_th, h, n, initial="standby"), 3)
-             - _best(lambda: run_transient(P, V_th, 54.5, R_th, h, 2, initial="standby"), 3)) / (n - 2)
+    t_mov = per_step(run, 5)
+    t_fix = per_step(lambda pr: run_transient(P, V_th, 54.5, R_th, h, n, initial="standby",
+                                              progress=pr), 5)
     dyn.BandSolver = Refactor
     try:
-        t_movr = (_best(lambda: run(n), 2) - _best(lambda: run(2), 2)) / (n - 2)
+        t_movr = per_step(run, 2)
     finally:
         dyn.BandSolver = BandSolver
     ms = lambda x: f"{x * 1e3:.3f} ms"                          # noqa: E731

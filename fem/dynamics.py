@@ -99,8 +99,9 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         key = (round(alpha, 12), R)
         if key not in solvers:
             Rm = sp.csr_matrix(([R], ([nf], [nf])), shape=(nf + 1, nf + 1))
-            S = solvers[key] = BandSolver((alpha * Mx + Kfix + coup + Rm).tocsr(), K1, K2, band_u)
-            S.rows(keep), S.quadratic(Qf_u), S.quadratic(Qy_u)    # set-up work, not per step
+            S = BandSolver((alpha * Mx + Kfix + coup + Rm).tocsr(), K1, K2, band_u)
+            S.rows(keep)                                 # set-up work, not per step
+            solvers[key] = (S, S.quadratic(Qf_u), S.quadratic(Qy_u))
         return solvers[key]
 
     A_full = np.zeros(P.ndof)
@@ -108,8 +109,6 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     # band solution (BandSolver.quadratic): no recovery of the field for the force
     Qf_u, Qy_u = ext(band.Q_fixed), ext(band.Qyy)
 
-    def force(S, y, uB, g):
-        return S.quadratic(Qf_u)(y, uB) + (band.g_ref / g) ** 2 * S.quadratic(Qy_u)(y, uB)
 
     # Per step only the unknowns the next step and the outputs need are recovered from
     # the band solution: the conductors (history, P_eddy, W_mag) and the current;
@@ -147,17 +146,18 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     def snap_step(n):
         return n == 0 or n == n_steps or bool(snapshot_every and n % snapshot_every == 0)
 
-    def need_full(n):            # a snapshot at n, n+1 or n+2 needs u_n (BDF2 history)
-        return any(snap_step(m) for m in (n, n + 1, n + 2) if m <= n_steps)
+    # a snapshot at n, n+1 or n+2 needs the whole u_n (BDF2 history)
+    need_full = [any(snap_step(m) for m in (n, n + 1, n + 2) if m <= n_steps)
+                 for n in range(n_steps + 1)]
 
-    def record(n, t, uk, udk, psi, x, v, fm, p_mech, Fx, Rt, W=None):
+    def record(n, t, uk, udk, psi, x, v, fm, p_mech, Fx, Vt, Rt, W=None):
         """Output row n from the kept unknowns (W_mag from the field equation:
         k A.K(g)A = i psi - k A.M dA/dt, exact for the solved step)."""
         i = uk[-1]
         MAd = M_k @ udk
         c = cols
         time[n] = t
-        c["i"][n], c["V_sens"][n], c["psi"][n], c["phi"][n] = i, V_th(t) - Rt * i, psi, psi / P.N
+        c["i"][n], c["V_sens"][n], c["psi"][n], c["phi"][n] = i, Vt - Rt * i, psi, psi / P.N
         c["f_m"][n], c["P_eddy"][n] = fm, P.k * float(udk @ MAd)
         c["W_mag"][n] = 0.5 * (i * psi - P.k * float(uk @ MAd)) if W is None else W
         c["P_ohm"][n] = R_c * i * i
@@ -168,7 +168,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         with single_thread_blas():
             uk = u[keep]
             psi = P.psi(A)
-            record(0, 0.0, uk, np.zeros(keep.size), psi, x, v, fm, 0.0, F_ex(0.0), Rth(0.0),
+            record(0, 0.0, uk, np.zeros(keep.size), psi, x, v, fm, 0.0, F_ex(0.0), V_th(0.0),
+                   Rth(0.0),
                    W=band.energy(A, x0 + x))
             snaps[0] = (0.0, A, np.zeros(P.ndof), x)
             uf, uf_prev = u, None            # full solutions of the last two steps (or None)
@@ -181,14 +182,15 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                     alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
                 hist = w1 * uk + (w2 * uk_prev if w2 else 0.0)
                 b = Mb @ hist
-                b[-1] = (w1 * psi + (w2 * psi_prev if w2 else 0.0)) + V_th(t)
+                Vt = V_th(t)
+                b[-1] = (w1 * psi + (w2 * psi_prev if w2 else 0.0)) + Vt
                 Rt = Rth(t)
-                S = solver(alpha, R_c + Rt)
+                S, qf, qy = solver(alpha, R_c + Rt)
                 Fx = F_ex(t)
                 f_use = fm
                 y = S.prepare(b)                          # gap-independent, once per step
                 passes = max(1, coupling_passes)
-                full_now = need_full(n + 1)
+                full_now = need_full[n + 1]
                 for p in range(passes):
                     v_new = v + h * (Fx - f_use) / mass
                     x_new = x + 0.5 * h * (v + v_new)
@@ -198,7 +200,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                         x_new, v_new = 0.0, 0.0
                     s_gap = (x0 + x_new) / band.g_ref
                     uB = S.band_solution(s_gap, b, y)
-                    fm_new = force(S, y, uB, x0 + x_new)
+                    fm_new = qf(y, uB) + (band.g_ref / (x0 + x_new)) ** 2 * qy(y, uB)
                     if p == passes - 1:                   # predictor passes: the force only
                         if full_now:
                             uf_new = S.recover(y, uB)
@@ -217,7 +219,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                 psi_prev, psi = psi, psi_new
                 uf_prev, uf = uf, uf_new
                 x, v, fm = x_new, v_new, fm_new
-                record(n + 1, t, uk, udk, psi, x, v, fm, p_mech, Fx, Rt)
+                record(n + 1, t, uk, udk, psi, x, v, fm, p_mech, Fx, Vt, Rt)
                 done = n + 1
                 if progress is not None:
                     progress(done / n_steps)

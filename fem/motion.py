@@ -19,6 +19,7 @@ material derivative and the motional EMF is included; the band is air (sigma = 0
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import log as _log
 
 import numpy as np
 from scipy.linalg.lapack import dpotrs as _potrs
@@ -269,7 +270,7 @@ class BandSolver:
         s_ref = self._cache[0]
         if s_ref is not None and s != s_ref:
             eps = max(abs(s / s_ref - 1.0), abs(s_ref / s - 1.0))
-            if eps < 0.5 and np.log(self.tol) / np.log(eps) <= self.kmax:
+            if eps < 0.5 and _log(self.tol) >= self.kmax * _log(eps):
                 d1, d2 = s - s_ref, 1.0 / s - 1.0 / s_ref
                 if z0 is None:
                     z0 = self._csolve(r)
@@ -373,16 +374,21 @@ class BandQuadratic:
         where = -np.ones(O.size + B.size, dtype=int)
         where[O] = np.arange(O.size)
         self._iO = where[so]
+        Q_BB = Qs[B][:, B].tocsr()
+        self._y = None
+        if so.size == 0:              # support in the band only (e.g. the 1/g^2 term)
+            self._H = Q_BB
+            return
         Xo = solver._X[self._iO]
         Q_OO = Qs[so][:, so].tocsr()
         Q_OB = Qs[so][:, B].toarray()
-        Q_BB = Qs[B][:, B].toarray()
         G = Q_OB - Q_OO @ Xo
-        H = Q_BB - Xo.T @ G - Q_OB.T @ Xo
+        H = Q_BB.toarray() - Xo.T @ G - Q_OB.T @ Xo
         self._Q_OO, self._Gt, self._H = Q_OO, _LowRank(G.T), 0.5 * (H + H.T)
-        self._y = None
 
     def __call__(self, y: np.ndarray, uB: np.ndarray) -> float:
+        if self._iO.size == 0:
+            return float(uB @ (self._H @ uB))
         if self._y is not y:
             yo = y[self._iO]
             self._c0, self._g, self._y = float(yo @ (self._Q_OO @ yo)), self._Gt @ yo, y
