@@ -155,3 +155,102 @@ def test_moved_field_B_in_the_gap_band():
     A = solve_static(P2, 0.05).A
     # the reference mesh with the field of the moved one: B corrected in the band
     assert np.allclose(element_B(P, A, 3e-4), P2.element_B(A), rtol=1e-9, atol=1e-12)
+
+
+def _spd_band_problem(n=80, band=np.arange(30, 42), seed=3):
+    """Symmetric positive definite S_fixed and positive semidefinite band terms (the
+    structure of the lock's system, where the Neumann series of BandSolver converges)."""
+    import scipy.sparse as sp
+
+    rng = np.random.default_rng(seed)
+    A = sp.random(n, n, density=0.08, random_state=seed)
+    S = (A @ A.T + sp.eye(n)).tocsr()
+    nb = band.size
+    G1, G2 = rng.normal(size=(nb, nb)), rng.normal(size=(nb, nb))
+    D1, D2 = sp.lil_matrix((n, n)), sp.lil_matrix((n, n))
+    D1[np.ix_(band, band)] = G1 @ G1.T
+    D2[np.ix_(band, band)] = G2 @ G2.T
+    return S, D1.tocsr(), D2.tocsr(), rng
+
+
+def test_band_solver_neumann_series_near_a_factorised_gap():
+    from scipy.sparse.linalg import spsolve
+
+    band = np.arange(30, 42)
+    S, D1, D2, rng = _spd_band_problem(band=band)
+    bs = BandSolver(S, D1, D2, band, kmax=8)
+    assert bs.symmetric
+    rhs = rng.normal(size=S.shape[0])
+    bs.solve(2.0, rhs)                                   # factorises at s = 2
+    f0 = bs.factorizations
+    for s in (2.0 * (1 + 1e-5), 2.0 * (1 - 3e-3)):
+        ref = spsolve((S + s * D1 + D2 / s).tocsc(), rhs)
+        y = bs.prepare(rhs)
+        # the series, not a new factorisation, and the sparse solution to rounding
+        assert np.allclose(bs.solve(s, rhs, y), ref, rtol=1e-12, atol=1e-13)
+        # the corrector case: another gap with the same y (the band rhs solve reused)
+        s2 = s * (1 + 1e-7)
+        ref2 = spsolve((S + s2 * D1 + D2 / s2).tocsc(), rhs)
+        assert np.allclose(bs.solve(s2, rhs, y), ref2, rtol=1e-12, atol=1e-13)
+    assert bs.factorizations == f0 and bs.neumann_terms > 0
+    bs.solve(3.0, rhs)                                   # far: factorised again
+    assert bs.factorizations == f0 + 1
+
+
+def test_band_quadratic_form_equals_the_recovered_solution():
+    import scipy.sparse as sp
+
+    band = np.arange(30, 42)
+    S, D1, D2, rng = _spd_band_problem(band=band)
+    n = S.shape[0]
+    bs = BandSolver(S, D1, D2, band)
+    Q = sp.random(n, n, density=0.05, random_state=5).tocsr()      # not symmetric
+    Qb = sp.lil_matrix((n, n))
+    Qb[np.ix_(band[:4], band[2:6])] = rng.normal(size=(4, 4))        # band-only support
+    rhs = rng.normal(size=n)
+    y = bs.prepare(rhs)
+    for Qm in (Q, Qb.tocsr()):
+        q = bs.quadratic(Qm)
+        for s in (0.7, 1.9):
+            u = bs.solve(s, rhs, y)
+            val = float(u @ (Qm @ u))
+            assert q(y, bs.band_solution(s, rhs, y)) == pytest.approx(val, rel=1e-11, abs=1e-12)
+            w = rng.normal(size=n)
+            assert bs.functional(w, y, bs.band_solution(s, rhs, y)) == pytest.approx(
+                float(w @ u), rel=1e-11, abs=1e-12)
+
+
+def test_low_rank_rows_are_exact_to_rounding():
+    from fem.motion import _LowRank
+
+    rng = np.random.default_rng(7)
+    A = rng.normal(size=(300, 6)) @ rng.normal(size=(6, 80))          # rank 6
+    lr = _LowRank(A)
+    assert lr.L is not None and lr.L.shape[1] == 6
+    v = rng.normal(size=80)
+    assert np.allclose(lr @ v, A @ v, rtol=1e-13, atol=1e-12 * np.abs(A @ v).max())
+    full = _LowRank(rng.normal(size=(40, 30)))                       # full rank: kept dense
+    assert full.A is not None
+
+
+def test_moving_outputs_equal_the_direct_formulas_at_snapshots():
+    """The per-step outputs come from the kept unknowns and the quadratic forms of the band
+    solution (W_mag from the field equation); at the snapshot steps the whole field is
+    stored: the direct formulas on it must give the same numbers."""
+    P = build_problem(EcoreGeometry(), N, MaterialSpec(armature="solid"), COARSE)
+    band = GapBand(P)
+    r = run_moving(P, lambda t: V, R_C, Z_X, lambda t: 100.0 if t > 1e-3 else 0.0, M,
+                   2e-4, 60, initial="standby", snapshot_every=7)
+    c = r.columns
+    x0 = P.tm.geometry.x0
+    assert sorted(r.snapshots) == [0] + list(range(7, 60, 7)) + [60]
+    moved = 0
+    for j, (t, A, Ad, x) in r.snapshots.items():
+        assert t == pytest.approx(r.time[j]) and x == c["x"][j]
+        moved += x > 0
+        W = band.energy(A, x0 + x)
+        assert c["W_mag"][j] == pytest.approx(W, rel=1e-9)
+        assert c["f_m"][j] == pytest.approx(band.force(A, x0 + x), rel=1e-9)
+        assert c["psi"][j] == pytest.approx(P.psi(A), rel=1e-12)
+        assert c["P_eddy"][j] == pytest.approx(P.eddy_power(Ad), rel=1e-9, abs=1e-12)
+    assert moved >= 5
