@@ -14,7 +14,10 @@ mesh of the separation case (solid armature) it measures, in one run:
   (two coupling passes: two new gaps, force and post-processing), with the Schur update
   and with the solver replaced by refactor-every-solve;
 
-and prints the times and the ratios to ``solve``.
+and prints the times and the ratios to ``solve``. A step's time is its steady cost:
+from the end of step 2 to the end of step 60, stamped by the progress callback inside
+one run (the one-off set-up, including the factorisations of the Euler start step and
+of BDF2, excluded).
 """
 
 from __future__ import annotations
