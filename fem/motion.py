@@ -383,8 +383,9 @@ class BandQuadratic:
         Q_OO = Qs[so][:, so].tocsr()
         Q_OB = Qs[so][:, B].toarray()
         G = Q_OB - Q_OO @ Xo
-        H = Q_BB.toarray() - Xo.T @ G - Q_OB.T @ Xo
-        self._Q_OO, self._Gt, self._H = Q_OO, _LowRank(G.T), 0.5 * (H + H.T)
+        Hc = -(Xo.T @ G + Q_OB.T @ Xo)              # H = Q_BB + Hc, Hc of low rank
+        self._Q_OO, self._Gt = Q_OO, _LowRank(G.T)
+        self._H, self._Hc = Q_BB, _LowRank(0.5 * (Hc + Hc.T))
 
     def __call__(self, y: np.ndarray, uB: np.ndarray) -> float:
         if self._iO.size == 0:
@@ -392,4 +393,4 @@ class BandQuadratic:
         if self._y is not y:
             yo = y[self._iO]
             self._c0, self._g, self._y = float(yo @ (self._Q_OO @ yo)), self._Gt @ yo, y
-        return self._c0 + 2.0 * float(self._g @ uB) + float(uB @ (self._H @ uB))
+        return self._c0 + float(uB @ (2.0 * self._g + self._H @ uB + self._Hc @ uB))
