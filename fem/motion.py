@@ -10,7 +10,10 @@ and the eggshell force matrix is ``Q_fixed + Q_yy (g_ref / g)^2``, so
 Only entries among the band's nodes change with ``g``. :class:`BandSolver` exploits it:
 with the unknowns split into band nodes ``B`` and the rest ``O`` (field and current),
 ``S_OO`` is factorised once, ``X = S_OO^-1 S_OB`` stored, and every step only forms and
-factorises the small dense Schur complement ``S_BB(g) - S_BO X`` (|B| ~ 3 x 60).
+factorises (Cholesky: it is symmetric positive definite for the lock) the small dense
+Schur complement ``S_BB(g) - S_BO X`` (|B| ~ 3 x 60), or solves it by a Neumann series
+from the factorisation at a nearby gap. :class:`BandQuadratic` evaluates a quadratic form
+of the solution (the eggshell force) from the band unknowns without recovering the field.
 
 Nodal values move with the mesh, so in the rigidly moving armature ``dA/dt`` is the
 material derivative and the motional EMF is included; the band is air (sigma = 0).
