@@ -14,7 +14,10 @@ mesh of the separation case (solid armature) it measures, in one run:
   (two coupling passes: two new gaps, force and post-processing), with the Schur update
   and with the solver replaced by refactor-every-solve;
 
-and prints the times and the ratios to ``solve``.
+and prints the times and the ratios to ``solve``. A step's time is its steady cost:
+from the end of step 2 to the end of step 60, stamped by the progress callback inside
+one run (the one-off set-up, including the factorisations of the Euler start step and
+of BDF2, excluded).
 """
 
 from __future__ import annotations
@@ -35,7 +38,8 @@ def _best(fn, repeat=5):
 
 
 class Refactor:
-    """Drop-in for BandSolver that factorises the whole system for every gap."""
+    """Drop-in for BandSolver that factorises the whole system for every gap: its "band
+    solution" is the whole solution."""
 
     def __init__(self, S_fixed, S1, S2, band):
         self.S0, self.S1, self.S2 = S_fixed.tocsc(), S1.tocsc(), S2.tocsc()
@@ -44,15 +48,30 @@ class Refactor:
     def prepare(self, b):
         return None
 
-    def solve(self, s, b, y=None):
+    def band_solution(self, s, b, y):
         from scipy.sparse.linalg import splu
 
         if self._cache[0] != s:
             self._cache = (s, splu((self.S0 + s * self.S1 + self.S2 / s).tocsc()))
         return self._cache[1].solve(b)
 
+    def recover(self, y, u, idx=None):
+        return u if idx is None else u[idx]
+
+    def functional(self, w, y, u):
+        return float(w @ u)
+
+    def rows(self, idx):
+        return None
+
+    def quadratic(self, Q):
+        return lambda y, u: float(u @ (Q @ u))
+
+    def solve(self, s, b, y=None):
+        return self.band_solution(s, b, y)
+
     def solve_at(self, s, b, y, idx):
-        return self.solve(s, b)[idx]
+        return self.band_solution(s, b, y)[idx]
 
 
 def main(argv=None):
@@ -108,17 +127,30 @@ def main(argv=None):
     F = lambda t: 100.0                                         # noqa: E731  (pull-off)
     n = 60
 
-    def run(steps):
-        return dyn.run_moving(P, V_th, 54.5, R_th, F, 1.6, h, steps, initial="standby")
+    def per_step(fn, repeat):
+        """Steady cost of a step: the time from the end of step 2 to the end of step n,
+        taken from the progress callback inside one run (so that the one-off work, the
+        static start and the factorisations of the Euler start step and of BDF2, is not
+        counted), per step, best of ``repeat`` runs."""
+        best = float("inf")
+        for _ in range(repeat):
+            stamps = []
+            fn(lambda frac: stamps.append(time.perf_counter()))
+            best = min(best, (stamps[-1] - stamps[1]) / (len(stamps) - 2))
+        return best
 
-    t_mov = (_best(lambda: run(n), 3) - _best(lambda: run(1), 3)) / (n - 1)
+    def run(progress):
+        return dyn.run_moving(P, V_th, 54.5, R_th, F, 1.6, h, n, initial="standby",
+                              progress=progress)
+
     from fem.transient import run_transient
 
-    t_fix = (_best(lambda: run_transient(P, V_th, 54.5, R_th, h, n, initial="standby"), 3)
-             - _best(lambda: run_transient(P, V_th, 54.5, R_th, h, 1, initial="standby"), 3)) / (n - 1)
+    t_mov = per_step(run, 5)
+    t_fix = per_step(lambda pr: run_transient(P, V_th, 54.5, R_th, h, n, initial="standby",
+                                              progress=pr), 5)
     dyn.BandSolver = Refactor
     try:
-        t_movr = (_best(lambda: run(n), 2) - _best(lambda: run(1), 2)) / (n - 1)
+        t_movr = per_step(run, 2)
     finally:
         dyn.BandSolver = BandSolver
     ms = lambda x: f"{x * 1e3:.3f} ms"                          # noqa: E731

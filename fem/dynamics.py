@@ -7,7 +7,11 @@ Per step ``t_n -> t_{n+1} = t0 + (n+1) h``:
    while ``f_m >= F_ex``; reaching ``x = 0`` with ``v < 0`` is perfectly inelastic;
 2. the field-circuit step (implicit Euler / BDF2 as in :mod:`fem.transient`) on the mesh
    at the new gap ``x0 + x``, solved by :class:`fem.motion.BandSolver` (one sparse LU
-   per scheme coefficient and source resistance, a small dense Schur complement per gap);
+   per scheme coefficient and source resistance, a small dense Schur complement per gap,
+   factorised or solved by a Neumann series from a nearby gap); per step one sparse
+   solve, the force as a quadratic form of the band solution
+   (:class:`fem.motion.BandQuadratic`), only the conductors' unknowns recovered (the
+   whole field at snapshot steps), ``W_mag`` from the field equation;
 3. the force ``f_m(A_{n+1}, x_{n+1})`` (eggshell), and a corrector pass of 1.-2. with
    the trapezoidal mean force (``coupling_passes`` passes in all). With two passes and
    BDF2 the scheme is second order (against the lumped ODE with the FEM's own L(x):
@@ -99,19 +103,28 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         key = (round(alpha, 12), R)
         if key not in solvers:
             Rm = sp.csr_matrix(([R], ([nf], [nf])), shape=(nf + 1, nf + 1))
-            solvers[key] = BandSolver((alpha * Mx + Kfix + coup + Rm).tocsr(), K1, K2, band_u)
+            S = BandSolver((alpha * Mx + Kfix + coup + Rm).tocsr(), K1, K2, band_u)
+            S.rows(keep)                                 # set-up work, not per step
+            solvers[key] = (S, S.quadratic(Qf_u), S.quadratic(Qy_u))
         return solvers[key]
 
     A_full = np.zeros(P.ndof)
-    # unknowns the eggshell force couples (the predictor passes need only these)
-    Qs = (abs(band.Q_fixed) + abs(band.Qyy)).tocoo()
-    shell = np.unique(pos[np.unique(np.r_[Qs.row, Qs.col])])
-    shell = shell[shell >= 0]
-    A_shell = np.zeros(P.ndof)
+    # the eggshell force f_m = A.Q_fixed A + (g_ref/g)^2 A.Qyy A as quadratic forms of the
+    # band solution (BandSolver.quadratic): no recovery of the field for the force
+    Qf_u, Qy_u = ext(band.Q_fixed), ext(band.Qyy)
 
-    def force_at(vals, g):
-        A_shell[f[shell]] = vals
-        return band.force(A_shell, g)
+
+    # Per step only the unknowns the next step and the outputs need are recovered from
+    # the band solution: the conductors (history, P_eddy, W_mag) and the current;
+    # psi = k c.A as a functional of the solution (the circuit row of the history is
+    # k c.(w1 A_n + w2 A_n-1) = w1 psi_n + w2 psi_n-1); the whole field only near
+    # snapshots.
+    Mfull = ext(P.M)
+    keep = np.unique(np.r_[Mfull.tocoo().col, nf])
+    Mb = Mfull[:, keep].tocsr()                      # field rows of Mx (circuit row: psi)
+    M_k = Mfull[keep][:, keep].tocsr()
+    cw = np.zeros(nf + 1)
+    cw[:nf] = c_f
 
     def full(u):
         A_full[f] = u[:nf]
@@ -134,38 +147,54 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     A = full(u)
     fm = band.force(A, x0 + x)
 
-    def record(n, t, u, udot, x, v, fm, p_mech):
-        A, Ad = full(u), full(udot)
-        time[n] = t
-        psi = P.psi(A)
+    def snap_step(n):
+        return n == 0 or n == n_steps or bool(snapshot_every and n % snapshot_every == 0)
+
+    # a snapshot at n, n+1 or n+2 needs the whole u_n (BDF2 history)
+    need_full = [any(snap_step(m) for m in (n, n + 1, n + 2) if m <= n_steps)
+                 for n in range(n_steps + 1)]
+
+    def record(n, t, uk, udk, psi, x, v, fm, p_mech, Fx, Vt, Rt, W=None):
+        """Output row n from the kept unknowns (W_mag from the field equation:
+        k A.K(g)A = i psi - k A.M dA/dt, exact for the solved step)."""
+        i = uk[-1]
+        MAd = M_k @ udk
         c = cols
-        c["i"][n], c["V_sens"][n], c["psi"][n], c["phi"][n] = u[-1], V_th(t) - Rth(t) * u[-1], \
-            psi, psi / P.N
-        c["f_m"][n], c["P_eddy"][n] = fm, P.eddy_power(Ad)
-        c["W_mag"][n], c["P_ohm"][n] = band.energy(A, x0 + x), R_c * u[-1] ** 2
-        c["x"][n], c["v"][n], c["F_ex"][n], c["P_mech"][n] = x, v, F_ex(t), p_mech
-        if n == 0 or n == n_steps or (snapshot_every and n % snapshot_every == 0):
-            snaps[n] = (t, A, Ad, x)
+        time[n] = t
+        c["i"][n], c["V_sens"][n], c["psi"][n], c["phi"][n] = i, Vt - Rt * i, psi, psi / P.N
+        c["f_m"][n], c["P_eddy"][n] = fm, P.k * float(udk @ MAd)
+        c["W_mag"][n] = 0.5 * (i * psi - P.k * float(uk @ MAd)) if W is None else W
+        c["P_ohm"][n] = R_c * i * i
+        c["x"][n], c["v"][n], c["F_ex"][n], c["P_mech"][n] = x, v, Fx, p_mech
 
     done = 0
     try:
         with single_thread_blas():
-            record(0, 0.0, u, np.zeros_like(u), x, v, fm, 0.0)
-            u_prev = None
+            uk = u[keep]
+            psi = P.psi(A)
+            record(0, 0.0, uk, np.zeros(keep.size), psi, x, v, fm, 0.0, F_ex(0.0), V_th(0.0),
+                   Rth(0.0),
+                   W=band.energy(A, x0 + x))
+            snaps[0] = (0.0, A, np.zeros(P.ndof), x)
+            uf, uf_prev = u, None            # full solutions of the last two steps (or None)
+            uk_prev, psi_prev = None, None
             for n in range(n_steps):
                 t = (n + 1) * h
                 if scheme == "euler" or n == 0:
                     alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
                 else:
                     alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
-                hist = w1 * u + (w2 * u_prev if w2 else 0.0)
-                b = Mx @ hist
-                b[-1] += V_th(t)
-                S = solver(alpha, R_c + Rth(t))
+                hist = w1 * uk + (w2 * uk_prev if w2 else 0.0)
+                b = Mb @ hist
+                Vt = V_th(t)
+                b[-1] = (w1 * psi + (w2 * psi_prev if w2 else 0.0)) + Vt
+                Rt = Rth(t)
+                S, qf, qy = solver(alpha, R_c + Rt)
                 Fx = F_ex(t)
                 f_use = fm
                 y = S.prepare(b)                          # gap-independent, once per step
                 passes = max(1, coupling_passes)
+                full_now = need_full[n + 1]
                 for p in range(passes):
                     v_new = v + h * (Fx - f_use) / mass
                     x_new = x + 0.5 * h * (v + v_new)
@@ -174,17 +203,27 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                     elif x_new <= 0.0:                    # contact: held, or inelastic impact
                         x_new, v_new = 0.0, 0.0
                     s_gap = (x0 + x_new) / band.g_ref
-                    if p < passes - 1:                    # predictor: the force only
-                        fm_new = force_at(S.solve_at(s_gap, b, y, shell), x0 + x_new)
-                    else:
-                        u_new = S.solve(s_gap, b, y)
-                        fm_new = band.force(full(u_new), x0 + x_new)
+                    uB = S.band_solution(s_gap, b, y)
+                    fm_new = qf(y, uB) + (band.g_ref / (x0 + x_new)) ** 2 * qy(y, uB)
+                    if p == passes - 1:                   # predictor passes: the force only
+                        if full_now:
+                            uf_new = S.recover(y, uB)
+                            uk_new = uf_new[keep]
+                        else:
+                            uf_new = None
+                            uk_new = S.recover(y, uB, keep)
+                        psi_new = P.k * S.functional(cw, y, uB)
                     f_use = 0.5 * (fm + fm_new)
                 p_mech = -f_use * (x_new - x) / h
-                udot = alpha * u_new - hist
-                u_prev, u = u, u_new
+                udk = alpha * uk_new - hist
+                if snap_step(n + 1):
+                    hist_f = w1 * uf + (w2 * uf_prev if w2 else 0.0)
+                    snaps[n + 1] = (t, full(uf_new), full(alpha * uf_new - hist_f), x_new)
+                uk_prev, uk = uk, uk_new
+                psi_prev, psi = psi, psi_new
+                uf_prev, uf = uf, uf_new
                 x, v, fm = x_new, v_new, fm_new
-                record(n + 1, t, u, udot, x, v, fm, p_mech)
+                record(n + 1, t, uk, udk, psi, x, v, fm, p_mech, Fx, Vt, Rt)
                 done = n + 1
                 if progress is not None:
                     progress(done / n_steps)
