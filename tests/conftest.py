@@ -28,4 +28,29 @@ def cli(tmp_path, capsys):
     return run
 
 
+@pytest.fixture
+def written_figure(tmp_path):
+    """Write a FigureData as CSV + PNG and check the CSV contract; returns the CSV rows.
+
+    The contract (issue 2): a ``series`` column naming each legend entry, the x-axis
+    column, one column per quantity, one row per point of every curve, finite numbers.
+    """
+    import csv
+
+    from cosim.figure import write_figure
+
+    def check(data):
+        csv_path, png_path = write_figure(data, tmp_path)
+        assert png_path.stat().st_size > 1000
+        with open(csv_path) as fh:
+            rows = list(csv.reader(fh))
+        assert rows[0][:2] == ["series", data.x_name]
+        assert {r[0] for r in rows[1:]} == {c.series for c in data.curves}
+        assert len(rows) - 1 == sum(len(c.x) for c in data.curves)
+        assert all(np.isfinite(float(v)) for r in rows[1:] for v in r[1:] if v != "")
+        return rows
+
+    return check
+
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

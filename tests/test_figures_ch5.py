@@ -1,7 +1,6 @@
 """Every lumped chapter-5 figure is computed (fast) and written as CSV + PNG, and its
 headline number is checked against the closed form it illustrates."""
 
-import csv
 import math
 from functools import lru_cache
 
@@ -9,7 +8,6 @@ import numpy as np
 import pytest
 
 from cosim import figures
-from cosim.figure import write_figure
 
 CH5 = ["5.4", "5.5", "5.6", "5.7", "5.8", "5.14", "5.15", "5.16", "5.17", "5.18", "5.21", "5.24", "5.25", "5.26", "5.28", "5.29",
        "5.30", "5.32", "5.33"]
@@ -23,16 +21,8 @@ def fast(num):
 
 
 @pytest.mark.parametrize("num", CH5)
-def test_figure_csv_written(num, tmp_path):
-    data = fast(num)
-    csv_path, png_path = write_figure(data, tmp_path)
-    assert png_path.stat().st_size > 1000
-    with open(csv_path) as fh:
-        rows = list(csv.reader(fh))
-    assert rows[0][:2] == ["series", data.x_name]
-    assert {r[0] for r in rows[1:]} == {c.series for c in data.curves}
-    vals = np.array([[float(v) for v in r[1:] if v != ""] for r in rows[1:]], dtype=object)
-    assert all(np.all(np.isfinite(np.array(v, dtype=float))) for v in vals)
+def test_figure_csv_written(num, written_figure):
+    written_figure(fast(num))
 
 
 def test_fig_5_4_time_constant():

@@ -1,14 +1,12 @@
 """The FEM figures (5.9-5.13, 6.3, 6.5) are written (fast variants) and show the
 thesis's findings with our numbers (docs/fem.md, "Figures")."""
 
-import csv
 from functools import lru_cache
 
 import numpy as np
 import pytest
 
 from cosim import figures
-from cosim.figure import write_figure
 from cosim.figures import _fem
 
 FEM_FIGS = ["5.9", "5.10", "5.11", "5.12", "5.13", "6.3", "6.5"]
@@ -20,16 +18,8 @@ def fast(num):
 
 
 @pytest.mark.parametrize("num", FEM_FIGS)
-def test_fem_figure_written(num, tmp_path):
-    data = fast(num)
-    csv_path, png_path = write_figure(data, tmp_path)
-    assert png_path.stat().st_size > 1000
-    with open(csv_path) as fh:
-        rows = list(csv.reader(fh))
-    assert rows[0][:2] == ["series", data.x_name]
-    assert {r[0] for r in rows[1:]} == {c.series for c in data.curves}
-    assert len(rows) - 1 == sum(len(c.x) for c in data.curves)
-    assert all(np.isfinite(float(v)) for r in rows[1:] for v in r[1:] if v != "")
+def test_fem_figure_written(num, written_figure):
+    written_figure(fast(num))
 
 
 def test_reproduce_cli_writes_fig_5_13(cli, tmp_path, monkeypatch):
