@@ -28,7 +28,7 @@ from typing import Callable
 import numpy as np
 
 from .assembly import Problem
-from .motion import BandSolver, GapBand, single_thread_blas
+from .motion import BandSolver, GapBand, _MatVec, single_thread_blas
 from .statics import solve_static
 from .transient import TransientResult
 
@@ -121,8 +121,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     # snapshots.
     Mfull = ext(P.M)
     keep = np.unique(np.r_[Mfull.tocoo().col, nf])
-    Mb = Mfull[:, keep].tocsr()                      # field rows of Mx (circuit row: psi)
-    M_k = Mfull[keep][:, keep].tocsr()
+    Mb = _MatVec(Mfull[:, keep])                   # field rows of Mx (circuit row: psi)
+    M_k = _MatVec(Mfull[keep][:, keep])
     cw = np.zeros(nf + 1)
     cw[:nf] = c_f
 

@@ -25,7 +25,12 @@ from dataclasses import dataclass
 from math import log as _log
 
 import numpy as np
-from scipy.linalg.lapack import dpotrs as _potrs
+from scipy.linalg.lapack import dpotrf as _potrf, dpotrs as _potrs
+
+try:    # the kernel behind scipy.sparse's CSR @ vector, without its per-call dispatch
+    from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
+except ImportError:  # pragma: no cover - private scipy module moved: use the public path
+    _csr_matvec = None
 
 from .assembly import Problem
 from .materials import MU0
@@ -131,6 +136,25 @@ def _flush(a: np.ndarray) -> np.ndarray:
     return a
 
 
+class _MatVec:
+    """``A @ x`` for a sparse ``A`` (CSR) through scipy's own kernel, bitwise equal to
+    ``A @ x``: scipy.sparse's per-call dispatch costs 5-10 us, and a moving step makes
+    about ten products with small matrices (measured: 0.05-0.08 ms of a 0.86 ms step)."""
+
+    def __init__(self, A):
+        A = A.tocsr()
+        self.A = A
+        self.shape = A.shape
+        self._args = (A.shape[0], A.shape[1], A.indptr, A.indices, A.data)
+
+    def __matmul__(self, x: np.ndarray) -> np.ndarray:
+        if _csr_matvec is None or x.dtype != np.float64 or self.A.dtype != np.float64:
+            return self.A @ x
+        out = np.zeros(self.shape[0])
+        _csr_matvec(*self._args, np.ascontiguousarray(x), out)
+        return out
+
+
 class _LowRank:
     """A dense matrix as ``L @ R`` truncated where its singular values fall below ``rtol``
     of the largest (rounding level), when that is cheaper to apply; else itself.
@@ -202,13 +226,16 @@ class BandSolver:
         S_OB = S[O][:, B].toarray()
         self._X = _flush(self._lu.solve(S_OB))                   # S_OO^-1 S_OB
         self._C0 = _flush(S[B][:, B].toarray() - S[B][:, O] @ self._X)   # fixed Schur part
-        self._S_BO = S[B][:, O].tocsr()
+        self._S_BO = _MatVec(S[B][:, O])
         S1B = self.S1.tocsr()[B][:, B]
         S2B = self.S2.tocsr()[B][:, B]
-        self._S1B, self._S2B = S1B.tocsr(), S2B.tocsr()
+        self._S1B, self._S2B = _MatVec(S1B), _MatVec(S2B)
         pat = (abs(S1B) + abs(S2B)).tocoo()
         nb = B.size
         self._flat = pat.row * nb + pat.col                     # band-block entries
+        self._pr, self._pc = pat.row, pat.col
+        self._C0F = np.asfortranarray(self._C0)
+        self._Cbuf = np.empty_like(self._C0F, order="F")        # Cholesky work array
         self._v1 = np.asarray(S1B[pat.row, pat.col]).ravel()
         self._v2 = np.asarray(S2B[pat.row, pat.col]).ravel()
 
@@ -241,11 +268,15 @@ class BandSolver:
 
         fac = None
         if self.symmetric:
-            try:
-                fac = ("chol", sl.cho_factor(form(), lower=True, overwrite_a=True,
-                                             check_finite=False))
-            except np.linalg.LinAlgError:   # symmetric but indefinite: LU
-                fac = None
+            # LAPACK's Cholesky in place in a preallocated Fortran-order buffer (what
+            # cho_factor(lower=True) computes, without its checks, copies and allocation)
+            C = self._Cbuf
+            C[...] = self._C0F
+            C[self._pr, self._pc] += s * self._v1 + self._v2 / s
+            c, info = _potrf(C, lower=1, clean=0, overwrite_a=1)
+            if info == 0:
+                fac = ("chol", (c, True))
+            # info > 0: symmetric but indefinite: LU below
         if fac is None:
             fac = ("lu", sl.lu_factor(form(), overwrite_a=True, check_finite=False))
         self._cache = (s, fac[0], fac[1])
@@ -380,15 +411,15 @@ class BandQuadratic:
         Q_BB = Qs[B][:, B].tocsr()
         self._y = None
         if so.size == 0:              # support in the band only (e.g. the 1/g^2 term)
-            self._H = Q_BB
+            self._H = _MatVec(Q_BB)
             return
         Xo = solver._X[self._iO]
         Q_OO = Qs[so][:, so].tocsr()
         Q_OB = Qs[so][:, B].toarray()
         G = Q_OB - Q_OO @ Xo
         Hc = -(Xo.T @ G + Q_OB.T @ Xo)              # H = Q_BB + Hc, Hc of low rank
-        self._Q_OO, self._Gt = Q_OO, _LowRank(G.T)
-        self._H, self._Hc = Q_BB, _LowRank(0.5 * (Hc + Hc.T))
+        self._Q_OO, self._Gt = _MatVec(Q_OO), _LowRank(G.T)
+        self._H, self._Hc = _MatVec(Q_BB), _LowRank(0.5 * (Hc + Hc.T))
 
     def __call__(self, y: np.ndarray, uB: np.ndarray) -> float:
         if self._iO.size == 0:
