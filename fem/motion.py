@@ -338,10 +338,10 @@ class BandSolver:
             u[self._B] = uB
             u[self._O] = y - self._X @ uB
             return u
-        _, iOo, inB, posB, Xr = self.rows(idx)
+        _, iOo, inB, notB, posB, Xr = self.rows(idx)
         out = np.empty(idx.size)
-        out[inB] = uB[posB]
-        out[~inB] = y[iOo] - Xr @ uB
+        out[inB] = uB[posB]                      # inB, notB: integer positions in idx
+        out[notB] = y[iOo] - Xr @ uB
         return out
 
     def rows(self, idx: np.ndarray) -> tuple:
@@ -354,7 +354,8 @@ class BandSolver:
             iO = where[idx]
             inB = np.isin(idx, self._B)
             posB = np.searchsorted(self._B, idx[inB])
-            rows = self._rows[id(idx)] = (idx, iO[~inB], inB, posB,
+            rows = self._rows[id(idx)] = (idx, iO[~inB], np.flatnonzero(inB),
+                                          np.flatnonzero(~inB), posB,
                                           _LowRank(self._X[iO[~inB]]))
         return rows
 
@@ -426,5 +427,6 @@ class BandQuadratic:
             return float(uB @ (self._H @ uB))
         if self._y is not y:
             yo = y[self._iO]
-            self._c0, self._g, self._y = float(yo @ (self._Q_OO @ yo)), self._Gt @ yo, y
-        return self._c0 + float(uB @ (2.0 * self._g + self._H @ uB + self._Hc @ uB))
+            self._c0, self._g2, self._y = (float(yo @ (self._Q_OO @ yo)),
+                                           2.0 * (self._Gt @ yo), y)
+        return self._c0 + float(uB @ (self._g2 + self._H @ uB + self._Hc @ uB))
