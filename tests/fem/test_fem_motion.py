@@ -254,3 +254,43 @@ def test_moving_outputs_equal_the_direct_formulas_at_snapshots():
         assert c["psi"][j] == pytest.approx(P.psi(A), rel=1e-12)
         assert c["P_eddy"][j] == pytest.approx(P.eddy_power(Ad), rel=1e-9, abs=1e-12)
     assert moved >= 5
+
+
+def test_band_cholesky_in_place_equals_cho_factor_and_falls_back_to_lu_if_indefinite():
+    import scipy.linalg as sl
+    from scipy.sparse.linalg import spsolve
+
+    band = np.arange(30, 42)
+    S, D1, D2, rng = _spd_band_problem(band=band)
+    bs = BandSolver(S, D1, D2, band)
+    rhs = rng.normal(size=S.shape[0])
+    for s in (0.8, 2.5):                  # two factorisations into the same work array
+        u = bs.solve(s, rhs)
+        assert bs._cache[1] == "chol"
+        C = bs._C0.copy()
+        C.flat[bs._flat] += s * bs._v1 + bs._v2 / s
+        # the same LAPACK call as cho_factor: the same factor, bit for bit
+        ref = sl.cho_factor(C, lower=True)[0]
+        assert np.array_equal(np.tril(bs._cache[2][0]), np.tril(ref))
+        assert np.allclose(u, spsolve((S + s * D1 + D2 / s).tocsc(), rhs),
+                           rtol=1e-12, atol=1e-13)
+    # symmetric but indefinite band terms: Cholesky fails, LU solves it
+    bi = BandSolver(S, -40.0 * D1, D2, band)
+    assert bi.symmetric
+    s = 3.0
+    u = bi.solve(s, rhs)
+    assert bi._cache[1] == "lu"
+    assert np.allclose(u, spsolve((S - 40.0 * s * D1 + D2 / s).tocsc(), rhs),
+                       rtol=1e-10, atol=1e-11)
+
+
+def test_matvec_is_bitwise_the_sparse_product():
+    import scipy.sparse as sp
+
+    from fem.motion import _MatVec
+
+    A = sp.random(50, 70, density=0.1, random_state=4).tocsr()
+    x = np.random.default_rng(4).normal(size=140)
+    mv = _MatVec(A)
+    assert np.array_equal(mv @ x[::2], A @ x[::2])          # strided input too
+    assert np.array_equal(mv @ x[:70], A @ x[:70])
