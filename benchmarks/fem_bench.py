@@ -10,7 +10,6 @@ two coupling passes), and the ratios refined / default measured in this run.
 
 from __future__ import annotations
 
-import time
 
 from fem.build import MaterialSpec, build_problem
 from fem.geometry import EcoreGeometry
@@ -18,14 +17,11 @@ from fem.mesh import MeshSpec
 from fem.statics import solve_static
 from fem.transient import run_transient
 
+from _timing import best_of
+
 
 def _best(fn, repeat=3):
-    best = float("inf")
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
+    return best_of(fn, repeat)
 
 
 def measure(level: int) -> dict:

@@ -27,14 +27,11 @@ import time
 
 import numpy as np
 
+from _timing import best_of
+
 
 def _best(fn, repeat=5):
-    best = float("inf")
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
+    return best_of(fn, repeat)
 
 
 class Refactor:
