@@ -10,7 +10,6 @@ two coupling passes), and the ratios refined / default measured in this run.
 
 from __future__ import annotations
 
-
 from fem.build import MaterialSpec, build_problem
 from fem.geometry import EcoreGeometry
 from fem.mesh import MeshSpec
