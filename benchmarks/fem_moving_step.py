@@ -88,10 +88,7 @@ def main(argv=None):
     band = GapBand(P)
     f = P.free
     nf = f.size
-    pos = -np.ones(P.ndof, dtype=int)
-    pos[f] = np.arange(nf)
-    bu = pos[band.band_nodes]
-    bu = bu[bu >= 0]
+    bu = band.unknowns(P)
     h, R = 2e-4, 554.5
 
     def ext(K, r=0.0):

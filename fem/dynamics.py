@@ -29,8 +29,7 @@ import numpy as np
 
 from .assembly import Problem
 from .motion import BandSolver, GapBand, _MatVec, single_thread_blas
-from .statics import solve_static
-from .transient import TransientResult
+from .transient import TransientResult, initial_unknowns
 
 __all__ = ["run_moving"]
 
@@ -78,10 +77,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     Rth = R_th if callable(R_th) else (lambda t, _r=float(R_th): _r)
     f = P.free
     nf = f.size
-    pos = -np.ones(P.ndof, dtype=int)
-    pos[f] = np.arange(nf)
-    band_u = pos[band.band_nodes]
-    band_u = band_u[band_u >= 0]
+    band_u = band.unknowns(P)
     M_ff = P.M[f][:, f]
     c_f = P.c[f]
 
@@ -130,13 +126,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         A_full[f] = u[:nf]
         return A_full.copy()
 
-    u = np.zeros(nf + 1)
-    if initial == "standby":
-        i_s = V_th(0.0) / (R_c + Rth(0.0)) if i0 is None else i0
-        st = solve_static(P, i_s)
-        u[:nf], u[-1] = st.A[f], i_s
-    elif initial != "zero":
-        raise ValueError(f"initial {initial!r}: expected 'zero' or 'standby'")
+    u = initial_unknowns(P, initial, V_th, Rth, R_c, i0)
 
     names = ("i", "V_sens", "psi", "phi", "f_m", "P_eddy", "W_mag", "P_ohm", "x", "v",
              "F_ex", "P_mech")

@@ -75,6 +75,14 @@ class GapBand:
         Assembled at the reference opening (its geometry's ``x``).
     """
 
+    def unknowns(self, P: Problem) -> np.ndarray:
+        """Positions of the band's free nodes among the free unknowns ``P.free`` (the
+        Dirichlet nodes of the band are dropped)."""
+        pos = -np.ones(P.ndof, dtype=int)
+        pos[P.free] = np.arange(P.free.size)
+        u = pos[self.band_nodes]
+        return u[u >= 0]
+
     def __init__(self, P: Problem):
         from skfem import Basis, BilinearForm, ElementQuad1, asm
 

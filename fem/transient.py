@@ -25,7 +25,7 @@ from .assembly import Problem
 from .statics import eggshell_matrix, solve_static
 from .timestep import Stepper
 
-__all__ = ["TransientResult", "run_transient"]
+__all__ = ["TransientResult", "initial_unknowns", "run_transient"]
 
 
 @dataclass
@@ -65,6 +65,33 @@ class TransientResult:
         ref = max(abs(E_in), abs(E_mech))
         return {"E_in": E_in, "E_ohm": E_ohm, "E_eddy": E_eddy, "dW_mag": dW, "E_mech": E_mech,
                 "rel_mismatch": (E_in - E_ohm - E_eddy - dW - E_mech) / ref if ref else 0.0}
+
+
+def initial_unknowns(P: Problem, initial: str, V_th, Rth, R_c: float, i0: float | None = None) -> np.ndarray:
+    """Field-circuit unknowns ``(A_free, i)`` at ``t = 0``: zero, or the stand-by state
+    (the static field of ``i0``, by default the DC current ``V_th(0)/(R_c + R_th(0))``).
+
+    Parameters
+    ----------
+    P : Problem
+        The assembled half model.
+    initial : {"zero", "standby"}
+        Switch-on from zero current, or start from the steady stand-by state.
+    V_th, Rth : callable
+        Thevenin source voltage (V) and resistance (ohm) as functions of time (s).
+    R_c : float
+        Coil resistance, ohm.
+    i0 : float, optional
+        Stand-by current, A (default the DC current of the drive at ``t = 0``).
+    """
+    nf = P.free.size
+    u = np.zeros(nf + 1)
+    if initial == "standby":
+        i_s = V_th(0.0) / (R_c + Rth(0.0)) if i0 is None else i0
+        u[:nf], u[-1] = solve_static(P, i_s).A[P.free], i_s
+    elif initial != "zero":
+        raise ValueError(f"initial {initial!r}: expected 'zero' or 'standby'")
+    return u
 
 
 def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
@@ -154,13 +181,7 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
 
         stepper = Stepper(Mx, load, Kx=Kx, scheme=scheme)
 
-    u0 = np.zeros(nf + 1)
-    if initial == "standby":
-        i_s = V_th(0.0) / (R_c + Rth(0.0)) if i0 is None else i0
-        st = solve_static(P, i_s)
-        u0[:nf], u0[-1] = st.A[f], i_s
-    elif initial != "zero":
-        raise ValueError(f"initial {initial!r}: expected 'zero' or 'standby'")
+    u0 = initial_unknowns(P, initial, V_th, Rth, R_c, i0)
 
     Q = eggshell_matrix(P) if force else None
     K_lin = None if P.nonlinear else P.stiffness()
