@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from cosim.fem_case import simulate
-from cosim.figures import _fem
+from cosim.gallery import fem as _fem
 
 STEP = 2e-4
 

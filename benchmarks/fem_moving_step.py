@@ -76,7 +76,7 @@ def main(argv=None):
     from scipy.sparse.linalg import splu
 
     from cosim.fem_case import build, drive, load_case
-    from cosim.figures import _fem
+    from cosim.gallery import fem as _fem
     import fem.dynamics as dyn
     from fem.motion import BandSolver, GapBand, single_thread_blas
 

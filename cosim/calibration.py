@@ -12,15 +12,18 @@ See ``docs/lumped-model.md`` for the cell equations.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError
+from .lumped.constants import MU0
+from .lumped.eddy_cells import EddyCells
+from .lumped.fit import Fit
+from .results import atomic_path
 from .schema import Key, check, load_file
 
-__all__ = ["EddyCells", "load_eddy", "CALIBRATION_SPEC"]
+__all__ = ["load_eddy", "write_calibration", "CALIBRATION_SPEC"]
 
 CALIBRATION_SPEC = {
     "eddy": {
@@ -28,22 +31,6 @@ CALIBRATION_SPEC = {
         "G_e": Key("floats", lo=0, lo_open=True, unit="S", doc="cell conductances"),
     },
 }
-
-
-@dataclass(frozen=True)
-class EddyCells:
-    """Foster eddy cells: reluctances ``R_e`` (A/Wb) and conductances ``G_e`` (S)."""
-
-    R_e: np.ndarray
-    G_e: np.ndarray
-
-    @property
-    def tau(self) -> np.ndarray:
-        """Cell time constants ``G_e / R_e``, s."""
-        return self.G_e / self.R_e
-
-
-NO_EDDY = EddyCells(np.zeros(0), np.zeros(0))
 
 
 def load_eddy(path: str | Path) -> EddyCells:
@@ -55,3 +42,16 @@ def load_eddy(path: str | Path) -> EddyCells:
         raise InputError(str(path), "eddy.G_e", sc["G_e"],
                          f"a list as long as eddy.R_e ({len(sc['R_e'])} values)")
     return EddyCells(np.array(sc["R_e"]), np.array(sc["G_e"]))
+
+def write_calibration(path: str | Path, fit: Fit, A_eq: float, source: str) -> Path:
+    """Write a calibration TOML (``[eddy] R_e, G_e``; ``[static]`` fitted reluctance)."""
+    L_eq = MU0 * A_eq * fit.R_m
+    fmt = lambda a: "[" + ", ".join(f"{v:.9g}" for v in a) + "]"  # noqa: E731
+    text = (f'source = "{source}"\n\n[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n'
+            f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
+            f"[static]\nR_m = {fit.R_m:.9g}   # A/Wb, fitted static reluctance\n"
+            f"gap_length = {L_eq:.9g}   # m, mu0 A_eq R_m = l + x0 + x of the held armature\n"
+            f"rms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\ni_range_A = {fit.i_range:.6g}\n")
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+    return Path(path)

@@ -260,7 +260,7 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     from fem.statics import solve_static
     from fem.transient import run_transient
 
-    from .loads import load_function
+    from .lumped.loads import load_function
 
     if P is None:
         fi, P = build(case)

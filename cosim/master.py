@@ -42,7 +42,7 @@ from fmpy.fmi1 import FMICallException
 from .errors import InputError, UserError
 from .fmu_instance import Instance, check_fmu
 from .fmu_system import CONNECTIONS, INSTANCES, LockSystem, lock_system
-from .reference import RunResult
+from .lumped.reference import RunResult
 
 __all__ = ["RECORD", "cosimulate", "grid", "fmu_paths"]
 

@@ -11,7 +11,7 @@ import math
 from pathlib import Path
 from typing import Any, Sequence
 
-from . import loads
+from .lumped import loads
 from .errors import InputError
 from .schema import REQUIRED, Key, load
 

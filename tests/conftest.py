@@ -37,7 +37,7 @@ def written_figure(tmp_path):
     """
     import csv
 
-    from cosim.figure import write_figure
+    from cosim.gallery.figure import write_figure
 
     def check(data):
         csv_path, png_path = write_figure(data, tmp_path)

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from cosim.detector import Detector, change_time, glr_statistic
-from cosim.noise import normal
+from cosim.lumped.detector import Detector, change_time, glr_statistic
+from cosim.lumped.noise import normal
 
 
 def _brute_glr(window, theta0, sigma):
@@ -66,6 +66,6 @@ def test_threshold_learns_theta0_from_noise_free_samples():
 def test_noise_index_may_be_a_numpy_integer():
     import numpy as np
 
-    from cosim.noise import normal
+    from cosim.lumped.noise import normal
 
     assert normal(3, np.int64(2**62)) == normal(3, 2**62)

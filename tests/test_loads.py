@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from cosim import loads
+from cosim.lumped import loads
 from cosim.scenario import SCENARIO_SPEC
 from cosim.schema import check
 
@@ -47,7 +47,7 @@ def test_bad_pullback():
 
 def test_fig_6_11_peak_rises_and_pulse_shortens_with_energy(tmp_path):
     from cosim import figures
-    from cosim.figure import write_figure
+    from cosim.gallery.figure import write_figure
 
     d = figures.get("6.11").compute(fast=True)
     write_figure(d, tmp_path)

@@ -3,7 +3,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.noise import normal, normals, uniform
+from cosim.lumped.noise import normal, normals, uniform
 
 DATA = Path(__file__).parent / "data" / "noise_vectors.csv"
 

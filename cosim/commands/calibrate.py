@@ -44,7 +44,8 @@ def _series(path: str):
 
 
 def run(args) -> int:
-    from ..calibrate import fit_cells, write_calibration
+    from ..calibration import write_calibration
+    from ..lumped.fit import fit_cells
     from ..errors import UserError
 
     if not 0 <= args.cells <= 12:

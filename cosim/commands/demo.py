@@ -61,7 +61,7 @@ def _compare_plot(runs, path):
 
 
 def run(args) -> int:
-    from ..energy import format_energy
+    from ..lumped.energy import format_energy
     from ..scenario import load_scenario
     from ..summary_text import format_value
     from ..thesis_data import DATA

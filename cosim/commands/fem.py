@@ -44,8 +44,8 @@ def register(sub) -> None:
 
 def load_force(case):
     """``F_ex(t)`` (N) of the case's ``[load]``: the same load models as the lumped
-    reference (:func:`cosim.loads.load_function`)."""
-    from ..loads import load_function
+    reference (:func:`cosim.lumped.loads.load_function`)."""
+    from ..lumped.loads import load_function
 
     return load_function(case["load"])[0]
 

@@ -17,7 +17,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..energy import energy_report, format_energy
+    from ..lumped.energy import energy_report, format_energy
     from ..output import write_run
     from ..reference import simulate
     from ..scenario import load_scenario

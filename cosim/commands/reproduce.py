@@ -18,7 +18,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from .. import figures
-    from ..figure import write_figure
+    from ..gallery.figure import write_figure
 
     avail = figures.available()
     if args.figure == ["list"]:

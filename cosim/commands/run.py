@@ -51,7 +51,7 @@ def ensure_fmus(folder, build: bool):
 def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, title: str = "",
             quiet: bool = False):
     """Run, write the folder, return the result (its summary has the energy report)."""
-    from ..energy import energy_report
+    from ..lumped.energy import energy_report
     from ..master import cosimulate
     from ..output import plot_run
     from ..progress import ProgressBar
@@ -79,7 +79,7 @@ def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, t
 
 
 def run(args) -> int:
-    from ..energy import format_energy
+    from ..lumped.energy import format_energy
     from ..scenario import load_scenario
     from ..summary_text import print_summary
 

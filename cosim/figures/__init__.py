@@ -1,7 +1,7 @@
 """Reproduced thesis figures: one module per figure, ``fig_<chapter>_<nn>.py``.
 
 Each module defines ``FIGURE`` (e.g. ``"5.4"``), ``TITLE`` and
-``compute(fast=False) -> cosim.figure.FigureData``. ``fast=True`` asks for a coarser,
+``compute(fast=False) -> cosim.gallery.figure.FigureData``. ``fast=True`` asks for a coarser,
 quicker computation of the same curves (used by the CI test suite).
 """
 

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..arm_case import metric_notes, reach_curve, shipped_run, table_ref, thesis_value
-from ..figure import FigureData, Panel
+from ..arm_case import thesis_value
+from ..gallery.arm import metric_notes, reach_curve, shipped_run, table_ref
+from ..gallery.figure import FigureData, Panel
 
 FIGURE = "2.3"
 TITLE = "Paths towards P_1 and speed profiles, damping set one"

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..arm_case import reach_curve, thesis_value
-from ..figure import FigureData, Panel
+from ..arm_case import thesis_value
+from ..gallery.arm import reach_curve
+from ..gallery.figure import FigureData, Panel
 from .fig_2_03 import ch2_run
 
 FIGURE = "2.8"

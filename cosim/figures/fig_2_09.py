@@ -6,8 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..arm_case import metric_notes, reach_curve, thesis_value
-from ..figure import Curve, FigureData, Panel
+from ..arm_case import thesis_value
+from ..gallery.arm import metric_notes, reach_curve
+from ..gallery.figure import Curve, FigureData, Panel
 from .fig_2_03 import ch2_run
 
 FIGURE = "2.9"

@@ -7,8 +7,8 @@ This module also holds the chapter-3 helpers that Figs 3.4-3.6 share.
 
 from __future__ import annotations
 
-from ..arm_case import metric_notes, reach_curve, shipped_run
-from ..figure import FigureData, Panel
+from ..gallery.arm import metric_notes, reach_curve, shipped_run
+from ..gallery.figure import FigureData, Panel
 
 FIGURE = "3.3"
 TITLE = "End-effector path, active-Jacobian transpose controller"

@@ -3,8 +3,8 @@ simple Jacobian transpose controller (every joint actuated) with the same K and 
 
 from __future__ import annotations
 
-from ..arm_case import reach_curve
-from ..figure import FigureData, Panel
+from ..gallery.arm import reach_curve
+from ..gallery.figure import FigureData, Panel
 from .fig_3_03 import active, ch3_notes, simple
 
 FIGURE = "3.5"

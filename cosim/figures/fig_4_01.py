@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..arm_case import metric_notes, reach_curve, shipped_run, thesis_value
-from ..figure import FigureData, Panel
+from ..arm_case import thesis_value
+from ..gallery.arm import metric_notes, reach_curve, shipped_run
+from ..gallery.figure import FigureData, Panel
 
 FIGURE = "4.1"
 TITLE = "End-effector speed under ICMAR"

@@ -3,8 +3,8 @@ although the regulation is in joint space."""
 
 from __future__ import annotations
 
-from ..arm_case import reach_curve
-from ..figure import FigureData, Panel
+from ..gallery.arm import reach_curve
+from ..gallery.figure import FigureData, Panel
 from .fig_4_01 import ch4_notes, icmar
 
 FIGURE = "4.2"

@@ -3,8 +3,8 @@ controller (4.26) with the same K and C."""
 
 from __future__ import annotations
 
-from ..arm_case import reach_curve
-from ..figure import FigureData, Panel
+from ..gallery.arm import reach_curve
+from ..gallery.figure import FigureData, Panel
 from .fig_4_01 import asymmetry, ch4_notes, icmar, pd
 
 FIGURE = "4.3"

@@ -8,8 +8,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import spearmanr
 
-from ..arm_case import reach_curve, table_ref
-from ..figure import FigureData, Panel
+from ..gallery.arm import reach_curve, table_ref
+from ..gallery.figure import FigureData, Panel
 from .fig_4_01 import asymmetry, ch4_notes, icmar
 
 FIGURE = "4.4"

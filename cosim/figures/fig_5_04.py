@@ -3,9 +3,9 @@
 
 from __future__ import annotations
 
-from ..figure import FigureData, Panel
-from ..lumped import MU0
-from ._lumped import circuit_of, coil_of, run_curve, time_to
+from ..gallery.figure import FigureData, Panel
+from ..lumped.constants import MU0
+from ..gallery.lumped import circuit_of, coil_of, run_curve, time_to
 from ..thesis_data import values
 
 FIGURE = "5.4"

@@ -4,8 +4,8 @@ we use 12, 24, 36 and 48 V."""
 
 from __future__ import annotations
 
-from ..figure import FigureData, Panel
-from ._lumped import circuit_of, coil_of, run_curve, time_to
+from ..gallery.figure import FigureData, Panel
+from ..gallery.lumped import circuit_of, coil_of, run_curve, time_to
 
 FIGURE = "5.5"
 TITLE = "Magnetic force for several supply voltages (Table 5.1)"

@@ -2,7 +2,7 @@
 attraction is 12.6 N, so every force shown detaches the armature). The thesis does not
 list the forces; we use 15, 20, 30 and 50 N."""
 
-from ._sensing import sensing_figure
+from ..gallery.sensing import sensing_figure
 
 FIGURE = "5.6"
 TITLE = "Sensing voltage for different external forces (Table 5.1)"

@@ -3,7 +3,7 @@ The thesis does not give the force or the resistances; we use F_ex = 30 N and
 Z_x = 400, 500, 700 and 1000 ohm (24, 20, 15 and 11 mA)."""
 
 from ..thesis_data import values
-from ._sensing import sensing_figure
+from ..gallery.sensing import sensing_figure
 
 FIGURE = "5.8"
 TITLE = "Sensing voltage for different stand-by currents (F_ex = 30 N)"

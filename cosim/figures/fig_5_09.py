@@ -1,10 +1,10 @@
 """Fig 5.9: magnetic flux for different armature structures during the 16 N separation
 of Table 5.2 (FEM, armature moving): the FEM flux ``phi_eddy = psi / N`` and the ideal
 flux ``phi_fl`` of eq. 5.36 with ``i_eddy = 0`` from the same current and position.
-See ``cosim/figures/_fem.py`` for the case (the armature starts 100 um open)."""
+See ``cosim/gallery/fem.py`` for the case (the armature starts 100 um open)."""
 
-from ..figure import FigureData, Panel
-from . import _fem
+from ..gallery.figure import FigureData, Panel
+from ..gallery import fem as _fem
 
 FIGURE = "5.9"
 TITLE = "Magnetic flux for different conductor structures (FEM)"

@@ -5,9 +5,9 @@ the time to 100 mA."""
 
 from __future__ import annotations
 
-from ..figure import FigureData, Panel
-from ._lumped import time_to
-from ._rl import rl_curves
+from ..gallery.figure import FigureData, Panel
+from ..gallery.lumped import time_to
+from ..gallery.rl import rl_curves
 
 FIGURE = "5.18"
 TITLE = "RL current for several supply voltages (R = 100 ohm, L = 1 H)"

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..figure import FigureData, Panel
+from ..gallery.figure import FigureData, Panel
 from ..thesis_data import values
-from ._rl import rl_curves
+from ..gallery.rl import rl_curves
 
 FIGURE = "5.21"
 TITLE = "RL current with an external resistor (L = 1 H, R = 100 ohm, 12 V)"

@@ -5,7 +5,7 @@ them: docs/thesis-notes.md)."""
 
 from __future__ import annotations
 
-from ._activation import activation_figure
+from ..gallery.activation import activation_figure
 
 FIGURE = "5.25"
 TITLE = "Gap for several activation voltages (Table 5.4, 20 N)"

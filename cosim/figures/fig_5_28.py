@@ -6,7 +6,7 @@ drives the coil until i_safe. Capacitors (not listed beyond 500 uF): 100, 250, 5
 from __future__ import annotations
 
 from ..thesis_data import values
-from ._activation import activation_figure
+from ..gallery.activation import activation_figure
 
 FIGURE = "5.28"
 TITLE = "Capacitor-based activation for several capacitors (Table 5.4, 25 N)"

@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from ..thesis_data import values
-from ._activation import activation_figure
+from ..gallery.activation import activation_figure
 
 FIGURE = "5.29"
 TITLE = "Capacitor-based activation for several forces (Table 5.4, 500 uF)"

@@ -1,14 +1,14 @@
 """Fig 5.30: current right after joining the supplementary inductor, against its stand-by
 current i_2, for several L_s, with L_c = 20 H: the thesis's energy rule (5.69, i_1 << i_2)
-and the physical flux-linkage rule, both from ``cosim.reference.junction_current``."""
+and the physical flux-linkage rule, both from ``cosim.lumped.reference.junction_current``."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..figure import Curve, FigureData, Panel
-from ..lumped import CoilParams
-from ..reference import junction_current
+from ..gallery.figure import Curve, FigureData, Panel
+from ..lumped.coil import CoilParams
+from ..lumped.reference import junction_current
 from ..thesis_data import values
 
 FIGURE = "5.30"

@@ -3,16 +3,16 @@ idea behind a boost converter). Table 5.4 coil held at the pole face (L_c = 3.14
 R_c = 100 ohm) on the 12 V supply; every ``PERIOD`` a fresh L_s = 0.1 H charged to
 i_2 = 0.5 A joins the loop (the previous one is bypassed). Between joins the loop is an
 RL circuit with L_c + L_s, solved in closed form; each join uses
-``cosim.reference.junction_current``. The thesis's figure is a schematic; ours is
+``cosim.lumped.reference.junction_current``. The thesis's figure is a schematic; ours is
 computed."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..figure import Curve, FigureData, Panel
-from ..lumped import CoilParams
-from ..reference import junction_current
+from ..gallery.figure import Curve, FigureData, Panel
+from ..lumped.coil import CoilParams
+from ..lumped.reference import junction_current
 from ..thesis_data import values
 
 FIGURE = "5.33"

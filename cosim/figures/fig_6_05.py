@@ -1,8 +1,8 @@
 """Fig 6.5: FEM against the lumped model (thesis: FEM, experiment, and the lumped model
 "with i = 0, i.e. no eddy current"). No experiment here; we compare the FEM separation
-of Table 5.2 (solid armature, 16 N, 100 um opening, ``cosim/figures/_fem.py``) with
+of Table 5.2 (solid armature, 16 N, 100 um opening, ``cosim/gallery/fem.py``) with
 
-* the lumped reference without eddy cells (``cosim.reference``; gap ``x0 + x`` with
+* the lumped reference without eddy cells (``cosim.lumped.reference``; gap ``x0 + x`` with
   ``x0`` = 12.6 um residual + 100 um opening, so both start at the same gap), and
 * the lumped reference with the Foster eddy cells fitted to a held-armature FEM
   transient at contact (``data/calibration/fem_solid.toml``), an extra check of the
@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..figure import Curve, FigureData, Panel
+from ..gallery.figure import Curve, FigureData, Panel
 from ..reference import simulate
 from ..thesis_data import scenario
-from . import _fem
+from ..gallery import fem as _fem
 
 FIGURE = "6.5"
 TITLE = "FEM against the lumped model without eddy currents (solid armature)"

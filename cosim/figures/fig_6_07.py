@@ -6,7 +6,7 @@ within 0.5 %, tests/cosim) until the FEM calibration exists."""
 
 from __future__ import annotations
 
-from ..figure import Curve, FigureData, Panel
+from ..gallery.figure import Curve, FigureData, Panel
 from ..reference import simulate
 from ..scenario import load_scenario
 from ..thesis_data import DATA

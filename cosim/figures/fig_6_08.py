@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..figure import Curve, FigureData, Panel
-from ..noise import normal
+from ..gallery.figure import Curve, FigureData, Panel
+from ..lumped.noise import normal
 from .fig_6_07 import lab_run
 
 FIGURE = "6.8"

@@ -5,7 +5,7 @@ Lumped model."""
 
 from __future__ import annotations
 
-from ..figure import Curve, FigureData, Panel
+from ..gallery.figure import Curve, FigureData, Panel
 from .fig_6_07 import lab_run
 
 FIGURE = "6.9"

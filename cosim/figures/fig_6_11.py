@@ -1,5 +1,5 @@
 """Fig 6.11: force on the lock during the UL 1034 impact for several impact energies
-(the thesis's figure is a schematic; ours is the ram-buffer model of ``cosim.loads``:
+(the thesis's figure is a schematic; ours is the ram-buffer model of ``cosim.lumped.loads``:
 the 45.4 kg ram on 1.8 m cables, the Hertz buffer derived from 1400 N at 35 in).
 Pull-backs 25, 30, 35 and 39 in: a higher energy raises the peak and shortens the pulse."""
 
@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..figure import Curve, FigureData, Panel
-from ..loads import UL_TRANSFER, ram_impact
+from ..gallery.figure import Curve, FigureData, Panel
+from ..lumped.loads import UL_TRANSFER, ram_impact
 from ..thesis_data import values
 
 FIGURE = "6.11"

@@ -7,7 +7,7 @@ gap lowers the inductance, so the lumped current rises faster than measured
 
 from __future__ import annotations
 
-from ..figure import Curve, FigureData, Panel
+from ..gallery.figure import Curve, FigureData, Panel
 from ..reference import simulate
 from ..scenario import load_scenario
 from ..thesis_data import DATA, values

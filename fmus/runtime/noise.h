@@ -1,4 +1,4 @@
-/* Counter-based Gaussian noise, the C twin of cosim/noise.py (docs/lumped-model.md):
+/* Counter-based Gaussian noise, the C twin of cosim/lumped/noise.py (docs/lumped-model.md):
  * sample k of seed s is the same double in C and Python. */
 #ifndef SELFSENSE_NOISE_H
 #define SELFSENSE_NOISE_H

@@ -36,7 +36,7 @@ def test_run_writes_results_summary_plot(cli, fmu_dir, tmp_path):
 
 def test_activation_energy_is_the_high_voltage_charge(fmu_dir):
     # direct activation draws V_up i from the supply: E_activation = V_up (q(t_safe) - q(t_act))
-    from cosim.energy import energy_report
+    from cosim.lumped.energy import energy_report
     from cosim.master import cosimulate
     from cosim.scenario import load_scenario
 

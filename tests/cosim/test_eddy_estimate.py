@@ -4,14 +4,14 @@ Foster terms reproduce the slab's exact reluctance u coth(u) where they should."
 import pytest
 
 from cosim.calibration import load_eddy
-from cosim.eddy_estimate import main, slab_cells, slab_reluctance_ratio
+from cosim.lumped.eddy_estimate import main, slab_cells, slab_reluctance_ratio
 from cosim.thesis_data import DATA
 
 FILE = DATA / "calibration" / "solid_armature_estimate.toml"
 
 
 def test_shipped_file_is_regenerated_text():
-    assert FILE.read_text() == main(), "rerun: python -m cosim.eddy_estimate > " + str(FILE)
+    assert FILE.read_text() == main(), "rerun: python -m cosim.lumped.eddy_estimate > " + str(FILE)
     cells, c = load_eddy(FILE), slab_cells()
     assert cells.tau == pytest.approx(c["tau"], rel=1e-5)
 

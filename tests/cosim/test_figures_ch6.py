@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from cosim import figures
-from cosim.figure import write_figure
+from cosim.gallery.figure import write_figure
 
 
 @pytest.fixture(scope="module")

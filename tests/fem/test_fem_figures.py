@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from cosim import figures
-from cosim.figures import _fem
+from cosim.gallery import fem as _fem
 
 FEM_FIGS = ["5.9", "5.10", "5.11", "5.12", "5.13", "6.3", "6.5"]
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from cosim.fem_case import load_case, simulate
-from cosim.figures import _fem
+from cosim.gallery import fem as _fem
 
 T_Q = np.arange(0.005, 0.02500001, 0.001)
 

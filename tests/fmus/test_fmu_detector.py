@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.noise import normal
+from cosim.lumped.noise import normal
 from fmu_master import Slave, run
 from fmus.build import RUNTIME_DIR, compiler
 

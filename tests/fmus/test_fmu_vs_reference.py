@@ -15,9 +15,8 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from cosim.loads import load_function
-from cosim.lumped import coil_from_scenario
-from cosim.reference import simulate
+from cosim.lumped.loads import load_function
+from cosim.reference import coil_from_scenario, simulate
 from cosim.scenario import load_scenario
 from fmu_master import run
 

@@ -1,7 +1,7 @@
 """The sampled change detector of Section 5.4 (Python twin of the detector FMU).
 
 Streaming: :class:`Detector` takes one sample of ``V_sens`` at a time (``t_k = k T_s``),
-adds the seeded noise of :mod:`cosim.noise`, optionally quantises it, learns ``theta0``
+adds the seeded noise of :mod:`cosim.lumped.noise`, optionally quantises it, learns ``theta0``
 and ``sigma`` from the first ``n_learn`` samples where asked, and runs the
 sliding-window GLR (5.55) or the threshold check. Offline: :func:`change_time` is the
 maximum-likelihood change time (5.58, an argmin; the thesis prints argmax).

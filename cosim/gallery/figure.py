@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .results import atomic_path, save_figure
+from ..results import atomic_path, save_figure
 
 __all__ = ["Curve", "Panel", "FigureData", "write_figure"]
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..figure import FigureData, Panel
-from ._lumped import circuit_of, coil_of, run_curve
+from .figure import FigureData, Panel
+from .lumped import circuit_of, coil_of, run_curve
 
 __all__ = ["sensing_figure", "T_START"]
 

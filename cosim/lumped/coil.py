@@ -1,21 +1,18 @@
 """Parameters and algebraic relations of the lumped coil (docs/lumped-model.md).
 
-Shared by the monolithic reference and the figure scripts; pure functions of the state.
+Shared by the monolithic reference, the calibration and the figures; pure functions of the state.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from .calibration import NO_EDDY, EddyCells
+from .constants import MU0
+from .eddy_cells import NO_EDDY, EddyCells
 
-__all__ = ["MU0", "CoilParams", "coil_from_scenario"]
-
-MU0 = 4e-7 * math.pi   # permeability of free space, H/m (the thesis's value)
-
+__all__ = ["CoilParams"]
 
 @dataclass(frozen=True)
 class CoilParams:
@@ -80,12 +77,3 @@ class CoilParams:
         if phi == 0.0:
             return 0.0
         return MU0 * self.A_eq * float(np.sum(self.eddy.R_e * (phi - phik))) / phi
-
-
-def coil_from_scenario(coil: dict) -> CoilParams:
-    """Build :class:`CoilParams` from a checked ``[coil]`` section."""
-    from .calibration import load_eddy
-
-    eddy = load_eddy(coil["calibration"]) if coil["eddy"] == "calibration" else NO_EDDY
-    m = coil["m"] + coil.get("m_door", 0.0)
-    return CoilParams(coil["N"], coil["A_eq"], coil["l"], coil["x0"], coil["R_c"], m, eddy)

@@ -9,7 +9,7 @@ docs/thesis-notes.md."""
 from __future__ import annotations
 
 from ..thesis_data import values
-from ._lumped import circuit_of, coil_of, run_curve
+from .lumped import circuit_of, coil_of, run_curve
 
 __all__ = ["activation_run", "activation_figure", "outcome", "T_START", "DETECTOR", "I_SAFE"]
 
@@ -51,7 +51,7 @@ def outcome(res) -> dict:
 def activation_figure(figure: str, title: str, cases, fast: bool, panels=None):
     """A figure of one curve per case ``(legend, note prefix, F_ex, activation, circuit
     overrides)``; the notes hold each case's :func:`outcome` (and spark energy)."""
-    from ..figure import FigureData, Panel
+    from .figure import FigureData, Panel
 
     curves, notes = [], {}
     for label, prefix, F, activation, over in cases:

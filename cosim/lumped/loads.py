@@ -21,11 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .constants import G
+
 __all__ = ["G", "UL_PULLBACK", "UL_CRUSH", "UL_PEAK", "UL_BUFFER_N", "ram_speed",
            "ram_energy", "ul_buffer_defaults", "UL_BUFFER_K", "UL_TRANSFER",
            "RamImpact", "ram_impact"]
 
-G = 9.80665            # standard gravity, m/s^2
 UL_PULLBACK = 0.889    # 35 in, m (Section 6.3.2)
 UL_CRUSH = 0.040       # buffer crush at the rated pull-back, m (51 mm thick buffer)
 UL_PEAK = 1400.0       # peak force on the lock at the rated pull-back, N (Section 6.3.2)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..figure import Curve
+from .figure import Curve
 
 __all__ = ["CASE", "ARMATURES", "separation", "runs", "curves", "findings", "t_load"]
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..figure import Curve
+from .figure import Curve
 from ..reference import simulate
 from ..thesis_data import scenario, values
 

@@ -18,7 +18,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..detector import Detector, change_time
+from ..lumped.detector import Detector, change_time
 from ..reference import simulate
 from ..scenario import load_scenario
 from ..thesis_data import DATA

@@ -33,9 +33,10 @@ from __future__ import annotations
 import cmath
 import math
 
+from .constants import MU0
+
 __all__ = ["slab_cells", "STEEL", "ARMATURE", "slab_reluctance_ratio", "main"]
 
-MU0 = 4e-7 * math.pi
 STEEL = {"resistivity": 1.59e-7, "mu_r": 1000.0}                 # ohm m, -
 ARMATURE = {"thickness": 0.0127, "width": 0.061, "length": 0.185}  # m
 
@@ -69,16 +70,16 @@ def slab_reluctance_ratio(s: complex, n_cells: int, steel=STEEL, armature=ARMATU
 
 
 def main() -> str:
-    """The calibration file text (``python -m cosim.eddy_estimate``)."""
+    """The calibration file text (``python -m cosim.lumped.eddy_estimate``)."""
     c = slab_cells()
     fmt = lambda xs: "[" + ", ".join(f"{x:.6g}" for x in xs) + "]"  # noqa: E731
     return f'''# Solid armature: PHYSICS ESTIMATE, to be replaced by the FEM calibration (cosim/calibrate).
-# Written by `python -m cosim.eddy_estimate` (see its docstring for the derivation):
+# Written by `python -m cosim.lumped.eddy_estimate` (see its docstring for the derivation):
 # first {len(c["R_e"])} Foster terms of a steel slab's reluctance R_a u coth(u),
 # AISI 1018 (rho = {STEEL["resistivity"]:g} ohm m, mu_r = {STEEL["mu_r"]:g}),
 # armature {ARMATURE["length"] * 1e3:g} x {ARMATURE["width"] * 1e3:g} x {ARMATURE["thickness"] * 1e3:g} mm (assumed).
 # R_a = {c["R_a"]:.6g} A/Wb, tau_d = mu sigma d^2/4 = {c["tau_d"]:.6g} s, tau_n = tau_d/(n pi)^2.
-source = "physics estimate: 1-D diffusion in a solid steel armature (cosim/eddy_estimate.py)"
+source = "physics estimate: 1-D diffusion in a solid steel armature (cosim/lumped/eddy_estimate.py)"
 estimate = true
 
 [eddy]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..lumped import MU0
+from ..lumped.constants import MU0
 
 __all__ = ["rl_coil", "rl_curves"]
 
@@ -16,7 +16,7 @@ def rl_curves(figure: str, cases, fast: bool):
     """One switch-on curve ``i(t)`` of the RL circuit of Figs 5.18/5.21 (L = 1 H,
     R = 100 ohm, armature held) per case ``(legend, V, R')``."""
     from ..thesis_data import values
-    from ._lumped import run_curve
+    from .lumped import run_curve
 
     s = values("settings_text")
     dt = 2e-4 if fast else 5e-5

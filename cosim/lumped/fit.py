@@ -16,15 +16,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares, nnls
 
-from .lumped import MU0
-from .results import atomic_path
 
-__all__ = ["Fit", "lowpass", "fit_cells", "write_calibration"]
+__all__ = ["Fit", "lowpass", "fit_cells"]
 
 
 @dataclass(frozen=True)
@@ -146,17 +143,3 @@ def fit_cells(t, i, psi, N: float, cells: int, R_m: float | None = None) -> Fit:
     err = model - i
     return Fit(float(R_m), R_e, R_e * taus, float(np.sqrt(np.mean(err**2))), float(np.max(np.abs(err))),
                float(np.ptp(i)))
-
-
-def write_calibration(path: str | Path, fit: Fit, A_eq: float, source: str) -> Path:
-    """Write a calibration TOML (``[eddy] R_e, G_e``; ``[static]`` fitted reluctance)."""
-    L_eq = MU0 * A_eq * fit.R_m
-    fmt = lambda a: "[" + ", ".join(f"{v:.9g}" for v in a) + "]"  # noqa: E731
-    text = (f'source = "{source}"\n\n[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n'
-            f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
-            f"[static]\nR_m = {fit.R_m:.9g}   # A/Wb, fitted static reluctance\n"
-            f"gap_length = {L_eq:.9g}   # m, mu0 A_eq R_m = l + x0 + x of the held armature\n"
-            f"rms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\ni_range_A = {fit.i_range:.6g}\n")
-    with atomic_path(path) as tmp:
-        tmp.write_text(text)
-    return Path(path)

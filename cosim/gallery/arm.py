@@ -1,0 +1,48 @@
+"""Figure helpers of Part I (chapters 2-4): shipped reaches, curves and metric notes."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from ..arm_case import DATA, FAST, load_case, run_case
+from .figure import Curve
+
+__all__ = ["shipped_run", "table_ref", "reach_curve", "metric_notes"]
+
+
+@lru_cache(maxsize=128)
+def shipped_run(name: str, overrides: tuple = (), fast: bool = False):
+    """Run the shipped case ``data/arm/<name>.toml`` with overrides (cached per process,
+    so figures that share a reach compute it once); returns ``(arm, traj, summary)``."""
+    extra = FAST if fast else ()
+    case = load_case(DATA / "arm" / f"{name}.toml", list(overrides) + list(extra))
+    return run_case(case)
+
+
+def table_ref(table: str, key: str) -> str:
+    """A ``--set`` value referencing ``data/thesis/<table>.toml#<key>`` by absolute path."""
+    return '"' + str(DATA / "thesis" / f"{table}.toml") + "#" + key + '"'
+
+
+def reach_curve(series: str, traj, quantities=("x_e", "y_e", "speed"), t_max=None):
+    """A :class:`cosim.gallery.figure.Curve` of a reach against time: end-effector ``x_e``,
+    ``y_e`` (m), ``speed`` (m/s) and joint angles ``q1..`` (deg) as asked."""
+    w = slice(None) if t_max is None else traj.t <= t_max + 1e-12
+    cols = {"x_e": traj.x[:, 0], "y_e": traj.x[:, 1], "speed": traj.speed,
+            "vx_e": traj.v[:, 0], "vy_e": traj.v[:, 1]}
+    for j in range(traj.q.shape[1]):
+        cols[f"q{j + 1}"] = np.degrees(traj.q[:, j])
+    y = {}
+    for qn in quantities:
+        src, _, dst = qn.partition(":")
+        y[dst or src] = cols[src][w]
+    return Curve(series, traj.t[w], y)
+
+
+def metric_notes(prefix: str, summary: dict,
+                 keys=("straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks",
+                       "settling_time", "t_peak", "log_dimensionless_jerk")) -> dict:
+    """Selected summary metrics as figure notes named ``<prefix>.<metric>``."""
+    return {f"{prefix}.{k}": summary[k] for k in keys}

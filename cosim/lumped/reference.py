@@ -1,0 +1,403 @@
+"""The whole EM lock as one monolithic stiff ODE system with events (scipy).
+
+This is the oracle of the FMUs: the same equations (docs/lumped-model.md) in one
+integrator with tight tolerances, hybrid events handled exactly:
+
+- mechanics: contact at the pole face, inelastic impact, release when ``F_ex > f_m``;
+- circuit: stand-by -> activation at ``t_alarm + t_switch`` (direct, capacitor or
+  inductor with its flux or energy junction) -> restoration at ``i >= i_safe``;
+- detector: sampled every ``T_s`` exactly at ``k T_s`` (the integrator stops there).
+
+Energies are integrated alongside (supply, ohmic, eddy, mechanical work of the magnetic
+force) so every run carries its own energy balance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from .detector import Detector
+from .loads import load_function
+from .coil import CoilParams
+from .constants import MU0
+
+__all__ = ["Reference", "RunResult", "simulate", "junction_current"]
+
+STANDBY, ACTIVATION, RESTORATION = 0, 1, 2
+_EPS_T = 1e-13   # s; offset that puts a load breakpoint on the right side of a segment
+
+
+@dataclass
+class RunResult:
+    """Result of one run: ``time`` (s), ``columns`` (name -> array, SI units),
+    ``summary`` (scalar figures), ``events`` (time, text) in order."""
+
+    time: np.ndarray
+    columns: dict[str, np.ndarray]
+    summary: dict
+    events: list = field(default_factory=list)
+
+
+def junction_current(coil: CoilParams, phi: float, phik: np.ndarray, x: float,
+                     L_s: float, i_2: float, rule: str) -> tuple[float, float]:
+    """Flux ``phi'`` and common current ``i_a`` after joining the supplementary inductor.
+
+    The eddy fluxes ``phik`` and the gap ``x`` do not jump, so the coil current is affine
+    in ``phi``: ``N i = a phi - b`` with ``a = R_m + sum R_e``, ``b = sum R_e phi_k``.
+
+    Parameters
+    ----------
+    rule : {"flux", "energy"}
+        ``"flux"``: ``N phi + L_s i_2 = N phi' + L_s i_a`` (physical);
+        ``"energy"``: ``W(phi) + L_s i_2^2/2 = W(phi') + L_s i_a^2/2`` (thesis 5.65-5.68).
+    """
+    N, Re = coil.N, coil.eddy.R_e
+    a = coil.reluctance(x) + float(Re.sum())
+    b = float(np.sum(Re * phik))
+    cur = lambda p: (a * p - b) / N  # noqa: E731
+    if rule == "flux":
+        # N phi + L_s i_2 = N p + L_s (a p - b)/N
+        p = (N * phi + L_s * i_2 + L_s * b / N) / (N + L_s * a / N)
+        return p, cur(p)
+    e0 = coil.magnetic_energy(phi, phik, x) + 0.5 * L_s * i_2**2
+    g = lambda p: coil.magnetic_energy(p, phik, x) + 0.5 * L_s * cur(p) ** 2 - e0  # noqa: E731
+    # g is a convex quadratic; the root with the larger flux carries the positive current
+    lo = b / a                       # zero current
+    hi = max(abs(phi), lo) + 1e-12
+    while g(hi) < 0:
+        hi *= 2.0
+    p = brentq(g, lo, hi, xtol=1e-18, rtol=1e-15, maxiter=500)
+    return p, cur(p)
+
+
+class Reference:
+    """The monolithic lumped lock for one checked scenario (see :func:`simulate`)."""
+
+    def __init__(self, sc: dict, coil: CoilParams):
+        self.sc = sc
+        self.coil = coil
+        c = sc["circuit"]
+        self.circ = c
+        self.F_ex, self.breaks = load_function(sc["load"])
+        self.ne = self.coil.n_eddy
+        # state layout: phi, phi_k (ne), x, v, v_C, E_sup, E_ohm, E_eddy, W_mech
+        self.ix = 1 + self.ne
+        self.iv, self.ic = self.ix + 1, self.ix + 2
+        self.iq = self.ix + 3
+        self.nstate = self.iq + 4
+        self.mode = STANDBY
+        self.contact = True
+        self._seg = (-math.inf, math.inf)   # present integration segment (load branch)
+        d = sc["detector"]
+        self.det = Detector(method=d["method"], M=d["M"], h=d["h"], noise_sigma=d["noise_sigma"],
+                            theta0=d["theta0"], sigma=d["sigma"], n_learn=d["n_learn"],
+                            threshold=d["threshold"], adc_lsb=d["adc_lsb"],
+                            seed=sc["run"]["seed"], T_s=d["T_s"])
+
+    # -- circuit ---------------------------------------------------------------------
+    def drive(self, vC: float) -> tuple[float, float, float, float]:
+        """(V_th, R_th, L_th, V_source) of the present mode."""
+        c = self.circ
+        if self.mode == STANDBY:
+            return c["V_sup"], c["Z_x"], 0.0, c["V_sup"]
+        if self.mode == RESTORATION:
+            return c["V_sup"], c["R_on"], 0.0, c["V_sup"]
+        act = c["activation"]
+        if act == "direct":
+            return c["V_up"], c["R_on"], 0.0, c["V_up"]
+        if act == "capacitor":
+            return c["V_up"] - vC, c["R_on"], 0.0, c["V_up"]
+        if act == "inductor":
+            return c["V_sup"], c["R_on"] + c["R_s"], c["L_s"], c["V_sup"]
+        raise AssertionError(act)
+
+    # -- dynamics --------------------------------------------------------------------
+    def force_ex(self, t: float) -> float:
+        """``F_ex`` on the branch of the present segment: a segment ends at a load
+        breakpoint, so its end uses the left limit and its start the right limit."""
+        lo, hi = self._seg
+        return self.F_ex(min(max(t, lo + _EPS_T), hi - _EPS_T))
+
+    def settle_contact(self, t: float, y: np.ndarray) -> np.ndarray:
+        """Make the contact flag consistent with the forces just after ``t``."""
+        f_ex, f_m = self.F_ex(t + _EPS_T), self.coil.force(y[0])
+        if self.contact and f_ex > f_m:
+            self.contact = False
+        elif not self.contact and y[self.ix] <= 0.0 and y[self.iv] <= 0.0 and f_ex <= f_m:
+            self.contact = True
+            y = y.copy()
+            y[self.ix] = y[self.iv] = 0.0
+        return y
+
+    def derivatives(self, t: float, y: np.ndarray) -> np.ndarray:
+        coil, ne = self.coil, self.ne
+        phi, phik = y[0], y[1:1 + ne]
+        x, v, vC = y[self.ix], y[self.iv], y[self.ic]
+        Rm = coil.reluctance(x)
+        th = coil.eddy.R_e * (phi - phik)
+        i = (Rm * phi + th.sum()) / coil.N
+        V, R, L, Vs = self.drive(vC)
+        dphik = th / coil.eddy.G_e if ne else th
+        if self.contact:
+            dx = dv = 0.0
+        else:
+            dx = v
+            dv = (self.force_ex(t) - coil.force(phi)) / coil.m
+        if L == 0.0:
+            dphi = (V - (R + coil.R_c) * i) / coil.N
+        else:  # N dphi + L di = V - R i, di = (a dphi + phi dx/(mu0 A) - sum R_e dphik)/N
+            a = (Rm + coil.eddy.R_e.sum()) / coil.N
+            b = (phi * dx / (MU0 * coil.A_eq) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
+            dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
+        dvC = i / self.circ["C"] if (self.mode == ACTIVATION and self.circ["activation"] == "capacitor") else 0.0
+        out = np.empty_like(y)
+        out[0] = dphi
+        out[1:1 + ne] = dphik
+        out[self.ix], out[self.iv], out[self.ic] = dx, dv, dvC
+        q = self.iq
+        out[q] = Vs * i                                       # supply power
+        out[q + 1] = (R + coil.R_c) * i * i                   # ohmic loss
+        out[q + 2] = float(np.sum(th * dphik)) if ne else 0.0  # eddy loss
+        out[q + 3] = -coil.force(phi) * v                     # power to the armature
+        return out
+
+    def algebraic(self, t: float, y: np.ndarray) -> dict:
+        """Output variables of one state (names as in results.csv)."""
+        coil, ne = self.coil, self.ne
+        phi, phik, x = y[0], y[1:1 + ne], y[self.ix]
+        i = coil.current(phi, phik, x)
+        V, R, L, Vs = self.drive(y[self.ic])
+        if L == 0.0:
+            v_sens = V - R * i
+        else:
+            dy = self.derivatives(t, y)
+            v_sens = coil.R_c * i + coil.N * dy[0]
+        return {"i": i, "V_sens": v_sens, "x": x, "v": y[self.iv], "f_m": coil.force(phi),
+                "phi": phi, "psi": coil.N * phi, "x_eddy": coil.x_eddy(phi, phik),
+                "F_ex": self.F_ex(t), "v_C": y[self.ic], "P_supply": Vs * i,
+                "W_mag": coil.magnetic_energy(phi, phik, x)}
+
+    # -- events ----------------------------------------------------------------------
+    def _events(self):
+        ev = []
+        if self.contact:
+            def release(t, y):
+                return self.force_ex(t) - self.coil.force(y[0])
+            release.terminal, release.direction = True, 1
+            release.kind = "release"
+            ev.append(release)
+        else:
+            def impact(t, y):
+                return y[self.ix]
+            impact.terminal, impact.direction = True, -1
+            impact.kind = "impact"
+            ev.append(impact)
+        if self.mode == ACTIVATION:
+            def safe(t, y):
+                return self.restore_margin(y)
+            safe.terminal, safe.direction = True, 1
+            safe.kind = "safe"
+            ev.append(safe)
+        return ev
+
+    def restore_margin(self, y: np.ndarray) -> float:
+        """Positive once activation may end: ``i - i_safe`` (``restore = "current"``) or
+        ``(psi - L(0) i_safe)/L(0)`` (``restore = "flux"``), A."""
+        i_safe = self.circ["i_safe"]
+        if self.circ["restore"] == "flux":
+            L0 = self.coil.inductance(0.0)
+            return (self.coil.N * y[0] - L0 * i_safe) / L0
+        return self.coil.current(y[0], y[1:1 + self.ne], y[self.ix]) - i_safe
+
+    def initial_state(self) -> np.ndarray:
+        y = np.zeros(self.nstate)
+        if self.sc["run"]["initial"] == "standby":
+            i_sb = self.circ["V_sup"] / (self.coil.R_c + self.circ["Z_x"])
+            y[0] = self.coil.flux_for_current(i_sb, 0.0)
+            y[1:1 + self.ne] = y[0]
+        self.contact = self.F_ex(0.0) <= self.coil.force(y[0])
+        return y
+
+
+def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
+    """Run the monolithic reference for a checked scenario.
+
+    Parameters
+    ----------
+    sc : dict
+        Scenario (every section and key, as the application's scenario loader returns
+        it); the ``[coil]`` section is read through ``coil``.
+    coil : CoilParams
+        The lumped coil (eddy cells resolved).
+    rtol : float
+        Relative tolerance of the integrator (absolute tolerances are scaled to the
+        stand-by state).
+    method : str
+        ``solve_ivp`` method for the stiff system.
+
+    Returns
+    -------
+    RunResult
+        ``results.csv`` columns and ``summary.json`` figures.
+    """
+    m = Reference(sc, coil)
+    run, circ, det = sc["run"], sc["circuit"], sc["detector"]
+    T, dt = run["stop_time"], run["output_interval"]
+    n_out = int(math.floor(T / dt + 1e-9)) + 1
+    t_out = np.minimum(np.arange(n_out) * dt, T)      # t = n dt, never a running sum
+    if t_out[-1] < T * (1 - 1e-12):
+        t_out = np.append(t_out, T)
+    rows = {k: np.full(t_out.size, np.nan) for k in
+            ("i", "V_sens", "x", "v", "f_m", "phi", "psi", "x_eddy", "F_ex", "v_C",
+             "P_supply", "W_mag", "E_supply", "mode", "alarm", "g")}
+    y = m.initial_state()
+    i_sb = circ["V_sup"] / (m.coil.R_c + circ["Z_x"])
+    phi_scale = max(abs(y[0]), m.coil.flux_for_current(circ["V_sup"] / m.coil.R_c, 0.0) * 1e-2)
+    atol = np.full(m.nstate, 1e-12)
+    atol[:1 + m.ne] = phi_scale * rtol * 1e-2
+    atol[m.ix], atol[m.iv], atol[m.ic] = 1e-13, 1e-11, 1e-9
+    atol[m.iq:] = 1e-12
+    events: list = []
+    spark = 0.0
+    t_act = None
+    t_safe = None
+    i_restore = None               # coil current when restoration bypasses L_s
+    T_s = det["T_s"]
+    k_next = 0 if det["method"] != "none" else None
+    breaks = sorted(b for b in m.breaks if 0 < b < T)
+    out_j = 0                      # next output row to fill
+    x_max = 0.0
+
+    def record(upto_t, sol_fn, inclusive):
+        nonlocal out_j
+        while out_j < t_out.size and (t_out[out_j] < upto_t or (inclusive and t_out[out_j] <= upto_t)):
+            tt = t_out[out_j]
+            yy = sol_fn(tt)
+            a = m.algebraic(tt, yy)
+            for kk, vv in a.items():
+                rows[kk][out_j] = vv
+            rows["E_supply"][out_j] = yy[m.iq]
+            rows["mode"][out_j] = m.mode
+            rows["alarm"][out_j] = float(m.det.alarm)
+            rows["g"][out_j] = m.det.g
+            out_j += 1
+
+    def discrete_at(t, y):
+        """Sample and switch at time t (in that order); returns the possibly new state."""
+        nonlocal k_next, t_act, spark, i_restore
+        if k_next is not None and abs(t - k_next * T_s) <= 1e-12 * max(1.0, t):
+            was = m.det.alarm
+            v_sens = m.algebraic(t, y)["V_sens"]
+            m.det.sample(k_next, v_sens)
+            if m.det.alarm and not was:
+                events.append((t, "alarm"))
+                if circ["activation"] != "none" and t_act is None:
+                    t_act = t + circ["t_switch"]
+            k_next += 1
+        if t_act is not None and m.mode == STANDBY and t >= t_act - 1e-12 * max(1.0, t):
+            m.mode = ACTIVATION
+            events.append((t, "activation"))
+            if circ["activation"] == "capacitor":
+                y = y.copy()
+                y[m.ic] = circ["V_C0"]
+            elif circ["activation"] == "inductor":
+                y = y.copy()
+                phik, x = y[1:1 + m.ne], y[m.ix]
+                e_before = m.coil.magnetic_energy(y[0], phik, x) + 0.5 * circ["L_s"] * circ["i_2"] ** 2
+                p, ia = junction_current(m.coil, y[0], phik, x, circ["L_s"], circ["i_2"], circ["junction"])
+                y[0] = p
+                spark += e_before - (m.coil.magnetic_energy(p, phik, x) + 0.5 * circ["L_s"] * ia**2)
+            if m.restore_margin(y) >= 0.0:
+                m.mode = RESTORATION
+                i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
+                events.append((t, "restoration"))
+        return y
+
+    if circ["t_trigger"] != "none" and circ["activation"] != "none":
+        t_act = float(circ["t_trigger"])
+    t = 0.0
+    y = discrete_at(t, y)
+    while t < T - 1e-15:
+        cands = [T] + [b for b in breaks if b > t + 1e-15]
+        if k_next is not None:
+            cands.append(k_next * T_s)
+        if t_act is not None and m.mode == STANDBY:
+            cands.append(t_act)
+        t_next = min(cands)
+        y = m.settle_contact(t, y)
+        m._seg = (t, t_next)
+        evs = m._events()
+        sol = solve_ivp(m.derivatives, (t, t_next), y, method=method, rtol=rtol, atol=atol,
+                        events=evs, dense_output=True)
+        if sol.status == -1:
+            raise RuntimeError(f"integration failed at t = {t}: {sol.message}")
+        hit = [(te[0], e) for te, e in zip(sol.t_events, evs) if te.size]
+        if hit:
+            te, e = min(hit, key=lambda h: h[0])
+            ye = sol.sol(te)
+            record(te, sol.sol, inclusive=False)
+            x_max = max(x_max, float(np.max(sol.y[m.ix])) if sol.y.size else 0.0, float(ye[m.ix]))
+            t, y = float(te), ye.copy()
+            if e.kind == "impact":
+                y[m.ix], y[m.iv] = 0.0, 0.0
+                m.contact = m.F_ex(t + _EPS_T) <= m.coil.force(y[0])
+                events.append((t, "impact" + (", contact" if m.contact else "")))
+            elif e.kind == "release":
+                m.contact = False
+                events.append((t, "release"))
+            elif e.kind == "safe":
+                m.mode = RESTORATION
+                t_safe = t
+                i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
+                events.append((t, "restoration"))
+            continue
+        record(t_next, sol.sol, inclusive=False)
+        x_max = max(x_max, float(np.max(sol.y[m.ix])))
+        t, y = float(t_next), sol.y[:, -1].copy()
+        y = discrete_at(t, y)
+    record(T, lambda tt: y, inclusive=True)
+    x_max = max(x_max, float(y[m.ix]))
+    if t_safe is None:
+        t_safe = next((te for te, s in events if s == "restoration"), None)
+    q = m.iq
+    W0 = float(rows["W_mag"][0])
+    summary = {
+        "t_detect": m.det.t_alarm if m.det.alarm else None,
+        "t_activate": next((te for te, s in events if s == "activation"), None),
+        "t_safe": t_safe,
+        "x_max": x_max,
+        "x_final": float(y[m.ix]),
+        "held": bool(m.contact and x_max < run["x_fail"]),
+        "i_sb": i_sb,
+        "V_sb": m.coil.R_c * i_sb,
+        "P_standby": circ["V_sup"] * i_sb,
+        "i_max": float(np.nanmax(rows["i"])),
+        "f_m_standby": m.coil.force(m.coil.flux_for_current(i_sb, 0.0)),
+        "E_supply": float(y[q]),
+        "E_ohm": float(y[q + 1]),
+        "E_eddy": float(y[q + 2]),
+        "W_mech": float(y[q + 3]),
+        "E_spark": spark,
+        "W_mag_change": float(rows["W_mag"][-1]) - W0,
+        "seed": run["seed"],
+    }
+    cap = 0.0            # energy stored in the activation capacitor since it was connected
+    if circ["activation"] == "capacitor" and summary["t_activate"] is not None:
+        cap = 0.5 * circ["C"] * (y[m.ic] ** 2 - circ["V_C0"] ** 2)
+    summary["E_capacitor_change"] = cap
+    stored = summary["W_mag_change"] + cap
+    if circ["activation"] == "inductor" and summary["t_activate"] is not None:
+        # energy the supplementary inductor gave up while in the loop: it joined with i_2
+        # and leaves (bypassed) with the current it carries at restoration
+        i_end = i_restore if i_restore is not None else m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
+        stored += 0.5 * circ["L_s"] * (i_end**2 - circ["i_2"] ** 2)
+    summary["energy_residual"] = (summary["E_supply"] - summary["E_ohm"] - summary["E_eddy"]
+                                  - stored - summary["W_mech"] - spark)
+    columns = {k: rows[k] for k in ("i", "V_sens", "psi", "phi", "x", "v", "f_m", "x_eddy", "F_ex",
+                                   "mode", "alarm", "g", "P_supply", "E_supply", "W_mag", "v_C")}
+    return RunResult(t_out, columns, summary, events)
