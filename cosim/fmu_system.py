@@ -11,11 +11,15 @@ FMUs carry every rule themselves (the circuit's ``restore = "flux"`` reads the c
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+
+import numpy as np
 
 from .errors import InputError
+from .lumped.constants import MU0
+from .system import Connection, Outputs, Retake, System
 
-__all__ = ["INSTANCES", "CONNECTIONS", "LockSystem", "lock_system"]
+__all__ = ["INSTANCES", "CONNECTIONS", "RECORD", "lock_system", "lock_summary", "lock_events"]
 
 #: Instance names, each the name of its FMU (``<name>.fmu``).
 INSTANCES = ("load", "detector", "coil", "circuit")
@@ -36,28 +40,20 @@ CONNECTIONS = (
     (("detector", "t_alarm"), ("circuit", "t_alarm")),
 )
 
+#: Recorded variables, as results.csv columns ``instance.variable``.
+RECORD = {
+    "coil": ("i", "V_sens", "psi", "phi", "x", "v", "f_m", "x_eddy", "W_mag", "q", "P_eddy", "E_eddy",
+             "E_join", "contact"),
+    "circuit": ("mode", "V_th", "R_th", "P_supply", "E_supply", "v_C", "t_act", "t_restore"),
+    "detector": ("alarm", "g", "t_alarm", "y"),
+    "load": ("F_ex",),
+}
+
 FMU_MAX_WINDOW = 8192          # detector FMU: M and n_learn limits
 FMU_MAX_EDDY = 8               # coil FMU: R_e[1..8], G_e[1..8]
 
 
-@dataclass
-class LockSystem:
-    """The lock as FMU instances.
-
-    Attributes
-    ----------
-    params : dict
-        Instance name -> {FMU variable name: value} (Python bool/int/float/str; the
-        master picks the FMI type from the model description).
-    connections : tuple
-        See :data:`CONNECTIONS`.
-    """
-
-    params: dict[str, dict]
-    connections: tuple = CONNECTIONS
-
-
-def lock_system(sc: dict, where: str = "scenario") -> LockSystem:
+def lock_system(sc: dict, where: str = "scenario") -> System:
     """Map a checked scenario onto the four lock FMUs.
 
     Parameters
@@ -66,6 +62,13 @@ def lock_system(sc: dict, where: str = "scenario") -> LockSystem:
         Checked scenario (every section and key present).
     where : str
         File name for error messages.
+
+    Returns
+    -------
+    System
+        The four instances with their start values, the connections of
+        :data:`CONNECTIONS`, the recorded variables :data:`RECORD`, and the coupling rules
+        (see the module docstring of :mod:`cosim.master`).
 
     Raises
     ------
@@ -89,4 +92,82 @@ def lock_system(sc: dict, where: str = "scenario") -> LockSystem:
         if det[key] > FMU_MAX_WINDOW:
             raise InputError(where, f"detector.{key}", det[key],
                              f"an integer <= {FMU_MAX_WINDOW} for the detector FMU (selfsense run)")
-    return LockSystem(fmu_parameters(sc, R_e, G_e), CONNECTIONS)
+    return System(
+        instances=INSTANCES,
+        params=fmu_parameters(sc, R_e, G_e),
+        connections=tuple(Connection(src, dst, derivatives=2 if src == ("load", "F_ex") else 0,
+                                     at_point=src == ("coil", "q"))
+                          for src, dst in CONNECTIONS),
+        record=RECORD,
+        propagation=("circuit", "coil", "detector"),
+        gauss_seidel=("detector", "coil", "circuit", "load"),
+        retake=_activation_retake(sc),
+        track_max=(("coil", "x"),),
+    )
+
+
+def _activation_retake(sc: dict) -> Retake | None:
+    """Gauss-Seidel: the detector steps first, so an alarm sampled at ``t`` is seen once
+    the circuit has taken ``[t - H, t]`` in stand-by; when the activation is due at ``t``
+    the circuit's step is retaken with the alarm, so that it switches at ``t``."""
+    if sc["circuit"]["activation"] == "none":
+        return None
+    t_switch = sc["circuit"]["t_switch"]
+
+    def armed(o: Outputs) -> bool:
+        return o["circuit"]["mode"] == 0
+
+    def due(o: Outputs, t: float, H: float) -> bool:
+        d = o["detector"]
+        return (o["circuit"]["mode"] == 0 and bool(d["alarm"])
+                and d["t_alarm"] + t_switch <= t + 1e-9 * H)
+
+    return Retake("circuit", "detector", {"circuit": ("mode",), "detector": ("alarm", "t_alarm")},
+                  armed, due)
+
+
+def _when(v):
+    return None if v is None or v < 0 or not math.isfinite(v) else float(v)
+
+
+def lock_summary(sc: dict, c: dict, x_max: float, interrupted: bool, t_end: float) -> dict:
+    """The figures of a lock co-simulation (``summary.json``, the same keys as the
+    reference's), from the recorded columns ``c`` and the maximum opening ``x_max`` (m)."""
+    circ, coil, run = sc["circuit"], sc["coil"], sc["run"]
+    i_sb = circ["V_sup"] / (coil["R_c"] + circ["Z_x"])
+    mu_A = MU0 * coil["A_eq"]
+    phi_sb = coil["N"] * i_sb * mu_A / (coil["l"] + coil["x0"])
+    alarm = bool(c["detector.alarm"][-1])
+    return {
+        "t_detect": _when(c["detector.t_alarm"][-1]) if alarm else None,
+        "t_activate": _when(c["circuit.t_act"][-1]),
+        "t_safe": _when(c["circuit.t_restore"][-1]),
+        "x_max": float(x_max),
+        "x_final": float(c["coil.x"][-1]),
+        "held": bool(c["coil.contact"][-1] > 0.5 and x_max < run["x_fail"]),
+        "i_sb": i_sb,
+        "V_sb": coil["R_c"] * i_sb,
+        "P_standby": circ["V_sup"] * i_sb,
+        "i_max": float(np.nanmax(c["coil.i"])),
+        "f_m_standby": phi_sb**2 / (2 * mu_A),
+        "E_supply": float(c["circuit.E_supply"][-1]),
+        "E_eddy": float(c["coil.E_eddy"][-1]),
+        "E_spark": float(c["coil.E_join"][-1]),
+        "W_mag_change": float(c["coil.W_mag"][-1] - c["coil.W_mag"][0]),
+        "seed": run["seed"],
+        "interrupted": interrupted,
+        "t_end": t_end,
+    }
+
+
+def lock_events(c: dict) -> list:
+    """Mode changes and the alarm of a lock co-simulation, as (time, text)."""
+    ev = []
+    ta = c["detector.t_alarm"][-1]
+    if c["detector.alarm"][-1] > 0.5 and ta >= 0:
+        ev.append((float(ta), "alarm"))
+    for key, what in (("circuit.t_act", "activation"), ("circuit.t_restore", "restoration")):
+        v = c[key][-1]
+        if v >= 0:
+            ev.append((float(v), what))
+    return sorted(ev)

@@ -1,4 +1,9 @@
-"""The co-simulation master: the four lock FMUs on FMPy's FMI 2.0 API, fixed step.
+"""The co-simulation master on FMPy's FMI 2.0 API, fixed step, for any :class:`cosim.system.System`.
+
+:func:`run_system` knows no particular FMU set: instances, connections, the propagation
+and Gauss-Seidel orders and the optional retake rule are data of the system. The lock
+(:func:`cosim.fmu_system.lock_system`) is one such system and :func:`cosimulate` runs it
+from a scenario; what follows describes the lock.
 
 Life cycle: instantiate every FMU, ``setupExperiment``, enter initialisation, set the
 scenario's parameters (:func:`cosim.fmu_system.lock_system`), propagate the initial
@@ -31,30 +36,20 @@ communication points: the error in their times is O(H) (docs/cosim.md).
 
 from __future__ import annotations
 
-import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
-
-import numpy as np
 
 from fmpy.fmi1 import FMICallException
 
 from .errors import InputError, UserError
 from .fmu_instance import Instance, check_fmu
-from .fmu_system import CONNECTIONS, INSTANCES, LockSystem, lock_system
+from .fmu_system import CONNECTIONS, INSTANCES, RECORD, lock_events, lock_summary, lock_system
+from .lumped.recorder import Recorder
 from .lumped.reference import RunResult
+from .system import System
 
-__all__ = ["RECORD", "cosimulate", "grid", "fmu_paths"]
-
-#: Recorded variables, as results.csv columns ``instance.variable``.
-RECORD = {
-    "coil": ("i", "V_sens", "psi", "phi", "x", "v", "f_m", "x_eddy", "W_mag", "q", "P_eddy", "E_eddy",
-             "E_join", "contact"),
-    "circuit": ("mode", "V_th", "R_th", "P_supply", "E_supply", "v_C", "t_act", "t_restore"),
-    "detector": ("alarm", "g", "t_alarm", "y"),
-    "load": ("F_ex",),
-}
-_DRIVE = ("V_th", "R_th", "L_th", "S_th", "i_join")
+__all__ = ["RECORD", "SystemRun", "cosimulate", "run_system", "grid", "fmu_paths"]
 
 
 def fmu_paths(folder: str | Path) -> dict[str, Path]:
@@ -86,7 +81,7 @@ def grid(sc: dict, where: str = "scenario") -> tuple[float, int, int]:
 
 def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
                progress: Callable[[float], None] | None = None, compat: str | None = None) -> RunResult:
-    """Run a checked scenario on the FMUs.
+    """Run a checked scenario on the lock FMUs.
 
     Parameters
     ----------
@@ -115,193 +110,239 @@ def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
     system = lock_system(sc, where)
     H, n_steps, every = grid(sc, where)
     paths = fmus if isinstance(fmus, dict) else fmu_paths(fmus)
+    coupling = "jacobi" if compat == "fmpy-ssp" else sc["cosim"]["coupling"]
+    r = run_system(system, paths, H, n_steps, every, coupling, where, progress, compat)
+    summary = lock_summary(sc, r.columns, r.maxima[("coil", "x")], r.interrupted, r.t_end)
+    return RunResult(r.time, r.columns, summary, lock_events(r.columns))
+
+
+@dataclass
+class SystemRun:
+    """What :func:`run_system` returns.
+
+    Attributes
+    ----------
+    time : ndarray
+        Output instants, s.
+    columns : dict
+        ``instance.variable`` -> recorded values.
+    maxima : dict
+        ``(instance, variable)`` of ``System.track_max`` -> its maximum over every
+        communication point.
+    interrupted : bool
+        Ctrl-C stopped the run (the rows are those done).
+    t_end : float
+        Time reached, s.
+    """
+
+    time: object
+    columns: dict
+    maxima: dict
+    interrupted: bool
+    t_end: float
+
+
+def run_system(system: System, paths: dict, H: float, n_steps: int, every: int,
+               coupling: str = "jacobi", where: str = "system",
+               progress: Callable[[float], None] | None = None, compat: str | None = None) -> SystemRun:
+    """Co-simulate ``system`` for ``n_steps`` steps of ``H`` (s), a row every ``every``.
+
+    Parameters
+    ----------
+    system : System
+        Instances, start values, connections and coupling orders.
+    paths : dict
+        Instance -> FMU file.
+    H : float
+        Communication step, s.
+    n_steps, every : int
+        Number of steps and steps per output row.
+    coupling : {"jacobi", "gauss-seidel"}
+        See the module docstring.
+    where : str
+        Name of the scenario or case for messages.
+    progress : callable, optional
+        Called with the fraction done (0..1) now and then.
+    compat : {None, "fmpy-ssp"}
+        See :func:`cosimulate`.
+
+    Returns
+    -------
+    SystemRun
+    """
+    if compat not in (None, "fmpy-ssp"):
+        raise ValueError(f"compat = {compat!r}: expected None or 'fmpy-ssp'")
+    if coupling not in ("jacobi", "gauss-seidel"):
+        raise ValueError(f"coupling = {coupling!r}: expected 'jacobi' or 'gauss-seidel'")
     inst: dict[str, Instance] = {}
     try:
-        for name in INSTANCES:
+        for name in system.instances:
             inst[name] = Instance(paths[name], name)
-        return _run(sc, system, inst, H, n_steps, every, progress, compat, where)
+        m = _Master(system, inst, H, compat is None, where)
+        m.start(n_steps * H)
+        if compat == "fmpy-ssp":      # simulate_ssp starts every connector at 0
+            m.zero_inputs()
+        rec = Recorder.on_steps(m.names, n_steps, every, H, progress)
+        done = m.loop(rec, n_steps, coupling == "gauss-seidel")
+        return SystemRun(rec.times(), rec.columns(), m.maxima, rec.interrupted, done * H)
     finally:
         for x in inst.values():
             x.close()
 
 
-def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat, where) -> RunResult:
-    coil, circ, det, load = inst["coil"], inst["circuit"], inst["detector"], inst["load"]
-    if compat not in (None, "fmpy-ssp"):
-        raise ValueError(f"compat = {compat!r}: expected None or 'fmpy-ssp'")
-    gs = sc["cosim"]["coupling"] == "gauss-seidel" and compat is None
-    T = sc["run"]["stop_time"]
-    for x in inst.values():
-        x.fmu.setupExperiment(startTime=0.0, stopTime=T)
-    for name, x in inst.items():
-        for var, value in system.params[name].items():
-            try:
-                x.set({var: value})
-            except FMICallException:
-                raise UserError(f"{where}: the {name} FMU refuses {var} = {value!r}: {x.last_message()} "
-                                f"(see fmus/models/{name}/README.md)") from None
-    for x in inst.values():
-        x.fmu.enterInitializationMode()
+class _Master:
+    """The state of one co-simulation: instances, typed input ports, saved states."""
 
-    get_coil_state = coil.getter(("i", "q", "psi"))
-    t_switch = sc["circuit"]["t_switch"]
-    get_alarm = det.getter(("alarm", "t_alarm"))
-    get_drive = circ.getter(_DRIVE + ("mode",))
-    get_force = load.getter(("F_ex",))
-    get_vsens = coil.getter(("V_sens",))
-    getters = {k: inst[k].getter(v) for k, v in RECORD.items()}
-    vr_F = coil.vr(["F_ex"])
-    vr_Fout = load.vr(["F_ex"])
-    vr_circ_in = circ.vr(["i", "q", "psi", "alarm", "t_alarm"])
-    vr_drive_in = coil.vr(list(_DRIVE) + ["F_ex"])
-    vr_vsens_in = det.vr(["V_sens"])
-    stepping = [False]
+    def __init__(self, system: System, inst: dict[str, Instance], H: float, derivatives: bool, where: str):
+        self.system, self.inst, self.H, self.where = system, inst, H, where
+        self.derivatives = derivatives
+        self.stepping = False
+        self.names = [f"{k}.{v}" for k, vs in system.record.items() for v in vs]
+        self._record = [inst[k].getter(vs) for k, vs in system.record.items()]
+        self._max = {key: inst[key[0]].getter((key[1],)) for key in system.track_max}
+        self.maxima: dict = {}
+        self.inputs: dict[str, dict[str, float]] = {n: {} for n in system.instances}
+        self._ports = {n: _Port(system, inst, n) for n in system.instances}
+        rt = system.retake
+        self._watch = {k: (vs, inst[k].getter(vs)) for k, vs in rt.watch.items()} if rt else {}
+        self.saved = None        # (FMU state, inputs) of the retake instance before its last step
 
-    def alarm_inputs():
-        return tuple(get_alarm())
+    def start(self, stop_time: float) -> None:
+        """Set up, set the start values, initialise and propagate the initial outputs."""
+        for x in self.inst.values():
+            x.fmu.setupExperiment(startTime=0.0, stopTime=stop_time)
+        for name, x in self.inst.items():
+            for var, value in self.system.params.get(name, {}).items():
+                try:
+                    x.set({var: value})
+                except FMICallException:
+                    raise UserError(f"{self.where}: the {name} FMU refuses {var} = {value!r}: "
+                                    f"{x.last_message()} (see fmus/models/{name}/README.md)") from None
+        for x in self.inst.values():
+            x.fmu.enterInitializationMode()
+        self.propagate()
+        for x in self.inst.values():
+            x.fmu.exitInitializationMode()
+            x.started = True
+        self.stepping = True
+        self.propagate()
 
-    def set_circuit(i, q, psi, alarm, t_alarm):
-        circ.fmu.setReal(vr_circ_in[:3] + vr_circ_in[4:], [i, q, psi, t_alarm])
-        circ.fmu.setBoolean(vr_circ_in[3:4], [bool(alarm)])
+    def zero_inputs(self) -> None:
+        """Every connected input 0 (False), as FMPy's SSP master starts them."""
+        for c in self.system.connections:
+            dst, var = c.dst
+            x = self.inst[dst]
+            x.set({var: False if x.vars[var].type == "Boolean" else 0.0})
 
-    def propagate():
-        """Outputs at the present communication point -> inputs, in feedthrough order."""
-        set_circuit(*get_coil_state(), *alarm_inputs())
-        drive = get_drive()[:5]
-        F = get_force()[0]
-        coil.fmu.setReal(vr_drive_in, drive + [F])
-        if stepping[0] and compat is None:   # input derivatives of F_ex over the next step (orders 1 and 2)
-            d1 = load.fmu.getRealOutputDerivatives(vr_Fout, [1])
-            d2 = load.fmu.getRealOutputDerivatives(vr_Fout, [2])
-            coil.fmu.setRealInputDerivatives(vr_F, [1], d1)
-            coil.fmu.setRealInputDerivatives(vr_F, [2], d2)
-        det.fmu.setReal(vr_vsens_in, get_vsens())
+    def row(self) -> list[float]:
+        """The recorded variables now, in column order."""
+        vals: list[float] = []
+        for get in self._record:
+            vals.extend(get())
+        return vals
 
-    propagate()
-    for x in inst.values():
-        x.fmu.exitInitializationMode()
-        x.started = True
-    stepping[0] = True
-    propagate()
-    if compat == "fmpy-ssp":      # simulate_ssp starts every connector at 0
-        for (_src, (dst, var)) in system.connections:
-            inst[dst].set({var: False if inst[dst].vars[var].type == "Boolean" else 0.0})
+    def propagate(self) -> None:
+        """Outputs at the present communication point -> inputs, in propagation order."""
+        for name in self.system.propagation:
+            self.inputs[name].update(self._ports[name].take(self.inst, self.stepping and self.derivatives))
 
-    n_rows = n_steps // every + 1
-    names = [f"{k}.{v}" for k, vs in RECORD.items() for v in vs]
-    data = np.full((n_rows, len(names)), np.nan)
-    time = np.arange(n_rows) * (every * H)
+    def outputs(self) -> dict[str, dict[str, float]]:
+        """The variables the retake rule watches, now."""
+        return {k: dict(zip(vs, get())) for k, (vs, get) in self._watch.items()}
 
-    def record(row):
-        vals = []
-        for k in RECORD:
-            vals.extend(getters[k]())
-        data[row] = vals
+    def loop(self, rec: Recorder, n_steps: int, gauss_seidel: bool) -> int:
+        """Take the steps, recording into ``rec``; returns the number of steps done."""
+        done = 0
+        rec.step(0, self.row)
+        self.maxima = {key: get()[0] for key, get in self._max.items()}
+        with rec.guard():
+            for n in range(n_steps):
+                t = n * self.H
+                if gauss_seidel:
+                    self.gauss_seidel_step(n, t, rec)
+                else:
+                    for x in self.inst.values():
+                        x.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=self.H)
+                self.propagate()
+                for key, get in self._max.items():
+                    self.maxima[key] = max(self.maxima[key], get()[0])
+                done = n + 1
+                rec.step(done, self.row)
+        self._free()
+        return done
 
-    record(0)
-    ix = names.index("coil.x")
-    x_max = float(data[0, ix])
-    get_x = coil.getter(("x",))
-    interrupted = False
-    can_activate = sc["circuit"]["activation"] != "none"
-    saved = None          # circuit state before its last step (Gauss-Seidel activation)
-    done = 0
-    last_report = 0
-    try:
-        for n in range(n_steps):
-            t = n * H
-            mode = get_drive()[5]
-            _i, q, _psi = get_coil_state()
-            if gs:
-                det.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
-                alarm = alarm_inputs()
-                if (mode == 0 and can_activate and alarm[0] and saved is not None
-                        and alarm[1] + t_switch <= t + 1e-9 * H):
-                    # the alarm sampled at t is due now: retake the circuit's last step
-                    # with it, so that it switches at t (its decisions fall at step ends)
-                    circ.fmu.setFMUstate(saved[0])
-                    set_circuit(*saved[1:], *alarm)
-                    circ.fmu.doStep(currentCommunicationPoint=t - H, communicationStepSize=H)
-                    propagate()
-                    mode = get_drive()[5]
-                    if n % every == 0:     # the row at t holds the values just after t
-                        record(n // every)
-                coil.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
-                i1, _q1, psi1 = get_coil_state()
-                set_circuit(i1, q, psi1, *alarm)
-                if can_activate and mode == 0:
-                    if saved is not None:
-                        circ.fmu.freeFMUstate(saved[0])
-                    saved = (circ.fmu.getFMUstate(), i1, q, psi1)
-                elif saved is not None:
-                    circ.fmu.freeFMUstate(saved[0])
-                    saved = None
-                circ.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
-                load.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
-            else:
-                for x in (load, det, coil, circ):
-                    x.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
-            propagate()
-            x_max = max(x_max, get_x()[0])
-            done = n + 1
-            if done % every == 0:
-                record(done // every)
-            if progress is not None and done - last_report >= max(1, n_steps // 200):
-                last_report = done
-                progress(done / n_steps)
-    except KeyboardInterrupt:
-        interrupted = True
-    if saved is not None:
-        circ.fmu.freeFMUstate(saved[0])
-    rows = done // every + 1
-    time, data = time[:rows], data[:rows]
-    columns = {nm: data[:, j] for j, nm in enumerate(names)}
-    summary = _summary(sc, columns, x_max, interrupted, done * H)
-    if progress is not None and not interrupted:
-        progress(1.0)
-    return RunResult(time, columns, summary, _events(time, columns))
+    def gauss_seidel_step(self, n: int, t: float, rec: Recorder) -> None:
+        """One step in the Gauss-Seidel order, with the retake rule."""
+        rt, H = self.system.retake, self.H
+        stepped: set[str] = set()
+        for name in self.system.gauss_seidel:
+            port = self._ports[name]
+            self.inputs[name].update(port.take(self.inst, False, stepped))
+            if rt is not None and name == rt.instance:
+                self._free()
+                if rt.armed(self.outputs()):
+                    self.saved = (self.inst[name].fmu.getFMUstate(), dict(self.inputs[name]))
+            self.inst[name].fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+            stepped.add(name)
+            if (rt is not None and name == rt.after and self.saved is not None
+                    and rt.due(self.outputs(), t, H)):
+                self._retake(rt.instance, rt.after, t)
+                if n % rec.every == 0:     # the row at t holds the values just after t
+                    rec.set_row(n // rec.every, self.row())
+
+    def _retake(self, name: str, after: str, t: float) -> None:
+        """Restore ``name`` to its state before its last step and take the step again
+        with its inputs of then, except those from ``after``, which are new."""
+        state, inputs = self.saved
+        x = self.inst[name]
+        x.fmu.setFMUstate(state)
+        self._ports[name].put(x, inputs)
+        self.inputs[name] = dict(inputs)
+        self.inputs[name].update(self._ports[name].take(self.inst, False, {after}))
+        x.fmu.doStep(currentCommunicationPoint=t - self.H, communicationStepSize=self.H)
+        self.propagate()
+
+    def _free(self) -> None:
+        if self.saved is not None:
+            self.inst[self.system.retake.instance].fmu.freeFMUstate(self.saved[0])
+            self.saved = None
 
 
-def _when(v):
-    return None if v is None or v < 0 or not math.isfinite(v) else float(v)
+class _Port:
+    """The inputs of one instance: where each comes from, set by FMI type in one call."""
 
+    def __init__(self, system: System, inst: dict[str, Instance], name: str):
+        conns = system.inputs_of(name)
+        self.dst = inst[name]
+        self.by_src: dict[str, tuple[list, Callable]] = {}
+        for src in dict.fromkeys(c.src[0] for c in conns):
+            cs = [c for c in conns if c.src[0] == src]
+            self.by_src[src] = (cs, inst[src].getter(tuple(c.src[1] for c in cs)))
+        self.derivs = [(inst[c.src[0]], inst[c.src[0]].vr([c.src[1]]), self.dst.vr([c.dst[1]]), c.derivatives)
+                       for c in conns if c.derivatives > 0]
 
-def _summary(sc, c, x_max, interrupted, t_end) -> dict:
-    circ, coil, run = sc["circuit"], sc["coil"], sc["run"]
-    i_sb = circ["V_sup"] / (coil["R_c"] + circ["Z_x"])
-    mu_A = 4e-7 * math.pi * coil["A_eq"]
-    phi_sb = coil["N"] * i_sb * mu_A / (coil["l"] + coil["x0"])
-    alarm = bool(c["detector.alarm"][-1])
-    return {
-        "t_detect": _when(c["detector.t_alarm"][-1]) if alarm else None,
-        "t_activate": _when(c["circuit.t_act"][-1]),
-        "t_safe": _when(c["circuit.t_restore"][-1]),
-        "x_max": float(x_max),
-        "x_final": float(c["coil.x"][-1]),
-        "held": bool(c["coil.contact"][-1] > 0.5 and x_max < run["x_fail"]),
-        "i_sb": i_sb,
-        "V_sb": coil["R_c"] * i_sb,
-        "P_standby": circ["V_sup"] * i_sb,
-        "i_max": float(np.nanmax(c["coil.i"])),
-        "f_m_standby": phi_sb**2 / (2 * mu_A),
-        "E_supply": float(c["circuit.E_supply"][-1]),
-        "E_eddy": float(c["coil.E_eddy"][-1]),
-        "E_spark": float(c["coil.E_join"][-1]),
-        "W_mag_change": float(c["coil.W_mag"][-1] - c["coil.W_mag"][0]),
-        "seed": run["seed"],
-        "interrupted": interrupted,
-        "t_end": t_end,
-    }
+    def take(self, inst: dict[str, Instance], derivatives: bool, stepped: set | None = None) -> dict:
+        """Set the inputs from their sources' present outputs (and the output derivatives
+        where a connection passes them, if ``derivatives``); with ``stepped`` (within a
+        Gauss-Seidel step) only those whose source has stepped and that do not hold the
+        communication point's value. Returns the values set, name -> float."""
+        vals: dict[str, float] = {}
+        for src, (cs, get) in self.by_src.items():
+            if stepped is not None and src not in stepped:
+                continue
+            for c, v in zip(cs, get()):
+                if stepped is None or not c.at_point:
+                    vals[c.dst[1]] = v
+        self.put(self.dst, vals)
+        if derivatives:
+            for src_inst, vr_src, vr_dst, order in self.derivs:
+                ds = [src_inst.fmu.getRealOutputDerivatives(vr_src, [k]) for k in range(1, order + 1)]
+                for k, d in enumerate(ds, start=1):
+                    self.dst.fmu.setRealInputDerivatives(vr_dst, [k], d)
+        return vals
 
-
-def _events(time, c) -> list:
-    """Mode changes and the alarm, as (time, text)."""
-    ev = []
-    ta = c["detector.t_alarm"][-1]
-    if c["detector.alarm"][-1] > 0.5 and ta >= 0:
-        ev.append((float(ta), "alarm"))
-    for key, what in (("circuit.t_act", "activation"), ("circuit.t_restore", "restoration")):
-        v = c[key][-1]
-        if v >= 0:
-            ev.append((float(v), what))
-    return sorted(ev)
+    @staticmethod
+    def put(x: Instance, values: dict) -> None:
+        """Set ``values`` (name -> float) on instance ``x``, each by its FMI type."""
+        if values:
+            x.set(values)

@@ -85,7 +85,7 @@ def export_ssp(sc: dict, fmus: dict, path: str | Path, where: str = "scenario",
                      f'type="application/x-fmu-sharedlibrary">\n        <ssd:Connectors>\n'
                      + "\n".join(conns) + "\n        </ssd:Connectors>\n      </ssd:Component>")
     links = "\n".join(f'      <ssd:Connection startElement="{a}" startConnector="{ao}" endElement="{b}" '
-                      f'endConnector="{bi}"/>' for (a, ao), (b, bi) in system.connections)
+                      f'endConnector="{bi}"/>' for (a, ao), (b, bi) in ((c.src, c.dst) for c in system.connections))
     title = quoteattr(sc["meta"]["title"] or "EM lock")
     ssd = f'''<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription {_NS} version="1.0" name={title}>
