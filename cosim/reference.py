@@ -35,7 +35,7 @@ def coil_from_scenario(coil: dict) -> CoilParams:
     return CoilParams(coil["N"], coil["A_eq"], coil["l"], coil["x0"], coil["R_c"], m, eddy)
 
 
-def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
+def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau", progress=None) -> RunResult:
     """Run the monolithic reference (:func:`cosim.lumped.reference.simulate`) for a
     checked scenario (:func:`cosim.scenario.load_scenario`).
 
@@ -47,10 +47,12 @@ def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
         Relative tolerance of the integrator.
     method : str
         ``solve_ivp`` method for the stiff system.
+    progress : callable, optional
+        Called with the fraction done (0..1) now and then.
 
     Returns
     -------
     RunResult
         ``results.csv`` columns and ``summary.json`` figures.
     """
-    return simulate_lumped(sc, coil_from_scenario(sc["coil"]), rtol=rtol, method=method)
+    return simulate_lumped(sc, coil_from_scenario(sc["coil"]), rtol=rtol, method=method, progress=progress)

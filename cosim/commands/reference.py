@@ -1,4 +1,9 @@
-"""``selfsense reference SCENARIO.toml``: the scenario on the monolithic lumped model."""
+"""``selfsense reference SCENARIO.toml``: the scenario on the monolithic lumped model.
+
+Writes ``results.csv``, ``summary.json`` and ``signals.png`` into the output folder.
+Ctrl-C stops the run and still writes complete files of the part done
+(``summary.json`` says ``"interrupted": true``; exit code 130).
+"""
 
 from __future__ import annotations
 
@@ -19,13 +24,18 @@ def register(sub) -> None:
 def run(args) -> int:
     from ..lumped.energy import energy_report, format_energy
     from ..output import write_run
+    from ..progress import ProgressBar
     from ..reference import simulate
     from ..scenario import load_scenario
     from ..summary_text import print_summary
 
     sc = load_scenario(args.scenario, args.overrides)
     out = Path(args.out) if args.out else Path("build/reference") / Path(args.scenario).stem
-    res = simulate(sc)
+    bar = ProgressBar(f"reference {Path(args.scenario).stem}")
+    try:
+        res = simulate(sc, progress=bar)
+    finally:
+        bar.close()
     summary = dict(res.summary, engine="reference", scenario=str(args.scenario))
     summary["energy"] = energy_report(sc, res.time, res.columns["E_supply"], summary["t_activate"],
                                       summary["t_safe"], res.columns["P_supply"])
@@ -34,4 +44,7 @@ def run(args) -> int:
     print_summary(summary, res.events)
     print(format_energy(summary["energy"]))
     print(f"wrote {out}/results.csv, summary.json" + ("" if args.no_plot else ", signals.png"))
+    if summary.get("interrupted"):
+        print(f"selfsense: interrupted at t = {summary['t_end']:.6g} s; the files hold the part done")
+        return 130
     return 0

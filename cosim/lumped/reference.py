@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -25,6 +26,7 @@ from .detector import Detector
 from .loads import load_function
 from .coil import CoilParams
 from .constants import MU0
+from .recorder import Recorder
 
 __all__ = ["Reference", "RunResult", "simulate", "junction_current"]
 
@@ -224,7 +226,13 @@ class Reference:
         return y
 
 
-def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
+#: results.csv columns of the reference, in order
+COLUMNS = ("i", "V_sens", "psi", "phi", "x", "v", "f_m", "x_eddy", "F_ex", "mode", "alarm", "g",
+           "P_supply", "E_supply", "W_mag", "v_C")
+
+
+def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Radau",
+             progress: Callable[[float], None] | None = None) -> RunResult:
     """Run the monolithic reference for a checked scenario.
 
     Parameters
@@ -239,100 +247,119 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
         stand-by state).
     method : str
         ``solve_ivp`` method for the stiff system.
+    progress : callable, optional
+        Called with the fraction of the run done (0..1) now and then.
 
     Returns
     -------
     RunResult
-        ``results.csv`` columns and ``summary.json`` figures.
+        ``results.csv`` columns and ``summary.json`` figures (``interrupted`` is True
+        when Ctrl-C stopped the run: the result then holds the rows done).
     """
-    m = Reference(sc, coil)
-    run, circ, det = sc["run"], sc["circuit"], sc["detector"]
-    T, dt = run["stop_time"], run["output_interval"]
-    n_out = int(math.floor(T / dt + 1e-9)) + 1
-    t_out = np.minimum(np.arange(n_out) * dt, T)      # t = n dt, never a running sum
-    if t_out[-1] < T * (1 - 1e-12):
-        t_out = np.append(t_out, T)
-    rows = {k: np.full(t_out.size, np.nan) for k in
-            ("i", "V_sens", "x", "v", "f_m", "phi", "psi", "x_eddy", "F_ex", "v_C",
-             "P_supply", "W_mag", "E_supply", "mode", "alarm", "g")}
-    y = m.initial_state()
-    i_sb = circ["V_sup"] / (m.coil.R_c + circ["Z_x"])
-    phi_scale = max(abs(y[0]), m.coil.flux_for_current(circ["V_sup"] / m.coil.R_c, 0.0) * 1e-2)
-    atol = np.full(m.nstate, 1e-12)
-    atol[:1 + m.ne] = phi_scale * rtol * 1e-2
-    atol[m.ix], atol[m.iv], atol[m.ic] = 1e-13, 1e-11, 1e-9
-    atol[m.iq:] = 1e-12
-    events: list = []
-    spark = 0.0
-    t_act = None
-    t_safe = None
-    i_restore = None               # coil current when restoration bypasses L_s
-    T_s = det["T_s"]
-    k_next = 0 if det["method"] != "none" else None
-    breaks = sorted(b for b in m.breaks if 0 < b < T)
-    out_j = 0                      # next output row to fill
-    x_max = 0.0
+    run = _Run(Reference(sc, coil), rtol, method, progress)
+    y = run.m.initial_state()
+    t = 0.0
+    with run.rec.guard():
+        y = run.discrete_at(t, y)
+        while t < run.T - 1e-15:
+            t, y = run.segment(t, y)
+        run.rec.until(run.T, lambda tt: run.row(tt, y), inclusive=True)
+        run.x_max = max(run.x_max, float(y[run.m.ix]))
+    return RunResult(run.rec.times(), run.rec.columns(), run.summary(t, y), run.events)
 
-    def record(upto_t, sol_fn, inclusive):
-        nonlocal out_j
-        while out_j < t_out.size and (t_out[out_j] < upto_t or (inclusive and t_out[out_j] <= upto_t)):
-            tt = t_out[out_j]
-            yy = sol_fn(tt)
-            a = m.algebraic(tt, yy)
-            for kk, vv in a.items():
-                rows[kk][out_j] = vv
-            rows["E_supply"][out_j] = yy[m.iq]
-            rows["mode"][out_j] = m.mode
-            rows["alarm"][out_j] = float(m.det.alarm)
-            rows["g"][out_j] = m.det.g
-            out_j += 1
 
-    def discrete_at(t, y):
+class _Run:
+    """The state of one reference run between events: the model, the recorder, the
+    detector's next sample, the pending activation and the books of the run."""
+
+    def __init__(self, m: Reference, rtol: float, method: str, progress):
+        self.m, self.rtol, self.method = m, rtol, method
+        sc = m.sc
+        self.circ, det = sc["circuit"], sc["detector"]
+        self.T = sc["run"]["stop_time"]
+        self.rec = Recorder.on_times(COLUMNS, self.T, sc["run"]["output_interval"], progress)
+        self.atol = self.tolerances()
+        self.events: list = []
+        self.spark = 0.0
+        self.t_act = None
+        self.t_safe = None
+        self.i_restore = None               # coil current when restoration bypasses L_s
+        self.T_s = det["T_s"]
+        self.k_next = 0 if det["method"] != "none" else None
+        self.breaks = sorted(b for b in m.breaks if 0 < b < self.T)
+        self.x_max = 0.0
+        if self.circ["t_trigger"] != "none" and self.circ["activation"] != "none":
+            self.t_act = float(self.circ["t_trigger"])
+
+    def tolerances(self) -> np.ndarray:
+        """Absolute tolerances of the state, scaled to the stand-by flux."""
+        m, circ, rtol = self.m, self.circ, self.rtol
+        y = m.initial_state()
+        phi_scale = max(abs(y[0]), m.coil.flux_for_current(circ["V_sup"] / m.coil.R_c, 0.0) * 1e-2)
+        atol = np.full(m.nstate, 1e-12)
+        atol[:1 + m.ne] = phi_scale * rtol * 1e-2
+        atol[m.ix], atol[m.iv], atol[m.ic] = 1e-13, 1e-11, 1e-9
+        atol[m.iq:] = 1e-12
+        return atol
+
+    def row(self, t: float, y: np.ndarray) -> dict:
+        """The recorded values of state ``y`` at ``t``."""
+        m = self.m
+        a = m.algebraic(t, y)
+        a.update(E_supply=y[m.iq], mode=m.mode, alarm=float(m.det.alarm), g=m.det.g)
+        return a
+
+    def discrete_at(self, t: float, y: np.ndarray) -> np.ndarray:
         """Sample and switch at time t (in that order); returns the possibly new state."""
-        nonlocal k_next, t_act, spark, i_restore
-        if k_next is not None and abs(t - k_next * T_s) <= 1e-12 * max(1.0, t):
+        m, circ = self.m, self.circ
+        if self.k_next is not None and abs(t - self.k_next * self.T_s) <= 1e-12 * max(1.0, t):
             was = m.det.alarm
-            v_sens = m.algebraic(t, y)["V_sens"]
-            m.det.sample(k_next, v_sens)
+            m.det.sample(self.k_next, m.algebraic(t, y)["V_sens"])
             if m.det.alarm and not was:
-                events.append((t, "alarm"))
-                if circ["activation"] != "none" and t_act is None:
-                    t_act = t + circ["t_switch"]
-            k_next += 1
-        if t_act is not None and m.mode == STANDBY and t >= t_act - 1e-12 * max(1.0, t):
-            m.mode = ACTIVATION
-            events.append((t, "activation"))
-            if circ["activation"] == "capacitor":
-                y = y.copy()
-                y[m.ic] = circ["V_C0"]
-            elif circ["activation"] == "inductor":
-                y = y.copy()
-                phik, x = y[1:1 + m.ne], y[m.ix]
-                e_before = m.coil.magnetic_energy(y[0], phik, x) + 0.5 * circ["L_s"] * circ["i_2"] ** 2
-                p, ia = junction_current(m.coil, y[0], phik, x, circ["L_s"], circ["i_2"], circ["junction"])
-                y[0] = p
-                spark += e_before - (m.coil.magnetic_energy(p, phik, x) + 0.5 * circ["L_s"] * ia**2)
-            if m.restore_margin(y) >= 0.0:
-                m.mode = RESTORATION
-                i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
-                events.append((t, "restoration"))
+                self.events.append((t, "alarm"))
+                if circ["activation"] != "none" and self.t_act is None:
+                    self.t_act = t + circ["t_switch"]
+            self.k_next += 1
+        if self.t_act is not None and m.mode == STANDBY and t >= self.t_act - 1e-12 * max(1.0, t):
+            y = self.activate(t, y)
         return y
 
-    if circ["t_trigger"] != "none" and circ["activation"] != "none":
-        t_act = float(circ["t_trigger"])
-    t = 0.0
-    y = discrete_at(t, y)
-    while t < T - 1e-15:
-        cands = [T] + [b for b in breaks if b > t + 1e-15]
-        if k_next is not None:
-            cands.append(k_next * T_s)
-        if t_act is not None and m.mode == STANDBY:
-            cands.append(t_act)
+    def activate(self, t: float, y: np.ndarray) -> np.ndarray:
+        """Enter activation at ``t`` (capacitor charge, inductor join), and restoration
+        at once if the margin is reached already."""
+        m, circ = self.m, self.circ
+        m.mode = ACTIVATION
+        self.events.append((t, "activation"))
+        if circ["activation"] == "capacitor":
+            y = y.copy()
+            y[m.ic] = circ["V_C0"]
+        elif circ["activation"] == "inductor":
+            y = y.copy()
+            phik, x = y[1:1 + m.ne], y[m.ix]
+            e_before = m.coil.magnetic_energy(y[0], phik, x) + 0.5 * circ["L_s"] * circ["i_2"] ** 2
+            p, ia = junction_current(m.coil, y[0], phik, x, circ["L_s"], circ["i_2"], circ["junction"])
+            y[0] = p
+            self.spark += e_before - (m.coil.magnetic_energy(p, phik, x) + 0.5 * circ["L_s"] * ia**2)
+        if m.restore_margin(y) >= 0.0:
+            m.mode = RESTORATION
+            self.i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
+            self.events.append((t, "restoration"))
+        return y
+
+    def segment(self, t: float, y: np.ndarray) -> tuple[float, np.ndarray]:
+        """Integrate from ``t`` to the next sample, breakpoint, activation or event;
+        record the grid instants passed and return the new time and state."""
+        m = self.m
+        cands = [self.T] + [b for b in self.breaks if b > t + 1e-15]
+        if self.k_next is not None:
+            cands.append(self.k_next * self.T_s)
+        if self.t_act is not None and m.mode == STANDBY:
+            cands.append(self.t_act)
         t_next = min(cands)
         y = m.settle_contact(t, y)
         m._seg = (t, t_next)
         evs = m._events()
-        sol = solve_ivp(m.derivatives, (t, t_next), y, method=method, rtol=rtol, atol=atol,
+        sol = solve_ivp(m.derivatives, (t, t_next), y, method=self.method, rtol=self.rtol, atol=self.atol,
                         events=evs, dense_output=True)
         if sol.status == -1:
             raise RuntimeError(f"integration failed at t = {t}: {sol.message}")
@@ -340,64 +367,80 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
         if hit:
             te, e = min(hit, key=lambda h: h[0])
             ye = sol.sol(te)
-            record(te, sol.sol, inclusive=False)
-            x_max = max(x_max, float(np.max(sol.y[m.ix])) if sol.y.size else 0.0, float(ye[m.ix]))
+            self.rec.until(te, lambda tt: self.row(tt, sol.sol(tt)))
+            self.x_max = max(self.x_max, float(np.max(sol.y[m.ix])) if sol.y.size else 0.0, float(ye[m.ix]))
             t, y = float(te), ye.copy()
-            if e.kind == "impact":
-                y[m.ix], y[m.iv] = 0.0, 0.0
-                m.contact = m.F_ex(t + _EPS_T) <= m.coil.force(y[0])
-                events.append((t, "impact" + (", contact" if m.contact else "")))
-            elif e.kind == "release":
-                m.contact = False
-                events.append((t, "release"))
-            elif e.kind == "safe":
-                m.mode = RESTORATION
-                t_safe = t
-                i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
-                events.append((t, "restoration"))
-            continue
-        record(t_next, sol.sol, inclusive=False)
-        x_max = max(x_max, float(np.max(sol.y[m.ix])))
+            self.event(e.kind, t, y)
+            return t, y
+        self.rec.until(t_next, lambda tt: self.row(tt, sol.sol(tt)))
+        self.x_max = max(self.x_max, float(np.max(sol.y[m.ix])))
         t, y = float(t_next), sol.y[:, -1].copy()
-        y = discrete_at(t, y)
-    record(T, lambda tt: y, inclusive=True)
-    x_max = max(x_max, float(y[m.ix]))
-    if t_safe is None:
-        t_safe = next((te for te, s in events if s == "restoration"), None)
-    q = m.iq
-    W0 = float(rows["W_mag"][0])
-    summary = {
-        "t_detect": m.det.t_alarm if m.det.alarm else None,
-        "t_activate": next((te for te, s in events if s == "activation"), None),
-        "t_safe": t_safe,
-        "x_max": x_max,
-        "x_final": float(y[m.ix]),
-        "held": bool(m.contact and x_max < run["x_fail"]),
-        "i_sb": i_sb,
-        "V_sb": m.coil.R_c * i_sb,
-        "P_standby": circ["V_sup"] * i_sb,
-        "i_max": float(np.nanmax(rows["i"])),
-        "f_m_standby": m.coil.force(m.coil.flux_for_current(i_sb, 0.0)),
-        "E_supply": float(y[q]),
-        "E_ohm": float(y[q + 1]),
-        "E_eddy": float(y[q + 2]),
-        "W_mech": float(y[q + 3]),
-        "E_spark": spark,
-        "W_mag_change": float(rows["W_mag"][-1]) - W0,
-        "seed": run["seed"],
-    }
-    cap = 0.0            # energy stored in the activation capacitor since it was connected
-    if circ["activation"] == "capacitor" and summary["t_activate"] is not None:
-        cap = 0.5 * circ["C"] * (y[m.ic] ** 2 - circ["V_C0"] ** 2)
-    summary["E_capacitor_change"] = cap
-    stored = summary["W_mag_change"] + cap
-    if circ["activation"] == "inductor" and summary["t_activate"] is not None:
-        # energy the supplementary inductor gave up while in the loop: it joined with i_2
-        # and leaves (bypassed) with the current it carries at restoration
-        i_end = i_restore if i_restore is not None else m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
-        stored += 0.5 * circ["L_s"] * (i_end**2 - circ["i_2"] ** 2)
-    summary["energy_residual"] = (summary["E_supply"] - summary["E_ohm"] - summary["E_eddy"]
-                                  - stored - summary["W_mech"] - spark)
-    columns = {k: rows[k] for k in ("i", "V_sens", "psi", "phi", "x", "v", "f_m", "x_eddy", "F_ex",
-                                   "mode", "alarm", "g", "P_supply", "E_supply", "W_mag", "v_C")}
-    return RunResult(t_out, columns, summary, events)
+        return t, self.discrete_at(t, y)
+
+    def event(self, kind: str, t: float, y: np.ndarray) -> None:
+        """Apply a state event found by the integrator at ``t`` (``y`` in place)."""
+        m = self.m
+        if kind == "impact":
+            y[m.ix], y[m.iv] = 0.0, 0.0
+            m.contact = m.F_ex(t + _EPS_T) <= m.coil.force(y[0])
+            self.events.append((t, "impact" + (", contact" if m.contact else "")))
+        elif kind == "release":
+            m.contact = False
+            self.events.append((t, "release"))
+        elif kind == "safe":
+            m.mode = RESTORATION
+            self.t_safe = t
+            self.i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
+            self.events.append((t, "restoration"))
+
+    def summary(self, t: float, y: np.ndarray) -> dict:
+        """The figures of the run (summary.json), with its energy books."""
+        m, circ, run = self.m, self.circ, self.m.sc["run"]
+        events = self.events
+        t_safe = self.t_safe
+        if t_safe is None:
+            t_safe = next((te for te, s in events if s == "restoration"), None)
+        i_sb = circ["V_sup"] / (m.coil.R_c + circ["Z_x"])
+        q = m.iq
+        W = self.rec.columns()["W_mag"]
+        summary = {
+            "t_detect": m.det.t_alarm if m.det.alarm else None,
+            "t_activate": next((te for te, s in events if s == "activation"), None),
+            "t_safe": t_safe,
+            "x_max": self.x_max,
+            "x_final": float(y[m.ix]),
+            "held": bool(m.contact and self.x_max < run["x_fail"]),
+            "i_sb": i_sb,
+            "V_sb": m.coil.R_c * i_sb,
+            "P_standby": circ["V_sup"] * i_sb,
+            "i_max": float(np.nanmax(self.rec.columns()["i"])),
+            "f_m_standby": m.coil.force(m.coil.flux_for_current(i_sb, 0.0)),
+            "E_supply": float(y[q]),
+            "E_ohm": float(y[q + 1]),
+            "E_eddy": float(y[q + 2]),
+            "W_mech": float(y[q + 3]),
+            "E_spark": self.spark,
+            "W_mag_change": float(W[-1]) - float(W[0]),
+            "seed": run["seed"],
+        }
+        summary["energy_residual"] = (summary["E_supply"] - summary["E_ohm"] - summary["E_eddy"]
+                                      - self.stored_change(summary, y) - summary["W_mech"] - self.spark)
+        if self.rec.interrupted:     # the figures of the part done, up to the last row
+            summary.update(interrupted=True, t_end=float(self.rec.times()[-1]))
+        return summary
+
+    def stored_change(self, summary: dict, y: np.ndarray) -> float:
+        """Energy stored in the coil, the capacitor and the supplementary inductor since
+        the start, J (``summary`` gets ``E_capacitor_change``)."""
+        m, circ = self.m, self.circ
+        cap = 0.0            # energy stored in the activation capacitor since it was connected
+        if circ["activation"] == "capacitor" and summary["t_activate"] is not None:
+            cap = 0.5 * circ["C"] * (y[m.ic] ** 2 - circ["V_C0"] ** 2)
+        summary["E_capacitor_change"] = cap
+        stored = summary["W_mag_change"] + cap
+        if circ["activation"] == "inductor" and summary["t_activate"] is not None:
+            # energy the supplementary inductor gave up while in the loop: it joined with i_2
+            # and leaves (bypassed) with the current it carries at restoration
+            i_end = self.i_restore if self.i_restore is not None else m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
+            stored += 0.5 * circ["L_s"] * (i_end**2 - circ["i_2"] ** 2)
+        return stored

@@ -65,6 +65,23 @@ def test_ctrl_c_leaves_complete_files(cli, fmu_dir, tmp_path, monkeypatch):
     assert not list(tmp_path.glob(".*.part"))
 
 
+def test_ctrl_c_leaves_complete_files_of_the_reference(cli, tmp_path, monkeypatch):
+    from cosim import progress
+
+    def interrupt(self, frac):
+        if frac > 0.3:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(progress.ProgressBar, "__call__", interrupt)
+    code, out, err = cli("reference", UL, "--out", tmp_path, "--no-plot", *SHORT)
+    assert code == 130 and "interrupted" in out
+    s = json.loads((tmp_path / "summary.json").read_text())
+    cols = read_results(tmp_path / "results.csv")
+    assert s["interrupted"] and 0.03 < s["t_end"] < 0.1
+    assert cols["time"][-1] == pytest.approx(s["t_end"]) and np.all(np.isfinite(cols["i"]))
+    assert not list(tmp_path.glob(".*.part"))
+
+
 @pytest.mark.parametrize("override, key", [
     ("cosim.step=-1", "cosim.step"),
     ("cosim.coupling=newton", "cosim.coupling"),
