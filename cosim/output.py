@@ -52,11 +52,15 @@ def plot_run(time, columns: dict, title: str, prefix: str = ""):
 
 def write_run(outdir: str | Path, time, columns: dict, summary: dict, title: str,
               plot: bool = True, prefix: str = "") -> Path:
-    """Write ``results.csv``, ``summary.json`` and ``signals.png`` into ``outdir``."""
+    """Write ``results.csv``, ``summary.json`` and ``signals.png`` into ``outdir``, as a
+    set (:func:`cosim.outdir.run_folder`: the folder holds this run whole or the one
+    before)."""
+    from .outdir import run_folder
+
     outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    write_results(outdir / "results.csv", time, columns)
-    write_summary(outdir / "summary.json", summary)
-    if plot:
-        save_figure(plot_run(time, columns, title, prefix), outdir / "signals.png")
+    with run_folder(outdir) as d:
+        write_results(d / "results.csv", time, columns)
+        write_summary(d / "summary.json", summary)
+        if plot:
+            save_figure(plot_run(time, columns, title, prefix), d / "signals.png")
     return outdir

@@ -28,13 +28,15 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..arm_case import load_case, run_case, write_outputs
+    from ..outdir import check_out, run_folder
 
     case = load_case(args.case, args.overrides)
-    out = Path(args.out) if args.out else Path("build/arm") / Path(args.case).stem
+    out = check_out(Path(args.out) if args.out else Path("build/arm") / Path(args.case).stem)
     arm, traj, summary = run_case(case)
     summary["case"] = str(args.case)
     summary["overrides"] = list(args.overrides)
-    write_outputs(out, arm, traj, summary, summary["x_d"])
+    with run_folder(out) as d:
+        write_outputs(d, arm, traj, summary, summary["x_d"])
     keys = ("straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks", "settling_time",
             "log_dimensionless_jerk", "final_error")
     print(f"{args.case}: {summary['controller']} reach written to {out}")

@@ -62,12 +62,13 @@ def _compare_plot(runs, path):
 
 def run(args) -> int:
     from ..lumped.energy import format_energy
+    from ..outdir import check_out
     from ..scenario import load_scenario
     from ..summary_text import format_value
     from ..thesis_data import DATA
     from .run import ensure_fmus, execute
 
-    out = Path(args.out)
+    out = check_out(Path(args.out))
     fmus = ensure_fmus(args.fmus, build=True)
     print("selfsense demo: UL 1034 dynamic test at 35 in, FMI 2.0 co-simulation of the lock FMUs "
           "(lumped coil; the solid armature's eddy cells are fitted to the FEM, "

@@ -23,6 +23,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..lumped.energy import energy_report, format_energy
+    from ..outdir import check_out
     from ..output import write_run
     from ..progress import ProgressBar
     from ..reference import simulate
@@ -30,7 +31,7 @@ def run(args) -> int:
     from ..summary_text import print_summary
 
     sc = load_scenario(args.scenario, args.overrides)
-    out = Path(args.out) if args.out else Path("build/reference") / Path(args.scenario).stem
+    out = check_out(Path(args.out) if args.out else Path("build/reference") / Path(args.scenario).stem)
     bar = ProgressBar(f"reference {Path(args.scenario).stem}")
     try:
         res = simulate(sc, progress=bar)

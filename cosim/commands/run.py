@@ -53,10 +53,12 @@ def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, t
     """Run, write the folder, return the result (its summary has the energy report)."""
     from ..lumped.energy import energy_report
     from ..master import cosimulate
+    from ..outdir import check_out, run_folder
     from ..output import plot_run
     from ..progress import ProgressBar
     from ..results import save_figure, write_results, write_summary
 
+    check_out(out)
     bar = ProgressBar(f"run {Path(scenario).stem}") if not quiet else None
     try:
         res = cosimulate(sc, fmus, where=scenario, progress=bar)
@@ -69,12 +71,12 @@ def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, t
     summary = dict(s, engine="cosim", scenario=str(scenario), step=sc["cosim"]["step"],
                    coupling=sc["cosim"]["coupling"])
     res.summary = summary
-    out.mkdir(parents=True, exist_ok=True)
-    write_results(out / "results.csv", res.time, c)
-    write_summary(out / "summary.json", summary)
-    if plot and res.time.size > 1:
-        short = {PLOT_NAMES[k]: v for k, v in c.items() if k in PLOT_NAMES}
-        save_figure(plot_run(res.time, short, title or Path(scenario).stem), out / "signals.png")
+    with run_folder(out) as d:
+        write_results(d / "results.csv", res.time, c)
+        write_summary(d / "summary.json", summary)
+        if plot and res.time.size > 1:
+            short = {PLOT_NAMES[k]: v for k, v in c.items() if k in PLOT_NAMES}
+            save_figure(plot_run(res.time, short, title or Path(scenario).stem), d / "signals.png")
     return res
 
 

@@ -23,12 +23,13 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..errors import UserError
+    from ..outdir import check_out, run_folder
     from ..sweep import load_sweep, run_sweep
 
     if args.workers < 1:
         raise UserError(f"--workers {args.workers}: expected an integer >= 1")
     sweep = load_sweep(args.sweep)
-    out = Path(args.out) if args.out else Path("build/sweeps") / Path(args.sweep).stem
+    out = check_out(Path(args.out) if args.out else Path("build/sweeps") / Path(args.sweep).stem)
     where = "in this process" if args.local else (args.scheduler or f"a local Dask cluster of {args.workers}")
     print(f"sweep {args.sweep}: {len(sweep.cases)} cases of {sweep.scenario.name} on {where}")
 
@@ -42,6 +43,7 @@ def run(args) -> int:
         from .run import ensure_fmus
 
         fmus = {k: str(Path(v).resolve()) for k, v in ensure_fmus(args.fmus, build=True).items()}
-    path = run_sweep(sweep, out, args.scheduler, args.workers, progress, local=args.local, fmus=fmus)
-    print(f"wrote {path}")
+    with run_folder(out) as d:
+        run_sweep(sweep, d, args.scheduler, args.workers, progress, local=args.local, fmus=fmus)
+    print(f"wrote {out / 'sweep.csv'}")
     return 0
