@@ -15,7 +15,7 @@ import sys
 import traceback
 
 from . import commands
-from .errors import EXIT_INTERNAL, EXIT_OK, EXIT_USER, UserError
+from .errors import EXIT_INTERNAL, EXIT_OK, EXIT_USER, ModelError, UserError
 
 __all__ = ["main", "build_parser"]
 
@@ -55,6 +55,11 @@ def main(argv: list[str] | None = None) -> int:
     except UserError as exc:
         print(f"selfsense: error: {exc}", file=sys.stderr)
         return EXIT_USER
+    except ModelError as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"selfsense: error: {exc}", file=sys.stderr)
+        return EXIT_INTERNAL
     except KeyboardInterrupt:
         print("selfsense: interrupted", file=sys.stderr)
         return 130

@@ -1,13 +1,15 @@
 """Exception types of the application layer and their exit codes.
 
 A :class:`UserError` is a mistake in what the user gave (a file, a key, a value): the
-command line prints its one-line message and exits with code 2. Anything else that
-escapes a command is an internal failure (exit code 1).
+command line prints its one-line message and exits with code 2. A :class:`ModelError`
+is a model that cannot go on (an FMU's solver fails, say): one line with the model's own
+message, exit code 1. Anything else that escapes a command is an internal failure (exit
+code 1, the traceback with ``--debug``).
 """
 
 from __future__ import annotations
 
-__all__ = ["UserError", "InputError", "EXIT_OK", "EXIT_INTERNAL", "EXIT_USER"]
+__all__ = ["UserError", "InputError", "ModelError", "EXIT_OK", "EXIT_INTERNAL", "EXIT_USER"]
 
 EXIT_OK = 0
 EXIT_INTERNAL = 1
@@ -16,6 +18,11 @@ EXIT_USER = 2
 
 class UserError(Exception):
     """A user mistake; the message is one line that says what to change."""
+
+
+class ModelError(Exception):
+    """A model that cannot go on; the message is one line naming the model, the time and
+    the model's own reason."""
 
 
 class InputError(UserError):

@@ -36,13 +36,14 @@ communication points: the error in their times is O(H) (docs/cosim.md).
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 from fmpy.fmi1 import FMICallException
 
-from .errors import InputError, UserError
+from .errors import InputError, ModelError, UserError
 from .fmu_instance import Instance, check_fmu
 from .fmu_system import CONNECTIONS, INSTANCES, RECORD, lock_events, lock_summary, lock_system
 from .lumped.recorder import Recorder
@@ -255,7 +256,8 @@ class _Master:
         done = 0
         rec.step(0, self.row)
         self.maxima = {key: get()[0] for key, get in self._max.items()}
-        with rec.guard():
+        logged = {k: len(x.messages) for k, x in self.inst.items()}
+        with rec.guard(), self._failures(logged, lambda: done * self.H):
             for n in range(n_steps):
                 t = n * self.H
                 if gauss_seidel:
@@ -270,6 +272,17 @@ class _Master:
                 rec.step(done, self.row)
         self._free()
         return done
+
+    @contextlib.contextmanager
+    def _failures(self, logged: dict[str, int], now: Callable[[], float]):
+        """An FMI call that fails becomes a :class:`ModelError` naming the FMU, the time
+        and the FMU's own logged reason."""
+        try:
+            yield
+        except FMICallException as exc:
+            said = [(k, x.messages[logged[k]:][-3:]) for k, x in self.inst.items() if len(x.messages) > logged[k]]
+            who = "; ".join(f"the {k} FMU: " + "; ".join(m) for k, m in said) or str(exc)
+            raise ModelError(f"{self.where}: the co-simulation stopped at t = {now():.6g} s: {who}") from None
 
     def gauss_seidel_step(self, n: int, t: float, rec: Recorder) -> None:
         """One step in the Gauss-Seidel order, with the retake rule."""

@@ -144,7 +144,7 @@ def _check_value(key: Key, value: Any, where: str, name: str, base: Path | None)
                 p = base / p
             if not p.is_file():
                 raise InputError(where, name, value, f"the path of an existing file (no file {p})")
-            value = str(p)
+            value = str(p.resolve())      # absolute: an FMU reads it from wherever it runs
     elif kind == "table":
         if not isinstance(value, dict):
             raise bad
