@@ -16,7 +16,8 @@ A sweep file names a scenario and the keys to vary::
 
 Every case is checked against the scenario schema before anything runs (a bad value is
 a user error naming the sweep file and key). The results table ``sweep.csv`` has one row
-per case: ``case``, the varied keys, then the chosen summary outputs.
+per case: ``case``, the varied keys, the chosen summary outputs, and ``error`` (empty,
+or why the case failed: one failing case does not stop the others).
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from .errors import InputError, UserError
+from .errors import InputError, ModelError, UserError
+from .output import SUMMARY_UNITS
 from .results import atomic_path
 from .scenario import SCENARIO_SPEC, load_scenario
 from .schema import Key, check, load_file
@@ -48,6 +50,8 @@ SWEEP_SPEC = {
 }
 
 DEFAULT_OUTPUTS = ["t_detect", "t_activate", "t_safe", "x_max", "held", "E_supply"]
+#: summary keys a sweep can tabulate (README: units of summary.json)
+OUTPUTS = tuple(SUMMARY_UNITS) + ("interrupted",)
 
 
 @dataclass(frozen=True)
@@ -85,6 +89,9 @@ def load_sweep(path: str | Path) -> Sweep:
     sw = check(data, spec, where, base=path.parent)["sweep"]
     if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs) or not outputs:
         raise InputError(where, "sweep.outputs", outputs, "a non-empty list of summary key names")
+    unknown = [o for o in outputs if o not in OUTPUTS]
+    if unknown:
+        raise InputError(where, "sweep.outputs", unknown[0], "a summary key: " + ", ".join(OUTPUTS))
     if not isinstance(params, dict) or not params:
         raise InputError(where, "parameters", params, "a [parameters] table of 'section.key' = [values]",
                          missing=params is None)
@@ -116,7 +123,18 @@ def run_case(scenario: str, overrides: list[str], engine: str, outdir: str | Non
     """Run one case (on a Dask worker or in-process); returns its summary.
 
     ``fmus`` (``{instance: path}``, built beforehand) is needed for ``engine = "cosim"``.
+    A case that fails returns ``{"error": "<what>"}`` instead, so the other cases of the
+    sweep still run and are tabulated.
     """
+    try:
+        return _run_case(scenario, overrides, engine, outdir, fmus)
+    except (UserError, ModelError) as exc:
+        return {"error": str(exc)}
+    except Exception as exc:      # a case's internal failure is tabulated, not fatal to the sweep
+        return {"error": f"internal error: {type(exc).__name__}: {exc}"}
+
+
+def _run_case(scenario, overrides, engine, outdir, fmus) -> dict:
     sc = load_scenario(scenario, overrides)
     if engine == "cosim":
         from .master import cosimulate
@@ -166,7 +184,8 @@ def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, worke
     Returns
     -------
     Path
-        The ``sweep.csv`` written (atomically, once every case has finished).
+        The ``sweep.csv`` written (atomically, once every case has finished); a failed
+        case has empty outputs and its reason in the ``error`` column.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -197,7 +216,8 @@ def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, worke
     path = out / "sweep.csv"
     with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["case"] + sweep.keys + sweep.outputs)
+        w.writerow(["case"] + sweep.keys + sweep.outputs + ["error"])
         for j, (vals, s) in enumerate(zip(sweep.cases, results)):
-            w.writerow([j] + vals + ["" if s.get(o) is None else s.get(o) for o in sweep.outputs])
+            w.writerow([j] + vals + ["" if s.get(o) is None else s.get(o) for o in sweep.outputs]
+                       + [s.get("error", "")])
     return path

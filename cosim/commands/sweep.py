@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import sys
 from pathlib import Path
 
@@ -46,4 +47,8 @@ def run(args) -> int:
     with run_folder(out) as d:
         run_sweep(sweep, d, args.scheduler, args.workers, progress, local=args.local, fmus=fmus)
     print(f"wrote {out / 'sweep.csv'}")
-    return 0
+    with open(out / "sweep.csv", newline="") as fh:
+        failed = [(r["case"], r["error"]) for r in csv.DictReader(fh) if r["error"]]
+    for case, why in failed:
+        print(f"selfsense: case {case} failed: {why}", file=sys.stderr)
+    return 1 if failed else 0

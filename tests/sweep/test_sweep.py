@@ -42,17 +42,38 @@ def test_bad_sweeps_exit_2_naming_the_key(cli, tmp_path, params, combine, key):
     assert not (tmp_path / "o" / "sweep.csv").exists()
 
 
+def test_unknown_output_is_a_user_error(cli, tmp_path):
+    p = tmp_path / "sw.toml"
+    p.write_text(f'[sweep]\nscenario = "{SCEN}"\noutputs = ["x_max", "x_maximum"]\n'
+                 '[parameters]\n"load.F" = [10.0]\n')
+    code, _, err = cli("sweep", p, "--local", "--out", tmp_path / "o")
+    assert code == 2 and "sweep.outputs" in err and "x_maximum" in err and "x_max" in err
+
+
+def test_a_failing_case_is_tabulated_and_the_others_run(cli, tmp_path):
+    """The second case's coil FMU fails (1e9 N): the sweep still writes every case, the
+    failure with its reason in the ``error`` column, and exits 1."""
+    p = tmp_path / "sw.toml"
+    p.write_text(f'[sweep]\nscenario = "{DATA / "scenarios" / "ul1034_35in.toml"}"\nengine = "cosim"\n'
+                 'outputs = ["x_max", "held"]\n[parameters]\n"load.kind" = ["step"]\n"load.F" = [16.0, 1e9]\n')
+    code, out, err = cli("sweep", p, "--local", "--out", tmp_path / "o", "--fmus", tmp_path / "fmus")
+    rows = _rows(tmp_path / "o" / "sweep.csv")
+    assert code == 1 and "case 1 failed" in err and "coil FMU" in err
+    assert rows[1][-1] == "" and rows[1][-2] == "True"
+    assert rows[2][-3:-1] == ["", ""] and "coil FMU" in rows[2][-1]
+
+
 def test_dask_local_cluster_matches_in_process_loop(tmp_path):
     sw = load_sweep(_sweep(tmp_path, '"load.F" = [10.0, 40.0]\n"circuit.V_up" = [40.0]\n',
                            extra="write_runs = true"))
     a = _rows(run_sweep(sw, tmp_path / "local", local=True))
     b = _rows(run_sweep(sw, tmp_path / "dask", workers=2))
     # same cases and outcomes; numbers agree to 1e-9 (another process may sum in another order)
-    assert a[0] == b[0] and [r[-1] for r in a] == [r[-1] for r in b]
+    assert a[0] == b[0] and [r[-2:] for r in a] == [r[-2:] for r in b]
     for ra, rb in zip(a[1:], b[1:]):
-        assert [float(v) for v in ra[:-1]] == pytest.approx([float(v) for v in rb[:-1]], rel=1e-9)
-    assert a[0] == ["case", "load.F", "circuit.V_up", "t_detect", "x_max", "held"]
-    assert [r[-1] for r in a[1:]] == ["True", "False"]        # 10 N held, 40 N not (fig 5.26)
+        assert [float(v) for v in ra[:-2]] == pytest.approx([float(v) for v in rb[:-2]], rel=1e-9)
+    assert a[0] == ["case", "load.F", "circuit.V_up", "t_detect", "x_max", "held", "error"]
+    assert [r[-2:] for r in a[1:]] == [["True", ""], ["False", ""]]   # 10 N held, 40 N not (fig 5.26)
     assert (tmp_path / "dask" / "case_0001" / "results.csv").is_file()
 
 
