@@ -139,21 +139,36 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
 
 
 def check_table(path: str, where: str) -> None:
-    """Check a ``load.kind = "table"`` CSV: header ``time,F_ex``, numbers, increasing time."""
-    import numpy as np
-
-    with open(path) as fh:
-        header = fh.readline().strip().replace(" ", "")
+    """Check a ``load.kind = "table"`` CSV: header ``time,F_ex``, then rows of two finite
+    numbers with increasing time (a spreadsheet export's UTF-8 BOM and CRLF line endings
+    are fine); raises :class:`InputError` naming the file and the row."""
+    try:
+        with open(path, encoding="utf-8-sig") as fh:
+            lines = fh.read().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(where, "load.file", path, f"a readable UTF-8 CSV ({exc})") from None
+    header = lines[0].strip().replace(" ", "") if lines else ""
     if header != "time,F_ex":
         raise InputError(where, "load.file", path, f"a CSV whose header is 'time,F_ex' (found {header!r})")
-    try:
-        tab = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    except ValueError as exc:
-        raise InputError(where, "load.file", path, f"a CSV of numbers ({exc})") from None
-    if tab.shape[0] < 2 or tab.shape[1] != 2 or not np.all(np.isfinite(tab)) \
-            or not np.all(np.diff(tab[:, 0]) > 0):
-        raise InputError(where, "load.file", path,
-                         "at least 2 rows of 2 finite numbers with increasing time")
+    t_prev, rows = -math.inf, 0
+    for row, line in enumerate(lines[1:], start=2):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        cells = [c.strip() for c in line.split(",")]
+        try:
+            t, F = (float(c) for c in cells) if len(cells) == 2 else (None, None)
+        except ValueError:
+            t = F = None
+        if t is None or F is None:
+            raise InputError(where, "load.file", path, f"two numbers 'time,F_ex' on row {row} (found {line!r})")
+        if not (math.isfinite(t) and math.isfinite(F)):
+            raise InputError(where, "load.file", path, f"finite numbers on row {row} (found {line!r})")
+        if not t > t_prev:
+            raise InputError(where, "load.file", path,
+                             f"increasing time: row {row} has time {t:g} after {t_prev:g}")
+        t_prev, rows = t, rows + 1
+    if rows < 2:
+        raise InputError(where, "load.file", path, f"at least 2 data rows below the header (found {rows})")
 
 
 def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict[str, Any]]:

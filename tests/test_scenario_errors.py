@@ -82,3 +82,27 @@ def test_every_shipped_scenario_loads():
     assert len(paths) >= 7
     for p in paths:
         load_scenario(p)
+
+
+@pytest.mark.parametrize("text, found", [
+    ("time,F_ex\n", "at least 2 data rows"),                                 # header only
+    ("time,F_ex\n0,1\n0.01,x\n", "row 3"),                                   # not a number
+    ("time,F_ex\n0,1\n0.02,2\n0.01,3\n", "row 4 has time 0.01 after 0.02"),  # decreasing
+    ("time,F_ex\n0,1\n0.01,nan\n", "finite numbers on row 3"),
+    ("time,F_ex\n0,1\n0.01,2,3\n", "row 3"),                                 # three columns
+])
+def test_bad_load_tables_are_located_by_row(cli, tmp_path, text, found):
+    csv = tmp_path / "f.csv"
+    csv.write_text(text)
+    code, _, err = cli("reference", _write(tmp_path, f'[load]\nkind = "table"\nfile = "{csv}"\n', "t.toml"))
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert code == 2 and len(lines) == 1 and found in lines[0] and "load.file" in lines[0]
+    assert "numpy" not in err.lower() and "Warning" not in err
+
+
+def test_spreadsheet_export_with_bom_and_crlf_runs(cli, tmp_path):
+    csv = tmp_path / "f.csv"
+    csv.write_bytes(b"\xef\xbb\xbftime,F_ex\r\n0,0\r\n0.01,0\r\n0.02,40\r\n")
+    path = _write(tmp_path, f'[load]\nkind = "table"\nfile = "{csv}"\n[run]\nstop_time = 0.03\n', "t.toml")
+    code, _, err = cli("reference", path, "--out", tmp_path / "o", "--no-plot")
+    assert code == 0, err
