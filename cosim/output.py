@@ -16,7 +16,7 @@ SUMMARY_UNITS = {
     "held": "-", "i_sb": "A", "V_sb": "V", "P_standby": "W", "i_max": "A",
     "f_m_standby": "N", "E_supply": "J", "E_ohm": "J", "E_eddy": "J", "W_mech": "J",
     "E_spark": "J", "W_mag_change": "J", "E_capacitor_change": "J", "energy_residual": "J",
-    "seed": "-", "t_end": "s", "t_ramp_to_i_n": "s",
+    "seed": "-", "t_end": "s", "t_ramp_to_i_n": "s", "wall_time_s": "s",
 }
 
 

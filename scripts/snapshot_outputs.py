@@ -20,7 +20,8 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-IGNORED_KEYS = {"wall_time", "wall_time_s", "version", "command", "scenario_hash", "elapsed_s"}
+IGNORED_KEYS = {"wall_time", "wall_time_s", "version", "command", "scenario_hash", "elapsed_s",
+                "time_per_step_s", "time_per_solve_s"}
 
 
 def write(out: Path) -> None:

@@ -7,6 +7,7 @@ Ctrl-C stops the run and still writes complete files of the part done
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 from ._args import add_scenario_args
@@ -26,6 +27,7 @@ def run(args) -> int:
     from ..outdir import check_out
     from ..output import write_run
     from ..progress import ProgressBar
+    from ..provenance import provenance
     from ..reference import simulate
     from ..scenario import load_scenario
     from ..summary_text import print_summary
@@ -33,11 +35,13 @@ def run(args) -> int:
     sc = load_scenario(args.scenario, args.overrides)
     out = check_out(Path(args.out) if args.out else Path("build/reference") / Path(args.scenario).stem)
     bar = ProgressBar(f"reference {Path(args.scenario).stem}")
+    t0 = time.perf_counter()
     try:
         res = simulate(sc, progress=bar)
     finally:
         bar.close()
-    summary = dict(res.summary, engine="reference", scenario=str(args.scenario))
+    summary = dict(res.summary, engine="reference", scenario=str(args.scenario),
+                   **provenance(sc, time.perf_counter() - t0))
     summary["energy"] = energy_report(sc, res.time, res.columns["E_supply"], summary["t_activate"],
                                       summary["t_safe"], res.columns["P_supply"])
     write_run(out, res.time, res.columns, summary, sc["meta"]["title"] or Path(args.scenario).stem,

@@ -9,6 +9,7 @@ and still writes complete files of the part done (``summary.json`` says
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 from ._args import add_scenario_args
@@ -54,22 +55,25 @@ def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, t
     from ..lumped.energy import energy_report
     from ..master import cosimulate
     from ..outdir import check_out, run_folder
+    from ..provenance import provenance
     from ..output import plot_run
     from ..progress import ProgressBar
     from ..results import save_figure, write_results, write_summary
 
     check_out(out)
     bar = ProgressBar(f"run {Path(scenario).stem}") if not quiet else None
+    t0 = time.perf_counter()
     try:
         res = cosimulate(sc, fmus, where=scenario, progress=bar)
     finally:
         if bar:
             bar.close()
+    wall = time.perf_counter() - t0
     c, s = res.columns, res.summary
     s["energy"] = energy_report(sc, res.time, c["circuit.E_supply"], s["t_activate"], s["t_safe"],
                                 c["circuit.P_supply"])
     summary = dict(s, engine="cosim", scenario=str(scenario), step=sc["cosim"]["step"],
-                   coupling=sc["cosim"]["coupling"])
+                   coupling=sc["cosim"]["coupling"], **provenance(sc, wall))
     res.summary = summary
     with run_folder(out) as d:
         write_results(d / "results.csv", res.time, c)

@@ -59,3 +59,16 @@ def test_an_interrupted_write_keeps_the_earlier_run(cli, fmu_dir, tmp_path, monk
     assert (out / "summary.json").read_text() == before
     assert json.loads(before)["t_end"] == pytest.approx(0.01)
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+@pytest.mark.parametrize("command", ["run", "reference"])
+def test_summary_names_what_made_the_run(cli, fmu_dir, tmp_path, command):
+    from importlib.metadata import version
+
+    a, b, c = (tmp_path / n for n in "abc")
+    for out, extra in ((a, []), (b, []), (c, ["--set", "load.pullback=0.8"])):
+        assert cli(*COMMANDS[command](str(out), str(fmu_dir)), *extra)[0] == 0
+    sa, sb, sc = (json.loads((p / "summary.json").read_text()) for p in (a, b, c))
+    assert sa["command"].startswith("selfsense") and sa["version"] == version("selfsense")
+    assert sa["wall_time_s"] > 0
+    assert sa["scenario_hash"] == sb["scenario_hash"] != sc["scenario_hash"]
