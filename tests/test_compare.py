@@ -48,3 +48,16 @@ def test_bad_compare_input(cli, tmp_path, args, needle):
     args = [a + ".csv" if a.endswith(("/A", "/B")) else a for a in args]
     code, _, err = cli("compare", *args)
     assert code == 2 and needle in err
+
+
+def test_tolerances_gate_with_exit_1(tmp_path, cli):
+    """--rtol/--atol: a quantity passes within either bound; a miss exits 1 naming it."""
+    t = np.linspace(0.0, 1.0, 101)
+    write_results(tmp_path / "a.csv", t, {"i": np.sin(t), "x": t})
+    write_results(tmp_path / "b.csv", t, {"i": np.sin(t) + 1e-3, "x": t + 0.02})
+    code, out, _ = cli("compare", tmp_path / "a.csv", tmp_path / "b.csv", "--rtol", "0.005")
+    assert code == 1 and "1 of 2 quantities" in out and "x" in out.splitlines()[-1]
+    code, out, _ = cli("compare", tmp_path / "a.csv", tmp_path / "b.csv", "--rtol", "0.005", "--atol", "0.03")
+    assert code == 0 and "MISS" not in out
+    code, _, err = cli("compare", tmp_path / "a.csv", tmp_path / "b.csv", "--rtol", "-1")
+    assert code == 2 and "--rtol" in err

@@ -3,7 +3,10 @@ of two runs (folders or results.csv files), as a fraction of the first run's ran
 
 Columns match by variable name (``coil.i`` matches ``i``), so a co-simulation compares
 with the reference, and a FEM run with the lumped model on the same case. ``--tau``
-widens the comparison to a time band (switching instants one step apart).
+widens the comparison to a time band (switching instants one step apart). With
+``--rtol`` (fraction of the first run's range) and/or ``--atol`` (in the quantity's unit)
+it is a regression gate: a quantity passes when its error is within either bound, and
+the command exits 1 when any quantity misses both.
 """
 
 from __future__ import annotations
@@ -20,6 +23,10 @@ def register(sub) -> None:
     p.add_argument("--only", nargs="+", default=None, metavar="NAME", help="quantities to compare (e.g. i x V_sens)")
     p.add_argument("--tau", type=float, default=0.0, help="half-width of the time band, s (default 0)")
     p.add_argument("--plot", default=None, metavar="PNG", help="write a plot of the compared quantities")
+    p.add_argument("--rtol", type=float, default=None,
+                   help="pass when the error is at most this fraction of the first run's range (exit 1 on a miss)")
+    p.add_argument("--atol", type=float, default=None,
+                   help="pass when the error is at most this, in the quantity's unit (exit 1 on a miss)")
     p.set_defaults(func=run)
 
 
@@ -40,6 +47,10 @@ def run(args) -> int:
 
     if args.tau < 0:
         raise UserError(f"--tau {args.tau}: expected a number >= 0 (s)")
+    for opt in ("rtol", "atol"):
+        v = getattr(args, opt)
+        if v is not None and not v >= 0:
+            raise UserError(f"--{opt} {v}: expected a number >= 0")
     a, b = _csv(args.first), _csv(args.second)
     try:
         c = compare_results(a, b, args.only, args.tau)
@@ -49,9 +60,12 @@ def run(args) -> int:
         raise UserError(f"{a} / {b}: not results CSVs of numbers ({exc})") from None
     if not c.names:
         raise UserError(f"{a} / {b}: no quantity in common")
-    print(f"{'quantity':<12}{'max error':>14}{'of range':>12}")
+    gate = args.rtol is not None or args.atol is not None
+    missed = [n for n in c.names if gate and not _passes(c, n, args.rtol, args.atol)]
+    print(f"{'quantity':<12}{'max error':>14}{'of range':>12}" + ("  verdict" if gate else ""))
     for n in c.names:
-        print(f"{n:<12}{c.abs_error[n]:>14.4g}{c.error[n]:>12.3%}")
+        verdict = ("  MISS" if n in missed else "  ok") if gate else ""
+        print(f"{n:<12}{c.abs_error[n]:>14.4g}{c.error[n]:>12.3%}{verdict}")
     if args.plot:
         import matplotlib
 
@@ -71,4 +85,14 @@ def run(args) -> int:
         axes[-1, 0].set_xlabel("time (ms)")
         save_figure(fig, args.plot)
         print(f"wrote {args.plot}")
+    if missed:
+        print(f"selfsense: compare: {len(missed)} of {len(c.names)} quantities outside the tolerance: "
+              + ", ".join(missed))
+        return 1
     return 0
+
+
+def _passes(c, name: str, rtol: float | None, atol: float | None) -> bool:
+    """Within ``rtol`` (of the range) or within ``atol`` (absolute)."""
+    return ((rtol is not None and c.error[name] <= rtol)
+            or (atol is not None and c.abs_error[name] <= atol))
