@@ -25,6 +25,9 @@ class _Parser(argparse.ArgumentParser):
         self.print_usage(sys.stderr)
         self.exit(EXIT_USER, f"{self.prog}: error: {message}\n")
 
+    def format_help(self):  # the command modules' docstrings are reST: no literal ``...`` on screen
+        return super().format_help().replace("``", "")
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The full parser, with every subcommand module found in :mod:`cosim.commands`."""

@@ -129,8 +129,9 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
         raise InputError(where, "load.pullback", load_["pullback"],
                          f"a number < cable_length = {load_['cable_length']} (m)")
     if run["output_interval"] > run["stop_time"]:
-        raise InputError(where, "run.output_interval", run["output_interval"],
-                         f"a number <= stop_time = {run['stop_time']} (s)")
+        raise InputError(where, "run.stop_time", run["stop_time"],
+                         f"a number >= run.output_interval = {run['output_interval']} (s), "
+                         f"or a run.output_interval <= {run['stop_time']} (s)")
     if det["method"] == "glr" and det["sigma"] == "learn" and det["noise_sigma"] == 0.0:
         raise InputError(where, "detector.sigma", "learn",
                          "a number > 0 (V): sigma cannot be learned from noise-free samples "

@@ -180,8 +180,7 @@ def check(data: Mapping[str, Any], spec: Mapping[str, Mapping[str, Key]], where:
             raise InputError(where, sec, body, "a [table] of keys")
         for k in body:
             if k not in spec[sec]:
-                raise InputError(where, f"{sec}.{k}", body[k],
-                                 "a known key of [" + sec + "]: " + ", ".join(spec[sec]))
+                raise InputError(where, f"{sec}.{k}", body[k], unknown_key_hint(spec, sec, k))
     out: dict[str, dict[str, Any]] = {}
     for sec, keys in spec.items():
         body = data.get(sec, {})
@@ -195,6 +194,29 @@ def check(data: Mapping[str, Any], spec: Mapping[str, Mapping[str, Key]], where:
             else:
                 out[sec][k] = key.default
     return out
+
+
+def unknown_key_hint(spec: Mapping[str, Mapping[str, Key]], sec: str, key: str) -> str:
+    """What to write instead of an unknown ``sec.key``: the closest known keys (and the
+    section's keys when it has few), not every key of every section.
+
+    Examples
+    --------
+    >>> unknown_key_hint({"coil": {"R_c": Key("float", 1.0), "N": Key("float", 1.0)}}, "coil", "Rc")
+    'a known key (did you mean coil.R_c?); [coil] has N, R_c'
+    """
+    import difflib
+
+    if sec not in spec:
+        close = difflib.get_close_matches(sec, list(spec), n=1)
+        return (f"a known section{f' (did you mean [{close[0]}]?)' if close else ''}: "
+                + ", ".join(spec))
+    names = list(spec[sec])
+    close = difflib.get_close_matches(key, names, n=3, cutoff=0.5)
+    close = close or [n for n in names if n.lower() == key.lower()]
+    hint = f" (did you mean {' or '.join(f'{sec}.{c}' for c in close)}?)" if close else ""
+    listing = f"; [{sec}] has {', '.join(sorted(names))}" if len(names) <= 25 else f"; see the [{sec}] keys in docs"
+    return "a known key" + hint + listing
 
 
 def parse_override(text: str) -> tuple[str, str, Any]:
@@ -242,8 +264,7 @@ def load(path: str | Path, spec: Mapping[str, Mapping[str, Key]],
     parsed = [parse_override(o) for o in overrides]
     for sec, key, value in parsed:
         if sec not in spec or key not in spec[sec]:
-            known = ", ".join(f"{s}.{k}" for s in spec for k in spec[s])
-            raise InputError("--set", f"{sec}.{key}", value, "a known key: " + known)
+            raise InputError("--set", f"{sec}.{key}", value, unknown_key_hint(spec, sec, key))
     # check the file alone first (errors name the file), then the overrides (name --set)
     check(data, spec, str(path), base=path.parent)
     for sec, key, value in parsed:

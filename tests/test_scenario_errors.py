@@ -18,7 +18,7 @@ def _write(tmp_path, text, name="s.toml"):
 
 
 @pytest.mark.parametrize("text,key,value,allowed", [
-    ("[coil]\nR_x = 1.0\n", "coil.R_x", "1.0", "a known key of [coil]"),
+    ("[coil]\nR_x = 1.0\n", "coil.R_x", "1.0", "did you mean coil.R_c?"),
     ("[coil]\nR_c = -5.0\n", "coil.R_c", "-5.0", "a number > 0 (ohm)"),
     ("[coil]\nN = 0\n", "coil.N", "0", "a number > 0"),
     ("[circuit]\nV_sup = \"twelve\"\n", "circuit.V_sup", "'twelve'", "a number > 0 (V)"),
@@ -106,3 +106,24 @@ def test_spreadsheet_export_with_bom_and_crlf_runs(cli, tmp_path):
     path = _write(tmp_path, f'[load]\nkind = "table"\nfile = "{csv}"\n[run]\nstop_time = 0.03\n', "t.toml")
     code, _, err = cli("reference", path, "--out", tmp_path / "o", "--no-plot")
     assert code == 0, err
+
+
+def test_misspelt_key_suggests_and_stays_short(cli, tmp_path):
+    code, _, err = cli("reference", _write(tmp_path, GOOD), "--set", "coil.Rc=54")
+    assert code == 2 and "did you mean coil.R_c?" in err and len(err) < 300
+    assert "circuit." not in err and "detector." not in err       # only the section's keys
+
+
+def test_stop_time_below_the_output_interval_names_stop_time(cli, tmp_path):
+    code, _, err = cli("reference", _write(tmp_path, GOOD), "--set", "run.stop_time=1e-9")
+    assert code == 2 and "run.stop_time = 1e-09" in err
+
+
+def test_help_text_has_no_double_backticks(capsys):
+    from cosim.cli import build_parser
+
+    parser = build_parser()
+    for name in ("run", "reference", "sweep", "reproduce"):
+        with pytest.raises(SystemExit):
+            parser.parse_args([name, "--help"])
+        assert "``" not in capsys.readouterr().out
