@@ -17,9 +17,11 @@ class FMUError(UserError):
     """A missing, broken or outdated FMU, or a failing FMI call (one line)."""
 
 
-def check_fmu(path: str | Path, needs: tuple[str, ...] = ()):
+def check_fmu(path: str | Path, needs: tuple[str, ...] = (), model: str | None = None):
     """The model description of ``path``; raises :class:`FMUError` naming the file and how
-    to rebuild it if the file is missing, unreadable, or lacks a variable in ``needs``."""
+    to rebuild it if the file is missing, unreadable, or lacks a variable in ``needs``,
+    and what it is if it is another model than ``model`` (a foreign FMU is never
+    offered for overwriting)."""
     from fmpy import read_model_description
 
     path = Path(path)
@@ -32,6 +34,9 @@ def check_fmu(path: str | Path, needs: tuple[str, ...] = ()):
         raise FMUError(f"FMU {path} is broken ({type(exc).__name__}: {exc}): {how}") from None
     if md.coSimulation is None:
         raise FMUError(f"FMU {path} has no co-simulation interface: {how}")
+    if model is not None and md.modelName != model:
+        raise FMUError(f"FMU {path} is the model {md.modelName!r}, not selfsense's {model!r}: "
+                       f"give --fmus a folder of FMUs built by `selfsense fmus build`")
     names = {v.name for v in md.modelVariables}
     missing = [n for n in needs if n not in names]
     if missing:

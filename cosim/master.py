@@ -60,7 +60,7 @@ def fmu_paths(folder: str | Path) -> dict[str, Path]:
     for n in INSTANCES:
         p = folder / f"{n}.fmu"
         inputs = tuple(var for _src, (dst, var) in CONNECTIONS if dst == n)
-        check_fmu(p, RECORD[n] + inputs)
+        check_fmu(p, RECORD[n] + inputs, model=n)
         out[n] = p
     return out
 

@@ -31,3 +31,15 @@ def test_relative_table_file_from_the_scenario_folder(cli, fmu_dir, tmp_path, mo
     assert cli("run", "lab_weights.toml", "--out", "co", "--fmus", fmu_dir, *over)[0] == 0
     assert cli("reference", "lab_weights.toml", "--out", "ref", *over)[0] == 0
     assert os.path.isfile("co/results.csv") and os.path.isfile("ref/results.csv")
+
+
+def test_foreign_fmu_is_named_not_offered_for_overwriting(cli, fmu_dir, tmp_path):
+    """A folder where coil.fmu is another model (here the load FMU under the coil's name):
+    one line naming what the file is, no suggestion to rebuild over it."""
+    fmus = tmp_path / "fmus"
+    fmus.mkdir()
+    for n in ("circuit", "detector", "load"):
+        shutil.copy(fmu_dir / f"{n}.fmu", fmus / f"{n}.fmu")
+    shutil.copy(fmu_dir / "load.fmu", fmus / "coil.fmu")
+    code, _, err = cli("run", UL, "--out", tmp_path / "r", "--fmus", fmus, "--no-plot")
+    assert code == 2 and "is the model 'load', not selfsense's 'coil'" in err and "--force" not in err
