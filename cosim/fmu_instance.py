@@ -111,26 +111,81 @@ class Instance:
             else:
                 self.fmu.setString(vrs, [str(x) for x in vals])
 
-    def getter(self, names):
-        """A fast function returning the Real/Integer/Boolean ``names`` as floats, in order."""
-        typed = {}
+    def _raw(self, fname: str):
+        """The FMU's own ``fname`` (FMPy's ctypes function, without its logging wrapper)
+        and a check that raises FMPy's ``FMICallException`` on an error status."""
+        from fmpy.fmi1 import FMICallException
+
+        fn = self.fmu._functions[fname]
+        comp = self.fmu.component
+
+        def call(*args):
+            status = fn(comp, *args)
+            if status > 1:                    # fmi2Discard, fmi2Error, fmi2Fatal
+                raise FMICallException(function=fname, status=status)
+
+        return call
+
+    def _typed(self, names):
+        """(type, positions, ctypes value-reference array, ctypes value array) per FMI type."""
+        from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference
+
+        ctype = {"Real": fmi2Real, "Integer": fmi2Integer, "Enumeration": fmi2Integer, "Boolean": fmi2Boolean}
+        typed: dict[str, tuple[list, list]] = {}
         for j, n in enumerate(names):
             var = self.vars[n]
+            if var.type not in ctype:
+                raise FMUError(f"FMU {self.path}: {n} is a {var.type}; expected a number or Boolean")
             typed.setdefault(var.type, ([], []))
             typed[var.type][0].append(j)
             typed[var.type][1].append(var.valueReference)
-        fns = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger, "Enumeration": self.fmu.getInteger,
-               "Boolean": self.fmu.getBoolean}
-        parts = [(idx, vrs, fns[t]) for t, (idx, vrs) in typed.items()]
+        return [(t, idx, (fmi2ValueReference * len(vrs))(*vrs), (ctype[t] * len(vrs))())
+                for t, (idx, vrs) in typed.items()]
+
+    def getter(self, names):
+        """A fast function returning the Real/Integer/Boolean ``names`` as floats, in order
+        (one raw FMI call per type into preallocated arrays)."""
+        fn = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Enumeration": "fmi2GetInteger",
+              "Boolean": "fmi2GetBoolean"}
+        parts = [(idx, vr, val, len(idx), self._raw(fn[t])) for t, idx, vr, val in self._typed(names)]
         out = [0.0] * len(names)
 
         def get():
-            for idx, vrs, fn in parts:
-                for j, v in zip(idx, fn(vrs)):
+            for idx, vr, val, n, call in parts:
+                call(vr, n, val)
+                for j, v in zip(idx, val):
                     out[j] = float(v)
             return list(out)
 
         return get
+
+    def setter(self, names):
+        """A fast function setting the Real/Integer/Boolean ``names`` from a sequence of
+        numbers in that order (Booleans from truth values)."""
+        fn = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Enumeration": "fmi2SetInteger",
+              "Boolean": "fmi2SetBoolean"}
+        conv = {"Real": float, "Integer": int, "Enumeration": int, "Boolean": lambda v: int(bool(v))}
+        parts = [(idx, vr, val, len(idx), conv[t], self._raw(fn[t])) for t, idx, vr, val in self._typed(names)]
+
+        def put(values):
+            for idx, vr, val, n, c, call in parts:
+                for k, j in enumerate(idx):
+                    val[k] = c(values[j])
+                call(vr, n, val)
+
+        return put
+
+    def stepper(self, no_set_prior: bool = True):
+        """A fast ``doStep(t, H)`` (a raw ``fmi2DoStep``); ``no_set_prior`` is its
+        noSetFMUStatePriorToCurrentPoint: False where the master may restore an earlier
+        state."""
+        call = self._raw("fmi2DoStep")
+        flag = 1 if no_set_prior else 0
+
+        def do_step(t: float, H: float) -> None:
+            call(t, H, flag)
+
+        return do_step
 
     def last_message(self) -> str:
         """The FMU's last logged message (or an empty string)."""

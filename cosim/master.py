@@ -192,7 +192,8 @@ def run_system(system: System, paths: dict, H: float, n_steps: int, every: int,
 
 
 class _Master:
-    """The state of one co-simulation: instances, typed input ports, saved states."""
+    """The state of one co-simulation: instances, their input ports, the saved state of
+    the retake rule."""
 
     def __init__(self, system: System, inst: dict[str, Instance], H: float, derivatives: bool, where: str):
         self.system, self.inst, self.H, self.where = system, inst, H, where
@@ -202,10 +203,11 @@ class _Master:
         self._record = [inst[k].getter(vs) for k, vs in system.record.items()]
         self._max = {key: inst[key[0]].getter((key[1],)) for key in system.track_max}
         self.maxima: dict = {}
-        self.inputs: dict[str, dict[str, float]] = {n: {} for n in system.instances}
         self._ports = {n: _Port(system, inst, n) for n in system.instances}
         rt = system.retake
         self._watch = {k: (vs, inst[k].getter(vs)) for k, vs in rt.watch.items()} if rt else {}
+        # an instance whose step may be retaken announces it (noSetFMUStatePriorToCurrentPoint)
+        self._step = {n: x.stepper(no_set_prior=not (rt and n == rt.instance)) for n, x in inst.items()}
         self.saved = None        # (FMU state, inputs) of the retake instance before its last step
 
     def start(self, stop_time: float) -> None:
@@ -230,10 +232,8 @@ class _Master:
 
     def zero_inputs(self) -> None:
         """Every connected input 0 (False), as FMPy's SSP master starts them."""
-        for c in self.system.connections:
-            dst, var = c.dst
-            x = self.inst[dst]
-            x.set({var: False if x.vars[var].type == "Boolean" else 0.0})
+        for port in self._ports.values():
+            port.put([0.0] * len(port.values))
 
     def row(self) -> list[float]:
         """The recorded variables now, in column order."""
@@ -244,8 +244,9 @@ class _Master:
 
     def propagate(self) -> None:
         """Outputs at the present communication point -> inputs, in propagation order."""
+        derivatives = self.stepping and self.derivatives
         for name in self.system.propagation:
-            self.inputs[name].update(self._ports[name].take(self.inst, self.stepping and self.derivatives))
+            self._ports[name].take(derivatives)
 
     def outputs(self) -> dict[str, dict[str, float]]:
         """The variables the retake rule watches, now."""
@@ -257,14 +258,15 @@ class _Master:
         rec.step(0, self.row)
         self.maxima = {key: get()[0] for key, get in self._max.items()}
         logged = {k: len(x.messages) for k, x in self.inst.items()}
+        steps = list(self._step.values())
         with rec.guard(), self._failures(logged, lambda: done * self.H):
             for n in range(n_steps):
                 t = n * self.H
                 if gauss_seidel:
                     self.gauss_seidel_step(n, t, rec)
                 else:
-                    for x in self.inst.values():
-                        x.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=self.H)
+                    for do_step in steps:
+                        do_step(t, self.H)
                 self.propagate()
                 for key, get in self._max.items():
                     self.maxima[key] = max(self.maxima[key], get()[0])
@@ -290,12 +292,12 @@ class _Master:
         stepped: set[str] = set()
         for name in self.system.gauss_seidel:
             port = self._ports[name]
-            self.inputs[name].update(port.take(self.inst, False, stepped))
+            port.take_from(stepped)
             if rt is not None and name == rt.instance:
                 self._free()
                 if rt.armed(self.outputs()):
-                    self.saved = (self.inst[name].fmu.getFMUstate(), dict(self.inputs[name]))
-            self.inst[name].fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+                    self.saved = (self.inst[name].fmu.getFMUstate(), list(port.values))
+            self._step[name](t, H)
             stepped.add(name)
             if (rt is not None and name == rt.after and self.saved is not None
                     and rt.due(self.outputs(), t, H)):
@@ -307,12 +309,11 @@ class _Master:
         """Restore ``name`` to its state before its last step and take the step again
         with its inputs of then, except those from ``after``, which are new."""
         state, inputs = self.saved
-        x = self.inst[name]
-        x.fmu.setFMUstate(state)
-        self._ports[name].put(x, inputs)
-        self.inputs[name] = dict(inputs)
-        self.inputs[name].update(self._ports[name].take(self.inst, False, {after}))
-        x.fmu.doStep(currentCommunicationPoint=t - self.H, communicationStepSize=self.H)
+        self.inst[name].fmu.setFMUstate(state)
+        port = self._ports[name]
+        port.put(inputs)
+        port.take_from({after})
+        self._step[name](t - self.H, self.H)
         self.propagate()
 
     def _free(self) -> None:
@@ -322,40 +323,50 @@ class _Master:
 
 
 class _Port:
-    """The inputs of one instance: where each comes from, set by FMI type in one call."""
+    """The inputs of one instance, where each comes from, and their present values; set
+    with one raw FMI call per type."""
 
     def __init__(self, system: System, inst: dict[str, Instance], name: str):
         conns = system.inputs_of(name)
-        self.dst = inst[name]
-        self.by_src: dict[str, tuple[list, Callable]] = {}
+        dst = inst[name]
+        self.values = [0.0] * len(conns)          # the inputs as last set, in connection order
+        self.put_all = dst.setter([c.dst[1] for c in conns])
+        self.sources = []                         # (source, getter, positions, GS setter, GS positions)
         for src in dict.fromkeys(c.src[0] for c in conns):
-            cs = [c for c in conns if c.src[0] == src]
-            self.by_src[src] = (cs, inst[src].getter(tuple(c.src[1] for c in cs)))
-        self.derivs = [(inst[c.src[0]], inst[c.src[0]].vr([c.src[1]]), self.dst.vr([c.dst[1]]), c.derivatives)
+            pos = [j for j, c in enumerate(conns) if c.src[0] == src]
+            gs = [j for j in pos if not conns[j].at_point]
+            self.sources.append((src, inst[src].getter(tuple(conns[j].src[1] for j in pos)), pos,
+                                 dst.setter([conns[j].dst[1] for j in gs]) if gs else None, gs))
+        self.derivs = [(inst[c.src[0]], inst[c.src[0]].vr([c.src[1]]), dst, dst.vr([c.dst[1]]), c.derivatives)
                        for c in conns if c.derivatives > 0]
 
-    def take(self, inst: dict[str, Instance], derivatives: bool, stepped: set | None = None) -> dict:
-        """Set the inputs from their sources' present outputs (and the output derivatives
-        where a connection passes them, if ``derivatives``); with ``stepped`` (within a
-        Gauss-Seidel step) only those whose source has stepped and that do not hold the
-        communication point's value. Returns the values set, name -> float."""
-        vals: dict[str, float] = {}
-        for src, (cs, get) in self.by_src.items():
-            if stepped is not None and src not in stepped:
-                continue
-            for c, v in zip(cs, get()):
-                if stepped is None or not c.at_point:
-                    vals[c.dst[1]] = v
-        self.put(self.dst, vals)
-        if derivatives:
-            for src_inst, vr_src, vr_dst, order in self.derivs:
-                ds = [src_inst.fmu.getRealOutputDerivatives(vr_src, [k]) for k in range(1, order + 1)]
-                for k, d in enumerate(ds, start=1):
-                    self.dst.fmu.setRealInputDerivatives(vr_dst, [k], d)
-        return vals
-
-    @staticmethod
-    def put(x: Instance, values: dict) -> None:
-        """Set ``values`` (name -> float) on instance ``x``, each by its FMI type."""
+    def put(self, values: list[float]) -> None:
+        """Set every input to ``values`` (connection order)."""
+        self.values[:] = values
         if values:
-            x.set(values)
+            self.put_all(values)
+
+    def take(self, derivatives: bool) -> None:
+        """Set every input from its source's present output (and the output derivatives
+        where a connection passes them, if ``derivatives``)."""
+        v = self.values
+        for _src, get, pos, _set, _gs in self.sources:
+            for j, x in zip(pos, get()):
+                v[j] = x
+        if v:
+            self.put_all(v)
+        if derivatives:
+            for src, vr_src, dst, vr_dst, order in self.derivs:
+                ds = [src.fmu.getRealOutputDerivatives(vr_src, [k]) for k in range(1, order + 1)]
+                for k, d in enumerate(ds, start=1):
+                    dst.fmu.setRealInputDerivatives(vr_dst, [k], d)
+
+    def take_from(self, stepped: set) -> None:
+        """Within a Gauss-Seidel step: the inputs whose source has stepped already and
+        that do not hold the communication point's value."""
+        v = self.values
+        for src, get, pos, put, gs in self.sources:
+            if src in stepped and put is not None:
+                for j, x in zip(pos, get()):
+                    v[j] = x
+                put([v[j] for j in gs])
