@@ -6,7 +6,8 @@ DIR; ``python scripts/snapshot_outputs.py compare OLD NEW`` compares every CSV a
 the two snapshots and prints, per file, whether it is bitwise equal, equal within
 ``--rtol`` (default 1e-12 relative to the column's largest magnitude), or different.
 Exit 0 when every file is equal within the tolerance, 1 otherwise. Wall-clock fields
-(``wall_time``) and the package version are ignored.
+(``wall_time``), the package version and the input paths (``scenario``: the checkout
+it ran from) are ignored.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 IGNORED_KEYS = {"wall_time", "wall_time_s", "version", "command", "scenario_hash", "elapsed_s",
-                "time_per_step_s", "time_per_solve_s"}
+                "time_per_step_s", "time_per_solve_s", "scenario"}
 
 
 def write(out: Path) -> None:

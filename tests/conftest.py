@@ -28,12 +28,30 @@ def cli(tmp_path, capsys):
     return run
 
 
+@pytest.fixture(autouse=True)
+def _figure_layout_guard(monkeypatch):
+    """Every reproducible figure a test writes (``write_figure``, also through
+    ``selfsense reproduce`` in-process) must have no label, tick label or title that
+    overlaps another panel."""
+    from cosim.gallery import figure
+
+    save = figure.save_figure
+
+    def checked(fig, path, *args, **kwargs):
+        problems = figure.layout_problems(fig)
+        assert problems == [], f"{path}: {problems}"
+        return save(fig, path, *args, **kwargs)
+
+    monkeypatch.setattr(figure, "save_figure", checked)
+
+
 @pytest.fixture
 def written_figure(tmp_path):
     """Write a FigureData as CSV + PNG and check the CSV contract; returns the CSV rows.
 
-    The contract (issue 2): a ``series`` column naming each legend entry, the x-axis
-    column, one column per quantity, one row per point of every curve, finite numbers.
+    The contract: a ``series`` column naming each legend entry, the x-axis column, one
+    column per quantity, one row per point of every curve, finite numbers (the layout of
+    its plot is checked by :func:`_figure_layout_guard`).
     """
     import csv
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..results import atomic_path, save_figure
 
-__all__ = ["Curve", "Panel", "FigureData", "write_figure"]
+__all__ = ["Curve", "Panel", "FigureData", "render_figure", "layout_problems", "write_figure"]
 
 
 @dataclass
@@ -81,14 +81,66 @@ def _stem(figure: str) -> str:
     return "fig_" + figure.replace(".", "_")
 
 
-def write_figure(data: FigureData, outdir: str | Path) -> tuple[Path, Path]:
-    """Write ``fig_<n>.csv`` and ``fig_<n>.png`` (and ``fig_<n>.json`` with notes)."""
-    import json
-
+def render_figure(data: FigureData):
+    """The matplotlib figure of ``data``: one panel per :class:`Panel`, stacked, laid out
+    so that no label or title overlaps another panel (:func:`layout_problems`)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    n = len(data.panels)
+    fig, axes = plt.subplots(n, 1, figsize=(7, 2.6 * n + 0.6), squeeze=False, layout="constrained")
+    for ax, p in zip(axes[:, 0], data.panels):
+        for c in data.curves:
+            if p.y not in c.y:
+                continue
+            xv = np.asarray(c.y[p.x] if p.x else c.x, dtype=float) * p.xscale
+            ax.plot(xv, np.asarray(c.y[p.y], dtype=float) * p.scale, label=c.series)
+        ax.set_ylabel(p.ylabel)
+        ax.set_xlabel(p.xlabel or data.x_label)
+        ax.grid(True, alpha=0.3)
+        if p.equal_aspect:
+            ax.set_aspect("equal", adjustable="datalim")
+        if len(data.curves) > 1:
+            ax.legend(fontsize=8)
+    axes[0, 0].set_title(f"Fig. {data.figure}: {data.title}")
+    return fig
+
+
+def layout_problems(fig) -> list[str]:
+    """Texts of ``fig`` (axis labels, tick labels, titles) that overlap another axes,
+    measured on their drawn bounding boxes; empty when the layout is clean.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        A figure (it is drawn).
+
+    Returns
+    -------
+    list of str
+        One line per overlap.
+    """
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    axes = fig.axes
+    boxes = [ax.get_window_extent(r) for ax in axes]
+    out = []
+    for i, ax in enumerate(axes):
+        texts = [ax.xaxis.label, ax.yaxis.label, ax.title, *ax.get_xticklabels(), *ax.get_yticklabels()]
+        for t in texts:
+            if not t.get_visible() or not t.get_text():
+                continue
+            bb = t.get_window_extent(r)
+            out += [f"{t.get_text()!r} of axes {i} overlaps axes {j}"
+                    for j, other in enumerate(boxes) if j != i and bb.overlaps(other)]
+    return out
+
+
+def write_figure(data: FigureData, outdir: str | Path) -> tuple[Path, Path]:
+    """Write ``fig_<n>.csv`` and ``fig_<n>.png`` (and ``fig_<n>.json`` with notes)."""
+    import json
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -104,22 +156,7 @@ def write_figure(data: FigureData, outdir: str | Path) -> tuple[Path, Path]:
             for j in range(x.size):
                 w.writerow([c.series, f"{x[j]:.10g}"]
                            + ["" if col is None else f"{col[j]:.10g}" for col in cols])
-    n = len(data.panels)
-    fig, axes = plt.subplots(n, 1, figsize=(7, 2.6 * n + 0.6), squeeze=False)
-    for ax, p in zip(axes[:, 0], data.panels):
-        for c in data.curves:
-            if p.y not in c.y:
-                continue
-            xv = np.asarray(c.y[p.x] if p.x else c.x, dtype=float) * p.xscale
-            ax.plot(xv, np.asarray(c.y[p.y], dtype=float) * p.scale, label=c.series)
-        ax.set_ylabel(p.ylabel)
-        ax.set_xlabel(p.xlabel or data.x_label)
-        ax.grid(True, alpha=0.3)
-        if p.equal_aspect:
-            ax.set_aspect("equal", adjustable="datalim")
-        if len(data.curves) > 1:
-            ax.legend(fontsize=8)
-    axes[0, 0].set_title(f"Fig. {data.figure}: {data.title}")
+    fig = render_figure(data)
     png_path = save_figure(fig, outdir / f"{stem}.png")
     if data.notes:
         with atomic_path(outdir / f"{stem}.json") as tmp:
