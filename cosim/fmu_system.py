@@ -13,8 +13,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .errors import InputError
-
 __all__ = ["INSTANCES", "CONNECTIONS", "LockSystem", "lock_system"]
 
 #: Instance names, each the name of its FMU (``<name>.fmu``).
@@ -35,9 +33,6 @@ CONNECTIONS = (
     (("detector", "alarm"), ("circuit", "alarm")),
     (("detector", "t_alarm"), ("circuit", "t_alarm")),
 )
-
-FMU_MAX_WINDOW = 8192          # detector FMU: M and n_learn limits
-FMU_MAX_EDDY = 8               # coil FMU: R_e[1..8], G_e[1..8]
 
 
 @dataclass
@@ -65,28 +60,22 @@ def lock_system(sc: dict, where: str = "scenario") -> LockSystem:
     sc : dict
         Checked scenario (every section and key present).
     where : str
-        File name for error messages.
+        File name of the scenario (unused: every value an FMU cannot take is refused when
+        the scenario is loaded).
 
-    Raises
-    ------
-    InputError
-        For values the FMUs cannot represent (e.g. ``detector.M > 8192``, more than
-        8 eddy cells).
+    Notes
+    -----
+    The scenario schema already holds every value within the FMUs' ranges (the
+    FMU-backed keys are derived from the FMU specs, :mod:`cosim.fmu_keys`), the
+    calibration file within the coil FMU's eddy cells (:func:`cosim.scenario.check_cells`).
     """
     from fmus.parameters import fmu_parameters
 
     from .calibration import load_eddy
 
-    coil, det = sc["coil"], sc["detector"]
+    coil = sc["coil"]
     R_e = G_e = ()
     if coil["eddy"] == "calibration":
         cells = load_eddy(coil["calibration"])
-        if cells.R_e.size > FMU_MAX_EDDY:
-            raise InputError(where, "coil.calibration", coil["calibration"],
-                             f"at most {FMU_MAX_EDDY} eddy cells for the coil FMU (the file has {cells.R_e.size})")
         R_e, G_e = cells.R_e.tolist(), cells.G_e.tolist()
-    for key in ("M", "n_learn"):
-        if det[key] > FMU_MAX_WINDOW:
-            raise InputError(where, f"detector.{key}", det[key],
-                             f"an integer <= {FMU_MAX_WINDOW} for the detector FMU (selfsense run)")
     return LockSystem(fmu_parameters(sc, R_e, G_e), CONNECTIONS)

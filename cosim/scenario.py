@@ -11,11 +11,12 @@ import math
 from pathlib import Path
 from typing import Any, Sequence
 
-from .lumped import loads
 from .errors import InputError
+from .fmu_keys import fmu_keys, max_eddy_cells
 from .schema import REQUIRED, Key, load
 
-__all__ = ["SCENARIO_SPEC", "load_scenario", "check_scenario", "check_table", "DEFAULTS_DOC"]
+__all__ = ["SCENARIO_SPEC", "load_scenario", "check_scenario", "check_table", "check_cells",
+           "DEFAULTS_DOC"]
 
 INF = math.inf
 
@@ -29,19 +30,12 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         "output_interval": Key("float", 1e-4, lo=0, lo_open=True, unit="s",
                                doc="spacing of the rows of results.csv"),
         "seed": Key("int", 0, lo=0, hi=2**63 - 1, doc="seed of the detector noise"),
-        "initial": Key("str", "standby", choices=("standby", "zero"),
-                       doc="start from the steady stand-by state, or switch on from zero current"),
+        **fmu_keys("run"),
         "x_fail": Key("float", 5e-3, lo=0, lo_open=True, unit="m",
                       doc="armature opening counted as a break-in (held = false)"),
     },
     "coil": {
-        "N": Key("float", 870.0, lo=0, lo_open=True, doc="number of turns"),
-        "A_eq": Key("float", 0.0016, lo=0, lo_open=True, unit="m^2",
-                    doc="equivalent cross-section (5.7)"),
-        "l": Key("float", 6.11e-5, lo=0, unit="m", doc="equivalent core length (5.8)"),
-        "x0": Key("float", 0.0, lo=0, unit="m", doc="residual gap (surface roughness)"),
-        "R_c": Key("float", 54.5, lo=0, lo_open=True, unit="ohm", doc="coil resistance"),
-        "m": Key("float", 1.58, lo=0, lo_open=True, unit="kg", doc="armature mass"),
+        **fmu_keys("coil", m=dict(doc="armature mass (the coil FMU's moving mass is m + m_door)")),
         "m_door": Key("float", 0.0, lo=0, unit="kg",
                       doc="effective mass of the door moving with the armature (moving mass m + m_door)"),
         "eddy": Key("str", "none", choices=("none", "calibration"),
@@ -49,59 +43,20 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         "calibration": Key("path", "", doc="calibration TOML with [eddy] R_e, G_e lists"),
     },
     "circuit": {
-        "V_sup": Key("float", 12.2, lo=0, lo_open=True, unit="V", doc="nominal supply"),
-        "Z_x": Key("float", 500.0, lo=0, unit="ohm", doc="stand-by series resistance"),
-        "activation": Key("str", "direct", choices=("none", "direct", "capacitor", "inductor")),
-        "V_up": Key("float", 95.0, lo=0, lo_open=True, unit="V",
-                    doc="high-voltage supply (direct and capacitor activation)"),
-        "C": Key("float", 500e-6, lo=0, lo_open=True, unit="F", doc="activation capacitor"),
-        "V_C0": Key("float", 0.0, unit="V", doc="capacitor voltage at activation (aiding > 0)"),
-        "L_s": Key("float", 0.1, lo=0, lo_open=True, unit="H", doc="supplementary inductor"),
-        "i_2": Key("float", 0.5, lo=0, unit="A", doc="stand-by current of the supplementary inductor"),
-        "R_s": Key("float", 0.0, lo=0, unit="ohm", doc="resistance of the supplementary inductor"),
-        "junction": Key("str", "flux", choices=("flux", "energy"),
-                        doc="rule of the inductor join: flux linkage (physical) or energy (5.68)"),
-        "R_on": Key("float", 0.0, lo=0, unit="ohm", doc="on-resistance of the switches"),
-        "i_safe": Key("float", 0.18, lo=0, lo_open=True, unit="A",
-                      doc="current at which activation ends (restoration)"),
-        "t_switch": Key("float", 0.0, lo=0, unit="s", doc="switching delay after the alarm"),
-        "restore": Key("str", "current", choices=("current", "flux"),
-                       doc="end activation when i >= i_safe (thesis) or when the flux linkage "
-                           ">= L(0) i_safe (the flux the controller integrates from V_sens - R_c i)"),
+        **fmu_keys("circuit"),
         "t_trigger": Key("float", "none", lo=0, words=("none",), unit="s",
                          doc="start activation at this time whatever the detector says"),
     },
     "detector": {
-        "method": Key("str", "none", choices=("glr", "threshold", "none"),
-                      doc="no detector unless the scenario asks for one"),
-        "T_s": Key("float", 1e-3, lo=0, lo_open=True, unit="s", doc="sampling period"),
-        "M": Key("int", 20, lo=1, hi=100000, doc="GLR window size, samples"),
-        "h": Key("float", 50.0, lo=0, lo_open=True, doc="GLR threshold"),
-        "noise_sigma": Key("float", 0.0, lo=0, unit="V", doc="std of the added sensing noise"),
-        "theta0": Key("float", "learn", words=("learn",), unit="V", doc="stand-by mean of V_sens"),
-        "sigma": Key("float", "learn", lo=0, lo_open=True, words=("learn",), unit="V",
-                     doc="std of V_sens assumed by the GLR"),
-        "n_learn": Key("int", 50, lo=2, hi=10**7, doc="samples of the learning window"),
-        "threshold": Key("float", 0.12, lo=0, lo_open=True, unit="V",
-                         doc="threshold check: alarm this far below theta0"),
-        "adc_lsb": Key("float", 0.0, lo=0, unit="V", doc="ADC quantisation step (0: none)"),
+        **fmu_keys("detector",
+                   theta0=dict(default="learn", words=("learn",),
+                               doc="stand-by mean of V_sens ('learn': mean of the first n_learn samples)"),
+                   sigma=dict(default="learn", words=("learn",),
+                              doc="std of V_sens assumed by the GLR ('learn': std (ddof = 1) of the "
+                                  "first n_learn samples)")),
     },
     "load": {
-        "kind": Key("str", "step", choices=("step", "pulse", "ul1034", "table")),
-        "F": Key("float", 0.0, unit="N", doc="step force"),
-        "t_start": Key("float", 0.01, lo=0, unit="s", doc="start of the load"),
-        "F_peak": Key("float", 0.0, unit="N", doc="peak of the pulse"),
-        "duration": Key("float", 0.05, lo=0, lo_open=True, unit="s", doc="pulse duration"),
-        "pullback": Key("float", loads.UL_PULLBACK, lo=0, lo_open=True, unit="m",
-                        doc="UL 1034 ram pull-back (35 in = 0.889 m)"),
-        "ram_mass": Key("float", loads.UL_RAM_MASS, lo=0, lo_open=True, unit="kg"),
-        "cable_length": Key("float", loads.UL_CABLE, lo=0, lo_open=True, unit="m"),
-        "buffer_k": Key("float", round(loads.UL_BUFFER_K, 1), lo=0, lo_open=True,
-                        unit="N/m^n", doc="buffer stiffness"),
-        "buffer_n": Key("float", loads.UL_BUFFER_N, lo=1, hi=3, doc="buffer contact exponent"),
-        "buffer_c": Key("float", 0.0, lo=0, unit="s/m", doc="buffer (Hunt-Crossley) damping"),
-        "transfer": Key("float", round(loads.UL_TRANSFER, 6), lo=0, hi=1, lo_open=True,
-                        doc="share of the buffer force carried by the lock"),
+        **fmu_keys("load"),
         "file": Key("path", "", doc="CSV with header time,F_ex (s, N)"),
     },
     "cosim": {
@@ -116,11 +71,11 @@ DEFAULTS_DOC = "Defaults are Table 6.1's standard EM unit with Section 6.3's act
 def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[str, Any]]:
     """Cross-key checks a per-key schema cannot express; raises :class:`InputError`."""
     run, coil, circ, det, load_ = sc["run"], sc["coil"], sc["circuit"], sc["detector"], sc["load"]
-    if coil["l"] + coil["x0"] <= 0:
-        raise InputError(where, "coil.x0", coil["x0"], "l + x0 > 0 (a finite reluctance at x = 0)")
     if coil["eddy"] == "calibration" and not coil["calibration"]:
         raise InputError(where, "coil.calibration", "", "a calibration file when coil.eddy = 'calibration'",
                          missing=True)
+    if coil["eddy"] == "calibration":
+        check_cells(coil["calibration"], where)
     if load_["kind"] == "table" and not load_["file"]:
         raise InputError(where, "load.file", "", "a CSV file when load.kind = 'table'", missing=True)
     if load_["kind"] == "table":
@@ -135,7 +90,21 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
         raise InputError(where, "detector.sigma", "learn",
                          "a number > 0 (V): sigma cannot be learned from noise-free samples "
                          "(detector.noise_sigma = 0)")
+    if det["method"] == "glr" and det["sigma"] == "learn" and det["n_learn"] < 2:
+        raise InputError(where, "detector.n_learn", det["n_learn"],
+                         "an integer >= 2 when the GLR learns sigma (detector.sigma = 'learn')")
     return sc
+
+
+def check_cells(path: str, where: str) -> None:
+    """Check that a calibration file has no more eddy cells than the coil FMU holds
+    (``size`` of its ``R_e`` array), so both engines take the same files."""
+    from .calibration import load_eddy
+
+    n, most = load_eddy(path).R_e.size, max_eddy_cells()
+    if n > most:
+        raise InputError(where, "coil.calibration", path,
+                         f"a file of at most {most} eddy cells (the coil FMU's R_e array; it has {n})")
 
 
 def check_table(path: str, where: str) -> None:

@@ -1,11 +1,13 @@
 """Scenario sections (plain dicts) to FMU start values.
 
-The scenario keys of DESIGN.md are the FMU parameter names; this module does the few
-translations a master needs: word choices to the Integer codes of the specs, ``"learn"``
-to the Booleans ``learn_theta0``/``learn_sigma``, ``"none"`` times to -1, the eddy cells
-to ``n_e``/``R_e[k]``/``G_e[k]``, the door mass into the moving mass, ``junction`` (a
-circuit key) to the coil, and ``L_0`` (restore by flux) from the coil. It takes plain
-values, so :mod:`fmus` stays independent of :mod:`cosim`.
+Which scenario key feeds which FMU parameter is data: the ``scenario = "section.key"``
+entry of the parameter in its ``model.toml``. :func:`fmu_parameters` copies those values
+(word choices to the Integer codes of the specs) and does the few translations that are
+not one key to one variable: ``"learn"`` to the Booleans ``learn_theta0``/``learn_sigma``,
+``t_trigger = "none"`` to -1, the eddy cells to ``n_e``/``R_e[k]``/``G_e[k]``, the door
+mass into the moving mass, the 64-bit seed into two Integers and ``L_0`` (restore by
+flux) from the coil. It takes plain values, so :mod:`fmus` stays independent of
+:mod:`cosim`.
 """
 
 from __future__ import annotations
@@ -40,6 +42,26 @@ def _code(model: str, key: str, word: str) -> int:
     return codes[word]
 
 
+def _mapped(model: str, sc: dict) -> dict:
+    """The parameters of ``model`` that name a scenario key present in ``sc``, as FMU values
+    (a word of a Real key, e.g. ``"learn"``, is left to the translations)."""
+    out = {}
+    for v in load_spec(model).variables:
+        if not v.scenario:
+            continue
+        sec, key = v.scenario.split(".")
+        if key not in sc.get(sec, {}):
+            continue
+        value = sc[sec][key]
+        if v.codes is not None:
+            out[v.name] = _code(model, v.name, value)
+        elif v.type == "Real" and not isinstance(value, str):
+            out[v.name] = float(value)
+        elif v.type == "Integer":
+            out[v.name] = int(value)
+    return out
+
+
 def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
     """Start values of the four FMUs for a checked scenario.
 
@@ -49,7 +71,8 @@ def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
         Sections ``run``, ``coil``, ``circuit``, ``detector``, ``load`` with every key
         (as returned by the scenario loader), SI units.
     R_e, G_e : sequence of float
-        Foster eddy cells (A/Wb, S), at most 8; empty for none.
+        Foster eddy cells (A/Wb, S), at most the size of the coil FMU's ``R_e`` array (8);
+        empty for none.
 
     Returns
     -------
@@ -68,36 +91,24 @@ def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
     >>> p["circuit"]["activation"], p["detector"]["learn_theta0"], p["detector"]["learn_sigma"]
     (1, True, False)
     """
-    run, coil, circ, det, load = (dict(sc[k]) for k in ("run", "coil", "circuit", "detector", "load"))
-    if len(R_e) != len(G_e) or len(R_e) > 8:
-        raise FmuError(f"eddy cells: {len(R_e)} R_e and {len(G_e)} G_e; need equal lengths <= 8")
-    if not 0 <= int(run["seed"]) <= 2**64 - 1:
+    run, coil, circ, det = (dict(sc.get(k, {})) for k in ("run", "coil", "circuit", "detector"))
+    n_cells = load_spec("coil").size("R_e")
+    if len(R_e) != len(G_e) or len(R_e) > n_cells:
+        raise FmuError(f"eddy cells: {len(R_e)} R_e and {len(G_e)} G_e; need equal lengths <= {n_cells}")
+    if not 0 <= int(run.get("seed", 0)) <= 2**64 - 1:
         raise FmuError(f"run.seed = {run['seed']}: seeds are 0 .. 2^64 - 1")
-    c = {k: float(coil[k]) for k in ("N", "A_eq", "l", "x0", "R_c")}
+    out = {model: _mapped(model, sc) for model in ("coil", "circuit", "detector", "load")}
+    c, ci, d, lo = (out[k] for k in ("coil", "circuit", "detector", "load"))
     c["m"] = float(coil["m"]) + float(coil.get("m_door", 0.0))
     c["n_e"] = len(R_e)
     for k, (r, g) in enumerate(zip(R_e, G_e)):
         c[f"R_e[{k + 1}]"], c[f"G_e[{k + 1}]"] = float(r), float(g)
-    c["junction"] = _code("coil", "junction", circ.get("junction", "flux"))
-    c["initial"] = _code("coil", "initial", run.get("initial", "standby"))
-    ci = {k: circ[k] for k in ("V_sup", "Z_x", "V_up", "C", "V_C0", "L_s", "i_2", "i_safe", "t_switch", "R_on", "R_s")
-          if k in circ}
-    ci["activation"] = _code("circuit", "activation", circ["activation"])
-    ci["restore"] = _code("circuit", "restore", circ.get("restore", "current"))
     trig = circ.get("t_trigger", "none")
     ci["t_trigger"] = -1.0 if trig == "none" else float(trig)
     ci["L_0"] = c["N"] ** 2 * MU0 * c["A_eq"] / (c["l"] + c["x0"])
-    d = {k: det[k] for k in ("T_s", "M", "h", "noise_sigma", "n_learn", "threshold", "adc_lsb") if k in det}
-    d["method"] = _code("detector", "method", det["method"])
-    d["seed"], d["seed_high"] = split_seed(int(run["seed"]))
+    d["seed"], d["seed_high"] = split_seed(int(run.get("seed", 0)))
     for key in ("theta0", "sigma"):
-        learn = det.get(key, "learn") == "learn"
-        d[f"learn_{key}"] = learn
-        if not learn:
-            d[key] = float(det[key])
-    lo = {k: load[k] for k in ("F", "t_start", "F_peak", "duration", "pullback", "ram_mass", "cable_length",
-                                "buffer_k", "buffer_n", "buffer_c", "transfer") if k in load}
-    lo["kind"] = _code("load", "kind", load["kind"])
-    if load.get("file"):
-        lo["file"] = str(load["file"])
-    return {"coil": c, "circuit": ci, "detector": d, "load": lo}
+        d[f"learn_{key}"] = det.get(key, "learn") == "learn"
+    if sc.get("load", {}).get("file"):
+        lo["file"] = str(sc["load"]["file"])
+    return out

@@ -10,7 +10,9 @@ checked by the runtime; the XML carries the closed hull), ``codes`` (Integer enu
 table ``{word = code}``, documented in the description), ``size`` (Real parameters:
 an array ``name[1] .. name[size]``), ``depends`` (outputs: the inputs with direct
 feedthrough; default none), ``variability`` (``discrete`` for piecewise-constant Real
-outputs) and ``description``.
+outputs), ``description`` and ``scenario`` (parameters: the scenario key,
+``"section.key"``, whose value this parameter takes; the application derives that key's
+type, unit, range, default and doc from this variable, see ``cosim/fmu_keys.py``).
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ MODELS_DIR = Path(__file__).parent / "models"
 TYPES = ("Real", "Integer", "Boolean", "String")
 CAUSALITIES = ("parameter", "input", "output")
 _KEYS = {"name", "type", "causality", "start", "unit", "min", "max", "min_open", "max_open", "codes",
-         "size", "depends", "variability", "description"}
+         "size", "depends", "variability", "description", "scenario"}
 
 
 @dataclass
@@ -49,6 +51,7 @@ class Variable:
     codes: dict | None = None
     depends: list = field(default_factory=list)
     variability: str = ""
+    scenario: str = ""   # the scenario key "section.key" this parameter takes (or "")
     vr: int = 0          # value reference, numbered per type from 0
     index: int = 0       # 1-based position in ModelVariables
 
@@ -89,6 +92,10 @@ class ModelSpec:
                 return v
         raise KeyError(name)
 
+    def size(self, name: str) -> int:
+        """Number of elements of the array variable ``name`` (``name[1] .. name[size]``)."""
+        return sum(1 for v in self.variables if v.name.startswith(name + "["))
+
     @property
     def model_dir(self) -> Path:
         """The folder of the model (spec, C callbacks, readme, reference CSV)."""
@@ -122,6 +129,11 @@ def _variable(path, raw, k):
         raise SpecError(path, f"variable {name}: a {caus} needs a start value")
     if caus == "output" and "start" in raw:
         raise SpecError(path, f"variable {name}: outputs are calculated; remove start")
+    scen = raw.get("scenario", "")
+    if scen and (caus != "parameter" or "size" in raw or not isinstance(scen, str)
+                 or len(scen.split(".")) != 2 or not all(scen.split("."))):
+        raise SpecError(path, f"variable {name}: scenario = {scen!r} needs a scalar parameter and "
+                              "a key 'section.key'")
     if typ == "String" and caus != "parameter":
         raise SpecError(path, f"variable {name}: String variables must be parameters")
     size = raw.get("size")
@@ -136,7 +148,8 @@ def _variable(path, raw, k):
         st = starts[j] if size is not None else starts
         v = Variable(name=nm, type=typ, causality=caus, description=raw.get("description", ""),
                      unit=raw.get("unit"), depends=list(raw.get("depends", [])),
-                     variability=raw.get("variability", ""), codes=raw.get("codes"))
+                     variability=raw.get("variability", ""), codes=raw.get("codes"),
+                     scenario=raw.get("scenario", ""))
         if st is not None:
             if typ == "Boolean":
                 if not isinstance(st, bool):

@@ -19,7 +19,7 @@ def _write(tmp_path, text, name="s.toml"):
 
 @pytest.mark.parametrize("text,key,value,allowed", [
     ("[coil]\nR_x = 1.0\n", "coil.R_x", "1.0", "a known key of [coil]"),
-    ("[coil]\nR_c = -5.0\n", "coil.R_c", "-5.0", "a number > 0 (ohm)"),
+    ("[coil]\nR_c = -5.0\n", "coil.R_c", "-5.0", "a number > 0 (Ohm)"),
     ("[coil]\nN = 0\n", "coil.N", "0", "a number > 0"),
     ("[circuit]\nV_sup = \"twelve\"\n", "circuit.V_sup", "'twelve'", "a number > 0 (V)"),
     ("[load]\nkind = \"table\"\nfile = \"nope.csv\"\n", "load.file", "'nope.csv'", "the path of an existing file"),

@@ -112,9 +112,9 @@ def test_run_exports_ssp(cli, fmu_dir, tmp_path):
     assert read_ssd(str(tmp_path / "lock.ssp")).system.name == "lock"
 
 
-def test_value_an_fmu_refuses_is_one_line(cli, fmu_dir, tmp_path):
-    # the scenario allows l = 0 when x0 > 0; the coil FMU needs l > 0
+def test_value_outside_an_fmu_range_is_refused_at_load(cli, fmu_dir, tmp_path):
+    # coil.l takes the coil FMU's range (l > 0): refused before any FMU is loaded
     code, out, err = cli("run", UL, "--out", tmp_path, "--fmus", fmu_dir, "--set", "coil.l=0",
                          "--set", "coil.x0=1e-4")
     assert code == 2 and len(err.strip().splitlines()) == 1
-    assert "coil FMU refuses l = 0.0" in err and out == ""
+    assert "--set: coil.l = 0" in err and "a number > 0 (m)" in err and out == ""

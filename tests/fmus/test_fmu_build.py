@@ -67,6 +67,10 @@ def test_spec_errors_name_the_variable(tmp_path):
     p.write_text('[model]\nname = "x"\n[[variables]]\nname = "a"\ncausality = "output"\ndepends = ["b"]\n')
     with pytest.raises(SpecError, match="not an input"):
         load_spec(p)
+    for bad in ('causality = "output"\nscenario = "coil.a"', 'causality = "parameter"\nstart = 1.0\nscenario = "a"'):
+        p.write_text(f'[model]\nname = "x"\n[[variables]]\nname = "a"\n{bad}\n')
+        with pytest.raises(SpecError, match="variable a: scenario = .* needs a scalar parameter"):
+            load_spec(p)
 
 
 def test_plain_c_master_runs_every_fmu(fmu_paths, tmp_path):
