@@ -260,6 +260,7 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     from fem.statics import solve_static
     from fem.transient import run_transient
 
+    from .lock_params import load_params
     from .lumped.loads import load_function
 
     if P is None:
@@ -279,7 +280,7 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     if s["motion"]:
         from fem.dynamics import run_moving
 
-        res = run_moving(P, V_th, coil["R_c"], R_th, load_function(case["load"])[0], coil["m"],
+        res = run_moving(P, V_th, coil["R_c"], R_th, load_function(load_params(case["load"]))[0], coil["m"],
                          h, n, scheme=s["scheme"], initial=r["initial"],
                          coupling_passes=s["coupling_passes"], snapshot_every=every_snap,
                          hold_until=s["hold_until"], progress=progress)

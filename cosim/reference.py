@@ -1,38 +1,17 @@
 """The monolithic lumped reference for a checked scenario (the application's entry point).
 
-The model is :mod:`cosim.lumped.reference`; this module turns the scenario's ``[coil]``
-section into :class:`cosim.lumped.coil.CoilParams` (reading the calibration file of the
-eddy cells) and runs it.
+The model is :mod:`cosim.lumped.reference`; this module turns the checked scenario into
+the library's typed parameters (:func:`cosim.lock_params.lock_params`, which reads the
+calibration file of the eddy cells) and runs it.
 """
 
 from __future__ import annotations
 
-from .calibration import load_eddy
-from .lumped.coil import CoilParams
-from .lumped.eddy_cells import NO_EDDY
+from .lock_params import coil_from_scenario, lock_params
 from .lumped.reference import RunResult, junction_current
 from .lumped.reference import simulate as simulate_lumped
 
 __all__ = ["RunResult", "coil_from_scenario", "junction_current", "simulate"]
-
-
-def coil_from_scenario(coil: dict) -> CoilParams:
-    """Build :class:`CoilParams` from a checked ``[coil]`` section.
-
-    Parameters
-    ----------
-    coil : dict
-        The ``[coil]`` section (every key); ``eddy = "calibration"`` reads the cells of
-        ``calibration``.
-
-    Returns
-    -------
-    CoilParams
-        The moving mass is ``m + m_door``.
-    """
-    eddy = load_eddy(coil["calibration"]) if coil["eddy"] == "calibration" else NO_EDDY
-    m = coil["m"] + coil.get("m_door", 0.0)
-    return CoilParams(coil["N"], coil["A_eq"], coil["l"], coil["x0"], coil["R_c"], m, eddy)
 
 
 def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
@@ -53,4 +32,4 @@ def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
     RunResult
         ``results.csv`` columns and ``summary.json`` figures.
     """
-    return simulate_lumped(sc, coil_from_scenario(sc["coil"]), rtol=rtol, method=method)
+    return simulate_lumped(lock_params(sc), rtol=rtol, method=method)

@@ -5,13 +5,14 @@ import math
 import numpy as np
 import pytest
 
+from cosim.lock_params import load_params
 from cosim.lumped import loads
 from cosim.scenario import SCENARIO_SPEC
 from cosim.schema import check
 
 
 def _load(**kw):
-    return check({"load": kw}, {"load": SCENARIO_SPEC["load"]}, "test")["load"]
+    return load_params(check({"load": kw}, {"load": SCENARIO_SPEC["load"]}, "test")["load"])
 
 
 def test_pendulum_energy_closed_form():

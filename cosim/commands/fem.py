@@ -45,9 +45,10 @@ def register(sub) -> None:
 def load_force(case):
     """``F_ex(t)`` (N) of the case's ``[load]``: the same load models as the lumped
     reference (:func:`cosim.lumped.loads.load_function`)."""
+    from ..lock_params import load_params
     from ..lumped.loads import load_function
 
-    return load_function(case["load"])[0]
+    return load_function(load_params(case["load"]))[0]
 
 
 def run(args) -> int:

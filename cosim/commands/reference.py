@@ -17,6 +17,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..lock_params import circuit_params
     from ..lumped.energy import energy_report, format_energy
     from ..output import write_run
     from ..reference import simulate
@@ -27,8 +28,9 @@ def run(args) -> int:
     out = Path(args.out) if args.out else Path("build/reference") / Path(args.scenario).stem
     res = simulate(sc)
     summary = dict(res.summary, engine="reference", scenario=str(args.scenario))
-    summary["energy"] = energy_report(sc, res.time, res.columns["E_supply"], summary["t_activate"],
-                                      summary["t_safe"], res.columns["P_supply"])
+    summary["energy"] = energy_report(circuit_params(sc["circuit"]), sc["coil"]["R_c"], res.time,
+                                      res.columns["E_supply"], summary["t_activate"], summary["t_safe"],
+                                      res.columns["P_supply"])
     write_run(out, res.time, res.columns, summary, sc["meta"]["title"] or Path(args.scenario).stem,
               plot=not args.no_plot)
     print_summary(summary, res.events)

@@ -51,6 +51,7 @@ def ensure_fmus(folder, build: bool):
 def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, title: str = "",
             quiet: bool = False):
     """Run, write the folder, return the result (its summary has the energy report)."""
+    from ..lock_params import circuit_params
     from ..lumped.energy import energy_report
     from ..master import cosimulate
     from ..output import plot_run
@@ -64,8 +65,8 @@ def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, t
         if bar:
             bar.close()
     c, s = res.columns, res.summary
-    s["energy"] = energy_report(sc, res.time, c["circuit.E_supply"], s["t_activate"], s["t_safe"],
-                                c["circuit.P_supply"])
+    s["energy"] = energy_report(circuit_params(sc["circuit"]), sc["coil"]["R_c"], res.time,
+                                c["circuit.E_supply"], s["t_activate"], s["t_safe"], c["circuit.P_supply"])
     summary = dict(s, engine="cosim", scenario=str(scenario), step=sc["cosim"]["step"],
                    coupling=sc["cosim"]["coupling"])
     res.summary = summary

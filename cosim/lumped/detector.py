@@ -11,10 +11,14 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .noise import normal
+
+if TYPE_CHECKING:
+    from .params import DetectorParams
 
 __all__ = ["Detector", "glr_statistic", "change_time"]
 
@@ -59,6 +63,15 @@ class Detector:
     t_alarm: float = -1.0
     _learn: list = field(default_factory=list)
     _window: deque = field(default_factory=deque)
+
+    @classmethod
+    def from_params(cls, p: "DetectorParams", seed: int) -> "Detector":
+        """The detector of a ``[detector]`` section (``None`` for theta0/sigma: learn)
+        with the noise seed of the run."""
+        return cls(method=p.method, M=p.M, h=p.h, noise_sigma=p.noise_sigma,
+                   theta0="learn" if p.theta0 is None else p.theta0,
+                   sigma="learn" if p.sigma is None else p.sigma, n_learn=p.n_learn,
+                   threshold=p.threshold, adc_lsb=p.adc_lsb, seed=seed, T_s=p.T_s)
 
     def __post_init__(self):
         self._window = deque(maxlen=int(self.M))

@@ -13,18 +13,23 @@ from __future__ import annotations
 
 import numpy as np
 
+from .params import CircuitParams
+
 __all__ = ["THESIS_SAVING_PCT", "energy_report", "format_energy"]
 
 THESIS_SAVING_PCT = 75.0   # Section 6.4: "more than 75 % of the energy consumption"
 
 
-def energy_report(sc: dict, time, E_supply, t_activate, t_safe, P_supply=None) -> dict:
+def energy_report(circuit: CircuitParams, R_c: float, time, E_supply, t_activate, t_safe,
+                  P_supply=None) -> dict:
     """Energy figures of a run (SI units; percentages in %).
 
     Parameters
     ----------
-    sc : dict
-        Checked scenario.
+    circuit : CircuitParams
+        The circuit (its ``V_sup`` and ``Z_x`` are read).
+    R_c : float
+        Coil resistance, ohm.
     time, E_supply : array_like
         Time (s) and supply energy since the start (J) of the run.
     t_activate, t_safe : float or None
@@ -34,12 +39,13 @@ def energy_report(sc: dict, time, E_supply, t_activate, t_safe, P_supply=None) -
 
     Examples
     --------
-    >>> sc = {"circuit": {"V_sup": 12.2, "Z_x": 189.5}, "coil": {"R_c": 54.5}}
-    >>> r = energy_report(sc, [0.0, 1.0], [0.0, 0.61], None, None)
+    >>> from types import SimpleNamespace
+    >>> circuit = SimpleNamespace(V_sup=12.2, Z_x=189.5)   # the fields read
+    >>> r = energy_report(circuit, 54.5, [0.0, 1.0], [0.0, 0.61], None, None)
     >>> round(r["saving_current_ratio_pct"], 1), round(r["saving_regulated_pct"], 1)
     (77.7, 95.0)
     """
-    V, Zx, Rc = sc["circuit"]["V_sup"], sc["circuit"]["Z_x"], sc["coil"]["R_c"]
+    V, Zx, Rc = circuit.V_sup, circuit.Z_x, R_c
     i_sb, i_n = V / (Rc + Zx), V / Rc
     P_sb, P_n, P_reg = V * i_sb, V * i_n, Rc * i_sb**2
     out = {

@@ -22,6 +22,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .constants import G
+from .params import LoadParams
 
 __all__ = ["G", "UL_PULLBACK", "UL_CRUSH", "UL_PEAK", "UL_BUFFER_N", "ram_speed",
            "ram_energy", "ul_buffer_defaults", "UL_BUFFER_K", "UL_TRANSFER",
@@ -124,11 +125,11 @@ def ram_impact(pullback: float, ram_mass: float = UL_RAM_MASS, cable_length: flo
     return RamImpact(tt, fb, t_end, v0, 0.5 * ram_mass * v0**2)
 
 
-def _ram_function(sec: dict):
+def _ram_function(sec: LoadParams):
     """``F_ex(t)`` of the UL 1034 ram described by a ``[load]`` section, with its dense
     solution (not an interpolation table) so both engines can be compared closely."""
-    v0 = ram_speed(sec["pullback"], sec["cable_length"])
-    k, n, c, mass, eta = sec["buffer_k"], sec["buffer_n"], sec["buffer_c"], sec["ram_mass"], sec["transfer"]
+    v0 = ram_speed(sec.pullback, sec.cable_length)
+    k, n, c, mass, eta = sec.buffer_k, sec.buffer_n, sec.buffer_c, sec.ram_mass, sec.transfer
 
     def fb(d, w):
         return max(0.0, k * d**n * (1.0 + c * w)) if d > 0 else 0.0
@@ -143,7 +144,7 @@ def _ram_function(sec: dict):
     sol = solve_ivp(rhs, (0.0, 1.0 + 40.0 * UL_CRUSH / v0), [0.0, v0], events=left,
                     rtol=1e-12, atol=[1e-15, 1e-13], dense_output=True, method="DOP853")
     t_end = float(sol.t_events[0][0]) if sol.t_events[0].size else float(sol.t[-1])
-    t0 = sec["t_start"]
+    t0 = sec.t_start
 
     def f(t):
         s = t - t0
@@ -155,15 +156,15 @@ def _ram_function(sec: dict):
     return f, [t0, t0 + t_end]
 
 
-def load_function(sec: dict):
-    """``(F_ex, breakpoints)`` for a checked ``[load]`` section: the force in N as a
-    function of time in s, and the times where it is not smooth (integrators stop there)."""
-    kind, t0 = sec["kind"], sec["t_start"]
+def load_function(sec: LoadParams):
+    """``(F_ex, breakpoints)`` of a ``[load]`` section: the force in N as a function of
+    time in s, and the times where it is not smooth (integrators stop there)."""
+    kind, t0 = sec.kind, sec.t_start
     if kind == "step":
-        F = sec["F"]
+        F = sec.F
         return (lambda t: F if t >= t0 else 0.0), [t0]
     if kind == "pulse":
-        Fp, dur = sec["F_peak"], sec["duration"]
+        Fp, dur = sec.F_peak, sec.duration
 
         def f(t):
             s = (t - t0) / dur
@@ -173,7 +174,7 @@ def load_function(sec: dict):
     if kind == "ul1034":
         return _ram_function(sec)
     if kind == "table":
-        tab = np.loadtxt(sec["file"], delimiter=",", skiprows=1, ndmin=2)
+        tab = np.loadtxt(sec.file, delimiter=",", skiprows=1, ndmin=2)
         tt, ff = tab[:, 0], tab[:, 1]
         return (lambda t: float(np.interp(t, tt, ff))), [float(v) for v in tt]
     raise ValueError(f"unknown load kind {kind!r}")

@@ -25,6 +25,7 @@ from .detector import Detector
 from .loads import load_function
 from .coil import CoilParams
 from .constants import MU0
+from .params import LockParams
 
 __all__ = ["Reference", "RunResult", "simulate", "junction_current"]
 
@@ -78,12 +79,11 @@ def junction_current(coil: CoilParams, phi: float, phik: np.ndarray, x: float,
 class Reference:
     """The monolithic lumped lock for one checked scenario (see :func:`simulate`)."""
 
-    def __init__(self, sc: dict, coil: CoilParams):
-        self.sc = sc
-        self.coil = coil
-        c = sc["circuit"]
-        self.circ = c
-        self.F_ex, self.breaks = load_function(sc["load"])
+    def __init__(self, p: LockParams):
+        self.run = p.run
+        self.coil = p.coil
+        self.circuit = p.circuit
+        self.F_ex, self.breaks = load_function(p.load)
         self.ne = self.coil.n_eddy
         # state layout: phi, phi_k (ne), x, v, v_C, E_sup, E_ohm, E_eddy, W_mech
         self.ix = 1 + self.ne
@@ -93,27 +93,23 @@ class Reference:
         self.mode = STANDBY
         self.contact = True
         self._seg = (-math.inf, math.inf)   # present integration segment (load branch)
-        d = sc["detector"]
-        self.det = Detector(method=d["method"], M=d["M"], h=d["h"], noise_sigma=d["noise_sigma"],
-                            theta0=d["theta0"], sigma=d["sigma"], n_learn=d["n_learn"],
-                            threshold=d["threshold"], adc_lsb=d["adc_lsb"],
-                            seed=sc["run"]["seed"], T_s=d["T_s"])
+        self.det = Detector.from_params(p.detector, p.run.seed)
 
     # -- circuit ---------------------------------------------------------------------
     def drive(self, vC: float) -> tuple[float, float, float, float]:
         """(V_th, R_th, L_th, V_source) of the present mode."""
-        c = self.circ
+        c = self.circuit
         if self.mode == STANDBY:
-            return c["V_sup"], c["Z_x"], 0.0, c["V_sup"]
+            return c.V_sup, c.Z_x, 0.0, c.V_sup
         if self.mode == RESTORATION:
-            return c["V_sup"], c["R_on"], 0.0, c["V_sup"]
-        act = c["activation"]
+            return c.V_sup, c.R_on, 0.0, c.V_sup
+        act = c.activation
         if act == "direct":
-            return c["V_up"], c["R_on"], 0.0, c["V_up"]
+            return c.V_up, c.R_on, 0.0, c.V_up
         if act == "capacitor":
-            return c["V_up"] - vC, c["R_on"], 0.0, c["V_up"]
+            return c.V_up - vC, c.R_on, 0.0, c.V_up
         if act == "inductor":
-            return c["V_sup"], c["R_on"] + c["R_s"], c["L_s"], c["V_sup"]
+            return c.V_sup, c.R_on + c.R_s, c.L_s, c.V_sup
         raise AssertionError(act)
 
     # -- dynamics --------------------------------------------------------------------
@@ -154,7 +150,7 @@ class Reference:
             a = (Rm + coil.eddy.R_e.sum()) / coil.N
             b = (phi * dx / (MU0 * coil.A_eq) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
             dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
-        dvC = i / self.circ["C"] if (self.mode == ACTIVATION and self.circ["activation"] == "capacitor") else 0.0
+        dvC = i / self.circuit.C if (self.mode == ACTIVATION and self.circuit.activation == "capacitor") else 0.0
         out = np.empty_like(y)
         out[0] = dphi
         out[1:1 + ne] = dphik
@@ -208,32 +204,29 @@ class Reference:
     def restore_margin(self, y: np.ndarray) -> float:
         """Positive once activation may end: ``i - i_safe`` (``restore = "current"``) or
         ``(psi - L(0) i_safe)/L(0)`` (``restore = "flux"``), A."""
-        i_safe = self.circ["i_safe"]
-        if self.circ["restore"] == "flux":
+        i_safe = self.circuit.i_safe
+        if self.circuit.restore == "flux":
             L0 = self.coil.inductance(0.0)
             return (self.coil.N * y[0] - L0 * i_safe) / L0
         return self.coil.current(y[0], y[1:1 + self.ne], y[self.ix]) - i_safe
 
     def initial_state(self) -> np.ndarray:
         y = np.zeros(self.nstate)
-        if self.sc["run"]["initial"] == "standby":
-            i_sb = self.circ["V_sup"] / (self.coil.R_c + self.circ["Z_x"])
+        if self.run.initial == "standby":
+            i_sb = self.circuit.V_sup / (self.coil.R_c + self.circuit.Z_x)
             y[0] = self.coil.flux_for_current(i_sb, 0.0)
             y[1:1 + self.ne] = y[0]
         self.contact = self.F_ex(0.0) <= self.coil.force(y[0])
         return y
 
 
-def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
-    """Run the monolithic reference for a checked scenario.
+def simulate(p: LockParams, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
+    """Run the monolithic reference.
 
     Parameters
     ----------
-    sc : dict
-        Scenario (every section and key, as the application's scenario loader returns
-        it); the ``[coil]`` section is read through ``coil``.
-    coil : CoilParams
-        The lumped coil (eddy cells resolved).
+    p : LockParams
+        The lock: run, coil (eddy cells resolved), circuit, detector and load.
     rtol : float
         Relative tolerance of the integrator (absolute tolerances are scaled to the
         stand-by state).
@@ -245,9 +238,9 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
     RunResult
         ``results.csv`` columns and ``summary.json`` figures.
     """
-    m = Reference(sc, coil)
-    run, circ, det = sc["run"], sc["circuit"], sc["detector"]
-    T, dt = run["stop_time"], run["output_interval"]
+    m = Reference(p)
+    run, circ, det = p.run, p.circuit, p.detector
+    T, dt = run.stop_time, run.output_interval
     n_out = int(math.floor(T / dt + 1e-9)) + 1
     t_out = np.minimum(np.arange(n_out) * dt, T)      # t = n dt, never a running sum
     if t_out[-1] < T * (1 - 1e-12):
@@ -256,8 +249,8 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
             ("i", "V_sens", "x", "v", "f_m", "phi", "psi", "x_eddy", "F_ex", "v_C",
              "P_supply", "W_mag", "E_supply", "mode", "alarm", "g")}
     y = m.initial_state()
-    i_sb = circ["V_sup"] / (m.coil.R_c + circ["Z_x"])
-    phi_scale = max(abs(y[0]), m.coil.flux_for_current(circ["V_sup"] / m.coil.R_c, 0.0) * 1e-2)
+    i_sb = circ.V_sup / (m.coil.R_c + circ.Z_x)
+    phi_scale = max(abs(y[0]), m.coil.flux_for_current(circ.V_sup / m.coil.R_c, 0.0) * 1e-2)
     atol = np.full(m.nstate, 1e-12)
     atol[:1 + m.ne] = phi_scale * rtol * 1e-2
     atol[m.ix], atol[m.iv], atol[m.ic] = 1e-13, 1e-11, 1e-9
@@ -267,8 +260,8 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
     t_act = None
     t_safe = None
     i_restore = None               # coil current when restoration bypasses L_s
-    T_s = det["T_s"]
-    k_next = 0 if det["method"] != "none" else None
+    T_s = det.T_s
+    k_next = 0 if det.method != "none" else None
     breaks = sorted(b for b in m.breaks if 0 < b < T)
     out_j = 0                      # next output row to fill
     x_max = 0.0
@@ -296,30 +289,30 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
             m.det.sample(k_next, v_sens)
             if m.det.alarm and not was:
                 events.append((t, "alarm"))
-                if circ["activation"] != "none" and t_act is None:
-                    t_act = t + circ["t_switch"]
+                if circ.activation != "none" and t_act is None:
+                    t_act = t + circ.t_switch
             k_next += 1
         if t_act is not None and m.mode == STANDBY and t >= t_act - 1e-12 * max(1.0, t):
             m.mode = ACTIVATION
             events.append((t, "activation"))
-            if circ["activation"] == "capacitor":
+            if circ.activation == "capacitor":
                 y = y.copy()
-                y[m.ic] = circ["V_C0"]
-            elif circ["activation"] == "inductor":
+                y[m.ic] = circ.V_C0
+            elif circ.activation == "inductor":
                 y = y.copy()
                 phik, x = y[1:1 + m.ne], y[m.ix]
-                e_before = m.coil.magnetic_energy(y[0], phik, x) + 0.5 * circ["L_s"] * circ["i_2"] ** 2
-                p, ia = junction_current(m.coil, y[0], phik, x, circ["L_s"], circ["i_2"], circ["junction"])
+                e_before = m.coil.magnetic_energy(y[0], phik, x) + 0.5 * circ.L_s * circ.i_2 ** 2
+                p, ia = junction_current(m.coil, y[0], phik, x, circ.L_s, circ.i_2, circ.junction)
                 y[0] = p
-                spark += e_before - (m.coil.magnetic_energy(p, phik, x) + 0.5 * circ["L_s"] * ia**2)
+                spark += e_before - (m.coil.magnetic_energy(p, phik, x) + 0.5 * circ.L_s * ia**2)
             if m.restore_margin(y) >= 0.0:
                 m.mode = RESTORATION
                 i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
                 events.append((t, "restoration"))
         return y
 
-    if circ["t_trigger"] != "none" and circ["activation"] != "none":
-        t_act = float(circ["t_trigger"])
+    if circ.t_trigger is not None and circ.activation != "none":
+        t_act = float(circ.t_trigger)
     t = 0.0
     y = discrete_at(t, y)
     while t < T - 1e-15:
@@ -372,10 +365,10 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
         "t_safe": t_safe,
         "x_max": x_max,
         "x_final": float(y[m.ix]),
-        "held": bool(m.contact and x_max < run["x_fail"]),
+        "held": bool(m.contact and x_max < run.x_fail),
         "i_sb": i_sb,
         "V_sb": m.coil.R_c * i_sb,
-        "P_standby": circ["V_sup"] * i_sb,
+        "P_standby": circ.V_sup * i_sb,
         "i_max": float(np.nanmax(rows["i"])),
         "f_m_standby": m.coil.force(m.coil.flux_for_current(i_sb, 0.0)),
         "E_supply": float(y[q]),
@@ -384,18 +377,18 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
         "W_mech": float(y[q + 3]),
         "E_spark": spark,
         "W_mag_change": float(rows["W_mag"][-1]) - W0,
-        "seed": run["seed"],
+        "seed": run.seed,
     }
     cap = 0.0            # energy stored in the activation capacitor since it was connected
-    if circ["activation"] == "capacitor" and summary["t_activate"] is not None:
-        cap = 0.5 * circ["C"] * (y[m.ic] ** 2 - circ["V_C0"] ** 2)
+    if circ.activation == "capacitor" and summary["t_activate"] is not None:
+        cap = 0.5 * circ.C * (y[m.ic] ** 2 - circ.V_C0 ** 2)
     summary["E_capacitor_change"] = cap
     stored = summary["W_mag_change"] + cap
-    if circ["activation"] == "inductor" and summary["t_activate"] is not None:
+    if circ.activation == "inductor" and summary["t_activate"] is not None:
         # energy the supplementary inductor gave up while in the loop: it joined with i_2
         # and leaves (bypassed) with the current it carries at restoration
         i_end = i_restore if i_restore is not None else m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
-        stored += 0.5 * circ["L_s"] * (i_end**2 - circ["i_2"] ** 2)
+        stored += 0.5 * circ.L_s * (i_end**2 - circ.i_2 ** 2)
     summary["energy_residual"] = (summary["E_supply"] - summary["E_ohm"] - summary["E_eddy"]
                                   - stored - summary["W_mech"] - spark)
     columns = {k: rows[k] for k in ("i", "V_sens", "psi", "phi", "x", "v", "f_m", "x_eddy", "F_ex",

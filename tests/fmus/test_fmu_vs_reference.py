@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
+from cosim.lock_params import load_params
 from cosim.lumped.loads import load_function
 from cosim.reference import coil_from_scenario, simulate
 from cosim.scenario import load_scenario
@@ -169,7 +170,7 @@ def test_load_alone_reproduces_the_reference(fmu_paths, tmp_path, load):
     path = tmp_path / "sc.toml"
     path.write_text(f"[run]\nstop_time = 0.06\n[load]\n{body}\n")
     sc = load_scenario(path)
-    f, _ = load_function(sc["load"])
+    f, _ = load_function(load_params(sc["load"]))
     L = sc["load"]
     kinds = {"step": 0, "pulse": 1, "table": 2, "ul1034": 3}
     params = {k: L[k] for k in ("F", "t_start", "F_peak", "duration", "pullback", "ram_mass", "cable_length",
