@@ -69,10 +69,13 @@ def fmu_key(v: Variable, **override: Any) -> Key:
     if v.codes is not None:
         words = {code: word for word, code in v.codes.items()}
         fields: dict[str, Any] = dict(kind="str", default=words[v.start], choices=tuple(v.codes))
-    else:
+    elif v.type in ("Real", "Integer"):
         kind = {"Real": "float", "Integer": "int"}[v.type]
         fields = dict(kind=kind, default=v.start, lo=v.min, hi=v.max, lo_open=v.min_open,
                       hi_open=v.max_open)
+    else:
+        raise ValueError(f"{v.name} ({v.type}) names scenario key {v.scenario}: only Real and "
+                         "Integer parameters derive a key; write a Boolean or String key by hand")
     fields.update(unit="" if v.unit in (None, "1") else v.unit, doc=v.description)
     fields.update(override)
     return Key(**fields)

@@ -2,7 +2,9 @@
 
 One scenario drives both engines (``selfsense run`` with FMUs, ``selfsense reference``
 monolithic). ``SCENARIO_SPEC`` is the contract: section -> key -> :class:`~cosim.schema.Key`.
-Add keys freely; rename none.
+Add keys freely; rename none. The keys an FMU parameter takes come from the FMU specs
+(:func:`cosim.fmu_keys.fmu_keys`: type, unit, range, default, doc); only the
+application's own keys and words (``"learn"``) are written here.
 """
 
 from __future__ import annotations
