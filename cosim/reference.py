@@ -14,7 +14,7 @@ from .lumped.reference import simulate as simulate_lumped
 __all__ = ["RunResult", "coil_from_scenario", "junction_current", "simulate"]
 
 
-def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
+def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau", progress=None) -> RunResult:
     """Run the monolithic reference (:func:`cosim.lumped.reference.simulate`) for a
     checked scenario (:func:`cosim.scenario.load_scenario`).
 
@@ -26,10 +26,12 @@ def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:
         Relative tolerance of the integrator.
     method : str
         ``solve_ivp`` method for the stiff system.
+    progress : callable, optional
+        Called with the fraction done (0..1) now and then.
 
     Returns
     -------
     RunResult
         ``results.csv`` columns and ``summary.json`` figures.
     """
-    return simulate_lumped(lock_params(sc), rtol=rtol, method=method)
+    return simulate_lumped(lock_params(sc), rtol=rtol, method=method, progress=progress)
