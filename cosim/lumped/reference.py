@@ -26,6 +26,7 @@ from .detector import Detector
 from .loads import load_function
 from .coil import CoilParams
 from .constants import MU0
+from .params import LockParams
 from .recorder import Recorder
 
 __all__ = ["Reference", "RunResult", "simulate", "junction_current"]
@@ -80,12 +81,12 @@ def junction_current(coil: CoilParams, phi: float, phik: np.ndarray, x: float,
 class Reference:
     """The monolithic lumped lock for one checked scenario (see :func:`simulate`)."""
 
-    def __init__(self, sc: dict, coil: CoilParams):
-        self.sc = sc
-        self.coil = coil
-        c = sc["circuit"]
-        self.circ = c
-        self.F_ex, self.breaks = load_function(sc["load"])
+    def __init__(self, p: LockParams):
+        self.run = p.run
+        self.coil = p.coil
+        self.circuit = p.circuit
+        self.detector = p.detector
+        self.F_ex, self.breaks = load_function(p.load)
         self.ne = self.coil.n_eddy
         # state layout: phi, phi_k (ne), x, v, v_C, E_sup, E_ohm, E_eddy, W_mech
         self.ix = 1 + self.ne
@@ -95,27 +96,23 @@ class Reference:
         self.mode = STANDBY
         self.contact = True
         self._seg = (-math.inf, math.inf)   # present integration segment (load branch)
-        d = sc["detector"]
-        self.det = Detector(method=d["method"], M=d["M"], h=d["h"], noise_sigma=d["noise_sigma"],
-                            theta0=d["theta0"], sigma=d["sigma"], n_learn=d["n_learn"],
-                            threshold=d["threshold"], adc_lsb=d["adc_lsb"],
-                            seed=sc["run"]["seed"], T_s=d["T_s"])
+        self.det = Detector.from_params(p.detector, p.run.seed)
 
     # -- circuit ---------------------------------------------------------------------
     def drive(self, vC: float) -> tuple[float, float, float, float]:
         """(V_th, R_th, L_th, V_source) of the present mode."""
-        c = self.circ
+        c = self.circuit
         if self.mode == STANDBY:
-            return c["V_sup"], c["Z_x"], 0.0, c["V_sup"]
+            return c.V_sup, c.Z_x, 0.0, c.V_sup
         if self.mode == RESTORATION:
-            return c["V_sup"], c["R_on"], 0.0, c["V_sup"]
-        act = c["activation"]
+            return c.V_sup, c.R_on, 0.0, c.V_sup
+        act = c.activation
         if act == "direct":
-            return c["V_up"], c["R_on"], 0.0, c["V_up"]
+            return c.V_up, c.R_on, 0.0, c.V_up
         if act == "capacitor":
-            return c["V_up"] - vC, c["R_on"], 0.0, c["V_up"]
+            return c.V_up - vC, c.R_on, 0.0, c.V_up
         if act == "inductor":
-            return c["V_sup"], c["R_on"] + c["R_s"], c["L_s"], c["V_sup"]
+            return c.V_sup, c.R_on + c.R_s, c.L_s, c.V_sup
         raise AssertionError(act)
 
     # -- dynamics --------------------------------------------------------------------
@@ -156,7 +153,7 @@ class Reference:
             a = (Rm + coil.eddy.R_e.sum()) / coil.N
             b = (phi * dx / (MU0 * coil.A_eq) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
             dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
-        dvC = i / self.circ["C"] if (self.mode == ACTIVATION and self.circ["activation"] == "capacitor") else 0.0
+        dvC = i / self.circuit.C if (self.mode == ACTIVATION and self.circuit.activation == "capacitor") else 0.0
         out = np.empty_like(y)
         out[0] = dphi
         out[1:1 + ne] = dphik
@@ -210,16 +207,16 @@ class Reference:
     def restore_margin(self, y: np.ndarray) -> float:
         """Positive once activation may end: ``i - i_safe`` (``restore = "current"``) or
         ``(psi - L(0) i_safe)/L(0)`` (``restore = "flux"``), A."""
-        i_safe = self.circ["i_safe"]
-        if self.circ["restore"] == "flux":
+        i_safe = self.circuit.i_safe
+        if self.circuit.restore == "flux":
             L0 = self.coil.inductance(0.0)
             return (self.coil.N * y[0] - L0 * i_safe) / L0
         return self.coil.current(y[0], y[1:1 + self.ne], y[self.ix]) - i_safe
 
     def initial_state(self) -> np.ndarray:
         y = np.zeros(self.nstate)
-        if self.sc["run"]["initial"] == "standby":
-            i_sb = self.circ["V_sup"] / (self.coil.R_c + self.circ["Z_x"])
+        if self.run.initial == "standby":
+            i_sb = self.circuit.V_sup / (self.coil.R_c + self.circuit.Z_x)
             y[0] = self.coil.flux_for_current(i_sb, 0.0)
             y[1:1 + self.ne] = y[0]
         self.contact = self.F_ex(0.0) <= self.coil.force(y[0])
@@ -231,17 +228,14 @@ COLUMNS = ("i", "V_sens", "psi", "phi", "x", "v", "f_m", "x_eddy", "F_ex", "mode
            "P_supply", "E_supply", "W_mag", "v_C")
 
 
-def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Radau",
+def simulate(p: LockParams, rtol: float = 1e-10, method: str = "Radau",
              progress: Callable[[float], None] | None = None) -> RunResult:
-    """Run the monolithic reference for a checked scenario.
+    """Run the monolithic reference.
 
     Parameters
     ----------
-    sc : dict
-        Scenario (every section and key, as the application's scenario loader returns
-        it); the ``[coil]`` section is read through ``coil``.
-    coil : CoilParams
-        The lumped coil (eddy cells resolved).
+    p : LockParams
+        The lock: run, coil (eddy cells resolved), circuit, detector and load.
     rtol : float
         Relative tolerance of the integrator (absolute tolerances are scaled to the
         stand-by state).
@@ -256,7 +250,7 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
         ``results.csv`` columns and ``summary.json`` figures (``interrupted`` is True
         when Ctrl-C stopped the run: the result then holds the rows done).
     """
-    run = _Run(Reference(sc, coil), rtol, method, progress)
+    run = _Run(Reference(p), rtol, method, progress)
     y = run.m.initial_state()
     t = 0.0
     with run.rec.guard():
@@ -274,28 +268,27 @@ class _Run:
 
     def __init__(self, m: Reference, rtol: float, method: str, progress):
         self.m, self.rtol, self.method = m, rtol, method
-        sc = m.sc
-        self.circ, det = sc["circuit"], sc["detector"]
-        self.T = sc["run"]["stop_time"]
-        self.rec = Recorder.on_times(COLUMNS, self.T, sc["run"]["output_interval"], progress)
+        self.circuit, det = m.circuit, m.detector
+        self.T = m.run.stop_time
+        self.rec = Recorder.on_times(COLUMNS, self.T, m.run.output_interval, progress)
         self.atol = self.tolerances()
         self.events: list = []
         self.spark = 0.0
         self.t_act = None
         self.t_safe = None
         self.i_restore = None               # coil current when restoration bypasses L_s
-        self.T_s = det["T_s"]
-        self.k_next = 0 if det["method"] != "none" else None
+        self.T_s = det.T_s
+        self.k_next = 0 if det.method != "none" else None
         self.breaks = sorted(b for b in m.breaks if 0 < b < self.T)
         self.x_max = 0.0
-        if self.circ["t_trigger"] != "none" and self.circ["activation"] != "none":
-            self.t_act = float(self.circ["t_trigger"])
+        if self.circuit.t_trigger is not None and self.circuit.activation != "none":
+            self.t_act = float(self.circuit.t_trigger)
 
     def tolerances(self) -> np.ndarray:
         """Absolute tolerances of the state, scaled to the stand-by flux."""
-        m, circ, rtol = self.m, self.circ, self.rtol
+        m, circ, rtol = self.m, self.circuit, self.rtol
         y = m.initial_state()
-        phi_scale = max(abs(y[0]), m.coil.flux_for_current(circ["V_sup"] / m.coil.R_c, 0.0) * 1e-2)
+        phi_scale = max(abs(y[0]), m.coil.flux_for_current(circ.V_sup / m.coil.R_c, 0.0) * 1e-2)
         atol = np.full(m.nstate, 1e-12)
         atol[:1 + m.ne] = phi_scale * rtol * 1e-2
         atol[m.ix], atol[m.iv], atol[m.ic] = 1e-13, 1e-11, 1e-9
@@ -311,14 +304,14 @@ class _Run:
 
     def discrete_at(self, t: float, y: np.ndarray) -> np.ndarray:
         """Sample and switch at time t (in that order); returns the possibly new state."""
-        m, circ = self.m, self.circ
+        m, circ = self.m, self.circuit
         if self.k_next is not None and abs(t - self.k_next * self.T_s) <= 1e-12 * max(1.0, t):
             was = m.det.alarm
             m.det.sample(self.k_next, m.algebraic(t, y)["V_sens"])
             if m.det.alarm and not was:
                 self.events.append((t, "alarm"))
-                if circ["activation"] != "none" and self.t_act is None:
-                    self.t_act = t + circ["t_switch"]
+                if circ.activation != "none" and self.t_act is None:
+                    self.t_act = t + circ.t_switch
             self.k_next += 1
         if self.t_act is not None and m.mode == STANDBY and t >= self.t_act - 1e-12 * max(1.0, t):
             y = self.activate(t, y)
@@ -327,19 +320,19 @@ class _Run:
     def activate(self, t: float, y: np.ndarray) -> np.ndarray:
         """Enter activation at ``t`` (capacitor charge, inductor join), and restoration
         at once if the margin is reached already."""
-        m, circ = self.m, self.circ
+        m, circ = self.m, self.circuit
         m.mode = ACTIVATION
         self.events.append((t, "activation"))
-        if circ["activation"] == "capacitor":
+        if circ.activation == "capacitor":
             y = y.copy()
-            y[m.ic] = circ["V_C0"]
-        elif circ["activation"] == "inductor":
+            y[m.ic] = circ.V_C0
+        elif circ.activation == "inductor":
             y = y.copy()
             phik, x = y[1:1 + m.ne], y[m.ix]
-            e_before = m.coil.magnetic_energy(y[0], phik, x) + 0.5 * circ["L_s"] * circ["i_2"] ** 2
-            p, ia = junction_current(m.coil, y[0], phik, x, circ["L_s"], circ["i_2"], circ["junction"])
+            e_before = m.coil.magnetic_energy(y[0], phik, x) + 0.5 * circ.L_s * circ.i_2 ** 2
+            p, ia = junction_current(m.coil, y[0], phik, x, circ.L_s, circ.i_2, circ.junction)
             y[0] = p
-            self.spark += e_before - (m.coil.magnetic_energy(p, phik, x) + 0.5 * circ["L_s"] * ia**2)
+            self.spark += e_before - (m.coil.magnetic_energy(p, phik, x) + 0.5 * circ.L_s * ia**2)
         if m.restore_margin(y) >= 0.0:
             m.mode = RESTORATION
             self.i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
@@ -395,12 +388,12 @@ class _Run:
 
     def summary(self, t: float, y: np.ndarray) -> dict:
         """The figures of the run (summary.json), with its energy books."""
-        m, circ, run = self.m, self.circ, self.m.sc["run"]
+        m, circ, run = self.m, self.circuit, self.m.run
         events = self.events
         t_safe = self.t_safe
         if t_safe is None:
             t_safe = next((te for te, s in events if s == "restoration"), None)
-        i_sb = circ["V_sup"] / (m.coil.R_c + circ["Z_x"])
+        i_sb = circ.V_sup / (m.coil.R_c + circ.Z_x)
         q = m.iq
         W = self.rec.columns()["W_mag"]
         summary = {
@@ -409,10 +402,10 @@ class _Run:
             "t_safe": t_safe,
             "x_max": self.x_max,
             "x_final": float(y[m.ix]),
-            "held": bool(m.contact and self.x_max < run["x_fail"]),
+            "held": bool(m.contact and self.x_max < run.x_fail),
             "i_sb": i_sb,
             "V_sb": m.coil.R_c * i_sb,
-            "P_standby": circ["V_sup"] * i_sb,
+            "P_standby": circ.V_sup * i_sb,
             "i_max": float(np.nanmax(self.rec.columns()["i"])),
             "f_m_standby": m.coil.force(m.coil.flux_for_current(i_sb, 0.0)),
             "E_supply": float(y[q]),
@@ -421,7 +414,7 @@ class _Run:
             "W_mech": float(y[q + 3]),
             "E_spark": self.spark,
             "W_mag_change": float(W[-1]) - float(W[0]),
-            "seed": run["seed"],
+            "seed": run.seed,
         }
         summary["energy_residual"] = (summary["E_supply"] - summary["E_ohm"] - summary["E_eddy"]
                                       - self.stored_change(summary, y) - summary["W_mech"] - self.spark)
@@ -432,15 +425,15 @@ class _Run:
     def stored_change(self, summary: dict, y: np.ndarray) -> float:
         """Energy stored in the coil, the capacitor and the supplementary inductor since
         the start, J (``summary`` gets ``E_capacitor_change``)."""
-        m, circ = self.m, self.circ
+        m, circ = self.m, self.circuit
         cap = 0.0            # energy stored in the activation capacitor since it was connected
-        if circ["activation"] == "capacitor" and summary["t_activate"] is not None:
-            cap = 0.5 * circ["C"] * (y[m.ic] ** 2 - circ["V_C0"] ** 2)
+        if circ.activation == "capacitor" and summary["t_activate"] is not None:
+            cap = 0.5 * circ.C * (y[m.ic] ** 2 - circ.V_C0 ** 2)
         summary["E_capacitor_change"] = cap
         stored = summary["W_mag_change"] + cap
-        if circ["activation"] == "inductor" and summary["t_activate"] is not None:
+        if circ.activation == "inductor" and summary["t_activate"] is not None:
             # energy the supplementary inductor gave up while in the loop: it joined with i_2
             # and leaves (bypassed) with the current it carries at restoration
             i_end = self.i_restore if self.i_restore is not None else m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
-            stored += 0.5 * circ["L_s"] * (i_end**2 - circ["i_2"] ** 2)
+            stored += 0.5 * circ.L_s * (i_end**2 - circ.i_2 ** 2)
         return stored
