@@ -35,6 +35,12 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         **fmu_keys("run"),
         "x_fail": Key("float", 5e-3, lo=0, lo_open=True, unit="m",
                       doc="armature opening counted as a break-in (held = false)"),
+        "max_rows": Key("int", 2_000_000, lo=1, hi=10**9,
+                        doc="most rows of results.csv a run may make (stop_time / output_interval + 1; "
+                            "the columns are kept in memory); raise it for a run you mean"),
+        "max_steps": Key("int", 10_000_000, lo=1, hi=10**10,
+                         doc="most co-simulation steps a run may take (stop_time / cosim.step); "
+                             "raise it for a run you mean"),
     },
     "coil": {
         **fmu_keys("coil", m=dict(doc="armature mass (the coil FMU's moving mass is m + m_door)")),
@@ -73,6 +79,17 @@ DEFAULTS_DOC = "Defaults are Table 6.1's standard EM unit with Section 6.3's act
 def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[str, Any]]:
     """Cross-key checks a per-key schema cannot express; raises :class:`InputError`."""
     run, coil, circ, det, load_ = sc["run"], sc["coil"], sc["circuit"], sc["detector"], sc["load"]
+    rows = run["stop_time"] / run["output_interval"] + 1
+    if rows > run["max_rows"]:
+        raise InputError(where, "run.stop_time", run["stop_time"],
+                         f"a run of at most run.max_rows = {run['max_rows']} rows (this one makes {rows:.3g} "
+                         f"of output_interval = {run['output_interval']:g} s): a larger output_interval, "
+                         f"or raise run.max_rows")
+    steps = run["stop_time"] / sc["cosim"]["step"]
+    if steps > run["max_steps"]:
+        raise InputError(where, "run.stop_time", run["stop_time"],
+                         f"a run of at most run.max_steps = {run['max_steps']} steps (this one takes {steps:.3g} "
+                         f"of cosim.step = {sc['cosim']['step']:g} s): a larger cosim.step, or raise run.max_steps")
     if coil["eddy"] == "calibration" and not coil["calibration"]:
         raise InputError(where, "coil.calibration", "", "a calibration file when coil.eddy = 'calibration'",
                          missing=True)

@@ -127,3 +127,21 @@ def test_help_text_has_no_double_backticks(capsys):
         with pytest.raises(SystemExit):
             parser.parse_args([name, "--help"])
         assert "``" not in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("over, key", [
+    (["run.stop_time=1e5"], "run.max_rows"),                          # 1e9 rows: 200 GB before
+    (["run.stop_time=1e4", "run.output_interval=1"], "run.max_steps"),  # 1e8 steps of 0.1 ms
+])
+def test_absurd_sizes_are_refused_naming_the_limit(cli, tmp_path, over, key):
+    args = [a for o in over for a in ("--set", o)]
+    for cmd in ("reference", "run"):
+        code, _, err = cli(cmd, _write(tmp_path, GOOD), *args, "--out", tmp_path / cmd)
+        assert code == 2 and key in err and "run.stop_time" in err, err
+
+
+def test_a_raised_limit_is_accepted(tmp_path):
+    from cosim.scenario import load_scenario
+
+    sc = load_scenario(_write(tmp_path, GOOD), ["run.stop_time=300", "run.max_rows=4000000"])
+    assert sc["run"]["max_rows"] == 4_000_000

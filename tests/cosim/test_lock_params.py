@@ -5,7 +5,7 @@ import dataclasses
 
 import pytest
 
-from cosim.lock_params import FOLDED, SECTIONS, lock_params
+from cosim.lock_params import APPLICATION_ONLY, FOLDED, SECTIONS, lock_params
 from cosim.lumped.params import LockParams
 from cosim.scenario import SCENARIO_SPEC
 from cosim.schema import check
@@ -16,8 +16,9 @@ from cosim.thesis_data import DATA
 def test_fields_are_the_scenario_keys(section):
     names = {f.name for f in dataclasses.fields(SECTIONS[section])}
     folded = {k.split(".")[1] for k in FOLDED if k.startswith(section + ".")}
-    assert names | folded == set(SCENARIO_SPEC[section]), section
-    assert not names & folded
+    app = {k.split(".")[1] for k in APPLICATION_ONLY if k.startswith(section + ".")}
+    assert names | folded | app == set(SCENARIO_SPEC[section]), section
+    assert not names & folded and not names & app
 
 
 def test_lock_params_has_one_field_per_section():
