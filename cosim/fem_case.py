@@ -33,7 +33,9 @@ __all__ = ["FEM_SPEC", "load_case", "to_fem", "build", "FemInputs", "fem_error",
 _G = "half-model dimension"
 FEM_SPEC: dict[str, dict[str, Key]] = {
     "meta": dict(SCENARIO_SPEC["meta"]),
-    "run": dict(SCENARIO_SPEC["run"]),
+    "run": {**SCENARIO_SPEC["run"],
+            "output_interval": Key("float", 2.5e-4, lo=0, lo_open=True, unit="s",
+                                   doc="spacing of the rows of results.csv (a whole multiple of solver.step)")},
     "coil": {**SCENARIO_SPEC["coil"],
              "x0": Key("float", 12.6e-6, lo=0, lo_open=True, unit="m",
                        doc="residual gap at contact (the FEM needs a finite gap band)")},
