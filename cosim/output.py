@@ -8,7 +8,7 @@ import numpy as np
 
 from .results import save_figure, write_results, write_summary
 
-__all__ = ["write_run", "plot_run", "SUMMARY_UNITS"]
+__all__ = ["write_run", "plot_run", "run_title", "SUMMARY_UNITS"]
 
 #: Units of the summary figures (README.md lists them too).
 SUMMARY_UNITS = {
@@ -21,7 +21,12 @@ SUMMARY_UNITS = {
 
 
 def plot_run(time, columns: dict, title: str, prefix: str = ""):
-    """Figure of the lock's main signals (current, sensing voltage, gap, forces, mode)."""
+    """Figure of the lock's main signals (current, sensing voltage, gap, forces, mode).
+
+    The force panel clips the magnetic attraction ``f_m`` at five times the largest
+    external force (it is hundreds of times larger during activation) and says so; the
+    mode panel names the modes (0 stand-by, 1 activation, 2 restoration).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -29,25 +34,48 @@ def plot_run(time, columns: dict, title: str, prefix: str = ""):
 
     c = {k[len(prefix):] if k.startswith(prefix) else k: v for k, v in columns.items()}
     panels = [("i", "i (mA)", 1e3), ("V_sens", "V_sens (V)", 1.0), ("x", "x (mm)", 1e3),
-              ("F_ex", "force (N)", 1.0), ("mode", "mode / alarm", 1.0)]
+              ("F_ex", "force (N)", 1.0), ("mode", "mode", 1.0)]
     panels = [p for p in panels if p[0] in c]
+    if "V_sens" in c and "mode" in c and np.any(np.asarray(c["mode"]) > 0):
+        # activation drives V_sens far above stand-by: a panel of the stand-by part shows the dip
+        c = dict(c, V_sens_standby=np.where(np.asarray(c["mode"]) == 0, c["V_sens"], np.nan))
+        panels.insert(2, ("V_sens_standby", "V_sens, stand-by (V)", 1.0))
     fig, axes = plt.subplots(len(panels), 1, figsize=(7, 1.9 * len(panels) + 0.8), sharex=True,
-                             squeeze=False)
+                             squeeze=False, layout="constrained")
     t_ms = np.asarray(time) * 1e3
     for ax, (k, lab, sc) in zip(axes[:, 0], panels):
         ax.plot(t_ms, np.asarray(c[k]) * sc, label=k)
         if k == "F_ex" and "f_m" in c:
-            ax.plot(t_ms, np.minimum(np.asarray(c["f_m"]), 5 * max(1.0, np.nanmax(c["F_ex"]))),
-                    label="f_m (clipped)")
+            cap = 5 * max(1.0, float(np.nanmax(c["F_ex"])))
+            f_m = np.asarray(c["f_m"])
+            clipped = bool(np.nanmax(f_m) > cap)
+            ax.plot(t_ms, np.minimum(f_m, cap),
+                    label=f"f_m (clipped at {cap:.4g} N)" if clipped else "f_m")
             ax.legend(fontsize=8)
-        if k == "mode" and "alarm" in c:
-            ax.plot(t_ms, c["alarm"], "--", label="alarm")
-            ax.legend(fontsize=8)
+        if k == "mode":
+            ax.set_yticks([0, 1, 2], ["stand-by", "activation", "restoration"])
+            ax.set_ylim(-0.3, 2.3)
+            if "alarm" in c:
+                a = np.asarray(c["alarm"]) > 0.5
+                if a.any():
+                    ax.axvline(t_ms[np.argmax(a)], color="C3", ls="--", label="alarm")
+                    ax.legend(fontsize=8)
         ax.set_ylabel(lab)
         ax.grid(True, alpha=0.3)
     axes[-1, 0].set_xlabel("time (ms)")
-    axes[0, 0].set_title(title)
+    axes[0, 0].set_title(title, fontsize=10)
     return fig
+
+
+def run_title(name: str, overrides=()) -> str:
+    """A plot title: the scenario's title or name, and the ``--set`` overrides applied.
+
+    Examples
+    --------
+    >>> run_title("UL 1034", ["load.F=80", "circuit.V_up=60"])
+    'UL 1034 (--set load.F=80, circuit.V_up=60)'
+    """
+    return f"{name} (--set {', '.join(overrides)})" if overrides else name
 
 
 def write_run(outdir: str | Path, time, columns: dict, summary: dict, title: str,

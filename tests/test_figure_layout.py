@@ -20,3 +20,23 @@ def test_stacked_panels_without_layout_overlap_and_ours_do_not():
     fig = render_figure(data)
     assert layout_problems(fig) == []
     plt.close(fig)
+
+
+def test_signals_plot_names_the_modes_and_shows_the_standby_dip():
+    import numpy as np
+
+    from cosim.output import plot_run
+
+    t = np.linspace(0, 0.1, 101)
+    mode = (t > 0.05).astype(float)
+    cols = {"i": t, "V_sens": np.where(mode > 0, 95.0, 2.7 - t), "x": 0 * t, "F_ex": 10 + 0 * t,
+            "f_m": 1e4 * t, "mode": mode, "alarm": mode}
+    fig = plot_run(t, cols, "a title")
+    labels = [a.get_ylabel() for a in fig.axes]
+    assert "V_sens, stand-by (V)" in labels
+    mode_ax = fig.axes[labels.index("mode")]
+    assert [tl.get_text() for tl in mode_ax.get_yticklabels()] == ["stand-by", "activation", "restoration"]
+    force_ax = fig.axes[labels.index("force (N)")]
+    assert any("clipped at 50 N" in ln.get_label() for ln in force_ax.get_lines())
+    assert layout_problems(fig) == []
+    plt.close(fig)

@@ -26,7 +26,7 @@ def run(args) -> int:
     from ..lock_params import circuit_params
     from ..lumped.energy import energy_report, format_energy
     from ..outdir import check_out
-    from ..output import write_run
+    from ..output import run_title, write_run
     from ..progress import ProgressBar
     from ..provenance import provenance
     from ..reference import simulate
@@ -46,7 +46,8 @@ def run(args) -> int:
     summary["energy"] = energy_report(circuit_params(sc["circuit"]), sc["coil"]["R_c"], res.time,
                                       res.columns["E_supply"], summary["t_activate"], summary["t_safe"],
                                       res.columns["P_supply"])
-    write_run(out, res.time, res.columns, summary, sc["meta"]["title"] or Path(args.scenario).stem,
+    write_run(out, res.time, res.columns, summary,
+              run_title(sc["meta"]["title"] or Path(args.scenario).stem, args.overrides),
               plot=not args.no_plot)
     print_summary(summary, res.events)
     print(format_energy(summary["energy"]))

@@ -87,6 +87,7 @@ def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, t
 
 def run(args) -> int:
     from ..lumped.energy import format_energy
+    from ..output import run_title
     from ..scenario import load_scenario
     from ..summary_text import print_summary
 
@@ -98,7 +99,8 @@ def run(args) -> int:
 
         export_ssp(sc, fmus, args.ssp, where=args.scenario)
         print(f"wrote {args.ssp}")
-    res = execute(sc, args.scenario, out, fmus, plot=not args.no_plot, title=sc["meta"]["title"])
+    res = execute(sc, args.scenario, out, fmus, plot=not args.no_plot,
+                  title=run_title(sc["meta"]["title"] or Path(args.scenario).stem, args.overrides))
     print_summary(res.summary, res.events)
     print(format_energy(res.summary["energy"]))
     print(f"wrote {out}/results.csv, summary.json" + ("" if args.no_plot else ", signals.png"))
