@@ -50,7 +50,15 @@ def compute(fast: bool = False) -> FigureData:
              "standby_samples_checked": int(np.sum(after_learning & (tk < t_start))),
              "threshold_first_hit_after_step_s": float(tk[hits[0]] - t_start) if hits.size else None,
              "learned_theta0_V": theta0, "learned_sigma_V": s_hat}
+    t_alarm = res.summary["t_detect"]
+    alarm = ((t_alarm, f"GLR alarm, {1e3 * (t_alarm - t_start):.0f} ms after the step"),) if t_alarm else ()
+    step = ((t_start, "load step"),)
+    both = step + alarm
     return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
-                      [Panel("y", "sampled V_sens (V)", xscale=1e3), Panel("g", "GLR g (h = 50)", xscale=1e3),
-                       Panel("theta0_minus_y_over_sigma", "(theta0 - y)/sigma (threshold 2)", xscale=1e3)],
+                      [Panel("y", "sampled V_sens (V)", xscale=1e3, vlines=both),
+                       Panel("g", "GLR g_k", xscale=1e3, yscale="log", hlines=((det["h"], f"h = {det['h']:g}"),),
+                             vlines=both),
+                       Panel("theta0_minus_y_over_sigma", "(theta0 - y)/sigma (symlog)", xscale=1e3,
+                             yscale="symlog", hlines=((K_SIGMA, f"threshold check: {K_SIGMA:g} sigma"),),
+                             vlines=both)],
                       notes)

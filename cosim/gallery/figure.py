@@ -50,6 +50,9 @@ class Panel:
     scale: float = 1.0       # multiply y for display only (e.g. 1e3 for mA)
     xscale: float = 1.0
     equal_aspect: bool = False
+    yscale: str = "linear"   # or "log" (a decision function over decades)
+    hlines: tuple = ()       # (y, label): reference levels, e.g. a threshold h
+    vlines: tuple = ()       # (x, label) in the x column's unit: instants, e.g. the alarm
 
 
 @dataclass
@@ -97,12 +100,18 @@ def render_figure(data: FigureData):
                 continue
             xv = np.asarray(c.y[p.x] if p.x else c.x, dtype=float) * p.xscale
             ax.plot(xv, np.asarray(c.y[p.y], dtype=float) * p.scale, label=c.series)
+        for y0, lab in p.hlines:
+            ax.axhline(y0 * p.scale, color="k", ls=":", lw=1, label=lab)
+        for (x0, lab), col in zip(p.vlines, ("0.45", "C3", "C2", "C4")):
+            ax.axvline(x0 * p.xscale, color=col, ls="--", lw=1, label=lab)
+        if p.yscale != "linear":
+            ax.set_yscale(p.yscale)
         ax.set_ylabel(p.ylabel)
         ax.set_xlabel(p.xlabel or data.x_label)
         ax.grid(True, alpha=0.3)
         if p.equal_aspect:
             ax.set_aspect("equal", adjustable="datalim")
-        if len(data.curves) > 1:
+        if len(data.curves) > 1 or p.hlines or p.vlines:
             ax.legend(fontsize=8)
     axes[0, 0].set_title(f"Fig. {data.figure}: {data.title}")
     return fig
