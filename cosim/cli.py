@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.metadata
 import pkgutil
 import sys
 import traceback
@@ -17,7 +18,15 @@ import traceback
 from . import commands
 from .errors import EXIT_INTERNAL, EXIT_OK, EXIT_USER, UserError
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "version"]
+
+
+def version() -> str:
+    """The installed distribution's version (``importlib.metadata``), e.g. ``"0.1.0"``."""
+    try:
+        return importlib.metadata.version("selfsense")
+    except importlib.metadata.PackageNotFoundError:  # run from a source tree, not installed
+        return "unknown (not installed)"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -33,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
                                  "(Babakeshizadeh, Waterloo 2013): FEM, FMI 2.0 FMUs, co-simulation.",
                      epilog="Exit codes: 0 success, 2 a user error (one line naming file, key, value and "
                             "the allowed range), 1 an internal failure (--debug shows the traceback).")
+    parser.add_argument("--version", action="version", version=f"selfsense {version()}")
     parser.add_argument("--debug", action="store_true",
                         help="print the traceback of internal failures")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)

@@ -27,6 +27,12 @@ def run(args) -> int:
 
     if args.workers < 1:
         raise UserError(f"--workers {args.workers}: expected an integer >= 1")
+    if not args.local:
+        try:
+            import dask.distributed  # noqa: F401  (the optional extra [sweep])
+        except ImportError:
+            raise UserError("selfsense sweep needs Dask: pip install 'selfsense[sweep]' "
+                            "(or run it in this process with --local)") from None
     sweep = load_sweep(args.sweep)
     out = Path(args.out) if args.out else Path("build/sweeps") / Path(args.sweep).stem
     where = "in this process" if args.local else (args.scheduler or f"a local Dask cluster of {args.workers}")

@@ -87,3 +87,16 @@ def test_cosim_engine_agrees_with_reference(tmp_path, cli):
     assert [r[-1] for r in a] == [r[-1] for r in b]
     for ra, rb in zip(a[1:], b[1:]):
         assert float(rb[3]) == pytest.approx(float(ra[3]), rel=5e-3)
+
+
+def test_sweep_without_dask_says_how_to_install_it(cli, tmp_path, monkeypatch):
+    # Dask is the optional extra [sweep]: hide it as if it were not installed.
+    import sys
+
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)
+    sw = _sweep(tmp_path, '"load.F" = [10.0]\n')
+    code, _, err = cli("sweep", sw, "--out", tmp_path / "o")
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and "pip install 'selfsense[sweep]'" in lines[0]
+    code, _, _ = cli("sweep", sw, "--local", "--out", tmp_path / "o")  # --local needs no Dask
+    assert code == 0 and (tmp_path / "o" / "sweep.csv").is_file()
