@@ -44,7 +44,7 @@ def main() -> None:
         print(f"reference (Radau, rtol 1e-10): {t_ref:.3f} s")
         for coupling in ("gauss-seidel", "jacobi"):
             s2 = load_scenario(path, [f"cosim.coupling={coupling}"])
-            t_run = best(lambda: cosimulate(s2, fmus), args.repeat)
+            t_run = best(lambda s2=s2: cosimulate(s2, fmus), args.repeat)
             print(f"run ({coupling:12s}):          {t_run:.3f} s   ratio run/reference = {t_run / t_ref:.2f}")
 
 

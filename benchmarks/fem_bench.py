@@ -10,13 +10,13 @@ two coupling passes), and the ratios refined / default measured in this run.
 
 from __future__ import annotations
 
+from _timing import best_of
+
 from fem.build import MaterialSpec, build_problem
 from fem.geometry import EcoreGeometry
 from fem.mesh import MeshSpec
 from fem.statics import solve_static
 from fem.transient import run_transient
-
-from _timing import best_of
 
 
 def _best(fn, repeat=3):

@@ -19,7 +19,6 @@ def convergence():
     print("| opening x | level | DOFs | L (H) | f_m eggshell (N) | f_m virtual work (N) |")
     print("|---|---|---|---|---|---|")
     for x in (0.0, 2e-4, 1e-3):
-        prev = None
         for lev in range(4):
             spec = MeshSpec().refined(lev)
             g = EcoreGeometry(x=x + 1e-6)

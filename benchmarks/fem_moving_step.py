@@ -26,7 +26,6 @@ import argparse
 import time
 
 import numpy as np
-
 from _timing import best_of
 
 
@@ -75,9 +74,9 @@ def main(argv=None):
     import scipy.sparse as sp
     from scipy.sparse.linalg import splu
 
+    import fem.dynamics as dyn
     from cosim.fem_case import build, drive, load_case
     from cosim.gallery import fem as _fem
-    import fem.dynamics as dyn
     from fem.motion import BandSolver, GapBand, single_thread_blas
 
     ap = argparse.ArgumentParser()
@@ -129,7 +128,7 @@ def main(argv=None):
         best = float("inf")
         for _ in range(repeat):
             stamps = []
-            fn(lambda frac: stamps.append(time.perf_counter()))
+            fn(lambda frac: stamps.append(time.perf_counter()))  # noqa: B023  (called in this pass)
             best = min(best, (stamps[-1] - stamps[1]) / (len(stamps) - 2))
         return best
 

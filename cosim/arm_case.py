@@ -22,9 +22,10 @@ from __future__ import annotations
 
 import re
 import tomllib
-from functools import lru_cache
+from collections.abc import Sequence
+from functools import cache
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -32,7 +33,7 @@ from .errors import InputError, UserError
 from .schema import Key, check, load_file, parse_override
 
 __all__ = ["SPEC", "KINDS", "thesis_value", "thesis_table", "load_case", "build", "run_case",
-           "write_outputs", "shipped_run", "FAST", "DATA"]
+           "write_outputs", "FAST", "DATA"]
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 
@@ -88,7 +89,7 @@ SPEC = {
 _REF = re.compile(r"^(?P<file>[^#]+\.toml)#(?P<name>[A-Za-z0-9_]+)(?P<star>\*)?$")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _table(path: str) -> dict:
     with open(path, "rb") as fh:
         return tomllib.load(fh)
@@ -190,8 +191,7 @@ def _need(case, sec, key):
 
 def build(case: dict):
     """Build ``(arm, controller, q0, x_d, q_d)`` from a checked case (radians inside)."""
-    from arm import ArmError, PlanarArm
-    from arm import controllers as ctl
+    from arm import ArmError, PlanarArm, controllers as ctl
 
     a, c = case["arm"], case["controller"]
     kind = c["kind"]
@@ -264,8 +264,7 @@ def build(case: dict):
 
 def run_case(case: dict):
     """Simulate a checked case; returns ``(arm, trajectory, summary)``."""
-    from arm import ArmError, simulate
-    from arm import metrics
+    from arm import ArmError, metrics, simulate
 
     arm, ctrl, q0, x_d, q_d = build(case)
     r = case["run"]

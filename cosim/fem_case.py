@@ -19,9 +19,10 @@ naming the file and key.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from .errors import InputError
 from .scenario import SCENARIO_SPEC, check_table
@@ -256,6 +257,7 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     import time as _time
 
     import numpy as np
+
     from fem.extraction import eddy_quantities
     from fem.statics import solve_static
     from fem.transient import run_transient

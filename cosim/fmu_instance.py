@@ -63,8 +63,14 @@ class Instance:
         try:
             self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
                                  modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-            from fmpy.fmi2 import (calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                                   fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+            from fmpy.fmi2 import (
+                calloc,
+                fmi2CallbackAllocateMemoryTYPE,
+                fmi2CallbackFreeMemoryTYPE,
+                fmi2CallbackFunctions,
+                fmi2CallbackLoggerTYPE,
+                free,
+            )
 
             def log(env, inst, status, category, message):
                 self.messages.append(message.decode(errors="replace"))

@@ -32,11 +32,10 @@ communication points: the error in their times is O(H) (docs/cosim.md).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
-
 from fmpy.fmi1 import FMICallException
 
 from .errors import InputError, UserError

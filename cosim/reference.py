@@ -10,8 +10,7 @@ from __future__ import annotations
 from .calibration import load_eddy
 from .lumped.coil import CoilParams
 from .lumped.eddy_cells import NO_EDDY
-from .lumped.reference import RunResult, junction_current
-from .lumped.reference import simulate as simulate_lumped
+from .lumped.reference import RunResult, junction_current, simulate as simulate_lumped
 
 __all__ = ["RunResult", "coil_from_scenario", "junction_current", "simulate"]
 

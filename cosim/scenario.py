@@ -8,12 +8,13 @@ Add keys freely; rename none.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
-from .lumped import loads
 from .errors import InputError
-from .schema import REQUIRED, Key, load
+from .lumped import loads
+from .schema import Key, load
 
 __all__ = ["SCENARIO_SPEC", "load_scenario", "check_scenario", "check_table", "DEFAULTS_DOC"]
 
@@ -115,7 +116,7 @@ DEFAULTS_DOC = "Defaults are Table 6.1's standard EM unit with Section 6.3's act
 
 def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[str, Any]]:
     """Cross-key checks a per-key schema cannot express; raises :class:`InputError`."""
-    run, coil, circ, det, load_ = sc["run"], sc["coil"], sc["circuit"], sc["detector"], sc["load"]
+    run, coil, det, load_ = sc["run"], sc["coil"], sc["detector"], sc["load"]
     if coil["l"] + coil["x0"] <= 0:
         raise InputError(where, "coil.x0", coil["x0"], "l + x0 > 0 (a finite reluctance at x = 0)")
     if coil["eddy"] == "calibration" and not coil["calibration"]:

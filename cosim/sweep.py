@@ -24,9 +24,10 @@ from __future__ import annotations
 import csv
 import itertools
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from .errors import InputError, UserError
 from .results import atomic_path

@@ -6,7 +6,7 @@ Each table file holds ``source``, ``title`` and one table per parameter with ``v
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from .scenario import SCENARIO_SPEC, check_scenario
@@ -17,7 +17,7 @@ __all__ = ["DATA", "table", "values", "scenario"]
 DATA = Path(__file__).resolve().parents[1] / "data"
 
 
-@lru_cache(maxsize=None)
+@cache
 def table(name: str) -> dict:
     """The parsed table ``data/thesis/<name>.toml`` (e.g. ``"table_5_1"``)."""
     return load_file(DATA / "thesis" / f"{name}.toml")

@@ -23,7 +23,7 @@ Energy: ``V_sens i = R_c i^2 + P_eddy + dW_mag/dt + P_mech`` with ``P_mech = -f_
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

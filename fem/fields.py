@@ -97,10 +97,10 @@ def plot_flux_lines(P: Problem, frames, n_lines: int = 12):
         Flux lines per half model at the largest ``|A_z|`` of all frames (equal flux
         between lines in every frame).
     """
-    from .motion import moved_points
-
     import matplotlib.pyplot as plt
     from matplotlib.tri import Triangulation
+
+    from .motion import moved_points
 
     tm, g = P.tm, P.tm.geometry
     q = tm.mesh.t

@@ -57,7 +57,7 @@ class Box:
         """Area, m^2."""
         return (self.x1 - self.x0) * (self.y1 - self.y0)
 
-    def overlaps(self, other: "Box") -> bool:
+    def overlaps(self, other: Box) -> bool:
         """True if the interiors intersect (touching edges do not count)."""
         tol = 1e-12
         return (min(self.x1, other.x1) - max(self.x0, other.x0) > tol
@@ -142,7 +142,7 @@ class EcoreGeometry:
                 if parts[names[a]].overlaps(parts[names[b]]):
                     raise GeometryError(f"geometry: {names[a]} and {names[b]} overlap")
 
-    def with_(self, **changes) -> "EcoreGeometry":
+    def with_(self, **changes) -> EcoreGeometry:
         """A copy with some dimensions changed (checked again)."""
         return replace(self, **changes)
 

@@ -72,7 +72,7 @@ class LinearMaterial:
     def energy_density(self, b2):
         return 0.5 * np.asarray(b2, float) / (MU0 * self.mu_r)
 
-    def with_sigma(self, sigma: float) -> "LinearMaterial":
+    def with_sigma(self, sigma: float) -> LinearMaterial:
         return LinearMaterial(self.name, self.mu_r, sigma)
 
 
@@ -151,7 +151,7 @@ class BHMaterial:
         extra = hmax * (b - bmax) + 0.5 * (b - bmax) ** 2 / MU0
         return np.where(inside, w, ispl(bmax) + extra)
 
-    def with_sigma(self, sigma: float) -> "BHMaterial":
+    def with_sigma(self, sigma: float) -> BHMaterial:
         return BHMaterial(self.name, self.B, self.H, sigma)
 
 

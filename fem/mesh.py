@@ -82,7 +82,7 @@ class MeshSpec:
             raise MeshError(f"mesh.h_skin = {self.h_skin!r} must not exceed mesh.h_core = "
                             f"{self.h_core!r}", "h_skin", self.h_skin)
 
-    def refined(self, level: int) -> "MeshSpec":
+    def refined(self, level: int) -> MeshSpec:
         """Every size halved ``level`` times."""
         f = 0.5 ** level
         return replace(self, h_core=self.h_core * f, h_air=self.h_air * f,

@@ -387,7 +387,7 @@ class BandSolver:
         runs over those rows only), e.g. the unknowns the force needs."""
         return self.recover(y, self.band_solution(s, b, y), idx)
 
-    def quadratic(self, Q) -> "BandQuadratic":
+    def quadratic(self, Q) -> BandQuadratic:
         """The quadratic form ``u . Q u`` (sparse ``Q``, n x n) of the solution as a
         function of ``y`` and ``uB`` (see :class:`BandQuadratic`), stored per ``Q`` object."""
         key = ("q", id(Q))
@@ -413,7 +413,7 @@ class BandQuadratic:
         sup = np.unique(np.r_[c.row, c.col])
         O, B = solver._O, solver._B
         inB = np.isin(sup, B)
-        so, sb = sup[~inB], sup[inB]
+        so = sup[~inB]
         where = -np.ones(O.size + B.size, dtype=int)
         where[O] = np.arange(O.size)
         self._iO = where[so]

@@ -101,7 +101,7 @@ def solve_static(P: Problem, i: float, tol: float = 1e-8, maxit: int = 40,
     if P.nonlinear:
         f = P.free
         r0 = np.linalg.norm(rhs[f]) + 1e-300
-        for it in range(1, maxit + 1):
+        for it in range(1, maxit + 1):  # noqa: B007  (the count is returned below)
             r = P.stiffness(A) @ A - rhs
             if np.linalg.norm(r[f]) <= tol * r0:
                 break

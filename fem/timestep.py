@@ -11,8 +11,8 @@ Time is ``t = t0 + n h`` (integer step count).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -95,7 +95,7 @@ class Stepper:
             else:
                 u_new = u.copy()
                 r0 = np.linalg.norm(b) + 1e-300
-                for it in range(self.newton_maxit):
+                for _ in range(self.newton_maxit):
                     r = alpha * (self.Mx @ u_new) + self.G(u_new) - b
                     if np.linalg.norm(r) <= self.newton_tol * r0:
                         break

@@ -16,8 +16,8 @@ dissipation (O(h) for Euler, smaller for BDF2), which is reported as ``E_numeric
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -43,7 +43,7 @@ class TransientResult:
     newton_iterations: int = 0
     interrupted: bool = False
 
-    def truncated(self, n_done: int) -> "TransientResult":
+    def truncated(self, n_done: int) -> TransientResult:
         """The first ``n_done + 1`` records (after an interruption), flagged."""
         k = n_done + 1
         snaps = {j: v for j, v in self.snapshots.items() if j <= n_done}

@@ -76,7 +76,7 @@ class ModelSpec:
     def guid(self) -> str:
         """Deterministic GUID: a hash of the spec text (changes with the interface)."""
         h = hashlib.sha256(self.path.read_bytes()).hexdigest()
-        return "{%s-%s-%s-%s-%s}" % (h[:8], h[8:12], h[12:16], h[16:20], h[20:32])
+        return f"{{{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}}}"
 
     def of_type(self, typ: str) -> list:
         """Variables of one FMI type, in value-reference order."""

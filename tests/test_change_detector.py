@@ -49,7 +49,7 @@ def test_threshold_and_quantisation():
 def test_change_time_is_the_argmin_of_5_58():
     rng = np.random.default_rng(1)
     hits = 0
-    for trial in range(200):
+    for _ in range(200):
         y = np.concatenate([rng.normal(0, 1, 60), rng.normal(2.0, 1, 40)])
         hits += abs(change_time(y) - 60) <= 2
     # a 2-sigma shift: the ML estimate is within 2 samples in the large majority of trials

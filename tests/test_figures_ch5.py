@@ -2,7 +2,7 @@
 headline number is checked against the closed form it illustrates."""
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -14,7 +14,7 @@ CH5 = ["5.4", "5.5", "5.6", "5.7", "5.8", "5.14", "5.15", "5.16", "5.17", "5.18"
 
 
 
-@lru_cache(maxsize=None)
+@cache
 def fast(num):
     """Each figure computed once (fast) for all the tests of this module."""
     return figures.get(num).compute(fast=True)

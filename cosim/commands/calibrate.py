@@ -45,8 +45,8 @@ def _series(path: str):
 
 def run(args) -> int:
     from ..calibration import write_calibration
-    from ..lumped.fit import fit_cells
     from ..errors import UserError
+    from ..lumped.fit import fit_cells
 
     if not 0 <= args.cells <= 12:
         raise UserError(f"--cells {args.cells}: expected an integer from 0 to 12")

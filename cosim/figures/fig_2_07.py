@@ -4,8 +4,8 @@ w2, for damping set one (upper panel) and set two (lower panel) of Table 2.2."""
 from __future__ import annotations
 
 from ..arm_case import thesis_value
-from ..gallery.figure import FigureData, Panel
 from ..gallery.arm import reach_curve
+from ..gallery.figure import FigureData, Panel
 from .fig_2_03 import ch2_run, w2_label
 
 FIGURE = "2.7"

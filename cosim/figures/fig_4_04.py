@@ -5,7 +5,6 @@ and asymmetry ``|ln(t_accel / t_decel)|`` over the sets."""
 
 from __future__ import annotations
 
-import numpy as np
 from scipy.stats import spearmanr
 
 from ..gallery.arm import reach_curve, table_ref

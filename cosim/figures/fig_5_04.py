@@ -4,8 +4,8 @@
 from __future__ import annotations
 
 from ..gallery.figure import FigureData, Panel
-from ..lumped.constants import MU0
 from ..gallery.lumped import circuit_of, coil_of, run_curve, time_to
+from ..lumped.constants import MU0
 from ..thesis_data import values
 
 FIGURE = "5.4"

@@ -2,9 +2,9 @@
 (Table 5.1 resistances, F_ex = 15 N). The stand-by attraction grows as N^2, so only
 N <= 546 lets 15 N detach the armature; we use N = 400, 450, 500 and 540."""
 
+from ..gallery.sensing import sensing_figure
 from ..lumped.constants import MU0
 from ..thesis_data import values
-from ..gallery.sensing import sensing_figure
 
 FIGURE = "5.7"
 TITLE = "Sensing voltage for different inductances (F_ex = 15 N)"

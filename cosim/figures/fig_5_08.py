@@ -2,8 +2,8 @@
 The thesis does not give the force or the resistances; we use F_ex = 30 N and
 Z_x = 400, 500, 700 and 1000 ohm (24, 20, 15 and 11 mA)."""
 
-from ..thesis_data import values
 from ..gallery.sensing import sensing_figure
+from ..thesis_data import values
 
 FIGURE = "5.8"
 TITLE = "Sensing voltage for different stand-by currents (F_ex = 30 N)"

@@ -3,8 +3,8 @@ of Table 5.2 (FEM, armature moving): the FEM flux ``phi_eddy = psi / N`` and the
 flux ``phi_fl`` of eq. 5.36 with ``i_eddy = 0`` from the same current and position.
 See ``cosim/gallery/fem.py`` for the case (the armature starts 100 um open)."""
 
-from ..gallery.figure import FigureData, Panel
 from ..gallery import fem as _fem
+from ..gallery.figure import FigureData, Panel
 
 FIGURE = "5.9"
 TITLE = "Magnetic flux for different conductor structures (FEM)"

@@ -2,8 +2,8 @@
 structures during the 16 N separation (FEM, armature moving). The laminated armature's
 ``i'_eddy`` is the leakage part of the lumped model (no eddy currents in it)."""
 
-from ..gallery.figure import FigureData, Panel
 from ..gallery import fem as _fem
+from ..gallery.figure import FigureData, Panel
 
 FIGURE = "5.10"
 TITLE = "Equivalent auxiliary eddy current for different conductor structures (FEM)"

@@ -3,8 +3,8 @@
 5.43) is written beside it. Negative values: the eddy currents hold the flux up, so the
 coil sees a smaller opening than the real one (Fig 5.12)."""
 
-from ..gallery.figure import FigureData, Panel
 from ..gallery import fem as _fem
+from ..gallery.figure import FigureData, Panel
 
 FIGURE = "5.11"
 TITLE = "Armature position and auxiliary eddy displacement (FEM)"

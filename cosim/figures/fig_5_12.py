@@ -1,8 +1,8 @@
 """Fig 5.12: the equivalent movement ``x + x_eddy`` the coil sees, against the real
 position ``x`` (FEM, 16 N separation, three armature structures)."""
 
-from ..gallery.figure import FigureData, Panel
 from ..gallery import fem as _fem
+from ..gallery.figure import FigureData, Panel
 
 FIGURE = "5.12"
 TITLE = "Equivalent movement of the armature (FEM)"

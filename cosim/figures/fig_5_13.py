@@ -2,8 +2,8 @@
 16 N separation). Notes: the largest drop of ``V_sens`` below stand-by per armature,
 the drop 5 ms after the load (the initial gradient) and the solid/laminated ratio."""
 
-from ..gallery.figure import FigureData, Panel
 from ..gallery import fem as _fem
+from ..gallery.figure import FigureData, Panel
 
 FIGURE = "5.13"
 TITLE = "Sensing voltage for different conductor structures (FEM)"

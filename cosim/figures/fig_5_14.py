@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gallery.figure import Curve, FigureData, Panel
 from ..gallery.detection import NOISE_LEVELS, delays
+from ..gallery.figure import Curve, FigureData, Panel
 
 FIGURE = "5.14"
 TITLE = "Detection time against threshold (M = 20, Table 5.3)"

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..gallery.detection import NOISE_LEVELS, samples
 from ..gallery.figure import Curve, FigureData, Panel
 from ..lumped.noise import normals
-from ..gallery.detection import NOISE_LEVELS, samples
 
 FIGURE = "5.15"
 TITLE = "Sensing signal (Table 5.3, F_ex = 60 N)"

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gallery.figure import Curve, FigureData, Panel
 from ..gallery.detection import NOISE_LEVELS, delays
+from ..gallery.figure import Curve, FigureData, Panel
 
 FIGURE = "5.17"
 TITLE = "Detection time against window size (h = 50, Table 5.3)"

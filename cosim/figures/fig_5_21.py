@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..gallery.figure import FigureData, Panel
-from ..thesis_data import values
 from ..gallery.rl import rl_curves
+from ..thesis_data import values
 
 FIGURE = "5.21"
 TITLE = "RL current with an external resistor (L = 1 H, R = 100 ohm, 12 V)"

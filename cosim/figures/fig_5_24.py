@@ -4,9 +4,9 @@ activation: force, gap, current, sensing voltage and switching mode, for a 20 N 
 
 from __future__ import annotations
 
+from ..gallery.activation import activation_figure
 from ..gallery.figure import FigureData, Panel
 from ..thesis_data import values
-from ..gallery.activation import activation_figure
 
 FIGURE = "5.24"
 TITLE = "Response with high-voltage activation (Table 5.4, 40 V)"

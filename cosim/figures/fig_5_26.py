@@ -3,8 +3,8 @@ external forces. The thesis does not list them; we use 10, 15, 20 and 30 N."""
 
 from __future__ import annotations
 
-from ..thesis_data import values
 from ..gallery.activation import activation_figure
+from ..thesis_data import values
 
 FIGURE = "5.26"
 TITLE = "Gap for several external forces (Table 5.4, 40 V)"

@@ -5,8 +5,8 @@ drives the coil until i_safe. Capacitors (not listed beyond 500 uF): 100, 250, 5
 
 from __future__ import annotations
 
-from ..thesis_data import values
 from ..gallery.activation import activation_figure
+from ..thesis_data import values
 
 FIGURE = "5.28"
 TITLE = "Capacitor-based activation for several capacitors (Table 5.4, 25 N)"

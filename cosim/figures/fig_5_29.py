@@ -3,8 +3,8 @@
 
 from __future__ import annotations
 
-from ..thesis_data import values
 from ..gallery.activation import activation_figure
+from ..thesis_data import values
 
 FIGURE = "5.29"
 TITLE = "Capacitor-based activation for several forces (Table 5.4, 500 uF)"

@@ -4,8 +4,8 @@ comparison, the thesis's energy junction (5.68). Forces (not listed): 10, 15, 20
 
 from __future__ import annotations
 
-from ..thesis_data import values
 from ..gallery.activation import activation_figure
+from ..thesis_data import values
 
 FIGURE = "5.32"
 TITLE = "Inductor-based activation (Table 5.4, L_s = 0.1 H, i_2 = 0.5 A)"

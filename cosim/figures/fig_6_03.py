@@ -16,8 +16,8 @@ share falls from 0.49 to 0.45). The flux-line pictures themselves are ``flux_lin
 
 import numpy as np
 
-from ..gallery.figure import Curve, FigureData, Panel
 from ..gallery import fem as _fem
+from ..gallery.figure import Curve, FigureData, Panel
 
 FIGURE = "6.3"
 TITLE = "Field in the solid armature as it leaves the pole face (FEM)"

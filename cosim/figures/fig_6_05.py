@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..gallery import fem as _fem
 from ..gallery.figure import Curve, FigureData, Panel
 from ..reference import simulate
 from ..thesis_data import scenario
-from ..gallery import fem as _fem
 
 FIGURE = "6.5"
 TITLE = "FEM against the lumped model without eddy currents (solid armature)"

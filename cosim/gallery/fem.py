@@ -9,7 +9,7 @@ at 4 ms), a 0.4 ms step and a 30 ms horizon (the largest drop of ``V_sens`` is a
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +32,7 @@ def case(armature: str, fast: bool, extra: tuple = ()) -> dict:
     return load_case(CASE, (f"materials.armature={armature}",) + (FAST if fast else ()) + extra)
 
 
-@lru_cache(maxsize=None)
+@cache
 def separation(armature: str, fast: bool, extra: tuple = ()):
     """:class:`cosim.fem_case.FemRun` of the separation with ``armature``."""
     from ..fem_case import simulate
@@ -72,7 +72,7 @@ def _crossing(t, y, level) -> float:
     return float(t[j - 1] + (y[j - 1] - level) * (t[j] - t[j - 1]) / (y[j - 1] - y[j]))
 
 
-@lru_cache(maxsize=None)
+@cache
 def findings(fast: bool) -> dict:
     """The measured chapter-5 findings per armature (SI units).
 
@@ -90,7 +90,7 @@ def findings(fast: bool) -> dict:
     t = lam.time
     j_ref = int(np.argmin(lam.table["V_sens"]))
     out = {}
-    for label, arm, fr in rs:
+    for _label, arm, fr in rs:
         T = fr.table
         V = T["V_sens"]
         j = int(np.argmin(V))

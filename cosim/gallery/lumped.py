@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .figure import Curve
 from ..reference import simulate
 from ..thesis_data import scenario, values
+from .figure import Curve
 
 __all__ = ["coil_of", "circuit_of", "run_curve", "time_to"]
 

@@ -20,7 +20,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares, nnls
 
-
 __all__ = ["Fit", "lowpass", "fit_cells"]
 
 

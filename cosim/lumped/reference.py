@@ -21,10 +21,10 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from .detector import Detector
-from .loads import load_function
 from .coil import CoilParams
 from .constants import MU0
+from .detector import Detector
+from .loads import load_function
 
 __all__ = ["Reference", "RunResult", "simulate", "junction_current"]
 

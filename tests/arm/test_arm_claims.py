@@ -9,7 +9,6 @@ import csv
 import importlib
 import json
 
-import numpy as np
 import pytest
 
 ARM_FIGURES = ["2.3", "2.4", "2.5", "2.6", "2.7", "2.8", "2.9",

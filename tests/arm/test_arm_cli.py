@@ -1,14 +1,10 @@
 """``selfsense arm run``: outputs, shipped cases and clear errors for bad cases."""
 
 import json
-import shutil
-from pathlib import Path
 
-import numpy as np
 import pytest
 
 from cosim.arm_case import DATA, load_case
-from cosim.errors import InputError
 from cosim.results import read_results
 
 CASES = sorted(p.stem for p in (DATA / "arm").glob("*.toml"))

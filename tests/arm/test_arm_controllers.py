@@ -5,9 +5,17 @@ import pytest
 from scipy.linalg import solve_continuous_are
 
 from arm import PlanarArm, simulate
-from arm.controllers import (ICMAR, IDMAR, ActiveJacobianTranspose, JointPD,
-                             ModifiedJacobianTranspose, RecruitingJacobianTranspose,
-                             _kleinman, auxiliary_target, line_offset)
+from arm.controllers import (
+    ICMAR,
+    IDMAR,
+    ActiveJacobianTranspose,
+    JointPD,
+    ModifiedJacobianTranspose,
+    RecruitingJacobianTranspose,
+    _kleinman,
+    auxiliary_target,
+    line_offset,
+)
 from arm.errors import ArmParameterError, ReachError
 
 ARM4 = PlanarArm([0.3, 0.31, 0.1, 0.1], [1.75, 1.25, 0.3, 0.05], [0.01, 0.01, 0.0002, 0.00002])

@@ -28,8 +28,12 @@ def rnea(arm_params, q, qd, qdd, g=0.0):
     n = len(l)
     c = [li / 2 for li in l] if c is None else c
     th, w, al = np.cumsum(q), np.cumsum(qd), np.cumsum(qdd)
-    cross_z = lambda z, r: z * np.array([-r[1], r[0]])      # z k x r
-    cross2 = lambda a, b: a[0] * b[1] - a[1] * b[0]
+    def cross_z(z, r):                                       # z k x r
+        return z * np.array([-r[1], r[0]])
+
+    def cross2(a, b):
+        return a[0] * b[1] - a[1] * b[0]
+
     a_o = np.array([0.0, g])                                 # base accelerates up: gravity
     a_c, e = [], []
     for i in range(n):
@@ -112,7 +116,9 @@ def test_energy_is_conserved_without_damping_or_input(g):
         return np.concatenate([y[n:], arm.acceleration(y[:n], y[n:], np.zeros(n))])
 
     y0 = np.concatenate([np.radians([80, 40, 50, 70]), [1.0, -2.0, 3.0, -4.0]])
-    energy = lambda y: arm.kinetic_energy(y[:n], y[n:]) + arm.potential_energy(y[:n])
+    def energy(y):
+        return arm.kinetic_energy(y[:n], y[n:]) + arm.potential_energy(y[:n])
+
     sol = solve_ivp(rhs, (0, 2.0), y0, method="DOP853", rtol=1e-12, atol=1e-12,
                     t_eval=np.linspace(0, 2.0, 41))
     E = np.array([energy(y) for y in sol.y.T])

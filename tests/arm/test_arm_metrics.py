@@ -10,9 +10,17 @@ import arm.dynamics
 import arm.metrics
 from arm import PlanarArm, simulate
 from arm.controllers import JacobianTranspose
-from arm.metrics import (accel_decel_ratio, damping_bound, log_dimensionless_jerk,
-                         peak_to_mean_speed, reach_metrics, settling_time, speed_peaks,
-                         stability_conditions, straightness)
+from arm.metrics import (
+    accel_decel_ratio,
+    damping_bound,
+    log_dimensionless_jerk,
+    peak_to_mean_speed,
+    reach_metrics,
+    settling_time,
+    speed_peaks,
+    stability_conditions,
+    straightness,
+)
 
 L, T = 0.3, 0.8
 

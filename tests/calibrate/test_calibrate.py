@@ -4,8 +4,8 @@ transient reproduced by the reference model with the fitted cells."""
 import numpy as np
 import pytest
 
-from cosim.lumped.fit import fit_cells, lowpass
 from cosim.lumped.constants import MU0
+from cosim.lumped.fit import fit_cells, lowpass
 from cosim.reference import simulate
 from cosim.results import read_results
 from cosim.thesis_data import DATA, scenario

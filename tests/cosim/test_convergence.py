@@ -4,7 +4,6 @@ points (Jacobi: activation 2 H late when the alarm sample is on the grid, restor
 between H and 2 H late; Gauss-Seidel: activation exact, restoration less than H late)."""
 
 import numpy as np
-import pytest
 
 from cosim.master import cosimulate
 from cosim.reference import simulate

@@ -1,7 +1,6 @@
 """Figs 6.7, 6.8, 6.9 and 6.12 (lumped) are computed (fast), written, and their headline
 numbers are what the physics says."""
 
-import numpy as np
 import pytest
 
 from cosim import figures

@@ -3,7 +3,6 @@ every shipped scenario: i, x and V_sens within 0.5 % of their range (tolerance b
 two communication steps in time, where the mode changes fall), detection time within
 one detector sample, the same mode sequence and the same outcome."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest

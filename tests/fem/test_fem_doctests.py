@@ -19,8 +19,8 @@ def test_docstring_examples(name):
 
 
 def test_fem_never_imports_cosim():
-    import sys
     import subprocess
+    import sys
 
     code = ("import sys, importlib, pkgutil, fem\n"
             "for m in pkgutil.iter_modules(fem.__path__): importlib.import_module('fem.' + m.name)\n"

@@ -1,7 +1,7 @@
 """The FEM figures (5.9-5.13, 6.3, 6.5) are written (fast variants) and show the
 thesis's findings with our numbers (docs/fem.md, "Figures")."""
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -12,7 +12,7 @@ from cosim.gallery import fem as _fem
 FEM_FIGS = ["5.9", "5.10", "5.11", "5.12", "5.13", "6.3", "6.5"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def fast(num):
     return figures.get(num).compute(fast=True)
 

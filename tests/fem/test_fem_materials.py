@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 
 from fem.errors import MaterialError
-from fem.materials import (MU0, BHMaterial, LinearMaterial, bh_material,
-                           lamination_conductivity)
+from fem.materials import MU0, BHMaterial, LinearMaterial, bh_material, lamination_conductivity
 
 
 @pytest.mark.parametrize("name", ["1010", "M940-100A"])

@@ -157,11 +157,12 @@ def test_moved_field_B_in_the_gap_band():
     assert np.allclose(element_B(P, A, 3e-4), P2.element_B(A), rtol=1e-9, atol=1e-12)
 
 
-def _spd_band_problem(n=80, band=np.arange(30, 42), seed=3):
+def _spd_band_problem(n=80, band=None, seed=3):
     """Symmetric positive definite S_fixed and positive semidefinite band terms (the
     structure of the lock's system, where the Neumann series of BandSolver converges)."""
     import scipy.sparse as sp
 
+    band = np.arange(30, 42) if band is None else band
     rng = np.random.default_rng(seed)
     A = sp.random(n, n, density=0.08, random_state=seed)
     S = (A @ A.T + sp.eye(n)).tocsr()

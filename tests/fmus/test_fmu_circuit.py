@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from fmu_master import Slave, run
 
 OUT = ["V_th", "R_th", "L_th", "S_th", "i_join", "mode", "t_act", "t_restore", "v_C", "P_supply", "E_supply"]

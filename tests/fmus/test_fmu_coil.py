@@ -3,10 +3,9 @@ equations of docs/lumped-model.md (written again here, not taken from the C code
 
 import numpy as np
 import pytest
+from fmu_master import run
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
-
-from fmu_master import run
 
 MU0 = 4e-7 * np.pi
 P = dict(N=870.0, A_eq=0.0016, l=6.11e-5, R_c=54.5, m=1.6)

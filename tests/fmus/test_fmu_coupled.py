@@ -4,7 +4,6 @@ first-order error of the mode-change times in the communication step."""
 
 import numpy as np
 import pytest
-
 from fmu_master import cosimulate
 
 PARAMS = {

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmu_master import Slave, run
 
 from cosim.lumped.noise import normal
-from fmu_master import Slave, run
 from fmus.build import RUNTIME_DIR, compiler
 
 VECTORS = Path(__file__).parents[1] / "data" / "noise_vectors.csv"

@@ -8,7 +8,6 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
-
 from fmu_master import FMICallException, Slave, _unzipped
 
 MODELS = ["coil", "circuit", "detector", "load"]
@@ -100,8 +99,13 @@ def _raw(path, name="raw"):
     md, unzip = _unzipped(path)
     s = Slave.__new__(Slave)
     s.md, s.vars, s.messages = md, {v.name: v for v in md.modelVariables}, []
-    from fmu_master import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
-        fmi2CallbackFreeMemoryTYPE, _libc
+    from fmu_master import (
+        _libc,
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+    )
     s._cb = fmi2CallbackFunctions()
     s._cb.logger = fmi2CallbackLoggerTYPE(lambda e, i, st, c, m: s.messages.append((st, c.decode(), m.decode())))
     s._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(lambda n, z: _libc.calloc(n, z))

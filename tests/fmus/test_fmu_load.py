@@ -2,9 +2,8 @@
 
 import numpy as np
 import pytest
-from scipy.integrate import quad
-
 from fmu_master import FMICallException, Slave, run
+from scipy.integrate import quad
 
 G = 9.80665
 OUT = ["F_ex", "delta", "ddelta", "F_buffer", "E_ram"]

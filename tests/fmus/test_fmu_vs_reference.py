@@ -13,12 +13,12 @@ import math
 
 import numpy as np
 import pytest
+from fmu_master import run
 from scipy.integrate import cumulative_trapezoid
 
 from cosim.lumped.loads import load_function
 from cosim.reference import coil_from_scenario, simulate
 from cosim.scenario import load_scenario
-from fmu_master import run
 
 H = 1e-4
 DATA = __import__("pathlib").Path(__file__).parents[2] / "data" / "scenarios"
@@ -142,7 +142,7 @@ def test_detector_alone_reproduces_the_reference(fmu_paths):
     # GLR with learning, seeded noise: the same samples, decisions and alarm time
     sc = load_scenario(DATA / "activation_direct.toml")
     ref = simulate(sc)
-    t, col, d = ref.time, ref.columns, sc["detector"]
+    col, d = ref.columns, sc["detector"]
     idx = lambda tt: int(round(tt / H))  # noqa: E731
     params = {"method": 1, "T_s": d["T_s"], "M": d["M"], "h": d["h"], "noise_sigma": d["noise_sigma"],
               "n_learn": d["n_learn"], "seed": sc["run"]["seed"], "learn_theta0": d["theta0"] == "learn",
@@ -189,6 +189,7 @@ def test_cosimulation_against_the_reference(fmu_paths, scenario):
     # alarm sample, the activation and the whole motion up to the restoration agree; the
     # restoration itself lands one or two communication points after the crossing.
     from fmu_master import cosimulate
+
     from fmus.parameters import fmu_parameters
 
     sc = load_scenario(DATA / f"{scenario}.toml", ["circuit.t_switch=1e-3"])
@@ -217,6 +218,7 @@ def test_cosimulation_without_switching_delay_activates_two_steps_late(fmu_paths
     # communication steps later (the alarm is an output of the detector's step from t_k,
     # the circuit sees it at t_k + H and switches at the end of its next step).
     from fmu_master import cosimulate
+
     from fmus.parameters import fmu_parameters
 
     sc = load_scenario(DATA / "ul1034_35in.toml")
@@ -232,6 +234,7 @@ def test_cosimulation_converges_to_the_reference_first_order(fmu_paths):
     # t_switch = 0: x_max of the coupled FMUs against the reference for H = 1e-4, 5e-5,
     # 2.5e-5 s (errors 25 %, 12 %, 6 %): slope of log error vs log H near 1 (measured 1.04)
     from fmu_master import cosimulate
+
     from fmus.parameters import fmu_parameters
 
     sc = load_scenario(DATA / "activation_direct.toml")

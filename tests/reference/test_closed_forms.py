@@ -8,8 +8,8 @@ from scipy.linalg import expm
 
 from cosim.lumped.coil import CoilParams
 from cosim.lumped.constants import MU0
-from cosim.reference import junction_current, simulate
 from cosim.lumped.eddy_cells import EddyCells
+from cosim.reference import junction_current, simulate
 from cosim.thesis_data import scenario
 
 COIL = {"N": 500.0, "A_eq": 0.002, "l": 1e-4, "R_c": 100.0, "m": 0.2}   # Table 5.1
