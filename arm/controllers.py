@@ -602,7 +602,8 @@ class TaskICMAR(Controller):
         B2 = np.vstack([np.zeros((m, m)), Hinv])
         A, B = _augment_continuous(A2, B2)
         t = _schedule_time(t, self.alpha)
-        R = np.exp(-self.alpha * t) * _distance_weight(self.beta, q[act] - self.q_g, self.attention) @ self.Rstar
+        R = np.exp(-self.alpha * t) * _distance_weight(self.beta, q[act] - self.q_g,
+                                                       self.attention) @ self.Rstar
         Q = np.zeros((3 * m, 3 * m))
         Q[:m, :m] = np.exp(self.alpha * t) * Qq
         s = np.exp(-self.alpha * t)

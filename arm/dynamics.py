@@ -101,7 +101,8 @@ class PlanarArm:
             raise ArmParameterError(f"gravity must be finite, got {gravity!r}")
         p = tuple(int(k) for k in passive)
         if any(k < 0 or k >= n for k in p) or len(set(p)) != len(p):
-            raise ArmParameterError(f"passive must list distinct joint indices in 0..{n - 1}, got {list(passive)}")
+            raise ArmParameterError(f"passive must list distinct joint indices in 0..{n - 1}, "
+                                    f"got {list(passive)}")
         if len(p) >= n:
             raise ArmParameterError("at least one joint must be actuated")
         f = _vector("friction", friction, len(p), True, allow_zero=True)

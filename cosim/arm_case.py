@@ -42,7 +42,8 @@ KINDS = ("joint_pd", "jt", "modified_jt", "active_jt", "icmar", "idmar", "task_i
 SPEC = {
     "run": {
         "stop_time": Key("float", 3.0, lo=0.0, hi=60.0, lo_open=True, unit="s", doc="simulated time"),
-        "output_interval": Key("float", 1e-3, lo=1e-5, hi=0.1, unit="s", doc="sample interval of results.csv"),
+        "output_interval": Key("float", 1e-3, lo=1e-5, hi=0.1, unit="s",
+                               doc="sample interval of results.csv"),
         "rtol": Key("float", 1e-8, lo=1e-12, hi=1e-3, doc="relative tolerance of the integrator"),
         "settle_tol": Key("float", 0.02, lo=0.0, hi=0.5, lo_open=True,
                           doc="settling band as a fraction of the initial distance to the target"),
@@ -51,8 +52,10 @@ SPEC = {
         "lengths": Key("floats", lo=0.0, lo_open=True, unit="m", doc="link lengths"),
         "masses": Key("floats", lo=0.0, lo_open=True, unit="kg", doc="link masses"),
         "inertias": Key("floats", lo=0.0, unit="kg m^2", doc="moments of inertia about the centres of mass"),
-        "com": Key("floats", None, lo=0.0, unit="m", doc="centre of mass from the proximal joint (default mid-link)"),
-        "gravity": Key("float", 0.0, lo=-100.0, hi=100.0, unit="m/s^2", doc="gravity along -y (0: horizontal plane)"),
+        "com": Key("floats", None, lo=0.0, unit="m",
+                   doc="centre of mass from the proximal joint (default mid-link)"),
+        "gravity": Key("float", 0.0, lo=-100.0, hi=100.0, unit="m/s^2",
+                       doc="gravity along -y (0: horizontal plane)"),
         "passive": Key("floats", [], lo=1.0, doc="un-actuated joints, numbered from 1 at the base"),
         "friction": Key("floats", [], lo=0.0, unit="N m s/rad", doc="viscous friction of each passive joint"),
     },
@@ -60,29 +63,38 @@ SPEC = {
         "q0": Key("floats", lo=-720.0, hi=720.0, unit="deg", doc="initial joint angles (relative)"),
     },
     "target": {
-        "x_d": Key("floats", None, lo=-100.0, hi=100.0, unit="m", doc="target point (task-space controllers)"),
-        "q_d": Key("floats", None, lo=-720.0, hi=720.0, unit="deg", doc="target joint angles (joint-space controllers)"),
+        "x_d": Key("floats", None, lo=-100.0, hi=100.0, unit="m",
+                   doc="target point (task-space controllers)"),
+        "q_d": Key("floats", None, lo=-720.0, hi=720.0, unit="deg",
+                   doc="target joint angles (joint-space controllers)"),
     },
     "controller": {
         "kind": Key("str", choices=KINDS, doc="controller"),
-        "k": Key("float", None, lo=0.0, lo_open=True, unit="N/m", doc="scalar task stiffness (jt, modified_jt: k w1 is the target spring)"),
-        "K": Key("floats", None, lo=0.0, lo_open=True, doc="diagonal stiffness: task (N/m) or joint (N m/rad)"),
+        "k": Key("float", None, lo=0.0, lo_open=True, unit="N/m",
+                 doc="scalar task stiffness (jt, modified_jt: k w1 is the target spring)"),
+        "K": Key("floats", None, lo=0.0, lo_open=True,
+                 doc="diagonal stiffness: task (N/m) or joint (N m/rad)"),
         "k_w1": Key("float", None, lo=0.0, lo_open=True, unit="N/m",
                      doc="modified_jt: target-spring stiffness k w1; then k = k_w1 / (1 - w2)"),
         "w2": Key("float", 0.0, lo=0.0, hi=1.0, hi_open=True, doc="weight of the line spring (modified_jt)"),
-        "C": Key("floats", None, lo=0.0, unit="N m s/rad", doc="joint damping (actuated joints for active_jt/task_icmar)"),
+        "C": Key("floats", None, lo=0.0, unit="N m s/rad",
+                 doc="joint damping (actuated joints for active_jt/task_icmar)"),
         "alpha": Key("float", 5.0, lo=0.0, hi=50.0, unit="1/s", doc="attention schedule in time"),
         "beta": Key("float", 5.0, lo=0.0, hi=50.0, unit="1/rad", doc="attention schedule in distance"),
         "R": Key("floats", None, lo=0.0, lo_open=True, doc="R* diagonal (minimally-attended regulators)"),
-        "update_period": Key("float", 0.01, lo=1e-4, hi=0.5, unit="s", doc="gain update interval / sample time"),
+        "update_period": Key("float", 0.01, lo=1e-4, hi=0.5, unit="s",
+                             doc="gain update interval / sample time"),
         "attention": Key("str", None, choices=("signed", "abs"),
-                         doc="distance weight of R: expm(beta diag(q - q_d)) as printed, or with |q - q_d| (default: signed for icmar/idmar, abs for task_icmar)"),
+                         doc="distance weight of R: expm(beta diag(q - q_d)) as printed, or with "
+                             "|q - q_d| (default: signed for icmar/idmar, abs for task_icmar)"),
         "eps": Key("float", 1e-3, lo=0.0, hi=1.0, lo_open=True, doc="self-motion weight of task_icmar"),
         "d_on": Key("float", 0.5, lo=0.0, hi=1.0, doc="remaining reach fraction where recruiting starts"),
-        "d_full": Key("float", 0.1, lo=0.0, hi=1.0, doc="remaining reach fraction where recruiting is complete"),
+        "d_full": Key("float", 0.1, lo=0.0, hi=1.0,
+                      doc="remaining reach fraction where recruiting is complete"),
     },
     "checks": {
-        "gamma": Key("float", 0.5, lo=0.0, hi=100.0, lo_open=True, unit="1/s", doc="rate gamma of the check of (2.8)"),
+        "gamma": Key("float", 0.5, lo=0.0, hi=100.0, lo_open=True, unit="1/s",
+                     doc="rate gamma of the check of (2.8)"),
     },
 }
 
@@ -144,7 +156,8 @@ def _resolve(value: Any, key: Key, where: str, name: str, base: Path):
     if not path.is_absolute():
         path = base / path
     if not path.is_file():
-        raise InputError(where, name, value, f"a reference FILE.toml#NAME to an existing file (no file {path})")
+        raise InputError(where, name, value,
+                         f"a reference FILE.toml#NAME to an existing file (no file {path})")
     name_in = m["name"] + ("*" if m["star"] else "")
     try:
         return _pick(_table(str(path)), name_in, key.unit or None, str(path))
@@ -292,7 +305,8 @@ def run_case(case: dict):
     if arm.passive:
         i = arm.passive[0]
         summary["passive_joint_change_deg"] = float(np.degrees(traj.q[-1, i] - traj.q[0, i]))
-        summary["passive_joint_peak_change_deg"] = float(np.degrees(np.abs(traj.q[:, i] - traj.q[0, i]).max()))
+        peak = np.abs(traj.q[:, i] - traj.q[0, i]).max()
+        summary["passive_joint_peak_change_deg"] = float(np.degrees(peak))
         if i == 0:
             # (3.15): H_1l qd^l + C_11 (q1 - q1(0)) = 0 along the whole reach
             mu = arm.friction[0]

@@ -83,7 +83,8 @@ def lock_system(sc: dict, where: str = "scenario") -> LockSystem:
         cells = load_eddy(coil["calibration"])
         if cells.R_e.size > FMU_MAX_EDDY:
             raise InputError(where, "coil.calibration", coil["calibration"],
-                             f"at most {FMU_MAX_EDDY} eddy cells for the coil FMU (the file has {cells.R_e.size})")
+                             f"at most {FMU_MAX_EDDY} eddy cells for the coil FMU "
+                             f"(the file has {cells.R_e.size})")
         R_e, G_e = cells.R_e.tolist(), cells.G_e.tolist()
     for key in ("M", "n_learn"):
         if det[key] > FMU_MAX_WINDOW:

@@ -81,7 +81,9 @@ def load_sweep(path: str | Path) -> Sweep:
     data = load_file(path)
     where = str(path)
     params = data.pop("parameters", None)
-    outputs = data.get("sweep", {}).pop("outputs", DEFAULT_OUTPUTS) if isinstance(data.get("sweep"), dict) else DEFAULT_OUTPUTS
+    sweep_table = data.get("sweep")
+    outputs = (sweep_table.pop("outputs", DEFAULT_OUTPUTS) if isinstance(sweep_table, dict)
+               else DEFAULT_OUTPUTS)
     spec = {"sweep": {k: v for k, v in SWEEP_SPEC["sweep"].items() if k != "outputs"}}
     sw = check(data, spec, where, base=path.parent)["sweep"]
     if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs) or not outputs:
@@ -93,13 +95,15 @@ def load_sweep(path: str | Path) -> Sweep:
     for k in keys:
         sec, _, name = k.partition(".")
         if sec not in SCENARIO_SPEC or name not in SCENARIO_SPEC[sec]:
-            raise InputError(where, f"parameters.{k}", params[k], "a scenario key 'section.key' of docs/scenarios.md")
+            raise InputError(where, f"parameters.{k}", params[k],
+                             "a scenario key 'section.key' of docs/scenarios.md")
         if not isinstance(params[k], list) or not params[k]:
             raise InputError(where, f"parameters.{k}", params[k], "a non-empty list of values")
     lists = [params[k] for k in keys]
     if sw["combine"] == "zip":
         if len({len(v) for v in lists}) != 1:
-            raise InputError(where, "sweep.combine", "zip", "lists of equal length under [parameters] for 'zip'")
+            raise InputError(where, "sweep.combine", "zip",
+                             "lists of equal length under [parameters] for 'zip'")
         cases = [list(t) for t in zip(*lists)]
     else:
         cases = [list(t) for t in itertools.product(*lists)]
@@ -184,8 +188,9 @@ def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, worke
 
         client, cluster = _client(scheduler, workers)
         try:
-            futs = [client.submit(run_case, str(sweep.scenario), sweep.overrides(j), sweep.engine, dirs[j], fmus,
-                                  key=f"selfsense-case-{j}-{sweep.path.stem}", pure=False) for j in range(n)]
+            futs = [client.submit(run_case, str(sweep.scenario), sweep.overrides(j), sweep.engine, dirs[j],
+                                  fmus, key=f"selfsense-case-{j}-{sweep.path.stem}", pure=False)
+                    for j in range(n)]
             index = {f.key: j for j, f in enumerate(futs)}
             for done, fut in enumerate(as_completed(futs), 1):
                 results[index[fut.key]] = fut.result()

@@ -25,14 +25,16 @@ from .errors import BuildError
 from .generate import SOURCE_FILES, model_description, vars_header
 from .spec import MODELS_DIR, load_spec
 
-__all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler", "CFLAGS"]
+__all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler",
+           "CFLAGS"]
 
 MODELS = ("coil", "circuit", "detector", "load")
 RUNTIME_DIR = Path(__file__).parent / "runtime"
 FUZZ_SOURCE = Path(__file__).parent / "fuzz" / "fuzz.c"
 RUNTIME_HEADERS = ("fmi2.h", "runtime.h", "noise.h", "ode.h")
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-fno-fast-math"]
-SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g", "-O1"]
+SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g",
+            "-O1"]
 _ZIP_DATE = (2026, 1, 1, 0, 0, 0)
 
 
@@ -66,7 +68,8 @@ def _input_hash(name: str, extra: list[str]) -> str:
     here = Path(__file__).parent
     mdir = MODELS_DIR / name
     files = _sources(name) + [here / "spec.py", here / "generate.py", here / "build.py"]
-    files += sorted(p for p in mdir.rglob("*") if p.is_file() and p not in files and "__pycache__" not in p.parts)
+    files += sorted(p for p in mdir.rglob("*")
+                    if p.is_file() and p not in files and "__pycache__" not in p.parts)
     for p in files:
         h.update(str(p.relative_to(here)).encode())
         h.update(p.read_bytes())

@@ -15,7 +15,8 @@ UNITS = {
     "1": {}, "s": {"s": 1}, "m": {"m": 1}, "m2": {"m": 2}, "kg": {"kg": 1}, "m/s": {"m": 1, "s": -1},
     "N": {"kg": 1, "m": 1, "s": -2}, "N/m": {"kg": 1, "s": -2}, "J": {"kg": 1, "m": 2, "s": -2},
     "W": {"kg": 1, "m": 2, "s": -3}, "V": {"kg": 1, "m": 2, "s": -3, "A": -1}, "A": {"A": 1},
-    "C": {"s": 1, "A": 1}, "Ohm": {"kg": 1, "m": 2, "s": -3, "A": -2}, "S": {"kg": -1, "m": -2, "s": 3, "A": 2},
+    "C": {"s": 1, "A": 1}, "Ohm": {"kg": 1, "m": 2, "s": -3, "A": -2},
+    "S": {"kg": -1, "m": -2, "s": 3, "A": 2},
     "H": {"kg": 1, "m": 2, "s": -2, "A": -2}, "F": {"kg": -1, "m": -2, "s": 4, "A": 2},
     "1/F": {"kg": 1, "m": 2, "s": -4, "A": -2}, "Wb": {"kg": 1, "m": 2, "s": -2, "A": -1},
     "A/Wb": {"kg": -1, "m": -2, "s": 2, "A": 2}, "s/m": {"s": 1, "m": -1},
@@ -62,11 +63,13 @@ def model_description(spec: ModelSpec, generation_date: str = "2026-01-01T00:00:
     out += ['    </SourceFiles>', '  </CoSimulation>', '  <UnitDefinitions>']
     for u in units:
         exps = " ".join(f'{k}="{e}"' for k, e in UNITS[u].items())
-        out.append(f'    <Unit name={quoteattr(u)}><BaseUnit {exps}/></Unit>'.replace("<BaseUnit />", "<BaseUnit/>"))
+        unit = f'    <Unit name={quoteattr(u)}><BaseUnit {exps}/></Unit>'
+        out.append(unit.replace("<BaseUnit />", "<BaseUnit/>"))
     out += ['  </UnitDefinitions>', '  <LogCategories>',
             '    <Category name="logEvents" description="mode changes, impacts, alarms"/>',
             '    <Category name="logStatusError" description="errors"/>', '  </LogCategories>',
-            f'  <DefaultExperiment startTime="0" stopTime="{_fmt(spec.stop_time)}" stepSize="{_fmt(spec.step_size)}"/>',
+            f'  <DefaultExperiment startTime="0" stopTime="{_fmt(spec.stop_time)}" '
+            f'stepSize="{_fmt(spec.step_size)}"/>',
             '  <ModelVariables>']
     for v in spec.variables:
         if v.causality == "parameter":
@@ -88,7 +91,8 @@ def model_description(spec: ModelSpec, generation_date: str = "2026-01-01T00:00:
             if v.max is not None:
                 attrs.append(f'max="{_fmt(v.max)}"')
         if v.start is not None:
-            st = str(v.start).lower() if v.type == "Boolean" else _fmt(v.start) if v.type != "String" else v.start
+            st = (str(v.start).lower() if v.type == "Boolean"
+                  else _fmt(v.start) if v.type != "String" else v.start)
             attrs.append(f'start={quoteattr(st)}')
         out.append(f'      <{v.type} {" ".join(attrs)}/>'.replace(" />", "/>"))
         out.append('    </ScalarVariable>')
@@ -162,11 +166,13 @@ def vars_header(spec: ModelSpec) -> str:
     lines.append("};")
     lines.append("static const BoolInfo BOOL_INFO[NB_ALLOC] = {")
     for v in spec.of_type("Boolean") or [None]:
-        lines.append('    {"", 0, 0},' if v is None else f'    {{"{v.name}", {_CAUS[v.causality]}, {int(bool(v.start))}}},')
+        lines.append('    {"", 0, 0},' if v is None
+                     else f'    {{"{v.name}", {_CAUS[v.causality]}, {int(bool(v.start))}}},')
     lines.append("};")
     lines.append("static const StrInfo STR_INFO[NS_ALLOC] = {")
     for v in spec.of_type("String") or [None]:
-        lines.append('    {"", 0, ""},' if v is None else f'    {{"{v.name}", {_CAUS[v.causality]}, {_c_string(v.start)}}},')
+        lines.append('    {"", 0, ""},' if v is None
+                     else f'    {{"{v.name}", {_CAUS[v.causality]}, {_c_string(v.start)}}},')
     lines.append("};")
     lines += ["#endif", "", "#endif", ""]
     return "\n".join(lines)

@@ -80,7 +80,8 @@ def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
         c[f"R_e[{k + 1}]"], c[f"G_e[{k + 1}]"] = float(r), float(g)
     c["junction"] = _code("coil", "junction", circ.get("junction", "flux"))
     c["initial"] = _code("coil", "initial", run.get("initial", "standby"))
-    ci = {k: circ[k] for k in ("V_sup", "Z_x", "V_up", "C", "V_C0", "L_s", "i_2", "i_safe", "t_switch", "R_on", "R_s")
+    ci = {k: circ[k] for k in ("V_sup", "Z_x", "V_up", "C", "V_C0", "L_s", "i_2", "i_safe", "t_switch",
+                               "R_on", "R_s")
           if k in circ}
     ci["activation"] = _code("circuit", "activation", circ["activation"])
     ci["restore"] = _code("circuit", "restore", circ.get("restore", "current"))

@@ -56,7 +56,8 @@ def reference_run(name: str, fmu) -> tuple[np.ndarray, dict]:
     sig = None
     if run["inputs"]:
         cols = run["inputs"](t)
-        dt = [("time", np.float64)] + [(k, np.bool_ if v.dtype == bool else np.float64) for k, v in cols.items()]
+        dt = [("time", np.float64)] + [(k, np.bool_ if v.dtype == bool else np.float64)
+                                       for k, v in cols.items()]
         sig = np.zeros(len(t), dtype=dt)
         sig["time"] = t
         for k, v in cols.items():

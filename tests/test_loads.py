@@ -37,7 +37,8 @@ def test_load_functions():
     f, _ = loads.load_function(_load(kind="pulse", F_peak=100.0, t_start=0.0, duration=0.02))
     assert f(0.01) == pytest.approx(100.0) and f(0.03) == 0.0
     f, br = loads.load_function(_load(kind="ul1034", t_start=0.005))
-    assert f(0.004) == 0.0 and max(f(t) for t in np.linspace(0.005, br[1], 400)) == pytest.approx(1400.0, rel=1e-3)
+    assert f(0.004) == 0.0
+    assert max(f(t) for t in np.linspace(0.005, br[1], 400)) == pytest.approx(1400.0, rel=1e-3)
 
 
 def test_bad_pullback():

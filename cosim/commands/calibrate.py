@@ -61,7 +61,8 @@ def run(args) -> int:
         fit = fit_cells(d["time"], d["i"], d["psi"], args.N, args.cells, R_m)
     except ValueError as exc:
         raise UserError(f"{args.results}: {exc}") from None
-    src = f"selfsense calibrate {args.results} --cells {args.cells}" + (f" --static {args.static}" if args.static else "")
+    src = (f"selfsense calibrate {args.results} --cells {args.cells}"
+           + (f" --static {args.static}" if args.static else ""))
     path = write_calibration(args.out, fit, args.A_eq, src)
     print(f"{len(fit.R_e)} cells, time constants (ms): " + ", ".join(f"{1e3 * v:.3g}" for v in fit.tau))
     print(f"current error: max {fit.max_err / fit.i_range:.3%} of its range, rms {fit.rms:.3g} A")

@@ -14,10 +14,12 @@ __all__ = ["register", "run"]
 
 
 def register(sub) -> None:
-    p = sub.add_parser("compare", help="compare two runs' results.csv quantity by quantity", description=__doc__)
+    p = sub.add_parser("compare", help="compare two runs' results.csv quantity by quantity",
+                       description=__doc__)
     p.add_argument("first", help="results.csv or a run folder (the reference of the comparison)")
     p.add_argument("second", help="results.csv or a run folder")
-    p.add_argument("--only", nargs="+", default=None, metavar="NAME", help="quantities to compare (e.g. i x V_sens)")
+    p.add_argument("--only", nargs="+", default=None, metavar="NAME",
+                   help="quantities to compare (e.g. i x V_sens)")
     p.add_argument("--tau", type=float, default=0.0, help="half-width of the time band, s (default 0)")
     p.add_argument("--plot", default=None, metavar="PNG", help="write a plot of the compared quantities")
     p.set_defaults(func=run)

@@ -4,8 +4,9 @@ as an FMI 2.0 co-simulation of the lock FMUs.
 Builds the FMUs if needed (``build/fmus``, cached by source hash), runs
 ``data/scenarios/ul1034_35in.toml`` (laminated: no eddy cells) and
 ``ul1034_35in_solid.toml`` (solid: four eddy cells fitted to the FEM transient of the
-solid armature, ``data/calibration/fem_solid.toml``), prints a comparison table with the energy report and writes each run's
-results, summary and plots plus a comparison plot under ``build/demo/``.
+solid armature, ``data/calibration/fem_solid.toml``), prints a comparison table with the
+energy report and writes each run's results, summary and plots plus a comparison plot
+under ``build/demo/``.
 """
 
 from __future__ import annotations

@@ -32,7 +32,8 @@ def register(sub) -> None:
     for name, func, help_, desc in (
             ("run", run, "transient (armature fixed, or moving with solver.motion)",
              "Coupled field-circuit(-armature) transient."),
-            ("static", static, "tables of L(x, i) and F(x, i)", "Magnetostatic tables of inductance and force.")):
+            ("static", static, "tables of L(x, i) and F(x, i)",
+             "Magnetostatic tables of inductance and force.")):
         c = fsub.add_parser(name, help=help_, description=desc)
         c.add_argument("case", help="FEM case TOML (e.g. data/fem/cases/default.toml)")
         c.add_argument("--out", default=f"build/fem/{name}", help=f"output folder (default build/fem/{name})")

@@ -17,7 +17,8 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=2, help="processes of the local cluster (default 2)")
     p.add_argument("--local", action="store_true", help="run in this process, without Dask")
     p.add_argument("--fmus", default="build/fmus",
-                   help="folder of the FMUs for engine = 'cosim' (built there if missing; default build/fmus)")
+                   help="folder of the FMUs for engine = 'cosim' "
+                        "(built there if missing; default build/fmus)")
     p.set_defaults(func=run)
 
 

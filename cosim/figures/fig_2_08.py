@@ -26,6 +26,7 @@ def compute(fast: bool = False) -> FigureData:
         finals[c_set] = np.degrees(traj.q[-1])
         notes[f"{label}.q_final_deg"] = [round(float(v), 4) for v in finals[c_set]]
         notes[f"{label}.final_error_m"] = s["final_error"]
-    notes["largest_final_joint_difference_deg"] = float(np.abs(finals["c_set_one"] - finals["c_set_two"]).max())
+    difference = np.abs(finals["c_set_one"] - finals["c_set_two"]).max()
+    notes["largest_final_joint_difference_deg"] = float(difference)
     panels = [Panel(f"q{j + 1}", f"q{j + 1} (deg)") for j in range(len(finals["c_set_one"]))]
     return FigureData(FIGURE, TITLE, "time", "time (s)", curves, panels, notes)

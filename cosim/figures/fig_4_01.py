@@ -40,7 +40,8 @@ def ch4_notes(name: str, s: dict) -> dict:
     notes = metric_notes(name, s)
     notes[f"{name}.asymmetry"] = asymmetry(s)
     ts = s["settling_time"]
-    notes[f"{name}.peak_fraction_of_movement"] = s["t_peak"] / ts if np.isfinite(ts) and ts > 0 else float("nan")
+    notes[f"{name}.peak_fraction_of_movement"] = (s["t_peak"] / ts if np.isfinite(ts) and ts > 0
+                                                  else float("nan"))
     return notes
 
 

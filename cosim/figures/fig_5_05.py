@@ -18,7 +18,8 @@ def compute(fast: bool = False) -> FigureData:
     for V in VOLTAGES:
         c, res = run_curve("Fig 5.5", f"V_sup = {V:g} V", {"f_m": "f_m", "i": "i"},
                            run={"stop_time": 0.06, "output_interval": dt, "initial": "zero"},
-                           coil=coil_of("table_5_1"), circuit=circuit_of("table_5_1", V_sup=V, activation="none"))
+                           coil=coil_of("table_5_1"),
+                           circuit=circuit_of("table_5_1", V_sup=V, activation="none"))
         curves.append(c)
     # time to 90 % of the 12 V system's final force and current, for every voltage
     f_target = float(curves[0].y["f_m"][-1])

@@ -43,9 +43,10 @@ def compute(fast: bool = False) -> FigureData:
     coil = CoilParams(N=float(v["N"]), A_eq=v["A_eq"], l=v["l"], x0=0.0, R_c=v["R_c"], m=v["m"])
     samples = 10 if fast else 50
     curves, notes = [], {}
-    for rule, label in ((None, "no joins (12 V only)"), ("flux", "flux junction"), ("energy", "energy junction")):
+    for rule, label in ((None, "no joins (12 V only)"), ("flux", "flux junction"),
+                        ("energy", "energy junction")):
         t, i = _sequence(coil, v["V_sup"], s["L_s"], s["i_2"], rule, JOINS, samples)
         curves.append(Curve(label, t, {"i": i}))
         notes[f"{label}: i after {JOINS} periods_A"] = float(i[-1])
-    return FigureData(FIGURE, TITLE, "time", "time (ms)", curves, [Panel("i", "i (mA)", scale=1e3, xscale=1e3)],
-                      notes)
+    return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
+                      [Panel("i", "i (mA)", scale=1e3, xscale=1e3)], notes)

@@ -34,5 +34,6 @@ def compute(fast: bool = False) -> FigureData:
         notes[f"{label}: held"] = res.summary["held"]
         notes[f"{label}: x_max_m"] = res.summary["x_max"]
     return FigureData(FIGURE, TITLE, "time", "time since activation (ms)", curves,
-                      [Panel("i", "i (mA)", scale=1e3, xscale=1e3), Panel("x", "x (mm)", scale=1e3, xscale=1e3)],
+                      [Panel("i", "i (mA)", scale=1e3, xscale=1e3),
+                       Panel("x", "x (mm)", scale=1e3, xscale=1e3)],
                       notes)

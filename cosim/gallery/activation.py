@@ -60,5 +60,6 @@ def activation_figure(figure: str, title: str, cases, fast: bool, panels=None):
         notes.update({f"{prefix}: {k}": val for k, val in outcome(res).items()})
         if activation == "inductor":
             notes[f"{prefix}: E_spark_J"] = res.summary["E_spark"]
-    panels = panels or [Panel("x", "x (mm)", scale=1e3, xscale=1e3), Panel("i", "i (mA)", scale=1e3, xscale=1e3)]
+    panels = panels or [Panel("x", "x (mm)", scale=1e3, xscale=1e3),
+                        Panel("i", "i (mA)", scale=1e3, xscale=1e3)]
     return FigureData(figure, title, "time", "time since 5 ms before the step (ms)", curves, panels, notes)

@@ -29,5 +29,6 @@ def sensing_figure(figure: str, title: str, cases, fast: bool) -> FigureData:
         notes[f"{label}: largest dip_V"] = float(v0 - np.min(c.y["V_sens"]))
         notes[f"{label}: f_m standby_N"] = float(res.columns["f_m"][0])
     return FigureData(figure, title, "time", "time (ms)", curves,
-                      [Panel("V_sens", "V_sens (V)", xscale=1e3), Panel("x", "x (mm)", scale=1e3, xscale=1e3)],
+                      [Panel("V_sens", "V_sens (V)", xscale=1e3),
+                       Panel("x", "x (mm)", scale=1e3, xscale=1e3)],
                       notes)

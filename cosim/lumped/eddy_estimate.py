@@ -60,7 +60,8 @@ def slab_cells(n_cells: int = 6, steel=STEEL, armature=ARMATURE) -> dict:
     return {"R_a": R_a, "tau_d": tau_d, "tau": taus, "R_e": R_e, "G_e": [r * t for r, t in zip(R_e, taus)]}
 
 
-def slab_reluctance_ratio(s: complex, n_cells: int, steel=STEEL, armature=ARMATURE) -> tuple[complex, complex]:
+def slab_reluctance_ratio(s: complex, n_cells: int, steel=STEEL,
+                          armature=ARMATURE) -> tuple[complex, complex]:
     """``R(s)/R_a`` exactly (``u coth u``) and from ``n_cells`` Foster terms."""
     c = slab_cells(n_cells, steel, armature)
     u = cmath.sqrt(s * c["tau_d"])
@@ -73,11 +74,12 @@ def main() -> str:
     """The calibration file text (``python -m cosim.lumped.eddy_estimate``)."""
     c = slab_cells()
     fmt = lambda xs: "[" + ", ".join(f"{x:.6g}" for x in xs) + "]"  # noqa: E731
+    size = " x ".join(f"{ARMATURE[k] * 1e3:g}" for k in ("length", "width", "thickness"))
     return f'''# Solid armature: PHYSICS ESTIMATE, to be replaced by the FEM calibration (cosim/calibrate).
 # Written by `python -m cosim.lumped.eddy_estimate` (see its docstring for the derivation):
 # first {len(c["R_e"])} Foster terms of a steel slab's reluctance R_a u coth(u),
 # AISI 1018 (rho = {STEEL["resistivity"]:g} ohm m, mu_r = {STEEL["mu_r"]:g}),
-# armature {ARMATURE["length"] * 1e3:g} x {ARMATURE["width"] * 1e3:g} x {ARMATURE["thickness"] * 1e3:g} mm (assumed).
+# armature {size} mm (assumed).
 # R_a = {c["R_a"]:.6g} A/Wb, tau_d = mu sigma d^2/4 = {c["tau_d"]:.6g} s, tau_n = tau_d/(n pi)^2.
 source = "physics estimate: 1-D diffusion in a solid steel armature (cosim/lumped/eddy_estimate.py)"
 estimate = true

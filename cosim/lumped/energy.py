@@ -65,10 +65,12 @@ def format_energy(r: dict) -> str:
     """The report as a few lines of text."""
     lines = [
         f"  stand-by current    {r['i_standby'] * 1e3:8.2f} mA   nominal {r['i_nominal'] * 1e3:.1f} mA",
-        f"  supply power        stand-by via Z_x {r['P_standby_Zx']:.3f} W, regulated {r['P_standby_regulated']:.3f} W,"
+        f"  supply power        stand-by via Z_x {r['P_standby_Zx']:.3f} W, "
+        f"regulated {r['P_standby_regulated']:.3f} W,"
         f" nominal {r['P_nominal']:.3f} W",
         f"  saving              {r['saving_current_ratio_pct']:.1f} % from the current ratio "
-        f"(thesis: more than {r['saving_thesis_quote_pct']:.0f} %), power via Z_x {r['saving_power_Zx_pct']:.1f} %,"
+        f"(thesis: more than {r['saving_thesis_quote_pct']:.0f} %), "
+        f"power via Z_x {r['saving_power_Zx_pct']:.1f} %,"
         f" regulated stand-by supply {r['saving_regulated_pct']:.1f} %",
     ]
     if r["E_activation"] is not None:

@@ -154,7 +154,8 @@ class Reference:
             a = (Rm + coil.eddy.R_e.sum()) / coil.N
             b = (phi * dx / (MU0 * coil.A_eq) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
             dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
-        dvC = i / self.circ["C"] if (self.mode == ACTIVATION and self.circ["activation"] == "capacitor") else 0.0
+        charging = self.mode == ACTIVATION and self.circ["activation"] == "capacitor"
+        dvC = i / self.circ["C"] if charging else 0.0
         out = np.empty_like(y)
         out[0] = dphi
         out[1:1 + ne] = dphik

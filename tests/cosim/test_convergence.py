@@ -19,7 +19,8 @@ def errors(fmu_dir, coupling):
     ref = simulate(load_scenario(path, BASE))
     e_i, e_t = [], []
     for H in HS:
-        co = cosimulate(load_scenario(path, BASE + [f"cosim.step={H}", f"cosim.coupling={coupling}"]), fmu_dir)
+        co = cosimulate(load_scenario(path, BASE + [f"cosim.step={H}", f"cosim.coupling={coupling}"]),
+                        fmu_dir)
         e_i.append(np.sqrt(np.mean((co.columns["coil.i"] - ref.columns["i"]) ** 2)))
         e_t.append(co.summary["t_safe"] - ref.summary["t_safe"])
     return np.array(e_i), np.array(e_t)

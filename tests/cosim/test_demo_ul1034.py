@@ -29,7 +29,8 @@ def test_demo_table_and_plots(cli, fmu_dir, tmp_path):
 @pytest.mark.parametrize("name, thesis_key", [("ul1034_35in", "t_ramp_35"), ("ul1034_39in", "t_ramp_39")])
 def test_ul1034_ramp_to_nominal_current(name, thesis_key, fmu_dir):
     sc = load_scenario(DATA / "scenarios" / f"{name}.toml")
-    assert sc["circuit"]["V_sup"] / (sc["coil"]["R_c"] + sc["circuit"]["Z_x"]) == pytest.approx(0.05, rel=1e-3)
+    i_sb = sc["circuit"]["V_sup"] / (sc["coil"]["R_c"] + sc["circuit"]["Z_x"])
+    assert i_sb == pytest.approx(0.05, rel=1e-3)
     r = cosimulate(sc, fmu_dir)
     t_ramp = ramp_time(r.time, r.columns["coil.i"], r.summary["t_activate"])
     thesis = values("settings_text")[thesis_key]

@@ -36,5 +36,6 @@ def test_larger_forces_pull_further(figs):
 def test_ul1034_ramp_times_are_recorded(figs):
     n = figs["6.12"].notes
     for case in ("35 in", "39 in"):
-        assert 0.1 * n[f"{case}: thesis_t_to_i_n_s"] < n[f"{case}: t_to_i_n_s"] < n[f"{case}: thesis_t_to_i_n_s"]
+        thesis = n[f"{case}: thesis_t_to_i_n_s"]
+        assert 0.1 * thesis < n[f"{case}: t_to_i_n_s"] < thesis
     assert n["35 in: held"]

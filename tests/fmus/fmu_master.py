@@ -137,7 +137,8 @@ LOCK_CONNECTIONS = [
     (("circuit", "V_th"), ("coil", "V_th")), (("circuit", "R_th"), ("coil", "R_th")),
     (("circuit", "L_th"), ("coil", "L_th")), (("circuit", "S_th"), ("coil", "S_th")),
     (("circuit", "i_join"), ("coil", "i_join")),
-    (("coil", "i"), ("circuit", "i")), (("coil", "q"), ("circuit", "q")), (("coil", "psi"), ("circuit", "psi")),
+    (("coil", "i"), ("circuit", "i")), (("coil", "q"), ("circuit", "q")),
+    (("coil", "psi"), ("circuit", "psi")),
     (("coil", "V_sens"), ("detector", "V_sens")),
     (("detector", "alarm"), ("circuit", "alarm")), (("detector", "t_alarm"), ("circuit", "t_alarm")),
 ]
@@ -163,7 +164,8 @@ def cosimulate(paths, params, stop, h, record, derivatives=True):
                     if dst[0] == name:
                         vals[dst[1]] = s[src[0]].get(src[1])[0]
                 s[name].set(**vals)
-                if derivatives and name == "coil" and not init:  # F_ex follows its Taylor polynomial over the step
+                # F_ex follows its Taylor polynomial over the step
+                if derivatives and name == "coil" and not init:
                     vr_l, vr_c = s["load"].vars["F_ex"].valueReference, s["coil"].vars["F_ex"].valueReference
                     d = s["load"].fmu.getRealOutputDerivatives([vr_l, vr_l], [1, 2])
                     s["coil"].fmu.setRealInputDerivatives([vr_c, vr_c], [1, 2], d)

@@ -80,7 +80,8 @@ def test_plain_c_master_runs_every_fmu(fmu_paths, tmp_path):
 
     exe = tmp_path / "master"
     src = Path(__file__).parents[2] / "benchmarks" / "fmus_master.c"
-    subprocess.run([compiler(), *CFLAGS, "-D_GNU_SOURCE", f"-I{RUNTIME_DIR}", str(src), "-o", str(exe), "-ldl"],
+    subprocess.run([compiler(), *CFLAGS, "-D_GNU_SOURCE", f"-I{RUNTIME_DIR}", str(src), "-o", str(exe),
+                    "-ldl"],
                    check=True)
     for name, path in fmu_paths.items():
         unzip = Path(extract(str(path)))

@@ -11,7 +11,8 @@ def drive(t_alarm=0.005, i_of_t=lambda t: 0.02 + 10.0 * max(0.0, t - 0.008)):
     """Synthetic coil: current ramp after activation; q = integral of i (exact)."""
     def q(t):
         return 0.02 * t + 5.0 * max(0.0, t - 0.008) ** 2
-    return dict(i=i_of_t, q=q, alarm=lambda t: t >= t_alarm - 1e-12, t_alarm=lambda t: t_alarm if t >= t_alarm - 1e-12 else -1.0)
+    return dict(i=i_of_t, q=q, alarm=lambda t: t >= t_alarm - 1e-12,
+                t_alarm=lambda t: t_alarm if t >= t_alarm - 1e-12 else -1.0)
 
 
 @pytest.mark.parametrize("mech, V_th, R_th, L_th, S_th", [
@@ -31,7 +32,8 @@ def test_modes_timing_and_drive(fmu_paths, mech, V_th, R_th, L_th, S_th):
     # i = 0.02 + 10 (t - 0.008) reaches 0.05 at 11 ms -> mode 2 at 11.1 ms (delay h)
     assert r["t_restore"][-1] == pytest.approx(0.0111, abs=1e-12)
     rest = r["mode"] == 2
-    assert np.all(r["V_th"][rest] == 12.0) and np.all(r["R_th"][rest] == 1.0) and np.all(r["L_th"][rest] == 0.0)
+    assert np.all(r["V_th"][rest] == 12.0) and np.all(r["R_th"][rest] == 1.0)
+    assert np.all(r["L_th"][rest] == 0.0)
     if mech == 3:
         assert np.all(r["i_join"] == 0.4)
 

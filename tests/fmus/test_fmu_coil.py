@@ -19,7 +19,8 @@ def rel(a, b):
 def test_rl_step_response_armature_held(fmu_paths):
     # i(t) = V/R (1 - exp(-R t / L)), L = mu0 N^2 A / l; the solver runs at rtol 1e-9,
     # so 1e-7 relative leaves two orders of margin.
-    t, r = run(fmu_paths["coil"], 0.2, 1e-3, OUT, params=dict(P, initial=1), inputs=dict(V_th=12.0, R_th=500.0))
+    t, r = run(fmu_paths["coil"], 0.2, 1e-3, OUT, params=dict(P, initial=1),
+               inputs=dict(V_th=12.0, R_th=500.0))
     L = MU0 * P["N"] ** 2 * P["A_eq"] / P["l"]
     R = 554.5
     assert rel(r["i"], 12 / R * (1 - np.exp(-R * t / L))) < 1e-7
@@ -57,7 +58,8 @@ def test_eddy_cells_held_match_matrix_exponential(fmu_paths):
 
 def test_free_flight_without_current(fmu_paths):
     # no drive, F_ex = 50 N from x = 0: x = F t^2 / (2 m)
-    t, r = run(fmu_paths["coil"], 0.02, 1e-3, OUT, params=dict(P, initial=1), inputs=dict(V_th=0.0, F_ex=50.0))
+    t, r = run(fmu_paths["coil"], 0.02, 1e-3, OUT, params=dict(P, initial=1),
+               inputs=dict(V_th=0.0, F_ex=50.0))
     assert rel(r["x"], 50.0 * t**2 / (2 * P["m"])) < 1e-9
     assert not r["contact"][-1]
 
@@ -143,7 +145,8 @@ def test_energy_balance_with_eddy_and_motion(fmu_paths):
     # integral of N i dphi/dt = dW_mag + E_eddy + dKE - F_ex dx (F_ex constant)
     Re, Ge = [2e7, 5e7], [3e3, 1e4]
     params = dict(P, n_e=2, **{"R_e[1]": Re[0], "R_e[2]": Re[1], "G_e[1]": Ge[0], "G_e[2]": Ge[1]})
-    t, r = run(fmu_paths["coil"], 0.01, 1e-5, OUT, params=params, inputs=dict(V_th=12.0, R_th=500.0, F_ex=120.0))
+    t, r = run(fmu_paths["coil"], 0.01, 1e-5, OUT, params=params,
+               inputs=dict(V_th=12.0, R_th=500.0, F_ex=120.0))
     p_in = r["i"] * (r["V_sens"] - P["R_c"] * r["i"])
     E_in = np.trapz(p_in, t) if hasattr(np, "trapz") else np.trapezoid(p_in, t)
     dKE = 0.5 * P["m"] * r["v"][-1] ** 2

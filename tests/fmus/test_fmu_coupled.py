@@ -53,7 +53,8 @@ def test_restoration_time_error_is_first_order(fmu_paths):
     # errors scatter between 1 and 3 H).
     Hs = np.array([1e-4, 5e-5, 2.5e-5, 1.25e-5])
     fine = cosimulate(fmu_paths, PARAMS, 0.02, 3.125e-6, ["circuit.t_restore"])[1]["circuit.t_restore"][-1]
-    err = np.array([abs(cosimulate(fmu_paths, PARAMS, 0.02, H, ["circuit.t_restore"])[1]["circuit.t_restore"][-1]
+    err = np.array([abs(cosimulate(fmu_paths, PARAMS, 0.02, H,
+                                   ["circuit.t_restore"])[1]["circuit.t_restore"][-1]
                         - fine) for H in Hs])
     assert np.all(err <= 3 * Hs), err / Hs
     slope = np.polyfit(np.log(Hs), np.log(err), 1)[0]

@@ -45,7 +45,8 @@ def test_fmu_samples_are_the_shared_vectors(fmu_paths):
 
     for seed, k, n in rows():
         lo, hi = split_seed(seed)  # 64-bit seed as two FMI Integers
-        s = Slave(fmu_paths["detector"], params=dict(method=0, T_s=1.0, noise_sigma=1.0, seed=lo, seed_high=hi),
+        s = Slave(fmu_paths["detector"], params=dict(method=0, T_s=1.0, noise_sigma=1.0, seed=lo,
+                                                     seed_high=hi),
                   start=float(k))
         s.step(1.0)
         assert s.get("y")[0] == n

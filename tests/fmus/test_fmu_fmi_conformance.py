@@ -107,7 +107,8 @@ def _raw(path, name="raw"):
         fmi2CallbackLoggerTYPE,
     )
     s._cb = fmi2CallbackFunctions()
-    s._cb.logger = fmi2CallbackLoggerTYPE(lambda e, i, st, c, m: s.messages.append((st, c.decode(), m.decode())))
+    s._cb.logger = fmi2CallbackLoggerTYPE(
+        lambda e, i, st, c, m: s.messages.append((st, c.decode(), m.decode())))
     s._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(lambda n, z: _libc.calloc(n, z))
     s._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(lambda p: _libc.free(p))
     s.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=name_of(md), instanceName=name)
@@ -182,12 +183,14 @@ def test_invalid_value_references_and_nan_inputs(fmu_paths, name):
 INVALID = [("coil", "R_c", 0.0), ("coil", "R_c", -1.0), ("coil", "N", 0.0), ("coil", "N", -5.0),
            ("coil", "A_eq", 0.0), ("coil", "m", 0.0), ("coil", "l", -1e-5), ("coil", "n_e", 9),
            ("coil", "R_e[1]", 0.0), ("coil", "G_e[3]", -1.0), ("coil", "junction", 2), ("coil", "rtol", 0.0),
-           ("circuit", "Z_x", -1.0), ("circuit", "C", 0.0), ("circuit", "L_s", 0.0), ("circuit", "i_safe", 0.0),
+           ("circuit", "Z_x", -1.0), ("circuit", "C", 0.0), ("circuit", "L_s", 0.0),
+           ("circuit", "i_safe", 0.0),
            ("circuit", "t_switch", -1e-3), ("circuit", "activation", 4),
            ("detector", "T_s", 0.0), ("detector", "T_s", -1e-3), ("detector", "M", 0), ("detector", "h", 0.0),
            ("detector", "sigma", 0.0), ("detector", "noise_sigma", -1.0), ("detector", "n_learn", 0),
            ("detector", "method", 3), ("detector", "method", -1),
-           ("load", "duration", 0.0), ("load", "ram_mass", 0.0), ("load", "kind", 4), ("load", "transfer", 2.0),
+           ("load", "duration", 0.0), ("load", "ram_mass", 0.0), ("load", "kind", 4),
+           ("load", "transfer", 2.0),
            ("load", "buffer_n", 0.5)]
 
 

@@ -12,7 +12,8 @@ OUT = ["F_ex", "delta", "ddelta", "F_buffer", "E_ram"]
 def test_step_and_pulse(fmu_paths):
     t, r = run(fmu_paths["load"], 0.03, 1e-4, OUT, params=dict(kind=0, F=16.0, t_start=0.01))
     assert np.array_equal(r["F_ex"], np.where(t >= 0.01 - 1e-12, 16.0, 0.0))
-    t, r = run(fmu_paths["load"], 0.03, 1e-4, OUT, params=dict(kind=1, F_peak=1400.0, t_start=0.005, duration=0.01))
+    t, r = run(fmu_paths["load"], 0.03, 1e-4, OUT,
+               params=dict(kind=1, F_peak=1400.0, t_start=0.005, duration=0.01))
     s = t - 0.005
     ex = np.where((s >= -1e-12) & (s <= 0.01), 1400.0 * np.sin(np.pi * s / 0.01) ** 2, 0.0)
     assert np.allclose(r["F_ex"], ex, rtol=0, atol=1e-9)
@@ -36,7 +37,8 @@ def test_table(fmu_paths, tmp_path, how):
     assert np.allclose(r["F_ex"], ex, rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize("bad, msg", [("time,F_ex\n0,1\n0,2", "greater than"), ("0,1\nabc", "not 'time,F_ex'"),
+@pytest.mark.parametrize("bad, msg", [("time,F_ex\n0,1\n0,2", "greater than"),
+                                      ("0,1\nabc", "not 'time,F_ex'"),
                                       ("", "needs the parameter table or file")])
 def test_bad_table_is_an_error(fmu_paths, bad, msg):
     with pytest.raises(FMICallException):

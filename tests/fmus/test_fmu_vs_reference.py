@@ -63,8 +63,8 @@ def coil_drive(sc, mode):
     """The circuit's Thevenin drive (fmus/README.md) for the reference's mode column."""
     c = sc["circuit"]
     act = mode == 1
-    V = np.where(act, {"direct": c["V_up"], "capacitor": c["V_up"] - c["V_C0"]}.get(c["activation"], c["V_sup"]),
-                 c["V_sup"])
+    V_act = {"direct": c["V_up"], "capacitor": c["V_up"] - c["V_C0"]}.get(c["activation"], c["V_sup"])
+    V = np.where(act, V_act, c["V_sup"])
     R = np.where(mode == 0, c["Z_x"], c["R_on"] + (c["R_s"] if c["activation"] == "inductor" else 0.0) * act)
     L = np.where(act & (c["activation"] == "inductor"), c["L_s"], 0.0)
     S = np.where(act & (c["activation"] == "capacitor"), 1.0 / c["C"], 0.0)
@@ -116,8 +116,9 @@ def test_circuit_alone_reproduces_the_reference(fmu_paths):
     inputs = {"i": lambda tt: col["i"][idx(tt)], "q": lambda tt: q[idx(tt)],
               "alarm": lambda tt: bool(col["alarm"][idx(tt)]),
               "t_alarm": lambda tt: t_det if col["alarm"][idx(tt)] else -1.0}
-    tf, r = run(fmu_paths["circuit"], sc["run"]["stop_time"], H, ["mode", "V_th", "R_th", "P_supply", "E_supply",
-                                                                  "t_act", "t_restore"], params=params, inputs=inputs)
+    tf, r = run(fmu_paths["circuit"], sc["run"]["stop_time"], H,
+                ["mode", "V_th", "R_th", "P_supply", "E_supply", "t_act", "t_restore"],
+                params=params, inputs=inputs)
     # activation exactly at t_alarm + t_switch
     assert r["t_act"][-1] == pytest.approx(t_act_ref, abs=1e-12)
     # restoration at the communication point after the one that sees i >= i_safe
@@ -240,7 +241,8 @@ def test_cosimulation_converges_to_the_reference_first_order(fmu_paths):
     sc = load_scenario(DATA / "activation_direct.toml")
     x_ref = simulate(sc).summary["x_max"]
     Hs = np.array([1e-4, 5e-5, 2.5e-5])
-    err = [abs(cosimulate(fmu_paths, fmu_parameters(sc), 0.1, h, ["coil.x"])[1]["coil.x"].max() - x_ref) / x_ref
+    err = [abs(cosimulate(fmu_paths, fmu_parameters(sc), 0.1, h,
+                          ["coil.x"])[1]["coil.x"].max() - x_ref) / x_ref
            for h in Hs]
     slope = np.polyfit(np.log(Hs), np.log(err), 1)[0]
     assert 0.85 < slope < 1.15, (err, slope)
