@@ -27,7 +27,7 @@ array([0.3 , 0.31])
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -85,6 +85,11 @@ class PlanarArm:
     gravity: float
     passive: tuple
     friction: np.ndarray
+    # derived in __init__: kinetic-energy coefficients, gravity coefficients, the
+    # relative-to-absolute angle map
+    _M: np.ndarray = field(init=False, repr=False, compare=False)
+    _gcoef: np.ndarray = field(init=False, repr=False, compare=False)
+    _T: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __init__(self, lengths, masses, inertias, com=None, gravity: float = 0.0,
                  passive=(), friction=()):

@@ -269,9 +269,9 @@ def stability_conditions(arm, traj, k: float, C, x_d, gamma: float) -> dict:
         ev = np.linalg.eigvalsh(2 * np.eye(2) - k * J @ Ci @ H @ Ci @ J.T)  # (2.9)
         emin.append(ev[0])
         emax.append(ev[-1])
-    lhs, emin, emax = np.array(lhs), np.array(emin), np.array(emax)
-    return {"lhs": lhs, "holds_2_8": float(np.mean(lhs >= 0)), "eig_min": emin,
-            "eig_max": emax, "b": float(emin.min()), "a": float(emax.max())}
+    lhs_a, emin_a, emax_a = np.array(lhs), np.array(emin), np.array(emax)
+    return {"lhs": lhs_a, "holds_2_8": float(np.mean(lhs_a >= 0)), "eig_min": emin_a,
+            "eig_max": emax_a, "b": float(emin_a.min()), "a": float(emax_a.max())}
 
 
 def damping_bound(arm, traj, k: float, C, x_d) -> dict:

@@ -120,7 +120,7 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
     def runaway(t, y):                      # checked on accepted steps only
         return max_speed - np.abs(y[n:2 * n]).max()
 
-    runaway.terminal = True
+    runaway.terminal = True  # type: ignore[attr-defined]  # an event attribute read by solve_ivp
 
     def rhs(t, y):
         evals[0] += 1

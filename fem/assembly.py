@@ -13,6 +13,7 @@ magnetic energy ``W = k int w(B)``, eddy loss ``P = k int sigma (dA/dt)^2``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -73,9 +74,9 @@ class Problem:
     """
 
     tm: TaggedMesh
-    basis: object
+    basis: Any   # skfem Basis (skfem is untyped)
     materials: dict
-    M: object
+    M: Any       # scipy.sparse matrix
     c: np.ndarray
     k: float
     free: np.ndarray

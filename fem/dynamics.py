@@ -167,7 +167,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                    W=band.energy(A, x0 + x))
             snaps[0] = (0.0, A, np.zeros(P.ndof), x)
             uf, uf_prev = u, None            # full solutions of the last two steps (or None)
-            uk_prev, psi_prev = None, None
+            uk_prev, psi_prev = uk, psi      # unused at the first step (w2 = 0)
             for n in range(n_steps):
                 t = (n + 1) * h
                 if scheme == "euler" or n == 0:
@@ -207,7 +207,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                 p_mech = -f_use * (x_new - x) / h
                 udk = alpha * uk_new - hist
                 if snap_step(n + 1):
-                    hist_f = w1 * uf + (w2 * uf_prev if w2 else 0.0)
+                    hist_f = w1 * uf + (w2 * uf_prev if w2 else 0.0)  # type: ignore[operator]  # full before snaps
                     snaps[n + 1] = (t, full(uf_new), full(alpha * uf_new - hist_f), x_new)
                 uk_prev, uk = uk, uk_new
                 psi_prev, psi = psi, psi_new

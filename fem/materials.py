@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -95,7 +96,7 @@ class BHMaterial:
     B: tuple
     H: tuple
     sigma: float = 0.0
-    _spl: object = field(default=None, repr=False, compare=False)
+    _spl: Any = field(default=None, repr=False, compare=False)   # set in __post_init__
 
     linear = False
 

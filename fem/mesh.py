@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -139,7 +140,7 @@ class TaggedMesh:
         The tensor grid lines (m).
     """
 
-    mesh: object
+    mesh: Any   # skfem MeshQuad1 (skfem is untyped)
     region: np.ndarray
     geometry: EcoreGeometry
     spec: MeshSpec

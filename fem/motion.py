@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from math import log as _log
+from typing import Any
 
 import numpy as np
 from scipy.linalg.lapack import dpotrf as _potrf, dpotrs as _potrs
@@ -214,9 +215,9 @@ class BandSolver:
         from the measured cost ratio of a Cholesky factorisation to a solve).
     """
 
-    S_fixed: object
-    S1: object
-    S2: object
+    S_fixed: Any   # scipy.sparse matrices
+    S1: Any
+    S2: Any
     band: np.ndarray
     tol: float = 1e-14
     kmax: int | None = None
@@ -253,10 +254,9 @@ class BandSolver:
             return m == 0 or np.abs(a - a.T).max() <= 1e-12 * m
 
         self.symmetric = bool(sym(self._C0) and sym(S1B) and sym(S2B))
-        if self.kmax is None:
-            self.kmax = max(2, nb // 40)
+        self.kmax = self._kmax = max(2, nb // 40) if self.kmax is None else self.kmax
         self._rows = {}
-        self._cache = (None, None, None)
+        self._cache: tuple = (None, None, None)   # (s, kind, factorisation)
         self._last = None             # (y, band rhs, its solve, s of that factorisation)
         self.factorizations = 0       # dense factorisations of the Schur complement
         self.neumann_terms = 0        # Neumann terms (dense solves) instead of those
@@ -312,14 +312,14 @@ class BandSolver:
         s_ref = self._cache[0]
         if s_ref is not None and s != s_ref:
             eps = max(abs(s / s_ref - 1.0), abs(s_ref / s - 1.0))
-            if eps < 0.5 and _log(self.tol) >= self.kmax * _log(eps):
+            if eps < 0.5 and _log(self.tol) >= self._kmax * _log(eps):
                 d1, d2 = s - s_ref, 1.0 / s - 1.0 / s_ref
                 if z0 is None:
                     z0 = self._csolve(r)
                     self._last = (y, r, z0, s_ref)
                 z = d = z0
                 size = np.abs(d).max()
-                for _ in range(self.kmax + 2):
+                for _ in range(self._kmax + 2):
                     d = -self._csolve(d1 * (self._S1B @ d) + d2 * (self._S2B @ d))
                     z = z + d
                     self.neumann_terms += 1
@@ -418,7 +418,7 @@ class BandQuadratic:
         where[O] = np.arange(O.size)
         self._iO = where[so]
         Q_BB = Qs[B][:, B].tocsr()
-        self._y = None
+        self._y: np.ndarray | None = None
         if so.size == 0:              # support in the band only (e.g. the 1/g^2 term)
             self._H = _MatVec(Q_BB)
             return

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -41,9 +42,9 @@ class Stepper:
         Relative residual of Newton (-).
     """
 
-    Mx: object
+    Mx: Any   # scipy.sparse matrices
     f: Callable
-    Kx: object = None
+    Kx: Any = None
     G: Callable | None = None
     J: Callable | None = None
     scheme: str = "bdf2"
@@ -94,6 +95,7 @@ class Stepper:
                 u_new = self._factor(alpha, t).solve(b)
             else:
                 u_new = u.copy()
+                assert self.G is not None and self.J is not None  # no Kx: a nonlinear G
                 r0 = np.linalg.norm(b) + 1e-300
                 for _ in range(self.newton_maxit):
                     r = alpha * (self.Mx @ u_new) + self.G(u_new) - b

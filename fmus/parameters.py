@@ -34,7 +34,7 @@ def split_seed(seed: int) -> tuple[int, int]:
 
 
 def _code(model: str, key: str, word: str) -> int:
-    codes = load_spec(model).by_name(key).codes
+    codes = load_spec(model).by_name(key).codes or {}
     if word not in codes:
         raise FmuError(f"{model}.{key} = {word!r}: allowed {', '.join(codes)}")
     return codes[word]

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -30,7 +31,7 @@ def _detector_inputs(t):
     return {"V_sens": np.where(t < 0.1 - 1e-12, 2.8, 2.75)}
 
 
-RUNS = {
+RUNS: dict[str, dict[str, Any]] = {
     "coil": dict(stop=0.02, step=1e-4, params={"n_e": 2, "R_e[1]": 2e7, "R_e[2]": 5e7, "G_e[1]": 3e3,
                                                 "G_e[2]": 1e4},
                  inputs=lambda t: {"V_th": np.full_like(t, 12.0), "R_th": np.full_like(t, 500.0),
@@ -81,7 +82,7 @@ def read_reference(name: str) -> tuple[np.ndarray, dict]:
     """The stored reference of ``name``: (time, {output: array})."""
     path = MODELS_DIR / name / "reference.csv"
     data = np.genfromtxt(path, delimiter=",", names=True)
-    return data["time"], {k: data[k] for k in data.dtype.names if k != "time"}
+    return data["time"], {k: data[k] for k in data.dtype.names or () if k != "time"}
 
 
 if __name__ == "__main__":  # pragma: no cover

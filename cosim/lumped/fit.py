@@ -59,12 +59,12 @@ def lowpass(t: np.ndarray, y: np.ndarray, tau: float) -> np.ndarray:
         zi = np.array([y[0] * (1.0 - b)])
         z, _ = lfilter(num, den, y, zi=zi)
         return z
-    a = np.exp(-h / tau)
-    b = 1.0 - tau / h * (1.0 - a)
+    a_n = np.exp(-h / tau)
+    b_n = 1.0 - tau / h * (1.0 - a_n)
     z = np.empty_like(y)
     z[0] = y[0]
     for n in range(len(h)):
-        z[n + 1] = a[n] * z[n] + (1.0 - a[n]) * y[n] + (y[n + 1] - y[n]) * b[n]
+        z[n + 1] = a_n[n] * z[n] + (1.0 - a_n[n]) * y[n] + (y[n + 1] - y[n]) * b_n[n]
     return z
 
 
@@ -131,6 +131,7 @@ def fit_cells(t, i, psi, N: float, cells: int, R_m: float | None = None) -> Fit:
                               xtol=1e-12, ftol=1e-15, gtol=1e-15, max_nfev=400)
             if best is None or r.cost < best.cost:
                 best = r
+        assert best is not None  # three starts ran
         taus = np.exp(best.x)
         coef, _ = _solve(t, i, psi, taus, N, R_m)
     R_m, R_e = coef[0], coef[1:]

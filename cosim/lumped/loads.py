@@ -112,7 +112,7 @@ def ram_impact(pullback: float, ram_mass: float = UL_RAM_MASS, cable_length: flo
     def left(_t, y):
         return y[0]
 
-    left.terminal, left.direction = True, -1
+    left.terminal, left.direction = True, -1  # type: ignore[attr-defined]  # read by solve_ivp
     # the contact lasts a few (crush / speed); integrate far enough to see the release
     t_guess = 20.0 * UL_CRUSH / max(v0, 1e-9) + 1.0
     sol = solve_ivp(rhs, (0.0, t_guess), [1e-15, v0], events=left, rtol=1e-11,
@@ -139,7 +139,7 @@ def _ram_function(sec: dict):
     def left(_t, y):
         return y[0]
 
-    left.terminal, left.direction = True, -1
+    left.terminal, left.direction = True, -1  # type: ignore[attr-defined]  # read by solve_ivp
     sol = solve_ivp(rhs, (0.0, 1.0 + 40.0 * UL_CRUSH / v0), [0.0, v0], events=left,
                     rtol=1e-12, atol=[1e-15, 1e-13], dense_output=True, method="DOP853")
     t_end = float(sol.t_events[0][0]) if sol.t_events[0].size else float(sol.t[-1])
