@@ -49,7 +49,7 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
         "coil_clearance": Key("float", 0.001, unit="m", doc="coil to window walls"),
         "armature_thickness": Key("float", 0.0167, lo=0, lo_open=True, unit="m"),
         "armature_overhang": Key("float", 0.0, lo=0, unit="m", doc="beyond the outer leg"),
-        "x": Key("float", 0.0, lo=0, unit="m", doc="fixed armature opening (this issue)"),
+        "x": Key("float", 0.0, lo=0, unit="m", doc="armature opening (initial, if solver.motion)"),
         "air_margin": Key("float", 0.04, lo=0, lo_open=True, unit="m",
                           doc="air to the A_z = 0 boundary"),
         "depth": Key("float", 0.2, lo=0, lo_open=True, unit="m", doc="out-of-plane length"),

@@ -5,7 +5,7 @@ line, so each element lies in exactly one region. Spacing is graded: fine
 (``h_skin``) at the armature's surfaces, growing by at most ``1 + growth`` per element,
 capped at ``h_core`` inside the parts and ``h_air`` in the air. The gap band
 ``-g <= Y <= 0`` is its own row band of ``n_gap`` elements across the full width, so a
-moving armature (issue 6) only deforms that band.
+moving armature only deforms that band.
 """
 
 from __future__ import annotations

@@ -32,7 +32,7 @@ def cli(tmp_path, capsys):
 def written_figure(tmp_path):
     """Write a FigureData as CSV + PNG and check the CSV contract; returns the CSV rows.
 
-    The contract (issue 2): a ``series`` column naming each legend entry, the x-axis
+    The contract (README, "Reproducible figures"): a ``series`` column naming each legend entry, the x-axis
     column, one column per quantity, one row per point of every curve, finite numbers.
     """
     import csv

@@ -1,5 +1,5 @@
 """`selfsense demo` (UL 1034 at 35 in, laminated vs solid, co-simulation) and the UL 1034
-outcomes the issue asks to record: the 35 in test with i_sb = 50 mA holds and the
+outcomes we record: the 35 in test with i_sb = 50 mA holds and the
 current reaches i_n within tens of milliseconds of activation."""
 
 import json

@@ -14,7 +14,7 @@ from cosim.scenario import load_scenario
 from cosim.thesis_data import DATA
 
 SCENARIOS = sorted(p.stem for p in (DATA / "scenarios").glob("*.toml"))
-TOL = 0.005        # 0.5 % of the signal's range (the acceptance figure)
+TOL = 0.005        # 0.5 % of the signal's range (our acceptance figure)
 
 
 def modes(m):

@@ -59,7 +59,7 @@ def test_grading_bounds():
 
 def test_skin_depth_check():
     delta = skin_depth(1000.0, 7e6, 1e-3)
-    assert 0.3e-3 < delta < 0.4e-3                          # issue: about 0.3 mm for steel
+    assert 0.3e-3 < delta < 0.4e-3                          # about 0.3 mm for steel
     with pytest.raises(MeshError, match="too coarse for the armature skin depth"):
         build_mesh(EcoreGeometry(), MeshSpec(h_skin=5e-4), delta)
     build_mesh(EcoreGeometry(), MeshSpec(h_skin=1e-4), delta)  # fine enough: accepted

@@ -22,7 +22,7 @@ def test_rl_step_response_5_62():
     res = simulate(sc)
     L = MU0 * 500.0**2 * 0.002 / 1e-4
     exact = 12.0 / 600.0 * (1.0 - np.exp(-res.time * 600.0 / L))
-    # rtol 1e-10 in the integrator; 1e-6 of the final current is the bound
+    # rtol 1e-10 in the integrator; 1e-6 of the final current is our bound
     assert np.max(np.abs(res.columns["i"] - exact)) < 1e-6 * (12.0 / 600.0)
     assert np.all(res.columns["x"] == 0.0)
 

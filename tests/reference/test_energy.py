@@ -19,7 +19,7 @@ def test_energy_balance_with_motion_and_activation(activation):
     res = simulate(sc)
     s = res.summary
     assert s["t_detect"] is not None and s["W_mech"] != 0.0    # it moved and it activated
-    # 1e-4 of the supply energy is the bound; the integrator's rtol is 1e-10
+    # 1e-4 of the supply energy is our bound; the integrator's rtol is 1e-10
     assert abs(s["energy_residual"]) < 1e-4 * s["E_supply"]
 
 
