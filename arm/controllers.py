@@ -65,18 +65,66 @@ class Controller:
     update_period: float | None = None
 
     def aux0(self, q, qd):
+        """Initial auxiliary states at the start of a reach (none by default).
+
+        Parameters
+        ----------
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        """
         return np.zeros(self.n_aux)
 
     def aux_rate(self, t, q, qd, a):
+        """Time derivative of the auxiliary states (none by default).
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        a : ndarray
+            The controller's auxiliary states (``n_aux`` of them).
+        """
         return np.zeros(self.n_aux)
 
     def update(self, t, q, qd, a) -> None:
+        """Refresh held quantities (e.g. gains) every ``update_period`` s.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        a : ndarray
+            The controller's auxiliary states (``n_aux`` of them).
+        """
         pass
 
     def reset(self) -> None:
         """Forget held quantities before a new simulation."""
 
     def torque(self, t, q, qd, a) -> np.ndarray:  # pragma: no cover - abstract
+        """Joint torques of the control law, N m.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        a : ndarray
+            The controller's auxiliary states (``n_aux`` of them).
+        """
         raise NotImplementedError
 
 
@@ -123,7 +171,13 @@ class JacobianTranspose(Controller):
         self.C = _damping("C", C, arm.n)
 
     def force(self, x) -> np.ndarray:
-        """Task-space spring force, N."""
+        """Task-space spring force, N.
+
+        Parameters
+        ----------
+        x : ndarray
+            End-effector position, m.
+        """
         return -self.K @ (x - self.x_d)
 
     def torque(self, t, q, qd, a):
@@ -421,7 +475,15 @@ class ICMAR(Controller):
 
     # weights and model at the current state --------------------------------------
     def weights(self, t, q):
-        """``(Q, R)`` of the attention schedule at time t (s) and angles q (rad)."""
+        """``(Q, R)`` of the attention schedule at time t (s) and angles q (rad).
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : ndarray
+            Joint angles (relative), rad.
+        """
         n, m = self.arm.n, len(self.act)
         t = _schedule_time(t, self.alpha)
         dq = (np.asarray(q) - self.q_d)[self.act]
@@ -431,11 +493,30 @@ class ICMAR(Controller):
         return Q, R
 
     def model(self, q, qd):
-        """Augmented linear model ``(A, B)`` at the current state."""
+        """Augmented linear model ``(A, B)`` at the current state.
+
+        Parameters
+        ----------
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        """
         A2, B2 = _frozen_model(self.arm, q, qd, self.Cd, self.Bsel)
         return _augment_continuous(A2, B2)
 
     def state(self, q, qd, a):
+        """The regulator's state ``(q - q_d, qd, a)``.
+
+        Parameters
+        ----------
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        a : ndarray
+            The controller's auxiliary states (``n_aux`` of them).
+        """
         return np.concatenate([q - self.q_d, qd, a])
 
     def update(self, t, q, qd, a):
@@ -662,7 +743,13 @@ class RecruitingJacobianTranspose(Controller):
         self.d_on, self.d_full = float(d_on), float(d_full)
 
     def share(self, q) -> float:
-        """Recruitment ``s`` in [0, 1] at posture q."""
+        """Recruitment ``s`` in [0, 1] at posture q.
+
+        Parameters
+        ----------
+        q : ndarray
+            Joint angles (relative), rad.
+        """
         d = np.hypot(*(self.arm.forward_kinematics(q) - self.x_d)) / self.L0
         return float(smoothstep((self.d_on - d) / (self.d_on - self.d_full)))
 

@@ -149,47 +149,104 @@ class PlanarArm:
         return q
 
     def absolute_angles(self, q) -> np.ndarray:
-        """Absolute link angles ``theta_i = q_1 + ... + q_i``, rad."""
+        """Absolute link angles ``theta_i = q_1 + ... + q_i``, rad.
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+        """
         return np.cumsum(self._q(q))
 
     # --------------------------------------------------------------- kinematics
     def joint_positions(self, q) -> np.ndarray:
-        """Positions of the base, every joint and the end-effector, shape (n+1, 2), m."""
+        """Positions of the base, every joint and the end-effector, shape (n+1, 2), m.
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+        """
         th = self.absolute_angles(q)
         seg = self.lengths[:, None] * np.column_stack([np.cos(th), np.sin(th)])
         return np.vstack([np.zeros(2), np.cumsum(seg, axis=0)])
 
     def forward_kinematics(self, q) -> np.ndarray:
-        """End-effector position ``x = sum_i l_i (cos theta_i, sin theta_i)``, m."""
+        """End-effector position ``x = sum_i l_i (cos theta_i, sin theta_i)``, m.
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+        """
         th = self.absolute_angles(q)
         return np.array([self.lengths @ np.cos(th), self.lengths @ np.sin(th)])
 
     def jacobian(self, q) -> np.ndarray:
-        """End-effector Jacobian ``dx/dq``, shape (2, n), m/rad."""
+        """End-effector Jacobian ``dx/dq``, shape (2, n), m/rad.
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+        """
         th = self.absolute_angles(q)
         Jt = np.vstack([-self.lengths * np.sin(th), self.lengths * np.cos(th)])
         return Jt @ self._T
 
     def jacobian_dot(self, q, qd) -> np.ndarray:
-        """Time derivative of the Jacobian along ``qd``, shape (2, n), m/(rad s)."""
+        """Time derivative of the Jacobian along ``qd``, shape (2, n), m/(rad s).
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+
+        qd : array_like
+            Joint velocities, rad/s.
+        """
         th = self.absolute_angles(q)
         thd = self._T @ self._q(qd)
         Jdt = np.vstack([-self.lengths * np.cos(th) * thd, -self.lengths * np.sin(th) * thd])
         return Jdt @ self._T
 
     def end_velocity(self, q, qd) -> np.ndarray:
-        """End-effector velocity ``J qd``, m/s."""
+        """End-effector velocity ``J qd``, m/s.
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+
+        qd : array_like
+            Joint velocities, rad/s.
+        """
         return self.jacobian(q) @ self._q(qd)
 
     # ----------------------------------------------------------------- dynamics
     def mass_matrix(self, q) -> np.ndarray:
-        """Inertia matrix ``H(q)``, shape (n, n), kg m^2 (symmetric positive definite)."""
+        """Inertia matrix ``H(q)``, shape (n, n), kg m^2 (symmetric positive definite).
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+        """
         th = self.absolute_angles(q)
         Ht = self._M * np.cos(th[:, None] - th[None, :])
         return self._T.T @ Ht @ self._T
 
     def mass_matrix_dot(self, q, qd) -> np.ndarray:
-        """``dH/dt`` along ``qd``, kg m^2/s."""
+        """``dH/dt`` along ``qd``, kg m^2/s.
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+
+        qd : array_like
+            Joint velocities, rad/s.
+        """
         th = self.absolute_angles(q)
         thd = self._T @ self._q(qd)
         d = th[:, None] - th[None, :]
@@ -198,32 +255,71 @@ class PlanarArm:
 
     def coriolis_matrix(self, q, qd) -> np.ndarray:
         """Coriolis/centrifugal matrix ``C(q, qd)`` with ``C qd`` the bias (without
-        gravity) and ``dH/dt - 2 C`` skew-symmetric, N m s/rad."""
+        gravity) and ``dH/dt - 2 C`` skew-symmetric, N m s/rad.
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+
+        qd : array_like
+            Joint velocities, rad/s.
+        """
         th = self.absolute_angles(q)
         thd = self._T @ self._q(qd)
         Ct = self._M * np.sin(th[:, None] - th[None, :]) * thd[None, :]
         return self._T.T @ Ct @ self._T
 
     def skew_matrix(self, q, qd) -> np.ndarray:
-        """The thesis's skew-symmetric ``S(q, qd) = C - 1/2 dH/dt`` of (2.3)."""
+        """The thesis's skew-symmetric ``S(q, qd) = C - 1/2 dH/dt`` of (2.3).
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+
+        qd : array_like
+            Joint velocities, rad/s.
+        """
         return self.coriolis_matrix(q, qd) - 0.5 * self.mass_matrix_dot(q, qd)
 
     def gravity_vector(self, q) -> np.ndarray:
-        """Gravity torques ``g(q) = dV/dq``, N m (zero in a horizontal plane)."""
+        """Gravity torques ``g(q) = dV/dq``, N m (zero in a horizontal plane).
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+        """
         if self.gravity == 0.0:
             return np.zeros(self.n)
         th = self.absolute_angles(q)
         return self._T.T @ (self.gravity * self._gcoef * np.cos(th))
 
     def bias(self, q, qd) -> np.ndarray:
-        """Bias vector ``(1/2 dH/dt + S) qd + g(q)`` of (2.3), N m."""
+        """Bias vector ``(1/2 dH/dt + S) qd + g(q)`` of (2.3), N m.
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+
+        qd : array_like
+            Joint velocities, rad/s.
+        """
         th = self.absolute_angles(q)
         thd = self._T @ self._q(qd)
         b = (self._M * np.sin(th[:, None] - th[None, :])) @ (thd ** 2)
         return self._T.T @ b + self.gravity_vector(q)
 
     def passive_torque(self, qd) -> np.ndarray:
-        """Friction torque of the passive joints ``-mu qd`` (zero on active joints), N m."""
+        """Friction torque of the passive joints ``-mu qd`` (zero on active joints), N m.
+
+        Parameters
+        ----------
+        qd : array_like
+            Joint velocities, rad/s.
+        """
         tau = np.zeros(self.n)
         if self.passive:
             idx = list(self.passive)
@@ -231,7 +327,13 @@ class PlanarArm:
         return tau
 
     def actuated(self, u) -> np.ndarray:
-        """The actuator torque vector: ``u`` with its passive-joint entries set to zero."""
+        """The actuator torque vector: ``u`` with its passive-joint entries set to zero.
+
+        Parameters
+        ----------
+        u : array_like
+            Joint torques, N m (one per joint).
+        """
         u = np.array(u, dtype=float).reshape(-1)
         if u.size != self.n:
             raise ArmParameterError(f"expected {self.n} joint torques, got {u.size}")
@@ -243,23 +345,57 @@ class PlanarArm:
         """Forward dynamics ``qdd = H^-1 (u_act + tau_friction - bias)``, rad/s^2.
 
         Torques asked of passive joints are discarded (they have no actuator).
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+
+        qd : array_like
+            Joint velocities, rad/s.
+
+        u : array_like
+            Joint torques, N m (passive entries are ignored).
         """
         rhs = self.actuated(u) + self.passive_torque(qd) - self.bias(q, qd)
         return np.linalg.solve(self.mass_matrix(q), rhs)
 
     def kinetic_energy(self, q, qd) -> float:
-        """``1/2 qd^T H qd``, J."""
+        """``1/2 qd^T H qd``, J.
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+
+        qd : array_like
+            Joint velocities, rad/s.
+        """
         qd = self._q(qd)
         return 0.5 * float(qd @ self.mass_matrix(q) @ qd)
 
     def potential_energy(self, q) -> float:
-        """Gravitational potential energy, J (zero for a horizontal plane)."""
+        """Gravitational potential energy, J (zero for a horizontal plane).
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+        """
         th = self.absolute_angles(q)
         return float(self.gravity * self._gcoef @ np.sin(th))
 
     # ------------------------------------------------------------ safeguarding
     def check_reachable(self, x_d, where: str = "target") -> np.ndarray:
-        """Raise :class:`ReachError` if ``x_d`` lies outside the annulus the arm can reach."""
+        """Raise :class:`ReachError` if ``x_d`` lies outside the annulus the arm can reach.
+
+        Parameters
+        ----------
+        x_d : array_like
+            Target point, m.
+        where : str
+            What ``x_d`` is, for the message.
+        """
         x = np.asarray(x_d, dtype=float).reshape(-1)
         if x.size != 2 or not np.all(np.isfinite(x)):
             raise ArmParameterError(f"{where} must be two finite coordinates (m), got {x_d!r}")
@@ -272,7 +408,16 @@ class PlanarArm:
         return x
 
     def manipulability(self, q, joints=None) -> float:
-        """Yoshikawa manipulability ``sqrt(det(J J^T))`` of the chosen joints' columns."""
+        """Yoshikawa manipulability ``sqrt(det(J J^T))`` of the chosen joints' columns.
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+
+        joints : sequence of int, optional
+            0-based joints whose Jacobian columns count (default all).
+        """
         J = self.jacobian(q)
         if joints is not None:
             J = J[:, list(joints)]
@@ -280,7 +425,21 @@ class PlanarArm:
 
     def check_regular(self, q, joints=None, tol: float = 1e-6, where: str = "start") -> None:
         """Raise :class:`SingularityError` if the arm (or the listed joints) is singular
-        at ``q`` (manipulability below ``tol`` times its scale ``reach**2``)."""
+        at ``q`` (manipulability below ``tol`` times its scale ``reach**2``).
+
+        Parameters
+        ----------
+        q : array_like
+            Joint angles (relative), rad.
+
+        joints : sequence of int, optional
+            0-based joints whose Jacobian columns count (default all).
+
+        tol : float
+            Threshold relative to ``reach**2`` (-).
+        where : str
+            What ``q`` is, for the message.
+        """
         w = self.manipulability(q, joints)
         if w < tol * self.reach ** 2:
             deg = np.degrees(self._q(q)).round(3).tolist()

@@ -289,6 +289,8 @@ def damping_bound(arm, traj, k: float, C, x_d) -> dict:
     x_d : array_like
         Target, m.
 
+    Notes
+    -----
     Integrating the closed loop gives (2.13):
     ``C (q(t) - q(0)) = r(t) = -H qd + H0 qd0 + int (1/2 dH/dt - S) qd - k int J^T dx``.
     The joints i >= 2 stay on ``q_i >= 0`` (2.12) iff ``c_i >= -r_i(t) / q_i(0)`` for

@@ -97,19 +97,37 @@ class Problem:
         return out
 
     def b2(self, A) -> np.ndarray:
-        """|B|^2 (T^2) at quadrature points, shape (nelements, nqp)."""
+        """|B|^2 (T^2) at quadrature points, shape (nelements, nqp).
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal vector potential ``A_z``, Wb/m.
+        """
         g = self.basis.interpolate(A).grad
         return g[0] ** 2 + g[1] ** 2
 
     def stiffness(self, A=None):
-        """``int nu grad u . grad v`` with nu at the field ``A`` (any A if linear)."""
+        """``int nu grad u . grad v`` with nu at the field ``A`` (any A if linear).
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal vector potential ``A_z``, Wb/m.
+        """
         from skfem import asm
 
         b2 = self.b2(A) if (self.nonlinear and A is not None) else self._zero_qp()
         return asm(laplace_nu, self.basis, nu=self._per_region("nu", b2))
 
     def tangent(self, A):
-        """Jacobian of ``K(A) A``: ``K(A) + 2 int nu' (grad A . grad u)(grad A . grad v)``."""
+        """Jacobian of ``K(A) A``: ``K(A) + 2 int nu' (grad A . grad u)(grad A . grad v)``.
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal vector potential ``A_z``, Wb/m.
+        """
         from skfem import asm
 
         K = self.stiffness(A)
@@ -125,26 +143,51 @@ class Problem:
 
     # ---- post-processing -------------------------------------------------------------
     def psi(self, A) -> float:
-        """Flux linkage of the coil (Wb)."""
+        """Flux linkage of the coil (Wb).
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal vector potential ``A_z``, Wb/m.
+        """
         return float(self.k * self.c @ A)
 
     def energy(self, A) -> float:
-        """Magnetic energy of the full model, ``k int w(B)`` (J)."""
+        """Magnetic energy of the full model, ``k int w(B)`` (J).
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal vector potential ``A_z``, Wb/m.
+        """
         from skfem import Functional, asm
 
         w = self._per_region("energy_density", self.b2(A))
         return float(self.k * asm(Functional(lambda w: w["wd"]), self.basis, wd=w))
 
     def eddy_power(self, dA_dt) -> float:
-        """Eddy-current loss ``k int sigma (dA/dt)^2`` (W)."""
+        """Eddy-current loss ``k int sigma (dA/dt)^2`` (W).
+
+        Parameters
+        ----------
+        dA_dt : ndarray
+            Nodal ``dA_z/dt``, V/m.
+        """
         return float(self.k * dA_dt @ (self.M @ dA_dt))
 
     def element_B(self, A) -> np.ndarray:
-        """B = (dA/dy, -dA/dx) averaged per element, shape (2, nelements) (T)."""
+        """B = (dA/dy, -dA/dx) averaged per element, shape (2, nelements) (T).
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal vector potential ``A_z``, Wb/m.
+        """
         g = self.basis.interpolate(A).grad.mean(axis=2)
         return np.array([g[1], -g[0]])
 
     def element_sigma(self) -> np.ndarray:
+        """Conductivity of every element, S/m."""
         s = np.zeros(self.tm.mesh.t.shape[1])
         for name, mat in self.materials.items():
             s[self.tm.elements(name)] = mat.sigma

@@ -6,7 +6,17 @@ __all__ = ["FemError", "GeometryError", "MeshError", "MaterialError"]
 
 
 class FemError(ValueError):
-    """Base class: a bad input to the FEM library; the message says what to change."""
+    """Base class: a bad input to the FEM library; the message says what to change.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and what to change (one line).
+    key : str, optional
+        The input that is wrong, e.g. ``"mesh.h_air"``.
+    value : object, optional
+        Its offending value.
+    """
 
     def __init__(self, message: str, key: str | None = None, value: object = None):
         self.key, self.value = key, value

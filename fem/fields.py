@@ -18,7 +18,17 @@ __all__ = ["element_B", "cell_fields", "write_xdmf_series", "plot_flux_lines"]
 
 def element_B(P: Problem, A, x: float | None = None) -> np.ndarray:
     """Per-element B (T, shape (2, n)) on the mesh moved to the opening ``x`` (m): in the
-    stretched gap band ``dA/dY`` (= B_X) scales by ``g_ref / g``."""
+    stretched gap band ``dA/dY`` (= B_X) scales by ``g_ref / g``.
+
+    Parameters
+    ----------
+    P : Problem
+        The assembled problem (its reference mesh).
+    A : ndarray
+        Nodal vector potential ``A_z``, Wb/m.
+    x : float, optional
+        Armature opening, m (default: the reference mesh's).
+    """
     B = P.element_B(A)
     if x is not None:
         g = P.tm.geometry
@@ -51,6 +61,16 @@ def write_xdmf_series(path, P: Problem, snapshots: dict) -> Path:
     With a moving armature (4-tuples with the opening ``x``) the point data
     ``displacement`` (m) moves the reference mesh to the snapshot's gap (ParaView:
     Warp By Vector).
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.xdmf`` file (its ``.h5`` is written beside it).
+    P : Problem
+        The assembled problem (its reference mesh).
+    snapshots : dict
+        ``{step: (t, A, dA/dt[, x])}``: time (s), potential (Wb/m), its rate (V/m) and the
+        opening (m).
     """
     import meshio
 

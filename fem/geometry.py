@@ -45,7 +45,15 @@ __all__ = ["EcoreGeometry", "Box"]
 
 @dataclass(frozen=True)
 class Box:
-    """Axis-aligned rectangle ``[x0, x1] x [y0, y1]`` (m) of one region."""
+    """Axis-aligned rectangle ``[x0, x1] x [y0, y1]`` (m) of one region.
+
+    Parameters
+    ----------
+    x0, x1 : float
+        Horizontal extent, m (``x0 < x1``).
+    y0, y1 : float
+        Vertical extent, m (``y0 < y1``).
+    """
 
     x0: float
     x1: float
@@ -58,7 +66,13 @@ class Box:
         return (self.x1 - self.x0) * (self.y1 - self.y0)
 
     def overlaps(self, other: Box) -> bool:
-        """True if the interiors intersect (touching edges do not count)."""
+        """True if the interiors intersect (touching edges do not count).
+
+        Parameters
+        ----------
+        other : Box
+            The other rectangle.
+        """
         tol = 1e-12
         return (min(self.x1, other.x1) - max(self.x0, other.x0) > tol
                 and min(self.y1, other.y1) - max(self.y0, other.y0) > tol)
@@ -147,6 +161,7 @@ class EcoreGeometry:
         return replace(self, **changes)
 
     def as_dict(self) -> dict:
+        """The dimensions as ``{name: value}`` (m; boxes as ``[x0, x1, y0, y1]``)."""
         return asdict(self)
 
     # ---- derived dimensions ----------------------------------------------------------

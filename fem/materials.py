@@ -65,15 +65,43 @@ class LinearMaterial:
     linear = True
 
     def nu(self, b2):
+        """Reluctivity ``1/(mu0 mu_r)`` (m/H) at ``|B|^2 = b2``.
+
+        Parameters
+        ----------
+        b2 : array_like
+            ``|B|^2``, T^2.
+        """
         return np.full_like(np.asarray(b2, float), 1.0 / (MU0 * self.mu_r))
 
     def dnu_db2(self, b2):
+        """d nu / d(b2): zero for a linear material (m/(H T^2)).
+
+        Parameters
+        ----------
+        b2 : array_like
+            ``|B|^2``, T^2.
+        """
         return np.zeros_like(np.asarray(b2, float))
 
     def energy_density(self, b2):
+        """``B^2 / (2 mu0 mu_r)`` (J/m^3).
+
+        Parameters
+        ----------
+        b2 : array_like
+            ``|B|^2``, T^2.
+        """
         return 0.5 * np.asarray(b2, float) / (MU0 * self.mu_r)
 
     def with_sigma(self, sigma: float) -> LinearMaterial:
+        """The same material with another conductivity.
+
+        Parameters
+        ----------
+        sigma : float
+            Conductivity, S/m.
+        """
         return LinearMaterial(self.name, self.mu_r, sigma)
 
 
@@ -128,14 +156,26 @@ class BHMaterial:
         return h, dh
 
     def nu(self, b2):
-        """Reluctivity H/B (m/H) at ``|B|^2 = b2``."""
+        """Reluctivity H/B (m/H) at ``|B|^2 = b2``.
+
+        Parameters
+        ----------
+        b2 : array_like
+            ``|B|^2``, T^2.
+        """
         b = np.sqrt(np.maximum(np.asarray(b2, float), 0.0))
         h, dh = self._H(b)
         small = b < 1e-6
         return np.where(small, dh, h / np.where(small, 1.0, b))
 
     def dnu_db2(self, b2):
-        """d nu / d(b2) = (dH/dB - nu) / (2 b2) (m/(H T^2))."""
+        """d nu / d(b2) = (dH/dB - nu) / (2 b2) (m/(H T^2)).
+
+        Parameters
+        ----------
+        b2 : array_like
+            ``|B|^2``, T^2.
+        """
         b2 = np.maximum(np.asarray(b2, float), 0.0)
         b = np.sqrt(b2)
         h, dh = self._H(b)
@@ -144,7 +184,13 @@ class BHMaterial:
         return np.where(small, 0.0, (dh - h / bs) / (2 * bs ** 2))
 
     def energy_density(self, b2):
-        """int_0^B H dB' (J/m^3)."""
+        """int_0^B H dB' (J/m^3).
+
+        Parameters
+        ----------
+        b2 : array_like
+            ``|B|^2``, T^2.
+        """
         _, _, ispl, bmax, hmax = self._spl
         b = np.sqrt(np.maximum(np.asarray(b2, float), 0.0))
         inside = b <= bmax
@@ -153,6 +199,13 @@ class BHMaterial:
         return np.where(inside, w, ispl(bmax) + extra)
 
     def with_sigma(self, sigma: float) -> BHMaterial:
+        """The same curve with another conductivity.
+
+        Parameters
+        ----------
+        sigma : float
+            Conductivity, S/m.
+        """
         return BHMaterial(self.name, self.B, self.H, sigma)
 
 

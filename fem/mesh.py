@@ -31,6 +31,15 @@ MU0 = 4e-7 * math.pi
 def skin_depth(mu_r: float, sigma: float, t: float = 1e-3) -> float:
     """Diffusion length ``sqrt(t / (mu0 mu_r sigma))`` (m) of a step after time ``t`` (s).
 
+    Parameters
+    ----------
+    mu_r : float
+        Relative permeability (-).
+    sigma : float
+        Conductivity, S/m.
+    t : float
+        Time after the step, s.
+
     Examples
     --------
     >>> round(skin_depth(1000.0, 7.0e6, 1e-3) * 1e3, 2)   # low-carbon steel, 1 ms
@@ -84,7 +93,13 @@ class MeshSpec:
                             f"{self.h_core!r}", "h_skin", self.h_skin)
 
     def refined(self, level: int) -> MeshSpec:
-        """Every size halved ``level`` times."""
+        """Every size halved ``level`` times.
+
+        Parameters
+        ----------
+        level : int
+            Number of halvings (0: this spec).
+        """
         f = 0.5 ** level
         return replace(self, h_core=self.h_core * f, h_air=self.h_air * f,
                        h_skin=self.h_skin * f, n_gap=self.n_gap * 2 ** level)
@@ -96,6 +111,17 @@ def graded_points(a: float, b: float, h_a: float, h_b: float, h_max: float,
 
     The local size is ``min(h_max, h_a + growth*(s - a), h_b + growth*(b - s))``;
     the number of elements is the integral of 1/size, rounded up.
+
+    Parameters
+    ----------
+    a, b : float
+        End points of the interval, m (``a < b``).
+    h_a, h_b : float
+        Element size at ``a`` and at ``b``, m.
+    h_max : float
+        Largest element size, m.
+    growth : float
+        Growth of the size per unit length away from the ends (-).
 
     Examples
     --------
@@ -149,7 +175,13 @@ class TaggedMesh:
     ys: np.ndarray
 
     def elements(self, name: str) -> np.ndarray:
-        """Indices of the elements of region ``name``."""
+        """Indices of the elements of region ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Region name, a key of :data:`REGIONS`.
+        """
         return np.nonzero(self.region == REGIONS[name])[0]
 
     @property

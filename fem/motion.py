@@ -56,7 +56,15 @@ def single_thread_blas():
 
 
 def moved_points(P: Problem, g: float) -> np.ndarray:
-    """Node coordinates (2, n) for the gap ``g`` (m) from the reference mesh of ``P``."""
+    """Node coordinates (2, n) for the gap ``g`` (m) from the reference mesh of ``P``.
+
+    Parameters
+    ----------
+    P : Problem
+        The assembled problem (its reference mesh).
+    g : float
+        Gap, m.
+    """
     g_ref = P.tm.geometry.gap
     p = P.tm.mesh.p.copy()
     Y = p[1]
@@ -78,7 +86,13 @@ class GapBand:
 
     def unknowns(self, P: Problem) -> np.ndarray:
         """Positions of the band's free nodes among the free unknowns ``P.free`` (the
-        Dirichlet nodes of the band are dropped)."""
+        Dirichlet nodes of the band are dropped).
+
+        Parameters
+        ----------
+        P : Problem
+            The assembled problem the band belongs to.
+        """
         pos = -np.ones(P.ndof, dtype=int)
         pos[P.free] = np.arange(P.free.size)
         u = pos[self.band_nodes]
@@ -120,19 +134,48 @@ class GapBand:
         self.Q_fixed = (eggshell_matrix(P) - self.Qyy).tocsr()
 
     def K(self, g: float):
-        """Stiffness (per unit depth, half model) at the gap ``g`` (m)."""
+        """Stiffness (per unit depth, half model) at the gap ``g`` (m).
+
+        Parameters
+        ----------
+        g : float
+            Gap, m.
+        """
         s = g / self.g_ref
         return self.K_fixed + s * self.Kxx + self.Kyy / s
 
     def Q(self, g: float):
-        """Eggshell force matrix at the gap ``g``: ``f_m = A @ Q(g) @ A`` (N)."""
+        """Eggshell force matrix at the gap ``g``: ``f_m = A @ Q(g) @ A`` (N).
+
+        Parameters
+        ----------
+        g : float
+            Gap, m.
+        """
         return self.Q_fixed + self.Qyy * (self.g_ref / g) ** 2
 
     def force(self, A, g: float) -> float:
+        """Eggshell force on the armature at the gap ``g``, N.
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal vector potential, Wb/m.
+        g : float
+            Gap, m.
+        """
         return float(A @ (self.Q_fixed @ A) + (self.g_ref / g) ** 2 * (A @ (self.Qyy @ A)))
 
     def energy(self, A, g: float) -> float:
-        """Magnetic energy of the full model (J)."""
+        """Magnetic energy of the full model (J).
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal vector potential, Wb/m.
+        g : float
+            Gap, m.
+        """
         s = g / self.g_ref
         return 0.5 * self.P.k * float(A @ (self.K_fixed @ A) + s * (A @ (self.Kxx @ A))
                                       + (A @ (self.Kyy @ A)) / s)
@@ -263,7 +306,13 @@ class BandSolver:
 
     def prepare(self, b: np.ndarray) -> np.ndarray:
         """The gap-independent part ``S_OO^-1 b_O`` of a solve (one sparse LU solve):
-        pass it to :meth:`solve` for every gap tried with the same right-hand side."""
+        pass it to :meth:`solve` for every gap tried with the same right-hand side.
+
+        Parameters
+        ----------
+        b : ndarray
+            Right-hand side.
+        """
         return self._lu.solve(b[self._O])
 
     def _factor(self, s: float):
@@ -303,7 +352,19 @@ class BandSolver:
 
         For the same ``y`` object (another gap with the same right-hand side, e.g. the
         corrector pass) the band right-hand side and its solve with the stored
-        factorisation are reused."""
+        factorisation are reused.
+
+        Parameters
+        ----------
+        s : float
+            Gap ratio ``g / g_ref`` (-).
+
+        b : ndarray
+            Right-hand side.
+
+        y : ndarray
+            ``S_OO^-1 b_O`` from :meth:`prepare`.
+        """
         last = self._last
         if last is not None and last[0] is y:
             r, z0 = last[1], last[2] if last[3] == self._cache[0] else None
@@ -340,7 +401,19 @@ class BandSolver:
 
     def recover(self, y: np.ndarray, uB: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
         """The solution (or its entries ``idx``, reusing the rows of ``S_OO^-1 S_OB`` stored
-        per ``idx`` object) from ``y`` and the band unknowns ``uB``."""
+        per ``idx`` object) from ``y`` and the band unknowns ``uB``.
+
+        Parameters
+        ----------
+        y : ndarray
+            ``S_OO^-1 b_O`` from :meth:`prepare`.
+
+        uB : ndarray
+            Band unknowns from :meth:`band_solution`.
+
+        idx : ndarray, optional
+            Indices of the wanted unknowns (default all).
+        """
         if idx is None:
             u = np.empty(y.size + uB.size)
             u[self._B] = uB
@@ -354,7 +427,13 @@ class BandSolver:
 
     def rows(self, idx: np.ndarray) -> tuple:
         """The rows ``idx`` of ``S_OO^-1 S_OB`` (compressed) that :meth:`recover` uses,
-        computed once per ``idx`` object (call it at set-up to keep it out of the steps)."""
+        computed once per ``idx`` object (call it at set-up to keep it out of the steps).
+
+        Parameters
+        ----------
+        idx : ndarray
+            Indices of the wanted unknowns.
+        """
         rows = self._rows.get(id(idx))
         if rows is None or rows[0] is not idx:
             where = -np.ones(self._O.size + self._B.size, dtype=int)
@@ -369,7 +448,19 @@ class BandSolver:
 
     def functional(self, w: np.ndarray, y: np.ndarray, uB: np.ndarray) -> float:
         """``w . u`` from ``y`` and ``uB`` without recovering ``u`` (``X^T w`` stored per
-        ``w`` object)."""
+        ``w`` object).
+
+        Parameters
+        ----------
+        w : ndarray
+            Weights of the functional (a vector of length n).
+
+        y : ndarray
+            ``S_OO^-1 b_O`` from :meth:`prepare`.
+
+        uB : ndarray
+            Band unknowns from :meth:`band_solution`.
+        """
         key = ("w", id(w))
         got = self._rows.get(key)
         if got is None or got[0] is not w:
@@ -378,18 +469,51 @@ class BandSolver:
         return float(got[1] @ y + got[2] @ uB)
 
     def solve(self, s: float, b: np.ndarray, y: np.ndarray | None = None) -> np.ndarray:
-        """``u`` at the gap ratio ``s``; ``y`` from :meth:`prepare` (computed if absent)."""
+        """``u`` at the gap ratio ``s``; ``y`` from :meth:`prepare` (computed if absent).
+
+        Parameters
+        ----------
+        s : float
+            Gap ratio ``g / g_ref`` (-).
+
+        b : ndarray
+            Right-hand side.
+
+        y : ndarray, optional
+            ``S_OO^-1 b_O`` from :meth:`prepare` (computed when omitted).
+        """
         y = self.prepare(b) if y is None else y
         return self.recover(y, self.band_solution(s, b, y))
 
     def solve_at(self, s: float, b: np.ndarray, y: np.ndarray, idx: np.ndarray) -> np.ndarray:
         """Only the entries ``idx`` of the solution (cheap: the dense back-substitution
-        runs over those rows only), e.g. the unknowns the force needs."""
+        runs over those rows only), e.g. the unknowns the force needs.
+
+        Parameters
+        ----------
+        s : float
+            Gap ratio ``g / g_ref`` (-).
+
+        b : ndarray
+            Right-hand side.
+
+        y : ndarray
+            ``S_OO^-1 b_O`` from :meth:`prepare`.
+
+        idx : ndarray
+            Indices of the wanted unknowns.
+        """
         return self.recover(y, self.band_solution(s, b, y), idx)
 
     def quadratic(self, Q) -> BandQuadratic:
         """The quadratic form ``u . Q u`` (sparse ``Q``, n x n) of the solution as a
-        function of ``y`` and ``uB`` (see :class:`BandQuadratic`), stored per ``Q`` object."""
+        function of ``y`` and ``uB`` (see :class:`BandQuadratic`), stored per ``Q`` object.
+
+        Parameters
+        ----------
+        Q : sparse matrix
+            The form's matrix, n x n.
+        """
         key = ("q", id(Q))
         got = self._rows.get(key)
         if got is None or got[0] is not Q:
@@ -403,6 +527,13 @@ class BandQuadratic:
     ``G = Q_OB - Q_OO X`` and ``H = Q_BB - X^T G - Q_OB^T X`` (symmetric part of ``Q``,
     restricted to its support). ``c0, g`` cost one pass over the support per ``y``; every
     further ``uB`` (another gap with the same right-hand side) costs ``|B|^2``.
+
+    Parameters
+    ----------
+    solver : BandSolver
+        The solver whose band unknowns parametrise ``u``.
+    Q : sparse matrix
+        The form's matrix, n x n.
     """
 
     def __init__(self, solver: BandSolver, Q):

@@ -123,6 +123,8 @@ def shell_function(P: Problem, width: float | None = None) -> np.ndarray:
     width : float, optional
         Thickness of the shell beside and below the armature (m).
 
+    Notes
+    -----
     Above the armature it falls linearly across the gap band (to 0 at the pole face);
     beside and below it falls linearly over ``width`` (default: the armature thickness
     or half the air margin, whichever is smaller). Its support outside the armature is

@@ -40,6 +40,8 @@ class Stepper:
     scheme : {"euler", "bdf2"}
     newton_tol : float
         Relative residual of Newton (-).
+    newton_maxit : int
+        Most Newton iterations per step before ``ArithmeticError``.
     """
 
     Mx: Any   # scipy.sparse matrices
@@ -82,6 +84,19 @@ class Stepper:
 
         ``callback(n, t, u, udot)`` is called after every step (``udot`` is the scheme's
         discrete derivative). Returns the final ``u``.
+
+        Parameters
+        ----------
+        u0 : ndarray
+            The state at ``t0``.
+        h : float
+            Step size, s.
+        n_steps : int
+            Number of steps.
+        t0 : float
+            Start time, s.
+        callback : callable, optional
+            ``callback(n, t, u, udot)`` after every step.
         """
         from scipy.sparse.linalg import splu
 

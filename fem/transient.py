@@ -34,6 +34,21 @@ class TransientResult:
 
     ``columns`` has ``i, V_sens, psi, phi, f_m, P_eddy, W_mag, P_ohm`` (A, V, Wb, Wb, N,
     W, J, W); ``snapshots`` maps step index -> (t, A, dA/dt) for the field output.
+
+    Attributes
+    ----------
+    time : ndarray
+        Record times, s.
+    columns : dict
+        ``{name: ndarray}`` of the recorded quantities (units above).
+    snapshots : dict
+        ``{step: (t, A, dA/dt)}`` of the kept fields.
+    factorizations : int
+        Sparse factorisations of the run.
+    newton_iterations : int
+        Newton iterations of the run (B-H materials).
+    interrupted : bool
+        True when the run stopped early (Ctrl-C) and the records end there.
     """
 
     time: np.ndarray
@@ -44,7 +59,13 @@ class TransientResult:
     interrupted: bool = False
 
     def truncated(self, n_done: int) -> TransientResult:
-        """The first ``n_done + 1`` records (after an interruption), flagged."""
+        """The first ``n_done + 1`` records (after an interruption), flagged.
+
+        Parameters
+        ----------
+        n_done : int
+            The last completed step.
+        """
         k = n_done + 1
         snaps = {j: v for j, v in self.snapshots.items() if j <= n_done}
         return TransientResult(self.time[:k].copy(), {a: b[:k].copy() for a, b in self.columns.items()},
@@ -119,6 +140,8 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
     initial : {"zero", "standby"}
         Start from A = 0, i = 0, or from the static state at ``i0`` (default
         ``V_th(0) / (R_c + R_th)``).
+    i0 : float, optional
+        Stand-by current of ``initial = "standby"``, A.
     snapshot_every : int
         Keep the field every so many steps (0: only the first and last).
     force : bool

@@ -177,7 +177,19 @@ def _cc(cc):
 
 
 def up_to_date(name: str, out="build/fmus", cc: str | None = None, extra_flags=None) -> bool:
-    """True if ``<out>/<name>.fmu`` exists and was built from the current sources."""
+    """True if ``<out>/<name>.fmu`` exists and was built from the current sources.
+
+    Parameters
+    ----------
+    name : str
+        Model name, e.g. ``"coil"``.
+    out : str or Path
+        Folder of the FMUs.
+    cc : str, optional
+        C compiler (default :func:`compiler`).
+    extra_flags : sequence of str, optional
+        Compiler flags beyond :data:`CFLAGS` (part of the cache key).
+    """
     out = Path(out)
     fmu, stamp = out / f"{name}.fmu", out / f"{name}.fmu.sha256"
     if not (fmu.is_file() and stamp.is_file()):
@@ -187,7 +199,19 @@ def up_to_date(name: str, out="build/fmus", cc: str | None = None, extra_flags=N
 
 
 def build_all(out="build/fmus", force: bool = False, names=None, cc: str | None = None) -> dict:
-    """Build every model FMU (cached); returns ``{name: path}``."""
+    """Build every model FMU (cached); returns ``{name: path}``.
+
+    Parameters
+    ----------
+    out : str or Path
+        Folder of the FMUs.
+    force : bool
+        Rebuild even if an FMU is up to date.
+    names : sequence of str, optional
+        The models to build (default every model of :data:`MODELS`).
+    cc : str, optional
+        C compiler (default :func:`compiler`).
+    """
     return {n: build_fmu(n, out, force=force, cc=cc) for n in (names or MODELS)}
 
 
@@ -196,6 +220,17 @@ def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None) -
 
     With ``sanitize`` the executable is built with ``-fsanitize=address,undefined``
     (exits non-zero at the first memory error or undefined behaviour). Cached by hash.
+
+    Parameters
+    ----------
+    name : str
+        Model name, e.g. ``"coil"``.
+    out : str or Path
+        Folder of the executable.
+    sanitize : bool
+        Build with the address and undefined-behaviour sanitizers.
+    cc : str, optional
+        C compiler (default :func:`compiler`).
     """
     cc = cc or compiler()
     if not cc:

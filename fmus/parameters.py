@@ -23,6 +23,11 @@ MU0 = 4e-7 * math.pi  # H/m, as in the coil FMU
 def split_seed(seed: int) -> tuple[int, int]:
     """The 64-bit seed as the detector FMU's two signed 32-bit Integers (seed, seed_high).
 
+    Parameters
+    ----------
+    seed : int
+        Non-negative 64-bit seed.
+
     Examples
     --------
     >>> split_seed(9223372036854775813)

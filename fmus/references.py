@@ -48,7 +48,15 @@ RUNS: dict[str, dict[str, Any]] = {
 
 
 def reference_run(name: str, fmu) -> tuple[np.ndarray, dict]:
-    """Run the reference case of ``name`` on the FMU file ``fmu``; (time, {output: array})."""
+    """Run the reference case of ``name`` on the FMU file ``fmu``; (time, {output: array}).
+
+    Parameters
+    ----------
+    name : str
+        Model name, a key of :data:`RUNS`.
+    fmu : str or Path
+        The FMU file.
+    """
     from fmpy import simulate_fmu
 
     run = RUNS[name]
@@ -69,7 +77,15 @@ def reference_run(name: str, fmu) -> tuple[np.ndarray, dict]:
 
 
 def write_reference(name: str, fmu) -> Path:
-    """Rewrite ``fmus/models/<name>/reference.csv`` from a run of ``fmu``."""
+    """Rewrite ``fmus/models/<name>/reference.csv`` from a run of ``fmu``.
+
+    Parameters
+    ----------
+    name : str
+        Model name, a key of :data:`RUNS`.
+    fmu : str or Path
+        The FMU file.
+    """
     t, cols = reference_run(name, fmu)
     path = MODELS_DIR / name / "reference.csv"
     data = np.column_stack([t] + [cols[k] for k in RUNS[name]["outputs"]])
@@ -79,7 +95,13 @@ def write_reference(name: str, fmu) -> Path:
 
 
 def read_reference(name: str) -> tuple[np.ndarray, dict]:
-    """The stored reference of ``name``: (time, {output: array})."""
+    """The stored reference of ``name``: (time, {output: array}).
+
+    Parameters
+    ----------
+    name : str
+        Model name, a key of :data:`RUNS`.
+    """
     path = MODELS_DIR / name / "reference.csv"
     data = np.genfromtxt(path, delimiter=",", names=True)
     return data["time"], {k: data[k] for k in data.dtype.names or () if k != "time"}

@@ -34,7 +34,38 @@ _KEYS = {"name", "type", "causality", "start", "unit", "min", "max", "min_open",
 
 @dataclass
 class Variable:
-    """One scalar variable of the FMU (arrays are expanded into scalars)."""
+    """One scalar variable of the FMU (arrays are expanded into scalars).
+
+    Parameters
+    ----------
+    name : str
+        FMI name (``R_e[2]`` for an element of an array).
+    type : {"Real", "Integer", "Boolean", "String"}
+        FMI type.
+    causality : str
+        FMI causality (``parameter``, ``input``, ``output``, ``local``).
+    description : str
+        Text of the ``description`` attribute.
+    start : object
+        Start value (``None``: none).
+    unit : str, optional
+        Unit name, one of :data:`fmus.generate.UNITS`.
+    min, max : float, optional
+        Bounds of the value, in ``unit``.
+    min_open, max_open : bool
+        Whether a bound itself is excluded (checked by the runtime; the XML carries the
+        closed hull).
+    codes : dict, optional
+        ``{word: code}`` of an Integer enum.
+    depends : list of str
+        Names of the variables an output depends on (``Dependencies``).
+    variability : str
+        FMI variability (empty: the FMI default for the causality).
+    vr : int
+        Value reference, numbered per type from 0.
+    index : int
+        1-based position in ``ModelVariables``.
+    """
 
     name: str
     type: str
@@ -60,7 +91,29 @@ class Variable:
 
 @dataclass
 class ModelSpec:
-    """A parsed model spec."""
+    """A parsed model spec.
+
+    Parameters
+    ----------
+    name : str
+        Model name (the FMU's ``modelIdentifier``).
+    description : str
+        One-line description.
+    path : Path
+        The ``model.toml`` it was read from.
+    variables : list of Variable
+        Every scalar variable, in ``ModelVariables`` order.
+    step_size : float
+        Default communication step, s (``DefaultExperiment``).
+    stop_time : float
+        Default stop time, s (``DefaultExperiment``).
+    max_output_derivative_order : int
+        ``maxOutputDerivativeOrder`` of the co-simulation capabilities.
+    can_interpolate_inputs : bool
+        ``canInterpolateInputs`` of the co-simulation capabilities.
+    resources : list of str
+        Files copied into the FMU's ``resources/``.
+    """
 
     name: str
     description: str
@@ -79,11 +132,23 @@ class ModelSpec:
         return f"{{{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}}}"
 
     def of_type(self, typ: str) -> list:
-        """Variables of one FMI type, in value-reference order."""
+        """Variables of one FMI type, in value-reference order.
+
+        Parameters
+        ----------
+        typ : {"Real", "Integer", "Boolean", "String"}
+            FMI type.
+        """
         return [v for v in self.variables if v.type == typ]
 
     def by_name(self, name: str) -> Variable:
-        """The variable called ``name`` (KeyError if there is none)."""
+        """The variable called ``name`` (KeyError if there is none).
+
+        Parameters
+        ----------
+        name : str
+            FMI name of the variable.
+        """
         for v in self.variables:
             if v.name == name:
                 return v
@@ -169,6 +234,11 @@ def _variable(path, raw, k):
 
 def load_spec(name_or_path) -> ModelSpec:
     """Read and check a spec: a model name (``"coil"``) or the path of a model.toml.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A model name (a folder of ``fmus/models``) or the path of a ``model.toml``.
 
     Examples
     --------

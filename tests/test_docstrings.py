@@ -79,7 +79,7 @@ def _named_args(obj) -> list[str]:
     except (TypeError, ValueError):
         return []
     return [p.name for p in sig.parameters.values()
-            if p.name not in SKIP_ARGS
+            if p.name not in SKIP_ARGS and not p.name.startswith("_")  # private state
             and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
 
 

@@ -49,31 +49,91 @@ class CoilParams:
         return int(self.eddy.R_e.size)
 
     def reluctance(self, x: float) -> float:
-        """Gap + core reluctance ``R_m(x) = (l + x0 + x)/(mu0 A_eq)``, A/Wb."""
+        """Gap + core reluctance ``R_m(x) = (l + x0 + x)/(mu0 A_eq)``, A/Wb.
+
+        Parameters
+        ----------
+        x : float
+            Gap (armature opening), m.
+        """
         return (self.l + self.x0 + x) / (MU0 * self.A_eq)
 
     def inductance(self, x: float) -> float:
-        """Static inductance ``N^2 / R_m(x)`` (5.11), H."""
+        """Static inductance ``N^2 / R_m(x)`` (5.11), H.
+
+        Parameters
+        ----------
+        x : float
+            Gap (armature opening), m.
+        """
         return self.N**2 / self.reluctance(x)
 
     def current(self, phi: float, phik: np.ndarray, x: float) -> float:
-        """Coil current from the MMF balance, A."""
+        """Coil current from the MMF balance, A.
+
+        Parameters
+        ----------
+        phi : float
+            Main flux, Wb.
+
+        phik : ndarray
+            Eddy-cell fluxes, Wb.
+
+        x : float
+            Gap (armature opening), m.
+        """
         return (self.reluctance(x) * phi + float(np.sum(self.eddy.R_e * (phi - phik)))) / self.N
 
     def flux_for_current(self, i: float, x: float) -> float:
-        """DC flux (eddy cells relaxed) that carries current ``i``, Wb."""
+        """DC flux (eddy cells relaxed) that carries current ``i``, Wb.
+
+        Parameters
+        ----------
+        i : float
+            Coil current, A.
+
+        x : float
+            Gap (armature opening), m.
+        """
         return self.N * i / self.reluctance(x)
 
     def force(self, phi: float) -> float:
-        """Magnetic attraction ``phi^2/(2 mu0 A_eq)`` (5.17 with our sign), N."""
+        """Magnetic attraction ``phi^2/(2 mu0 A_eq)`` (5.17 with our sign), N.
+
+        Parameters
+        ----------
+        phi : float
+            Main flux, Wb.
+        """
         return phi * phi / (2.0 * MU0 * self.A_eq)
 
     def magnetic_energy(self, phi: float, phik: np.ndarray, x: float) -> float:
-        """Stored magnetic energy, J."""
+        """Stored magnetic energy, J.
+
+        Parameters
+        ----------
+        phi : float
+            Main flux, Wb.
+
+        phik : ndarray
+            Eddy-cell fluxes, Wb.
+
+        x : float
+            Gap (armature opening), m.
+        """
         return 0.5 * self.reluctance(x) * phi**2 + 0.5 * float(np.sum(self.eddy.R_e * (phi - phik) ** 2))
 
     def x_eddy(self, phi: float, phik: np.ndarray) -> float:
-        """Eddy-displacement (5.43): ``mu0 A_eq sum(theta_k) / phi``, m (0 where phi = 0)."""
+        """Eddy-displacement (5.43): ``mu0 A_eq sum(theta_k) / phi``, m (0 where phi = 0).
+
+        Parameters
+        ----------
+        phi : float
+            Main flux, Wb.
+
+        phik : ndarray
+            Eddy-cell fluxes, Wb.
+        """
         if phi == 0.0:
             return 0.0
         return MU0 * self.A_eq * float(np.sum(self.eddy.R_e * (phi - phik))) / phi

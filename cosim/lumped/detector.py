@@ -25,6 +25,15 @@ def glr_statistic(window: np.ndarray, theta0: float, sigma: float) -> float:
     ``g = max_j (k - j + 1)/2 * (mean(y_j..y_k) - theta0)^2 / sigma^2``, the maximum over
     every start ``j`` inside the window, ``k`` the newest sample.
 
+    Parameters
+    ----------
+    window : ndarray
+        The samples ``y_j .. y_k``, V.
+    theta0 : float
+        Stand-by mean, V.
+    sigma : float
+        Noise standard deviation, V (> 0).
+
     Examples
     --------
     >>> glr_statistic(np.array([1.0, 1.0]), 0.0, 1.0)   # j = 1: 2/2 * 1^2
@@ -41,6 +50,40 @@ class Detector:
     """Streaming detector; parameters are the scenario's ``[detector]`` keys (SI units).
 
     Call :meth:`sample` with the sample index ``k`` and the noise-free ``V_sens`` (V).
+
+    Attributes
+    ----------
+    alarm : bool
+        The latched alarm.
+    g : float
+        The latest decision statistic (-).
+    t_alarm : float
+        Time of the alarm, s (-1 before it).
+
+    Parameters
+    ----------
+    method : {"glr", "threshold"}
+        Decision rule: the GLR statistic (5.53) or a fixed threshold on the dip.
+    M : int
+        Window length, samples.
+    h : float
+        GLR alarm threshold on ``g`` (-).
+    noise_sigma : float
+        Standard deviation of the measurement noise added to ``V_sens``, V.
+    theta0 : float or "learn"
+        Stand-by mean of ``y``, V (``"learn"``: the mean of the first ``n_learn`` samples).
+    sigma : float or "learn"
+        Noise standard deviation the GLR assumes, V (``"learn"``: learned like ``theta0``).
+    n_learn : int
+        Samples used to learn ``theta0`` and ``sigma``.
+    threshold : float
+        Dip below ``theta0`` that raises the alarm (``method = "threshold"``), V.
+    adc_lsb : float
+        ADC quantisation step, V (0: none).
+    seed : int
+        Seed of the counter-based noise (:mod:`cosim.lumped.noise`).
+    T_s : float
+        Sample period, s.
     """
 
     method: str = "glr"
@@ -70,14 +113,30 @@ class Detector:
         return self._th is None or (self.method == "glr" and self._sg is None)
 
     def observe(self, k: int, v_sens: float) -> float:
-        """The observation ``y_k``: noise added, then ADC quantisation (V)."""
+        """The observation ``y_k``: noise added, then ADC quantisation (V).
+
+        Parameters
+        ----------
+        k : int
+            Sample index (the sample is taken at ``k T_s``).
+        v_sens : float
+            Noise-free sensed voltage, V.
+        """
         y = v_sens + self.noise_sigma * normal(self.seed, k)
         if self.adc_lsb > 0:
             y = self.adc_lsb * np.round(y / self.adc_lsb)
         return float(y)
 
     def sample(self, k: int, v_sens: float) -> bool:
-        """Process sample ``k`` (taken at ``k T_s``); returns the (latched) alarm."""
+        """Process sample ``k`` (taken at ``k T_s``); returns the (latched) alarm.
+
+        Parameters
+        ----------
+        k : int
+            Sample index (the sample is taken at ``k T_s``).
+        v_sens : float
+            Noise-free sensed voltage, V.
+        """
         if self.method == "none":
             return False
         y = self.observe(k, v_sens)
@@ -111,6 +170,11 @@ def change_time(y) -> int:
     Returns the 0-based index ``k`` of the first sample after the change, minimising the
     total squared residual about the means before and after (``1 <= k <= S - 1``). The
     thesis writes argmax; the likelihood is largest where the residual is smallest.
+
+    Parameters
+    ----------
+    y : array_like
+        The samples, at least two.
 
     Examples
     --------

@@ -15,7 +15,15 @@ __all__ = ["EddyCells", "NO_EDDY"]
 
 @dataclass(frozen=True)
 class EddyCells:
-    """Foster eddy cells: reluctances ``R_e`` (A/Wb) and conductances ``G_e`` (S)."""
+    """Foster eddy cells: reluctances ``R_e`` (A/Wb) and conductances ``G_e`` (S).
+
+    Parameters
+    ----------
+    R_e : ndarray
+        Reluctance of each cell, A/Wb (> 0).
+    G_e : ndarray
+        Conductance of each cell, S (> 0).
+    """
 
     R_e: np.ndarray
     G_e: np.ndarray

@@ -44,6 +44,15 @@ ARMATURE = {"thickness": 0.0127, "width": 0.061, "length": 0.185}  # m
 def slab_cells(n_cells: int = 6, steel=STEEL, armature=ARMATURE) -> dict:
     """Foster cells ``R_e`` (A/Wb), ``G_e`` (S) and the inputs they come from.
 
+    Parameters
+    ----------
+    n_cells : int
+        Number of Foster terms.
+    steel : dict
+        ``resistivity`` (ohm m) and ``mu_r`` (-) of the armature's steel.
+    armature : dict
+        ``thickness``, ``width`` and ``length`` of the armature, m.
+
     Examples
     --------
     >>> c = slab_cells(2)
@@ -62,7 +71,19 @@ def slab_cells(n_cells: int = 6, steel=STEEL, armature=ARMATURE) -> dict:
 
 def slab_reluctance_ratio(s: complex, n_cells: int, steel=STEEL,
                           armature=ARMATURE) -> tuple[complex, complex]:
-    """``R(s)/R_a`` exactly (``u coth u``) and from ``n_cells`` Foster terms."""
+    """``R(s)/R_a`` exactly (``u coth u``) and from ``n_cells`` Foster terms.
+
+    Parameters
+    ----------
+    s : complex
+        Laplace variable, 1/s.
+    n_cells : int
+        Number of Foster terms.
+    steel : dict
+        ``resistivity`` (ohm m) and ``mu_r`` (-) of the armature's steel.
+    armature : dict
+        ``thickness``, ``width`` and ``length`` of the armature, m.
+    """
     c = slab_cells(n_cells, steel, armature)
     u = cmath.sqrt(s * c["tau_d"])
     exact = u / cmath.tanh(u)

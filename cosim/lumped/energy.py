@@ -62,7 +62,13 @@ def energy_report(sc: dict, time, E_supply, t_activate, t_safe, P_supply=None) -
 
 
 def format_energy(r: dict) -> str:
-    """The report as a few lines of text."""
+    """The report as a few lines of text.
+
+    Parameters
+    ----------
+    r : dict
+        The report of :func:`energy_report`.
+    """
     lines = [
         f"  stand-by current    {r['i_standby'] * 1e3:8.2f} mA   nominal {r['i_nominal'] * 1e3:.1f} mA",
         f"  supply power        stand-by via Z_x {r['P_standby_Zx']:.3f} W, "

@@ -26,7 +26,23 @@ __all__ = ["Fit", "lowpass", "fit_cells"]
 @dataclass(frozen=True)
 class Fit:
     """Fitted lumped coil: ``R_m`` (A/Wb), cells ``R_e`` (A/Wb), ``G_e`` (S), and the
-    residual ``rms`` and ``max_err`` of the current (A) with the range of the data."""
+    residual ``rms`` and ``max_err`` of the current (A) with the range of the data.
+
+    Parameters
+    ----------
+    R_m : float
+        Static reluctance of the magnetic circuit, A/Wb.
+    R_e : ndarray
+        Reluctance of each eddy cell, A/Wb.
+    G_e : ndarray
+        Conductance of each eddy cell, S.
+    rms : float
+        Root-mean-square residual of the current, A.
+    max_err : float
+        Largest residual of the current, A.
+    i_range : float
+        Range of the fitted current data, A.
+    """
 
     R_m: float
     R_e: np.ndarray
@@ -46,6 +62,15 @@ def lowpass(t: np.ndarray, y: np.ndarray, tau: float) -> np.ndarray:
 
     ``z[n+1] = a z[n] + (1 - a) y[n] + b (y[n+1] - y[n])`` with ``a = exp(-h/tau)`` and
     ``b = 1 - tau (1 - a)/h``; a recursive filter for uniform samples, a loop otherwise.
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times, s (increasing).
+    y : ndarray
+        Samples of the input.
+    tau : float
+        Time constant, s (> 0).
     """
     from scipy.signal import lfilter
 

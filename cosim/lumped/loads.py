@@ -39,6 +39,13 @@ def ram_speed(pullback: float, cable_length: float = UL_CABLE) -> float:
     """Speed of the ram at the bottom of its swing, m/s: ``sqrt(2 g h)`` with the drop
     ``h = L - sqrt(L^2 - d^2)`` of a pendulum of length L pulled back horizontally by d.
 
+    Parameters
+    ----------
+    pullback : float
+        Horizontal pull-back of the ram, m.
+    cable_length : float
+        Length of the pendulum's cables, m.
+
     Examples
     --------
     >>> round(ram_speed(0.889), 3)
@@ -52,7 +59,17 @@ def ram_speed(pullback: float, cable_length: float = UL_CABLE) -> float:
 
 def ram_energy(pullback: float, ram_mass: float = UL_RAM_MASS,
                cable_length: float = UL_CABLE) -> float:
-    """Kinetic energy of the ram at impact, J."""
+    """Kinetic energy of the ram at impact, J.
+
+    Parameters
+    ----------
+    pullback : float
+        Horizontal pull-back of the ram, m.
+    ram_mass : float
+        Mass of the ram, kg.
+    cable_length : float
+        Length of the pendulum's cables, m.
+    """
     return 0.5 * ram_mass * ram_speed(pullback, cable_length) ** 2
 
 
@@ -64,6 +81,15 @@ def ul_buffer_defaults(ram_mass: float = UL_RAM_MASS, cable_length: float = UL_C
     With ``F_b = k delta^n`` the ram's energy E is stored at the largest crush
     ``delta_m``: ``E = k delta_m^(n+1)/(n+1)``, so ``k = (n+1) E / delta_m^(n+1)`` and the
     buffer peak is ``k delta_m^n``.
+
+    Parameters
+    ----------
+    ram_mass : float
+        Mass of the ram, kg.
+    cable_length : float
+        Length of the pendulum's cables, m.
+    n : float
+        Exponent of the buffer law ``F_b = k delta^n`` (-).
     """
     e = ram_energy(UL_PULLBACK, ram_mass, cable_length)
     k = (n + 1.0) * e / UL_CRUSH ** (n + 1.0)
@@ -100,7 +126,25 @@ def ram_impact(pullback: float, ram_mass: float = UL_RAM_MASS, cable_length: flo
                k: float = UL_BUFFER_K, n: float = UL_BUFFER_N, c: float = 0.0,
                samples: int = 2001) -> RamImpact:
     """Integrate ``M d2(delta)/dt2 = -F_b(delta, d(delta)/dt)`` from first contact until the
-    ram leaves the buffer (tight tolerances; the result is a smooth bell)."""
+    ram leaves the buffer (tight tolerances; the result is a smooth bell).
+
+    Parameters
+    ----------
+    pullback : float
+        Horizontal pull-back of the ram, m.
+    ram_mass : float
+        Mass of the ram, kg.
+    cable_length : float
+        Length of the pendulum's cables, m.
+    k : float
+        Buffer stiffness, N/m^n.
+    n : float
+        Exponent of the buffer law ``F_b = k delta^n (1 + c d(delta)/dt)`` (-).
+    c : float
+        Damping of the buffer, s/m.
+    samples : int
+        Points of the stored force curve.
+    """
     v0 = ram_speed(pullback, cable_length)
 
     def force(d, w):

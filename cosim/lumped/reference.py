@@ -35,7 +35,19 @@ _EPS_T = 1e-13   # s; offset that puts a load breakpoint on the right side of a 
 @dataclass
 class RunResult:
     """Result of one run: ``time`` (s), ``columns`` (name -> array, SI units),
-    ``summary`` (scalar figures), ``events`` (time, text) in order."""
+    ``summary`` (scalar figures), ``events`` (time, text) in order.
+
+    Attributes
+    ----------
+    time : ndarray
+        Output times, s.
+    columns : dict of str to ndarray
+        Every output variable on ``time``, SI units.
+    summary : dict
+        Scalar figures of the run (``summary.json``).
+    events : list of (float, str)
+        Events in order: time (s) and text.
+    """
 
     time: np.ndarray
     columns: dict[str, np.ndarray]
@@ -52,6 +64,18 @@ def junction_current(coil: CoilParams, phi: float, phik: np.ndarray, x: float,
 
     Parameters
     ----------
+    coil : CoilParams
+        The lumped coil.
+    phi : float
+        Main flux before the join, Wb.
+    phik : ndarray
+        Eddy-cell fluxes, Wb.
+    x : float
+        Gap, m.
+    L_s : float
+        Inductance of the supplementary inductor, H.
+    i_2 : float
+        Current of the supplementary inductor before the join, A.
     rule : {"flux", "energy"}
         ``"flux"``: ``N phi + L_s i_2 = N phi' + L_s i_a`` (physical);
         ``"energy"``: ``W(phi) + L_s i_2^2/2 = W(phi') + L_s i_a^2/2`` (thesis 5.65-5.68).
@@ -76,7 +100,15 @@ def junction_current(coil: CoilParams, phi: float, phik: np.ndarray, x: float,
 
 
 class Reference:
-    """The monolithic lumped lock for one checked scenario (see :func:`simulate`)."""
+    """The monolithic lumped lock for one checked scenario (see :func:`simulate`).
+
+    Parameters
+    ----------
+    sc : dict
+        A checked scenario (``cosim.scenario.load_scenario``), SI units.
+    coil : CoilParams
+        The lumped coil of the scenario.
+    """
 
     def __init__(self, sc: dict, coil: CoilParams):
         self.sc = sc
@@ -101,7 +133,13 @@ class Reference:
 
     # -- circuit ---------------------------------------------------------------------
     def drive(self, vC: float) -> tuple[float, float, float, float]:
-        """(V_th, R_th, L_th, V_source) of the present mode."""
+        """(V_th, R_th, L_th, V_source) of the present mode.
+
+        Parameters
+        ----------
+        vC : float
+            Capacitor voltage, V.
+        """
         c = self.circ
         if self.mode == STANDBY:
             return c["V_sup"], c["Z_x"], 0.0, c["V_sup"]
@@ -119,12 +157,27 @@ class Reference:
     # -- dynamics --------------------------------------------------------------------
     def force_ex(self, t: float) -> float:
         """``F_ex`` on the branch of the present segment: a segment ends at a load
-        breakpoint, so its end uses the left limit and its start the right limit."""
+        breakpoint, so its end uses the left limit and its start the right limit.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        """
         lo, hi = self._seg
         return self.F_ex(min(max(t, lo + _EPS_T), hi - _EPS_T))
 
     def settle_contact(self, t: float, y: np.ndarray) -> np.ndarray:
-        """Make the contact flag consistent with the forces just after ``t``."""
+        """Make the contact flag consistent with the forces just after ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+
+        y : ndarray
+            State (see :meth:`derivatives`).
+        """
         f_ex, f_m = self.F_ex(t + _EPS_T), self.coil.force(y[0])
         if self.contact and f_ex > f_m:
             self.contact = False
@@ -135,6 +188,15 @@ class Reference:
         return y
 
     def derivatives(self, t: float, y: np.ndarray) -> np.ndarray:
+        """Right-hand side of the state equations in the present mode and contact.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        y : ndarray
+            State: ``phi``, ``phi_k``, ``x``, ``v``, ``v_C`` and the energy integrals (SI).
+        """
         coil, ne = self.coil, self.ne
         phi, phik = y[0], y[1:1 + ne]
         x, v, vC = y[self.ix], y[self.iv], y[self.ic]
@@ -168,7 +230,16 @@ class Reference:
         return out
 
     def algebraic(self, t: float, y: np.ndarray) -> dict:
-        """Output variables of one state (names as in results.csv)."""
+        """Output variables of one state (names as in results.csv).
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+
+        y : ndarray
+            State (see :meth:`derivatives`).
+        """
         coil, ne = self.coil, self.ne
         phi, phik, x = y[0], y[1:1 + ne], y[self.ix]
         i = coil.current(phi, phik, x)
@@ -208,7 +279,13 @@ class Reference:
 
     def restore_margin(self, y: np.ndarray) -> float:
         """Positive once activation may end: ``i - i_safe`` (``restore = "current"``) or
-        ``(psi - L(0) i_safe)/L(0)`` (``restore = "flux"``), A."""
+        ``(psi - L(0) i_safe)/L(0)`` (``restore = "flux"``), A.
+
+        Parameters
+        ----------
+        y : ndarray
+            State (see :meth:`derivatives`).
+        """
         i_safe = self.circ["i_safe"]
         if self.circ["restore"] == "flux":
             L0 = self.coil.inductance(0.0)
@@ -216,6 +293,7 @@ class Reference:
         return self.coil.current(y[0], y[1:1 + self.ne], y[self.ix]) - i_safe
 
     def initial_state(self) -> np.ndarray:
+        """State at t = 0 (stand-by steady state or zero, per ``run.initial``)."""
         y = np.zeros(self.nstate)
         if self.sc["run"]["initial"] == "standby":
             i_sb = self.circ["V_sup"] / (self.coil.R_c + self.circ["Z_x"])
