@@ -1,13 +1,15 @@
 """Every public function, class and method has a numpydoc docstring naming its arguments.
 
 In the style of python-control's docstring test: for each name in a module's ``__all__``
-(the libraries ``fem``, ``arm``, ``fmus``, ``cosim.lumped`` and the application
-``cosim``), the object must have a docstring, and every named argument of its signature
-(a class's constructor included, ``self``/``cls`` excluded) must appear in the
-``Parameters`` (or ``Other Parameters``) section, parsed by numpydoc's ``docscrape``.
-Public methods of public classes are held to the same rule. A documented parameter that
-the signature does not have is an error too (a stale docstring). Exemptions are listed
-below, each with its reason.
+(the libraries ``fem``, ``arm``, ``fmus`` and ``cosim.lumped``), the object must have a
+docstring, and every named argument of its signature (a class's constructor included;
+``self``, ``cls``, ``*args``, ``**kwargs`` and private ``_names`` excluded) must appear in
+the ``Parameters`` (or ``Other Parameters``; for a dataclass also ``Attributes``) section,
+parsed by numpydoc's ``docscrape``. Public methods of public classes are held to the same
+rule (a method that overrides a documented one inherits its docstring). A documented
+parameter that the signature does not have is an error too (a stale docstring, or prose
+that fell into the Parameters section). Exemptions are listed below, each with its
+reason.
 """
 
 from __future__ import annotations
@@ -17,12 +19,10 @@ import inspect
 import pkgutil
 import warnings
 
-import pytest
+from numpydoc import docscrape  # the test extra installs it
 
-docscrape = pytest.importorskip("numpydoc.docscrape")
-
-#: The libraries (``cosim`` stands for ``cosim.lumped`` here: the application's own
-#: modules are not yet held to the rule, see CHANGELOG.md).
+#: The libraries (the application's own modules, ``cosim`` outside ``cosim.lumped``, are
+#: not yet held to the rule).
 PACKAGES = ("fem", "arm", "fmus", "cosim.lumped")
 
 #: ``module.qualname`` -> why its arguments need no Parameters section.
