@@ -19,6 +19,7 @@ import inspect
 import pkgutil
 import warnings
 
+import pytest
 from numpydoc import docscrape  # the test extra installs it
 
 #: The libraries (the application's own modules, ``cosim`` outside ``cosim.lumped``, are
@@ -28,8 +29,8 @@ PACKAGES = ("fem", "arm", "fmus", "cosim.lumped")
 #: ``module.qualname`` -> why its arguments need no Parameters section.
 EXEMPT: dict[str, str] = {}
 
-#: Argument names never documented: the instance, the class, ``*args``/``**kwargs``
-#: pass-throughs are checked only when the docstring mentions them.
+#: Argument names never required in a docstring (besides ``*args``, ``**kwargs`` and
+#: private ``_names``): the instance and the class.
 SKIP_ARGS = {"self", "cls"}
 
 
@@ -110,10 +111,13 @@ def problems(key: str, obj) -> list[str]:
     documented = _documented(obj)
     out = [f"{key}: argument {a!r} not in its Parameters section" for a in args
            if a not in documented]
-    if args or documented:
-        out += [f"{key}: documents {d!r}, which is not an argument" for d in sorted(documented)
-                if d not in args and not d.startswith("*") and inspect.signature(obj).parameters
-                and d not in inspect.signature(obj).parameters]
+    try:
+        params = inspect.signature(obj).parameters
+    except (TypeError, ValueError):
+        return out
+    if params:  # prose that fell into a Parameters section shows up here as a "name"
+        out += [f"{key}: documents {d!r}, which is not an argument"
+                for d in sorted(documented - set(params))]
     return out
 
 
@@ -128,8 +132,10 @@ def test_the_walk_finds_the_public_api():
     assert len(OBJECTS) > 150
 
 
-def test_every_public_object_documents_its_arguments():
-    found = [p for key, obj in OBJECTS.items() for p in problems(key, obj)]
+@pytest.mark.parametrize("pkg", PACKAGES)
+def test_every_public_object_documents_its_arguments(pkg):
+    found = [p for key, obj in OBJECTS.items() if key.startswith(pkg + ".")
+             for p in problems(key, obj)]
     assert not found, f"{len(found)} docstring problems:\n" + "\n".join(found)
 
 
@@ -149,6 +155,20 @@ def test_the_check_catches_an_undocumented_argument():
     assert problems("t.documented", documented) == [
         "t.documented: argument 'y' not in its Parameters section"]
     assert problems("t.undocumented", undocumented) == ["t.undocumented: no docstring"]
+
+    def prose_in_parameters(x):
+        """Sum.
+
+        Parameters
+        ----------
+        x : float
+            First, m.
+
+        This sentence belongs in Notes.
+        """
+
+    assert problems("t.p", prose_in_parameters) == [
+        "t.p: documents 'This sentence belongs in Notes.', which is not an argument"]
 
 
 def test_exemptions_are_still_needed():
