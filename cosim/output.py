@@ -16,7 +16,7 @@ SUMMARY_UNITS = {
     "held": "-", "i_sb": "A", "V_sb": "V", "P_standby": "W", "i_max": "A",
     "f_m_standby": "N", "E_supply": "J", "E_ohm": "J", "E_eddy": "J", "W_mech": "J",
     "E_spark": "J", "W_mag_change": "J", "E_capacitor_change": "J", "energy_residual": "J",
-    "seed": "-", "t_end": "s", "t_ramp_to_i_n": "s",
+    "seed": "-", "t_end": "s", "t_ramp_to_i_n": "s", "wall_time_s": "s",
 }
 
 
@@ -52,11 +52,15 @@ def plot_run(time, columns: dict, title: str, prefix: str = ""):
 
 def write_run(outdir: str | Path, time, columns: dict, summary: dict, title: str,
               plot: bool = True, prefix: str = "") -> Path:
-    """Write ``results.csv``, ``summary.json`` and ``signals.png`` into ``outdir``."""
+    """Write ``results.csv``, ``summary.json`` and ``signals.png`` into ``outdir``, as a
+    set (:func:`cosim.outdir.run_folder`: the folder holds this run whole or the one
+    before)."""
+    from .outdir import run_folder
+
     outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    write_results(outdir / "results.csv", time, columns)
-    write_summary(outdir / "summary.json", summary)
-    if plot:
-        save_figure(plot_run(time, columns, title, prefix), outdir / "signals.png")
+    with run_folder(outdir) as d:
+        write_results(d / "results.csv", time, columns)
+        write_summary(d / "summary.json", summary)
+        if plot:
+            save_figure(plot_run(time, columns, title, prefix), d / "signals.png")
     return outdir
