@@ -161,7 +161,7 @@ class EcoreGeometry:
         return replace(self, **changes)
 
     def as_dict(self) -> dict:
-        """The dimensions as ``{name: value}`` (m; boxes as ``[x0, x1, y0, y1]``)."""
+        """The dimensions as ``{name: value}`` (m; each box as a dict of ``x0, x1, y0, y1``)."""
         return asdict(self)
 
     # ---- derived dimensions ----------------------------------------------------------

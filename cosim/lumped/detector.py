@@ -62,8 +62,9 @@ class Detector:
 
     Parameters
     ----------
-    method : {"glr", "threshold"}
-        Decision rule: the GLR statistic (5.53) or a fixed threshold on the dip.
+    method : {"glr", "threshold", "none"}
+        Decision rule: the GLR statistic (5.53), a fixed threshold on the dip, or no
+        detection.
     M : int
         Window length, samples.
     h : float
