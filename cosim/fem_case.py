@@ -19,9 +19,10 @@ naming the file and key.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from .errors import InputError
 from .scenario import SCENARIO_SPEC, check_table
@@ -50,7 +51,7 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
         "coil_clearance": Key("float", 0.001, unit="m", doc="coil to window walls"),
         "armature_thickness": Key("float", 0.0167, lo=0, lo_open=True, unit="m"),
         "armature_overhang": Key("float", 0.0, lo=0, unit="m", doc="beyond the outer leg"),
-        "x": Key("float", 0.0, lo=0, unit="m", doc="fixed armature opening (this issue)"),
+        "x": Key("float", 0.0, lo=0, unit="m", doc="armature opening (initial, if solver.motion)"),
         "air_margin": Key("float", 0.04, lo=0, lo_open=True, unit="m",
                           doc="air to the A_z = 0 boundary"),
         "depth": Key("float", 0.2, lo=0, lo_open=True, unit="m", doc="out-of-plane length"),
@@ -258,6 +259,7 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     import time as _time
 
     import numpy as np
+
     from fem.extraction import eddy_quantities
     from fem.statics import solve_static
     from fem.transient import run_transient

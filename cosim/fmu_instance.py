@@ -68,8 +68,14 @@ class Instance:
         try:
             self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
                                  modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-            from fmpy.fmi2 import (calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                                   fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+            from fmpy.fmi2 import (
+                calloc,
+                fmi2CallbackAllocateMemoryTYPE,
+                fmi2CallbackFreeMemoryTYPE,
+                fmi2CallbackFunctions,
+                fmi2CallbackLoggerTYPE,
+                free,
+            )
 
             def log(env, inst, status, category, message):
                 self.messages.append(message.decode(errors="replace"))
@@ -165,7 +171,8 @@ class Instance:
         fn = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Enumeration": "fmi2SetInteger",
               "Boolean": "fmi2SetBoolean"}
         conv = {"Real": float, "Integer": int, "Enumeration": int, "Boolean": lambda v: int(bool(v))}
-        parts = [(idx, vr, val, len(idx), conv[t], self._raw(fn[t])) for t, idx, vr, val in self._typed(names)]
+        parts = [(idx, vr, val, len(idx), conv[t], self._raw(fn[t]))
+                 for t, idx, vr, val in self._typed(names)]
 
         def put(values):
             for idx, vr, val, n, c, call in parts:

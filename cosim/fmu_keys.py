@@ -24,7 +24,7 @@ unit ``"1"`` -> no unit; ``description`` -> doc.
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from typing import Any
 
 from fmus.spec import Variable, load_spec
@@ -37,7 +37,7 @@ __all__ = ["FMU_MODELS", "fmu_key", "fmu_keys", "fmu_variables", "max_eddy_cells
 FMU_MODELS = ("coil", "circuit", "detector", "load")
 
 
-@lru_cache(maxsize=None)
+@cache
 def fmu_variables() -> dict[str, tuple[str, Variable]]:
     """Scenario key ``"section.key"`` -> (model, FMU variable) for every mapped parameter."""
     out: dict[str, tuple[str, Variable]] = {}

@@ -37,9 +37,9 @@ communication points: the error in their times is O(H) (docs/cosim.md).
 from __future__ import annotations
 
 import contextlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 from fmpy.fmi1 import FMICallException
 
@@ -282,7 +282,8 @@ class _Master:
         try:
             yield
         except FMICallException as exc:
-            said = [(k, x.messages[logged[k]:][-3:]) for k, x in self.inst.items() if len(x.messages) > logged[k]]
+            said = [(k, x.messages[logged[k]:][-3:]) for k, x in self.inst.items()
+                    if len(x.messages) > logged[k]]
             who = "; ".join(f"the {k} FMU: " + "; ".join(m) for k, m in said) or str(exc)
             raise ModelError(f"{self.where}: the co-simulation stopped at t = {now():.6g} s: {who}") from None
 

@@ -8,8 +8,7 @@ calibration file of the eddy cells) and runs it.
 from __future__ import annotations
 
 from .lock_params import coil_from_scenario, lock_params
-from .lumped.reference import RunResult, junction_current
-from .lumped.reference import simulate as simulate_lumped
+from .lumped.reference import RunResult, junction_current, simulate as simulate_lumped
 
 __all__ = ["RunResult", "coil_from_scenario", "junction_current", "simulate"]
 

@@ -10,12 +10,13 @@ application's own keys and words (``"learn"``) are written here.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from .errors import InputError
 from .fmu_keys import fmu_keys, max_eddy_cells
-from .schema import REQUIRED, Key, load
+from .schema import Key, load
 
 __all__ = ["SCENARIO_SPEC", "load_scenario", "check_scenario", "check_table", "check_cells",
            "DEFAULTS_DOC"]
@@ -78,18 +79,19 @@ DEFAULTS_DOC = "Defaults are Table 6.1's standard EM unit with Section 6.3's act
 
 def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[str, Any]]:
     """Cross-key checks a per-key schema cannot express; raises :class:`InputError`."""
-    run, coil, circ, det, load_ = sc["run"], sc["coil"], sc["circuit"], sc["detector"], sc["load"]
+    run, coil, det, load_ = sc["run"], sc["coil"], sc["detector"], sc["load"]
     rows = run["stop_time"] / run["output_interval"] + 1
     if rows > run["max_rows"]:
         raise InputError(where, "run.stop_time", run["stop_time"],
-                         f"a run of at most run.max_rows = {run['max_rows']} rows (this one makes {rows:.3g} "
-                         f"of output_interval = {run['output_interval']:g} s): a larger output_interval, "
-                         f"or raise run.max_rows")
+                         f"a run of at most run.max_rows = {run['max_rows']} rows (this one makes "
+                         f"{rows:.3g} of output_interval = {run['output_interval']:g} s): a larger "
+                         f"output_interval, or raise run.max_rows")
     steps = run["stop_time"] / sc["cosim"]["step"]
     if steps > run["max_steps"]:
         raise InputError(where, "run.stop_time", run["stop_time"],
-                         f"a run of at most run.max_steps = {run['max_steps']} steps (this one takes {steps:.3g} "
-                         f"of cosim.step = {sc['cosim']['step']:g} s): a larger cosim.step, or raise run.max_steps")
+                         f"a run of at most run.max_steps = {run['max_steps']} steps (this one takes "
+                         f"{steps:.3g} of cosim.step = {sc['cosim']['step']:g} s): a larger cosim.step, "
+                         f"or raise run.max_steps")
     if coil["eddy"] == "calibration" and not coil["calibration"]:
         raise InputError(where, "coil.calibration", "", "a calibration file when coil.eddy = 'calibration'",
                          missing=True)
@@ -149,7 +151,8 @@ def check_table(path: str, where: str) -> None:
         except ValueError:
             t = F = None
         if t is None or F is None:
-            raise InputError(where, "load.file", path, f"two numbers 'time,F_ex' on row {row} (found {line!r})")
+            raise InputError(where, "load.file", path,
+                             f"two numbers 'time,F_ex' on row {row} (found {line!r})")
         if not (math.isfinite(t) and math.isfinite(F)):
             raise InputError(where, "load.file", path, f"finite numbers on row {row} (found {line!r})")
         if not t > t_prev:

@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 from .errors import InputError, UserError
 
@@ -215,7 +216,8 @@ def unknown_key_hint(spec: Mapping[str, Mapping[str, Key]], sec: str, key: str) 
     close = difflib.get_close_matches(key, names, n=3, cutoff=0.5)
     close = close or [n for n in names if n.lower() == key.lower()]
     hint = f" (did you mean {' or '.join(f'{sec}.{c}' for c in close)}?)" if close else ""
-    listing = f"; [{sec}] has {', '.join(sorted(names))}" if len(names) <= 25 else f"; see the [{sec}] keys in docs"
+    listing = (f"; [{sec}] has {', '.join(sorted(names))}" if len(names) <= 25
+               else f"; see the [{sec}] keys in docs")
     return "a known key" + hint + listing
 
 

@@ -21,8 +21,8 @@ an arm) is a new :class:`System` value, not new master code.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Callable, Mapping
 
 __all__ = ["Connection", "Retake", "System", "Outputs"]
 

@@ -8,7 +8,7 @@ and documents itself.
 from __future__ import annotations
 
 import json
-from typing import Mapping
+from collections.abc import Mapping
 
 from .schema import REQUIRED, Key
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from math import log as _log
+from typing import Any
 
 import numpy as np
 from scipy.linalg.lapack import dpotrf as _potrf, dpotrs as _potrs
@@ -55,7 +56,15 @@ def single_thread_blas():
 
 
 def moved_points(P: Problem, g: float) -> np.ndarray:
-    """Node coordinates (2, n) for the gap ``g`` (m) from the reference mesh of ``P``."""
+    """Node coordinates (2, n) for the gap ``g`` (m) from the reference mesh of ``P``.
+
+    Parameters
+    ----------
+    P : Problem
+        The assembled problem (its reference mesh).
+    g : float
+        Gap, m.
+    """
     g_ref = P.tm.geometry.gap
     p = P.tm.mesh.p.copy()
     Y = p[1]
@@ -77,7 +86,13 @@ class GapBand:
 
     def unknowns(self, P: Problem) -> np.ndarray:
         """Positions of the band's free nodes among the free unknowns ``P.free`` (the
-        Dirichlet nodes of the band are dropped)."""
+        Dirichlet nodes of the band are dropped).
+
+        Parameters
+        ----------
+        P : Problem
+            The assembled problem the band belongs to.
+        """
         pos = -np.ones(P.ndof, dtype=int)
         pos[P.free] = np.arange(P.free.size)
         u = pos[self.band_nodes]
@@ -119,19 +134,48 @@ class GapBand:
         self.Q_fixed = (eggshell_matrix(P) - self.Qyy).tocsr()
 
     def K(self, g: float):
-        """Stiffness (per unit depth, half model) at the gap ``g`` (m)."""
+        """Stiffness (per unit depth, half model) at the gap ``g`` (m).
+
+        Parameters
+        ----------
+        g : float
+            Gap, m.
+        """
         s = g / self.g_ref
         return self.K_fixed + s * self.Kxx + self.Kyy / s
 
     def Q(self, g: float):
-        """Eggshell force matrix at the gap ``g``: ``f_m = A @ Q(g) @ A`` (N)."""
+        """Eggshell force matrix at the gap ``g``: ``f_m = A @ Q(g) @ A`` (N).
+
+        Parameters
+        ----------
+        g : float
+            Gap, m.
+        """
         return self.Q_fixed + self.Qyy * (self.g_ref / g) ** 2
 
     def force(self, A, g: float) -> float:
+        """Eggshell force on the armature at the gap ``g``, N.
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal vector potential, Wb/m.
+        g : float
+            Gap, m.
+        """
         return float(A @ (self.Q_fixed @ A) + (self.g_ref / g) ** 2 * (A @ (self.Qyy @ A)))
 
     def energy(self, A, g: float) -> float:
-        """Magnetic energy of the full model (J)."""
+        """Magnetic energy of the full model (J).
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal vector potential, Wb/m.
+        g : float
+            Gap, m.
+        """
         s = g / self.g_ref
         return 0.5 * self.P.k * float(A @ (self.K_fixed @ A) + s * (A @ (self.Kxx @ A))
                                       + (A @ (self.Kyy @ A)) / s)
@@ -214,9 +258,9 @@ class BandSolver:
         from the measured cost ratio of a Cholesky factorisation to a solve).
     """
 
-    S_fixed: object
-    S1: object
-    S2: object
+    S_fixed: Any   # scipy.sparse matrices
+    S1: Any
+    S2: Any
     band: np.ndarray
     tol: float = 1e-14
     kmax: int | None = None
@@ -253,17 +297,22 @@ class BandSolver:
             return m == 0 or np.abs(a - a.T).max() <= 1e-12 * m
 
         self.symmetric = bool(sym(self._C0) and sym(S1B) and sym(S2B))
-        if self.kmax is None:
-            self.kmax = max(2, nb // 40)
+        self.kmax = self._kmax = max(2, nb // 40) if self.kmax is None else self.kmax
         self._rows = {}
-        self._cache = (None, None, None)
+        self._cache: tuple = (None, None, None)   # (s, kind, factorisation)
         self._last = None             # (y, band rhs, its solve, s of that factorisation)
         self.factorizations = 0       # dense factorisations of the Schur complement
         self.neumann_terms = 0        # Neumann terms (dense solves) instead of those
 
     def prepare(self, b: np.ndarray) -> np.ndarray:
         """The gap-independent part ``S_OO^-1 b_O`` of a solve (one sparse LU solve):
-        pass it to :meth:`solve` for every gap tried with the same right-hand side."""
+        pass it to :meth:`solve` for every gap tried with the same right-hand side.
+
+        Parameters
+        ----------
+        b : ndarray
+            Right-hand side.
+        """
         return self._lu.solve(b[self._O])
 
     def _factor(self, s: float):
@@ -303,7 +352,19 @@ class BandSolver:
 
         For the same ``y`` object (another gap with the same right-hand side, e.g. the
         corrector pass) the band right-hand side and its solve with the stored
-        factorisation are reused."""
+        factorisation are reused.
+
+        Parameters
+        ----------
+        s : float
+            Gap ratio ``g / g_ref`` (-).
+
+        b : ndarray
+            Right-hand side.
+
+        y : ndarray
+            ``S_OO^-1 b_O`` from :meth:`prepare`.
+        """
         last = self._last
         if last is not None and last[0] is y:
             r, z0 = last[1], last[2] if last[3] == self._cache[0] else None
@@ -312,14 +373,14 @@ class BandSolver:
         s_ref = self._cache[0]
         if s_ref is not None and s != s_ref:
             eps = max(abs(s / s_ref - 1.0), abs(s_ref / s - 1.0))
-            if eps < 0.5 and _log(self.tol) >= self.kmax * _log(eps):
+            if eps < 0.5 and _log(self.tol) >= self._kmax * _log(eps):
                 d1, d2 = s - s_ref, 1.0 / s - 1.0 / s_ref
                 if z0 is None:
                     z0 = self._csolve(r)
                     self._last = (y, r, z0, s_ref)
                 z = d = z0
                 size = np.abs(d).max()
-                for _ in range(self.kmax + 2):
+                for _ in range(self._kmax + 2):
                     d = -self._csolve(d1 * (self._S1B @ d) + d2 * (self._S2B @ d))
                     z = z + d
                     self.neumann_terms += 1
@@ -340,7 +401,19 @@ class BandSolver:
 
     def recover(self, y: np.ndarray, uB: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
         """The solution (or its entries ``idx``, reusing the rows of ``S_OO^-1 S_OB`` stored
-        per ``idx`` object) from ``y`` and the band unknowns ``uB``."""
+        per ``idx`` object) from ``y`` and the band unknowns ``uB``.
+
+        Parameters
+        ----------
+        y : ndarray
+            ``S_OO^-1 b_O`` from :meth:`prepare`.
+
+        uB : ndarray
+            Band unknowns from :meth:`band_solution`.
+
+        idx : ndarray, optional
+            Indices of the wanted unknowns (default all).
+        """
         if idx is None:
             u = np.empty(y.size + uB.size)
             u[self._B] = uB
@@ -354,7 +427,13 @@ class BandSolver:
 
     def rows(self, idx: np.ndarray) -> tuple:
         """The rows ``idx`` of ``S_OO^-1 S_OB`` (compressed) that :meth:`recover` uses,
-        computed once per ``idx`` object (call it at set-up to keep it out of the steps)."""
+        computed once per ``idx`` object (call it at set-up to keep it out of the steps).
+
+        Parameters
+        ----------
+        idx : ndarray
+            Indices of the wanted unknowns.
+        """
         rows = self._rows.get(id(idx))
         if rows is None or rows[0] is not idx:
             where = -np.ones(self._O.size + self._B.size, dtype=int)
@@ -369,7 +448,19 @@ class BandSolver:
 
     def functional(self, w: np.ndarray, y: np.ndarray, uB: np.ndarray) -> float:
         """``w . u`` from ``y`` and ``uB`` without recovering ``u`` (``X^T w`` stored per
-        ``w`` object)."""
+        ``w`` object).
+
+        Parameters
+        ----------
+        w : ndarray
+            Weights of the functional (a vector of length n).
+
+        y : ndarray
+            ``S_OO^-1 b_O`` from :meth:`prepare`.
+
+        uB : ndarray
+            Band unknowns from :meth:`band_solution`.
+        """
         key = ("w", id(w))
         got = self._rows.get(key)
         if got is None or got[0] is not w:
@@ -378,18 +469,51 @@ class BandSolver:
         return float(got[1] @ y + got[2] @ uB)
 
     def solve(self, s: float, b: np.ndarray, y: np.ndarray | None = None) -> np.ndarray:
-        """``u`` at the gap ratio ``s``; ``y`` from :meth:`prepare` (computed if absent)."""
+        """``u`` at the gap ratio ``s``; ``y`` from :meth:`prepare` (computed if absent).
+
+        Parameters
+        ----------
+        s : float
+            Gap ratio ``g / g_ref`` (-).
+
+        b : ndarray
+            Right-hand side.
+
+        y : ndarray, optional
+            ``S_OO^-1 b_O`` from :meth:`prepare` (computed when omitted).
+        """
         y = self.prepare(b) if y is None else y
         return self.recover(y, self.band_solution(s, b, y))
 
     def solve_at(self, s: float, b: np.ndarray, y: np.ndarray, idx: np.ndarray) -> np.ndarray:
         """Only the entries ``idx`` of the solution (cheap: the dense back-substitution
-        runs over those rows only), e.g. the unknowns the force needs."""
+        runs over those rows only), e.g. the unknowns the force needs.
+
+        Parameters
+        ----------
+        s : float
+            Gap ratio ``g / g_ref`` (-).
+
+        b : ndarray
+            Right-hand side.
+
+        y : ndarray
+            ``S_OO^-1 b_O`` from :meth:`prepare`.
+
+        idx : ndarray
+            Indices of the wanted unknowns.
+        """
         return self.recover(y, self.band_solution(s, b, y), idx)
 
-    def quadratic(self, Q) -> "BandQuadratic":
+    def quadratic(self, Q) -> BandQuadratic:
         """The quadratic form ``u . Q u`` (sparse ``Q``, n x n) of the solution as a
-        function of ``y`` and ``uB`` (see :class:`BandQuadratic`), stored per ``Q`` object."""
+        function of ``y`` and ``uB`` (see :class:`BandQuadratic`), stored per ``Q`` object.
+
+        Parameters
+        ----------
+        Q : sparse matrix
+            The form's matrix, n x n.
+        """
         key = ("q", id(Q))
         got = self._rows.get(key)
         if got is None or got[0] is not Q:
@@ -403,6 +527,13 @@ class BandQuadratic:
     ``G = Q_OB - Q_OO X`` and ``H = Q_BB - X^T G - Q_OB^T X`` (symmetric part of ``Q``,
     restricted to its support). ``c0, g`` cost one pass over the support per ``y``; every
     further ``uB`` (another gap with the same right-hand side) costs ``|B|^2``.
+
+    Parameters
+    ----------
+    solver : BandSolver
+        The solver whose band unknowns parametrise ``u``.
+    Q : sparse matrix
+        The form's matrix, n x n.
     """
 
     def __init__(self, solver: BandSolver, Q):
@@ -413,12 +544,12 @@ class BandQuadratic:
         sup = np.unique(np.r_[c.row, c.col])
         O, B = solver._O, solver._B
         inB = np.isin(sup, B)
-        so, sb = sup[~inB], sup[inB]
+        so = sup[~inB]
         where = -np.ones(O.size + B.size, dtype=int)
         where[O] = np.arange(O.size)
         self._iO = where[so]
         Q_BB = Qs[B][:, B].tocsr()
-        self._y = None
+        self._y: np.ndarray | None = None
         if so.size == 0:              # support in the band only (e.g. the 1/g^2 term)
             self._H = _MatVec(Q_BB)
             return

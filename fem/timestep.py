@@ -11,8 +11,9 @@ Time is ``t = t0 + n h`` (integer step count).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any
 
 import numpy as np
 
@@ -39,11 +40,13 @@ class Stepper:
     scheme : {"euler", "bdf2"}
     newton_tol : float
         Relative residual of Newton (-).
+    newton_maxit : int
+        Most Newton iterations per step before ``ArithmeticError``.
     """
 
-    Mx: object
+    Mx: Any   # scipy.sparse matrices
     f: Callable
-    Kx: object = None
+    Kx: Any = None
     G: Callable | None = None
     J: Callable | None = None
     scheme: str = "bdf2"
@@ -81,6 +84,19 @@ class Stepper:
 
         ``callback(n, t, u, udot)`` is called after every step (``udot`` is the scheme's
         discrete derivative). Returns the final ``u``.
+
+        Parameters
+        ----------
+        u0 : ndarray
+            The state at ``t0``.
+        h : float
+            Step size, s.
+        n_steps : int
+            Number of steps.
+        t0 : float
+            Start time, s.
+        callback : callable, optional
+            ``callback(n, t, u, udot)`` after every step.
         """
         from scipy.sparse.linalg import splu
 
@@ -94,8 +110,9 @@ class Stepper:
                 u_new = self._factor(alpha, t).solve(b)
             else:
                 u_new = u.copy()
+                assert self.G is not None and self.J is not None  # no Kx: a nonlinear G
                 r0 = np.linalg.norm(b) + 1e-300
-                for it in range(self.newton_maxit):
+                for _ in range(self.newton_maxit):
                     r = alpha * (self.Mx @ u_new) + self.G(u_new) - b
                     if np.linalg.norm(r) <= self.newton_tol * r0:
                         break

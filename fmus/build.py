@@ -25,14 +25,16 @@ from .errors import BuildError
 from .generate import SOURCE_FILES, model_description, vars_header
 from .spec import MODELS_DIR, load_spec
 
-__all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler", "CFLAGS"]
+__all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler",
+           "CFLAGS"]
 
 MODELS = ("coil", "circuit", "detector", "load")
 RUNTIME_DIR = Path(__file__).parent / "runtime"
 FUZZ_SOURCE = Path(__file__).parent / "fuzz" / "fuzz.c"
 RUNTIME_HEADERS = ("fmi2.h", "runtime.h", "noise.h", "ode.h")
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-fno-fast-math"]
-SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g", "-O1"]
+SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g",
+            "-O1"]
 _ZIP_DATE = (2026, 1, 1, 0, 0, 0)
 
 
@@ -66,7 +68,8 @@ def _input_hash(name: str, extra: list[str]) -> str:
     here = Path(__file__).parent
     mdir = MODELS_DIR / name
     files = _sources(name) + [here / "spec.py", here / "generate.py", here / "build.py"]
-    files += sorted(p for p in mdir.rglob("*") if p.is_file() and p not in files and "__pycache__" not in p.parts)
+    files += sorted(p for p in mdir.rglob("*")
+                    if p.is_file() and p not in files and "__pycache__" not in p.parts)
     for p in files:
         h.update(str(p.relative_to(here)).encode())
         h.update(p.read_bytes())
@@ -174,7 +177,19 @@ def _cc(cc):
 
 
 def up_to_date(name: str, out="build/fmus", cc: str | None = None, extra_flags=None) -> bool:
-    """True if ``<out>/<name>.fmu`` exists and was built from the current sources."""
+    """True if ``<out>/<name>.fmu`` exists and was built from the current sources.
+
+    Parameters
+    ----------
+    name : str
+        Model name, e.g. ``"coil"``.
+    out : str or Path
+        Folder of the FMUs.
+    cc : str, optional
+        C compiler (default :func:`compiler`).
+    extra_flags : sequence of str, optional
+        Compiler flags beyond :data:`CFLAGS` (part of the cache key).
+    """
     out = Path(out)
     fmu, stamp = out / f"{name}.fmu", out / f"{name}.fmu.sha256"
     if not (fmu.is_file() and stamp.is_file()):
@@ -184,7 +199,19 @@ def up_to_date(name: str, out="build/fmus", cc: str | None = None, extra_flags=N
 
 
 def build_all(out="build/fmus", force: bool = False, names=None, cc: str | None = None) -> dict:
-    """Build every model FMU (cached); returns ``{name: path}``."""
+    """Build every model FMU (cached); returns ``{name: path}``.
+
+    Parameters
+    ----------
+    out : str or Path
+        Folder of the FMUs.
+    force : bool
+        Rebuild even if an FMU is up to date.
+    names : sequence of str, optional
+        The models to build (default every model of :data:`MODELS`).
+    cc : str, optional
+        C compiler (default :func:`compiler`).
+    """
     return {n: build_fmu(n, out, force=force, cc=cc) for n in (names or MODELS)}
 
 
@@ -193,6 +220,17 @@ def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None) -
 
     With ``sanitize`` the executable is built with ``-fsanitize=address,undefined``
     (exits non-zero at the first memory error or undefined behaviour). Cached by hash.
+
+    Parameters
+    ----------
+    name : str
+        Model name, e.g. ``"coil"``.
+    out : str or Path
+        Folder of the executable.
+    sanitize : bool
+        Build with the address and undefined-behaviour sanitizers.
+    cc : str, optional
+        C compiler (default :func:`compiler`).
     """
     cc = cc or compiler()
     if not cc:

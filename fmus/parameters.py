@@ -25,6 +25,11 @@ MU0 = 4e-7 * math.pi  # H/m, as in the coil FMU
 def split_seed(seed: int) -> tuple[int, int]:
     """The 64-bit seed as the detector FMU's two signed 32-bit Integers (seed, seed_high).
 
+    Parameters
+    ----------
+    seed : int
+        Non-negative 64-bit seed.
+
     Examples
     --------
     >>> split_seed(9223372036854775813)
@@ -36,7 +41,7 @@ def split_seed(seed: int) -> tuple[int, int]:
 
 
 def _code(model: str, key: str, word: str) -> int:
-    codes = load_spec(model).by_name(key).codes
+    codes = load_spec(model).by_name(key).codes or {}
     if word not in codes:
         raise FmuError(f"{model}.{key} = {word!r}: allowed {', '.join(codes)}")
     return codes[word]
@@ -45,7 +50,7 @@ def _code(model: str, key: str, word: str) -> int:
 def _mapped(model: str, sc: dict) -> dict:
     """The parameters of ``model`` that name a scenario key present in ``sc``, as FMU values
     (a word of a Real key, e.g. ``"learn"``, is left to the translations)."""
-    out = {}
+    out: dict[str, bool | int | float | str] = {}
     for v in load_spec(model).variables:
         if not v.scenario:
             continue

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -30,7 +31,7 @@ def _detector_inputs(t):
     return {"V_sens": np.where(t < 0.1 - 1e-12, 2.8, 2.75)}
 
 
-RUNS = {
+RUNS: dict[str, dict[str, Any]] = {
     "coil": dict(stop=0.02, step=1e-4, params={"n_e": 2, "R_e[1]": 2e7, "R_e[2]": 5e7, "G_e[1]": 3e3,
                                                 "G_e[2]": 1e4},
                  inputs=lambda t: {"V_th": np.full_like(t, 12.0), "R_th": np.full_like(t, 500.0),
@@ -47,7 +48,15 @@ RUNS = {
 
 
 def reference_run(name: str, fmu) -> tuple[np.ndarray, dict]:
-    """Run the reference case of ``name`` on the FMU file ``fmu``; (time, {output: array})."""
+    """Run the reference case of ``name`` on the FMU file ``fmu``; (time, {output: array}).
+
+    Parameters
+    ----------
+    name : str
+        Model name, a key of :data:`RUNS`.
+    fmu : str or Path
+        The FMU file.
+    """
     from fmpy import simulate_fmu
 
     run = RUNS[name]
@@ -56,7 +65,8 @@ def reference_run(name: str, fmu) -> tuple[np.ndarray, dict]:
     sig = None
     if run["inputs"]:
         cols = run["inputs"](t)
-        dt = [("time", np.float64)] + [(k, np.bool_ if v.dtype == bool else np.float64) for k, v in cols.items()]
+        dt = [("time", np.float64)] + [(k, np.bool_ if v.dtype == bool else np.float64)
+                                       for k, v in cols.items()]
         sig = np.zeros(len(t), dtype=dt)
         sig["time"] = t
         for k, v in cols.items():
@@ -67,7 +77,15 @@ def reference_run(name: str, fmu) -> tuple[np.ndarray, dict]:
 
 
 def write_reference(name: str, fmu) -> Path:
-    """Rewrite ``fmus/models/<name>/reference.csv`` from a run of ``fmu``."""
+    """Rewrite ``fmus/models/<name>/reference.csv`` from a run of ``fmu``.
+
+    Parameters
+    ----------
+    name : str
+        Model name, a key of :data:`RUNS`.
+    fmu : str or Path
+        The FMU file.
+    """
     t, cols = reference_run(name, fmu)
     path = MODELS_DIR / name / "reference.csv"
     data = np.column_stack([t] + [cols[k] for k in RUNS[name]["outputs"]])
@@ -77,10 +95,16 @@ def write_reference(name: str, fmu) -> Path:
 
 
 def read_reference(name: str) -> tuple[np.ndarray, dict]:
-    """The stored reference of ``name``: (time, {output: array})."""
+    """The stored reference of ``name``: (time, {output: array}).
+
+    Parameters
+    ----------
+    name : str
+        Model name, a key of :data:`RUNS`.
+    """
     path = MODELS_DIR / name / "reference.csv"
     data = np.genfromtxt(path, delimiter=",", names=True)
-    return data["time"], {k: data[k] for k in data.dtype.names if k != "time"}
+    return data["time"], {k: data[k] for k in data.dtype.names or () if k != "time"}
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -5,7 +5,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from cosim.gallery.figure import FigureData, Curve, Panel, layout_problems, render_figure  # noqa: E402
+from cosim.gallery.figure import Curve, FigureData, Panel, layout_problems, render_figure  # noqa: E402
 
 
 def test_stacked_panels_without_layout_overlap_and_ours_do_not():

@@ -2,19 +2,19 @@
 headline number is checked against the closed form it illustrates."""
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
 
 from cosim import figures
 
-CH5 = ["5.4", "5.5", "5.6", "5.7", "5.8", "5.14", "5.15", "5.16", "5.17", "5.18", "5.21", "5.24", "5.25", "5.26", "5.28", "5.29",
-       "5.30", "5.32", "5.33"]
+CH5 = ["5.4", "5.5", "5.6", "5.7", "5.8", "5.14", "5.15", "5.16", "5.17", "5.18", "5.21", "5.24", "5.25",
+       "5.26", "5.28", "5.29", "5.30", "5.32", "5.33"]
 
 
 
-@lru_cache(maxsize=None)
+@cache
 def fast(num):
     """Each figure computed once (fast) for all the tests of this module."""
     return figures.get(num).compute(fast=True)

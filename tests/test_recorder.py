@@ -20,7 +20,7 @@ def test_progress_is_throttled_and_ends_at_one():
     rec = Recorder.on_steps(["y"], n_steps=10_000, every=10, H=1e-4, progress=seen.append)
     with rec.guard():
         for n in range(10_001):
-            rec.step(n, lambda: [n])
+            rec.step(n, lambda n=n: [n])
     assert PROGRESS_UPDATES - 1 <= len(seen) <= PROGRESS_UPDATES + 2
     assert seen[-1] == 1.0 and seen == sorted(seen)
 
@@ -32,7 +32,7 @@ def test_ctrl_c_keeps_the_rows_done():
         for n in range(101):
             if n == 42:
                 raise KeyboardInterrupt
-            rec.step(n, lambda: [float(n)])
+            rec.step(n, lambda n=n: [float(n)])
     assert rec.interrupted and 1.0 not in seen
     assert rec.times().tolist() == pytest.approx([0.05 * r for r in range(9)])
     assert rec.columns()["y"].tolist() == [5.0 * r for r in range(9)]

@@ -17,14 +17,17 @@ __all__ = ["register", "run"]
 
 
 def register(sub) -> None:
-    p = sub.add_parser("compare", help="compare two runs' results.csv quantity by quantity", description=__doc__)
+    p = sub.add_parser("compare", help="compare two runs' results.csv quantity by quantity",
+                       description=__doc__)
     p.add_argument("first", help="results.csv or a run folder (the reference of the comparison)")
     p.add_argument("second", help="results.csv or a run folder")
-    p.add_argument("--only", nargs="+", default=None, metavar="NAME", help="quantities to compare (e.g. i x V_sens)")
+    p.add_argument("--only", nargs="+", default=None, metavar="NAME",
+                   help="quantities to compare (e.g. i x V_sens)")
     p.add_argument("--tau", type=float, default=0.0, help="half-width of the time band, s (default 0)")
     p.add_argument("--plot", default=None, metavar="PNG", help="write a plot of the compared quantities")
     p.add_argument("--rtol", type=float, default=None,
-                   help="pass when the error is at most this fraction of the first run's range (exit 1 on a miss)")
+                   help="pass when the error is at most this fraction of the first run's range "
+                        "(exit 1 on a miss)")
     p.add_argument("--atol", type=float, default=None,
                    help="pass when the error is at most this, in the quantity's unit (exit 1 on a miss)")
     p.set_defaults(func=run)

@@ -32,7 +32,6 @@ def render(kind: str) -> str:
 
         return template(FEM_SPEC, "selfsense FEM case (docs/fem-cases.md): selfsense fem run|static FILE")
     from ..sweep import SWEEP_SPEC
-
     from ..template import toml_value
     from ..thesis_data import DATA
 

@@ -56,9 +56,9 @@ def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, t
     from ..lumped.energy import energy_report
     from ..master import cosimulate
     from ..outdir import check_out, run_folder
-    from ..provenance import provenance
     from ..output import plot_run
     from ..progress import ProgressBar
+    from ..provenance import provenance
     from ..results import save_figure, write_results, write_summary
 
     check_out(out)

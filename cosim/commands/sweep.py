@@ -18,7 +18,8 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=2, help="processes of the local cluster (default 2)")
     p.add_argument("--local", action="store_true", help="run in this process, without Dask")
     p.add_argument("--fmus", default="build/fmus",
-                   help="folder of the FMUs for engine = 'cosim' (built there if missing; default build/fmus)")
+                   help="folder of the FMUs for engine = 'cosim' "
+                        "(built there if missing; default build/fmus)")
     p.set_defaults(func=run)
 
 
@@ -29,6 +30,12 @@ def run(args) -> int:
 
     if args.workers < 1:
         raise UserError(f"--workers {args.workers}: expected an integer >= 1")
+    if not args.local:
+        try:
+            import dask.distributed  # noqa: F401  (the optional extra [sweep])
+        except ImportError:
+            raise UserError("selfsense sweep needs Dask: pip install 'selfsense[sweep]' "
+                            "(or run it in this process with --local)") from None
     sweep = load_sweep(args.sweep)
     out = check_out(Path(args.out) if args.out else Path("build/sweeps") / Path(args.sweep).stem)
     where = "in this process" if args.local else (args.scheduler or f"a local Dask cluster of {args.workers}")

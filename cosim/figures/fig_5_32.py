@@ -4,8 +4,8 @@ comparison, the thesis's energy junction (5.68). Forces (not listed): 10, 15, 20
 
 from __future__ import annotations
 
-from ..thesis_data import values
 from ..gallery.activation import activation_figure
+from ..thesis_data import values
 
 FIGURE = "5.32"
 TITLE = "Inductor-based activation (Table 5.4, L_s = 0.1 H, i_2 = 0.5 A)"
@@ -14,6 +14,7 @@ FORCES = (10.0, 15.0, 20.0)
 
 def compute(fast: bool = False):
     s = values("settings_text")
-    return activation_figure(FIGURE, TITLE, [(f"F_ex = {F:g} N, {j} junction", f"{j} F_ex={F:g}", F, "inductor",
+    return activation_figure(FIGURE, TITLE, [(f"F_ex = {F:g} N, {j} junction", f"{j} F_ex={F:g}", F,
+                                              "inductor",
                                               {"L_s": s["L_s"], "i_2": s["i_2"], "junction": j})
                                              for j in ("flux", "energy") for F in FORCES], fast)

@@ -174,7 +174,21 @@ class LoadParams:
 
 @dataclass(frozen=True)
 class LockParams:
-    """The whole lock: one object per section."""
+    """The whole lock: one object per section.
+
+    Parameters
+    ----------
+    run : RunParams
+        ``[run]``.
+    coil : CoilParams
+        ``[coil]`` (eddy cells resolved).
+    circuit : CircuitParams
+        ``[circuit]``.
+    detector : DetectorParams
+        ``[detector]``.
+    load : LoadParams
+        ``[load]``.
+    """
 
     run: RunParams
     coil: CoilParams

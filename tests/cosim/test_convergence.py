@@ -4,7 +4,6 @@ points (Jacobi: activation 2 H late when the alarm sample is on the grid, restor
 between H and 2 H late; Gauss-Seidel: activation exact, restoration less than H late)."""
 
 import numpy as np
-import pytest
 
 from cosim.master import cosimulate
 from cosim.reference import simulate
@@ -20,7 +19,8 @@ def errors(fmu_dir, coupling):
     ref = simulate(load_scenario(path, BASE))
     e_i, e_t = [], []
     for H in HS:
-        co = cosimulate(load_scenario(path, BASE + [f"cosim.step={H}", f"cosim.coupling={coupling}"]), fmu_dir)
+        co = cosimulate(load_scenario(path, BASE + [f"cosim.step={H}", f"cosim.coupling={coupling}"]),
+                        fmu_dir)
         e_i.append(np.sqrt(np.mean((co.columns["coil.i"] - ref.columns["i"]) ** 2)))
         e_t.append(co.summary["t_safe"] - ref.summary["t_safe"])
     return np.array(e_i), np.array(e_t)

@@ -30,7 +30,7 @@ def _defaults():
 def test_every_fmu_backed_key_has_the_fmu_range_and_default():
     mapped = fmu_variables()
     assert len(mapped) >= 40                      # every one-to-one key of the four FMUs
-    for name, (model, v) in mapped.items():
+    for name, (_model, v) in mapped.items():
         sec, key = name.split(".")
         k = SCENARIO_SPEC[sec][key]
         if v.codes is not None:

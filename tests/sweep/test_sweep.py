@@ -55,7 +55,8 @@ def test_a_failing_case_is_tabulated_and_the_others_run(cli, tmp_path):
     failure with its reason in the ``error`` column, and exits 1."""
     p = tmp_path / "sw.toml"
     p.write_text(f'[sweep]\nscenario = "{DATA / "scenarios" / "ul1034_35in.toml"}"\nengine = "cosim"\n'
-                 'outputs = ["x_max", "held"]\n[parameters]\n"load.kind" = ["step"]\n"load.F" = [16.0, 1e9]\n')
+                 'outputs = ["x_max", "held"]\n[parameters]\n"load.kind" = ["step"]\n'
+                 '"load.F" = [16.0, 1e9]\n')
     code, out, err = cli("sweep", p, "--local", "--out", tmp_path / "o", "--fmus", tmp_path / "fmus")
     rows = _rows(tmp_path / "o" / "sweep.csv")
     assert code == 1 and "case 1 failed" in err and "coil FMU" in err
@@ -81,7 +82,7 @@ def test_external_scheduler(tmp_path, cli):
     from dask.distributed import LocalCluster
 
     sw = _sweep(tmp_path, '"load.F" = [10.0]\n')
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
                       silence_logs=40) as cluster:
         code, out, err = cli("sweep", sw, "--scheduler", cluster.scheduler_address, "--out", tmp_path / "ext")
     assert code == 0, err
@@ -108,3 +109,16 @@ def test_cosim_engine_agrees_with_reference(tmp_path, cli):
     assert [r[-1] for r in a] == [r[-1] for r in b]
     for ra, rb in zip(a[1:], b[1:]):
         assert float(rb[3]) == pytest.approx(float(ra[3]), rel=5e-3)
+
+
+def test_sweep_without_dask_says_how_to_install_it(cli, tmp_path, monkeypatch):
+    # Dask is the optional extra [sweep]: hide it as if it were not installed.
+    import sys
+
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)
+    sw = _sweep(tmp_path, '"load.F" = [10.0]\n')
+    code, _, err = cli("sweep", sw, "--out", tmp_path / "o")
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and "pip install 'selfsense[sweep]'" in lines[0]
+    code, _, _ = cli("sweep", sw, "--local", "--out", tmp_path / "o")  # --local needs no Dask
+    assert code == 0 and (tmp_path / "o" / "sweep.csv").is_file()
