@@ -9,13 +9,14 @@ files and tables (the thesis's unit) and in radians inside :mod:`arm`.
 
 Sections::
 
-    [run]        stop_time (s), output_interval (s), rtol, settle_tol
+    [run]        stop_time (s), output_interval (s), rtol, settle_tol, speed_threshold
     [arm]        lengths (m), masses (kg), inertias (kg m^2), com (m), gravity (m/s^2),
                  passive (joint numbers, 1-based), friction (N m s/rad)
     [start]      q0 (deg)
     [target]     x_d (m) for task-space controllers, q_d (deg) for joint-space ones
     [controller] kind, k, K, w2, C, alpha, beta, R, update_period, eps, d_on, d_full
-    [checks]     gamma (1/s): rate used in the check of (2.8)
+    [checks]     gamma (1/s): rate used in the check of (2.8); h_form ("corrected" or
+                 "printed" sign of the S term of 2.10)
 """
 
 from __future__ import annotations
@@ -45,6 +46,8 @@ SPEC = {
         "rtol": Key("float", 1e-8, lo=1e-12, hi=1e-3, doc="relative tolerance of the integrator"),
         "settle_tol": Key("float", 0.02, lo=0.0, hi=0.5, lo_open=True,
                           doc="settling band as a fraction of the initial distance to the target"),
+        "speed_threshold": Key("float", 0.02, lo=0.0, hi=0.5, lo_open=True,
+                               doc="movement window: speed above this fraction of its peak"),
     },
     "arm": {
         "lengths": Key("floats", lo=0.0, lo_open=True, unit="m", doc="link lengths"),
@@ -82,6 +85,8 @@ SPEC = {
     },
     "checks": {
         "gamma": Key("float", 0.5, lo=0.0, hi=100.0, lo_open=True, unit="1/s", doc="rate gamma of the check of (2.8)"),
+        "h_form": Key("str", "corrected", choices=("corrected", "printed"),
+                      doc="S term of h (2.10): corrected -Hdot/2 + S, or -Hdot/2 - S as printed"),
     },
 }
 
@@ -276,15 +281,18 @@ def run_case(case: dict):
         raise UserError(f"{case.get('_file', 'case')}: {exc}") from None
     summary = {"controller": case["controller"]["kind"], "n_joints": arm.n,
                "x_0": traj.x[0].tolist(), "x_d": np.asarray(x_d).tolist()}
-    summary.update(metrics.reach_metrics(traj.t, traj.x, traj.v, x_d, r["settle_tol"], traj.a))
+    summary.update(metrics.reach_metrics(traj.t, traj.x, traj.v, x_d, r["settle_tol"], traj.a,
+                                         r["speed_threshold"]))
     kind = case["controller"]["kind"]
     if q_d is not None:
         summary["final_joint_error_deg"] = float(np.degrees(np.abs(traj.q[-1] - q_d)).max())
     if kind == "jt" and case["controller"]["K"] is None and arm.gravity == 0 and not arm.passive:
         k, C = case["controller"]["k"], case["controller"]["C"]
-        st = metrics.stability_conditions(arm, traj, k, C, x_d, case["checks"]["gamma"])
+        st = metrics.stability_conditions(arm, traj, k, C, x_d, case["checks"]["gamma"],
+                                          case["checks"]["h_form"])
         db = metrics.damping_bound(arm, traj, k, C, x_d)
-        summary.update({"cond_2_8_fraction": st["holds_2_8"], "cond_2_9_b": st["b"],
+        summary.update({"h_form": case["checks"]["h_form"],
+                        "cond_2_8_fraction": st["holds_2_8"], "cond_2_9_b": st["b"],
                         "cond_2_9_a": st["a"],
                         "damping_required": [None if not np.isfinite(v) else float(v)
                                              for v in db["c_required"]],
@@ -384,7 +392,9 @@ def reach_curve(series: str, traj, quantities=("x_e", "y_e", "speed"), t_max=Non
 
 
 def metric_notes(prefix: str, summary: dict,
-                 keys=("straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks",
-                       "settling_time", "t_peak", "log_dimensionless_jerk")) -> dict:
+                 keys=("straightness", "peak_to_mean", "accel_decel_ratio", "peak_fraction",
+                       "bell_peak_fraction",
+                       "n_peaks", "settling_time", "movement_end", "t_peak",
+                       "log_dimensionless_jerk")) -> dict:
     """Selected summary metrics as figure notes named ``<prefix>.<metric>``."""
     return {f"{prefix}.{k}": summary[k] for k in keys}

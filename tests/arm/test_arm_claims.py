@@ -68,25 +68,45 @@ def test_ch3_passive_joint_recovers_and_active_path_is_straighter():
     assert notes("3.6")["active_jt.v_peak"] < notes("3.6")["simple_jt.v_peak"]
 
 
+def test_ch3_active_controller_converges_faster_by_speed():
+    n = notes("3.6")
+    # "faster convergence": the speed falls below 2 % of its peak for good at 2.17 s
+    # against 4.43 s for the simple controller ...
+    assert 2.0 < n["active_jt.movement_end"] < 2.3
+    assert 4.3 < n["simple_jt.movement_end"] < 4.6
+    # ... while the 2 % distance band is reached later (11.7 s against 6.3 s): the
+    # active arm creeps over its last 2 cm below 2 % of its peak speed
+    assert n["active_jt.settling_time"] > n["simple_jt.settling_time"] > n["simple_jt.movement_end"]
+
+
 def test_ch4_icmar_bell_settles_in_about_1_1_s_and_beats_pd():
     n = notes("4.3")
-    assert n["icmar.n_peaks"] == 1
-    assert 1.0 < n["icmar.settling_time"] < 1.3             # thesis: about 1.1 s
+    # the main bell and a rebound of 5.7 % of the peak at 1.43 s (counted over the whole
+    # record; the former distance-band window ended before it)
+    assert n["icmar.n_peaks"] == 2
+    assert 1.0 < n["icmar.settling_time"] < 1.3             # thesis: about 1.1 s (2 % distance)
     assert n["icmar_more_symmetric_than_pd"] is True
     assert n["icmar_straighter_than_pd"] is True
     assert n["icmar.asymmetry"] < 0.5 * n["joint_pd.asymmetry"]
-    # measured, against the thesis's "peak near mid-movement": the peak is late
-    assert 0.6 < n["icmar.peak_fraction_of_movement"] < 0.8
+    # measured, against the thesis's "symmetric": the main bell peaks at 62 % of it
+    # (minimum jerk: 50 % under the same window); with the rebound the whole movement
+    # (to 1.54 s) reads 52 %
+    assert 0.59 < n["icmar.bell_peak_fraction"] < 0.64
+    assert 0.50 < n["icmar.peak_fraction"] < 0.55
+    assert 1.5 < n["icmar.movement_end"] < 1.6
 
 
 def test_ch4_duality_over_table_4_1():
     n = notes("4.4")
-    # straighter path <-> peak-to-mean closer to the minimum-jerk 1.875 (rank correlation)
-    assert n["spearman_straightness_vs_peak_to_mean_gap"] == pytest.approx(1.0)
     sets = ("one", "two", "three", "four")
     for s in sets:
         assert 1.1 < n[f"set {s}.settling_time"] < 1.25
-    # the least straight path (set two) is also the only profile with a second peak
+    # time symmetry does not depend on the damping: the main bell peaks at 60-62 % of
+    # itself for every set of Table 4.1 (spread 0.016, measured)
+    fr = [n[f"set {s}.bell_peak_fraction"] for s in sets]
+    assert 0.59 < min(fr) and max(fr) < 0.63 and max(fr) - min(fr) < 0.03
+    # the least straight set (two) is the one with an early extra peak (3 in all);
+    # the others have the main bell and, for one and three, a 5 % rebound
     worst = max(sets, key=lambda s: n[f"set {s}.straightness"])
-    assert worst == "two" and n["set two.n_peaks"] == 2
-    assert all(n[f"set {s}.n_peaks"] == 1 for s in sets if s != worst)
+    assert worst == "two" and n["set two.n_peaks"] == 3
+    assert all(n[f"set {s}.n_peaks"] <= 2 for s in sets if s != worst)

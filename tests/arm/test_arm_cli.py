@@ -59,6 +59,7 @@ def test_jt_run_reports_the_stability_checks(cli, tmp_path):
     assert code == 0, err
     s = json.loads((tmp_path / "summary.json").read_text())
     assert {"cond_2_8_fraction", "cond_2_9_b", "damping_bound_satisfied"} <= set(s)
+    assert s["h_form"] == "corrected"
 
 
 def _case(tmp_path, text):

@@ -10,8 +10,10 @@ import arm.dynamics
 import arm.metrics
 from arm import PlanarArm, simulate
 from arm.controllers import JacobianTranspose
-from arm.metrics import (accel_decel_ratio, damping_bound, log_dimensionless_jerk,
-                         peak_to_mean_speed, reach_metrics, settling_time, speed_peaks,
+from arm.errors import ArmParameterError
+from arm.metrics import (accel_decel_ratio, bell_end, damping_bound, log_dimensionless_jerk,
+                         minimum_jerk_reference, movement_window, peak_to_mean_speed,
+                         lyapunov_w, reach_metrics, settling_time, speed_peaks,
                          stability_conditions, straightness)
 
 L, T = 0.3, 0.8
@@ -41,6 +43,86 @@ def test_minimum_jerk_values():
     tau = t / T
     acc = np.outer(L / T ** 2 * (60 * tau - 180 * tau ** 2 + 120 * tau ** 3), [0.6, 0.8])
     assert log_dimensionless_jerk(t, v, acc) == pytest.approx(-np.log(204.8), abs=2e-5)
+
+
+def padded_minimum_jerk(dt, t0=0.3137, t_end=2.0):
+    """A minimum-jerk reach of L over T starting at t0, at rest before and after, on a
+    grid of step dt (t0 not on the grid)."""
+    t = np.arange(int(round(t_end / dt)) + 1) * dt
+    tau = np.clip((t - t0) / T, 0, 1)
+    s = L * (10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5)
+    v = L / T * (30 * tau ** 2 - 60 * tau ** 3 + 30 * tau ** 4)
+    a = L / T ** 2 * (60 * tau - 180 * tau ** 2 + 120 * tau ** 3)
+    e = np.array([0.6, 0.8])
+    return t, np.outer(s, e), np.outer(v, e), np.outer(a, e)
+
+
+@pytest.mark.parametrize("dt", [1e-3, 2e-3])
+def test_minimum_jerk_reach_reads_symmetric(dt):
+    # the speed window is symmetric in time, so a symmetric bell reads 1 and 0.5 whatever
+    # the sampling; the crossings are interpolated and the peak refined by a parabola,
+    # so the remaining error is O(dt^2) of the crossing times (< 1e-4 here)
+    t, x, v, a = padded_minimum_jerk(dt)
+    m = reach_metrics(t, x, v, x[-1], a=a)
+    assert m["accel_decel_ratio"] == pytest.approx(1.0, abs=0.01)
+    assert m["peak_fraction"] == pytest.approx(0.5, abs=0.01)
+    assert m["accel_decel_ratio"] == pytest.approx(1.0, abs=1e-3)
+    assert m["n_peaks"] == 1 and m["straightness"] < 1e-12
+    assert m["bell_peak_fraction"] == m["peak_fraction"]
+    ref = minimum_jerk_reference()
+    lo, hi = ref["window"]
+    assert m["movement_start"] == pytest.approx(0.3137 + lo * T, abs=dt ** 2 * 100)
+    assert m["movement_end"] == pytest.approx(0.3137 + hi * T, abs=dt ** 2 * 100)
+    assert m["t_peak"] == pytest.approx(0.3137 + T / 2, abs=dt ** 2 * 10)
+    # the reference under the same window, computed analytically, against the sampled
+    # measurement: trapezoid on dt-samples ~ (dt/T)^2 relative
+    assert m["peak_to_mean"] == pytest.approx(ref["peak_to_mean"], rel=1e-4)
+    # the jerk uses the whole samples inside the window (up to dt shorter at each end)
+    assert m["log_dimensionless_jerk"] == pytest.approx(ref["log_dimensionless_jerk"], abs=0.05)
+
+
+def test_distance_band_window_was_biased():
+    # why the window changed: cut at the 2 % distance band, the same reach reads 1.37
+    t, x, v, _ = padded_minimum_jerk(1e-3, t0=0.0)
+    s = np.hypot(*v.T)
+    k = int(np.searchsorted(t, settling_time(t, x, x[-1]))) + 1
+    assert accel_decel_ratio(t[:k], s[:k]) == pytest.approx(1.37, abs=0.01)
+
+
+def test_minimum_jerk_reference_limits():
+    # a vanishing threshold recovers the whole-movement values 1.875 and -ln 204.8
+    ref = minimum_jerk_reference(1e-9, n=400_001)
+    assert ref["peak_to_mean"] == pytest.approx(1.875, rel=1e-4)
+    assert ref["log_dimensionless_jerk"] == pytest.approx(-np.log(204.8), abs=1e-3)
+    assert minimum_jerk_reference(0.02)["peak_to_mean"] == pytest.approx(1.739, abs=1e-3)
+
+
+def test_a_rebound_after_the_main_movement_counts():
+    # a main bell and a 10 % rebound well after it: two peaks over the whole record,
+    # and the movement ends after the rebound
+    t = np.linspace(0, 3, 3001)
+    s = np.exp(-((t - 0.5) / 0.1) ** 2) + 0.1 * np.exp(-((t - 1.8) / 0.1) ** 2)
+    t_on, t_off = movement_window(t, s)
+    assert speed_peaks(s) == 2
+    assert t_off == pytest.approx(1.8 + 0.1 * np.sqrt(np.log(5)), abs=1e-3)  # 0.1 e^-u^2 = 0.02
+    assert t_on == pytest.approx(0.5 - 0.1 * np.sqrt(np.log(50)), abs=1e-3)
+    # the main bell ends at its own 2 % crossing, symmetric to its rise
+    assert bell_end(t, s) == pytest.approx(0.5 + 0.1 * np.sqrt(np.log(50)), abs=1e-3)
+    x = np.column_stack([np.cumsum(s) * (t[1] - t[0]), np.zeros_like(t)])
+    m = reach_metrics(t, x, np.column_stack([s, np.zeros_like(t)]), x[-1])
+    assert m["bell_peak_fraction"] == pytest.approx(0.5, abs=1e-3)
+    assert m["peak_fraction"] == pytest.approx((0.5 - t_on) / (t_off - t_on), abs=1e-3)
+
+
+@pytest.mark.parametrize("threshold", [0.0, 1.0, -0.1])
+def test_movement_window_rejects_bad_threshold(threshold):
+    with pytest.raises(ArmParameterError, match="threshold"):
+        movement_window([0, 1, 2], [0, 1, 0], threshold)
+
+
+def test_movement_window_needs_motion():
+    with pytest.raises(ArmParameterError, match="never moves"):
+        movement_window([0, 1, 2], [0, 0, 0])
 
 
 def test_dimensionless_jerk_converges_at_second_order():
@@ -111,6 +193,43 @@ def test_condition_2_8_vanishes_at_rest_on_target():
     assert st["lhs"][0] == pytest.approx(0.0, abs=1e-15)
 
 
+def directional_w_rate(a, ctrl, traj, C, x_d, k=10.0, eps=1e-6):
+    """dW/dt along the closed loop's vector field by a central difference of W (A.4) at
+    (q +- eps qd, qd +- eps qdd): independent of h, error O(eps^2) ~ 1e-12 relative."""
+    out = []
+    for q, qd in zip(traj.q, traj.qd):
+        qdd = a.acceleration(q, qd, ctrl.torque(0.0, q, qd, None))
+        out.append((lyapunov_w(a, q + eps * qd, qd + eps * qdd, k, C, x_d)
+                    - lyapunov_w(a, q - eps * qd, qd - eps * qdd, k, C, x_d)) / (2 * eps))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("C, printed_miss", [([1.2, 0.5, 0.1, 0.1], 1e-2), ([1.0, 0.9, 0.8, 0.7], 3e-4)])
+def test_dw_dt_matches_a5_with_the_corrected_sign(C, printed_miss):
+    # (A.5) is an identity dW/dt = -qd^T C qd - K^2 dx^T J C^-1 J^T dx - K h once h has
+    # (-1/2 Hdot + S); measured 1e-10 of max|dW/dt| (the difference quotient's error).
+    # With the printed (-1/2 Hdot - S) it misses by 2.2 % (set one) and 0.07 % (set two)
+    a = PlanarArm(**ARM4)
+    q0, x_d = np.radians([80, 40, 50, 70]), np.array([0.0, 0.1])
+    ctrl = JacobianTranspose(a, x_d, 10.0, C)
+    traj = simulate(a, ctrl, q0, 1.0, 2e-3, rtol=1e-9, atol=1e-11)
+    rate = directional_w_rate(a, ctrl, traj, C, x_d)
+    scale = np.abs(rate).max()
+    good = stability_conditions(a, traj, 10.0, C, x_d, gamma=0.5)
+    bad = stability_conditions(a, traj, 10.0, C, x_d, gamma=0.5, form="printed")
+    assert np.abs(good["w_rate"] - rate).max() < 1e-4 * scale
+    assert np.abs(good["w_rate"] - rate).max() < 1e-8 * scale
+    assert np.abs(bad["w_rate"] - rate).max() > printed_miss * scale
+    # W of (A.4) decays along the reach (to 15 % of its start in 1 s with set one)
+    assert good["w"][-1] < 0.5 * good["w"][0]
+
+
+def test_stability_conditions_reject_an_unknown_form():
+    a, traj, x_d = jt_reach([1.0, 0.9, 0.8, 0.7], t_end=0.1)
+    with pytest.raises(ArmParameterError, match="form"):
+        stability_conditions(a, traj, 10.0, [1.0, 0.9, 0.8, 0.7], x_d, 0.5, form="plus")
+
+
 def test_integrated_closed_loop_2_13_and_damping_bound():
     C = [1.0, 0.9, 0.8, 0.7]
     a, traj, x_d = jt_reach(C, t_end=2.0)
@@ -128,4 +247,5 @@ def test_reach_metrics_keys():
     a, traj, x_d = jt_reach([1.0, 0.9, 0.8, 0.7])
     m = reach_metrics(traj.t, traj.x, traj.v, x_d)
     assert set(m) >= {"straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks",
-                      "settling_time", "log_dimensionless_jerk", "final_error", "t_peak"}
+                      "settling_time", "log_dimensionless_jerk", "final_error", "t_peak",
+                      "peak_fraction", "movement_start", "movement_end", "movement_time"}
