@@ -13,7 +13,9 @@ with ``update(t, q, qd, a)`` refreshing held quantities (LQR gains).
 from __future__ import annotations
 
 import numpy as np
+from scipy.integrate import solve_ivp
 from scipy.linalg import expm, solve_continuous_are, solve_continuous_lyapunov, solve_discrete_are
+from threadpoolctl import threadpool_limits
 
 from .dynamics import PlanarArm
 from .errors import ArmParameterError
@@ -22,6 +24,7 @@ __all__ = [
     "Controller", "JointPD", "JacobianTranspose", "ModifiedJacobianTranspose",
     "ActiveJacobianTranspose", "ICMAR", "IDMAR", "TaskICMAR", "RecruitingJacobianTranspose",
     "line_offset", "auxiliary_target", "smoothstep", "MAX_SCHEDULE_RATIO",
+    "RICCATI", "RICCATI_RTOL", "riccati_backward", "STIFFNESS_FRAMES",
 ]
 
 
@@ -240,20 +243,38 @@ class ActiveJacobianTranspose(Controller):
     x_d : array_like
         Target in the base frame, m.
     K : float or array_like
-        Stiffness in the auxiliary frame (scalar or 2 diagonal values), N/m.
+        Stiffness (scalar or 2 diagonal values), N/m.
     C : float or array_like
         Damping of the actuated joints, N m s/rad.
+    stiffness_frame : {"auxiliary", "base"}
+        Frame of K's axes. The thesis does not say; "auxiliary" (default, the results
+        of docs/arm.md) applies K to ``Delta x*`` as (3.8) reads; "base" applies it to
+        the base-frame error, ``R K R^T Delta x*``. The same for a scalar K.
     """
 
-    def __init__(self, arm: PlanarArm, x_d, K, C):
+    def __init__(self, arm: PlanarArm, x_d, K, C, stiffness_frame: str = "auxiliary"):
         p = arm.passive
         if not p or sorted(p) != list(range(len(p))):
             raise ArmParameterError("the active-Jacobian controller needs the first joints passive, "
                                     f"got passive = {list(p)}")
+        if stiffness_frame not in STIFFNESS_FRAMES:
+            raise ArmParameterError(f"stiffness_frame must be one of {STIFFNESS_FRAMES}, got {stiffness_frame!r}")
         self.arm, self.np_ = arm, len(p)
         self.x_d = arm.check_reachable(x_d)
         self.K = _gain("K", K, 2)
         self.C = _damping("C", C, arm.n - self.np_)
+        self.stiffness_frame = stiffness_frame
+
+    def stiffness(self, q) -> np.ndarray:
+        """The stiffness acting on ``Delta x*`` at posture q, N/m: K itself
+        ("auxiliary") or ``R K R^T`` with R the rotation into the auxiliary frame
+        ("base": K's axes fixed to the base)."""
+        if self.stiffness_frame == "auxiliary":
+            return self.K
+        phi = float(np.sum(np.asarray(q, dtype=float)[:self.np_]))
+        c, s = np.cos(phi), np.sin(phi)
+        R = np.array([[c, s], [-s, c]])
+        return R @ self.K @ R.T
 
     def torque(self, t, q, qd, a):
         n0 = self.np_
@@ -263,8 +284,12 @@ class ActiveJacobianTranspose(Controller):
         Jt = np.vstack([-l * np.sin(rel), l * np.cos(rel)])
         Js = Jt @ np.tril(np.ones((rel.size, rel.size)))      # J* = dx*/dq* (3.2)
         u = np.zeros(self.arm.n)
-        u[n0:] = -Js.T @ self.K @ (xs - xds) - self.C @ qd[n0:]
+        u[n0:] = -Js.T @ self.stiffness(q) @ (xs - xds) - self.C @ qd[n0:]
         return u + self.arm.gravity_vector(q)
+
+
+#: frames of the active-Jacobian controller's stiffness axes
+STIFFNESS_FRAMES = ("auxiliary", "base")
 
 
 # ---------------------------------------------------------------- minimally attended
@@ -323,6 +348,91 @@ def _lqr_gain(A, B, Q, R, G_prev=None):
         pass
     raise ArmParameterError("the Riccati equation of the minimally-attended regulator has no "
                             "stabilising solution; check K, R and C")
+
+
+#: how ICMAR/IDMAR compute their gain at each update: the algebraic Riccati equation of
+#: the weights frozen at the update time ("frozen"), or the Riccati differential
+#: (IDMAR: difference) equation of the time-varying weights integrated backward over a
+#: horizon ("time-varying")
+RICCATI = ("frozen", "time-varying")
+
+#: relative tolerance of the time-varying ICMAR's Riccati integration (its gain then
+#: agrees with rtol 1e-11 to about 1e-7 relative: tests/arm/test_arm_riccati.py)
+RICCATI_RTOL = 1e-8
+
+
+def riccati_backward(A, B, Q_of, R_of, horizon: float, P_end=None, rtol: float = 1e-10,
+                     atol: float = 1e-12) -> np.ndarray:
+    """``P(0)`` of the Riccati differential equation of a finite-horizon LQR,
+
+        -dP/dt = A^T P + P A - P B R(t)^-1 B^T P + Q(t),   P(horizon) = P_end,
+
+    integrated backward from ``t = horizon`` to 0 with :func:`scipy.integrate.solve_ivp`
+    (Radau, implicit: the equation is stiff once ``Q/R`` is large).
+
+    Parameters
+    ----------
+    A, B : array_like
+        Linear plant ``dz/dt = A z + B v`` (held over the horizon).
+    Q_of, R_of : callable
+        ``Q(t)`` and ``R(t)`` for ``0 <= t <= horizon`` (symmetric, ``R`` positive definite).
+    horizon : float
+        Length of the horizon, s (> 0).
+    P_end : array_like, optional
+        Terminal weight (default zero).
+    rtol, atol : float
+        Solver tolerances (``atol`` relative to the largest entry of ``Q``).
+
+    Returns
+    -------
+    ndarray
+        ``P(0)``, symmetric.
+
+    Examples
+    --------
+    A scalar integrator ``dz/dt = v`` with ``Q = R = 1`` has ``P(0) = tanh(horizon)``:
+
+    >>> p = riccati_backward([[0.0]], [[1.0]], lambda t: np.eye(1), lambda t: np.eye(1), 2.0)
+    >>> round(float(p[0, 0]), 8) == round(float(np.tanh(2.0)), 8)
+    True
+    """
+    A, B = np.atleast_2d(np.asarray(A, dtype=float)), np.atleast_2d(np.asarray(B, dtype=float))
+    nz = A.shape[0]
+    if not horizon > 0:
+        raise ArmParameterError(f"the Riccati horizon must be > 0 s, got {horizon!r}")
+    P_end = np.zeros((nz, nz)) if P_end is None else np.asarray(P_end, dtype=float)
+    scale = max(float(np.abs(Q_of(horizon)).max()), float(np.abs(Q_of(0.0)).max()), 1e-300)
+
+    eye = np.eye(nz)
+
+    def rhs(s, p):                              # s = horizon - t runs forward
+        P = p.reshape(nz, nz)
+        BtP = B.T @ P
+        return (A.T @ P + P @ A - BtP.T @ np.linalg.solve(R_of(horizon - s), BtP)
+                + Q_of(horizon - s)).ravel()
+
+    def jac(s, p):
+        # d/dP of the right side is dP -> Acl^T dP + dP Acl, Acl = A - B R^-1 B^T P;
+        # for row-major vec(M X N) = kron(M, N^T) vec(X)
+        P = p.reshape(nz, nz)
+        Acl = A - B @ np.linalg.solve(R_of(horizon - s), B.T @ P)
+        return np.kron(Acl.T, eye) + np.kron(eye, Acl.T)
+
+    # the implicit steps factor a (nz^2 x nz^2) matrix: small enough that a threaded BLAS
+    # only loses time (25x on the shared 2-core machine)
+    with threadpool_limits(1):
+        sol = solve_ivp(rhs, (0.0, horizon), P_end.ravel(), method="Radau", jac=jac, rtol=rtol,
+                        atol=atol * scale)
+    if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
+        raise ArmParameterError(f"the Riccati differential equation failed: {sol.message}")
+    P = sol.y[:, -1].reshape(nz, nz)
+    return 0.5 * (P + P.T)
+
+
+def _riccati_word(word: str) -> str:
+    if word not in RICCATI:
+        raise ArmParameterError(f"riccati must be one of {RICCATI}, got {word!r}")
+    return word
 
 
 def _augment_continuous(A2, B2):
@@ -394,14 +504,28 @@ class ICMAR(Controller):
         Gain update interval, s.
     attention : {"signed", "abs"}
         ``expm(beta diag(q - q_d))`` as the thesis prints it, or with ``|q - q_d|``.
+    riccati : {"frozen", "time-varying"}
+        "frozen" (default, the results of docs/arm.md): the algebraic Riccati equation
+        of the weights at the update time. "time-varying": the Riccati differential
+        equation of the weights ``Q(t + s), R(t + s)`` for ``0 <= s <= horizon`` (time
+        factors running, distance factor and plant held at the update's values)
+        integrated backward (:func:`riccati_backward`) from the algebraic solution of
+        the weights at ``t + horizon``; the gain is ``R(t)^-1 B^T P(t)``.
+    horizon : float
+        Horizon of the time-varying Riccati equation, s.
     """
 
     n_aux = 0
 
     def __init__(self, arm: PlanarArm, q_d, K, C, R, alpha: float, beta: float,
-                 update_period: float = 0.01, attention: str = "signed"):
+                 update_period: float = 0.01, attention: str = "signed",
+                 riccati: str = "frozen", horizon: float = 1.0):
         self.arm = arm
         self.attention = _attention(attention)
+        self.riccati = _riccati_word(riccati)
+        if not (np.isfinite(horizon) and horizon > 0):
+            raise ArmParameterError(f"horizon must be > 0 s, got {horizon!r}")
+        self.horizon = float(horizon)
         n = arm.n
         self.q_d = np.asarray(q_d, dtype=float).reshape(-1)
         if self.q_d.size != n:
@@ -418,6 +542,7 @@ class ICMAR(Controller):
         self.alpha, self.beta, self.update_period = float(alpha), float(beta), float(update_period)
         self.n_aux = len(self.act)
         self.G = None
+        self.G_end = None
 
     # weights and model at the current state --------------------------------------
     def weights(self, t, q):
@@ -438,18 +563,44 @@ class ICMAR(Controller):
     def state(self, q, qd, a):
         return np.concatenate([q - self.q_d, qd, a])
 
+    def scaled_weights(self, t0, q):
+        """``(Q_of, R_of)``: the weights at ``t0 + s`` (s >= 0, distance factor at q) as
+        functions of s, both scaled by ``e^{-alpha t0}`` (only their ratio matters; the
+        scaling keeps Q near its starred value)."""
+        Q0, R0 = self.weights(0.0, q)
+        s0 = _schedule_time(t0, self.alpha)
+
+        def Q_of(s):
+            return np.exp(self.alpha * (_schedule_time(t0 + s, self.alpha) - s0)) * Q0
+
+        def R_of(s):
+            return np.exp(-self.alpha * (_schedule_time(t0 + s, self.alpha) + s0)) * R0
+
+        return Q_of, R_of
+
     def update(self, t, q, qd, a):
         A, B = self.model(q, qd)
-        Q, R = self.weights(t, q)
-        # only the ratio of Q to R matters: scale both by e^{-alpha t} for conditioning
-        s = np.exp(-self.alpha * _schedule_time(t, self.alpha))
-        self.G = _lqr_gain(A, B, Q * s, R * s, self.G)
+        if self.riccati == "frozen":
+            Q, R = self.weights(t, q)
+            # only the ratio of Q to R matters: scale both by e^{-alpha t} for conditioning
+            s = np.exp(-self.alpha * _schedule_time(t, self.alpha))
+            self.G = _lqr_gain(A, B, Q * s, R * s, self.G)
+            return
+        Q_of, R_of = self.scaled_weights(t, q)
+        G_end = _lqr_gain(A, B, Q_of(self.horizon), R_of(self.horizon), self.G_end)
+        self.G_end = G_end
+        P_end = solve_continuous_lyapunov((A - B @ G_end).T,
+                                          -(Q_of(self.horizon) + G_end.T @ R_of(self.horizon) @ G_end))
+        P = riccati_backward(A, B, Q_of, R_of, self.horizon, P_end, rtol=RICCATI_RTOL,
+                             atol=RICCATI_RTOL * 1e-2)
+        self.G = np.linalg.solve(R_of(0.0), B.T @ P)
 
     def aux0(self, q, qd):
         return np.zeros(self.n_aux)
 
     def reset(self):
         self.G = None
+        self.G_end = None
 
     def aux_rate(self, t, q, qd, a):
         return -self.G @ self.state(q, qd, a)
@@ -470,6 +621,11 @@ class IDMAR(ICMAR):
     cost ``1/2 sum (du^T R du + x^T Q x)`` (4.21, the ``R_2`` term of 4.22) is solved;
     ``u_k = u_{k-1} - G zeta_k``. This carries the same cost as the thesis's
     ``z_k = [x_{k-1}, x_k]`` of (4.23)-(4.24) with a smaller state.
+
+    With ``riccati = "time-varying"`` the discrete Riccati difference equation of the
+    time-varying weights (samples ``t + k T_s``, k < N = horizon / T_s) is run backward
+    from the algebraic solution of the weights at ``t + N T_s``; the gain uses its
+    value at k = 1 (the exact discrete counterpart of :func:`riccati_backward`).
     """
 
     n_aux = 0
@@ -493,10 +649,24 @@ class IDMAR(ICMAR):
         Ad, Bd = Phi[:nx, :nx], Phi[:nx, nx:]
         Az = np.block([[Ad, Bd], [np.zeros((m, nx)), np.eye(m)]])
         Bz = np.vstack([Bd, np.eye(m)])
-        Q, R = self.weights(t, q)
-        s = np.exp(-self.alpha * _schedule_time(t, self.alpha))
-        Qd, Rd = Q * s * h, R * s / h          # rectangle rule of the integral cost
-        P = solve_discrete_are(Az, Bz, Qd, Rd)
+        if self.riccati == "frozen":
+            Q, R = self.weights(t, q)
+            s = np.exp(-self.alpha * _schedule_time(t, self.alpha))
+            Qd, Rd = Q * s * h, R * s / h          # rectangle rule of the integral cost
+            P = solve_discrete_are(Az, Bz, Qd, Rd)
+        else:
+            # Riccati difference equation of the time-varying weights, backward over
+            # N samples from the algebraic solution of the weights at t + N h
+            Q_of, R_of = self.scaled_weights(t, q)
+            N = max(1, int(round(self.horizon / h)))
+            P = solve_discrete_are(Az, Bz, Q_of(N * h) * h, R_of(N * h) / h)
+            for k in range(N - 1, 0, -1):
+                Rk = R_of(k * h) / h
+                BtPA = Bz.T @ P @ Az
+                P = (Q_of(k * h) * h + Az.T @ P @ Az
+                     - BtPA.T @ np.linalg.solve(Rk + Bz.T @ P @ Bz, BtPA))
+                P = 0.5 * (P + P.T)
+            Rd = R_of(0.0) / h
         G = np.linalg.solve(Rd + Bz.T @ P @ Bz, Bz.T @ P @ Az)
         zeta = np.concatenate([q - self.q_d, qd, self.u_hold])
         self.u_hold = self.u_hold - G @ zeta

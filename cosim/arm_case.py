@@ -14,7 +14,8 @@ Sections::
                  passive (joint numbers, 1-based), friction (N m s/rad)
     [start]      q0 (deg)
     [target]     x_d (m) for task-space controllers, q_d (deg) for joint-space ones
-    [controller] kind, k, K, w2, C, alpha, beta, R, update_period, eps, d_on, d_full
+    [controller] kind, k, K, w2, C, alpha, beta, R, update_period, eps, d_on, d_full,
+                 attention, riccati, horizon, stiffness_frame
     [checks]     gamma (1/s): rate used in the check of (2.8); h_form ("corrected" or
                  "printed" sign of the S term of 2.10)
 """
@@ -77,6 +78,12 @@ SPEC = {
         "beta": Key("float", 5.0, lo=0.0, hi=50.0, unit="1/rad", doc="attention schedule in distance"),
         "R": Key("floats", None, lo=0.0, lo_open=True, doc="R* diagonal (minimally-attended regulators)"),
         "update_period": Key("float", 0.01, lo=1e-4, hi=0.5, unit="s", doc="gain update interval / sample time"),
+        "riccati": Key("str", "frozen", choices=("frozen", "time-varying"),
+                       doc="icmar/idmar gain: algebraic Riccati of the weights at each update, or the Riccati differential equation over the horizon"),
+        "horizon": Key("float", 1.0, lo=0.0, hi=10.0, lo_open=True, unit="s",
+                       doc="icmar/idmar: horizon of the time-varying Riccati equation"),
+        "stiffness_frame": Key("str", "auxiliary", choices=("auxiliary", "base"),
+                               doc="active_jt: axes of K in the auxiliary frame (3.8 as read) or fixed to the base"),
         "attention": Key("str", None, choices=("signed", "abs"),
                          doc="distance weight of R: expm(beta diag(q - q_d)) as printed, or with |q - q_d| (default: signed for icmar/idmar, abs for task_icmar)"),
         "eps": Key("float", 1e-3, lo=0.0, hi=1.0, lo_open=True, doc="self-motion weight of task_icmar"),
@@ -245,12 +252,13 @@ def build(case: dict):
                                                  _need(case, "controller", "C"), x0)
         elif kind == "active_jt":
             K = c["K"] if c["K"] is not None else _need(case, "controller", "k")
-            ctrl = ctl.ActiveJacobianTranspose(arm, x_d, K, _need(case, "controller", "C"))
+            ctrl = ctl.ActiveJacobianTranspose(arm, x_d, K, _need(case, "controller", "C"),
+                                               c["stiffness_frame"])
         elif kind in ("icmar", "idmar"):
             cls = ctl.ICMAR if kind == "icmar" else ctl.IDMAR
             ctrl = cls(arm, q_d, _need(case, "controller", "K"), _need(case, "controller", "C"),
                        _need(case, "controller", "R"), c["alpha"], c["beta"], c["update_period"],
-                       c["attention"] or "signed")
+                       c["attention"] or "signed", c["riccati"], c["horizon"])
         elif kind == "task_icmar":
             K = c["K"] if c["K"] is not None else _need(case, "controller", "k")
             ctrl = ctl.TaskICMAR(arm, x_d, K, _need(case, "controller", "C"), _need(case, "controller", "R"),
