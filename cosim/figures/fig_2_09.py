@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from arm.metrics import minimum_jerk_reference
+
 from ..arm_case import thesis_value
 from ..gallery.arm import metric_notes, reach_curve
 from ..gallery.figure import Curve, FigureData, Panel
@@ -26,7 +28,8 @@ def compute(fast: bool = False) -> FigureData:
     tau = curve.x / T
     mj = L / T * (30 * tau ** 2 - 60 * tau ** 3 + 30 * tau ** 4)
     notes = metric_notes(f"w2={w2:g}", s)
-    notes["minimum_jerk.peak_to_mean"] = 1.875
+    # the same speed window as the measured profile's (1.875 over the whole movement)
+    notes["minimum_jerk.peak_to_mean"] = minimum_jerk_reference()["peak_to_mean"]
     notes["minimum_jerk.t_peak"] = T / 2
     return FigureData(FIGURE, TITLE, "time", "time (s)",
                       [curve, Curve("minimum jerk, same distance and duration", curve.x, {"speed": mj})],

@@ -30,17 +30,19 @@ def pd(fast: bool):
     return shipped_run("ch4_pd", (), fast)
 
 
-def asymmetry(summary: dict) -> float:
-    """``|ln(t_accel / t_decel)|`` of a speed profile: 0 for a symmetric bell."""
-    r = summary["accel_decel_ratio"]
-    return float(abs(np.log(r))) if 0 < r < np.inf else float("inf")
+def asymmetry(summary: dict, key: str = "peak_fraction") -> float:
+    """``|ln(t_accel / t_decel)|`` of a speed profile from its peak fraction f,
+    ``|ln(f / (1 - f))|``: 0 for a symmetric bell. ``key`` = "peak_fraction" measures the
+    whole movement (speed window of :func:`arm.metrics.movement_window`),
+    "bell_peak_fraction" the main bell alone."""
+    f = summary[key]
+    return float(abs(np.log(f / (1.0 - f)))) if 0 < f < 1 else float("inf")
 
 
 def ch4_notes(name: str, s: dict) -> dict:
     notes = metric_notes(name, s)
     notes[f"{name}.asymmetry"] = asymmetry(s)
-    ts = s["settling_time"]
-    notes[f"{name}.peak_fraction_of_movement"] = s["t_peak"] / ts if np.isfinite(ts) and ts > 0 else float("nan")
+    notes[f"{name}.bell_asymmetry"] = asymmetry(s, "bell_peak_fraction")
     return notes
 
 

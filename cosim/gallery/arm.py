@@ -42,7 +42,8 @@ def reach_curve(series: str, traj, quantities=("x_e", "y_e", "speed"), t_max=Non
 
 
 def metric_notes(prefix: str, summary: dict,
-                 keys=("straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks",
-                       "settling_time", "t_peak", "log_dimensionless_jerk")) -> dict:
+                 keys=("straightness", "peak_to_mean", "accel_decel_ratio", "peak_fraction",
+                       "bell_peak_fraction", "n_peaks", "settling_time", "bell_end",
+                       "movement_end", "t_peak", "log_dimensionless_jerk")) -> dict:
     """Selected summary metrics as figure notes named ``<prefix>.<metric>``."""
     return {f"{prefix}.{k}": summary[k] for k in keys}
