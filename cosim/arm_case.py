@@ -16,6 +16,7 @@ Sections::
     [target]     x_d (m) for task-space controllers, q_d (deg) for joint-space ones
     [controller] kind, k, K, w2, C, alpha, beta, R, update_period, eps, d_on, d_full,
                  attention, riccati, horizon, stiffness_frame
+    [actuator]   u_max (N m), sample_time (s): torque limit and zero-order hold, off by default
     [checks]     gamma (1/s): rate used in the check of (2.8); h_form ("corrected" or
                  "printed" sign of the S term of 2.10)
 """
@@ -89,6 +90,12 @@ SPEC = {
         "eps": Key("float", 1e-3, lo=0.0, hi=1.0, lo_open=True, doc="self-motion weight of task_icmar"),
         "d_on": Key("float", 0.5, lo=0.0, hi=1.0, doc="remaining reach fraction where recruiting starts"),
         "d_full": Key("float", 0.1, lo=0.0, hi=1.0, doc="remaining reach fraction where recruiting is complete"),
+    },
+    "actuator": {
+        "u_max": Key("floats", None, lo=0.0, lo_open=True, unit="N m",
+                     doc="torque limit per joint (or one for all); off by default"),
+        "sample_time": Key("float", None, lo=0.0, hi=1.0, lo_open=True, unit="s",
+                           doc="controller sample time (zero-order hold; multiple of run.output_interval); off by default"),
     },
     "checks": {
         "gamma": Key("float", 0.5, lo=0.0, hi=100.0, lo_open=True, unit="1/s", doc="rate gamma of the check of (2.8)"),
@@ -272,7 +279,23 @@ def build(case: dict):
         word = str(exc).split()[0]
         key = word if word in SPEC["controller"] else "kind"
         raise _fail(case, f"controller.{key}", c.get(key), exc) from None
-    return arm, ctrl, q0, x_d, q_d
+    return arm, _actuated(case, ctrl), q0, x_d, q_d
+
+
+def _actuated(case: dict, ctrl):
+    """Wrap the controller in the [actuator] options that are set."""
+    from arm import ArmError
+    from arm.actuators import Sampled, Saturated
+
+    act = case.get("actuator", {})
+    try:
+        if act.get("sample_time") is not None:
+            ctrl = Sampled(ctrl, act["sample_time"])
+    except ArmError as exc:
+        raise _fail(case, "actuator.sample_time", act["sample_time"], exc) from None
+    if act.get("u_max") is not None:
+        ctrl = Saturated(ctrl, act["u_max"])
+    return ctrl
 
 
 def run_case(case: dict):

@@ -62,6 +62,16 @@ def test_jt_run_reports_the_stability_checks(cli, tmp_path):
     assert s["h_form"] == "corrected"
 
 
+def test_actuator_keys_limit_the_torque(cli, tmp_path):
+    code, _, err = cli("arm", "run", DATA / "arm" / "ch2_reach.toml", "--out", tmp_path,
+                       "--set", "actuator.u_max=[0.05]", "--set", "run.stop_time=0.5",
+                       "--set", "run.output_interval=0.002")
+    assert code == 0, err
+    res = read_results(tmp_path / "results.csv")
+    u = np.column_stack([res[f"u{j}"] for j in range(1, 5)])
+    assert np.abs(u).max() == pytest.approx(0.05)               # the limit is reached and held
+
+
 def _case(tmp_path, text):
     src = (DATA / "arm" / "ch2_reach.toml").read_text()
     p = tmp_path / "bad.toml"
@@ -77,6 +87,9 @@ def _case(tmp_path, text):
     (["controller.kind=icmar"], ["target.q_d", "missing"]),
     (["controller.w2=1.0"], ["controller.w2", "< 1"]),
     (["controller.bogus=1"], ["controller.bogus", "known key"]),
+    (["controller.kind=icmar", "target.q_d=[100.0, 60.0, 70.0, 80.0]", "controller.K=[8.0]",
+      "controller.R=[7.0]", "actuator.sample_time=0.01"], ["actuator.sample_time", "idmar"]),
+    (["controller.riccati=sometimes"], ["controller.riccati"]),
     (['arm.masses="nofile.toml#m_*"'], ["arm.masses", "no file"]),
     (['arm.masses="' + str(DATA / "thesis" / "table_2_3.toml") + '#l_*"'], ["arm.masses", "expected kg"]),
 ])

@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-MODULES = ["arm.dynamics", "arm.controllers", "arm.metrics", "arm.simulate", "arm.errors"]
+MODULES = ["arm.dynamics", "arm.controllers", "arm.metrics", "arm.simulate", "arm.errors", "arm.actuators"]
 
 
 def public_callables():

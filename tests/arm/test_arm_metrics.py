@@ -5,6 +5,7 @@ import doctest
 import numpy as np
 import pytest
 
+import arm.actuators
 import arm.controllers
 import arm.dynamics
 import arm.metrics
@@ -152,7 +153,7 @@ def test_straightness_of_a_half_circle():
     assert straightness(x) == pytest.approx(0.5, abs=1e-12)   # radius over diameter
 
 
-@pytest.mark.parametrize("module", [arm.dynamics, arm.metrics, arm.controllers])
+@pytest.mark.parametrize("module", [arm.dynamics, arm.metrics, arm.controllers, arm.actuators])
 def test_docstring_examples(module):
     failures, _ = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert failures == 0
