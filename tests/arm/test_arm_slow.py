@@ -34,5 +34,9 @@ def test_idmar_case_runs_and_settles_like_icmar(cli, tmp_path):
                        "--set", "controller.kind=idmar", "--set", "controller.update_period=0.01")
     assert code == 0, err
     s = json.loads((tmp_path / "summary.json").read_text())
-    assert s["n_peaks"] == 1
-    assert s["settling_time"] == pytest.approx(notes("4.1", fast=False)["icmar.settling_time"], rel=0.05)
+    full = notes("4.1", fast=False)
+    # the bell and its small rebound at 1.43 s, like ICMAR's (counted over the whole
+    # record since the speed-window metrics; formerly 1 peak)
+    assert s["n_peaks"] == full["icmar.n_peaks"] == 2
+    assert s["settling_time"] == pytest.approx(full["icmar.settling_time"], rel=0.05)
+    assert s["bell_peak_fraction"] == pytest.approx(full["icmar.bell_peak_fraction"], rel=0.05)
