@@ -1,6 +1,6 @@
-"""Actuator realism around any controller of :mod:`arm.controllers`: torque saturation
-and a controller sample time (zero-order hold). Each is a wrapper, off unless used, so
-the thesis's figures stay as they are.
+"""Actuator realism around any controller of :mod:`arm.controllers`: torque saturation,
+a controller sample time (zero-order hold) and sensor noise. Each is a wrapper, off
+unless used, so the thesis's figures stay as they are.
 """
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 
 from .errors import ArmParameterError
 
-__all__ = ["Saturated", "Sampled"]
+__all__ = ["Saturated", "Sampled", "NoisySensors"]
 
 
 class _Wrapper:
@@ -96,3 +96,56 @@ class Sampled(_Wrapper):
 
     def torque(self, t, q, qd, a):
         return self.u
+
+
+class NoisySensors(_Wrapper):
+    """The controller sees ``q + n_q`` and ``qd + n_qd``: Gaussian noise of standard
+    deviations ``sigma_q`` (rad) and ``sigma_qd`` (rad/s), drawn afresh every ``period``
+    and held in between (a sensor sampled at ``1/period``), reproducible from ``seed``
+    (the draw of sample k depends only on ``(seed, k)``, so the integrator may evaluate
+    any time in any order).
+
+    Parameters
+    ----------
+    inner : object
+        A controller; if it updates held quantities, ``period`` must be its
+        ``update_period`` (its updates then see the noisy state too).
+    sigma_q, sigma_qd : float
+        Noise standard deviations, rad and rad/s (>= 0).
+    period : float
+        Sensor sample time, s (> 0).
+    seed : int
+        Seed of the noise.
+    """
+
+    def __init__(self, inner, sigma_q: float, sigma_qd: float, period: float, seed: int = 0):
+        super().__init__(inner)
+        if not (np.isfinite(period) and period > 0):
+            raise ArmParameterError(f"the sensor period must be > 0 s, got {period!r}")
+        if self.update_period and abs(self.update_period - period) > 1e-12 * period:
+            raise ArmParameterError(f"the sensor period must equal the controller's update period "
+                                    f"{self.update_period:g} s, got {period!r}")
+        if not (sigma_q >= 0 and sigma_qd >= 0):
+            raise ArmParameterError(f"sigma_q and sigma_qd must be >= 0, got {sigma_q!r}, {sigma_qd!r}")
+        self.sigma_q, self.sigma_qd = float(sigma_q), float(sigma_qd)
+        self.period, self.seed = float(period), int(seed)
+        self.update_period = self.period
+
+    def noise(self, t: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The noise ``(n_q, n_qd)`` held at time t (s) for n joints."""
+        k = int(np.floor(t / self.period + 1e-9))
+        z = np.random.default_rng([self.seed, k]).standard_normal(2 * n)
+        return self.sigma_q * z[:n], self.sigma_qd * z[n:]
+
+    def _seen(self, t, q, qd):
+        nq, nqd = self.noise(t, np.asarray(q).size)
+        return q + nq, qd + nqd
+
+    def update(self, t, q, qd, a) -> None:
+        self.inner.update(t, *self._seen(t, q, qd), a)
+
+    def aux_rate(self, t, q, qd, a):
+        return self.inner.aux_rate(t, *self._seen(t, q, qd), a)
+
+    def torque(self, t, q, qd, a):
+        return self.inner.torque(t, *self._seen(t, q, qd), a)

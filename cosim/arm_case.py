@@ -16,7 +16,8 @@ Sections::
     [target]     x_d (m) for task-space controllers, q_d (deg) for joint-space ones
     [controller] kind, k, K, w2, C, alpha, beta, R, update_period, eps, d_on, d_full,
                  attention, riccati, horizon, stiffness_frame
-    [actuator]   u_max (N m), sample_time (s): torque limit and zero-order hold, off by default
+    [actuator]   u_max (N m), sample_time (s), noise_q (deg), noise_qd (deg/s), sensor_period
+                 (s), seed: torque limit, zero-order hold, sensor noise; all off by default
     [checks]     gamma (1/s): rate used in the check of (2.8); h_form ("corrected" or
                  "printed" sign of the S term of 2.10)
 """
@@ -96,6 +97,11 @@ SPEC = {
                      doc="torque limit per joint (or one for all); off by default"),
         "sample_time": Key("float", None, lo=0.0, hi=1.0, lo_open=True, unit="s",
                            doc="controller sample time (zero-order hold; multiple of run.output_interval); off by default"),
+        "noise_q": Key("float", 0.0, lo=0.0, hi=10.0, unit="deg", doc="standard deviation of the joint-angle sensor noise"),
+        "noise_qd": Key("float", 0.0, lo=0.0, hi=100.0, unit="deg/s", doc="standard deviation of the joint-rate sensor noise"),
+        "sensor_period": Key("float", None, lo=0.0, hi=1.0, lo_open=True, unit="s",
+                             doc="sensor sample time (default: the controller's update period, else run.output_interval)"),
+        "seed": Key("int", 0, lo=0, doc="seed of the sensor noise"),
     },
     "checks": {
         "gamma": Key("float", 0.5, lo=0.0, hi=100.0, lo_open=True, unit="1/s", doc="rate gamma of the check of (2.8)"),
@@ -285,7 +291,7 @@ def build(case: dict):
 def _actuated(case: dict, ctrl):
     """Wrap the controller in the [actuator] options that are set."""
     from arm import ArmError
-    from arm.actuators import Sampled, Saturated
+    from arm.actuators import NoisySensors, Sampled, Saturated
 
     act = case.get("actuator", {})
     try:
@@ -293,6 +299,14 @@ def _actuated(case: dict, ctrl):
             ctrl = Sampled(ctrl, act["sample_time"])
     except ArmError as exc:
         raise _fail(case, "actuator.sample_time", act["sample_time"], exc) from None
+    if act.get("noise_q") or act.get("noise_qd"):
+        period = act.get("sensor_period") or getattr(ctrl, "update_period", None) \
+            or case["run"]["output_interval"]
+        try:
+            ctrl = NoisySensors(ctrl, np.radians(act["noise_q"]), np.radians(act["noise_qd"]),
+                                period, act.get("seed", 0))
+        except ArmError as exc:
+            raise _fail(case, "actuator.sensor_period", act.get("sensor_period"), exc) from None
     if act.get("u_max") is not None:
         ctrl = Saturated(ctrl, act["u_max"])
     return ctrl

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from arm import PlanarArm, simulate
-from arm.actuators import Sampled, Saturated
-from arm.controllers import ICMAR, JacobianTranspose
+from arm.actuators import NoisySensors, Sampled, Saturated
+from arm.controllers import ICMAR, JacobianTranspose, JointPD
 from arm.errors import ArmParameterError
 
 ARM4 = dict(lengths=[0.3, 0.31, 0.1, 0.1], masses=[1.75, 1.25, 0.3, 0.05],
@@ -54,6 +54,36 @@ def test_the_thesis_arm_needs_a_fast_controller():
         reach(lambda c: Sampled(c, 8e-3), t_end=0.2)
 
 
+def test_sensor_noise_enters_the_law_with_its_stated_spread():
+    # joint PD: u(noisy) - u(clean) = -K n_q - C n_qd, so over many samples its standard
+    # deviation is sqrt(K^2 sq^2 + C^2 sqd^2) per joint (500 draws: ~3 % sampling error)
+    K, Cd, sq, sqd = 8.0, 0.9, 1e-3, 2e-2
+    pd = JointPD(np.radians([100, 60, 70, 80]), K, Cd)
+    noisy = NoisySensors(pd, sq, sqd, 1e-3, seed=3)
+    q, qd = Q0, np.full(4, 0.1)
+    diff = np.array([noisy.torque(k * 1e-3, q, qd, None) - pd.torque(0.0, q, qd, None)
+                     for k in range(500)])
+    assert diff.std(axis=0) == pytest.approx(np.full(4, np.hypot(K * sq, Cd * sqd)), rel=0.12)
+    assert abs(diff.mean()) < 4 * np.hypot(K * sq, Cd * sqd) / np.sqrt(2000)
+    # held within a period, reproducible from the seed, different for another seed
+    assert np.array_equal(noisy.torque(0.0101, q, qd, None), noisy.torque(0.0109, q, qd, None))
+    again = NoisySensors(pd, sq, sqd, 1e-3, seed=3)
+    assert np.array_equal(again.torque(0.2, q, qd, None), noisy.torque(0.2, q, qd, None))
+    other = NoisySensors(pd, sq, sqd, 1e-3, seed=4)
+    assert not np.array_equal(other.torque(0.2, q, qd, None), noisy.torque(0.2, q, qd, None))
+
+
+def test_zero_noise_is_the_noiseless_reach_and_noise_still_converges():
+    free = reach(two_link=True)
+    quiet = reach(lambda c: NoisySensors(c, 0.0, 0.0, 2e-3), two_link=True)
+    # the same loop, integrated in 2 ms pieces (the sensor's samples): solver tolerance
+    assert np.abs(quiet.x - free.x).max() < 1e-6
+    # 1 mrad and 10 mrad/s of noise move the path by far less than the reach (0.2 m)
+    noisy = reach(lambda c: NoisySensors(c, 1e-3, 1e-2, 2e-3, seed=1), two_link=True)
+    dev = np.abs(noisy.x - free.x).max()
+    assert 1e-5 < dev < 3e-3
+
+
 def test_bad_actuator_options():
     a = PlanarArm(**ARM4)
     jt = JacobianTranspose(a, X_D, 10.0, C)
@@ -64,3 +94,7 @@ def test_bad_actuator_options():
     ic = ICMAR(a, np.radians([100, 60, 70, 80]), [8, 7, 6, 5], C, [7, 6, 5, 4], 5.0, 5.0)
     with pytest.raises(ArmParameterError, match="idmar"):
         Sampled(ic, 0.01)
+    with pytest.raises(ArmParameterError, match="update period"):
+        NoisySensors(ic, 1e-3, 1e-3, 0.002)
+    with pytest.raises(ArmParameterError, match="sigma"):
+        NoisySensors(jt, -1.0, 0.0, 0.01)

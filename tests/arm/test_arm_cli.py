@@ -72,6 +72,18 @@ def test_actuator_keys_limit_the_torque(cli, tmp_path):
     assert np.abs(u).max() == pytest.approx(0.05)               # the limit is reached and held
 
 
+def test_sensor_noise_keys_are_reproducible(cli, tmp_path):
+    sets = ["--set", "actuator.noise_q=0.05", "--set", "actuator.noise_qd=0.5",
+            "--set", "run.stop_time=0.3", "--set", "run.output_interval=0.002"]
+    outs = []
+    for name, seed in (("a", 1), ("b", 1), ("c", 2)):
+        code, _, err = cli("arm", "run", DATA / "arm" / "ch2_reach.toml", "--out", tmp_path / name,
+                           *sets, "--set", f"actuator.seed={seed}")
+        assert code == 0, err
+        outs.append(read_results(tmp_path / name / "results.csv")["u1"])
+    assert np.array_equal(outs[0], outs[1]) and not np.array_equal(outs[0], outs[2])
+
+
 def _case(tmp_path, text):
     src = (DATA / "arm" / "ch2_reach.toml").read_text()
     p = tmp_path / "bad.toml"

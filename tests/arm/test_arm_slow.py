@@ -40,3 +40,17 @@ def test_idmar_case_runs_and_settles_like_icmar(cli, tmp_path):
     assert s["n_peaks"] == full["icmar.n_peaks"] == 2
     assert s["settling_time"] == pytest.approx(full["icmar.settling_time"], rel=0.05)
     assert s["bell_peak_fraction"] == pytest.approx(full["icmar.bell_peak_fraction"], rel=0.05)
+
+
+def test_time_varying_riccati_gives_an_earlier_more_symmetric_bell():
+    # thesis notes, 10 (full size: main bell 0.535 ending at 1.11 s against 0.616 and
+    # 1.31 s for the frozen gain); fast mode, stopped at 1.8 s (after the movement)
+    from cosim.arm_case import FAST, load_case, run_case
+    sets = list(FAST) + ["run.stop_time=1.8"]
+    s = {ric: run_case(load_case(DATA / "arm" / "ch4_icmar.toml",
+                                 sets + [f"controller.riccati={ric}"]))[2]
+         for ric in ("frozen", "time-varying")}
+    assert s["time-varying"]["bell_peak_fraction"] == pytest.approx(0.535, abs=0.02)
+    assert s["time-varying"]["bell_end"] == pytest.approx(1.11, abs=0.03)
+    assert s["frozen"]["bell_peak_fraction"] > s["time-varying"]["bell_peak_fraction"] + 0.05
+    assert s["time-varying"]["straightness"] < s["frozen"]["straightness"]
