@@ -16,7 +16,8 @@ import numpy as np
 from cosim.arm_case import DATA, FAST, build, load_case, run_case
 
 CASES = ("ch3_simple", "ch3_active", "future_recruiting", "future_task_icmar", "future_task_icmar_full")
-KEYS = ("straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks", "settling_time",
+KEYS = ("straightness", "peak_to_mean", "accel_decel_ratio", "bell_peak_fraction", "n_peaks",
+        "movement_end", "settling_time",
         "log_dimensionless_jerk", "final_error")
 
 
