@@ -15,7 +15,6 @@ import math
 
 import numpy as np
 
-from .errors import InputError
 from .lumped.constants import MU0
 from .system import Connection, Outputs, Retake, System
 
@@ -49,9 +48,6 @@ RECORD = {
     "load": ("F_ex",),
 }
 
-FMU_MAX_WINDOW = 8192          # detector FMU: M and n_learn limits
-FMU_MAX_EDDY = 8               # coil FMU: R_e[1..8], G_e[1..8]
-
 
 def lock_system(sc: dict, where: str = "scenario") -> System:
     """Map a checked scenario onto the four lock FMUs.
@@ -61,7 +57,8 @@ def lock_system(sc: dict, where: str = "scenario") -> System:
     sc : dict
         Checked scenario (every section and key present).
     where : str
-        File name for error messages.
+        File name of the scenario (unused: every value an FMU cannot take is refused when
+        the scenario is loaded).
 
     Returns
     -------
@@ -70,28 +67,21 @@ def lock_system(sc: dict, where: str = "scenario") -> System:
         :data:`CONNECTIONS`, the recorded variables :data:`RECORD`, and the coupling rules
         (see the module docstring of :mod:`cosim.master`).
 
-    Raises
-    ------
-    InputError
-        For values the FMUs cannot represent (e.g. ``detector.M > 8192``, more than
-        8 eddy cells).
+    Notes
+    -----
+    The scenario schema already holds every value within the FMUs' ranges (the
+    FMU-backed keys are derived from the FMU specs, :mod:`cosim.fmu_keys`), the
+    calibration file within the coil FMU's eddy cells (:func:`cosim.scenario.check_cells`).
     """
     from fmus.parameters import fmu_parameters
 
     from .calibration import load_eddy
 
-    coil, det = sc["coil"], sc["detector"]
+    coil = sc["coil"]
     R_e = G_e = ()
     if coil["eddy"] == "calibration":
         cells = load_eddy(coil["calibration"])
-        if cells.R_e.size > FMU_MAX_EDDY:
-            raise InputError(where, "coil.calibration", coil["calibration"],
-                             f"at most {FMU_MAX_EDDY} eddy cells for the coil FMU (the file has {cells.R_e.size})")
         R_e, G_e = cells.R_e.tolist(), cells.G_e.tolist()
-    for key in ("M", "n_learn"):
-        if det[key] > FMU_MAX_WINDOW:
-            raise InputError(where, f"detector.{key}", det[key],
-                             f"an integer <= {FMU_MAX_WINDOW} for the detector FMU (selfsense run)")
     return System(
         instances=INSTANCES,
         params=fmu_parameters(sc, R_e, G_e),

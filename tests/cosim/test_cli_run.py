@@ -36,6 +36,7 @@ def test_run_writes_results_summary_plot(cli, fmu_dir, tmp_path):
 
 def test_activation_energy_is_the_high_voltage_charge(fmu_dir):
     # direct activation draws V_up i from the supply: E_activation = V_up (q(t_safe) - q(t_act))
+    from cosim.lock_params import circuit_params
     from cosim.lumped.energy import energy_report
     from cosim.master import cosimulate
     from cosim.scenario import load_scenario
@@ -43,7 +44,7 @@ def test_activation_energy_is_the_high_voltage_charge(fmu_dir):
     sc = load_scenario(DATA / "scenarios" / "lab_weights.toml", ["run.stop_time=0.16"])
     r = cosimulate(sc, fmu_dir)
     s = r.summary
-    e = energy_report(sc, r.time, r.columns["circuit.E_supply"], s["t_activate"], s["t_safe"])
+    e = energy_report(circuit_params(sc["circuit"]), sc["coil"]["R_c"], r.time, r.columns["circuit.E_supply"], s["t_activate"], s["t_safe"])
     q = np.interp([s["t_activate"], s["t_safe"]], r.time, r.columns["coil.q"])
     assert e["E_activation"] == pytest.approx(95.0 * (q[1] - q[0]), rel=1e-6)
 
@@ -62,6 +63,23 @@ def test_ctrl_c_leaves_complete_files(cli, fmu_dir, tmp_path, monkeypatch):
     cols = read_results(tmp_path / "results.csv")
     assert s["interrupted"] and 0.03 < s["t_end"] < 0.1
     assert cols["time"][-1] <= s["t_end"] + 1e-12 and np.all(np.isfinite(cols["coil.i"]))
+    assert not list(tmp_path.glob(".*.part"))
+
+
+def test_ctrl_c_leaves_complete_files_of_the_reference(cli, tmp_path, monkeypatch):
+    from cosim import progress
+
+    def interrupt(self, frac):
+        if frac > 0.3:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(progress.ProgressBar, "__call__", interrupt)
+    code, out, err = cli("reference", UL, "--out", tmp_path, "--no-plot", *SHORT)
+    assert code == 130 and "interrupted" in out
+    s = json.loads((tmp_path / "summary.json").read_text())
+    cols = read_results(tmp_path / "results.csv")
+    assert s["interrupted"] and 0.03 < s["t_end"] < 0.1
+    assert cols["time"][-1] == pytest.approx(s["t_end"]) and np.all(np.isfinite(cols["i"]))
     assert not list(tmp_path.glob(".*.part"))
 
 
@@ -112,9 +130,9 @@ def test_run_exports_ssp(cli, fmu_dir, tmp_path):
     assert read_ssd(str(tmp_path / "lock.ssp")).system.name == "lock"
 
 
-def test_value_an_fmu_refuses_is_one_line(cli, fmu_dir, tmp_path):
-    # the scenario allows l = 0 when x0 > 0; the coil FMU needs l > 0
+def test_value_outside_an_fmu_range_is_refused_at_load(cli, fmu_dir, tmp_path):
+    # coil.l takes the coil FMU's range (l > 0): refused before any FMU is loaded
     code, out, err = cli("run", UL, "--out", tmp_path, "--fmus", fmu_dir, "--set", "coil.l=0",
                          "--set", "coil.x0=1e-4")
     assert code == 2 and len(err.strip().splitlines()) == 1
-    assert "coil FMU refuses l = 0.0" in err and out == ""
+    assert "--set: coil.l = 0" in err and "a number > 0 (m)" in err and out == ""
