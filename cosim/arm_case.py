@@ -9,13 +9,17 @@ files and tables (the thesis's unit) and in radians inside :mod:`arm`.
 
 Sections::
 
-    [run]        stop_time (s), output_interval (s), rtol, settle_tol
+    [run]        stop_time (s), output_interval (s), rtol, settle_tol, speed_threshold
     [arm]        lengths (m), masses (kg), inertias (kg m^2), com (m), gravity (m/s^2),
                  passive (joint numbers, 1-based), friction (N m s/rad)
     [start]      q0 (deg)
     [target]     x_d (m) for task-space controllers, q_d (deg) for joint-space ones
-    [controller] kind, k, K, w2, C, alpha, beta, R, update_period, eps, d_on, d_full
-    [checks]     gamma (1/s): rate used in the check of (2.8)
+    [controller] kind, k, K, w2, C, alpha, beta, R, update_period, eps, d_on, d_full,
+                 attention, riccati, horizon, stiffness_frame
+    [actuator]   u_max (N m), sample_time (s), noise_q (deg), noise_qd (deg/s), sensor_period
+                 (s), seed: torque limit, zero-order hold, sensor noise; all off by default
+    [checks]     gamma (1/s): rate used in the check of (2.8); h_form ("corrected" or
+                 "printed" sign of the S term of 2.10)
 """
 
 from __future__ import annotations
@@ -47,6 +51,8 @@ SPEC = {
         "rtol": Key("float", 1e-8, lo=1e-12, hi=1e-3, doc="relative tolerance of the integrator"),
         "settle_tol": Key("float", 0.02, lo=0.0, hi=0.5, lo_open=True,
                           doc="settling band as a fraction of the initial distance to the target"),
+        "speed_threshold": Key("float", 0.02, lo=0.0, hi=0.5, lo_open=True,
+                               doc="movement window: speed above this fraction of its peak"),
     },
     "arm": {
         "lengths": Key("floats", lo=0.0, lo_open=True, unit="m", doc="link lengths"),
@@ -82,8 +88,13 @@ SPEC = {
         "alpha": Key("float", 5.0, lo=0.0, hi=50.0, unit="1/s", doc="attention schedule in time"),
         "beta": Key("float", 5.0, lo=0.0, hi=50.0, unit="1/rad", doc="attention schedule in distance"),
         "R": Key("floats", None, lo=0.0, lo_open=True, doc="R* diagonal (minimally-attended regulators)"),
-        "update_period": Key("float", 0.01, lo=1e-4, hi=0.5, unit="s",
-                             doc="gain update interval / sample time"),
+        "update_period": Key("float", 0.01, lo=1e-4, hi=0.5, unit="s", doc="gain update interval / sample time"),
+        "riccati": Key("str", "frozen", choices=("frozen", "time-varying"),
+                       doc="icmar/idmar gain: algebraic Riccati of the weights at each update, or the Riccati differential equation over the horizon"),
+        "horizon": Key("float", 1.0, lo=0.0, hi=10.0, lo_open=True, unit="s",
+                       doc="icmar/idmar: horizon of the time-varying Riccati equation"),
+        "stiffness_frame": Key("str", "auxiliary", choices=("auxiliary", "base"),
+                               doc="active_jt: axes of K in the auxiliary frame (3.8 as read) or fixed to the base"),
         "attention": Key("str", None, choices=("signed", "abs"),
                          doc="distance weight of R: expm(beta diag(q - q_d)) as printed, or with "
                              "|q - q_d| (default: signed for icmar/idmar, abs for task_icmar)"),
@@ -92,9 +103,21 @@ SPEC = {
         "d_full": Key("float", 0.1, lo=0.0, hi=1.0,
                       doc="remaining reach fraction where recruiting is complete"),
     },
+    "actuator": {
+        "u_max": Key("floats", None, lo=0.0, lo_open=True, unit="N m",
+                     doc="torque limit per joint (or one for all); off by default"),
+        "sample_time": Key("float", None, lo=0.0, hi=1.0, lo_open=True, unit="s",
+                           doc="controller sample time (zero-order hold; multiple of run.output_interval); off by default"),
+        "noise_q": Key("float", 0.0, lo=0.0, hi=10.0, unit="deg", doc="standard deviation of the joint-angle sensor noise"),
+        "noise_qd": Key("float", 0.0, lo=0.0, hi=100.0, unit="deg/s", doc="standard deviation of the joint-rate sensor noise"),
+        "sensor_period": Key("float", None, lo=0.0, hi=1.0, lo_open=True, unit="s",
+                             doc="sensor sample time (default: the controller's update period, else run.output_interval)"),
+        "seed": Key("int", 0, lo=0, doc="seed of the sensor noise"),
+    },
     "checks": {
-        "gamma": Key("float", 0.5, lo=0.0, hi=100.0, lo_open=True, unit="1/s",
-                     doc="rate gamma of the check of (2.8)"),
+        "gamma": Key("float", 0.5, lo=0.0, hi=100.0, lo_open=True, unit="1/s", doc="rate gamma of the check of (2.8)"),
+        "h_form": Key("str", "corrected", choices=("corrected", "printed"),
+                      doc="S term of h (2.10): corrected -Hdot/2 + S, or -Hdot/2 - S as printed"),
     },
 }
 
@@ -253,12 +276,13 @@ def build(case: dict):
                                                  _need(case, "controller", "C"), x0)
         elif kind == "active_jt":
             K = c["K"] if c["K"] is not None else _need(case, "controller", "k")
-            ctrl = ctl.ActiveJacobianTranspose(arm, x_d, K, _need(case, "controller", "C"))
+            ctrl = ctl.ActiveJacobianTranspose(arm, x_d, K, _need(case, "controller", "C"),
+                                               c["stiffness_frame"])
         elif kind in ("icmar", "idmar"):
             cls = ctl.ICMAR if kind == "icmar" else ctl.IDMAR
             ctrl = cls(arm, q_d, _need(case, "controller", "K"), _need(case, "controller", "C"),
                        _need(case, "controller", "R"), c["alpha"], c["beta"], c["update_period"],
-                       c["attention"] or "signed")
+                       c["attention"] or "signed", c["riccati"], c["horizon"])
         elif kind == "task_icmar":
             K = c["K"] if c["K"] is not None else _need(case, "controller", "k")
             ctrl = ctl.TaskICMAR(arm, x_d, K, _need(case, "controller", "C"), _need(case, "controller", "R"),
@@ -272,7 +296,31 @@ def build(case: dict):
         word = str(exc).split()[0]
         key = word if word in SPEC["controller"] else "kind"
         raise _fail(case, f"controller.{key}", c.get(key), exc) from None
-    return arm, ctrl, q0, x_d, q_d
+    return arm, _actuated(case, ctrl), q0, x_d, q_d
+
+
+def _actuated(case: dict, ctrl):
+    """Wrap the controller in the [actuator] options that are set."""
+    from arm import ArmError
+    from arm.actuators import NoisySensors, Sampled, Saturated
+
+    act = case.get("actuator", {})
+    try:
+        if act.get("sample_time") is not None:
+            ctrl = Sampled(ctrl, act["sample_time"])
+    except ArmError as exc:
+        raise _fail(case, "actuator.sample_time", act["sample_time"], exc) from None
+    if act.get("noise_q") or act.get("noise_qd"):
+        period = act.get("sensor_period") or getattr(ctrl, "update_period", None) \
+            or case["run"]["output_interval"]
+        try:
+            ctrl = NoisySensors(ctrl, np.radians(act["noise_q"]), np.radians(act["noise_qd"]),
+                                period, act.get("seed", 0))
+        except ArmError as exc:
+            raise _fail(case, "actuator.sensor_period", act.get("sensor_period"), exc) from None
+    if act.get("u_max") is not None:
+        ctrl = Saturated(ctrl, act["u_max"])
+    return ctrl
 
 
 def run_case(case: dict):
@@ -288,15 +336,18 @@ def run_case(case: dict):
         raise UserError(f"{case.get('_file', 'case')}: {exc}") from None
     summary = {"controller": case["controller"]["kind"], "n_joints": arm.n,
                "x_0": traj.x[0].tolist(), "x_d": np.asarray(x_d).tolist()}
-    summary.update(metrics.reach_metrics(traj.t, traj.x, traj.v, x_d, r["settle_tol"], traj.a))
+    summary.update(metrics.reach_metrics(traj.t, traj.x, traj.v, x_d, r["settle_tol"], traj.a,
+                                         r["speed_threshold"]))
     kind = case["controller"]["kind"]
     if q_d is not None:
         summary["final_joint_error_deg"] = float(np.degrees(np.abs(traj.q[-1] - q_d)).max())
     if kind == "jt" and case["controller"]["K"] is None and arm.gravity == 0 and not arm.passive:
         k, C = case["controller"]["k"], case["controller"]["C"]
-        st = metrics.stability_conditions(arm, traj, k, C, x_d, case["checks"]["gamma"])
+        st = metrics.stability_conditions(arm, traj, k, C, x_d, case["checks"]["gamma"],
+                                          case["checks"]["h_form"])
         db = metrics.damping_bound(arm, traj, k, C, x_d)
-        summary.update({"cond_2_8_fraction": st["holds_2_8"], "cond_2_9_b": st["b"],
+        summary.update({"h_form": case["checks"]["h_form"],
+                        "cond_2_8_fraction": st["holds_2_8"], "cond_2_9_b": st["b"],
                         "cond_2_9_a": st["a"],
                         "damping_required": [None if not np.isfinite(v) else float(v)
                                              for v in db["c_required"]],
