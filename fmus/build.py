@@ -29,7 +29,9 @@ __all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "pl
 
 MODELS = ("coil", "circuit", "detector", "load")
 RUNTIME_DIR = Path(__file__).parent / "runtime"
-FUZZ_SOURCE = Path(__file__).parent / "fuzz" / "fuzz.c"
+FUZZ_DIR = Path(__file__).parent / "fuzz"
+FUZZ_SOURCE = FUZZ_DIR / "fuzz.c"
+DRIVERS = ("fuzz", "script")
 RUNTIME_HEADERS = ("fmi2.h", "runtime.h", "noise.h", "ode.h")
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-fno-fast-math"]
 SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g", "-O1"]
@@ -188,30 +190,35 @@ def build_all(out="build/fmus", force: bool = False, names=None, cc: str | None 
     return {n: build_fmu(n, out, force=force, cc=cc) for n in (names or MODELS)}
 
 
-def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None) -> Path:
-    """Compile the random-call fuzz driver (``fmus/fuzz/fuzz.c``) linked with model ``name``.
+def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None, driver: str = "fuzz") -> Path:
+    """Compile a C driver of ``fmus/fuzz/`` linked directly with model ``name``.
 
-    With ``sanitize`` the executable is built with ``-fsanitize=address,undefined``
-    (exits non-zero at the first memory error or undefined behaviour). Cached by hash.
+    ``driver`` is ``"fuzz"`` (random FMI call sequences, ``fuzz.c``) or ``"script"`` (a call
+    sequence read from stdin, ``script.c``). With ``sanitize`` the executable is built with
+    ``-fsanitize=address,undefined`` (exits non-zero at the first memory error or undefined
+    behaviour). Cached by hash.
     """
+    if driver not in DRIVERS:
+        raise BuildError(f"unknown driver {driver!r}; drivers are {', '.join(DRIVERS)}")
     cc = cc or compiler()
     if not cc:
         raise BuildError("the fuzz driver needs a C compiler (gcc or clang)")
+    source = FUZZ_DIR / f"{driver}.c"
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     flags = SANITIZE if sanitize else ["-g"]
-    digest = _input_hash(name, flags + [cc, FUZZ_SOURCE.read_text()])
-    exe = out / f"fuzz_{name}{'_asan' if sanitize else ''}"
+    digest = _input_hash(name, flags + [cc, source.read_text()])
+    exe = out / f"{driver}_{name}{'_asan' if sanitize else ''}"
     stamp = out / (exe.name + ".sha256")
     if exe.is_file() and stamp.is_file() and stamp.read_text().strip() == digest:
         return exe
-    with tempfile.TemporaryDirectory(prefix=f"fuzz-{name}-") as tmp:
+    with tempfile.TemporaryDirectory(prefix=f"{driver}-{name}-") as tmp:
         stage = Path(tmp) / "fmu"
         _stage(name, stage)
         src = stage / "sources"
-        c_files = [str(src / f) for f in SOURCE_FILES] + [str(src / f"{name}.c"), str(FUZZ_SOURCE)]
+        c_files = [str(src / f) for f in SOURCE_FILES] + [str(src / f"{name}.c"), str(source)]
         tmp_exe = out / (exe.name + ".tmp")
-        _run([cc, *CFLAGS, *flags, f"-I{src}", *c_files, "-o", str(tmp_exe), "-lm"], f"compiling fuzz_{name}")
+        _run([cc, *CFLAGS, *flags, f"-I{src}", *c_files, "-o", str(tmp_exe), "-lm"], f"compiling {driver}_{name}")
         os.replace(tmp_exe, exe)
     stamp.write_text(digest + "\n")
     return exe

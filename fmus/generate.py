@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import math
+import os
+from datetime import datetime, timezone
 from xml.sax.saxutils import quoteattr
 
 from .errors import SpecError
 from .spec import ModelSpec
 
-__all__ = ["model_description", "vars_header", "UNITS", "SOURCE_FILES"]
+__all__ = ["model_description", "vars_header", "generation_date", "package_version", "UNITS", "SOURCE_FILES",
+           "AUTHOR", "LICENSE"]
+
+AUTHOR = "selfsense developers"
+LICENSE = "MIT"
 
 # SI base-unit exponents (kg, m, s, A) of the units the specs may use.
 UNITS = {
@@ -19,7 +25,9 @@ UNITS = {
     "H": {"kg": 1, "m": 2, "s": -2, "A": -2}, "F": {"kg": -1, "m": -2, "s": 4, "A": 2},
     "1/F": {"kg": 1, "m": 2, "s": -4, "A": -2}, "Wb": {"kg": 1, "m": 2, "s": -2, "A": -1},
     "A/Wb": {"kg": -1, "m": -2, "s": 2, "A": 2}, "s/m": {"s": 1, "m": -1},
-    "N/m^n": {"kg": 1, "s": -2},  # buffer stiffness k_b of F = k_b delta^n (exponent n is a parameter)
+    # buffer stiffness k_b of F = k_b delta^n: kg m^(1 - n) s^-2 with the parameter n (1.5 by
+    # default) is not a unit with integer base exponents; None = a named unit without BaseUnit
+    "N/m^n": None,
 }
 
 # C sources of every FMU (flat in sources/ of the FMU), besides the model's own <name>.c
@@ -41,8 +49,33 @@ def _description(v) -> str:
     return d
 
 
-def model_description(spec: ModelSpec, generation_date: str = "2026-01-01T00:00:00Z") -> str:
-    """The ``modelDescription.xml`` text of the spec (FMI 2.0 co-simulation)."""
+def generation_date() -> str:
+    """UTC time of the build as ``YYYY-MM-DDThh:mm:ssZ``; ``$SOURCE_DATE_EPOCH`` (reproducible
+    builds) fixes it."""
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    when = datetime.fromtimestamp(int(epoch), timezone.utc) if epoch else datetime.now(timezone.utc)
+    return when.strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def package_version() -> str:
+    """Version of the installed selfsense distribution (the FMUs' ``version``)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("selfsense")
+    except PackageNotFoundError:  # pragma: no cover - run from a source tree without install
+        return "0+unknown"
+
+
+def model_description(spec: ModelSpec, generation_date_and_time: str | None = None) -> str:
+    """The ``modelDescription.xml`` text of the spec (FMI 2.0 co-simulation).
+
+    ``generation_date_and_time`` defaults to :func:`generation_date` (now, or
+    ``$SOURCE_DATE_EPOCH``). Open bounds (``min_open``/``max_open``) have no XML form in
+    FMI 2.0 (``min``/``max`` are inclusive): such a bound is left out of the XML (the
+    description says ``[> 0]``) and the runtime refuses the bound itself.
+    """
+    date = generation_date_and_time or generation_date()
     units = sorted({v.unit for v in spec.variables if v.unit})
     for u in units:
         if u not in UNITS:
@@ -50,8 +83,10 @@ def model_description(spec: ModelSpec, generation_date: str = "2026-01-01T00:00:
     sources = list(SOURCE_FILES) + [f"{spec.name}.c"]
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
            f'<fmiModelDescription fmiVersion="2.0" modelName={quoteattr(spec.name)} guid="{spec.guid}"'
-           f' description={quoteattr(spec.description)} generationTool="selfsense fmus"'
-           f' generationDateAndTime="{generation_date}" variableNamingConvention="flat"'
+           f' description={quoteattr(spec.description)} author={quoteattr(AUTHOR)}'
+           f' version={quoteattr(package_version())} license={quoteattr(LICENSE)}'
+           f' copyright={quoteattr("Copyright (c) " + date[:4] + " " + AUTHOR)}'
+           f' generationTool="selfsense fmus" generationDateAndTime="{date}" variableNamingConvention="flat"'
            ' numberOfEventIndicators="0">',
            f'  <CoSimulation modelIdentifier="{spec.name}" canHandleVariableCommunicationStepSize="true"'
            f' canInterpolateInputs="{str(spec.can_interpolate_inputs).lower()}"'
@@ -61,10 +96,14 @@ def model_description(spec: ModelSpec, generation_date: str = "2026-01-01T00:00:
     out += [f'      <File name="{s}"/>' for s in sources]
     out += ['    </SourceFiles>', '  </CoSimulation>', '  <UnitDefinitions>']
     for u in units:
+        if UNITS[u] is None:
+            out.append(f'    <Unit name={quoteattr(u)}/>')
+            continue
         exps = " ".join(f'{k}="{e}"' for k, e in UNITS[u].items())
         out.append(f'    <Unit name={quoteattr(u)}><BaseUnit {exps}/></Unit>'.replace("<BaseUnit />", "<BaseUnit/>"))
     out += ['  </UnitDefinitions>', '  <LogCategories>',
             '    <Category name="logEvents" description="mode changes, impacts, alarms"/>',
+            '    <Category name="logStatusDiscard" description="status kinds the FMU cannot provide"/>',
             '    <Category name="logStatusError" description="errors"/>', '  </LogCategories>',
             f'  <DefaultExperiment startTime="0" stopTime="{_fmt(spec.stop_time)}" stepSize="{_fmt(spec.step_size)}"/>',
             '  <ModelVariables>']
@@ -83,9 +122,9 @@ def model_description(spec: ModelSpec, generation_date: str = "2026-01-01T00:00:
         if v.type == "Real" and v.unit:
             attrs.append(f'unit={quoteattr(v.unit)}')
         if v.type in ("Real", "Integer"):
-            if v.min is not None:
+            if v.min is not None and not v.min_open:
                 attrs.append(f'min="{_fmt(v.min)}"')
-            if v.max is not None:
+            if v.max is not None and not v.max_open:
                 attrs.append(f'max="{_fmt(v.max)}"')
         if v.start is not None:
             st = str(v.start).lower() if v.type == "Boolean" else _fmt(v.start) if v.type != "String" else v.start

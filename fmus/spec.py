@@ -6,10 +6,10 @@ A spec lists the model's variables in order; ``fmus.generate`` turns it into the
 ``name``, ``type`` (``Real`` | ``Integer`` | ``Boolean`` | ``String``, default ``Real``),
 ``causality`` (``parameter`` | ``input`` | ``output``), ``start`` (parameters and inputs),
 ``unit`` (Real), ``min``/``max`` with ``min_open``/``max_open`` (Real: open bounds are
-checked by the runtime; the XML carries the closed hull), ``codes`` (Integer enums: a
+checked by the runtime; FMI 2.0 bounds are inclusive, so the XML leaves an open bound out), ``codes`` (Integer enums: a
 table ``{word = code}``, documented in the description), ``size`` (Real parameters:
 an array ``name[1] .. name[size]``), ``depends`` (outputs: the inputs with direct
-feedthrough; default none), ``variability`` (``discrete`` for piecewise-constant Real
+feedthrough at the same communication point; default none), ``variability`` (``discrete`` for piecewise-constant Real
 outputs) and ``description``.
 """
 

@@ -215,8 +215,9 @@ fmi2Status fmi2SetDebugLogging(fmi2Component comp, fmi2Boolean loggingOn, size_t
     for (k = 0; k < nCategories; k++) {
         if (!categories[k]) return FMU_ERROR(c, "fmi2SetDebugLogging: category %zu is NULL", k);
         if (strcmp(categories[k], "logEvents") == 0) events = 1;
-        else if (strcmp(categories[k], "logStatusError") != 0)
-            return FMU_ERROR(c, "fmi2SetDebugLogging: unknown category \"%s\" (logEvents, logStatusError)",
+        else if (strcmp(categories[k], "logStatusError") != 0 && strcmp(categories[k], "logStatusDiscard") != 0)
+            return FMU_ERROR(c, "fmi2SetDebugLogging: unknown category \"%s\" (logEvents, logStatusDiscard, "
+                                "logStatusError)",
                              categories[k]);
     }
     c->log_events = loggingOn ? (nCategories == 0 ? 1 : events) : 0;
@@ -505,7 +506,9 @@ fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size
 typedef struct {
     unsigned magic;
     int fsm;
+    int stop_defined;
     double last_successful_time;
+    double start_time, stop_time;
     Dyn d;
 } Snapshot;
 
@@ -521,6 +524,9 @@ fmi2Status fmi2GetFMUstate(fmi2Component comp, fmi2FMUstate *FMUstate) {
     s->magic = STATE_MAGIC;
     s->fsm = c->fsm;
     s->last_successful_time = c->last_successful_time;
+    s->start_time = c->start_time;
+    s->stop_defined = c->stop_defined;
+    s->stop_time = c->stop_time;
     s->d = c->d;
     *FMUstate = s;
     return fmi2OK;
@@ -531,14 +537,15 @@ fmi2Status fmi2SetFMUstate(fmi2Component comp, fmi2FMUstate FMUstate) {
     const Snapshot *s = (const Snapshot *)FMUstate;
     if (!c) return fmi2Error;
     if (!s || s->magic != STATE_MAGIC) return FMU_ERROR(c, "fmi2SetFMUstate: not a state of this FMU");
-    if (s->fsm == ST_INIT || s->fsm == ST_INSTANTIATED || c->fsm == ST_INIT || c->fsm == ST_INSTANTIATED) {
-        if (s->fsm != c->fsm)
-            return FMU_ERROR(c, "fmi2SetFMUstate: a state saved in %s cannot be restored in %s",
-                             state_name(s->fsm), state_name(c->fsm));
-    }
+    /* FMI 2.0 allows the call in every state but fatal: the instance takes the saved state
+     * whole, including the state machine (a state saved in stepComplete restored into a fresh
+     * instance continues with fmi2DoStep, as fmusim --initial-fmu-state-file does). */
     c->d = s->d;
     c->fsm = s->fsm;
     c->last_successful_time = s->last_successful_time;
+    c->start_time = s->start_time;
+    c->stop_defined = s->stop_defined;
+    c->stop_time = s->stop_time;
     return fmi2OK;
 }
 
@@ -709,41 +716,51 @@ fmi2Status fmi2CancelStep(fmi2Component comp) {
     return FMU_ERROR(c, "fmi2CancelStep: doStep is synchronous; there is nothing to cancel");
 }
 
+/* Status kinds the FMU cannot provide (doStep is synchronous, never pending) give fmi2Discard,
+ * as FMI 2.0 prescribes; a NULL value pointer is an error. */
+static fmi2Status no_status(Instance *c, const char *fn, fmi2StatusKind s) {
+    fmu_log(c, fmi2Discard, "logStatusDiscard", "%s: status kind %d not available (doStep is synchronous)", fn,
+            (int)s);
+    return fmi2Discard;
+}
+
+#define STATUS_STATES (ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED)
+
 fmi2Status fmi2GetStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Status *value) {
-    Instance *c = enter(comp, "fmi2GetStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED);
+    Instance *c = enter(comp, "fmi2GetStatus", STATUS_STATES);
     if (!c) return fmi2Error;
     if (!value) return FMU_ERROR(c, "fmi2GetStatus: value is NULL");
-    return FMU_ERROR(c, "fmi2GetStatus: status kind %d not available (doStep is synchronous)", (int)s);
+    return no_status(c, "fmi2GetStatus", s);
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Real *value) {
-    Instance *c = enter(comp, "fmi2GetRealStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED);
+    Instance *c = enter(comp, "fmi2GetRealStatus", STATUS_STATES);
     if (!c) return fmi2Error;
     if (!value) return FMU_ERROR(c, "fmi2GetRealStatus: value is NULL");
-    if (s != fmi2LastSuccessfulTime) return FMU_ERROR(c, "fmi2GetRealStatus: status kind %d not available", (int)s);
+    if (s != fmi2LastSuccessfulTime) return no_status(c, "fmi2GetRealStatus", s);
     *value = c->last_successful_time;
     return fmi2OK;
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Integer *value) {
-    Instance *c = enter(comp, "fmi2GetIntegerStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED);
-    (void)value;
+    Instance *c = enter(comp, "fmi2GetIntegerStatus", STATUS_STATES);
     if (!c) return fmi2Error;
-    return FMU_ERROR(c, "fmi2GetIntegerStatus: status kind %d not available", (int)s);
+    if (!value) return FMU_ERROR(c, "fmi2GetIntegerStatus: value is NULL");
+    return no_status(c, "fmi2GetIntegerStatus", s);
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Boolean *value) {
-    Instance *c = enter(comp, "fmi2GetBooleanStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED);
+    Instance *c = enter(comp, "fmi2GetBooleanStatus", STATUS_STATES);
     if (!c) return fmi2Error;
     if (!value) return FMU_ERROR(c, "fmi2GetBooleanStatus: value is NULL");
-    if (s != fmi2Terminated) return FMU_ERROR(c, "fmi2GetBooleanStatus: status kind %d not available", (int)s);
+    if (s != fmi2Terminated) return no_status(c, "fmi2GetBooleanStatus", s);
     *value = fmi2False;
     return fmi2OK;
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component comp, const fmi2StatusKind s, fmi2String *value) {
-    Instance *c = enter(comp, "fmi2GetStringStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED);
-    (void)value;
+    Instance *c = enter(comp, "fmi2GetStringStatus", STATUS_STATES);
     if (!c) return fmi2Error;
-    return FMU_ERROR(c, "fmi2GetStringStatus: status kind %d not available", (int)s);
+    if (!value) return FMU_ERROR(c, "fmi2GetStringStatus: value is NULL");
+    return no_status(c, "fmi2GetStringStatus", s);
 }

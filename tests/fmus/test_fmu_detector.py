@@ -66,7 +66,7 @@ def glr_numpy(y, theta0, sigma, M):
 def test_glr_with_learning_matches_numpy(fmu_paths):
     T, n_learn, M, h, sig, seed = 1e-3, 50, 20, 10.0, 0.05, 7
     V = lambda t: 2.8 if t < 0.1 - 1e-12 else 2.75  # noqa: E731
-    params = dict(method=1, T_s=T, M=M, h=h, noise_sigma=sig, seed=seed, n_learn=n_learn)
+    params = dict(method=1, T_s=T, M=M, h=h, noise_sigma=sig, seed=seed, n_learn=n_learn, learn_sigma=True)
     t, r = run(fmu_paths["detector"], 0.2, T, OUT, params=params, inputs=dict(V_sens=V))
     y = np.array([V(kk * T) + sig * normal(seed, kk) for kk in range(200)])  # Python ints: see report
     assert np.array_equal(r["y"][1:], y)
@@ -107,7 +107,7 @@ def test_sampling_grid_independent_of_the_step(fmu_paths, ratio):
 
 
 def test_learned_sigma_zero_is_an_error(fmu_paths):
-    s = Slave(fmu_paths["detector"], params=dict(method=1, n_learn=5, noise_sigma=0.0))
+    s = Slave(fmu_paths["detector"], params=dict(method=1, n_learn=5, noise_sigma=0.0, learn_sigma=True))
     from fmu_master import FMICallException
     with pytest.raises(FMICallException):
         for _ in range(10):

@@ -202,6 +202,7 @@ def test_invalid_parameters_are_errors(fmu_paths, name, key, value):
 
 def test_cross_parameter_checks_at_initialization(fmu_paths):
     s = _raw(fmu_paths["detector"])
+    s.fmu.setBoolean([s.vars["learn_sigma"].valueReference], [True])
     s.fmu.setInteger([s.vars["n_learn"].valueReference], [1])
     s.fmu.setupExperiment(startTime=0.0)
     s.fmu.enterInitializationMode()
