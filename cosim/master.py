@@ -99,10 +99,12 @@ def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
         Scenario file name for messages.
     progress : callable, optional
         Called with the fraction done (0..1) now and then.
-    compat : {None, "fmpy-ssp"}
+    compat : {None, "fmpy-ssp", "libcosim"}
         ``"fmpy-ssp"``: reproduce the conventions of ``fmpy.ssp.simulate_ssp`` (Jacobi,
         every connected input 0 during the first step, no input derivatives), to test
         the exported SSP file against FMPy's own SSP master (docs/cosim.md).
+        ``"libcosim"``: Jacobi without input derivatives, as libcosim's fixed-step
+        algorithm (its SSP loader runs the exported file in ``tests/cosim``).
 
     Returns
     -------
@@ -127,8 +129,8 @@ def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
 
 def _run(sc, system: LockSystem, inst, H, n_steps, every, progress, compat, where) -> RunResult:
     coil, circ, det, load = inst["coil"], inst["circuit"], inst["detector"], inst["load"]
-    if compat not in (None, "fmpy-ssp"):
-        raise ValueError(f"compat = {compat!r}: expected None or 'fmpy-ssp'")
+    if compat not in (None, "fmpy-ssp", "libcosim"):
+        raise ValueError(f"compat = {compat!r}: expected None, 'fmpy-ssp' or 'libcosim'")
     gs = sc["cosim"]["coupling"] == "gauss-seidel" and compat is None
     T = sc["run"]["stop_time"]
     for x in inst.values():
