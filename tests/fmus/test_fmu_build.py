@@ -2,6 +2,7 @@
 
 import zipfile
 
+import numpy as np
 import pytest
 from fmpy import read_model_description
 
@@ -101,3 +102,41 @@ def test_build_without_a_compiler_goes_through_fmpy_cmake(tmp_path):
     assert validate_fmu(str(p)) == []
     res = simulate_fmu(str(p), stop_time=1e-3, step_size=1e-4, start_values={"V_sup": 11.0})
     assert res["V_th"][-1] == 11.0
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_sources_in_the_fmu_build_alone_with_a_plain_c_compiler(fmu_paths, tmp_path, name):
+    # what a user does on another platform: unzip, compile sources/ with no build system
+    # and no flags of ours, put the library under binaries/, run it with FMPy
+    import shutil
+    import subprocess
+
+    from fmpy import simulate_fmu
+    from fmpy.validation import validate_fmu
+
+    from fmus.build import compiler, platform_dir
+
+    cc = shutil.which("cc") or compiler()
+    if cc is None:
+        pytest.skip("needs a C compiler")
+    root = tmp_path / "fmu"
+    with zipfile.ZipFile(fmu_paths[name]) as zf:
+        zf.extractall(root)
+    shutil.rmtree(root / "binaries")
+    plat, ext = platform_dir()
+    (root / "binaries" / plat).mkdir(parents=True)
+    src = sorted(str(p) for p in (root / "sources").glob("*.c"))
+    assert len(src) == 4  # runtime.c, noise.c, ode.c and the model's own
+    res = subprocess.run([cc, "-shared", "-fPIC", "-o", str(root / "binaries" / plat / f"{name}{ext}"), *src, "-lm"],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    rebuilt = tmp_path / f"{name}.fmu"
+    with zipfile.ZipFile(rebuilt, "w") as zf:
+        for p in sorted(root.rglob("*")):
+            if p.is_file():
+                zf.write(p, p.relative_to(root).as_posix())
+    assert validate_fmu(str(rebuilt)) == []
+    a = simulate_fmu(str(rebuilt), stop_time=0.01)
+    b = simulate_fmu(str(fmu_paths[name]), stop_time=0.01)
+    for col in b.dtype.names:   # same C, other flags: the same numbers (no -ffast-math either way)
+        assert np.allclose(a[col].astype(float), b[col].astype(float), rtol=1e-12, atol=0), col
