@@ -25,7 +25,8 @@ from .errors import BuildError
 from .generate import SOURCE_FILES, model_description, vars_header
 from .spec import MODELS_DIR, load_spec
 
-__all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler", "CFLAGS"]
+__all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler", "CFLAGS",
+           "user_cache_dir", "sources_digest", "cached_fmus"]
 
 MODELS = ("coil", "circuit", "detector", "load")
 RUNTIME_DIR = Path(__file__).parent / "runtime"
@@ -156,7 +157,7 @@ def build_fmu(name: str, out="build/fmus", force: bool = False, cc: str | None =
                 build_platform_binary(stage, build_dir=Path(tmp) / "cmake")
             except Exception as exc:  # cmake missing or failing: say what happened
                 raise BuildError(f"no C compiler on the PATH and fmpy.build (CMake) failed: {exc}") from exc
-        tmp_fmu = out / f".{name}.fmu.tmp"
+        tmp_fmu = out / f".{name}.fmu.{os.getpid()}.tmp"  # concurrent builds into one folder
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
             for p in sorted(stage.rglob("*")):
                 arc = p.relative_to(stage).as_posix()
@@ -188,6 +189,29 @@ def up_to_date(name: str, out="build/fmus", cc: str | None = None, extra_flags=N
 def build_all(out="build/fmus", force: bool = False, names=None, cc: str | None = None) -> dict:
     """Build every model FMU (cached); returns ``{name: path}``."""
     return {n: build_fmu(n, out, force=force, cc=cc) for n in (names or MODELS)}
+
+
+def user_cache_dir() -> Path:
+    """Per-user cache of built FMUs: ``$XDG_CACHE_HOME/selfsense/fmus``, else
+    ``~/.cache/selfsense/fmus``."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "selfsense" / "fmus"
+
+
+def sources_digest(cc: str | None = None) -> str:
+    """16 hex digits of the hash of every model's build inputs (specs, C sources,
+    generator, compiler): the name of the FMUs' folder in :func:`user_cache_dir`."""
+    cc = _cc(cc)
+    h = hashlib.sha256()
+    for name in MODELS:
+        h.update(_input_hash(name, [cc or "fmpy-cmake"]).encode())
+    return h.hexdigest()[:16]
+
+
+def cached_fmus(cc: str | None = None) -> dict:
+    """``{name: path}`` of every model FMU in the per-user cache, built there on first use
+    (``<user_cache_dir>/<sources_digest>/``; other versions of the sources keep theirs)."""
+    return build_all(user_cache_dir() / sources_digest(cc), cc=cc)
 
 
 def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None, driver: str = "fuzz") -> Path:

@@ -4,7 +4,9 @@ Writes ``results.csv`` (columns ``instance.variable``), ``summary.json`` (the ru
 and the energy report) and ``signals.png`` into the output folder. Ctrl-C stops the run
 and still writes complete files of the part done (``summary.json`` says
 ``"interrupted": true``). FMUs come from ``--fmus`` (build them with
-``selfsense fmus build`` or pass ``--build``).
+``selfsense fmus build`` or pass ``--build``); without ``--fmus`` they are built once
+into the per-user cache (``$XDG_CACHE_HOME/selfsense/fmus/<hash of the sources>``, else
+``~/.cache/selfsense/fmus/...``) and found there, from any working folder.
 """
 
 from __future__ import annotations
@@ -24,7 +26,8 @@ def register(sub) -> None:
     p = sub.add_parser("run", help="run a scenario as a co-simulation of the FMUs (results, summary, plots)",
                        description=__doc__)
     add_scenario_args(p, "build/run", "cosim.step=5e-5")
-    p.add_argument("--fmus", default="build/fmus", help="folder of the FMUs (default build/fmus)")
+    p.add_argument("--fmus", default=None,
+                   help="folder of the FMUs (default: the per-user cache, built there on first use)")
     p.add_argument("--build", action="store_true", help="build missing or outdated FMUs first")
     p.add_argument("--ssp", default=None, metavar="FILE.ssp",
                    help="also export the scenario's system as an SSP file (FMUs and parameters)")
@@ -32,10 +35,24 @@ def register(sub) -> None:
 
 
 def ensure_fmus(folder, build: bool):
-    """Checked ``{instance: path}``; builds first when ``build``."""
+    """Checked ``{instance: path}``; builds first when ``build``; ``folder`` None: the
+    per-user cache (:func:`fmus.build.cached_fmus`), built there if needed."""
     from ..master import fmu_paths
 
-    if build:
+    if folder is None:
+        from fmus.build import cached_fmus, sources_digest, user_cache_dir
+        from fmus.errors import BuildError
+
+        from ..errors import UserError
+
+        where = user_cache_dir() / sources_digest()
+        try:
+            cached_fmus()
+        except (BuildError, OSError) as exc:
+            raise UserError(f"building the FMUs into {where} failed: {str(exc).splitlines()[0]} "
+                            "(pass --fmus FOLDER of built FMUs)") from None
+        folder = where
+    elif build:
         from fmus.build import build_all
         from fmus.errors import BuildError
 

@@ -118,3 +118,32 @@ def test_value_an_fmu_refuses_is_one_line(cli, fmu_dir, tmp_path):
                          "--set", "coil.x0=1e-4")
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert "coil FMU refuses l = 0.0" in err and out == ""
+
+
+def test_run_without_fmus_builds_once_into_the_user_cache_from_any_folder(cli, tmp_path, monkeypatch):
+    from fmus.build import sources_digest
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    monkeypatch.chdir(work)     # no build/fmus here
+    args = ("run", DATA / "scenarios" / "detection_table_5_3.toml", "--out", tmp_path / "o", "--no-plot",
+            "--set", "run.stop_time=0.02")
+    code, out, err = cli(*args)
+    assert code == 0, err
+    folder = tmp_path / "cache" / "selfsense" / "fmus" / sources_digest()
+    fmus = sorted(p.name for p in folder.glob("*.fmu"))
+    assert fmus == ["circuit.fmu", "coil.fmu", "detector.fmu", "load.fmu"]
+    mtimes = {p: p.stat().st_mtime_ns for p in folder.glob("*.fmu")}
+    code, out, err = cli(*args)   # found, not rebuilt
+    assert code == 0, err
+    assert {p: p.stat().st_mtime_ns for p in folder.glob("*.fmu")} == mtimes
+    assert not (work / "build").exists()
+
+
+def test_user_cache_falls_back_to_home_cache(monkeypatch, tmp_path):
+    from fmus.build import user_cache_dir
+
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+    monkeypatch.setenv("HOME", str(tmp_path))
+    assert user_cache_dir() == tmp_path / ".cache" / "selfsense" / "fmus"
