@@ -133,7 +133,7 @@ def test_declared_direct_feedthrough_is_exactly_what_changes(fmu_paths, scripts,
     for unknown in md.outputs:
         for d in unknown.dependencies:
             declared[d.name].add(unknown.variable.name)
-    assert changed == declared, ({u: sorted(x) for u, x in changed.items()}, {u: sorted(x) for u, x in declared.items()})
+    assert changed == declared, [(u, sorted(changed[u]), sorted(declared[u])) for u in changed]
 
 
 # ------------------------------------------------------------------ defect 3: fmi2SetFMUstate
