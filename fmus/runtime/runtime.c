@@ -185,6 +185,33 @@ static fmi2Status check_outputs(Instance *c, const char *where) {
 
 static fmi2Status initialize(Instance *c);
 
+/* FNV-1a hashes: of the String parameters, and of every parameter value (what ModelStatic is built from) */
+static unsigned long long fnv(unsigned long long h, const void *p, size_t n) {
+    const unsigned char *b = (const unsigned char *)p;
+    size_t k;
+    for (k = 0; k < n; k++) h = (h ^ b[k]) * 1099511628211ull;
+    return h;
+}
+
+static unsigned long long string_key(const Instance *c) {
+    unsigned long long h = 14695981039346656037ull;
+    int k;
+    for (k = 0; k < NS; k++) h = fnv(h, c->S[k] ? c->S[k] : "", strlen(c->S[k] ? c->S[k] : "") + 1);
+    return h;
+}
+
+static unsigned long long param_key(const Instance *c) {
+    unsigned long long h = string_key(c);
+    int k;
+    for (k = 0; k < NR; k++)
+        if (REAL_INFO[k].causality == CAUS_PARAMETER) h = fnv(h, &c->d.R[k], sizeof c->d.R[k]);
+    for (k = 0; k < NI; k++)
+        if (INT_INFO[k].causality == CAUS_PARAMETER) h = fnv(h, &c->d.I[k], sizeof c->d.I[k]);
+    for (k = 0; k < NB; k++)
+        if (BOOL_INFO[k].causality == CAUS_PARAMETER) h = fnv(h, &c->d.B[k], sizeof c->d.B[k]);
+    return h | 1ull; /* never 0 ("no ModelStatic") */
+}
+
 /* Bring the outputs up to date with the inputs (in initializationMode: compute the
  * initial unknowns from the current parameters and inputs). */
 static fmi2Status refresh(Instance *c) {
@@ -337,10 +364,13 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component comp) {
 static fmi2Status initialize(Instance *c) {
     if (model_check(c) != fmi2OK) return fmi2Error;
     model_free(c); /* a repeated initialization starts clean */
+    c->static_key = 0;
     c->d.time = c->d.t_base = c->start_time;
     c->d.n_steps = 0;
     c->d.h_fixed = 0.0;
     memset(&c->d.m, 0, sizeof c->d.m);
+    if (model_static(c) != fmi2OK) return fmi2Error;
+    c->static_key = param_key(c);
     if (model_init(c) != fmi2OK) return fmi2Error;
     model_outputs(c);
     c->d.dirty = 0;
@@ -358,6 +388,7 @@ fmi2Status fmi2Reset(fmi2Component comp) {
     Instance *c = enter(comp, "fmi2Reset", ANY_STATE);
     if (!c) return fmi2Error;
     model_free(c);
+    c->static_key = 0;
     set_starts(c);
     if (!reset_strings(c)) {
         c->fsm = ST_FATAL;
@@ -506,6 +537,7 @@ fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size
 typedef struct {
     unsigned magic;
     int fsm;
+    unsigned long long static_key, string_key; /* parameters of the saving instance's ModelStatic, its strings */
     int stop_defined;
     double last_successful_time;
     double start_time, stop_time;
@@ -523,6 +555,8 @@ fmi2Status fmi2GetFMUstate(fmi2Component comp, fmi2FMUstate *FMUstate) {
     if (!s) return FMU_ERROR(c, "fmi2GetFMUstate: out of memory");
     s->magic = STATE_MAGIC;
     s->fsm = c->fsm;
+    s->static_key = c->static_key;
+    s->string_key = string_key(c);
     s->last_successful_time = c->last_successful_time;
     s->start_time = c->start_time;
     s->stop_defined = c->stop_defined;
@@ -535,17 +569,32 @@ fmi2Status fmi2GetFMUstate(fmi2Component comp, fmi2FMUstate *FMUstate) {
 fmi2Status fmi2SetFMUstate(fmi2Component comp, fmi2FMUstate FMUstate) {
     Instance *c = enter(comp, "fmi2SetFMUstate", ANY_STATE);
     const Snapshot *s = (const Snapshot *)FMUstate;
+    int post;
     if (!c) return fmi2Error;
     if (!s || s->magic != STATE_MAGIC) return FMU_ERROR(c, "fmi2SetFMUstate: not a state of this FMU");
     /* FMI 2.0 allows the call in every state but fatal: the instance takes the saved state
      * whole, including the state machine (a state saved in stepComplete restored into a fresh
-     * instance continues with fmi2DoStep, as fmusim --initial-fmu-state-file does). */
+     * instance continues with fmi2DoStep, as fmusim --initial-fmu-state-file does). Strings
+     * are not in the state: after initialization they must be those it was saved with. */
+    post = (s->fsm & (ST_INSTANTIATED | ST_INIT)) == 0;
+    if (post && s->string_key != string_key(c))
+        return FMU_ERROR(c, "fmi2SetFMUstate: the state was saved with other String parameter values; set "
+                            "them to those values first");
     c->d = s->d;
     c->fsm = s->fsm;
     c->last_successful_time = s->last_successful_time;
     c->start_time = s->start_time;
     c->stop_defined = s->stop_defined;
     c->stop_time = s->stop_time;
+    if (post && s->static_key != c->static_key) { /* fixed data of other parameters, or none yet */
+        model_free(c);
+        c->static_key = 0;
+        if (model_static(c) != fmi2OK) {
+            c->fsm = ST_ERROR;
+            return FMU_ERROR(c, "fmi2SetFMUstate: rebuilding the fixed data of the state failed");
+        }
+        c->static_key = s->static_key;
+    }
     return fmi2OK;
 }
 

@@ -86,6 +86,7 @@ typedef struct Instance {
     double last_successful_time;
     char *S[NS_ALLOC];
     char resources[4096]; /* resources/ folder as a file-system path ("" if unknown) */
+    unsigned long long static_key; /* hash of the parameters ModelStatic was built from (0: none) */
     Dyn d;
     ModelStatic ms;
 } Instance;
@@ -113,6 +114,8 @@ double fmu_input(const Instance *c, int vr, double tau);
 
 /* Model callbacks */
 fmi2Status model_check(Instance *c);          /* cross-parameter checks, at exitInitializationMode */
+fmi2Status model_static(Instance *c);         /* build ModelStatic from the parameters (at initialization,
+                                                 and when a state saved with other parameters is restored) */
 fmi2Status model_init(Instance *c);           /* initial states and outputs */
 fmi2Status model_step(Instance *c, double t, double h);
 void model_outputs(Instance *c);              /* outputs that depend directly on inputs */

@@ -233,3 +233,29 @@ def test_source_date_epoch_fixes_the_generation_date(monkeypatch):
     from fmus.generate import model_description
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
     assert 'generationDateAndTime="2023-11-14T22:13:20Z"' in model_description(load_spec("circuit"))
+
+
+def test_state_with_a_load_table_restores_into_a_fresh_instance(fmu_paths):
+    # the table (fixed data built from the parameters) is not in the FMU state: the
+    # instance rebuilds it from the restored parameters; other strings are refused
+    from fmu_master import FMICallException, Slave
+
+    table = "time,F_ex\n0,0\n0.01,100\n"
+    a = Slave(fmu_paths["load"], params=dict(kind=2, table=table))
+    for _ in range(20):
+        a.step(H)
+    state = a.fmu.getFMUstate()
+    a.step(H)
+    want = a.get("F_ex")
+    b = Slave(fmu_paths["load"], name="b", params=dict(table=table), initialize=False)  # initializationMode
+    b.fmu.setFMUstate(state)
+    b.t = 20 * H
+    b.step(H)
+    assert b.get("F_ex") == want == [pytest.approx(100.0 * 21 * H / 0.01, rel=1e-12)]
+    other = Slave(fmu_paths["load"], name="c", params=dict(table="0,0;1,5"), initialize=False)
+    with pytest.raises(FMICallException):
+        other.fmu.setFMUstate(state)
+    assert any("other String parameter values" in m for _, _, m in other.messages)
+    a.fmu.freeFMUstate(state)
+    for s in (a, b, other):
+        s.fmu.freeInstance()

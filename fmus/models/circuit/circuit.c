@@ -98,6 +98,11 @@ void model_outputs(Instance *c) {
     RV(E_supply) = s->E_mark + s->V_seg * (RV(q) - s->q_mark);
 }
 
+fmi2Status model_static(Instance *c) {
+    (void)c;
+    return fmi2OK; /* no fixed data */
+}
+
 void model_free(Instance *c) { (void)c; }
 
 fmi2Status model_output_derivative(Instance *c, int vr, int order, double *value) {

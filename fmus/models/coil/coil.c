@@ -218,6 +218,11 @@ void model_outputs(Instance *c) {
     BV(contact) = s->contact;
 }
 
+fmi2Status model_static(Instance *c) {
+    (void)c;
+    return fmi2OK; /* no fixed data */
+}
+
 void model_free(Instance *c) { (void)c; }
 
 fmi2Status model_output_derivative(Instance *c, int vr, int order, double *value) {

@@ -111,6 +111,11 @@ void model_outputs(Instance *c) {
     BV(learning) = IV(method) != VR_method_NONE && learns(c) && s->taken < IV(n_learn);
 }
 
+fmi2Status model_static(Instance *c) {
+    (void)c;
+    return fmi2OK; /* no fixed data */
+}
+
 void model_free(Instance *c) { (void)c; }
 
 fmi2Status model_output_derivative(Instance *c, int vr, int order, double *value) {

@@ -209,6 +209,10 @@ fmi2Status model_init(Instance *c) {
     s->phase = 0;
     s->y[0] = s->y[1] = 0.0;
     s->h_try = 0.0;
+    return fmi2OK;
+}
+
+fmi2Status model_static(Instance *c) {
     if (IV(kind) == VR_kind_TABLE) return load_table(c);
     return fmi2OK;
 }
