@@ -62,7 +62,7 @@ def _types(fmus):
 
 def _masks(sc, fmus, ref):
     """Per column, the rows at which one of its direct-feedthrough inputs changed."""
-    source = {f"{b}.{bi}": f"{a}.{ao}" for (a, ao), (b, bi) in lock_system(sc).connections}
+    source = {f"{c.dst[0]}.{c.dst[1]}": f"{c.src[0]}.{c.src[1]}" for c in lock_system(sc).connections}
     mode = np.r_[False, np.diff(ref["circuit.mode"]) != 0]
     masks = {}
     for inst in RECORD:
