@@ -23,6 +23,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..lock_params import circuit_params
     from ..lumped.energy import energy_report, format_energy
     from ..outdir import check_out
     from ..output import write_run
@@ -42,8 +43,9 @@ def run(args) -> int:
         bar.close()
     summary = dict(res.summary, engine="reference", scenario=str(args.scenario),
                    **provenance(sc, time.perf_counter() - t0))
-    summary["energy"] = energy_report(sc, res.time, res.columns["E_supply"], summary["t_activate"],
-                                      summary["t_safe"], res.columns["P_supply"])
+    summary["energy"] = energy_report(circuit_params(sc["circuit"]), sc["coil"]["R_c"], res.time,
+                                      res.columns["E_supply"], summary["t_activate"], summary["t_safe"],
+                                      res.columns["P_supply"])
     write_run(out, res.time, res.columns, summary, sc["meta"]["title"] or Path(args.scenario).stem,
               plot=not args.no_plot)
     print_summary(summary, res.events)
