@@ -95,10 +95,12 @@ def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
         Scenario file name for messages.
     progress : callable, optional
         Called with the fraction done (0..1) now and then.
-    compat : {None, "fmpy-ssp"}
+    compat : {None, "fmpy-ssp", "libcosim"}
         ``"fmpy-ssp"``: reproduce the conventions of ``fmpy.ssp.simulate_ssp`` (Jacobi,
         every connected input 0 during the first step, no input derivatives), to test
         the exported SSP file against FMPy's own SSP master (docs/cosim.md).
+        ``"libcosim"``: Jacobi without input derivatives, as libcosim's fixed-step
+        algorithm (its SSP loader runs the exported file in ``tests/cosim``).
 
     Returns
     -------
@@ -111,7 +113,7 @@ def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
     system = lock_system(sc, where)
     H, n_steps, every = grid(sc, where)
     paths = fmus if isinstance(fmus, dict) else fmu_paths(fmus)
-    coupling = "jacobi" if compat == "fmpy-ssp" else sc["cosim"]["coupling"]
+    coupling = "jacobi" if compat in ("fmpy-ssp", "libcosim") else sc["cosim"]["coupling"]
     r = run_system(system, paths, H, n_steps, every, coupling, where, progress, compat)
     summary = lock_summary(sc, r.columns, r.maxima[("coil", "x")], r.interrupted, r.t_end)
     return RunResult(r.time, r.columns, summary, lock_events(r.columns))
@@ -164,15 +166,15 @@ def run_system(system: System, paths: dict, H: float, n_steps: int, every: int,
         Name of the scenario or case for messages.
     progress : callable, optional
         Called with the fraction done (0..1) now and then.
-    compat : {None, "fmpy-ssp"}
-        See :func:`cosimulate`.
+    compat : {None, "fmpy-ssp", "libcosim"}
+        See :func:`cosimulate` (input derivatives only with None).
 
     Returns
     -------
     SystemRun
     """
-    if compat not in (None, "fmpy-ssp"):
-        raise ValueError(f"compat = {compat!r}: expected None or 'fmpy-ssp'")
+    if compat not in (None, "fmpy-ssp", "libcosim"):
+        raise ValueError(f"compat = {compat!r}: expected None, 'fmpy-ssp' or 'libcosim'")
     if coupling not in ("jacobi", "gauss-seidel"):
         raise ValueError(f"coupling = {coupling!r}: expected 'jacobi' or 'gauss-seidel'")
     inst: dict[str, Instance] = {}
