@@ -5,7 +5,7 @@
 
 * ``[geometry]``: dimensions of the half model, m (:class:`fem.geometry.EcoreGeometry`);
   the residual gap is ``coil.x0`` and the fixed armature opening ``geometry.x``.
-* ``[materials]``: armature lamination and the material models
+* ``[materials]``: armature and core lamination and the material models
   (:class:`fem.build.MaterialSpec`), optional B-H files (CSV ``H,B`` in A/m, T).
 * ``[mesh]``: element sizes and grading (:class:`fem.mesh.MeshSpec`), ``refine`` levels.
 * ``[solver]``: time step, scheme, field snapshots, activation time.
@@ -58,12 +58,19 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
     "materials": {
         "armature": Key("str", "solid", choices=("laminated", "partial", "solid")),
         "partial_factor": Key("float", 0.1, lo=0, hi=1, lo_open=True, hi_open=True,
-                              doc="conductivity factor of a partially laminated armature"),
+                              doc="conductivity factor of a partially laminated part "
+                                  "(armature and core)"),
+        "core": Key("str", "laminated", choices=("laminated", "partial", "solid"),
+                    doc="core lamination (thesis Ch. 5 varies core and armature together, "
+                        "Ch. 6 has a laminated core)"),
+        "core_sigma": Key("float", 7.0e6, lo=0, hi=6.0e7, unit="S/m",
+                          doc="solid core steel (low-carbon steel, as the armature)"),
         "core_model": Key("str", "linear", choices=("linear", "bh")),
         "armature_model": Key("str", "linear", choices=("linear", "bh")),
         "core_mu_r": Key("float", 680.0, lo=1, doc="linear core permeability (M940-100A mu_i)"),
         "armature_mu_r": Key("float", 1000.0, lo=1, doc="linear armature permeability"),
-        "armature_sigma": Key("float", 7.0e6, lo=0, unit="S/m", doc="solid armature steel"),
+        "armature_sigma": Key("float", 7.0e6, lo=0, hi=6.0e7, unit="S/m",
+                              doc="solid armature steel"),
         "core_bh": Key("str", "M940-100A", choices=("M940-100A", "1010")),
         "armature_bh": Key("str", "1010", choices=("M940-100A", "1010")),
         "core_bh_file": Key("path", "", doc="CSV H,B (A/m, T) replacing core_bh"),
@@ -198,15 +205,12 @@ def to_fem(case: dict) -> FemInputs:
 def build(case: dict):
     """Mesh and assemble the case's problem (mesh errors -> :class:`InputError`)."""
     from fem.assembly import make_problem
+    from fem.build import mesh_for
     from fem.errors import FemError
-    from fem.mesh import build_mesh, skin_depth
 
     fi = to_fem(case)
-    mu = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" \
-        else fi.armature.mu_r_initial
     try:
-        tm = build_mesh(fi.geometry, fi.mesh, skin_depth(mu, fi.armature.sigma,
-                                                         fi.mesh.skin_time))
+        tm = mesh_for(fi.geometry, fi.mesh, fi.core, fi.armature)
     except FemError as exc:
         raise fem_error(exc, case.get("_file", "case"),
                         {k: "mesh" for k in FEM_SPEC["mesh"]}) from None

@@ -1,8 +1,8 @@
 """From plain parameters to an assembled :class:`~fem.assembly.Problem`.
 
-:class:`MaterialSpec` names the core and armature materials and the armature's
-lamination; :func:`build_problem` checks the geometry, meshes it (refusing a mesh too
-coarse for the armature's skin depth) and assembles.
+:class:`MaterialSpec` names the core and armature materials and their lamination;
+:func:`build_problem` checks the geometry, meshes it (graded to, and refusing a mesh too
+coarse for, the skin depth of every conducting part) and assembles.
 """
 
 from __future__ import annotations
@@ -15,7 +15,8 @@ from .geometry import EcoreGeometry
 from .materials import LinearMaterial, bh_material, lamination_conductivity
 from .mesh import MeshSpec, build_mesh, skin_depth
 
-__all__ = ["MaterialSpec", "build_problem", "armature_material", "core_material"]
+__all__ = ["MaterialSpec", "build_problem", "armature_material", "core_material",
+           "mesh_for", "initial_mu_r"]
 
 
 @dataclass(frozen=True)
@@ -27,13 +28,17 @@ class MaterialSpec:
     armature : {"laminated", "partial", "solid"}
         Lamination of the armature plate.
     partial_factor : float
-        Conductivity factor of a partially laminated armature (-).
+        Conductivity factor of a partially laminated part, armature or core (-).
+    core : {"laminated", "partial", "solid"}
+        Lamination of the E-core (default laminated: conductivity 0, as before).
     core_model, armature_model : {"linear", "bh"}
         Constant permeability or the B-H curve.
     core_mu_r, armature_mu_r : float
         Relative permeabilities of the linear models (-).
     armature_sigma : float
         Conductivity of the solid armature steel (S/m).
+    core_sigma : float
+        Conductivity of the solid core steel (S/m).
     core_bh, armature_bh : str
         Library B-H curves (see :mod:`fem.materials`).
     """
@@ -47,6 +52,8 @@ class MaterialSpec:
     armature_sigma: float = 7.0e6
     core_bh: str = "M940-100A"
     armature_bh: str = "1010"
+    core: str = "laminated"
+    core_sigma: float = 7.0e6
 
     def __post_init__(self):
         for k in ("core_model", "armature_model"):
@@ -54,6 +61,11 @@ class MaterialSpec:
                 raise MaterialError(f"materials.{k} = {getattr(self, k)!r}: expected 'linear' "
                                     "or 'bh'", k, getattr(self, k))
         lamination_conductivity(1.0, self.armature, self.partial_factor)
+        lamination_conductivity(1.0, self.core, self.partial_factor, part="core")
+        for k in ("armature_sigma", "core_sigma"):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and v >= 0 and v < float("inf")):
+                raise MaterialError(f"materials.{k} = {v!r}: must be a number >= 0 (S/m)", k, v)
 
 
 def armature_material(ms: MaterialSpec):
@@ -74,7 +86,10 @@ def armature_material(ms: MaterialSpec):
 
 
 def core_material(ms: MaterialSpec):
-    """The laminated core material of ``ms`` (conductivity 0).
+    """The core material of ``ms`` with its effective (lamination) conductivity.
+
+    A laminated core has conductivity 0 (eddy currents across the sheets neglected), a
+    partial one ``partial_factor * core_sigma``, a solid one ``core_sigma``.
 
     Parameters
     ----------
@@ -84,10 +99,35 @@ def core_material(ms: MaterialSpec):
     -------
     LinearMaterial or BHMaterial
     """
-    # laminated core: eddy currents across the sheets neglected (sigma_eff = 0)
+    sigma = lamination_conductivity(ms.core_sigma, ms.core, ms.partial_factor, part="core")
     if ms.core_model == "bh":
-        return bh_material(ms.core_bh, 0.0)
-    return LinearMaterial("laminated core", ms.core_mu_r, 0.0)
+        return bh_material(ms.core_bh, sigma)
+    return LinearMaterial(f"{ms.core} core", ms.core_mu_r, sigma)
+
+
+def initial_mu_r(mat) -> float:
+    """Relative permeability (-) of ``mat`` at small B (its ``mu_r`` if linear)."""
+    return mat.mu_r if getattr(mat, "linear", True) else mat.mu_r_initial
+
+
+def mesh_for(geom: EcoreGeometry, spec: MeshSpec, core, armature):
+    """The tagged mesh of ``geom`` graded for the skin depths of ``core`` and ``armature``.
+
+    Parameters
+    ----------
+    geom : EcoreGeometry
+    spec : MeshSpec
+    core, armature : LinearMaterial or BHMaterial
+        Materials with their effective conductivities (S/m).
+
+    Returns
+    -------
+    TaggedMesh
+    """
+    return build_mesh(geom, spec,
+                      skin_depth(initial_mu_r(armature), armature.sigma, spec.skin_time),
+                      core_skin_depth=skin_depth(initial_mu_r(core), core.sigma,
+                                                 spec.skin_time))
 
 
 def build_problem(geom: EcoreGeometry, N: float, ms: MaterialSpec = MaterialSpec(),
@@ -102,7 +142,7 @@ def build_problem(geom: EcoreGeometry, N: float, ms: MaterialSpec = MaterialSpec
     ms : MaterialSpec
         Materials and lamination.
     spec : MeshSpec
-        Mesh sizes; refused if too coarse for the armature's skin depth.
+        Mesh sizes; refused if too coarse for a conducting part's skin depth.
 
     Returns
     -------
@@ -116,8 +156,5 @@ def build_problem(geom: EcoreGeometry, N: float, ms: MaterialSpec = MaterialSpec
     >>> 19.0 < solve_static(P, 0.0216).L < 22.0      # Table 5.3: L_c = 20 H
     True
     """
-    arm = armature_material(ms)
-    mu = ms.armature_mu_r if ms.armature_model == "linear" else arm.mu_r_initial
-    delta = skin_depth(mu, arm.sigma, spec.skin_time)
-    tm = build_mesh(geom, spec, delta)
-    return make_problem(tm, N, core_material(ms), arm)
+    arm, core = armature_material(ms), core_material(ms)
+    return make_problem(mesh_for(geom, spec, core, arm), N, core, arm)

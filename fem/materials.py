@@ -7,7 +7,9 @@ A material gives the reluctivity ``nu(b2)`` (m/H) as a function of ``b2 = |B|^2`
 Lamination (the eddy currents flow along z, across the sheets of a laminated part) is
 an effective conductivity, as the thesis's COMSOL model did (section 5.3):
 ``"laminated"`` -> 0 (negligible), ``"partial"`` -> ``partial_factor * sigma``,
-``"solid"`` -> ``sigma``.
+``"solid"`` -> ``sigma``. The same rule applies to the armature and to the E-core
+(:class:`fem.build.MaterialSpec`): Chapter 5 of the thesis varies the lamination of the
+whole conductor, Chapter 6 pairs a laminated core with a solid armature.
 
 B-H curves (published data, cited):
 
@@ -209,7 +211,8 @@ def bh_material(name: str, sigma: float | None = None) -> BHMaterial:
                         "bh", name)
 
 
-def lamination_conductivity(sigma: float, kind: str, partial_factor: float = 0.1) -> float:
+def lamination_conductivity(sigma: float, kind: str, partial_factor: float = 0.1,
+                             part: str = "armature") -> float:
     """Effective conductivity (S/m) along z of a part with lamination ``kind``.
 
     Parameters
@@ -219,6 +222,8 @@ def lamination_conductivity(sigma: float, kind: str, partial_factor: float = 0.1
     kind : {"laminated", "partial", "solid"}
     partial_factor : float
         Factor of a partially laminated part, in (0, 1).
+    part : str
+        Name of the part (the key named by a refusal: ``"armature"`` or ``"core"``).
 
     Examples
     --------
@@ -234,5 +239,5 @@ def lamination_conductivity(sigma: float, kind: str, partial_factor: float = 0.1
         return sigma * partial_factor
     if kind == "solid":
         return sigma
-    raise MaterialError(f"lamination {kind!r}: expected one of {', '.join(LAMINATIONS)}",
-                        "armature", kind)
+    raise MaterialError(f"{part} lamination {kind!r}: expected one of {', '.join(LAMINATIONS)}",
+                        part, kind)

@@ -2,8 +2,9 @@
 
 The mesh is a ``MeshQuad1`` tensor grid: every X and Y of a part boundary is a grid
 line, so each element lies in exactly one region. Spacing is graded: fine
-(``h_skin``) at the armature's surfaces, growing by at most ``1 + growth`` per element,
-capped at ``h_core`` inside the parts and ``h_air`` in the air. The gap band
+(``h_skin``) at the armature's surfaces (and at the core's surfaces when the core
+conducts), growing by at most ``1 + growth`` per element, capped at ``h_core`` inside
+the parts and ``h_air`` in the air. The gap band
 ``-g <= Y <= 0`` is its own row band of ``n_gap`` elements across the full width, so a
 moving armature (issue 6) only deforms that band.
 """
@@ -156,40 +157,51 @@ class TaggedMesh:
         return float(min(np.diff(self.xs).min(), np.diff(self.ys).min()))
 
 
+def _check_skin(spec: MeshSpec, part: str, depth: float) -> None:
+    need = depth / spec.per_skin
+    if spec.h_skin > need * (1 + 1e-9):
+        raise MeshError(
+            f"mesh.h_skin = {spec.h_skin:g} m is too coarse for the {part} skin depth "
+            f"{depth * 1e3:.3g} mm at {spec.skin_time * 1e3:g} ms: need "
+            f"<= {need:.3g} m ({spec.per_skin:g} elements per skin depth)", "h_skin",
+            spec.h_skin)
+
+
 def build_mesh(geom: EcoreGeometry, spec: MeshSpec = MeshSpec(),
-               armature_skin_depth: float = math.inf) -> TaggedMesh:
+               armature_skin_depth: float = math.inf,
+               core_skin_depth: float = math.inf) -> TaggedMesh:
     """Mesh the half model of ``geom``.
 
     Parameters
     ----------
     geom : EcoreGeometry
     spec : MeshSpec
-    armature_skin_depth : float
-        Skin depth (m) of the armature at ``spec.skin_time``; the mesh is refused when
-        ``spec.h_skin > skin_depth / spec.per_skin``.
+    armature_skin_depth, core_skin_depth : float
+        Skin depths (m) of the armature and the core at ``spec.skin_time``; the mesh is
+        refused when ``spec.h_skin > skin_depth / spec.per_skin``. A finite core skin
+        depth (a conducting core) also grades the mesh to ``h_skin`` at every core
+        surface (pole faces, window walls, outer faces); an infinite one (a laminated
+        core) leaves the mesh as it was.
 
     Raises
     ------
     MeshError
-        If the mesh is too coarse for the skin depth.
+        If the mesh is too coarse for a skin depth.
     """
     from skfem import MeshQuad1
 
-    need = armature_skin_depth / spec.per_skin
-    if spec.h_skin > need * (1 + 1e-9):
-        raise MeshError(
-            f"mesh.h_skin = {spec.h_skin:g} m is too coarse for the armature skin depth "
-            f"{armature_skin_depth * 1e3:.3g} mm at {spec.skin_time * 1e3:g} ms: need "
-            f"<= {need:.3g} m ({spec.per_skin:g} elements per skin depth)", "h_skin",
-            spec.h_skin)
+    _check_skin(spec, "armature", armature_skin_depth)
+    _check_skin(spec, "core", core_skin_depth)
     g = geom
     hs, hc, ha, gr = spec.h_skin, spec.h_core, spec.h_air, spec.growth
+    # size at the core's surfaces: the skin size if the core conducts
+    hcs = hs if math.isfinite(core_skin_depth) else None
     box = g.air_box
     # X lines: symmetry line, window, coil, outer leg, armature edge (fine), air box
-    xb = [(0.0, hc), (g.w_centre_half, hc / 2), (g.coil.x0, hc), (g.coil.x1, hc),
-          (g.w_centre_half + g.w_window, hc / 2)]
+    xb = [(0.0, hc), (g.w_centre_half, hcs or hc / 2), (g.coil.x0, hc), (g.coil.x1, hc),
+          (g.w_centre_half + g.w_window, hcs or hc / 2)]
     if g.armature_overhang > 0:
-        xb += [(g.x_outer, hc / 2), (g.x_armature, hs)]
+        xb += [(g.x_outer, hcs or hc / 2), (g.x_armature, hs)]
     else:
         xb += [(g.x_outer, hs)]
     xb += [(box.x1, ha)]
@@ -203,9 +215,9 @@ def build_mesh(geom: EcoreGeometry, spec: MeshSpec = MeshSpec(),
     ys_gap = np.linspace(-gap, 0.0, spec.n_gap + 1)
     # size just above the pole face: from the residual gap x0 only, so the mesh topology
     # does not depend on the opening x (virtual work, motion)
-    h0 = max(min(hc / 2, 4 * g.x0), hs)
-    yb_up = [(0.0, h0), (g.coil.y0, hc), (g.coil.y1, hc), (g.h_window, hc), (g.y_top, hc),
-             (box.y1, ha)]
+    h0 = hcs or max(min(hc / 2, 4 * g.x0), hs)
+    yb_up = [(0.0, h0), (g.coil.y0, hc), (g.coil.y1, hc), (g.h_window, hcs or hc),
+             (g.y_top, hcs or hc), (box.y1, ha)]
     ys_up = _axis(yb_up, [hc] * 4 + [ha], gr)
     ys = np.concatenate([ys_low, ys_gap[1:], ys_up[1:]])
     gap_rows = np.arange(len(ys_low) - 1, len(ys_low) + spec.n_gap)
