@@ -96,7 +96,7 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
         "t_activate": Key("float", -1.0, unit="s",
                           doc="switch to circuit.V_up through R_on at this time (< 0: never)"),
         "motion": Key("bool", False,
-                      doc="move the armature under [load] and f_m (linear materials only)"),
+                      doc="move the armature under [load] and f_m (B-H: Newton per step)"),
         "hold_until": Key("float", 0.0, lo=0, unit="s",
                           doc="armature held at geometry.x until this time (a spacer)"),
         "coupling_passes": Key("int", 2, lo=1, hi=10,
@@ -127,11 +127,6 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict
     if s["t_activate"] >= 0 and case["circuit"]["activation"] not in ("direct", "none"):
         raise InputError(where, "circuit.activation", case["circuit"]["activation"],
                          "'direct' or 'none' in selfsense fem run with a fixed armature")
-    if s["motion"]:
-        for k in ("core_model", "armature_model"):
-            if case["materials"][k] != "linear":
-                raise InputError(where, f"materials.{k}", case["materials"][k],
-                                 "'linear' when solver.motion = true (moving B-H: not yet)")
     if case["load"]["kind"] == "table":
         check_table(case["load"]["file"], where)
     case["_file"] = where

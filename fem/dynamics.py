@@ -44,7 +44,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     Parameters
     ----------
     P : Problem
-        Linear materials; its geometry's ``x`` is the initial opening.
+        Its geometry's ``x`` is the initial opening. With B-H materials the step is
+        :func:`fem.dynamics_bh.run_moving_bh` (Newton per step).
     V_th, R_th : callable or float
         Thevenin drive (V) and source resistance (ohm, piecewise constant).
     R_c : float
@@ -71,6 +72,11 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     """
     import scipy.sparse as sp
 
+    if P.nonlinear:
+        from .dynamics_bh import run_moving_bh
+
+        return run_moving_bh(P, V_th, R_c, R_th, F_ex, mass, h, n_steps, scheme, initial, i0,
+                             coupling_passes, snapshot_every, hold_until, progress)
     geom = P.tm.geometry
     x0 = geom.x0
     band = GapBand(P)

@@ -73,6 +73,10 @@ class GapBand:
     ----------
     P : Problem
         Assembled at the reference opening (its geometry's ``x``).
+    nonlinear : bool
+        Accept B-H materials (:mod:`fem.dynamics_bh`): the band is air either way, its
+        matrices and the force are exact; ``K_fixed`` is then the zero-field stiffness
+        outside the band and the caller adds the iron's field-dependent part.
     """
 
     def unknowns(self, P: Problem) -> np.ndarray:
@@ -83,10 +87,10 @@ class GapBand:
         u = pos[self.band_nodes]
         return u[u >= 0]
 
-    def __init__(self, P: Problem):
+    def __init__(self, P: Problem, nonlinear: bool = False):
         from skfem import Basis, BilinearForm, ElementQuad1, asm
 
-        if P.nonlinear:
+        if P.nonlinear and not nonlinear:
             raise ValueError("GapBand needs linear materials (nonlinear: re-assemble per step)")
         self.P = P
         tm = P.tm

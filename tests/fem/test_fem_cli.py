@@ -105,10 +105,11 @@ def test_run_with_motion_pulls_the_armature_off(cli, tmp_path):
     assert s["motion"] and s["energy_balance_ok"]
 
 
-def test_motion_refuses_bh_materials(cli, tmp_path):
+def test_motion_refuses_an_unknown_material_model(cli, tmp_path):
+    # B-H with motion runs (tests/fem/test_fem_moving_bh.py); an unknown model is refused
     code, _, err = cli("fem", "run", CASE, "--out", tmp_path / "x", "--set", "solver.motion=true",
-                       "--set", "materials.core_model=bh")
-    assert code == 2 and "materials.core_model" in err
+                       "--set", "materials.core_model=hysteretic")
+    assert code == 2 and "materials.core_model" in err and "'bh'" in err
 
 
 def test_high_voltage_activation_recovers_the_armature(cli, tmp_path):

@@ -1,0 +1,252 @@
+"""Moving armature with B-H materials: Newton per step on the moving gap band.
+
+The mesh moves as in :mod:`fem.motion`: the armature and the air below it translate,
+only the gap band (air) stretches. So the nonlinear parts (core and armature) keep
+their element shapes and the stiffness splits exactly into
+
+    K(A, g) = K_iron(A) + s K_xx + K_yy / s,      s = g / g_ref,
+
+with ``K_iron(A) = K(A) - K_xx - K_yy`` assembled on the reference mesh (the band's air
+is linear, so its reference share is ``K_xx + K_yy``) and the band matrices of
+:class:`fem.motion.GapBand`. The eggshell force (its shell's gradient lies in air) and
+the band's energy are :class:`~fem.motion.GapBand`'s; the iron's energy is
+``k int w(B)`` of the reference mesh minus the band's reference share.
+
+Per step the mechanics (trapezoidal, contact, ``coupling_passes`` predictor-corrector
+passes) are those of :func:`fem.dynamics.run_moving`; the field-circuit step at the new
+gap is Newton's method on
+
+    alpha Mx u + G(u, s) = Mx hist + (0, V_th),   G = (K(A, g) A - c i, (R_c + R_th) i)
+
+with the exact Jacobian ``alpha Mx + (K_iron'(A) + s K_xx + K_yy / s, -c; 0, R)``
+(``K_iron'`` the tangent of :meth:`fem.assembly.Problem.tangent`), one sparse LU per
+iteration, started from the previous pass (or step). The band's matrices are
+:class:`~fem.motion.GapBand`'s; its Schur solver (:class:`~fem.motion.BandSolver`)
+is not used, because the iron's tangent changes every iteration, so there is no fixed
+part to factorise once (``benchmarks/fem_moving_bh_step.py`` measures the cost). The iterations of the last pass of
+every step are in the column ``newton_it``, the relative residuals of every iteration
+in :attr:`MovingBHResult.residuals` (quadratic convergence: each residual about the
+square of the one before, in units of the first).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .assembly import Problem
+from .motion import GapBand
+from .transient import TransientResult, initial_unknowns
+
+__all__ = ["MovingBHResult", "BandNewton", "run_moving_bh"]
+
+
+@dataclass
+class MovingBHResult(TransientResult):
+    """:class:`~fem.transient.TransientResult` plus the Newton residual history.
+
+    ``residuals[n]`` lists the relative residual norms (-) of the Newton iterations of
+    the last coupling pass of step ``n + 1`` (the first entry: before any iteration).
+    """
+
+    residuals: list = field(default_factory=list)
+
+
+class BandNewton:
+    """Newton solver of the field-circuit step of a nonlinear problem at any gap.
+
+    Parameters
+    ----------
+    P : Problem
+        Nonlinear materials; assembled at its geometry's opening (the reference gap).
+    band : GapBand
+    R_c : float
+        Coil resistance (ohm).
+    tol : float
+        Relative residual (-) at which Newton stops.
+    maxit : int
+        Largest number of iterations per solve.
+    """
+
+    def __init__(self, P: Problem, band: GapBand, R_c: float, tol: float = 1e-10,
+                 maxit: int = 25):
+        import scipy.sparse as sp
+
+        self.P, self.band, self.R_c, self.tol, self.maxit = P, band, R_c, tol, maxit
+        f = P.free
+        self.f, self.nf = f, f.size
+        self.c_f = P.c[f]
+        Mx = sp.bmat([[P.M[f][:, f], None], [sp.csr_matrix(P.k * self.c_f[None, :]), None]],
+                     format="csr")
+        Mx.resize((self.nf + 1, self.nf + 1))
+        self.Mx = Mx
+        self.Kxx, self.Kyy = band.Kxx.tocsr(), band.Kyy.tocsr()
+        self._A = np.zeros(P.ndof)
+        self._K = None
+        self.factorizations = 0
+
+    def full(self, u: np.ndarray) -> np.ndarray:
+        """Nodal ``A`` (Wb/m) of the unknowns ``u`` (Dirichlet nodes 0)."""
+        self._A[self.f] = u[:self.nf]
+        return self._A.copy()
+
+    def _band(self, s: float):
+        return s * self.Kxx + self.Kyy / s
+
+    def _stiffness(self, A):
+        """``K(A)`` on the reference mesh, cached for the last ``A`` (the residual and
+        the Jacobian of one iterate need it both)."""
+        if self._K is None or not np.array_equal(self._K[0], A):
+            self._K = (A, self.P.stiffness(A))
+        return self._K[1]
+
+    def residual(self, u, alpha, b, s, R):
+        """``alpha Mx u + G(u, s) - b``."""
+        A = self.full(u)
+        K = self._stiffness(A) - self.Kxx - self.Kyy + self._band(s)
+        r = alpha * (self.Mx @ u) - b
+        r[:self.nf] += (K @ A)[self.f] - self.c_f * u[-1]
+        r[-1] += R * u[-1]
+        return r
+
+    def tangent(self, A):
+        """Jacobian of ``K(A) A`` on the reference mesh (as
+        :meth:`fem.assembly.Problem.tangent`, reusing the cached ``K(A)``)."""
+        from skfem import asm
+
+        from .assembly import newton_term
+
+        P = self.P
+        J = asm(newton_term, P.basis, dnu=P._per_region("dnu_db2", P.b2(A)),
+                a=P.basis.interpolate(A))
+        return self._stiffness(A) + J
+
+    def jacobian(self, u, alpha, s, R):
+        """Exact Jacobian of :meth:`residual` (sparse)."""
+        import scipy.sparse as sp
+
+        f = self.f
+        T = (self.tangent(self.full(u)) - self.Kxx - self.Kyy + self._band(s))[f][:, f]
+        G = sp.bmat([[T, sp.csr_matrix(-self.c_f[:, None])], [None, sp.csr_matrix([[R]])]],
+                    format="csr")
+        return alpha * self.Mx + G
+
+    def solve(self, u0, alpha, b, s, R):
+        """Newton from ``u0``; returns ``(u, relative residuals)``.
+
+        Raises
+        ------
+        ArithmeticError
+            If the residual does not fall below ``tol`` in ``maxit`` iterations.
+        """
+        from scipy.sparse.linalg import splu
+
+        u = np.array(u0, float)
+        scale = np.linalg.norm(b) + 1e-300
+        hist = []
+        for _ in range(self.maxit + 1):
+            r = self.residual(u, alpha, b, s, R)
+            hist.append(float(np.linalg.norm(r) / scale))
+            if hist[-1] <= self.tol:
+                return u, hist
+            # minimum degree on A^T + A: the Jacobian is symmetric but for the circuit
+            # row and column (measured: half the fill and time of the default COLAMD)
+            lu = splu(self.jacobian(u, alpha, s, R).tocsc(), permc_spec="MMD_AT_PLUS_A",
+                      options=dict(SymmetricMode=True))
+            u = u - lu.solve(r)
+            self.factorizations += 1
+        raise ArithmeticError(f"Newton did not converge at gap ratio {s:g} "
+                              f"(residuals {hist[-3:]})")
+
+    def energy(self, A, s: float) -> float:
+        """Magnetic energy of the full model at the gap ``s g_ref`` (J)."""
+        ref = 0.5 * self.P.k * float(A @ ((self.Kxx + self.Kyy) @ A))
+        return self.P.energy(A) - ref + 0.5 * self.P.k * float(A @ (self._band(s) @ A))
+
+
+def run_moving_bh(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mass: float,
+                  h: float, n_steps: int, scheme: str = "bdf2", initial: str = "standby",
+                  i0: float | None = None, coupling_passes: int = 2,
+                  snapshot_every: int = 0, hold_until: float = 0.0,
+                  progress: Callable[[float], None] | None = None,
+                  newton_tol: float = 1e-10) -> MovingBHResult:
+    """Step the moving-armature problem with B-H materials.
+
+    Parameters and columns as :func:`fem.dynamics.run_moving`, plus the column
+    ``newton_it`` (Newton iterations of the last coupling pass per step) and
+    ``newton_tol``, the relative residual at which Newton stops (-).
+
+    Returns
+    -------
+    MovingBHResult
+    """
+    band = GapBand(P, nonlinear=True)
+    nw = BandNewton(P, band, R_c, tol=newton_tol)
+    Rth = R_th if callable(R_th) else (lambda t, _r=float(R_th): _r)
+    x0, nf = P.tm.geometry.x0, nw.nf
+    names = ("i", "V_sens", "psi", "phi", "f_m", "P_eddy", "W_mag", "P_ohm", "x", "v",
+             "F_ex", "P_mech", "newton_it")
+    cols = {k: np.zeros(n_steps + 1) for k in names}
+    time = np.zeros(n_steps + 1)
+    u = initial_unknowns(P, initial, V_th, Rth, R_c, i0)
+    x, v = P.tm.geometry.x, 0.0
+    s = (x0 + x) / band.g_ref
+    A = nw.full(u)
+    fm = band.force(A, x0 + x)
+    res_hist, snaps, done = [], {0: (0.0, A, np.zeros(P.ndof), x)}, 0
+
+    def record(n, t, u, ud, fm, p_mech, Fx, Vt, Rt, it):
+        A, i = nw.full(u), u[-1]
+        psi = P.psi(A)
+        c = cols
+        time[n] = t
+        c["i"][n], c["V_sens"][n], c["psi"][n], c["phi"][n] = i, Vt - Rt * i, psi, psi / P.N
+        c["f_m"][n], c["P_eddy"][n] = fm, P.eddy_power(nw.full(ud))
+        c["W_mag"][n], c["P_ohm"][n] = nw.energy(A, s), R_c * i * i
+        c["x"][n], c["v"][n], c["F_ex"][n], c["P_mech"][n] = x, v, Fx, p_mech
+        c["newton_it"][n] = it
+        if n == n_steps or (snapshot_every and n % snapshot_every == 0):
+            snaps[n] = (t, A, nw.full(ud), x)
+
+    record(0, 0.0, u, np.zeros(nf + 1), fm, 0.0, F_ex(0.0), V_th(0.0), Rth(0.0), 0)
+    u_prev = None
+    try:
+        for n in range(n_steps):
+            t = (n + 1) * h
+            if scheme == "euler" or n == 0:
+                alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
+            else:
+                alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
+            hist = w1 * u + (w2 * u_prev if w2 else 0.0)
+            Vt, Rt, Fx = V_th(t), Rth(t), F_ex(t)
+            b = nw.Mx @ hist
+            b[-1] += Vt
+            f_use, u_new = fm, u
+            for _ in range(max(1, coupling_passes)):
+                v_new = v + h * (Fx - f_use) / mass
+                x_new = x + 0.5 * h * (v + v_new)
+                if t <= hold_until:                       # held by a spacer
+                    x_new, v_new = x, 0.0
+                elif x_new <= 0.0:                        # contact: held, or inelastic
+                    x_new, v_new = 0.0, 0.0
+                s = (x0 + x_new) / band.g_ref
+                u_new, rh = nw.solve(u_new, alpha, b, s, R_c + Rt)
+                fm_new = band.force(nw.full(u_new), x0 + x_new)
+                f_use = 0.5 * (fm + fm_new)
+            p_mech = -f_use * (x_new - x) / h
+            res_hist.append(rh)
+            u_prev, u = u, u_new
+            x, v, fm = x_new, v_new, fm_new
+            record(n + 1, t, u, alpha * u_new - hist, fm, p_mech, Fx, Vt, Rt, len(rh) - 1)
+            done = n + 1
+            if progress is not None:
+                progress(done / n_steps)
+    except KeyboardInterrupt:
+        r = MovingBHResult(time, cols, snaps, nw.factorizations, int(cols["newton_it"].sum()))
+        t_ = r.truncated(done)
+        return MovingBHResult(t_.time, t_.columns, t_.snapshots, t_.factorizations,
+                              t_.newton_iterations, True, res_hist)
+    return MovingBHResult(time, cols, snaps, nw.factorizations, int(cols["newton_it"].sum()),
+                          False, res_hist)
