@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from cosim.fem_case import build, load_case
-from cosim.loads import load_function
+from cosim.lumped.loads import load_function
 
 N_STEPS, FIRST = 40, 5
 

@@ -1,5 +1,5 @@
 """Fig 5.12: the equivalent movement ``x + x_eddy`` the coil sees, against the real
-position ``x`` (FEM, 16 N separation, three armature structures)."""
+position ``x`` (FEM, 16 N separation, three conductor structures, core and armature alike)."""
 
 from ..gallery.figure import FigureData, Panel
 from ..gallery import fem as _fem

@@ -1,6 +1,7 @@
 """The FEM figures (5.9-5.13, 6.3, 6.5) are written (fast variants) and show the
 thesis's findings with our numbers (docs/fem.md, "Figures")."""
 
+import json
 from functools import lru_cache
 
 import numpy as np
@@ -29,17 +30,23 @@ def test_reproduce_cli_writes_fig_5_13(cli, tmp_path, monkeypatch):
     code, out, err = cli("reproduce", "5.13", "--out", tmp_path)
     assert code == 0, err
     assert (tmp_path / "fig_5_13.csv").exists() and (tmp_path / "fig_5_13.png").exists()
+    notes = json.loads((tmp_path / "fig_5_13.json").read_text())
+    ratios = {k: v for k, v in notes.items() if k.startswith("ratio | open_100um")}
+    assert len(ratios) == 2 and all(0.7 < v < 0.96 for v in ratios.values())
 
 
-def test_dip_largest_for_laminated_smallest_for_solid():
-    f = _fem.findings(True)
+@pytest.mark.parametrize("whole, lo, hi", [(True, 0.70, 0.80), (False, 0.90, 0.96)])
+def test_dip_largest_for_laminated_smallest_for_solid(whole, lo, hi):
+    f = _fem.findings(True, whole)
     dips = [f[a]["dip_V"] for a in ("laminated", "partial", "solid")]
     # ordering of the thesis (Fig 5.13); margins well above the coarse-mesh error
     # (the fast and full runs differ by < 0.2 % in the dip, 9.70 vs 9.71 V laminated)
     assert dips[0] > dips[1] * 1.01 and dips[1] > dips[2] * 1.03
     early = [f[a]["dip_5ms_V"] for a in ("laminated", "partial", "solid")]
     assert early[0] > early[1] > early[2]          # smaller initial gradient when solid
-    assert 0.85 < dips[2] / dips[0] < 0.97         # measured 0.93 (thesis: about 0.5)
+    # measured: whole conductor 0.749, armature only 0.933 (thesis: "almost half";
+    # docs/thesis-notes.md, "Laminated against solid")
+    assert lo < dips[2] / dips[0] < hi
 
 
 def test_x_eddy_grows_as_lamination_is_removed():
@@ -64,10 +71,14 @@ def test_solid_flux_lags_the_ideal_flux():
     assert np.all(T["phi"][moving] > T["phi_fl"][moving])
 
 
-def test_moving_energy_balance_within_one_percent():
-    f = _fem.findings(True)
+@pytest.mark.parametrize("whole", [True, False])
+def test_moving_energy_balance_within_one_percent(whole):
+    f = _fem.findings(True, whole)
     for a in ("laminated", "partial", "solid"):
-        assert abs(f[a]["energy_rel_mismatch"]) < 0.01
+        # of the supply's energy (measured <= 0.61 % fast); of the coil-terminal input
+        # 0.6-1.1 % at the fast 0.4 ms step (the first-order power quadrature), so 1.5 %
+        assert abs(f[a]["energy_mismatch_of_supply"]) < 0.01
+        assert abs(f[a]["energy_rel_mismatch"]) < (0.015 if whole else 0.01)
 
 
 def test_fig_6_3_eddy_currents_grow_at_the_surface():
