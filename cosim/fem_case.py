@@ -28,7 +28,7 @@ from .scenario import SCENARIO_SPEC, check_table
 from .schema import Key, load
 
 __all__ = ["FEM_SPEC", "load_case", "to_fem", "build", "FemInputs", "fem_error", "drive",
-           "FemRun", "simulate"]
+           "FemRun", "simulate", "circuit_of"]
 
 _G = "half-model dimension"
 FEM_SPEC: dict[str, dict[str, Key]] = {
@@ -94,7 +94,8 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
         "snapshot_interval": Key("float", 0.0, lo=0, unit="s",
                                  doc="field snapshots (0: stop_time / 10)"),
         "t_activate": Key("float", -1.0, unit="s",
-                          doc="switch to circuit.V_up through R_on at this time (< 0: never)"),
+                          doc="start circuit.activation (direct, capacitor, inductor) at this "
+                              "time (< 0: never); no restoration"),
         "motion": Key("bool", False,
                       doc="move the armature under [load] and f_m (B-H: Newton per step)"),
         "hold_until": Key("float", 0.0, lo=0, unit="s",
@@ -124,9 +125,17 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict
     if m < 1 - 1e-9 or abs(m - round(m)) > 1e-6 * m:
         raise InputError(where, "run.output_interval", r["output_interval"],
                          f"a whole multiple of solver.step = {s['step']} (s)")
-    if s["t_activate"] >= 0 and case["circuit"]["activation"] not in ("direct", "none"):
+    if s["t_activate"] >= 0 and s["motion"] and \
+            case["circuit"]["activation"] not in ("direct", "none"):
         raise InputError(where, "circuit.activation", case["circuit"]["activation"],
-                         "'direct' or 'none' in selfsense fem run with a fixed armature")
+                         "'direct' or 'none' with solver.motion = true (capacitor and "
+                         "inductor activation: fixed armature only)")
+    if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
+        for k in ("core_model", "armature_model"):
+            if case["materials"][k] != "linear":
+                raise InputError(where, f"materials.{k}", case["materials"][k],
+                                 f"'linear' with circuit.activation = "
+                                 f"{case['circuit']['activation']!r}")
     if case["load"]["kind"] == "table":
         check_table(case["load"]["file"], where)
     case["_file"] = where
@@ -212,6 +221,17 @@ def build(case: dict):
     return fi, make_problem(tm, fi.N, fi.core, fi.armature)
 
 
+def circuit_of(case: dict):
+    """The :class:`fem.activation.Circuit` of the case's ``[circuit]`` (same keys as the
+    lumped model) with ``solver.t_activate``."""
+    from fem.activation import Circuit
+
+    c = case["circuit"]
+    return Circuit(t_activate=case["solver"]["t_activate"],
+                   **{k: c[k] for k in ("V_sup", "Z_x", "activation", "V_up", "R_on", "C",
+                                        "V_C0", "L_s", "i_2", "R_s", "junction")})
+
+
 def drive(case: dict):
     """Thevenin drive ``(V_th(t), R_th(t))`` of the case: stand-by ``V_sup`` through
     ``Z_x``, switched to ``V_up`` through ``R_on`` after ``solver.t_activate`` (direct
@@ -275,7 +295,12 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     i_sb = case["circuit"]["V_sup"] / (coil["R_c"] + case["circuit"]["Z_x"])
     L0 = solve_static(P, i_sb).L
     t0 = _time.perf_counter()
-    if s["motion"]:
+    if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
+        from fem.activation import run_activation
+
+        res = run_activation(P, coil["R_c"], circuit_of(case), h, n, scheme=s["scheme"],
+                             initial=r["initial"], snapshot_every=every_snap)
+    elif s["motion"]:
         from fem.dynamics import run_moving
 
         res = run_moving(P, V_th, coil["R_c"], R_th, load_function(case["load"])[0], coil["m"],
@@ -298,6 +323,8 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
              "P_ohm": cols["P_ohm"][k]}
     if moving:
         table.update(F_ex=cols["F_ex"][k], P_mech=cols["P_mech"][k])
+    if "v_C" in cols:
+        table.update(v_C=cols["v_C"][k], P_supply=cols["P_supply"][k])
     mu_a = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" \
         else fi.armature.mu_r_initial
     table.update(eddy_quantities(table["i"], table["phi"], table["x"], coil["N"], coil["A_eq"],
