@@ -37,7 +37,15 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
     "coil": {**SCENARIO_SPEC["coil"],
              "x0": Key("float", 12.6e-6, lo=0, lo_open=True, unit="m",
                        doc="residual gap at contact (the FEM needs a finite gap band)")},
-    "circuit": dict(SCENARIO_SPEC["circuit"]),
+    "circuit": {**SCENARIO_SPEC["circuit"],
+                "suppression": Key("str", "none", choices=("none", "diode", "clamp"),
+                                   doc="element across the coil: freewheel diode (V_f) or "
+                                       "clamp (V_clamp) limiting V_sens >= -V_f / -V_clamp "
+                                       "(FEM only)"),
+                "V_f": Key("float", 0.7, lo=0, lo_open=True, hi=5.0, unit="V",
+                           doc="forward drop of the freewheel diode (silicon: 0.7 V)"),
+                "V_clamp": Key("float", 30.0, lo=0, lo_open=True, hi=1000.0, unit="V",
+                               doc="clamp voltage of a TVS / MOV across the coil")},
     "load": dict(SCENARIO_SPEC["load"]),
     "geometry": {
         "w_centre_half": Key("float", 0.008, lo=0, lo_open=True, unit="m", doc="half centre leg"),
@@ -130,6 +138,15 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict
         raise InputError(where, "circuit.activation", case["circuit"]["activation"],
                          "'direct' or 'none' with solver.motion = true (capacitor and "
                          "inductor activation: fixed armature only)")
+    sup = case["circuit"]["suppression"]
+    if sup != "none":
+        if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
+            raise InputError(where, "circuit.suppression", sup,
+                             "'none' with capacitor or inductor activation (not supported)")
+        for k in ("core_model", "armature_model"):
+            if case["materials"][k] != "linear":
+                raise InputError(where, "circuit.suppression", sup,
+                                 f"'none' with materials.{k} = 'bh' (not supported)")
     if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
         for k in ("core_model", "armature_model"):
             if case["materials"][k] != "linear":
@@ -300,13 +317,17 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
 
         res = run_activation(P, coil["R_c"], circuit_of(case), h, n, scheme=s["scheme"],
                              initial=r["initial"], snapshot_every=every_snap)
-    elif s["motion"]:
+    elif s["motion"] or case["circuit"]["suppression"] != "none":
         from fem.dynamics import run_moving
 
+        c = case["circuit"]
+        clamp = {"none": None, "diode": c["V_f"], "clamp": c["V_clamp"]}[c["suppression"]]
+        # a fixed armature with suppression: the moving solver, held for the whole run
+        hold = s["hold_until"] if s["motion"] else 2 * r["stop_time"]
         res = run_moving(P, V_th, coil["R_c"], R_th, load_function(case["load"])[0], coil["m"],
                          h, n, scheme=s["scheme"], initial=r["initial"],
                          coupling_passes=s["coupling_passes"], snapshot_every=every_snap,
-                         hold_until=s["hold_until"], progress=progress)
+                         hold_until=hold, progress=progress, clamp=clamp)
     else:
         res = run_transient(P, V_th, coil["R_c"], R_th, h, n, scheme=s["scheme"],
                             initial=r["initial"], snapshot_every=every_snap, progress=progress)
@@ -325,6 +346,8 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
         table.update(F_ex=cols["F_ex"][k], P_mech=cols["P_mech"][k])
     if "v_C" in cols:
         table.update(v_C=cols["v_C"][k], P_supply=cols["P_supply"][k])
+    if "P_supp" in cols and case["circuit"]["suppression"] != "none":
+        table.update(P_supp=cols["P_supp"][k], P_supply=cols["P_supply"][k])
     mu_a = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" \
         else fi.armature.mu_r_initial
     table.update(eddy_quantities(table["i"], table["phi"], table["x"], coil["N"], coil["A_eq"],

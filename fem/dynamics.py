@@ -38,7 +38,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                h: float, n_steps: int, scheme: str = "bdf2", initial: str = "standby",
                i0: float | None = None, coupling_passes: int = 2,
                snapshot_every: int = 0, hold_until: float = 0.0,
-               progress: Callable[[float], None] | None = None) -> TransientResult:
+               progress: Callable[[float], None] | None = None,
+               clamp: float | None = None) -> TransientResult:
     """Step the moving-armature problem from the opening of ``P``'s geometry.
 
     Parameters
@@ -63,11 +64,21 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         spacer, so that a run can start at an opening where ``f_m`` exceeds ``F_ex``.
     progress : callable, optional
         Called with the fraction of steps done after each step.
+    clamp : float, optional
+        Suppression element across the coil (V, > 0): a freewheel diode with this
+        forward drop or a unidirectional clamp at this voltage. While it conducts the
+        coil sees the Thevenin pair ``(-clamp, 0)`` (``V_sens = -clamp``) and the source
+        drives ``(V_th + clamp) / R_th`` into it; it turns on when ``V_sens`` would fall
+        below ``-clamp`` and off when its current ``i - (V_th + clamp) / R_th`` would
+        turn negative (the step is redone in the new state). B-H materials: not
+        supported with a clamp.
 
     Returns
     -------
     TransientResult
-        Columns as :func:`~fem.transient.run_transient` plus ``x, v, F_ex, P_mech``;
+        Columns as :func:`~fem.transient.run_transient` plus ``x, v, F_ex, P_mech``,
+        ``P_supp`` (power into the suppression element, W), ``P_supply`` (``V_th`` times
+        the source current, W) and ``P_ext`` (loss in ``R_th``, W);
         on ``KeyboardInterrupt`` the steps completed so far, ``interrupted = True``.
     """
     import scipy.sparse as sp
@@ -75,6 +86,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     if P.nonlinear:
         from .dynamics_bh import run_moving_bh
 
+        if clamp is not None:
+            raise ValueError("a suppression clamp with B-H materials is not supported")
         return run_moving_bh(P, V_th, R_c, R_th, F_ex, mass, h, n_steps, scheme, initial, i0,
                              coupling_passes, snapshot_every, hold_until, progress)
     geom = P.tm.geometry
@@ -135,7 +148,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     u = initial_unknowns(P, initial, V_th, Rth, R_c, i0)
 
     names = ("i", "V_sens", "psi", "phi", "f_m", "P_eddy", "W_mag", "P_ohm", "x", "v",
-             "F_ex", "P_mech")
+             "F_ex", "P_mech", "P_supp", "P_supply", "P_ext")
+    clamp_on = restart = False
     cols = {k: np.zeros(n_steps + 1) for k in names}
     time = np.zeros(n_steps + 1)
     snaps = {}
@@ -176,40 +190,64 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
             uk_prev, psi_prev = None, None
             for n in range(n_steps):
                 t = (n + 1) * h
-                if scheme == "euler" or n == 0:
-                    alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
-                else:
-                    alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
-                hist = w1 * uk + (w2 * uk_prev if w2 else 0.0)
-                b = Mb @ hist
-                Vt = V_th(t)
-                b[-1] = (w1 * psi + (w2 * psi_prev if w2 else 0.0)) + Vt
-                Rt = Rth(t)
-                S, qf, qy = solver(alpha, R_c + Rt)
                 Fx = F_ex(t)
-                f_use = fm
-                y = S.prepare(b)                          # gap-independent, once per step
-                passes = max(1, coupling_passes)
                 full_now = need_full[n + 1]
-                for p in range(passes):
-                    v_new = v + h * (Fx - f_use) / mass
-                    x_new = x + 0.5 * h * (v + v_new)
-                    if t <= hold_until:                   # held by a spacer
-                        x_new, v_new = x, 0.0
-                    elif x_new <= 0.0:                    # contact: held, or inelastic impact
-                        x_new, v_new = 0.0, 0.0
-                    s_gap = (x0 + x_new) / band.g_ref
-                    uB = S.band_solution(s_gap, b, y)
-                    fm_new = qf(y, uB) + (band.g_ref / (x0 + x_new)) ** 2 * qy(y, uB)
-                    if p == passes - 1:                   # predictor passes: the force only
-                        if full_now:
-                            uf_new = S.recover(y, uB)
-                            uk_new = uf_new[keep]
-                        else:
-                            uf_new = None
-                            uk_new = S.recover(y, uB, keep)
-                        psi_new = P.k * S.functional(cw, y, uB)
-                    f_use = 0.5 * (fm + fm_new)
+
+                def attempt(Vt, Rt, euler):
+                    """The coupled step with the Thevenin pair (Vt, Rt), by implicit Euler
+                    (the first step, or after the suppression switched) or BDF2."""
+                    if euler:
+                        alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
+                    else:
+                        alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
+                    hist = w1 * uk + (w2 * uk_prev if w2 else 0.0)
+                    b = Mb @ hist
+                    b[-1] = (w1 * psi + (w2 * psi_prev if w2 else 0.0)) + Vt
+                    S, qf, qy = solver(alpha, R_c + Rt)
+                    f_use = fm
+                    y = S.prepare(b)                      # gap-independent, once per step
+                    passes = max(1, coupling_passes)
+                    for p in range(passes):
+                        v_new = v + h * (Fx - f_use) / mass
+                        x_new = x + 0.5 * h * (v + v_new)
+                        if t <= hold_until:               # held by a spacer
+                            x_new, v_new = x, 0.0
+                        elif x_new <= 0.0:                # contact: held, or inelastic impact
+                            x_new, v_new = 0.0, 0.0
+                        s_gap = (x0 + x_new) / band.g_ref
+                        uB = S.band_solution(s_gap, b, y)
+                        fm_new = qf(y, uB) + (band.g_ref / (x0 + x_new)) ** 2 * qy(y, uB)
+                        if p == passes - 1:               # predictor passes: the force only
+                            if full_now:
+                                uf_new = S.recover(y, uB)
+                                uk_new = uf_new[keep]
+                            else:
+                                uf_new = None
+                                uk_new = S.recover(y, uB, keep)
+                            psi_new = P.k * S.functional(cw, y, uB)
+                        f_use = 0.5 * (fm + fm_new)
+                    return (uk_new, uf_new, psi_new, x_new, v_new, fm_new, f_use, alpha, w1,
+                            w2, hist)
+
+                Vs_, Rs_ = V_th(t), Rth(t)
+                euler = scheme == "euler" or n == 0 or restart
+                restart = False
+                for _ in range(3):        # suppression: switch on or off and redo the step
+                    Vt, Rt = (-clamp, 0.0) if clamp_on else (Vs_, Rs_)
+                    (uk_new, uf_new, psi_new, x_new, v_new, fm_new, f_use, alpha, w1, w2,
+                     hist) = attempt(Vt, Rt, euler)
+                    if clamp is None:
+                        break
+                    i_d = uk_new[-1] - (Vs_ + clamp) / Rs_      # diode current, A
+                    if not clamp_on and Vs_ - Rs_ * uk_new[-1] < -clamp:
+                        clamp_on = True
+                    elif clamp_on and i_d < 0:
+                        clamp_on = False
+                    else:
+                        break
+                    # the circuit kinks at a switch: redo this step and start the next
+                    # by implicit Euler (BDF2's history assumes a smooth solution)
+                    euler, restart = True, True
                 p_mech = -f_use * (x_new - x) / h
                 udk = alpha * uk_new - hist
                 if snap_step(n + 1):
@@ -220,6 +258,13 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                 uf_prev, uf = uf, uf_new
                 x, v, fm = x_new, v_new, fm_new
                 record(n + 1, t, uk, udk, psi, x, v, fm, p_mech, Fx, Vt, Rt)
+                if clamp_on:
+                    i_s = (Vs_ + clamp) / Rs_
+                    cols["P_supp"][n + 1] = clamp * (uk[-1] - i_s)
+                    cols["P_supply"][n + 1], cols["P_ext"][n + 1] = Vs_ * i_s, Rs_ * i_s ** 2
+                else:
+                    i_s = uk[-1]
+                    cols["P_supply"][n + 1], cols["P_ext"][n + 1] = Vs_ * i_s, Rs_ * i_s ** 2
                 done = n + 1
                 if progress is not None:
                     progress(done / n_steps)
