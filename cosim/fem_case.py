@@ -37,15 +37,7 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
     "coil": {**SCENARIO_SPEC["coil"],
              "x0": Key("float", 12.6e-6, lo=0, lo_open=True, unit="m",
                        doc="residual gap at contact (the FEM needs a finite gap band)")},
-    "circuit": {**SCENARIO_SPEC["circuit"],
-                "suppression": Key("str", "none", choices=("none", "diode", "clamp"),
-                                   doc="element across the coil: freewheel diode (V_f) or "
-                                       "clamp (V_clamp) limiting V_sens >= -V_f / -V_clamp "
-                                       "(FEM only)"),
-                "V_f": Key("float", 0.7, lo=0, lo_open=True, hi=5.0, unit="V",
-                           doc="forward drop of the freewheel diode (silicon: 0.7 V)"),
-                "V_clamp": Key("float", 30.0, lo=0, lo_open=True, hi=1000.0, unit="V",
-                               doc="clamp voltage of a TVS / MOV across the coil")},
+    "circuit": dict(SCENARIO_SPEC["circuit"]),
     "load": dict(SCENARIO_SPEC["load"]),
     "geometry": {
         "w_centre_half": Key("float", 0.008, lo=0, lo_open=True, unit="m", doc="half centre leg"),

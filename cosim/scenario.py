@@ -70,6 +70,13 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
                            ">= L(0) i_safe (the flux the controller integrates from V_sens - R_c i)"),
         "t_trigger": Key("float", "none", lo=0, words=("none",), unit="s",
                          doc="start activation at this time whatever the detector says"),
+        "suppression": Key("str", "none", choices=("none", "diode", "clamp"),
+                           doc="element across the coil: freewheel diode (V_f) or clamp "
+                               "(V_clamp) holding V_sens >= -V_f / -V_clamp (reference, FEM)"),
+        "V_f": Key("float", 0.7, lo=0, lo_open=True, hi=5.0, unit="V",
+                   doc="forward drop of the freewheel diode (silicon: 0.7 V)"),
+        "V_clamp": Key("float", 30.0, lo=0, lo_open=True, hi=1000.0, unit="V",
+                       doc="clamp voltage of a TVS / MOV across the coil"),
     },
     "detector": {
         "method": Key("str", "none", choices=("glr", "threshold", "none"),
@@ -121,6 +128,9 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
     if coil["eddy"] == "calibration" and not coil["calibration"]:
         raise InputError(where, "coil.calibration", "", "a calibration file when coil.eddy = 'calibration'",
                          missing=True)
+    if circ["suppression"] != "none" and circ["activation"] in ("capacitor", "inductor"):
+        raise InputError(where, "circuit.suppression", circ["suppression"],
+                         "'none' with capacitor or inductor activation (not supported)")
     if load_["kind"] == "table" and not load_["file"]:
         raise InputError(where, "load.file", "", "a CSV file when load.kind = 'table'", missing=True)
     if load_["kind"] == "table":

@@ -84,6 +84,12 @@ def run(args) -> int:
     from ..summary_text import print_summary
 
     sc = load_scenario(args.scenario, args.overrides)
+    if sc["circuit"]["suppression"] != "none":
+        from ..errors import InputError
+
+        raise InputError(args.scenario, "circuit.suppression", sc["circuit"]["suppression"],
+                         "'none' in selfsense run (the circuit FMU has no suppression "
+                         "element yet; selfsense reference and fem run have it)")
     fmus = ensure_fmus(args.fmus, args.build)
     out = Path(args.out) if args.out else Path("build/run") / Path(args.scenario).stem
     if args.ssp:

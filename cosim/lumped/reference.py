@@ -85,11 +85,15 @@ class Reference:
         self.circ = c
         self.F_ex, self.breaks = load_function(sc["load"])
         self.ne = self.coil.n_eddy
-        # state layout: phi, phi_k (ne), x, v, v_C, E_sup, E_ohm, E_eddy, W_mech
+        # state layout: phi, phi_k (ne), x, v, v_C, E_sup, E_ohm, E_eddy, W_mech, E_supp
         self.ix = 1 + self.ne
         self.iv, self.ic = self.ix + 1, self.ix + 2
         self.iq = self.ix + 3
-        self.nstate = self.iq + 4
+        self.nstate = self.iq + 5
+        sup = c.get("suppression", "none")
+        # suppression element across the coil: V_sens >= -V_s while it conducts
+        self.V_s = {"diode": c.get("V_f"), "clamp": c.get("V_clamp")}.get(sup)
+        self.clamp_on = False
         self.mode = STANDBY
         self.contact = True
         self._seg = (-math.inf, math.inf)   # present integration segment (load branch)
@@ -101,6 +105,22 @@ class Reference:
 
     # -- circuit ---------------------------------------------------------------------
     def drive(self, vC: float) -> tuple[float, float, float, float]:
+        """(V_th, R_th, L_th, V_source) the coil sees: the present mode's, or
+        ``(-V_s, 0, 0, V_source)`` while the suppression element conducts."""
+        V, R, L, Vs = self.source(vC)
+        if self.clamp_on:
+            return -self.V_s, 0.0, 0.0, Vs
+        return V, R, L, Vs
+
+    def source_current(self, vC: float, i: float) -> float:
+        """Current from the source (A): the coil's, or ``(V_th + V_s)/R_th`` while the
+        suppression element conducts (it carries the rest)."""
+        if not self.clamp_on:
+            return i
+        V, R, _, _ = self.source(vC)
+        return (V + self.V_s) / R
+
+    def source(self, vC: float) -> tuple[float, float, float, float]:
         """(V_th, R_th, L_th, V_source) of the present mode."""
         c = self.circ
         if self.mode == STANDBY:
@@ -160,8 +180,11 @@ class Reference:
         out[1:1 + ne] = dphik
         out[self.ix], out[self.iv], out[self.ic] = dx, dv, dvC
         q = self.iq
-        out[q] = Vs * i                                       # supply power
-        out[q + 1] = (R + coil.R_c) * i * i                   # ohmic loss
+        i_s = self.source_current(vC, i)
+        R_src = self.source(vC)[1] if self.clamp_on else R
+        out[q] = Vs * i_s                                     # supply power
+        out[q + 1] = coil.R_c * i * i + R_src * i_s * i_s     # ohmic loss
+        out[q + 4] = self.V_s * (i - i_s) if self.clamp_on else 0.0   # suppression
         out[q + 2] = float(np.sum(th * dphik)) if ne else 0.0  # eddy loss
         out[q + 3] = -coil.force(phi) * v                     # power to the armature
         return out
@@ -179,7 +202,8 @@ class Reference:
             v_sens = coil.R_c * i + coil.N * dy[0]
         return {"i": i, "V_sens": v_sens, "x": x, "v": y[self.iv], "f_m": coil.force(phi),
                 "phi": phi, "psi": coil.N * phi, "x_eddy": coil.x_eddy(phi, phik),
-                "F_ex": self.F_ex(t), "v_C": y[self.ic], "P_supply": Vs * i,
+                "F_ex": self.F_ex(t), "v_C": y[self.ic],
+                "P_supply": Vs * self.source_current(y[self.ic], i),
                 "W_mag": coil.magnetic_energy(phi, phik, x)}
 
     # -- events ----------------------------------------------------------------------
@@ -197,12 +221,34 @@ class Reference:
             impact.terminal, impact.direction = True, -1
             impact.kind = "impact"
             ev.append(impact)
+        if self.V_s is not None:
+            ev.append(self._clamp_event())
         if self.mode == ACTIVATION:
             def safe(t, y):
                 return self.restore_margin(y)
             safe.terminal, safe.direction = True, 1
             safe.kind = "safe"
             ev.append(safe)
+        return ev
+
+    def _clamp_event(self):
+        """Turn-on (``V_sens + V_s`` falls through 0) or turn-off (the element's current
+        falls through 0) of the suppression element."""
+        coil = self.coil
+
+        def cur(y):
+            return coil.current(y[0], y[1:1 + self.ne], y[self.ix])
+
+        if self.clamp_on:
+            def clamp_off(t, y):
+                return cur(y) - self.source_current(y[self.ic], cur(y))
+            ev = clamp_off
+        else:
+            def clamp_on(t, y):
+                V, R, _, _ = self.source(y[self.ic])
+                return V - R * cur(y) + self.V_s
+            ev = clamp_on
+        ev.terminal, ev.direction, ev.kind = True, -1, ev.__name__
         return ev
 
     def restore_margin(self, y: np.ndarray) -> float:
@@ -350,6 +396,9 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
             elif e.kind == "release":
                 m.contact = False
                 events.append((t, "release"))
+            elif e.kind in ("clamp_on", "clamp_off"):
+                m.clamp_on = e.kind == "clamp_on"
+                events.append((t, e.kind.replace("_", " ")))
             elif e.kind == "safe":
                 m.mode = RESTORATION
                 t_safe = t
@@ -382,6 +431,7 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
         "E_ohm": float(y[q + 1]),
         "E_eddy": float(y[q + 2]),
         "W_mech": float(y[q + 3]),
+        "E_suppression": float(y[q + 4]),
         "E_spark": spark,
         "W_mag_change": float(rows["W_mag"][-1]) - W0,
         "seed": run["seed"],
@@ -397,7 +447,8 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
         i_end = i_restore if i_restore is not None else m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
         stored += 0.5 * circ["L_s"] * (i_end**2 - circ["i_2"] ** 2)
     summary["energy_residual"] = (summary["E_supply"] - summary["E_ohm"] - summary["E_eddy"]
-                                  - stored - summary["W_mech"] - spark)
+                                  - stored - summary["W_mech"] - spark
+                                  - summary["E_suppression"])
     columns = {k: rows[k] for k in ("i", "V_sens", "psi", "phi", "x", "v", "f_m", "x_eddy", "F_ex",
                                    "mode", "alarm", "g", "P_supply", "E_supply", "W_mag", "v_C")}
     return RunResult(t_out, columns, summary, events)

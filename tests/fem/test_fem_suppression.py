@@ -66,3 +66,31 @@ def test_bad_suppression_exits_2(cli, tmp_path, setting, key):
     code, _, err = cli("fem", "run", case, "--out", tmp_path / "b",
                        *[a for s in setting for a in ("--set", s)])
     assert code == 2 and key in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("sup, V_s", [("diode", 0.7), ("clamp", 3.0)])
+def test_lumped_reference_holds_the_clamp_and_books_it(sup, V_s):
+    # the lumped engine: the 16 N separation from contact through 1100 ohm, coil with
+    # the FEM's stand-by inductance; the element turns on when V_sens reaches -V_s
+    from cosim.reference import simulate as lumped
+    from cosim.scenario import load_scenario
+
+    sets = ["coil.N=870", "coil.A_eq=0.0016", "coil.l=6.08e-5", "coil.x0=1.26e-5",
+            "coil.R_c=54.5", "coil.m=1.6", "detector.method=none", "load.F=16.0",
+            "load.t_start=0.005", "run.stop_time=0.06", "run.output_interval=2e-4",
+            "circuit.activation=none", "circuit.Z_x=1100.0", "circuit.V_sup=12.0"]
+    sc = REPO / "data" / "scenarios" / "activation_capacitor.toml"
+    free = lumped(load_scenario(sc, sets))
+    r = lumped(load_scenario(sc, sets + [f"circuit.suppression={sup}", f"circuit.V_clamp={V_s}"]))
+    assert free.columns["V_sens"].min() < -10.0                  # -13.8 V without
+    assert r.columns["V_sens"].min() == pytest.approx(-V_s, abs=1e-9)
+    assert any(e == "clamp on" for _, e in r.events)
+    s = r.summary
+    # the books close with the element's energy in them (Radau at rtol 1e-10)
+    assert s["E_suppression"] > 0 and abs(s["energy_residual"]) < 1e-9 * s["E_supply"]
+
+
+def test_selfsense_run_refuses_suppression(cli, tmp_path):
+    code, _, err = cli("run", REPO / "data" / "scenarios" / "lab_weights.toml", "--set",
+                       "circuit.suppression=diode", "--out", tmp_path / "r")
+    assert code == 2 and "circuit.suppression" in err
