@@ -28,7 +28,7 @@ from .scenario import SCENARIO_SPEC, check_table
 from .schema import Key, load
 
 __all__ = ["FEM_SPEC", "load_case", "to_fem", "build", "FemInputs", "fem_error", "drive",
-           "FemRun", "simulate", "circuit_of"]
+           "FemRun", "simulate", "circuit_of", "end_turn_L"]
 
 _G = "half-model dimension"
 FEM_SPEC: dict[str, dict[str, Key]] = {
@@ -36,7 +36,10 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
     "run": dict(SCENARIO_SPEC["run"]),
     "coil": {**SCENARIO_SPEC["coil"],
              "x0": Key("float", 12.6e-6, lo=0, lo_open=True, unit="m",
-                       doc="residual gap at contact (the FEM needs a finite gap band)")},
+                       doc="residual gap at contact (the FEM needs a finite gap band)"),
+             "L_end": Key("float", 0.0, lo=0, hi=100.0, words=("estimate",), unit="H",
+                          doc="end-turn inductance in series with the coil (2.5-D option; "
+                              "'estimate': Grover's rectangle, 0.26 mH for the lock)")},
     "circuit": dict(SCENARIO_SPEC["circuit"]),
     "load": dict(SCENARIO_SPEC["load"]),
     "geometry": {
@@ -65,6 +68,9 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
                         "Ch. 6 has a laminated core)"),
         "core_sigma": Key("float", 7.0e6, lo=0, hi=6.0e7, unit="S/m",
                           doc="solid core steel (low-carbon steel, as the armature)"),
+        "end_effect": Key("bool", False,
+                          doc="2.5-D option: conductivities times the finite-depth plate "
+                              "factor of the E's width and the depth (0.811 for the lock)"),
         "core_model": Key("str", "linear", choices=("linear", "bh")),
         "armature_model": Key("str", "linear", choices=("linear", "bh")),
         "core_mu_r": Key("float", 680.0, lo=1, doc="linear core permeability (M940-100A mu_i)"),
@@ -145,6 +151,14 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict
                 raise InputError(where, f"materials.{k}", case["materials"][k],
                                  f"'linear' with circuit.activation = "
                                  f"{case['circuit']['activation']!r}")
+    L_end = case["coil"]["L_end"]
+    if L_end != 0.0:
+        bh = "bh" in (case["materials"]["core_model"], case["materials"]["armature_model"])
+        act = s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor")
+        if (bh and s["motion"]) or act:
+            raise InputError(where, "coil.L_end", L_end,
+                             "0 with moving B-H materials or capacitor/inductor activation "
+                             "(not supported)")
     if case["load"]["kind"] == "table":
         check_table(case["load"]["file"], where)
     case["_file"] = where
@@ -196,7 +210,11 @@ def to_fem(case: dict) -> FemInputs:
         | {k: "materials" for k in msec} | {"bh": "materials"}
     try:
         geom = EcoreGeometry(x0=case["coil"]["x0"], **gsec)
-        ms = MaterialSpec(**{f.name: msec[f.name] for f in fields(MaterialSpec)})
+        from fem.end_effects import plate_end_factor
+
+        end = plate_end_factor(2 * geom.x_outer, geom.depth) if msec["end_effect"] else 1.0
+        ms = MaterialSpec(**{f.name: msec[f.name] for f in fields(MaterialSpec)
+                             if f.name != "end_factor"}, end_factor=end)
         spec = MeshSpec(**{k: mesh[k] for k in ("h_core", "h_air", "h_skin", "growth", "n_gap",
                                                 "skin_time", "per_skin")}).refined(mesh["refine"])
         core, arm = core_material(ms), armature_material(ms)
@@ -228,6 +246,14 @@ def build(case: dict):
         raise fem_error(exc, case.get("_file", "case"),
                         {k: "mesh" for k in FEM_SPEC["mesh"]}) from None
     return fi, make_problem(tm, fi.N, fi.core, fi.armature)
+
+
+def end_turn_L(case: dict, fi) -> float:
+    """``coil.L_end`` (H): the number, or Grover's estimate for ``"estimate"``."""
+    from fem.end_effects import end_turn_inductance
+
+    v = case["coil"]["L_end"]
+    return end_turn_inductance(fi.geometry, case["coil"]["N"]) if v == "estimate" else float(v)
 
 
 def circuit_of(case: dict):
@@ -302,6 +328,7 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     every_snap = max(1, int(round(snap / h)))
     V_th, R_th = drive(case)
     i_sb = case["circuit"]["V_sup"] / (coil["R_c"] + case["circuit"]["Z_x"])
+    L_end = {} if coil["L_end"] == 0.0 else {"L_end": end_turn_L(case, fi)}
     L0 = solve_static(P, i_sb).L
     t0 = _time.perf_counter()
     if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
@@ -319,10 +346,11 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
         res = run_moving(P, V_th, coil["R_c"], R_th, load_function(case["load"])[0], coil["m"],
                          h, n, scheme=s["scheme"], initial=r["initial"],
                          coupling_passes=s["coupling_passes"], snapshot_every=every_snap,
-                         hold_until=hold, progress=progress, clamp=clamp)
+                         hold_until=hold, progress=progress, clamp=clamp, **L_end)
     else:
         res = run_transient(P, V_th, coil["R_c"], R_th, h, n, scheme=s["scheme"],
-                            initial=r["initial"], snapshot_every=every_snap, progress=progress)
+                            initial=r["initial"], snapshot_every=every_snap, progress=progress,
+                            **L_end)
     wall = _time.perf_counter() - t0
     cols = res.columns
     k = np.arange(0, res.time.size, every)

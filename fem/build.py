@@ -39,6 +39,9 @@ class MaterialSpec:
         Conductivity of the solid armature steel (S/m).
     core_sigma : float
         Conductivity of the solid core steel (S/m).
+    end_factor : float
+        Factor (0, 1] on the conductivity of every conducting part for its finite depth
+        (:func:`fem.end_effects.plate_end_factor`; 1: the planar model).
     core_bh, armature_bh : str
         Library B-H curves (see :mod:`fem.materials`).
     """
@@ -54,6 +57,7 @@ class MaterialSpec:
     armature_bh: str = "1010"
     core: str = "laminated"
     core_sigma: float = 7.0e6
+    end_factor: float = 1.0
 
     def __post_init__(self):
         for k in ("core_model", "armature_model"):
@@ -62,6 +66,9 @@ class MaterialSpec:
                                     "or 'bh'", k, getattr(self, k))
         lamination_conductivity(1.0, self.armature, self.partial_factor)
         lamination_conductivity(1.0, self.core, self.partial_factor, part="core")
+        if not (isinstance(self.end_factor, (int, float)) and 0 < self.end_factor <= 1):
+            raise MaterialError(f"end_factor = {self.end_factor!r}: must be in (0, 1]",
+                                "end_factor", self.end_factor)
         for k in ("armature_sigma", "core_sigma"):
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and v >= 0 and v < float("inf")):
@@ -79,7 +86,8 @@ def armature_material(ms: MaterialSpec):
     -------
     LinearMaterial or BHMaterial
     """
-    sigma = lamination_conductivity(ms.armature_sigma, ms.armature, ms.partial_factor)
+    sigma = ms.end_factor * lamination_conductivity(ms.armature_sigma, ms.armature,
+                                                    ms.partial_factor)
     if ms.armature_model == "bh":
         return bh_material(ms.armature_bh, sigma)
     return LinearMaterial("armature steel", ms.armature_mu_r, sigma)
@@ -99,7 +107,8 @@ def core_material(ms: MaterialSpec):
     -------
     LinearMaterial or BHMaterial
     """
-    sigma = lamination_conductivity(ms.core_sigma, ms.core, ms.partial_factor, part="core")
+    sigma = ms.end_factor * lamination_conductivity(ms.core_sigma, ms.core, ms.partial_factor,
+                                                    part="core")
     if ms.core_model == "bh":
         return bh_material(ms.core_bh, sigma)
     return LinearMaterial(f"{ms.core} core", ms.core_mu_r, sigma)

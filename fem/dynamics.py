@@ -39,7 +39,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                i0: float | None = None, coupling_passes: int = 2,
                snapshot_every: int = 0, hold_until: float = 0.0,
                progress: Callable[[float], None] | None = None,
-               clamp: float | None = None) -> TransientResult:
+               clamp: float | None = None, L_end: float = 0.0) -> TransientResult:
     """Step the moving-armature problem from the opening of ``P``'s geometry.
 
     Parameters
@@ -72,6 +72,9 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         below ``-clamp`` and off when its current ``i - (V_th + clamp) / R_th`` would
         turn negative (the step is redone in the new state). B-H materials: not
         supported with a clamp.
+    L_end : float
+        End-turn inductance in series with the coil (H; linear materials), its energy
+        counted in ``W_mag``.
 
     Returns
     -------
@@ -86,8 +89,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     if P.nonlinear:
         from .dynamics_bh import run_moving_bh
 
-        if clamp is not None:
-            raise ValueError("a suppression clamp with B-H materials is not supported")
+        if clamp is not None or L_end:
+            raise ValueError("a suppression clamp or L_end with B-H materials: not supported")
         return run_moving_bh(P, V_th, R_c, R_th, F_ex, mass, h, n_steps, scheme, initial, i0,
                              coupling_passes, snapshot_every, hold_until, progress)
     geom = P.tm.geometry
@@ -107,6 +110,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
 
     Mx = sp.bmat([[M_ff, None], [sp.csr_matrix(P.k * c_f[None, :]), None]], format="csr")
     Mx.resize((nf + 1, nf + 1))
+    if L_end:
+        Mx = (Mx + sp.csr_matrix(([L_end], ([nf], [nf])), shape=Mx.shape)).tocsr()
     coup = sp.lil_matrix((nf + 1, nf + 1))
     coup[:nf, nf] = -c_f[:, None]
     coup = coup.tocsr()
@@ -173,7 +178,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         time[n] = t
         c["i"][n], c["V_sens"][n], c["psi"][n], c["phi"][n] = i, Vt - Rt * i, psi, psi / P.N
         c["f_m"][n], c["P_eddy"][n] = fm, P.k * float(udk @ MAd)
-        c["W_mag"][n] = 0.5 * (i * psi - P.k * float(uk @ MAd)) if W is None else W
+        c["W_mag"][n] = (0.5 * (i * psi - P.k * float(uk @ MAd)) if W is None else W) \
+            + 0.5 * L_end * i * i
         c["P_ohm"][n] = R_c * i * i
         c["x"][n], c["v"][n], c["F_ex"][n], c["P_mech"][n] = x, v, Fx, p_mech
 
@@ -203,6 +209,8 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                     hist = w1 * uk + (w2 * uk_prev if w2 else 0.0)
                     b = Mb @ hist
                     b[-1] = (w1 * psi + (w2 * psi_prev if w2 else 0.0)) + Vt
+                    if L_end:                             # L_end di/dt: its history
+                        b[-1] += L_end * (w1 * uk[-1] + (w2 * uk_prev[-1] if w2 else 0.0))
                     S, qf, qy = solver(alpha, R_c + Rt)
                     f_use = fm
                     y = S.prepare(b)                      # gap-independent, once per step

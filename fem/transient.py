@@ -98,8 +98,8 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
                   R_th: float | Callable[[float], float], h: float, n_steps: int,
                   scheme: str = "bdf2", initial: str = "zero",
                   i0: float | None = None, snapshot_every: int = 0,
-                  force: bool = True, progress: Callable[[float], None] | None = None
-                  ) -> TransientResult:
+                  force: bool = True, progress: Callable[[float], None] | None = None,
+                  L_end: float = 0.0) -> TransientResult:
     """Step the coupled field-circuit problem.
 
     Parameters
@@ -125,6 +125,9 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
         Compute the eggshell force every step.
     progress : callable, optional
         Called with the fraction of steps done after each step.
+    L_end : float
+        End-turn inductance in series with the coil (H; 2.5-D option,
+        :mod:`fem.end_effects`); its energy ``L_end i^2 / 2`` is counted in ``W_mag``.
 
     Returns
     -------
@@ -140,6 +143,8 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
     c_f = P.c[f]
     Mx = sp.bmat([[M_ff, None], [sp.csr_matrix(P.k * c_f[None, :]), None]], format="csr")
     Mx.resize((nf + 1, nf + 1))
+    if L_end:
+        Mx = (Mx + sp.csr_matrix(([L_end], ([nf], [nf])), shape=Mx.shape)).tocsr()
     col = sp.csr_matrix(-c_f[:, None])
 
     def load(t):
@@ -204,8 +209,8 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
         cols["phi"][n] = psi / P.N
         cols["f_m"][n] = float(A @ (Q @ A)) if force else np.nan
         cols["P_eddy"][n] = P.eddy_power(Ad)
-        cols["W_mag"][n] = 0.5 * P.k * float(A @ (K_lin @ A)) if K_lin is not None \
-            else P.energy(A)
+        cols["W_mag"][n] = (0.5 * P.k * float(A @ (K_lin @ A)) if K_lin is not None
+                            else P.energy(A)) + 0.5 * L_end * i * i
         cols["P_ohm"][n] = R_c * i * i
         if n == 0 or n == n_steps or (snapshot_every and n % snapshot_every == 0):
             snaps[n] = (t, A, Ad)
