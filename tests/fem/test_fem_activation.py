@@ -109,3 +109,18 @@ def test_bad_circuit_keys_exit_2(cli, tmp_path, setting, words):
     code, _, err = cli("fem", "run", CASE, "--out", tmp_path / "bad",
                        *[a for s in setting for a in ("--set", s)])
     assert code == 2 and words in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kw", VARIANTS[::2], ids=["capacitor", "inductor-flux"])
+def test_full_size_activation_matches_the_lumped_reference(kw):
+    # default mesh (coarse twin above)
+    _, P = build(load_case(CASE, ["materials.armature=laminated"]))
+    L = solve_static(P, 12.0 / 554.5).L
+    l_eff = 870 ** 2 * 4e-7 * math.pi * 0.0016 / L - 12.6e-6
+    r = run_activation(P, 54.5, Circuit(t_activate=T_ACT, **kw), H, int(round(T / H)))
+    ref = _lumped(kw, l_eff)
+    i_ref = np.interp(r.time, ref.time, ref.columns["i"])
+    off = np.abs(r.time - T_ACT) > 1e-9
+    assert np.max(np.abs(r.columns["i"] - i_ref)[off]) < 0.01 * np.ptp(r.columns["i"])
+    assert abs(r.books()["rel_mismatch"]) < 0.01

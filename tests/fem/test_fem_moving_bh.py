@@ -87,3 +87,17 @@ def test_cli_runs_moving_bh(cli, tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["motion"] and s["x_max_m"] > 1.0e-4 and s["newton_iterations"] >= 10
     assert s["core"] == "laminated" and s["factorizations"] >= s["newton_iterations"]  # all passes
+
+
+@pytest.mark.slow
+def test_moving_bh_full_size_energy_and_newton():
+    # the curated separation on the default mesh, both materials on their B-H curves,
+    # 30 ms at the curated 0.2 ms step (coarse twin: the energy test above)
+    fr = simulate(load_case(SEP, BH + ["run.stop_time=0.03"]))
+    res, c = fr.res, fr.res.columns
+    E_supply = float(np.sum(np.diff(res.time) * 12.0 * c["i"][1:]))
+    eb = res.energy_balance()
+    mismatch = eb["rel_mismatch"] * max(abs(eb["E_in"]), abs(eb["E_mech"]))
+    assert abs(mismatch) < 0.01 * E_supply
+    assert c["x"][-1] > 1e-4 and c["newton_it"][-20:].min() >= 1
+    assert max(h[-1] for h in res.residuals) <= 1e-10

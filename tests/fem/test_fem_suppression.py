@@ -94,3 +94,13 @@ def test_selfsense_run_refuses_suppression(cli, tmp_path):
     code, _, err = cli("run", REPO / "data" / "scenarios" / "lab_weights.toml", "--set",
                        "circuit.suppression=diode", "--out", tmp_path / "r")
     assert code == 2 and "circuit.suppression" in err
+
+
+@pytest.mark.slow
+def test_full_size_separation_held_at_the_diode():
+    # the curated separation (default mesh, 60 ms) with the freewheel diode
+    fr = simulate(load_case(REPO / "data" / "fem" / "cases" / "separation.toml",
+                            ["circuit.suppression=diode"]))
+    V = fr.table["V_sens"]
+    assert V.min() == pytest.approx(-0.7, abs=1e-9)
+    assert abs(fr.res.energy_balance()["rel_mismatch"]) < 0.01
