@@ -174,9 +174,33 @@ def run_moving_bh(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, 
                   newton_tol: float = 1e-10) -> MovingBHResult:
     """Step the moving-armature problem with B-H materials.
 
-    Parameters and columns as :func:`fem.dynamics.run_moving`, plus the column
-    ``newton_it`` (Newton iterations of the last coupling pass per step) and
-    ``newton_tol``, the relative residual at which Newton stops (-).
+    Parameters
+    ----------
+    P : Problem
+        B-H materials; its geometry's ``x`` is the initial opening.
+    V_th, R_th : callable or float
+        Thevenin drive (V) and source resistance (ohm, piecewise constant).
+    R_c : float
+        Coil resistance (ohm).
+    F_ex : callable
+        External force ``F_ex(t)`` (N, > 0 pulls the armature away).
+    mass : float
+        Armature mass (kg).
+    h, n_steps, scheme, initial, i0, snapshot_every
+        Time step (s), number of steps, ``"bdf2"`` or ``"euler"``, ``"standby"`` or
+        ``"zero"``, stand-by current (A), snapshot interval (steps), as in
+        :func:`fem.dynamics.run_moving`.
+    coupling_passes : int
+        Mechanics-field passes per step.
+    hold_until : float
+        The armature is held at its initial opening until this time (s).
+    progress : callable, optional
+        Called with the fraction of steps done after each step.
+    newton_tol : float
+        Relative residual at which Newton stops (-).
+
+    Columns as :func:`fem.dynamics.run_moving`, plus ``newton_it`` (Newton iterations
+    of the last coupling pass per step).
 
     Returns
     -------
