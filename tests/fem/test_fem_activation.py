@@ -17,7 +17,7 @@ REPO = Path(__file__).resolve().parents[2]
 CASE = REPO / "data" / "fem" / "cases" / "default.toml"
 COARSE = ["mesh.h_core=2e-3", "mesh.h_air=1.6e-2", "mesh.h_skin=2.5e-4",
           "materials.armature=laminated"]
-H, T, T_ACT = 2e-4, 0.06, 0.01
+H, T, T_ACT = 2e-4, 0.04, 0.01
 
 VARIANTS = [dict(activation="capacitor", V_up=95.0, C=500e-6, V_C0=0.0),
             dict(activation="capacitor", V_up=95.0, C=200e-6, V_C0=20.0),

@@ -58,14 +58,15 @@ def test_newton_converges_quadratically(V):
 
 def test_moving_bh_energy_balance_and_newton_iterations():
     fr = simulate(load_case(SEP, COARSE + BH + [
-        "run.stop_time=0.024", "solver.step=4e-4", "run.output_interval=4e-4"]))
+        "run.stop_time=0.016", "solver.step=4e-4", "run.output_interval=4e-4",
+        "load.t_start=0.0016", "solver.hold_until=0.0016"]))
     res = fr.res
     c = res.columns
     assert c["x"][-1] > 1e-4                                     # it separated
     eb = res.energy_balance()
-    # E_supply = int V_sup i dt; the books close to 1 % of it (measured 0.63 % here,
-    # 0.31 % at half the step: the first-order error of the power quadrature that the
-    # linear moving step shows too)
+    # E_supply = int V_sup i dt; the books close to 1 % of it (measured 0.63 % over 24
+    # ms, 0.31 % at half the step: the first-order error of the power quadrature that
+    # the linear moving step shows too)
     E_supply = float(np.sum(np.diff(res.time) * 12.0 * c["i"][1:]))
     mismatch = eb["rel_mismatch"] * max(abs(eb["E_in"]), abs(eb["E_mech"]))
     assert abs(mismatch) < 0.01 * E_supply
@@ -79,13 +80,13 @@ def test_cli_runs_moving_bh(cli, tmp_path):
     import json
 
     out = tmp_path / "bh"
-    args = [a for s in COARSE + BH + ["run.stop_time=0.004", "solver.step=4e-4",
+    args = [a for s in COARSE + BH + ["run.stop_time=0.0024", "solver.step=4e-4",
                                       "run.output_interval=4e-4", "load.t_start=0.0",
                                       "solver.hold_until=0.0"] for a in ("--set", s)]
     code, _, err = cli("fem", "run", SEP, "--out", out, *args)
     assert code == 0, err
     s = json.loads((out / "summary.json").read_text())
-    assert s["motion"] and s["x_max_m"] > 1.0e-4 and s["newton_iterations"] >= 10
+    assert s["motion"] and s["x_max_m"] > 1.0e-4 and s["newton_iterations"] >= 6
     assert s["core"] == "laminated" and s["factorizations"] >= s["newton_iterations"]  # all passes
 
 

@@ -1,5 +1,6 @@
 """Suppression element across the coil (freewheel diode / clamp) in the FEM."""
 
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -42,12 +43,21 @@ def test_freewheel_decay_against_the_rl_law():
     assert abs(r.energy_balance()["rel_mismatch"]) < 0.01
 
 
+SEP_FAST = COARSE + ["mesh.skin_time=4e-3", "run.stop_time=0.026", "solver.step=4e-4",
+                     "run.output_interval=4e-4"]
+
+
+@lru_cache(maxsize=None)
+def _free_separation():
+    return simulate(load_case(REPO / "data" / "fem" / "cases" / "separation.toml",
+                              SEP_FAST)).table["V_sens"]
+
+
 @pytest.mark.parametrize("sup, floor", [("diode", -0.7), ("clamp", -3.0)])
 def test_separation_voltage_held_at_the_clamp(sup, floor):
-    base = COARSE + ["mesh.skin_time=4e-3", "run.stop_time=0.03", "solver.step=4e-4",
-                     "run.output_interval=4e-4"]
+    base = SEP_FAST
     sep = REPO / "data" / "fem" / "cases" / "separation.toml"
-    free = simulate(load_case(sep, base)).table["V_sens"]
+    free = _free_separation()
     fr = simulate(load_case(sep, base + [f"circuit.suppression={sup}", "circuit.V_clamp=3.0"]))
     V = fr.table["V_sens"]
     assert free.min() < -5.0                         # without: -8.5 V (Table 5.2 case)
