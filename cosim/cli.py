@@ -15,7 +15,7 @@ import sys
 import traceback
 
 from . import commands
-from .errors import EXIT_INTERNAL, EXIT_OK, EXIT_USER, UserError
+from .errors import EXIT_INTERNAL, EXIT_OK, EXIT_USER, ModelError, UserError
 
 __all__ = ["main", "build_parser"]
 
@@ -24,6 +24,9 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's own errors are user errors: exit 2, one line
         self.print_usage(sys.stderr)
         self.exit(EXIT_USER, f"{self.prog}: error: {message}\n")
+
+    def format_help(self):  # the command modules' docstrings are reST: no literal ``...`` on screen
+        return super().format_help().replace("``", "")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -55,6 +58,11 @@ def main(argv: list[str] | None = None) -> int:
     except UserError as exc:
         print(f"selfsense: error: {exc}", file=sys.stderr)
         return EXIT_USER
+    except ModelError as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"selfsense: error: {exc}", file=sys.stderr)
+        return EXIT_INTERNAL
     except KeyboardInterrupt:
         print("selfsense: interrupted", file=sys.stderr)
         return 130

@@ -33,7 +33,9 @@ __all__ = ["FEM_SPEC", "load_case", "to_fem", "build", "FemInputs", "fem_error",
 _G = "half-model dimension"
 FEM_SPEC: dict[str, dict[str, Key]] = {
     "meta": dict(SCENARIO_SPEC["meta"]),
-    "run": dict(SCENARIO_SPEC["run"]),
+    "run": {**SCENARIO_SPEC["run"],
+            "output_interval": Key("float", 2.5e-4, lo=0, lo_open=True, unit="s",
+                                   doc="spacing of the rows of results.csv (a whole multiple of solver.step)")},
     "coil": {**SCENARIO_SPEC["coil"],
              "x0": Key("float", 12.6e-6, lo=0, lo_open=True, unit="m",
                        doc="residual gap at contact (the FEM needs a finite gap band)"),
@@ -314,6 +316,7 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     from fem.statics import solve_static
     from fem.transient import run_transient
 
+    from .lock_params import load_params
     from .lumped.loads import load_function
 
     if P is None:
@@ -343,7 +346,7 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
         clamp = {"none": None, "diode": c["V_f"], "clamp": c["V_clamp"]}[c["suppression"]]
         # a fixed armature with suppression: the moving solver, held for the whole run
         hold = s["hold_until"] if s["motion"] else 2 * r["stop_time"]
-        res = run_moving(P, V_th, coil["R_c"], R_th, load_function(case["load"])[0], coil["m"],
+        res = run_moving(P, V_th, coil["R_c"], R_th, load_function(load_params(case["load"]))[0], coil["m"],
                          h, n, scheme=s["scheme"], initial=r["initial"],
                          coupling_passes=s["coupling_passes"], snapshot_every=every_snap,
                          hold_until=hold, progress=progress, clamp=clamp, **L_end)
