@@ -55,6 +55,13 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         **fmu_keys("circuit"),
         "t_trigger": Key("float", "none", lo=0, words=("none",), unit="s",
                          doc="start activation at this time whatever the detector says"),
+        "suppression": Key("str", "none", choices=("none", "diode", "clamp"),
+                           doc="element across the coil: freewheel diode (V_f) or clamp "
+                               "(V_clamp) holding V_sens >= -V_f / -V_clamp (reference, FEM)"),
+        "V_f": Key("float", 0.7, lo=0, lo_open=True, hi=5.0, unit="V",
+                   doc="forward drop of the freewheel diode (silicon: 0.7 V)"),
+        "V_clamp": Key("float", 30.0, lo=0, lo_open=True, hi=1000.0, unit="V",
+                       doc="clamp voltage of a TVS / MOV across the coil"),
     },
     "detector": {
         **fmu_keys("detector",
@@ -79,7 +86,7 @@ DEFAULTS_DOC = "Defaults are Table 6.1's standard EM unit with Section 6.3's act
 
 def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[str, Any]]:
     """Cross-key checks a per-key schema cannot express; raises :class:`InputError`."""
-    run, coil, det, load_ = sc["run"], sc["coil"], sc["detector"], sc["load"]
+    run, coil, circ, det, load_ = sc["run"], sc["coil"], sc["circuit"], sc["detector"], sc["load"]
     rows = run["stop_time"] / run["output_interval"] + 1
     if rows > run["max_rows"]:
         raise InputError(where, "run.stop_time", run["stop_time"],
@@ -97,6 +104,9 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
                          missing=True)
     if coil["eddy"] == "calibration":
         check_cells(coil["calibration"], where)
+    if circ["suppression"] != "none" and circ["activation"] in ("capacitor", "inductor"):
+        raise InputError(where, "circuit.suppression", circ["suppression"],
+                         "'none' with capacitor or inductor activation (not supported)")
     if load_["kind"] == "table" and not load_["file"]:
         raise InputError(where, "load.file", "", "a CSV file when load.kind = 'table'", missing=True)
     if load_["kind"] == "table":

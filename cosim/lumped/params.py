@@ -75,6 +75,10 @@ class CircuitParams:
         Rule of the inductor join.
     t_trigger : float or None
         Start activation at this time whatever the detector says, s (None: never).
+    suppression : {"none", "diode", "clamp"}
+        Element across the coil holding ``V_sens >= -V_f`` (diode) or ``-V_clamp``.
+    V_f, V_clamp : float
+        Forward drop of the freewheel diode and clamp voltage, V.
     """
 
     V_sup: float
@@ -92,6 +96,9 @@ class CircuitParams:
     R_s: float
     junction: str
     t_trigger: float | None
+    suppression: str = "none"
+    V_f: float = 0.7
+    V_clamp: float = 30.0
 
 
 @dataclass(frozen=True)
