@@ -59,6 +59,19 @@ class Saturated(_Wrapper):
         self.u_max = u
 
     def torque(self, t, q, qd, a):
+        """Joint torques of ``inner``, each clipped to ``[-u_max, u_max]``, N m.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        a : ndarray
+            The controller's auxiliary states (``n_aux`` of them).
+        """
         return np.clip(self.inner.torque(t, q, qd, a), -self.u_max, self.u_max)
 
 
@@ -85,16 +98,43 @@ class Sampled(_Wrapper):
         if not (np.isfinite(period) and period > 0):
             raise ArmParameterError(f"the sample time must be > 0 s, got {period!r}")
         self.update_period = float(period)
-        self.u = None
+        self.u: np.ndarray | None = None
 
     def update(self, t, q, qd, a) -> None:
+        """Sample: compute and hold the torque of ``inner`` at this state.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        a : ndarray
+            The controller's auxiliary states (``n_aux`` of them).
+        """
         self.u = np.asarray(self.inner.torque(t, q, qd, a), dtype=float).copy()
 
     def reset(self) -> None:
+        """Forget the held torque (and the held quantities of ``inner``)."""
         super().reset()
         self.u = None
 
     def torque(self, t, q, qd, a):
+        """The torque held since the last sample, N m.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        a : ndarray
+            The controller's auxiliary states (``n_aux`` of them).
+        """
         return self.u
 
 
@@ -132,7 +172,20 @@ class NoisySensors(_Wrapper):
         self.update_period = self.period
 
     def noise(self, t: float, n: int) -> tuple[np.ndarray, np.ndarray]:
-        """The noise ``(n_q, n_qd)`` held at time t (s) for n joints."""
+        """The noise ``(n_q, n_qd)`` held at time t (s) for n joints.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        n : int
+            Number of joints.
+
+        Returns
+        -------
+        n_q, n_qd : ndarray
+            Angle noise (rad) and velocity noise (rad/s), ``n`` each.
+        """
         k = int(np.floor(t / self.period + 1e-9))
         z = np.random.default_rng([self.seed, k]).standard_normal(2 * n)
         return self.sigma_q * z[:n], self.sigma_qd * z[n:]
@@ -142,10 +195,49 @@ class NoisySensors(_Wrapper):
         return q + nq, qd + nqd
 
     def update(self, t, q, qd, a) -> None:
+        """The update of ``inner`` at the noisy state.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        a : ndarray
+            The controller's auxiliary states (``n_aux`` of them).
+        """
         self.inner.update(t, *self._seen(t, q, qd), a)
 
     def aux_rate(self, t, q, qd, a):
+        """The auxiliary-state rate of ``inner`` at the noisy state.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        a : ndarray
+            The controller's auxiliary states (``n_aux`` of them).
+        """
         return self.inner.aux_rate(t, *self._seen(t, q, qd), a)
 
     def torque(self, t, q, qd, a):
+        """Joint torques of ``inner`` at the noisy state, N m.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : ndarray
+            Joint angles (relative), rad.
+        qd : ndarray
+            Joint velocities, rad/s.
+        a : ndarray
+            The controller's auxiliary states (``n_aux`` of them).
+        """
         return self.inner.torque(t, *self._seen(t, q, qd), a)

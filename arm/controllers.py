@@ -312,7 +312,8 @@ class ActiveJacobianTranspose(Controller):
             raise ArmParameterError("the active-Jacobian controller needs the first joints passive, "
                                     f"got passive = {list(p)}")
         if stiffness_frame not in STIFFNESS_FRAMES:
-            raise ArmParameterError(f"stiffness_frame must be one of {STIFFNESS_FRAMES}, got {stiffness_frame!r}")
+            raise ArmParameterError(f"stiffness_frame must be one of {STIFFNESS_FRAMES}, "
+                                    f"got {stiffness_frame!r}")
         self.arm, self.np_ = arm, len(p)
         self.x_d = arm.check_reachable(x_d)
         self.K = _gain("K", K, 2)
@@ -322,7 +323,13 @@ class ActiveJacobianTranspose(Controller):
     def stiffness(self, q) -> np.ndarray:
         """The stiffness acting on ``Delta x*`` at posture q, N/m: K itself
         ("auxiliary") or ``R K R^T`` with R the rotation into the auxiliary frame
-        ("base": K's axes fixed to the base)."""
+        ("base": K's axes fixed to the base).
+
+        Parameters
+        ----------
+        q : ndarray
+            Joint angles (relative), rad.
+        """
         if self.stiffness_frame == "auxiliary":
             return self.K
         phi = float(np.sum(np.asarray(q, dtype=float)[:self.np_]))
@@ -647,7 +654,15 @@ class ICMAR(Controller):
     def scaled_weights(self, t0, q):
         """``(Q_of, R_of)``: the weights at ``t0 + s`` (s >= 0, distance factor at q) as
         functions of s, both scaled by ``e^{-alpha t0}`` (only their ratio matters; the
-        scaling keeps Q near its starred value)."""
+        scaling keeps Q near its starred value).
+
+        Parameters
+        ----------
+        t0 : float
+            Time of the gain update, s.
+        q : ndarray
+            Joint angles (relative), rad (for the distance factor).
+        """
         Q0, R0 = self.weights(0.0, q)
         s0 = _schedule_time(t0, self.alpha)
 

@@ -289,7 +289,6 @@ def minimum_jerk_reference(threshold: float = 0.02, n: int = 200_001) -> dict:
     a = 0.5 - np.sqrt(0.25 - p)
     tau = np.linspace(a, 1.0 - a, n)
     pos = 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5
-    v = 30 * tau ** 2 - 60 * tau ** 3 + 30 * tau ** 4
     jerk = 60 - 360 * tau + 360 * tau ** 2
     T = 1.0 - 2 * a
     return {"accel_decel_ratio": 1.0, "peak_fraction": 0.5,
@@ -482,10 +481,10 @@ def stability_conditions(arm, traj, k: float, C, x_d, gamma: float, form: str = 
         ev = np.linalg.eigvalsh(2 * np.eye(2) - k * J @ Ci @ H @ Ci @ J.T)  # (2.9)
         emin.append(ev[0])
         emax.append(ev[-1])
-    lhs, emin, emax = np.array(lhs), np.array(emin), np.array(emax)
-    return {"lhs": lhs, "holds_2_8": float(np.mean(lhs >= 0)), "h": np.array(hs),
-            "w": np.array(ws), "w_rate": np.array(rates), "eig_min": emin,
-            "eig_max": emax, "b": float(emin.min()), "a": float(emax.max())}
+    lhs_a, emin_a, emax_a = np.array(lhs), np.array(emin), np.array(emax)
+    return {"lhs": lhs_a, "holds_2_8": float(np.mean(lhs_a >= 0)), "h": np.array(hs),
+            "w": np.array(ws), "w_rate": np.array(rates), "eig_min": emin_a,
+            "eig_max": emax_a, "b": float(emin_a.min()), "a": float(emax_a.max())}
 
 
 def damping_bound(arm, traj, k: float, C, x_d) -> dict:

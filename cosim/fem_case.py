@@ -36,7 +36,8 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
     "meta": dict(SCENARIO_SPEC["meta"]),
     "run": {**SCENARIO_SPEC["run"],
             "output_interval": Key("float", 2.5e-4, lo=0, lo_open=True, unit="s",
-                                   doc="spacing of the rows of results.csv (a whole multiple of solver.step)")},
+                                   doc="spacing of the rows of results.csv (a whole multiple of "
+                                       "solver.step)")},
     "coil": {**SCENARIO_SPEC["coil"],
              "x0": Key("float", 12.6e-6, lo=0, lo_open=True, unit="m",
                        doc="residual gap at contact (the FEM needs a finite gap band)"),

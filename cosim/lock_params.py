@@ -16,8 +16,8 @@ from .lumped.coil import CoilParams
 from .lumped.eddy_cells import NO_EDDY
 from .lumped.params import CircuitParams, DetectorParams, LoadParams, LockParams, RunParams
 
-__all__ = ["FOLDED", "APPLICATION_ONLY", "SECTIONS", "coil_from_scenario", "circuit_params", "detector_params",
-           "load_params", "run_params", "lock_params"]
+__all__ = ["FOLDED", "APPLICATION_ONLY", "SECTIONS", "coil_from_scenario", "circuit_params",
+           "detector_params", "load_params", "run_params", "lock_params"]
 
 #: Scenario keys with no field of their own: key -> the field that carries them.
 FOLDED = {"coil.m_door": "coil.m", "coil.calibration": "coil.eddy"}

@@ -59,7 +59,8 @@ def _component_xml(name: str, md) -> str:
     for v in md.modelVariables:
         tag = {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean"}.get(v.type)
         if v.causality in ("input", "output") and tag:
-            conns.append(f'          <ssd:Connector name="{v.name}" kind="{v.causality}"><ssc:{tag}/></ssd:Connector>')
+            conns.append(f'          <ssd:Connector name="{v.name}" kind="{v.causality}">'
+                         f'<ssc:{tag}/></ssd:Connector>')
     return (f'      <ssd:Component name="{name}" source="resources/{name}.fmu" '
             f'type="application/x-fmu-sharedlibrary">\n        <ssd:Connectors>\n' + "\n".join(conns)
             + '\n        </ssd:Connectors>\n        <ssd:ParameterBindings>\n'

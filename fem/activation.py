@@ -43,7 +43,35 @@ KINDS = ("none", "direct", "capacitor", "inductor")
 
 @dataclass(frozen=True)
 class Circuit:
-    """Drive of the coil (V, ohm, F, H, A; keys of the scenario's ``[circuit]``)."""
+    """Drive of the coil (V, ohm, F, H, A; keys of the scenario's ``[circuit]``).
+
+    Parameters
+    ----------
+    V_sup : float
+        Stand-by supply voltage, V.
+    Z_x : float
+        Stand-by series resistance, ohm.
+    activation : str
+        Activation circuit: ``"none"``, ``"direct"``, ``"capacitor"`` or ``"inductor"``.
+    t_activate : float
+        Time of activation, s (negative: never).
+    V_up : float
+        Activation voltage of the direct and capacitor circuits, V.
+    R_on : float
+        Resistance of the activation switch, ohm.
+    C : float
+        Capacitance of the capacitor circuit, F.
+    V_C0 : float
+        Capacitor voltage at activation, V.
+    L_s : float
+        Supplementary inductance of the inductor circuit, H.
+    i_2 : float
+        Current of the supplementary inductor before the junction, A.
+    R_s : float
+        Resistance of the supplementary inductor, ohm.
+    junction : str
+        Rule of the inductor junction: ``"flux"`` or ``"energy"``.
+    """
 
     V_sup: float = 12.0
     Z_x: float = 500.0
@@ -65,7 +93,20 @@ class Circuit:
             raise ValueError(f"junction {self.junction!r}: expected 'flux' or 'energy'")
 
     def mode(self, active: bool) -> tuple:
-        """``(V_x, R_x, L_x, a_C, V_source)`` of stand-by or the activation."""
+        """``(V_x, R_x, L_x, a_C, V_source)`` of stand-by or the activation.
+
+        Parameters
+        ----------
+        active : bool
+            True for the activation mode, False for stand-by.
+
+        Returns
+        -------
+        tuple
+            Thevenin source ``V_x`` (V), resistance ``R_x`` (ohm), series inductance
+            ``L_x`` (H), capacitor flag ``a_C`` (1 in the loop, else 0) and the supply
+            voltage ``V_source`` (V).
+        """
         a = self.activation if active else "none"
         if a == "direct":
             return self.V_up, self.R_on, 0.0, 0.0, self.V_up
@@ -80,7 +121,31 @@ class Circuit:
 class ActivationResult(TransientResult):
     """:class:`~fem.transient.TransientResult` with ``v_C``, ``P_supply``, ``P_ext``
     (loss in the external resistors) columns, the junction's ``spark`` loss (J), the
-    time of activation ``t_act`` (s) and the circuit."""
+    time of activation ``t_act`` (s) and the circuit.
+
+    Parameters
+    ----------
+    time : ndarray
+        Record times, s.
+    columns : dict
+        ``{name: ndarray}`` of the recorded quantities (those of
+        :class:`~fem.transient.TransientResult` plus ``v_C`` (V), ``P_supply`` and
+        ``P_ext`` (W)).
+    snapshots : dict
+        ``{step: (t, A, dA/dt)}`` of the kept fields.
+    factorizations : int
+        Sparse factorisations of the run.
+    newton_iterations : int
+        Newton iterations of the run (B-H materials).
+    interrupted : bool
+        True when the run stopped early (Ctrl-C) and the records end there.
+    spark : float
+        Energy lost at the inductor junction, J.
+    t_act : float
+        Time of activation, s (NaN when there was none).
+    circuit : Circuit or None
+        The drive of the run.
+    """
 
     spark: float = 0.0
     t_act: float = math.nan
@@ -96,6 +161,7 @@ class ActivationResult(TransientResult):
               ("E_eddy", "P_eddy"))}
         E["dW_mag"] = float(c["W_mag"][-1] - c["W_mag"][0])
         cc = self.circuit
+        assert cc is not None  # run_activation always records its circuit
         act = np.isfinite(self.t_act)
         E["dE_C"] = 0.5 * cc.C * (c["v_C"][-1] ** 2 - cc.V_C0 ** 2) \
             if act and cc.activation == "capacitor" else 0.0
@@ -261,7 +327,11 @@ def run_activation(P: Problem, R_c: float, circuit: Circuit, h: float, n_steps: 
         key = (active, first)
         if key not in lus:
             lus[key] = splu((alpha * Mx + Kx).tocsc())
-        hist = w1 * u + (w2 * u_prev if w2 else 0.0)
+        if w2:
+            assert u_prev is not None  # BDF2 (w2 != 0) only once a step since activation exists
+            hist = w1 * u + (w2 * u_prev)
+        else:
+            hist = w1 * u + 0.0
         b = Mx @ hist
         b[nf] += modes[active][0]
         u_new = lus[key].solve(b)

@@ -115,7 +115,13 @@ def core_material(ms: MaterialSpec):
 
 
 def initial_mu_r(mat) -> float:
-    """Relative permeability (-) of ``mat`` at small B (its ``mu_r`` if linear)."""
+    """Relative permeability (-) of ``mat`` at small B (its ``mu_r`` if linear).
+
+    Parameters
+    ----------
+    mat : LinearMaterial or B-H material
+        A material of :func:`armature_material` or :func:`core_material`.
+    """
     return mat.mu_r if getattr(mat, "linear", True) else mat.mu_r_initial
 
 

@@ -199,6 +199,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                 Fx = F_ex(t)
                 full_now = need_full[n + 1]
 
+                # attempt is called only within this iteration: its loop variables are current
                 def attempt(Vt, Rt, euler):
                     """The coupled step with the Thevenin pair (Vt, Rt), by implicit Euler
                     (the first step, or after the suppression switched) or BDF2."""
@@ -206,34 +207,34 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                         alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
                     else:
                         alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
-                    hist = w1 * uk + (w2 * uk_prev if w2 else 0.0)
+                    hist = w1 * uk + (w2 * uk_prev if w2 else 0.0)  # noqa: B023
                     b = Mb @ hist
-                    b[-1] = (w1 * psi + (w2 * psi_prev if w2 else 0.0)) + Vt
+                    b[-1] = (w1 * psi + (w2 * psi_prev if w2 else 0.0)) + Vt  # noqa: B023
                     if L_end:                             # L_end di/dt: its history
-                        b[-1] += L_end * (w1 * uk[-1] + (w2 * uk_prev[-1] if w2 else 0.0))
+                        b[-1] += L_end * (w1 * uk[-1] + (w2 * uk_prev[-1] if w2 else 0.0))  # noqa: B023
                     S, qf, qy = solver(alpha, R_c + Rt)
-                    f_use = fm
+                    f_use = fm  # noqa: B023
                     y = S.prepare(b)                      # gap-independent, once per step
                     passes = max(1, coupling_passes)
                     for p in range(passes):
-                        v_new = v + h * (Fx - f_use) / mass
-                        x_new = x + 0.5 * h * (v + v_new)
-                        if t <= hold_until:               # held by a spacer
-                            x_new, v_new = x, 0.0
+                        v_new = v + h * (Fx - f_use) / mass  # noqa: B023
+                        x_new = x + 0.5 * h * (v + v_new)  # noqa: B023
+                        if t <= hold_until:               # held by a spacer  # noqa: B023
+                            x_new, v_new = x, 0.0  # noqa: B023
                         elif x_new <= 0.0:                # contact: held, or inelastic impact
                             x_new, v_new = 0.0, 0.0
                         s_gap = (x0 + x_new) / band.g_ref
                         uB = S.band_solution(s_gap, b, y)
                         fm_new = qf(y, uB) + (band.g_ref / (x0 + x_new)) ** 2 * qy(y, uB)
                         if p == passes - 1:               # predictor passes: the force only
-                            if full_now:
+                            if full_now:  # noqa: B023
                                 uf_new = S.recover(y, uB)
                                 uk_new = uf_new[keep]
                             else:
                                 uf_new = None
                                 uk_new = S.recover(y, uB, keep)
                             psi_new = P.k * S.functional(cw, y, uB)
-                        f_use = 0.5 * (fm + fm_new)
+                        f_use = 0.5 * (fm + fm_new)  # noqa: B023
                     return (uk_new, uf_new, psi_new, x_new, v_new, fm_new, f_use, alpha, w1,
                             w2, hist)
 
@@ -241,7 +242,11 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                 euler = scheme == "euler" or n == 0 or restart
                 restart = False
                 for _ in range(3):        # suppression: switch on or off and redo the step
-                    Vt, Rt = (-clamp, 0.0) if clamp_on else (Vs_, Rs_)
+                    if clamp_on:
+                        assert clamp is not None  # clamp_on is only set with a suppression element
+                        Vt, Rt = -clamp, 0.0
+                    else:
+                        Vt, Rt = Vs_, Rs_
                     (uk_new, uf_new, psi_new, x_new, v_new, fm_new, f_use, alpha, w1, w2,
                      hist) = attempt(Vt, Rt, euler)
                     if clamp is None:
@@ -259,7 +264,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                 p_mech = -f_use * (x_new - x) / h
                 udk = alpha * uk_new - hist
                 if snap_step(n + 1):
-                    hist_f = w1 * uf + (w2 * uf_prev if w2 else 0.0)  # type: ignore[operator]  # full before snaps
+                    hist_f = w1 * uf + (w2 * uf_prev if w2 else 0.0)  # full before snaps
                     snaps[n + 1] = (t, full(uf_new), full(alpha * uf_new - hist_f), x_new)
                 uk_prev, uk = uk, uk_new
                 psi_prev, psi = psi, psi_new

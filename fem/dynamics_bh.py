@@ -23,16 +23,16 @@ with the exact Jacobian ``alpha Mx + (K_iron'(A) + s K_xx + K_yy / s, -c; 0, R)`
 iteration, started from the previous pass (or step). The band's matrices are
 :class:`~fem.motion.GapBand`'s; its Schur solver (:class:`~fem.motion.BandSolver`)
 is not used, because the iron's tangent changes every iteration, so there is no fixed
-part to factorise once (``benchmarks/fem_moving_bh_step.py`` measures the cost). The iterations of the last pass of
-every step are in the column ``newton_it``, the relative residuals of every iteration
-in :attr:`MovingBHResult.residuals` (quadratic convergence: each residual about the
-square of the one before, in units of the first).
+part to factorise once (``benchmarks/fem_moving_bh_step.py`` measures the cost). The
+iterations of the last pass of every step are in the column ``newton_it``, the relative
+residuals of every iteration in :attr:`MovingBHResult.residuals` (quadratic convergence:
+each residual about the square of the one before, in units of the first).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -49,6 +49,24 @@ class MovingBHResult(TransientResult):
 
     ``residuals[n]`` lists the relative residual norms (-) of the Newton iterations of
     the last coupling pass of step ``n + 1`` (the first entry: before any iteration).
+
+    Parameters
+    ----------
+    time : ndarray
+        Record times, s.
+    columns : dict
+        ``{name: ndarray}`` of the recorded quantities (as
+        :func:`fem.dynamics.run_moving`, plus ``newton_it``).
+    snapshots : dict
+        ``{step: (t, A, dA/dt, x)}`` of the kept fields.
+    factorizations : int
+        Sparse factorisations of the run.
+    newton_iterations : int
+        Newton iterations of the run.
+    interrupted : bool
+        True when the run stopped early (Ctrl-C) and the records end there.
+    residuals : list
+        Per step, the relative residual norms (-) of the last coupling pass.
     """
 
     residuals: list = field(default_factory=list)
@@ -88,7 +106,13 @@ class BandNewton:
         self.factorizations = 0
 
     def full(self, u: np.ndarray) -> np.ndarray:
-        """Nodal ``A`` (Wb/m) of the unknowns ``u`` (Dirichlet nodes 0)."""
+        """Nodal ``A`` (Wb/m) of the unknowns ``u`` (Dirichlet nodes 0).
+
+        Parameters
+        ----------
+        u : ndarray
+            Unknowns ``(A_free, i)``: free nodal ``A`` (Wb/m) and coil current (A).
+        """
         self._A[self.f] = u[:self.nf]
         return self._A.copy()
 
@@ -103,7 +127,22 @@ class BandNewton:
         return self._K[1]
 
     def residual(self, u, alpha, b, s, R):
-        """``alpha Mx u + G(u, s) - b``."""
+        """``alpha Mx u + G(u, s) - b``.
+
+        Parameters
+        ----------
+        u : ndarray
+            Unknowns ``(A_free, i)``: free nodal ``A`` (Wb/m) and coil current (A).
+        alpha : float
+            Leading coefficient of the time scheme (1/s): ``1/h`` (implicit Euler) or
+            ``1.5/h`` (BDF2).
+        b : ndarray
+            Right-hand side of the step (history terms and the drive voltage).
+        s : float
+            Gap ratio (-): the gap over the band's reference gap ``g_ref``.
+        R : float
+            Resistance of the circuit loop (ohm): coil plus source.
+        """
         A = self.full(u)
         K = self._stiffness(A) - self.Kxx - self.Kyy + self._band(s)
         r = alpha * (self.Mx @ u) - b
@@ -113,7 +152,13 @@ class BandNewton:
 
     def tangent(self, A):
         """Jacobian of ``K(A) A`` on the reference mesh (as
-        :meth:`fem.assembly.Problem.tangent`, reusing the cached ``K(A)``)."""
+        :meth:`fem.assembly.Problem.tangent`, reusing the cached ``K(A)``).
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal ``A`` (Wb/m) of all degrees of freedom.
+        """
         from skfem import asm
 
         from .assembly import newton_term
@@ -124,7 +169,20 @@ class BandNewton:
         return self._stiffness(A) + J
 
     def jacobian(self, u, alpha, s, R):
-        """Exact Jacobian of :meth:`residual` (sparse)."""
+        """Exact Jacobian of :meth:`residual` (sparse).
+
+        Parameters
+        ----------
+        u : ndarray
+            Unknowns ``(A_free, i)``: free nodal ``A`` (Wb/m) and coil current (A).
+        alpha : float
+            Leading coefficient of the time scheme (1/s): ``1/h`` (implicit Euler) or
+            ``1.5/h`` (BDF2).
+        s : float
+            Gap ratio (-): the gap over the band's reference gap ``g_ref``.
+        R : float
+            Resistance of the circuit loop (ohm): coil plus source.
+        """
         import scipy.sparse as sp
 
         f = self.f
@@ -135,6 +193,20 @@ class BandNewton:
 
     def solve(self, u0, alpha, b, s, R):
         """Newton from ``u0``; returns ``(u, relative residuals)``.
+
+        Parameters
+        ----------
+        u0 : array_like
+            Initial iterate of the unknowns ``(A_free, i)`` (Wb/m, A).
+        alpha : float
+            Leading coefficient of the time scheme (1/s): ``1/h`` (implicit Euler) or
+            ``1.5/h`` (BDF2).
+        b : ndarray
+            Right-hand side of the step (history terms and the drive voltage).
+        s : float
+            Gap ratio (-): the gap over the band's reference gap ``g_ref``.
+        R : float
+            Resistance of the circuit loop (ohm): coil plus source.
 
         Raises
         ------
@@ -161,7 +233,15 @@ class BandNewton:
                               f"(residuals {hist[-3:]})")
 
     def energy(self, A, s: float) -> float:
-        """Magnetic energy of the full model at the gap ``s g_ref`` (J)."""
+        """Magnetic energy of the full model at the gap ``s g_ref`` (J).
+
+        Parameters
+        ----------
+        A : ndarray
+            Nodal ``A`` (Wb/m) of all degrees of freedom.
+        s : float
+            Gap ratio (-): the gap over the band's reference gap ``g_ref``.
+        """
         ref = 0.5 * self.P.k * float(A @ ((self.Kxx + self.Kyy) @ A))
         return self.P.energy(A) - ref + 0.5 * self.P.k * float(A @ (self._band(s) @ A))
 
@@ -199,12 +279,11 @@ def run_moving_bh(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, 
     newton_tol : float
         Relative residual at which Newton stops (-).
 
-    Columns as :func:`fem.dynamics.run_moving`, plus ``newton_it`` (Newton iterations
-    of the last coupling pass per step).
-
     Returns
     -------
     MovingBHResult
+        Columns as :func:`fem.dynamics.run_moving`, plus ``newton_it`` (Newton
+        iterations of the last coupling pass per step).
     """
     band = GapBand(P, nonlinear=True)
     nw = BandNewton(P, band, R_c, tol=newton_tol)
@@ -243,7 +322,11 @@ def run_moving_bh(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, 
                 alpha, w1, w2 = 1.0 / h, 1.0 / h, 0.0
             else:
                 alpha, w1, w2 = 1.5 / h, 2.0 / h, -0.5 / h
-            hist = w1 * u + (w2 * u_prev if w2 else 0.0)
+            if w2:
+                assert u_prev is not None  # BDF2 (w2 != 0) only from the second step on
+                hist = w1 * u + (w2 * u_prev)
+            else:
+                hist = w1 * u + 0.0
             Vt, Rt, Fx = V_th(t), Rth(t), F_ex(t)
             b = nw.Mx @ hist
             b[-1] += Vt

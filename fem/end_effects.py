@@ -74,7 +74,15 @@ def plate_end_factor(width: float, depth: float, terms: int = 200) -> float:
 
 
 def rectangle_inductance(a: float, b: float, g: float) -> float:
-    """Self-inductance (H) of a rectangular filament loop ``a x b`` (m) of g.m.d. ``g``."""
+    """Self-inductance (H) of a rectangular filament loop ``a x b`` (m) of g.m.d. ``g``.
+
+    Parameters
+    ----------
+    a, b : float
+        Side lengths of the loop, m.
+    g : float
+        Geometric mean distance of the conductor's cross-section, m.
+    """
     d = math.hypot(a, b)
     return MU0 / math.pi * (a * math.log(2 * a / g) + b * math.log(2 * b / g) + 2 * d
                             - a * math.asinh(a / b) - b * math.asinh(b / a) - 2 * (a + b))

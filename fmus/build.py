@@ -25,8 +25,8 @@ from .errors import BuildError
 from .generate import SOURCE_FILES, model_description, vars_header
 from .spec import MODELS_DIR, load_spec
 
-__all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler", "CFLAGS",
-           "user_cache_dir", "sources_digest", "cached_fmus"]
+__all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler",
+           "CFLAGS", "user_cache_dir", "sources_digest", "cached_fmus"]
 
 MODELS = ("coil", "circuit", "detector", "load")
 RUNTIME_DIR = Path(__file__).parent / "runtime"
@@ -226,7 +226,13 @@ def user_cache_dir() -> Path:
 
 def sources_digest(cc: str | None = None) -> str:
     """16 hex digits of the hash of every model's build inputs (specs, C sources,
-    generator, compiler): the name of the FMUs' folder in :func:`user_cache_dir`."""
+    generator, compiler): the name of the FMUs' folder in :func:`user_cache_dir`.
+
+    Parameters
+    ----------
+    cc : str, optional
+        C compiler (default :func:`compiler`; ``""``: none, build with fmpy's CMake).
+    """
     cc = _cc(cc)
     h = hashlib.sha256()
     for name in MODELS:
@@ -236,17 +242,42 @@ def sources_digest(cc: str | None = None) -> str:
 
 def cached_fmus(cc: str | None = None) -> dict:
     """``{name: path}`` of every model FMU in the per-user cache, built there on first use
-    (``<user_cache_dir>/<sources_digest>/``; other versions of the sources keep theirs)."""
+    (``<user_cache_dir>/<sources_digest>/``; other versions of the sources keep theirs).
+
+    Parameters
+    ----------
+    cc : str, optional
+        C compiler (default :func:`compiler`; ``""``: none, build with fmpy's CMake).
+    """
     return build_all(user_cache_dir() / sources_digest(cc), cc=cc)
 
 
-def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None, driver: str = "fuzz") -> Path:
+def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None,
+                 driver: str = "fuzz") -> Path:
     """Compile a C driver of ``fmus/fuzz/`` linked directly with model ``name``.
 
     ``driver`` is ``"fuzz"`` (random FMI call sequences, ``fuzz.c``) or ``"script"`` (a call
     sequence read from stdin, ``script.c``). With ``sanitize`` the executable is built with
     ``-fsanitize=address,undefined`` (exits non-zero at the first memory error or undefined
     behaviour). Cached by hash.
+
+    Parameters
+    ----------
+    name : str
+        Model name, e.g. ``"coil"``.
+    out : str or Path
+        Folder of the executable.
+    sanitize : bool
+        Build with AddressSanitizer and UndefinedBehaviorSanitizer.
+    cc : str, optional
+        C compiler (default :func:`compiler`).
+    driver : str
+        ``"fuzz"`` or ``"script"``.
+
+    Returns
+    -------
+    Path
+        The executable.
     """
     if driver not in DRIVERS:
         raise BuildError(f"unknown driver {driver!r}; drivers are {', '.join(DRIVERS)}")
@@ -268,7 +299,8 @@ def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None, d
         src = stage / "sources"
         c_files = [str(src / f) for f in SOURCE_FILES] + [str(src / f"{name}.c"), str(source)]
         tmp_exe = out / (exe.name + ".tmp")
-        _run([cc, *CFLAGS, *flags, f"-I{src}", *c_files, "-o", str(tmp_exe), "-lm"], f"compiling {driver}_{name}")
+        _run([cc, *CFLAGS, *flags, f"-I{src}", *c_files, "-o", str(tmp_exe), "-lm"],
+             f"compiling {driver}_{name}")
         os.replace(tmp_exe, exe)
     stamp.write_text(digest + "\n")
     return exe

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import os
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from xml.sax.saxutils import quoteattr
 
 from .errors import SpecError
@@ -54,7 +54,7 @@ def generation_date() -> str:
     """UTC time of the build as ``YYYY-MM-DDThh:mm:ssZ``; ``$SOURCE_DATE_EPOCH`` (reproducible
     builds) fixes it."""
     epoch = os.environ.get("SOURCE_DATE_EPOCH")
-    when = datetime.fromtimestamp(int(epoch), timezone.utc) if epoch else datetime.now(timezone.utc)
+    when = datetime.fromtimestamp(int(epoch), UTC) if epoch else datetime.now(UTC)
     return when.strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
@@ -75,6 +75,13 @@ def model_description(spec: ModelSpec, generation_date_and_time: str | None = No
     ``$SOURCE_DATE_EPOCH``). Open bounds (``min_open``/``max_open``) have no XML form in
     FMI 2.0 (``min``/``max`` are inclusive): such a bound is left out of the XML (the
     description says ``[> 0]``) and the runtime refuses the bound itself.
+
+    Parameters
+    ----------
+    spec : ModelSpec
+        The model's spec (:func:`fmus.spec.load_spec`).
+    generation_date_and_time : str, optional
+        ISO 8601 UTC time stamp of the XML, e.g. ``"2024-01-01T00:00:00Z"``.
     """
     date = generation_date_and_time or generation_date()
     units = sorted({v.unit for v in spec.variables if v.unit})
@@ -97,10 +104,11 @@ def model_description(spec: ModelSpec, generation_date_and_time: str | None = No
     out += [f'      <File name="{s}"/>' for s in sources]
     out += ['    </SourceFiles>', '  </CoSimulation>', '  <UnitDefinitions>']
     for u in units:
-        if UNITS[u] is None:
+        base = UNITS[u]
+        if base is None:
             out.append(f'    <Unit name={quoteattr(u)}/>')
             continue
-        exps = " ".join(f'{k}="{e}"' for k, e in UNITS[u].items())
+        exps = " ".join(f'{k}="{e}"' for k, e in base.items())
         unit = f'    <Unit name={quoteattr(u)}><BaseUnit {exps}/></Unit>'
         out.append(unit.replace("<BaseUnit />", "<BaseUnit/>"))
     out += ['  </UnitDefinitions>', '  <LogCategories>',

@@ -90,7 +90,8 @@ def run(args) -> int:
     save_figure(plot_flux_lines(P, frames), out / "flux_lines.png")
     save_figure(_transient_figure(res, L0), out / "transient.png")
     summary = {
-        "armature": fi.materials.armature, "core": fi.materials.core, "x": g.x, "x0": g.x0, "ndof": P.ndof + 1,
+        "armature": fi.materials.armature, "core": fi.materials.core, "x": g.x, "x0": g.x0,
+        "ndof": P.ndof + 1,
         "n_steps": n, "n_steps_requested": int(round(r["stop_time"] / h)), "step": h,
         "scheme": s["scheme"], "wall_time_s": wall,
         "time_per_step_s": wall / max(n, 1), "factorizations": res.factorizations,

@@ -1,6 +1,7 @@
-"""Fig 5.9: magnetic flux for different conductor structures (core and armature laminated alike, as in Chapter 5) during the 16 N separation
-of Table 5.2 (FEM, armature moving): the FEM flux ``phi_eddy = psi / N`` and the ideal
-flux ``phi_fl`` of eq. 5.36 with ``i_eddy = 0`` from the same current and position.
+"""Fig 5.9: magnetic flux for different conductor structures (core and armature laminated
+alike, as in Chapter 5) during the 16 N separation of Table 5.2 (FEM, armature moving):
+the FEM flux ``phi_eddy = psi / N`` and the ideal flux ``phi_fl`` of eq. 5.36 with
+``i_eddy = 0`` from the same current and position.
 See ``cosim/gallery/fem.py`` for the case (the armature starts 100 um open)."""
 
 from ..gallery import fem as _fem

@@ -1,6 +1,7 @@
 """Fig 5.10: the auxiliary eddy current ``i'_eddy`` (eq. 5.39) for different conductor
-structures (core and armature laminated alike) during the 16 N separation (FEM, armature moving). The laminated armature's
-``i'_eddy`` is the leakage part of the lumped model (no eddy currents in it)."""
+structures (core and armature laminated alike) during the 16 N separation (FEM, armature
+moving). The laminated armature's ``i'_eddy`` is the leakage part of the lumped model
+(no eddy currents in it)."""
 
 from ..gallery import fem as _fem
 from ..gallery.figure import FigureData, Panel

@@ -1,7 +1,7 @@
 """Fig 5.11: (a) armature position and (b) auxiliary eddy displacement ``x'_eddy``
-(eq. 5.45) for different conductor structures (core and armature alike) (FEM, 16 N separation). ``x_eddy`` (eq.
-5.43) is written beside it. Negative values: the eddy currents hold the flux up, so the
-coil sees a smaller opening than the real one (Fig 5.12)."""
+(eq. 5.45) for different conductor structures (core and armature alike) (FEM, 16 N
+separation). ``x_eddy`` (eq. 5.43) is written beside it. Negative values: the eddy
+currents hold the flux up, so the coil sees a smaller opening than the real one (Fig 5.12)."""
 
 from ..gallery import fem as _fem
 from ..gallery.figure import FigureData, Panel

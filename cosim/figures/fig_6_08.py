@@ -56,8 +56,8 @@ def compute(fast: bool = False) -> FigureData:
     both = step + alarm
     return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
                       [Panel("y", "sampled V_sens (V)", xscale=1e3, vlines=both),
-                       Panel("g", "GLR g_k", xscale=1e3, yscale="log", hlines=((det["h"], f"h = {det['h']:g}"),),
-                             vlines=both),
+                       Panel("g", "GLR g_k", xscale=1e3, yscale="log",
+                             hlines=((det["h"], f"h = {det['h']:g}"),), vlines=both),
                        Panel("theta0_minus_y_over_sigma", "(theta0 - y)/sigma (symlog)", xscale=1e3,
                              yscale="symlog", hlines=((K_SIGMA, f"threshold check: {K_SIGMA:g} sigma"),),
                              vlines=both)],

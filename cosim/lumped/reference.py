@@ -136,22 +136,44 @@ class Reference:
     # -- circuit ---------------------------------------------------------------------
     def drive(self, vC: float) -> tuple[float, float, float, float]:
         """(V_th, R_th, L_th, V_source) the coil sees: the present mode's, or
-        ``(-V_s, 0, 0, V_source)`` while the suppression element conducts."""
+        ``(-V_s, 0, 0, V_source)`` while the suppression element conducts.
+
+        Parameters
+        ----------
+        vC : float
+            Capacitor voltage, V (used by the capacitor activation only).
+        """
         V, R, L, Vs = self.source(vC)
         if self.clamp_on:
+            assert self.V_s is not None  # clamp_on is only set with a suppression element
             return -self.V_s, 0.0, 0.0, Vs
         return V, R, L, Vs
 
     def source_current(self, vC: float, i: float) -> float:
         """Current from the source (A): the coil's, or ``(V_th + V_s)/R_th`` while the
-        suppression element conducts (it carries the rest)."""
+        suppression element conducts (it carries the rest).
+
+        Parameters
+        ----------
+        vC : float
+            Capacitor voltage, V (used by the capacitor activation only).
+        i : float
+            Coil current, A.
+        """
         if not self.clamp_on:
             return i
+        assert self.V_s is not None  # clamp_on is only set with a suppression element
         V, R, _, _ = self.source(vC)
         return (V + self.V_s) / R
 
     def source(self, vC: float) -> tuple[float, float, float, float]:
-        """(V_th, R_th, L_th, V_source) of the present mode."""
+        """(V_th, R_th, L_th, V_source) of the present mode.
+
+        Parameters
+        ----------
+        vC : float
+            Capacitor voltage, V (used by the capacitor activation only).
+        """
         c = self.circuit
         if self.mode == STANDBY:
             return c.V_sup, c.Z_x, 0.0, c.V_sup
@@ -228,7 +250,8 @@ class Reference:
             a = (Rm + coil.eddy.R_e.sum()) / coil.N
             b = (phi * dx / (MU0 * coil.A_eq) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
             dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
-        dvC = i / self.circuit.C if (self.mode == ACTIVATION and self.circuit.activation == "capacitor") else 0.0
+        dvC = i / self.circuit.C if (self.mode == ACTIVATION
+                                     and self.circuit.activation == "capacitor") else 0.0
         out = np.empty_like(y)
         out[0] = dphi
         out[1:1 + ne] = dphik
@@ -556,6 +579,7 @@ class _Run:
         if circ.activation == "inductor" and summary["t_activate"] is not None:
             # energy the supplementary inductor gave up while in the loop: it joined with i_2
             # and leaves (bypassed) with the current it carries at restoration
-            i_end = self.i_restore if self.i_restore is not None else m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
+            i_end = (self.i_restore if self.i_restore is not None
+                     else m.coil.current(y[0], y[1:1 + m.ne], y[m.ix]))
             stored += 0.5 * circ.L_s * (i_end**2 - circ.i_2 ** 2)
         return stored

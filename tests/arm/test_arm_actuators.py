@@ -37,7 +37,7 @@ def test_a_loose_limit_changes_nothing_a_tight_one_holds():
 def test_sample_time_converges_to_the_continuous_loop_at_first_order():
     # zero-order hold of a smooth law: the path error is O(T_s) (halves with T_s)
     free = reach(two_link=True)
-    err = [np.abs(reach(lambda c: Sampled(c, h), two_link=True).x - free.x).max() for h in (8e-3, 4e-3)]
+    err = [np.abs(reach(lambda c, h=h: Sampled(c, h), two_link=True).x - free.x).max() for h in (8e-3, 4e-3)]
     assert err[1] < err[0] and 1.6 < err[0] / err[1] < 2.4
     held = reach(lambda c: Sampled(c, 8e-3), two_link=True)
     k = 4                                                        # 8 ms = 4 output samples

@@ -12,10 +12,21 @@ import arm.metrics
 from arm import PlanarArm, simulate
 from arm.controllers import JacobianTranspose
 from arm.errors import ArmParameterError
-from arm.metrics import (accel_decel_ratio, bell_end, damping_bound, log_dimensionless_jerk,
-                         minimum_jerk_reference, movement_window, peak_to_mean_speed,
-                         lyapunov_w, reach_metrics, settling_time, speed_peaks,
-                         stability_conditions, straightness)
+from arm.metrics import (
+    accel_decel_ratio,
+    bell_end,
+    damping_bound,
+    log_dimensionless_jerk,
+    lyapunov_w,
+    minimum_jerk_reference,
+    movement_window,
+    peak_to_mean_speed,
+    reach_metrics,
+    settling_time,
+    speed_peaks,
+    stability_conditions,
+    straightness,
+)
 
 L, T = 0.3, 0.8
 

@@ -6,8 +6,7 @@ import pytest
 from scipy.linalg import expm, solve_continuous_are
 
 from arm import PlanarArm
-from arm.controllers import (ICMAR, IDMAR, ActiveJacobianTranspose,
-                             riccati_backward)
+from arm.controllers import ICMAR, IDMAR, ActiveJacobianTranspose, riccati_backward
 from arm.errors import ArmParameterError
 from cosim.arm_case import DATA, build, load_case
 
@@ -104,7 +103,8 @@ def test_riccati_tolerance_of_the_controller_is_converged():
     A, B = c.model(Q0, np.zeros(4))
     Q_of, R_of = c.scaled_weights(0.5, Q0)
     P_end = solve_continuous_are(A, B, Q_of(1.0), R_of(1.0))
-    G = [np.linalg.solve(R_of(0.0), B.T @ riccati_backward(A, B, Q_of, R_of, 1.0, P_end, rtol=r, atol=r * 1e-2))
+    G = [np.linalg.solve(R_of(0.0),
+                         B.T @ riccati_backward(A, B, Q_of, R_of, 1.0, P_end, rtol=r, atol=r * 1e-2))
          for r in (1e-8, 1e-11)]
     assert np.abs(G[0] - G[1]).max() < 1e-7 * np.abs(G[1]).max()   # measured 2e-10
 

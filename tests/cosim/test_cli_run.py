@@ -44,7 +44,8 @@ def test_activation_energy_is_the_high_voltage_charge(fmu_dir):
     sc = load_scenario(DATA / "scenarios" / "lab_weights.toml", ["run.stop_time=0.16"])
     r = cosimulate(sc, fmu_dir)
     s = r.summary
-    e = energy_report(circuit_params(sc["circuit"]), sc["coil"]["R_c"], r.time, r.columns["circuit.E_supply"], s["t_activate"], s["t_safe"])
+    e = energy_report(circuit_params(sc["circuit"]), sc["coil"]["R_c"], r.time, r.columns["circuit.E_supply"],
+                      s["t_activate"], s["t_safe"])
     q = np.interp([s["t_activate"], s["t_safe"]], r.time, r.columns["coil.q"])
     assert e["E_activation"] == pytest.approx(95.0 * (q[1] - q[0]), rel=1e-6)
 

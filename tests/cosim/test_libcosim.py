@@ -28,6 +28,7 @@ import pytest
 pytest.importorskip("libcosimpy")
 
 from fmpy import read_model_description  # noqa: E402
+from libcosim_runner import run_alone, run_ssp  # noqa: E402
 
 from cosim.fmu_system import lock_system  # noqa: E402
 from cosim.master import RECORD, cosimulate, fmu_paths, grid  # noqa: E402
@@ -35,7 +36,6 @@ from cosim.results import read_results  # noqa: E402
 from cosim.scenario import load_scenario  # noqa: E402
 from cosim.thesis_data import DATA  # noqa: E402
 from fmus.build import MODELS  # noqa: E402
-from libcosim_runner import run_alone, run_ssp  # noqa: E402
 
 SCENARIOS = sorted(p.stem for p in (DATA / "scenarios").glob("*.toml"))
 DRIVE = {"V_th", "R_th", "L_th", "S_th", "i_join"}  # circuit outputs, constant within a mode
@@ -88,8 +88,8 @@ def _masks(sc, fmus, ref):
 @pytest.mark.parametrize("name", SCENARIOS)  # about 1 s each
 def test_libcosim_ssp_loader_matches_selfsense_run(cli, fmu_dir, tmp_path, name):
     scenario = DATA / "scenarios" / f"{name}.toml"
-    code, _, err = cli("run", scenario, "--fmus", fmu_dir, "--ssp", tmp_path / "lock.ssp", "--out", tmp_path / "run",
-                       "--no-plot", "--set", "cosim.coupling=jacobi")
+    code, _, err = cli("run", scenario, "--fmus", fmu_dir, "--ssp", tmp_path / "lock.ssp",
+                       "--out", tmp_path / "run", "--no-plot", "--set", "cosim.coupling=jacobi")
     assert code == 0, err
     sc = load_scenario(scenario, ["cosim.coupling=jacobi"])
     fmus = fmu_paths(fmu_dir)

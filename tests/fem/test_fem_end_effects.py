@@ -24,8 +24,17 @@ def test_plate_factor_against_a_poisson_solve(W, D):
     # an independent solution: lap psi = -1 on the plate, psi = 0 on its edges, loss ~
     # int psi; the planar model's strip of width W has int psi = W^3 D / 12 (Q2
     # elements, 48 x 48: the integral to 1e-5)
-    from skfem import Basis, BilinearForm, ElementQuad2, Functional, LinearForm, MeshQuad, \
-        asm, condense, solve
+    from skfem import (
+        Basis,
+        BilinearForm,
+        ElementQuad2,
+        Functional,
+        LinearForm,
+        MeshQuad,
+        asm,
+        condense,
+        solve,
+    )
     from skfem.helpers import dot, grad
 
     m = MeshQuad.init_tensor(np.linspace(0, W, 49), np.linspace(0, D, 49))

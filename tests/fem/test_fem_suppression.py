@@ -1,6 +1,6 @@
 """Suppression element across the coil (freewheel diode / clamp) in the FEM."""
 
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -47,7 +47,7 @@ SEP_FAST = COARSE + ["mesh.skin_time=4e-3", "run.stop_time=0.026", "solver.step=
                      "run.output_interval=4e-4"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def _free_separation():
     return simulate(load_case(REPO / "data" / "fem" / "cases" / "separation.toml",
                               SEP_FAST)).table["V_sens"]

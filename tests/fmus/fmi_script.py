@@ -10,9 +10,13 @@ import subprocess
 from pathlib import Path
 
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
 from fmu_master import _libc, _unzipped
 
 __all__ = ["run_fmpy", "run_sanitized", "output_names"]
@@ -60,13 +64,14 @@ class _Runner:
             for v in self.outs:
                 get = {"Real": f.getReal, "Integer": f.getInteger, "Boolean": f.getBoolean}[v.type]
                 x = get([v.valueReference])[0]
-                vals.append("%.17g" % x if v.type == "Real" else str(int(x)))
+                vals.append(f"{x:.17g}" if v.type == "Real" else str(int(x)))
         except FMICallException as exc:
             return f"{int(exc.status)}"
         return "0 " + " ".join(vals)
 
     def status(self, f):
-        st, r, i, b, s = (ctypes.c_int(), ctypes.c_double(), ctypes.c_int(), ctypes.c_int(), ctypes.c_char_p())
+        st, r, i, b, s = (ctypes.c_int(), ctypes.c_double(), ctypes.c_int(), ctypes.c_int(),
+                          ctypes.c_char_p())
         c = f.component
         codes = [_status(f.fmi2GetStatus, c, _DO_STEP, ctypes.byref(st)),
                  _status(f.fmi2GetRealStatus, c, _LAST_TIME, ctypes.byref(r)),
@@ -103,7 +108,8 @@ class _Runner:
             return "0"
         if cmd in ("setr", "seti", "setb"):
             vr, x = int(w[2]), float(w[3])
-            fn = {"setr": (f.setReal, x), "seti": (f.setInteger, int(x)), "setb": (f.setBoolean, x != 0.0)}[cmd]
+            fn = {"setr": (f.setReal, x), "seti": (f.setInteger, int(x)),
+                  "setb": (f.setBoolean, x != 0.0)}[cmd]
             return f"{_status(fn[0], [vr], [fn[1]])}"
         if cmd == "step":
             return f"{_status(f.doStep, float(w[2]), float(w[3]), True)}"
@@ -147,7 +153,8 @@ def run_fmpy(path, commands: list[str]) -> list[str]:
 
 def run_sanitized(exe: Path, commands: list[str], resources: str = "") -> list[str]:
     """Run ``commands`` through the sanitized C driver ``exe``; one result line a command."""
-    res = subprocess.run([str(exe), resources], input="\n".join(commands) + "\n", capture_output=True, text=True,
-                         timeout=300, env={"ASAN_OPTIONS": "detect_leaks=1", "UBSAN_OPTIONS": "print_stacktrace=1"})
+    res = subprocess.run([str(exe), resources], input="\n".join(commands) + "\n", capture_output=True,
+                         text=True, timeout=300,
+                         env={"ASAN_OPTIONS": "detect_leaks=1", "UBSAN_OPTIONS": "print_stacktrace=1"})
     assert res.returncode == 0, res.stderr[-4000:]
     return res.stdout.splitlines()

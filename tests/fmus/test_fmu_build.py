@@ -68,7 +68,8 @@ def test_spec_errors_name_the_variable(tmp_path):
     p.write_text('[model]\nname = "x"\n[[variables]]\nname = "a"\ncausality = "output"\ndepends = ["b"]\n')
     with pytest.raises(SpecError, match="not an input"):
         load_spec(p)
-    for bad in ('causality = "output"\nscenario = "coil.a"', 'causality = "parameter"\nstart = 1.0\nscenario = "a"'):
+    for bad in ('causality = "output"\nscenario = "coil.a"',
+                'causality = "parameter"\nstart = 1.0\nscenario = "a"'):
         p.write_text(f'[model]\nname = "x"\n[[variables]]\nname = "a"\n{bad}\n')
         with pytest.raises(SpecError, match="variable a: scenario = .* needs a scalar parameter"):
             load_spec(p)
@@ -132,8 +133,8 @@ def test_sources_in_the_fmu_build_alone_with_a_plain_c_compiler(fmu_paths, tmp_p
     (root / "binaries" / plat).mkdir(parents=True)
     src = sorted(str(p) for p in (root / "sources").glob("*.c"))
     assert len(src) == 4  # runtime.c, noise.c, ode.c and the model's own
-    res = subprocess.run([cc, "-shared", "-fPIC", "-o", str(root / "binaries" / plat / f"{name}{ext}"), *src, "-lm"],
-                         capture_output=True, text=True)
+    res = subprocess.run([cc, "-shared", "-fPIC", "-o", str(root / "binaries" / plat / f"{name}{ext}"), *src,
+                          "-lm"], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     rebuilt = tmp_path / f"{name}.fmu"
     with zipfile.ZipFile(rebuilt, "w") as zf:

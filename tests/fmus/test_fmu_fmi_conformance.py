@@ -189,7 +189,8 @@ INVALID = [("coil", "R_c", 0.0), ("coil", "R_c", -1.0), ("coil", "N", 0.0), ("co
            ("detector", "T_s", 0.0), ("detector", "T_s", -1e-3), ("detector", "M", 0), ("detector", "h", 0.0),
            ("detector", "sigma", 0.0), ("detector", "noise_sigma", -1.0), ("detector", "n_learn", 0),
            ("detector", "method", 3), ("detector", "method", -1),
-           ("load", "duration", 0.0), ("load", "ram_mass", 0.0), ("load", "kind", 4), ("load", "transfer", 2.0),
+           ("load", "duration", 0.0), ("load", "ram_mass", 0.0), ("load", "kind", 4),
+           ("load", "transfer", 2.0),
            ("load", "buffer_n", 0.5), ("circuit", "V_sup", 0.0), ("load", "pullback", 0.0),
            ("detector", "M", 8193), ("detector", "n_learn", 8193)]
 

@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
-
 from fmi_script import output_names, run_fmpy, run_sanitized
+from fmpy import simulate_fmu
 from fmu_master import _unzipped
+
 from fmus.build import MODELS, build_fuzzer, compiler
 from fmus.spec import load_spec
 
@@ -146,7 +146,8 @@ def test_state_from_step_complete_restores_in_instantiated_and_initialization_mo
     cmds += ["save 0 0", "serial 0 0"]  # stepComplete at t = 20 H, through serialization as fmusim does
     cmds += [f"step 0 {(20 + n) * H!r} {H!r}" for n in range(10)] + ["outs 0"]
     cmds += ["new 1", "load 1 0"] + [f"step 1 {(20 + n) * H!r} {H!r}" for n in range(10)] + ["outs 1"]
-    cmds += ["new 2", "setup 2", "enter 2", "load 2 0"] + [f"step 2 {(20 + n) * H!r} {H!r}" for n in range(10)]
+    cmds += ["new 2", "setup 2", "enter 2", "load 2 0"] + [f"step 2 {(20 + n) * H!r} {H!r}"
+                                                           for n in range(10)]
     cmds += ["outs 2", "new 3", "save 3 1", "load 0 1", "exit 0", "setup 0", "enter 0", "exit 0",
              f"step 0 0.0 {H!r}"]  # and back: instance 0 takes the state of a fresh instance
     lines = _both(fmu_paths, scripts, name, cmds)
@@ -161,10 +162,11 @@ def test_state_from_step_complete_restores_in_instantiated_and_initialization_mo
 
 @pytest.mark.parametrize("name", MODELS)
 def test_status_kinds_not_provided_are_discard(fmu_paths, scripts, name):
-    cmds = ["new 0", "setup 0", "enter 0", "exit 0", f"step 0 0.0 {H!r}", "status 0", "terminate 0", "status 0"]
+    cmds = ["new 0", "setup 0", "enter 0", "exit 0", f"step 0 0.0 {H!r}", "status 0", "terminate 0",
+            "status 0"]
     lines = _both(fmu_paths, scripts, name, cmds)
-    # DoStepStatus 2 (discard), LastSuccessfulTime 0, Real DoStep 2, Integer 2, Terminated 0, Boolean DoStep 2,
-    # String Pending 2
+    # DoStepStatus 2 (discard), LastSuccessfulTime 0, Real DoStep 2, Integer 2, Terminated 0,
+    # Boolean DoStep 2, String Pending 2
     assert lines[5] == lines[7] == "0 2 0 2 2 0 2 2"
 
 
