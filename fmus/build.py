@@ -25,9 +25,13 @@ from .errors import BuildError
 from .generate import SOURCE_FILES, model_description, vars_header
 from .spec import MODELS_DIR, load_spec
 
-__all__ = ["MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler", "CFLAGS"]
+__all__ = ["MODELS", "ARM_MODELS", "ALL_MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer", "platform_dir", "compiler", "CFLAGS"]
 
 MODELS = ("coil", "circuit", "detector", "load")
+#: the arm FMUs (Part I of the thesis): built by the same tools, kept apart from the lock's
+ARM_MODELS = ("arm_plant", "arm_controller")
+ALL_MODELS = MODELS + ARM_MODELS
+FMUS_DIR = Path(__file__).parent
 RUNTIME_DIR = Path(__file__).parent / "runtime"
 FUZZ_SOURCE = Path(__file__).parent / "fuzz" / "fuzz.c"
 RUNTIME_HEADERS = ("fmi2.h", "runtime.h", "noise.h", "ode.h")
@@ -57,6 +61,7 @@ def compiler() -> str | None:
 def _sources(name: str) -> list[Path]:
     mdir = MODELS_DIR / name
     files = [RUNTIME_DIR / f for f in SOURCE_FILES + RUNTIME_HEADERS]
+    files += [FMUS_DIR / p for p in load_spec(name).sources]
     files += [mdir / f"{name}.c", mdir / "model.h"]
     return files
 
@@ -91,8 +96,13 @@ def _stage(name: str, stage: Path):
     return spec
 
 
+def _c_files(src: Path, name: str) -> list[str]:
+    extra = load_spec(name).extra_c_files
+    return [str(src / f) for f in SOURCE_FILES] + [str(src / f) for f in extra] + [str(src / f"{name}.c")]
+
+
 def _compile_shared(cc: str, src: Path, name: str, out: Path, extra: list[str]) -> None:
-    c_files = [str(src / f) for f in SOURCE_FILES] + [str(src / f"{name}.c")]
+    c_files = _c_files(src, name)
     flags = CFLAGS + ["-fPIC", "-shared", "-fvisibility=hidden"] + extra
     if sys.platform == "darwin":
         flags += ["-undefined", "error"]
@@ -106,7 +116,7 @@ def build_fmu(name: str, out="build/fmus", force: bool = False, cc: str | None =
     Parameters
     ----------
     name : str
-        Model name, one of :data:`MODELS`.
+        Model name, one of :data:`ALL_MODELS`.
     out : path
         Output folder (created).
     force : bool
@@ -116,8 +126,8 @@ def build_fmu(name: str, out="build/fmus", force: bool = False, cc: str | None =
     extra_flags : list of str, optional
         Additional compiler flags (e.g. sanitizers); part of the hash.
     """
-    if name not in MODELS:
-        raise BuildError(f"unknown model {name!r}; models are {', '.join(MODELS)}")
+    if name not in ALL_MODELS:
+        raise BuildError(f"unknown model {name!r}; models are {', '.join(ALL_MODELS)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cc = _cc(cc)
@@ -209,7 +219,7 @@ def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None) -
         stage = Path(tmp) / "fmu"
         _stage(name, stage)
         src = stage / "sources"
-        c_files = [str(src / f) for f in SOURCE_FILES] + [str(src / f"{name}.c"), str(FUZZ_SOURCE)]
+        c_files = _c_files(src, name) + [str(FUZZ_SOURCE)]
         tmp_exe = out / (exe.name + ".tmp")
         _run([cc, *CFLAGS, *flags, f"-I{src}", *c_files, "-o", str(tmp_exe), "-lm"], f"compiling fuzz_{name}")
         os.replace(tmp_exe, exe)

@@ -19,7 +19,11 @@ UNITS = {
     "H": {"kg": 1, "m": 2, "s": -2, "A": -2}, "F": {"kg": -1, "m": -2, "s": 4, "A": 2},
     "1/F": {"kg": 1, "m": 2, "s": -4, "A": -2}, "Wb": {"kg": 1, "m": 2, "s": -2, "A": -1},
     "A/Wb": {"kg": -1, "m": -2, "s": 2, "A": 2}, "s/m": {"s": 1, "m": -1},
-    "N/m^n": {"kg": 1, "s": -2},  # buffer stiffness k_b of F = k_b delta^n (exponent n is a parameter)
+    "N/m^n": {"kg": 1, "s": -2},
+    # the arm FMUs (FMI 2.0 BaseUnit has an exponent for rad)
+    "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1}, "rad/s2": {"rad": 1, "s": -2}, "m/s2": {"m": 1, "s": -2},
+    "N.m": {"kg": 1, "m": 2, "s": -2}, "kg.m2": {"kg": 1, "m": 2}, "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
+    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1}, "1/s": {"s": -1}, "1/rad": {"rad": -1},  # buffer stiffness k_b of F = k_b delta^n (exponent n is a parameter)
 }
 
 # C sources of every FMU (flat in sources/ of the FMU), besides the model's own <name>.c
@@ -47,7 +51,7 @@ def model_description(spec: ModelSpec, generation_date: str = "2026-01-01T00:00:
     for u in units:
         if u not in UNITS:
             raise SpecError(spec.path, f"unit {u!r} is not in fmus.generate.UNITS")
-    sources = list(SOURCE_FILES) + [f"{spec.name}.c"]
+    sources = list(SOURCE_FILES) + spec.extra_c_files + [f"{spec.name}.c"]
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
            f'<fmiModelDescription fmiVersion="2.0" modelName={quoteattr(spec.name)} guid="{spec.guid}"'
            f' description={quoteattr(spec.description)} generationTool="selfsense fmus"'

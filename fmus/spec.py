@@ -10,7 +10,9 @@ checked by the runtime; the XML carries the closed hull), ``codes`` (Integer enu
 table ``{word = code}``, documented in the description), ``size`` (Real parameters:
 an array ``name[1] .. name[size]``), ``depends`` (outputs: the inputs with direct
 feedthrough; default none), ``variability`` (``discrete`` for piecewise-constant Real
-outputs) and ``description``.
+outputs) and ``description``. ``[model] sources`` lists shared C files (paths relative
+to ``fmus/``, e.g. ``arm/armdyn.c``) copied flat into the FMU's ``sources/`` and
+compiled with the model.
 """
 
 from __future__ import annotations
@@ -71,6 +73,12 @@ class ModelSpec:
     max_output_derivative_order: int = 0
     can_interpolate_inputs: bool = False
     resources: list = field(default_factory=list)
+    sources: list = field(default_factory=list)
+
+    @property
+    def extra_c_files(self) -> list:
+        """File names of the shared C sources (``[model] sources``) compiled with the model."""
+        return [Path(s).name for s in self.sources if s.endswith(".c")]
 
     @property
     def guid(self) -> str:
@@ -215,4 +223,4 @@ def load_spec(name_or_path) -> ModelSpec:
                      stop_time=float(exp.get("stop_time", 0.1)),
                      max_output_derivative_order=int(model.get("max_output_derivative_order", 0)),
                      can_interpolate_inputs=bool(model.get("can_interpolate_inputs", False)),
-                     resources=list(model.get("resources", [])))
+                     resources=list(model.get("resources", [])), sources=list(model.get("sources", [])))

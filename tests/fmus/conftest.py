@@ -7,3 +7,11 @@ from fmus.build import build_all
 def fmu_paths(tmp_path_factory):
     """All model FMUs, built once per test session into a temporary folder."""
     return build_all(tmp_path_factory.mktemp("fmus"))
+
+
+@pytest.fixture(scope="session")
+def arm_fmu_paths(tmp_path_factory):
+    """The two arm FMUs (arm_plant, arm_controller), built once per test session."""
+    from fmus.build import ARM_MODELS
+    from fmus.spec import MODELS_DIR
+    return build_all(tmp_path_factory.mktemp("arm_fmus"), names=[m for m in ARM_MODELS if (MODELS_DIR / m).is_dir()])
