@@ -13,5 +13,4 @@ def fmu_paths(tmp_path_factory):
 def arm_fmu_paths(tmp_path_factory):
     """The two arm FMUs (arm_plant, arm_controller), built once per test session."""
     from fmus.build import ARM_MODELS
-    from fmus.spec import MODELS_DIR
-    return build_all(tmp_path_factory.mktemp("arm_fmus"), names=[m for m in ARM_MODELS if (MODELS_DIR / m).is_dir()])
+    return build_all(tmp_path_factory.mktemp("arm_fmus"), names=ARM_MODELS)

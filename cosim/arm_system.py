@@ -1,0 +1,156 @@
+"""The arm as a system of two FMUs (``arm_plant`` and ``arm_controller``): instances,
+connection table and the parameter mapping from an arm case or from the Python objects
+of :mod:`arm` (the reference, ``selfsense arm run``).
+
+The joint damping ``-C qd`` that every controller applies is given to the plant (its
+parameter ``d``) and the controller is told not to output it (``damping_out = false``):
+held over a communication step by an explicit coupling it would be unstable for the
+thesis arms above ~0.4 ms (see fmus/models/arm_plant/README.md). The regulators still
+use ``C`` in their models.
+
+Examples
+--------
+>>> from arm import PlanarArm
+>>> from arm.controllers import JointPD
+>>> arm = PlanarArm([0.3, 0.31], [1.75, 1.25], [0.01, 0.01])
+>>> p = controller_parameters(arm, JointPD([0.1, 0.2], 3.0, 0.5))
+>>> p["controller"], p["K[2]"], p["C[1]"]
+(0, 3.0, 0.5)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["CODES", "plant_parameters", "controller_parameters", "joint_damping", "connections",
+           "ORDER", "system_from_case"]
+
+#: controller codes of the arm_controller FMU (Integer parameter ``controller``)
+CODES = {"JointPD": 0, "JacobianTranspose": 1, "ModifiedJacobianTranspose": 2, "ActiveJacobianTranspose": 3,
+         "ICMAR": 4, "IDMAR": 5, "TaskICMAR": 6, "RecruitingJacobianTranspose": 7}
+#: instances in the order of the direct feedthrough at a communication point
+ORDER = ("plant", "controller")
+
+
+def _arm_parameters(arm) -> dict:
+    p = {"n": arm.n, "gravity": arm.gravity}
+    for k in range(arm.n):
+        p.update({f"l[{k + 1}]": float(arm.lengths[k]), f"m[{k + 1}]": float(arm.masses[k]),
+                  f"I[{k + 1}]": float(arm.inertias[k]), f"c[{k + 1}]": float(arm.com[k]),
+                  f"passive[{k + 1}]": k in arm.passive})
+    return p
+
+
+def plant_parameters(arm, q0, qd0=None, damping=None) -> dict:
+    """Parameters of ``arm_plant`` for a :class:`arm.dynamics.PlanarArm`.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    q0, qd0 : array_like
+        Initial joint angles (rad) and rates (rad/s, default 0).
+    damping : array_like, optional
+        Joint damping ``d`` per joint, N m s/rad (default 0).
+    """
+    n = arm.n
+    qd0 = np.zeros(n) if qd0 is None else np.asarray(qd0, dtype=float)
+    d = np.zeros(n) if damping is None else np.asarray(damping, dtype=float)
+    p = _arm_parameters(arm)
+    for k in range(n):
+        p.update({f"q0[{k + 1}]": float(q0[k]), f"qd0[{k + 1}]": float(qd0[k]), f"d[{k + 1}]": float(d[k])})
+    for j, k in enumerate(arm.passive):
+        p[f"mu[{k + 1}]"] = float(arm.friction[j])
+    return p
+
+
+def joint_damping(arm, ctrl) -> np.ndarray:
+    """The damping ``C`` of a controller per joint (0 on passive joints), N m s/rad."""
+    name = type(ctrl).__name__
+    C = np.zeros(arm.n)
+    if name == "ActiveJacobianTranspose":
+        C[ctrl.np_:] = np.diag(ctrl.C)
+    elif name == "TaskICMAR":
+        C[list(ctrl.act)] = np.diag(ctrl.Cd)
+    elif name in ("ICMAR", "IDMAR"):
+        C[:] = np.diag(ctrl.Cd)
+    elif name == "RecruitingJacobianTranspose":
+        C[:] = np.diag(ctrl.jt.C)
+    else:
+        C[:] = np.diag(ctrl.C)
+    C[list(arm.passive)] = 0.0
+    return C
+
+
+def controller_parameters(arm, ctrl, x0=None, damping_out: bool = True) -> dict:
+    """Parameters of ``arm_controller`` reproducing a controller of :mod:`arm.controllers`.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+        The arm the controller was built for.
+    ctrl : Controller
+        One of the eight controllers.
+    x0 : array_like, optional
+        Start point of the reach, m (recruiting: default a point at the controller's
+        reach length from the target).
+    damping_out : bool
+        Whether the FMU's torques include ``-C qd`` (False when the plant applies it).
+    """
+    name = type(ctrl).__name__
+    if name not in CODES:
+        raise ValueError(f"no arm_controller code for {name}")
+    p = _arm_parameters(arm)
+    p.update({"controller": CODES[name], "damping_out": bool(damping_out)})
+    for k, c in enumerate(joint_damping(arm, ctrl)):
+        p[f"C[{k + 1}]"] = float(c)
+    if name == "RecruitingJacobianTranspose":
+        p["C[1]"] = float(ctrl.mu)
+    if hasattr(ctrl, "x_d"):
+        p["x_d"], p["y_d"] = (float(v) for v in ctrl.x_d)
+    if name in ("JointPD", "ICMAR", "IDMAR"):
+        K = np.diag(ctrl.K if name == "JointPD" else ctrl.Kq)
+        for k in range(arm.n):
+            p[f"K[{k + 1}]"] = float(K[k])
+            p[f"q_d[{k + 1}]"] = float(ctrl.q_d[k])
+    else:
+        K = np.diag(ctrl.jt.K if name == "RecruitingJacobianTranspose" else ctrl.K)
+        p["K[1]"], p["K[2]"] = float(K[0]), float(K[1])
+    if name == "ModifiedJacobianTranspose":
+        p.update({"k": ctrl.k, "w2": ctrl.w2, "x_0": float(ctrl.x0[0]), "y_0": float(ctrl.x0[1])})
+    if name == "RecruitingJacobianTranspose":
+        x0 = np.asarray(x0, dtype=float) if x0 is not None else ctrl.x_d + np.array([ctrl.L0, 0.0])
+        p.update({"x_0": float(x0[0]), "y_0": float(x0[1]), "d_on": ctrl.d_on, "d_full": ctrl.d_full})
+    if name in ("ICMAR", "IDMAR", "TaskICMAR"):
+        R = np.diag(ctrl.Rstar)
+        for j, k in enumerate(ctrl.act):
+            p[f"R[{k + 1}]"] = float(R[j])
+        p.update({"alpha": ctrl.alpha, "beta": ctrl.beta, "update_period": ctrl.update_period,
+                  "attention": 1 if ctrl.attention == "abs" else 0})
+    if name == "TaskICMAR":
+        p["eps"] = ctrl.eps
+    return p
+
+
+def connections(n: int) -> list:
+    """Connection table ``((from, output), (to, input))`` of an n-joint arm."""
+    out = []
+    for k in range(1, n + 1):
+        out += [(("plant", f"q{k}"), ("controller", f"q{k}")), (("plant", f"qd{k}"), ("controller", f"qd{k}")),
+                (("controller", f"u{k}"), ("plant", f"u{k}"))]
+    return out
+
+
+def system_from_case(case: dict) -> dict:
+    """The system description of a checked arm case (:func:`cosim.arm_case.load_case`):
+    ``{"instances": {"plant": {...}, "controller": {...}}, "connections": [...],
+    "order": ORDER, "stop_time": s, "output_interval": s}`` with the controller's damping
+    moved into the plant."""
+    from .arm_case import build
+
+    arm, ctrl, q0, x_d, q_d = build(case)
+    x0 = arm.forward_kinematics(q0)
+    C = joint_damping(arm, ctrl)
+    return {"instances": {"plant": plant_parameters(arm, q0, None, C),
+                          "controller": controller_parameters(arm, ctrl, x0, damping_out=False)},
+            "connections": connections(arm.n), "order": ORDER,
+            "stop_time": case["run"]["stop_time"], "output_interval": case["run"]["output_interval"]}
