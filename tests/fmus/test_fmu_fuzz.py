@@ -9,7 +9,7 @@ import subprocess
 
 import pytest
 
-from fmus.build import MODELS, build_fuzzer, compiler
+from fmus.build import ALL_MODELS as MODELS, build_fuzzer, compiler
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="needs a C compiler with sanitizers")
 

@@ -312,6 +312,19 @@ static fmi2Status sample_idmar(Instance *c, double t, const double *q, const dou
 }
 
 /* ------------------------------------------------------------------- FMU callbacks */
+/* A restored FMU state (fmi2DeSerializeFMUstate takes any bytes of the right size)
+ * must be consistent before it indexes anything. */
+static int state_valid(const Instance *c) {
+    const ModelState *s = &c->d.m;
+    int n = IV(n), k;
+    if (n < 1 || n > ARM_MAX || s->arm.n != n || kind(c) < 0 || kind(c) > 7 || IV(attention) < 0 ||
+        IV(attention) > 1 || s->m < 1 || s->m > n || s->np < 0 || s->np >= n || s->n_upd < 0)
+        return 0;
+    for (k = 0; k < s->m; k++)
+        if (s->act[k] < 0 || s->act[k] >= n) return 0;
+    return 1;
+}
+
 static int due(const Instance *c) {
     double tk = (double)c->d.m.n_upd * RV(update_period);
     return c->d.time >= tk - 1e-9 * RV(update_period);
@@ -397,6 +410,7 @@ fmi2Status model_step(Instance *c, double t, double h) {
     ModelState *s = &c->d.m;
     int kd = kind(c);
     Ctx x;
+    if (!state_valid(c)) return FMU_ERROR(c, "arm_controller: the model state is inconsistent (a corrupted FMU state?)");
     if (!is_regulator(kd)) return fmi2OK;
     x.c = c;
     inputs(c, x.q, x.qd);
@@ -421,7 +435,7 @@ fmi2Status model_step(Instance *c, double t, double h) {
         p.n = s->m;
         p.rtol = 1e-10;
         p.atol = atol;
-        p.max_steps = 1000000;
+        p.max_steps = 200000;
         if (ode_advance(&p, aux_rate, NULL, &x, &tt, t + h, s->a, &s->h_try) != ODE_DONE)
             return FMU_ERROR(c, "arm_controller: the torque states could not be integrated at t = %g s", tt);
     }
@@ -432,6 +446,11 @@ void model_outputs(Instance *c) {
     ModelState *s = &c->d.m;
     int n = s->arm.n, kd = kind(c), k, damp = BV(damping_out);
     double q[ARM_MAX], qd[ARM_MAX], u[ARM_MAX], g[ARM_MAX], sh = 0.0;
+    if (!state_valid(c)) {
+        FMU_ERROR(c, "arm_controller: the model state is inconsistent (a corrupted FMU state?)");
+        for (k = 0; k < ARM_MAX; k++) c->d.R[VR_u1 + k] = NAN; /* the runtime refuses the outputs */
+        return;
+    }
     inputs(c, q, qd);
     arm_gravity(&s->arm, q, g);
     memset(u, 0, sizeof u);

@@ -72,16 +72,21 @@ fmi2Status model_init(Instance *c) {
     return fmi2OK;
 }
 
+/* A restored FMU state (fmi2DeSerializeFMUstate takes any bytes of the right size)
+ * must be consistent before it indexes anything. */
+static int state_valid(const Instance *c) { return IV(n) >= 1 && IV(n) <= ARM_MAX && c->d.m.arm.n == IV(n); }
+
 fmi2Status model_step(Instance *c, double t, double h) {
     ModelState *s = &c->d.m;
     int n = s->arm.n, k;
+    if (!state_valid(c)) return FMU_ERROR(c, "arm_plant: the model state is inconsistent (a corrupted FMU state?)");
     double atol[2 * ARM_MAX], tt = t;
     OdeProblem p;
     for (k = 0; k < 2 * n; k++) atol[k] = 1e-2 * RV(rtol);
     p.n = 2 * n;
     p.rtol = RV(rtol);
     p.atol = atol;
-    p.max_steps = 1000000;
+    p.max_steps = 200000;
     s->fail = 0;
     if (ode_advance(&p, deriv, NULL, c, &tt, t + h, s->y, &s->h_try) != ODE_DONE)
         return FMU_ERROR(c, "arm_plant: internal solver failed at t = %.9g s (%s)", tt,
@@ -94,6 +99,11 @@ void model_outputs(Instance *c) {
     const ArmModel *a = &s->arm;
     int n = a->n, k;
     double qdd[ARM_MAX], x[2], J[2 * ARM_MAX];
+    if (!state_valid(c)) {
+        FMU_ERROR(c, "arm_plant: the model state is inconsistent (a corrupted FMU state?)");
+        RV(x_e) = NAN; /* the runtime refuses the outputs */
+        return;
+    }
     for (k = 0; k < ARM_MAX; k++)
         c->d.R[VR_q1 + k] = c->d.R[VR_qd1 + k] = c->d.R[VR_qdd1 + k] = 0.0;
     if (accel(c, a, s->y, qdd) != 0) {
