@@ -1,0 +1,68 @@
+"""A small fixed-step co-simulation master for the two arm FMUs on FMPy's raw
+FMU2Slave, driven by the system description of :mod:`cosim.arm_system` (instances,
+parameters, connection table, order). Used by the tests and the benchmark until the
+generic master drives the arm.
+
+At each communication point the outputs are propagated in the system's order (the plant
+first: its outputs are states; the controller's torques depend directly on q, qd), so
+both FMUs step from consistent inputs (a Gauss-Seidel-consistent Jacobi step).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fmu_master import Slave
+
+__all__ = ["cosimulate_arm", "PATH_KEYS"]
+
+PATH_KEYS = ("x_e", "y_e", "vx_e", "vy_e")
+
+
+def cosimulate_arm(paths, system, H, stop=None, every=1):
+    """Run ``system`` (``cosim.arm_system.system_from_case``) with communication step H (s)
+    to ``stop`` (default the system's), recording every ``every``-th point.
+
+    Returns ``(t, rec)`` with ``rec["q"], rec["qd"], rec["qdd"], rec["u"]`` (N, n) and
+    ``rec["x"], rec["v"]`` (N, 2).
+    """
+    stop = system["stop_time"] if stop is None else stop
+    inst = system["instances"]
+    n = inst["plant"]["n"]
+    fmu = {"plant": paths["arm_plant"], "controller": paths["arm_controller"]}
+    s = {k: Slave(fmu[k], name=k, params=inst[k], initialize=False) for k in system["order"]}
+    links = {}
+    for (src, out), (dst, inp) in system["connections"]:
+        links.setdefault(dst, []).append((src, out, inp))
+
+    def propagate():
+        for name in system["order"]:
+            if name in links:
+                vals = {}
+                for src, out, inp in links[name]:
+                    vals[inp] = s[src].get(out)[0]
+                s[name].set(**vals)
+
+    propagate()
+    for name in system["order"]:
+        s[name].fmu.exitInitializationMode()
+    propagate()
+    steps = int(round(stop / H))
+    qn = [f"q{k + 1}" for k in range(n)] + [f"qd{k + 1}" for k in range(n)] + [f"qdd{k + 1}" for k in range(n)]
+    un = [f"u{k + 1}" for k in range(n)]
+    rows, urows, times = [], [], []
+    for j in range(steps + 1):
+        if j:
+            for name in system["order"]:
+                s[name].step(H)
+            propagate()
+        if j % every == 0:
+            times.append(j * H)
+            rows.append(s["plant"].get(*qn, *PATH_KEYS))
+            urows.append(s["controller"].get(*un))
+    for x in s.values():
+        x.free()
+    R = np.array(rows)
+    rec = {"q": R[:, :n], "qd": R[:, n:2 * n], "qdd": R[:, 2 * n:3 * n], "x": R[:, 3 * n:3 * n + 2],
+           "v": R[:, 3 * n + 2:3 * n + 4], "u": np.array(urows)}
+    return np.array(times), rec
