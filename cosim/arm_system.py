@@ -28,8 +28,11 @@ __all__ = ["CODES", "plant_parameters", "controller_parameters", "joint_damping"
 #: controller codes of the arm_controller FMU (Integer parameter ``controller``)
 CODES = {"JointPD": 0, "JacobianTranspose": 1, "ModifiedJacobianTranspose": 2, "ActiveJacobianTranspose": 3,
          "ICMAR": 4, "IDMAR": 5, "TaskICMAR": 6, "RecruitingJacobianTranspose": 7}
-#: instances in the order of the direct feedthrough at a communication point
-ORDER = ("plant", "controller")
+#: order in which the instances' inputs are set at a communication point: the
+#: controller's from the plant's states first, then the plant's torques from the
+#: controller's outputs (which depend directly on q, qd), so both step from the
+#: values at the same point
+ORDER = ("controller", "plant")
 
 
 def _arm_parameters(arm) -> dict:

@@ -3,9 +3,15 @@ FMU2Slave, driven by the system description of :mod:`cosim.arm_system` (instance
 parameters, connection table, order). Used by the tests and the benchmark until the
 generic master drives the arm.
 
-At each communication point the outputs are propagated in the system's order (the plant
-first: its outputs are states; the controller's torques depend directly on q, qd), so
-both FMUs step from consistent inputs (a Gauss-Seidel-consistent Jacobi step).
+At each communication point the inputs are set in the system's order (the controller's
+from the plant's states first, then the plant's torques from the controller, whose
+outputs depend directly on q, qd), so both FMUs step from the values at the same point.
+
+With ``derivatives`` the inputs also get their time derivatives
+(``fmi2SetRealInputDerivatives``; both FMUs can interpolate inputs): the controller's
+``q`` gets ``qd`` and ``qdd`` of the plant (exact), its ``qd`` gets ``qdd``, and the
+plant's torques the backward difference ``(u_k - u_{k-1}) / H``. The coupling error is
+then second order in H instead of first.
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ __all__ = ["cosimulate_arm", "PATH_KEYS"]
 PATH_KEYS = ("x_e", "y_e", "vx_e", "vy_e")
 
 
-def cosimulate_arm(paths, system, H, stop=None, every=1):
+def cosimulate_arm(paths, system, H, stop=None, every=1, derivatives=False):
     """Run ``system`` (``cosim.arm_system.system_from_case``) with communication step H (s)
     to ``stop`` (default the system's), recording every ``every``-th point.
 
@@ -48,6 +54,22 @@ def cosimulate_arm(paths, system, H, stop=None, every=1):
         s[name].fmu.exitInitializationMode()
     propagate()
     steps = int(round(stop / H))
+    cvr = {v: s["controller"].vars[v].valueReference for v in s["controller"].vars}
+    pvr = {v: s["plant"].vars[v].valueReference for v in s["plant"].vars}
+    u_last = None
+
+    def give_derivatives():
+        nonlocal u_last
+        qd = s["plant"].get(*[f"qd{k + 1}" for k in range(n)])
+        qdd = s["plant"].get(*[f"qdd{k + 1}" for k in range(n)])
+        vrs = [cvr[f"q{k + 1}"] for k in range(n)] * 2 + [cvr[f"qd{k + 1}"] for k in range(n)]
+        s["controller"].fmu.setRealInputDerivatives(vrs, [1] * n + [2] * n + [1] * n, list(qd) + list(qdd) * 2)
+        u = np.array(s["controller"].get(*[f"u{k + 1}" for k in range(n)]))
+        if u_last is not None:
+            s["plant"].fmu.setRealInputDerivatives([pvr[f"u{k + 1}"] for k in range(n)], [1] * n,
+                                                   list((u - u_last) / H))
+        u_last = u
+
     qn = [f"q{k + 1}" for k in range(n)] + [f"qd{k + 1}" for k in range(n)] + [f"qdd{k + 1}" for k in range(n)]
     un = [f"u{k + 1}" for k in range(n)]
     rows, urows, times = [], [], []
@@ -56,6 +78,8 @@ def cosimulate_arm(paths, system, H, stop=None, every=1):
             for name in system["order"]:
                 s[name].step(H)
             propagate()
+        if derivatives:
+            give_derivatives()
         if j % every == 0:
             times.append(j * H)
             rows.append(s["plant"].get(*qn, *PATH_KEYS))

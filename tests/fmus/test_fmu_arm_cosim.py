@@ -4,9 +4,9 @@ against the Python reference (``selfsense arm run``: arm.simulate, LSODA at rtol
 for every controller and every shipped arm case.
 
 Tolerances (the issue's): joint angles within 1e-3 rad, end-effector path within
-0.5 mm, settling time, path straightness and speed-peak time within 2 %. The coupling
-holds the torques over a communication step (first order in H, measured below); the
-plant integrates at rtol 1e-10, so the error is the coupling's.
+0.5 mm, settling time, path straightness and speed-peak time within 2 %. The plant
+integrates at rtol 1e-10, so the error is the coupling's: first order in H with the
+inputs held over a step, second order with input derivatives (measured below).
 """
 
 from functools import lru_cache
@@ -23,7 +23,8 @@ from cosim.arm_system import system_from_case
 CASES = [("ch2_reach", ()), ("ch2_reach", ("controller.w2=0.9",)), ("ch3_simple", ()), ("ch3_active", ()),
          ("ch4_pd", ()), ("ch4_icmar", ()), ("ch4_icmar", ('controller.kind="idmar"',)),
          ("future_recruiting", ()), ("future_task_icmar", ()), ("future_task_icmar_full", ())]
-H = 2.5e-4  # communication step, s: a quarter of the output interval
+H_HELD = 2.5e-4  # communication step with held inputs, s (first order: 3e-4 rad at most, ch2_reach)
+H_DER = 1e-3     # with input derivatives (second order: 1.4e-5 rad at most)
 METRICS = ("settling_time", "straightness", "t_peak")
 
 
@@ -43,36 +44,49 @@ def fmu_metrics(case, arm, t, rec):
     return metrics.reach_metrics(t, rec["x"], rec["v"], x_d, case["run"]["settle_tol"], a)
 
 
-def compare(arm_fmu_paths, name, overrides, h, stop=None):
+def compare(arm_fmu_paths, name, overrides, h, stop=None, derivatives=False):
     case, arm, traj, summary = reference(name, overrides, stop)
     dt = case["run"]["output_interval"]
-    t, rec = cosimulate_arm(arm_fmu_paths, system_from_case(case), h, every=int(round(dt / h)))
+    t, rec = cosimulate_arm(arm_fmu_paths, system_from_case(case), h, every=int(round(dt / h)),
+                            derivatives=derivatives)
     assert np.allclose(t, traj.t, rtol=0, atol=1e-9)
     err_q = float(np.abs(rec["q"] - traj.q).max())
     err_x = float(np.hypot(*(rec["x"] - traj.x).T).max())
     return case, arm, summary, t, rec, err_q, err_x
 
 
-@pytest.mark.parametrize("name, overrides", [("ch4_icmar", ()), ("ch3_active", ()), ("ch2_reach", ())])
-def test_first_second_of_a_reach(arm_fmu_paths, name, overrides):
-    """Coarse twin of the full comparison: the first second of three reaches."""
-    *_, err_q, err_x = compare(arm_fmu_paths, name, overrides, H, stop=1.0)
+FAST = [("ch4_icmar", ()), ("ch3_active", ()), ("ch2_reach", ()), ("future_task_icmar", ())]
+
+
+@pytest.mark.parametrize("name, overrides", FAST)
+@pytest.mark.parametrize("derivatives", [False, True])
+def test_first_second_of_a_reach(arm_fmu_paths, name, overrides, derivatives):
+    """Coarse twin of the full comparison: the first second of four reaches."""
+    h = H_DER if derivatives else H_HELD
+    *_, err_q, err_x = compare(arm_fmu_paths, name, overrides, h, stop=1.0, derivatives=derivatives)
     assert err_q < 1e-3 and err_x < 0.5e-3, (err_q, err_x)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name, overrides", CASES)
-def test_whole_reach_against_the_reference(arm_fmu_paths, name, overrides):
-    case, arm, summary, t, rec, err_q, err_x = compare(arm_fmu_paths, name, overrides, H)
+@pytest.mark.parametrize("derivatives", [False, True])
+def test_whole_reach_against_the_reference(arm_fmu_paths, name, overrides, derivatives):
+    h = H_DER if derivatives else H_HELD
+    case, arm, summary, t, rec, err_q, err_x = compare(arm_fmu_paths, name, overrides, h, derivatives=derivatives)
+    print(f"{name} {overrides} derivatives={derivatives} H={h}: q {err_q:.3e} rad, x {err_x * 1e3:.4f} mm")
     assert err_q < 1e-3 and err_x < 0.5e-3, (err_q, err_x)
     got = fmu_metrics(case, arm, t, rec)
     for key in METRICS:
         assert got[key] == pytest.approx(summary[key], rel=0.02), (key, got[key], summary[key])
 
 
-def test_error_is_first_order_in_the_communication_step(arm_fmu_paths):
-    """Torques held over a step: the error halves with H (slope of log error vs log H)."""
+@pytest.mark.parametrize("name, derivatives, rate", [("ch4_pd", False, 1.0), ("ch4_pd", True, 2.0),
+                                                     ("ch4_icmar", False, 1.0), ("ch4_icmar", True, 2.0)])
+def test_convergence_order_in_the_communication_step(arm_fmu_paths, name, derivatives, rate):
+    """Slope of log(max joint-angle error) against log(H) over H = 1, 0.5, 0.25 ms (first
+    second of the reach): 1 with held torques, 2 with input derivatives. Measured:
+    ch4_pd 1.00 / 2.00, ch4_icmar 1.00 / 2.00."""
     hs = np.array([1e-3, 5e-4, 2.5e-4])
-    errs = np.array([compare(arm_fmu_paths, "ch4_pd", (), h, stop=1.0)[-2] for h in hs])
+    errs = np.array([compare(arm_fmu_paths, name, (), h, stop=1.0, derivatives=derivatives)[-2] for h in hs])
     slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
-    assert 0.9 < slope < 1.1, (slope, errs)
+    assert abs(slope - rate) < 0.1, (slope, errs)

@@ -383,20 +383,21 @@ fmi2Status model_init(Instance *c) {
 typedef struct {
     Instance *c;
     double q[ARM_MAX], qd[ARM_MAX];
+    double t0; /* communication point the step starts from */
 } Ctx;
 
-/* da/dt = -G z, z = [q - q_ref, qd, a] with the inputs held (icmar, task_icmar). */
+/* da/dt = -G z, z = [q - q_ref, qd, a] (icmar, task_icmar) with the inputs held, or
+ * following their derivatives if the master sets them (q' = qd, q'' = qdd of the plant). */
 static void aux_rate(void *ctx, double t, const double *a, double *da) {
     Ctx *x = (Ctx *)ctx;
     const Instance *c = x->c;
     const ModelState *s = &c->d.m;
     int task = kind(c) == VR_controller_TASK_ICMAR, n = s->arm.n, m = s->m, nj = task ? m : n, N = 2 * nj + m, i, j;
-    double z[LA_MAX];
-    (void)t;
+    double z[LA_MAX], tau = t - x->t0;
     for (j = 0; j < nj; j++) {
         int jj = task ? s->act[j] : j;
-        z[j] = x->q[jj] - (task ? s->q_g[j] : PAR(q_d, j));
-        z[nj + j] = x->qd[jj];
+        z[j] = fmu_input(c, VR_q1 + jj, tau) - (task ? s->q_g[j] : PAR(q_d, j));
+        z[nj + j] = fmu_input(c, VR_qd1 + jj, tau);
     }
     for (j = 0; j < m; j++) z[2 * nj + j] = a[j];
     for (i = 0; i < m; i++) {
@@ -413,6 +414,7 @@ fmi2Status model_step(Instance *c, double t, double h) {
     if (!state_valid(c)) return FMU_ERROR(c, "arm_controller: the model state is inconsistent (a corrupted FMU state?)");
     if (!is_regulator(kd)) return fmi2OK;
     x.c = c;
+    x.t0 = t;
     inputs(c, x.q, x.qd);
     if (kd == VR_controller_IDMAR) {
         if (due(c)) { /* the sample's torque, computed from the inputs at t, is now held */

@@ -2,7 +2,8 @@
  *
  *   H(q) qdd + C(q, qd) qd + g(q) = u_act - mu qd_passive - d qd
  *
- * integrated over each communication step with the inputs held, by the adaptive
+ * integrated over each communication step with the inputs held (or following their
+ * derivatives, if the master sets them), by the adaptive
  * Dormand-Prince 5(4) of the runtime (ode.c) at rtol = RV(rtol), atol = 1e-2 rtol. */
 #include <math.h>
 
@@ -13,12 +14,14 @@
 
 static int n_links(const Instance *c) { return IV(n); }
 
-static double torque_in(const Instance *c, int k) {
-    return c->d.B[VR_passive_1 + k] ? 0.0 : c->d.R[VR_u1 + k];
+/* Torque of joint k at tau after the communication point: held, or the polynomial of
+ * the input derivatives when the master gives them (fmi2SetRealInputDerivatives). */
+static double torque_in(const Instance *c, int k, double tau) {
+    return c->d.B[VR_passive_1 + k] ? 0.0 : fmu_input(c, VR_u1 + k, tau);
 }
 
-/* Forward dynamics qdd at state y (q, qd) with the held torques; returns -1 if H is not SPD. */
-static int accel(const Instance *c, const ArmModel *a, const double *y, double *qdd) {
+/* Forward dynamics qdd at state y (q, qd) with the torques at tau; -1 if H is not SPD. */
+static int accel(const Instance *c, const ArmModel *a, const double *y, double tau, double *qdd) {
     int n = a->n, k;
     const double *q = y, *qd = y + n;
     double H[ARM_MAX * ARM_MAX], b[ARM_MAX];
@@ -26,7 +29,7 @@ static int accel(const Instance *c, const ArmModel *a, const double *y, double *
     arm_bias(a, q, qd, b);
     for (k = 0; k < n; k++) {
         double f = c->d.B[VR_passive_1 + k] ? PAR(mu, k) * qd[k] : 0.0;
-        qdd[k] = torque_in(c, k) - f - PAR(d, k) * qd[k] - b[k];
+        qdd[k] = torque_in(c, k, tau) - f - PAR(d, k) * qd[k] - b[k];
     }
     return arm_spd_solve(n, H, qdd);
 }
@@ -34,9 +37,8 @@ static int accel(const Instance *c, const ArmModel *a, const double *y, double *
 static void deriv(void *ctx, double t, const double *y, double *dy) {
     Instance *c = (Instance *)ctx;
     int n = c->d.m.arm.n, k;
-    (void)t;
     for (k = 0; k < n; k++) dy[k] = y[n + k];
-    if (accel(c, &c->d.m.arm, y, dy + n) != 0) {
+    if (accel(c, &c->d.m.arm, y, t - c->d.time, dy + n) != 0) {
         c->d.m.fail = 1;
         for (k = 0; k < n; k++) dy[n + k] = NAN; /* stops the solver */
     }
@@ -106,7 +108,7 @@ void model_outputs(Instance *c) {
     }
     for (k = 0; k < ARM_MAX; k++)
         c->d.R[VR_q1 + k] = c->d.R[VR_qd1 + k] = c->d.R[VR_qdd1 + k] = 0.0;
-    if (accel(c, a, s->y, qdd) != 0) {
+    if (accel(c, a, s->y, 0.0, qdd) != 0) {
         FMU_ERROR(c, "arm_plant: the mass matrix is not positive definite at t = %g s", c->d.time);
         for (k = 0; k < n; k++) qdd[k] = NAN; /* the runtime refuses the non-finite output */
     }
