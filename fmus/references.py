@@ -30,6 +30,21 @@ def _detector_inputs(t):
     return {"V_sens": np.where(t < 0.1 - 1e-12, 2.8, 2.75)}
 
 
+def _plant_inputs(t):  # torques held over each 1 ms step
+    return {"u1": 0.05 * np.sin(2 * np.pi * t), "u2": -0.02 * np.ones_like(t), "u3": 0.005 * np.cos(5 * t),
+            "u4": 0.001 * np.ones_like(t)}
+
+
+def _controller_inputs(t):  # a synthetic reach from q0 of Section 4.2 toward its q_d
+    q0, qd = np.radians([80, 40, 50, 70]), np.radians([100, 60, 70, 80])
+    s = np.minimum(t / 0.5, 1.0)[:, None]
+    q = q0 + (qd - q0) * s * s * (3 - 2 * s)
+    rate = (qd - q0) * 6 * s * (1 - s) / 0.5
+    out = {f"q{k + 1}": q[:, k] for k in range(4)}
+    out.update({f"qd{k + 1}": rate[:, k] for k in range(4)})
+    return out
+
+
 RUNS = {
     "coil": dict(stop=0.02, step=1e-4, params={"n_e": 2, "R_e[1]": 2e7, "R_e[2]": 5e7, "G_e[1]": 3e3,
                                                 "G_e[2]": 1e4},
@@ -43,6 +58,10 @@ RUNS = {
                      inputs=_detector_inputs, outputs=["y", "g", "alarm", "t_alarm"]),
     "load": dict(stop=0.05, step=1e-4, params={"kind": 3, "t_start": 0.002}, inputs=None,
                  outputs=["F_ex", "delta", "ddelta", "F_buffer", "E_ram"]),
+    "arm_plant": dict(stop=1.0, step=1e-3, params={"d[1]": 1.0, "d[2]": 0.9, "d[3]": 0.8, "d[4]": 0.7},
+                      inputs=_plant_inputs, outputs=["q1", "q2", "q3", "q4", "x_e", "y_e"]),
+    "arm_controller": dict(stop=0.5, step=1e-2, params={}, inputs=_controller_inputs,
+                           outputs=["u1", "u2", "u3", "u4", "n_updates"]),
 }
 
 
@@ -84,8 +103,8 @@ def read_reference(name: str) -> tuple[np.ndarray, dict]:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    from .build import MODELS, build_fmu
+    from .build import ALL_MODELS, build_fmu
 
     out = sys.argv[1] if len(sys.argv) > 1 else "build/fmus"
-    for m in MODELS:
+    for m in sys.argv[2:] or ALL_MODELS:
         print(write_reference(m, build_fmu(m, out)))
