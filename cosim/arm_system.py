@@ -146,8 +146,10 @@ def connections(n: int) -> list:
 def system_from_case(case: dict) -> dict:
     """The system description of a checked arm case (:func:`cosim.arm_case.load_case`):
     ``{"instances": {"plant": {...}, "controller": {...}}, "connections": [...],
-    "order": ORDER, "stop_time": s, "output_interval": s}`` with the controller's damping
-    moved into the plant."""
+    "order": ORDER, "stop_time": s, "output_interval": s, "sampled_torques": bool}`` with
+    the controller's damping moved into the plant. ``sampled_torques`` (IDMAR) says the
+    torques are piecewise constant between samples: a master must not extrapolate them
+    (a backward difference across a sample jump is a spurious ramp)."""
     from .arm_case import build
 
     arm, ctrl, q0, x_d, q_d = build(case)
@@ -156,4 +158,5 @@ def system_from_case(case: dict) -> dict:
     return {"instances": {"plant": plant_parameters(arm, q0, None, C),
                           "controller": controller_parameters(arm, ctrl, x0, damping_out=False)},
             "connections": connections(arm.n), "order": ORDER,
-            "stop_time": case["run"]["stop_time"], "output_interval": case["run"]["output_interval"]}
+            "stop_time": case["run"]["stop_time"], "output_interval": case["run"]["output_interval"],
+            "sampled_torques": type(ctrl).__name__ == "IDMAR"}

@@ -10,7 +10,8 @@ outputs depend directly on q, qd), so both FMUs step from the values at the same
 With ``derivatives`` the inputs also get their time derivatives
 (``fmi2SetRealInputDerivatives``; both FMUs can interpolate inputs): the controller's
 ``q`` gets ``qd`` and ``qdd`` of the plant (exact), its ``qd`` gets ``qdd``, and the
-plant's torques the backward difference ``(u_k - u_{k-1}) / H``. The coupling error is
+plant's torques the backward difference ``(u_k - u_{k-1}) / H`` (not for sampled
+torques, IDMAR's, which are held between samples). The coupling error is
 then second order in H instead of first.
 """
 
@@ -65,7 +66,7 @@ def cosimulate_arm(paths, system, H, stop=None, every=1, derivatives=False):
         vrs = [cvr[f"q{k + 1}"] for k in range(n)] * 2 + [cvr[f"qd{k + 1}"] for k in range(n)]
         s["controller"].fmu.setRealInputDerivatives(vrs, [1] * n + [2] * n + [1] * n, list(qd) + list(qdd) * 2)
         u = np.array(s["controller"].get(*[f"u{k + 1}" for k in range(n)]))
-        if u_last is not None:
+        if u_last is not None and not system.get("sampled_torques"):
             s["plant"].fmu.setRealInputDerivatives([pvr[f"u{k + 1}"] for k in range(n)], [1] * n,
                                                    list((u - u_last) / H))
         u_last = u

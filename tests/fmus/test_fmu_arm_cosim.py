@@ -24,7 +24,7 @@ CASES = [("ch2_reach", ()), ("ch2_reach", ("controller.w2=0.9",)), ("ch3_simple"
          ("ch4_pd", ()), ("ch4_icmar", ()), ("ch4_icmar", ('controller.kind="idmar"',)),
          ("future_recruiting", ()), ("future_task_icmar", ()), ("future_task_icmar_full", ())]
 H_HELD = 2.5e-4  # communication step with held inputs, s (first order: 3e-4 rad at most, ch2_reach)
-H_DER = 1e-3     # with input derivatives (second order: 1.4e-5 rad at most)
+H_DER = 1e-3     # with input derivatives (second order: 1.8e-5 rad at most, ch2_reach w2 = 0.9)
 METRICS = ("settling_time", "straightness", "t_peak")
 
 
