@@ -3,7 +3,7 @@ connection table and the parameter mapping from an arm case or from the Python o
 of :mod:`arm` (the reference, ``selfsense arm run``).
 
 The joint damping ``-C qd`` that every controller applies is given to the plant (its
-parameter ``d``) and the controller is told not to output it (``damping_out = false``):
+parameter ``d``) and the controller is told not to output it (``plant_damping = true``):
 held over a communication step by an explicit coupling it would be unstable for the
 thesis arms above ~0.4 ms (see fmus/models/arm_plant/README.md). The regulators still
 use ``C`` in their models.
@@ -39,8 +39,9 @@ def _arm_parameters(arm) -> dict:
     p = {"n": arm.n, "gravity": arm.gravity}
     for k in range(arm.n):
         p.update({f"l[{k + 1}]": float(arm.lengths[k]), f"m[{k + 1}]": float(arm.masses[k]),
-                  f"I[{k + 1}]": float(arm.inertias[k]), f"c[{k + 1}]": float(arm.com[k]),
-                  f"passive[{k + 1}]": k in arm.passive})
+                  f"I[{k + 1}]": float(arm.inertias[k]), f"c[{k + 1}]": float(arm.com[k])})
+    for k in arm.passive:  # only true Booleans (the start is false; fmpy.ssp reads "false" as true)
+        p[f"passive[{k + 1}]"] = True
     return p
 
 
@@ -84,7 +85,7 @@ def joint_damping(arm, ctrl) -> np.ndarray:
     return C
 
 
-def controller_parameters(arm, ctrl, x0=None, damping_out: bool = True) -> dict:
+def controller_parameters(arm, ctrl, x0=None, plant_damping: bool = False) -> dict:
     """Parameters of ``arm_controller`` reproducing a controller of :mod:`arm.controllers`.
 
     Parameters
@@ -96,14 +97,17 @@ def controller_parameters(arm, ctrl, x0=None, damping_out: bool = True) -> dict:
     x0 : array_like, optional
         Start point of the reach, m (recruiting: default a point at the controller's
         reach length from the target).
-    damping_out : bool
-        Whether the FMU's torques include ``-C qd`` (False when the plant applies it).
+    plant_damping : bool
+        The plant applies ``-C qd``: the FMU's torques leave it out (default False: they
+        include it, like the Python controllers).
     """
     name = type(ctrl).__name__
     if name not in CODES:
         raise ValueError(f"no arm_controller code for {name}")
     p = _arm_parameters(arm)
-    p.update({"controller": CODES[name], "damping_out": bool(damping_out)})
+    p.update({"controller": CODES[name]})
+    if plant_damping:  # Booleans are exported only when true (fmpy.ssp reads "false" as true)
+        p["plant_damping"] = True
     for k, c in enumerate(joint_damping(arm, ctrl)):
         p[f"C[{k + 1}]"] = float(c)
     if name == "RecruitingJacobianTranspose":
@@ -156,7 +160,7 @@ def system_from_case(case: dict) -> dict:
     x0 = arm.forward_kinematics(q0)
     C = joint_damping(arm, ctrl)
     return {"instances": {"plant": plant_parameters(arm, q0, None, C),
-                          "controller": controller_parameters(arm, ctrl, x0, damping_out=False)},
+                          "controller": controller_parameters(arm, ctrl, x0, plant_damping=True)},
             "connections": connections(arm.n), "order": ORDER,
             "stop_time": case["run"]["stop_time"], "output_interval": case["run"]["output_interval"],
             "sampled_torques": type(ctrl).__name__ == "IDMAR"}

@@ -59,13 +59,13 @@ def _states(rng, arm, spread=0.4):
 def test_static_controllers_at_random_states(arm_fmu_paths, kind, gravity):
     rng = np.random.default_rng(len(kind) + int(gravity))
     arm, c, x0 = make(kind, gravity)
-    for damping_out in (True, False):
-        s = Slave(arm_fmu_paths["arm_controller"], params=controller_parameters(arm, c, x0, damping_out))
+    for plant_damping in (False, True):
+        s = Slave(arm_fmu_paths["arm_controller"], params=controller_parameters(arm, c, x0, plant_damping))
         for _ in range(10):
             q, qd = _states(rng, arm)
             s.set(**_inputs(q, qd))
             ref = arm.actuated(c.torque(0.0, q, qd, np.zeros(0)))
-            if not damping_out:
+            if plant_damping:
                 from cosim.arm_system import joint_damping
                 ref = ref + joint_damping(arm, c) * qd
             got = _torque(s, arm.n)

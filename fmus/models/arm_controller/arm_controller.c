@@ -446,7 +446,7 @@ fmi2Status model_step(Instance *c, double t, double h) {
 
 void model_outputs(Instance *c) {
     ModelState *s = &c->d.m;
-    int n = s->arm.n, kd = kind(c), k, damp = BV(damping_out);
+    int n = s->arm.n, kd = kind(c), k, damp = !BV(plant_damping);
     double q[ARM_MAX], qd[ARM_MAX], u[ARM_MAX], g[ARM_MAX], sh = 0.0;
     if (!state_valid(c)) {
         FMU_ERROR(c, "arm_controller: the model state is inconsistent (a corrupted FMU state?)");
