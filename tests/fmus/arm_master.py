@@ -21,7 +21,7 @@ import numpy as np
 
 from fmu_master import Slave
 
-__all__ = ["cosimulate_arm", "PATH_KEYS"]
+__all__ = ["cosimulate_arm", "like_simulate_ssp", "PATH_KEYS"]
 
 PATH_KEYS = ("x_e", "y_e", "vx_e", "vy_e")
 
@@ -91,3 +91,27 @@ def cosimulate_arm(paths, system, H, stop=None, every=1, derivatives=False):
     rec = {"q": R[:, :n], "qd": R[:, n:2 * n], "qdd": R[:, 2 * n:3 * n], "x": R[:, 3 * n:3 * n + 2],
            "v": R[:, 3 * n + 2:3 * n + 4], "u": np.array(urows)}
     return np.array(times), rec
+
+
+def like_simulate_ssp(paths, system, H, steps):
+    """The loop of ``fmpy.ssp.simulate_ssp`` (FMPy 0.3) on the arm system: every connector
+    starts at 0; each step sets every input from the connector values, steps the
+    components, reads their outputs (after the step, with the old inputs) and only then
+    applies the connections (a Jacobi step with a one-step lag through the controller's
+    feedthrough). Returns ``{"plant.q1": array, ..., "controller.u1": ...}`` after each step."""
+    inst = system["instances"]
+    fmu = {"plant": paths["arm_plant"], "controller": paths["arm_controller"]}
+    s = {k: Slave(fmu[k], name=k, params=inst[k]) for k in system["order"]}
+    value = {src: 0.0 for src, _ in system["connections"]}
+    rows = {f"{a}.{o}": [] for a, o in value}
+    for j in range(steps):
+        for (src, (dst, inp)) in system["connections"]:
+            s[dst].set(**{inp: value[src]})
+        for x in s.values():
+            x.step(H)
+        for a, o in value:
+            value[(a, o)] = s[a].get(o)[0]
+            rows[f"{a}.{o}"].append(value[(a, o)])
+    for x in s.values():
+        x.free()
+    return {k: np.array(v) for k, v in rows.items()}
