@@ -262,19 +262,31 @@ def build(case: dict):
     return arm, ctrl, q0, x_d, q_d
 
 
-def run_case(case: dict):
-    """Simulate a checked case; returns ``(arm, trajectory, summary)``."""
+def run_case(case: dict, engine: str = "python", fmus="build/fmus"):
+    """Simulate a checked case; returns ``(arm, trajectory, summary)``.
+
+    ``engine = "python"`` integrates :mod:`arm` (the reference); ``"fmu"`` co-simulates
+    the ``arm_plant`` and ``arm_controller`` FMUs (built into ``fmus`` when needed) with
+    the generic master (:func:`cosim.arm_system.fmu_trajectory`).
+    """
     from arm import ArmError, simulate
     from arm import metrics
 
     arm, ctrl, q0, x_d, q_d = build(case)
     r = case["run"]
+    if engine not in ("python", "fmu"):
+        raise ValueError(f"engine = {engine!r}: expected 'python' or 'fmu'")
     try:
-        traj = simulate(arm, ctrl, q0, r["stop_time"], r["output_interval"], rtol=r["rtol"],
-                        atol=r["rtol"] * 1e-2)
+        if engine == "fmu":
+            from .arm_system import fmu_trajectory
+
+            traj, interrupted = fmu_trajectory(case, fmus)
+        else:
+            traj = simulate(arm, ctrl, q0, r["stop_time"], r["output_interval"], rtol=r["rtol"],
+                            atol=r["rtol"] * 1e-2)
     except ArmError as exc:
         raise UserError(f"{case.get('_file', 'case')}: {exc}") from None
-    summary = {"controller": case["controller"]["kind"], "n_joints": arm.n,
+    summary = {"controller": case["controller"]["kind"], "n_joints": arm.n, "engine": engine,
                "x_0": traj.x[0].tolist(), "x_d": np.asarray(x_d).tolist()}
     summary.update(metrics.reach_metrics(traj.t, traj.x, traj.v, x_d, r["settle_tol"], traj.a))
     kind = case["controller"]["kind"]

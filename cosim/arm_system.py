@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["CODES", "plant_parameters", "controller_parameters", "joint_damping", "connections",
-           "ORDER", "system_from_case"]
+           "ORDER", "system_from_case", "arm_system", "fmu_trajectory", "STEPS_PER_OUTPUT"]
 
 #: controller codes of the arm_controller FMU (Integer parameter ``controller``)
 CODES = {"JointPD": 0, "JacobianTranspose": 1, "ModifiedJacobianTranspose": 2, "ActiveJacobianTranspose": 3,
@@ -164,3 +164,70 @@ def system_from_case(case: dict) -> dict:
             "connections": connections(arm.n), "order": ORDER,
             "stop_time": case["run"]["stop_time"], "output_interval": case["run"]["output_interval"],
             "sampled_torques": type(ctrl).__name__ == "IDMAR"}
+
+
+#: communication steps per output interval of an arm case run through the FMUs
+STEPS_PER_OUTPUT = 4
+
+
+def arm_system(case: dict):
+    """The arm case as a :class:`cosim.system.System` for :func:`cosim.master.run_system`
+    (instances named after their FMUs, ``arm_plant`` and ``arm_controller``).
+
+    The controller's ``q`` inputs take the plant's ``q`` with its first and second time
+    derivatives (``qd``, ``qdd``: exact plant output derivatives) and ``qd`` with the
+    first, so the regulators integrate their torque states along the plant's motion; the
+    torques are held over a step (first order in H).
+    """
+    from .system import Connection, System
+
+    d = system_from_case(case)
+    n = d["instances"]["plant"]["n"]
+    names = {"plant": "arm_plant", "controller": "arm_controller"}
+    conns = []
+    for (src, out), (dst, inp) in d["connections"]:
+        order = 2 if out.startswith("q") and not out.startswith("qd") else 1 if out.startswith("qd") else 0
+        conns.append(Connection((names[src], out), (names[dst], inp), derivatives=order))
+    plant_rec = tuple(f"{v}{k}" for v in ("q", "qd", "qdd") for k in range(1, n + 1)) + ("x_e", "y_e", "vx_e", "vy_e")
+    return System(instances=("arm_plant", "arm_controller"),
+                  params={names[k]: v for k, v in d["instances"].items()},
+                  connections=tuple(conns),
+                  record={"arm_plant": plant_rec, "arm_controller": tuple(f"u{k}" for k in range(1, n + 1))},
+                  propagation=("arm_controller", "arm_plant"),
+                  gauss_seidel=("arm_controller", "arm_plant"))
+
+
+def fmu_trajectory(case: dict, fmus="build/fmus", progress=None):
+    """Co-simulate a checked arm case from the two FMUs (built into ``fmus`` if missing or
+    outdated) with the generic master, Jacobi coupling, ``STEPS_PER_OUTPUT`` communication
+    steps per output interval; returns ``(trajectory, interrupted)`` with an
+    :class:`arm.simulate.Trajectory` on the output grid."""
+    from arm.simulate import Trajectory
+    from fmus.build import ARM_MODELS, build_all
+    from fmus.errors import BuildError
+
+    from .arm_case import build
+    from .errors import UserError
+    from .master import run_system
+
+    try:
+        paths = build_all(fmus, names=ARM_MODELS)
+    except BuildError as exc:
+        raise UserError(f"building the arm FMUs into {fmus} failed: {str(exc).splitlines()[0]}") from None
+    arm = build(case)[0]
+    r = case["run"]
+    steps_out = int(round(r["stop_time"] / r["output_interval"]))
+    H = r["output_interval"] / STEPS_PER_OUTPUT
+    run = run_system(arm_system(case), paths, H, steps_out * STEPS_PER_OUTPUT, STEPS_PER_OUTPUT, "jacobi",
+                     where=case.get("_file", "case"), progress=progress)
+    c, n = run.columns, arm.n
+
+    def cols(prefix, inst="arm_plant"):
+        return np.column_stack([c[f"{inst}.{prefix}{k}"] for k in range(1, n + 1)])
+
+    q, qd, qdd, u = cols("q"), cols("qd"), cols("qdd"), cols("u", "arm_controller")
+    x = np.column_stack([c["arm_plant.x_e"], c["arm_plant.y_e"]])
+    v = np.column_stack([c["arm_plant.vx_e"], c["arm_plant.vy_e"]])
+    a = np.array([arm.jacobian(qq) @ dd2 + arm.jacobian_dot(qq, dd) @ dd for qq, dd, dd2 in zip(q, qd, qdd)])
+    u = np.array([arm.actuated(uu) - joint_damping(arm, build(case)[1]) * dd for uu, dd in zip(u, qd)])
+    return Trajectory(np.asarray(run.time), q, qd, u, x, v, np.zeros((len(q), 0)), a), run.interrupted

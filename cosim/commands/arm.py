@@ -7,10 +7,11 @@ stability conditions where they apply) and ``path.png``, ``speed.png``, ``joints
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
-__all__ = ["register", "run"]
+__all__ = ["register", "run", "report_case"]
 
 
 def register(sub) -> None:
@@ -27,19 +28,26 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    return report_case(args.case, args.overrides, Path(args.out) if args.out else Path("build/arm") / Path(args.case).stem)
+
+
+def report_case(path, overrides, out, engine: str = "python", fmus="build/fmus") -> int:
+    """Run an arm case with ``engine`` ("python" or "fmu"), write ``out`` and print the
+    reach metrics (``selfsense arm run``, and ``selfsense run`` on an arm case)."""
     from ..arm_case import load_case, run_case, write_outputs
     from ..outdir import check_out, run_folder
 
-    case = load_case(args.case, args.overrides)
-    out = check_out(Path(args.out) if args.out else Path("build/arm") / Path(args.case).stem)
-    arm, traj, summary = run_case(case)
+    case = load_case(path, overrides)
+    out = check_out(out)
+    arm, traj, summary = run_case(case, engine, fmus)
+    args = argparse.Namespace(case=path, overrides=list(overrides))
     summary["case"] = str(args.case)
     summary["overrides"] = list(args.overrides)
     with run_folder(out) as d:
         write_outputs(d, arm, traj, summary, summary["x_d"])
     keys = ("straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks", "settling_time",
             "log_dimensionless_jerk", "final_error")
-    print(f"{args.case}: {summary['controller']} reach written to {out}")
+    print(f"{args.case}: {summary['controller']} reach ({engine}) written to {out}")
     for k in keys:
         print(f"    {k} = {json.dumps(summary[k])}")
     return 0

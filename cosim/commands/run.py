@@ -1,5 +1,9 @@
 """``selfsense run SCENARIO.toml``: the scenario as an FMI 2.0 co-simulation of the lock FMUs.
 
+An arm case (``data/arm/*.toml``) runs as the co-simulation of ``arm_plant`` and
+``arm_controller`` (built into ``--fmus`` when missing) through the same generic master,
+writing what ``selfsense arm run`` (the Python reference) writes.
+
 Writes ``results.csv`` (columns ``instance.variable``), ``summary.json`` (the run's figures
 and the energy report) and ``signals.png`` into the output folder. Ctrl-C stops the run
 and still writes complete files of the part done (``summary.json`` says
@@ -13,7 +17,7 @@ from pathlib import Path
 
 from ._args import add_scenario_args
 
-__all__ = ["register", "run", "execute", "PLOT_NAMES"]
+__all__ = ["register", "run", "execute", "PLOT_NAMES", "is_arm_case", "run_arm"]
 
 #: results.csv column -> short name used by the signals plot
 PLOT_NAMES = {"coil.i": "i", "coil.V_sens": "V_sens", "coil.x": "x", "load.F_ex": "F_ex", "coil.f_m": "f_m",
@@ -80,11 +84,41 @@ def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, t
     return res
 
 
+def is_arm_case(path) -> bool:
+    """True for an arm case file (it has an ``[arm]`` table), which runs through the arm FMUs."""
+    import tomllib
+
+    try:
+        with open(path, "rb") as fh:
+            return isinstance(tomllib.load(fh).get("arm"), dict)
+    except (OSError, tomllib.TOMLDecodeError):
+        return False                   # load_scenario reports the file's problem
+
+
+def run_arm(args) -> int:
+    """``selfsense run CASE.toml`` on an arm case: arm_plant + arm_controller co-simulated."""
+    from .arm import report_case
+
+    out = Path(args.out) if args.out else Path("build/run") / Path(args.scenario).stem
+    if args.ssp:
+        from ..arm_case import load_case
+        from ..arm_ssp import export_arm_ssp
+        from ..arm_system import system_from_case
+        from fmus.build import ARM_MODELS, build_all
+
+        export_arm_ssp(system_from_case(load_case(args.scenario, args.overrides)),
+                       build_all(args.fmus, names=ARM_MODELS), args.ssp)
+        print(f"wrote {args.ssp}")
+    return report_case(args.scenario, args.overrides, out, engine="fmu", fmus=args.fmus)
+
+
 def run(args) -> int:
     from ..lumped.energy import format_energy
     from ..scenario import load_scenario
     from ..summary_text import print_summary
 
+    if is_arm_case(args.scenario):
+        return run_arm(args)
     sc = load_scenario(args.scenario, args.overrides)
     fmus = ensure_fmus(args.fmus, args.build)
     out = Path(args.out) if args.out else Path("build/run") / Path(args.scenario).stem

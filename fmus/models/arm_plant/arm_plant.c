@@ -128,7 +128,20 @@ void model_outputs(Instance *c) {
 
 void model_free(Instance *c) { (void)c; }
 
+/* dq/dt = qd, d2q/dt2 = qdd, dqd/dt = qdd at the communication point (exact: states and
+ * the forward dynamics with the present torques). */
 fmi2Status model_output_derivative(Instance *c, int vr, int order, double *value) {
-    (void)vr, (void)order, (void)value;
-    return FMU_ERROR(c, "arm_plant: output derivatives are not provided");
+    int n = c->d.m.arm.n, k;
+    for (k = 0; k < ARM_MAX; k++) {
+        if (vr == VR_q1 + k) {
+            *value = k >= n ? 0.0 : order == 1 ? c->d.R[VR_qd1 + k] : c->d.R[VR_qdd1 + k];
+            return fmi2OK;
+        }
+        if (vr == VR_qd1 + k && order == 1) {
+            *value = k >= n ? 0.0 : c->d.R[VR_qdd1 + k];
+            return fmi2OK;
+        }
+    }
+    return FMU_ERROR(c, "arm_plant: output derivatives are provided for q1..q8 (orders 1, 2) and qd1..qd8 "
+                        "(order 1) only");
 }
