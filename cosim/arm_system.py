@@ -177,7 +177,8 @@ def arm_system(case: dict):
     The controller's ``q`` inputs take the plant's ``q`` with its first and second time
     derivatives (``qd``, ``qdd``: exact plant output derivatives) and ``qd`` with the
     first, so the regulators integrate their torque states along the plant's motion; the
-    torques are held over a step (first order in H).
+    plant's torques take the controller's ``du/dt`` (second order in H; IDMAR's sampled
+    torques are held).
     """
     from .system import Connection, System
 
@@ -186,7 +187,10 @@ def arm_system(case: dict):
     names = {"plant": "arm_plant", "controller": "arm_controller"}
     conns = []
     for (src, out), (dst, inp) in d["connections"]:
-        order = 2 if out.startswith("q") and not out.startswith("qd") else 1 if out.startswith("qd") else 0
+        # q: qd and qdd of the plant; qd: qdd; u: du/dt of the controller (none for
+        # IDMAR's sampled torques, whose backward jumps are not a slope)
+        order = (2 if out.startswith("q") and not out.startswith("qd") else 1 if out.startswith("qd")
+                 else 0 if d["sampled_torques"] else 1)
         conns.append(Connection((names[src], out), (names[dst], inp), derivatives=order))
     plant_rec = tuple(f"{v}{k}" for v in ("q", "qd", "qdd") for k in range(1, n + 1)) + ("x_e", "y_e", "vx_e", "vy_e")
     return System(instances=("arm_plant", "arm_controller"),

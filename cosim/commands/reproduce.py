@@ -13,13 +13,19 @@ def register(sub) -> None:
     p.add_argument("figure", nargs="+", help='figure number(s), e.g. 5.13, or "all" or "list"')
     p.add_argument("--out", default="build/figures", help="output folder (default build/figures)")
     p.add_argument("--fast", action="store_true", help="coarser, quicker computation")
+    p.add_argument("--engine", choices=("python", "fmu"), default="python",
+                   help="engine of the arm reaches of chapters 2-4: the Python reference (default) or the "
+                        "arm_plant + arm_controller FMUs co-simulated (built into --fmus)")
+    p.add_argument("--fmus", default="build/fmus", help="folder of the arm FMUs for --engine fmu")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     from .. import figures
+    from ..gallery.arm import use_engine
     from ..gallery.figure import write_figure
 
+    use_engine(args.engine, args.fmus)
     avail = figures.available()
     if args.figure == ["list"]:
         for num, mod in avail.items():

@@ -9,16 +9,33 @@ import numpy as np
 from ..arm_case import DATA, FAST, load_case, run_case
 from .figure import Curve
 
-__all__ = ["shipped_run", "table_ref", "reach_curve", "metric_notes"]
+__all__ = ["shipped_run", "table_ref", "reach_curve", "metric_notes", "use_engine", "ENGINES"]
+
+#: engines of the arm reaches: the Python reference, or the two FMUs co-simulated
+ENGINES = ("python", "fmu")
+_ENGINE = {"name": "python", "fmus": "build/fmus"}
+
+
+def use_engine(name: str, fmus="build/fmus") -> None:
+    """Make the figures' reaches run on ``name`` (``"python"``: :mod:`arm`; ``"fmu"``:
+    arm_plant + arm_controller through the generic master, FMUs built into ``fmus``)."""
+    if name not in ENGINES:
+        raise ValueError(f"engine = {name!r}: expected one of {ENGINES}")
+    _ENGINE.update(name=name, fmus=str(fmus))
+
+
+def shipped_run(name: str, overrides: tuple = (), fast: bool = False):
+    """Run the shipped case ``data/arm/<name>.toml`` with overrides on the engine chosen
+    by :func:`use_engine` (cached per process and engine, so figures that share a reach
+    compute it once); returns ``(arm, traj, summary)``."""
+    return _shipped_run(name, tuple(overrides), fast, _ENGINE["name"], _ENGINE["fmus"])
 
 
 @lru_cache(maxsize=128)
-def shipped_run(name: str, overrides: tuple = (), fast: bool = False):
-    """Run the shipped case ``data/arm/<name>.toml`` with overrides (cached per process,
-    so figures that share a reach compute it once); returns ``(arm, traj, summary)``."""
+def _shipped_run(name, overrides, fast, engine, fmus):
     extra = FAST if fast else ()
     case = load_case(DATA / "arm" / f"{name}.toml", list(overrides) + list(extra))
-    return run_case(case)
+    return run_case(case, engine, fmus)
 
 
 def table_ref(table: str, key: str) -> str:

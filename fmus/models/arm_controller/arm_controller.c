@@ -444,16 +444,13 @@ fmi2Status model_step(Instance *c, double t, double h) {
     return fmi2OK;
 }
 
-void model_outputs(Instance *c) {
-    ModelState *s = &c->d.m;
+/* Torques at (q, qd) with the torque states (icmar, task_icmar) or the held sample
+ * (idmar) in `held` (one per actuated joint); the recruitment share into *share. */
+static void torques(const Instance *c, const double *q, const double *qd, const double *held, double *out,
+                    double *share) {
+    const ModelState *s = &c->d.m;
     int n = s->arm.n, kd = kind(c), k, damp = !BV(plant_damping);
-    double q[ARM_MAX], qd[ARM_MAX], u[ARM_MAX], g[ARM_MAX], sh = 0.0;
-    if (!state_valid(c)) {
-        FMU_ERROR(c, "arm_controller: the model state is inconsistent (a corrupted FMU state?)");
-        for (k = 0; k < ARM_MAX; k++) c->d.R[VR_u1 + k] = NAN; /* the runtime refuses the outputs */
-        return;
-    }
-    inputs(c, q, qd);
+    double u[ARM_MAX], g[ARM_MAX], sh = 0.0;
     arm_gravity(&s->arm, q, g);
     memset(u, 0, sizeof u);
     switch (kd) {
@@ -476,25 +473,42 @@ void model_outputs(Instance *c) {
         g[0] *= sh; /* joint 1 is compensated only as far as it is recruited */
         break;
     }
-    case VR_controller_IDMAR:
-        s->cand_ok = 0;
-        if (due(c)) {
-            if (sample_idmar(c, c->d.time, q, qd) != fmi2OK) {
-                for (k = 0; k < n; k++) u[k] = NAN; /* logged; the runtime refuses the outputs */
-                break;
-            }
-            s->cand_ok = 1;
+    default: /* the regulators */
+        for (k = 0; k < s->m; k++) u[s->act[k]] = held[k];
+    }
+    for (k = 0; k < ARM_MAX; k++) out[k] = 0.0;
+    for (k = 0; k < n; k++)
+        if (!PASSIVE(k)) out[k] = u[k] + g[k] - (damp ? PAR(C, k) * qd[k] : 0.0);
+    if (share) *share = sh;
+}
+
+/* The regulators' torque states or held sample at the present communication point. */
+static const double *held_now(const Instance *c) {
+    const ModelState *s = &c->d.m;
+    if (kind(c) == VR_controller_IDMAR) return due(c) ? s->u_cand : s->u_prev;
+    return s->a;
+}
+
+void model_outputs(Instance *c) {
+    ModelState *s = &c->d.m;
+    int k;
+    double q[ARM_MAX], qd[ARM_MAX], u[ARM_MAX], sh = 0.0;
+    if (!state_valid(c)) {
+        FMU_ERROR(c, "arm_controller: the model state is inconsistent (a corrupted FMU state?)");
+        for (k = 0; k < ARM_MAX; k++) c->d.R[VR_u1 + k] = NAN; /* the runtime refuses the outputs */
+        return;
+    }
+    inputs(c, q, qd);
+    s->cand_ok = 0;
+    if (kind(c) == VR_controller_IDMAR && due(c)) {
+        if (sample_idmar(c, c->d.time, q, qd) != fmi2OK) {
+            for (k = 0; k < ARM_MAX; k++) c->d.R[VR_u1 + k] = NAN; /* logged; the runtime refuses the outputs */
+            return;
         }
-        for (k = 0; k < s->m; k++) u[s->act[k]] = due(c) ? s->u_cand[k] : s->u_prev[k];
-        break;
-    default: /* icmar, task_icmar */
-        for (k = 0; k < s->m; k++) u[s->act[k]] = s->a[k];
+        s->cand_ok = 1;
     }
-    for (k = 0; k < ARM_MAX; k++) c->d.R[VR_u1 + k] = 0.0;
-    for (k = 0; k < n; k++) {
-        if (PASSIVE(k)) continue;
-        c->d.R[VR_u1 + k] = u[k] + g[k] - (damp ? PAR(C, k) * qd[k] : 0.0);
-    }
+    torques(c, q, qd, held_now(c), u, &sh);
+    for (k = 0; k < ARM_MAX; k++) c->d.R[VR_u1 + k] = u[k];
     RV(share) = sh;
     IV(n_updates) = (int)s->n_upd;
     IV(riccati_iterations) = s->iters;
@@ -502,7 +516,38 @@ void model_outputs(Instance *c) {
 
 void model_free(Instance *c) { (void)c; }
 
+/* du/dt (order 1) along the inputs' derivatives q' and qd' (fmi2SetRealInputDerivatives;
+ * zero if the master gave none) and the torque states' rate da/dt = -G z (icmar,
+ * task_icmar; an IDMAR sample is held): a central difference of the torque function over
+ * +-1e-6 s, accurate to ~1e-10 of the torque's scale. */
 fmi2Status model_output_derivative(Instance *c, int vr, int order, double *value) {
-    (void)vr, (void)order, (void)value;
-    return FMU_ERROR(c, "arm_controller: output derivatives are not provided");
+    const ModelState *s = &c->d.m;
+    int k, m = s->m, kd = kind(c);
+    double qp[ARM_MAX], qdp[ARM_MAX], qm[ARM_MAX], qdm[ARM_MAX], hp[ARM_MAX], hm[ARM_MAX], up[ARM_MAX],
+        um[ARM_MAX], rate[ARM_MAX], eps = 1e-6;
+    const double *held = held_now(c);
+    if (order != 1 || vr < VR_u1 || vr >= VR_u1 + ARM_MAX)
+        return FMU_ERROR(c, "arm_controller: output derivatives are provided for u1..u8, order 1 only");
+    if (!state_valid(c)) return FMU_ERROR(c, "arm_controller: the model state is inconsistent");
+    for (k = 0; k < m; k++) rate[k] = 0.0;
+    if ((kd == VR_controller_ICMAR || kd == VR_controller_TASK_ICMAR) && s->has_G) {
+        Ctx x;
+        x.c = (Instance *)c;
+        x.t0 = c->d.time;
+        aux_rate(&x, c->d.time, s->a, rate);
+    }
+    for (k = 0; k < ARM_MAX; k++) {
+        qp[k] = c->d.R[VR_q1 + k] + eps * c->d.dR1[VR_q1 + k];
+        qm[k] = c->d.R[VR_q1 + k] - eps * c->d.dR1[VR_q1 + k];
+        qdp[k] = c->d.R[VR_qd1 + k] + eps * c->d.dR1[VR_qd1 + k];
+        qdm[k] = c->d.R[VR_qd1 + k] - eps * c->d.dR1[VR_qd1 + k];
+    }
+    for (k = 0; k < m; k++) {
+        hp[k] = held[k] + eps * rate[k];
+        hm[k] = held[k] - eps * rate[k];
+    }
+    torques(c, qp, qdp, hp, up, NULL);
+    torques(c, qm, qdm, hm, um, NULL);
+    *value = (up[vr - VR_u1] - um[vr - VR_u1]) / (2.0 * eps);
+    return fmi2OK;
 }
