@@ -90,3 +90,20 @@ def test_convergence_order_in_the_communication_step(arm_fmu_paths, name, deriva
     errs = np.array([compare(arm_fmu_paths, name, (), h, stop=1.0, derivatives=derivatives)[-2] for h in hs])
     slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
     assert abs(slope - rate) < 0.1, (slope, errs)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, overrides", CASES)
+def test_generic_master_against_the_reference(arm_fmu_paths, name, overrides):
+    """``run_case(case, engine="fmu")`` (what ``selfsense run CASE.toml`` and ``reproduce
+    --engine fmu`` run: the generic master of cosim, input and output derivatives, H =
+    0.25 ms) against the Python reference, metrics including the jerk."""
+    case, arm, traj, summary = reference(name, overrides)
+    _, got, s = run_case(case, "fmu", arm_fmu_paths["arm_plant"].parent)
+    err_q = float(np.abs(got.q - traj.q).max())
+    err_x = float(np.hypot(*(got.x - traj.x).T).max())
+    print(f"generic {name} {overrides}: q {err_q:.3e} rad, x {err_x * 1e3:.5f} mm, "
+          f"jerk {s['log_dimensionless_jerk']:.5f} vs {summary['log_dimensionless_jerk']:.5f}")
+    assert err_q < 1e-3 and err_x < 0.5e-3, (err_q, err_x)
+    for key in METRICS + ("log_dimensionless_jerk",):
+        assert s[key] == pytest.approx(summary[key], rel=0.02), (key, s[key], summary[key])
