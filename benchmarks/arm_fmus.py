@@ -5,10 +5,11 @@ run.
 
 Run: PYTHONPATH=. python benchmarks/arm_fmus.py [--repeat 3]
 
-The reach goes through the small FMPy master of tests/fmus/arm_master.py (the generic
-master of cosim does not drive the arm yet): with input derivatives at H = 1 ms (second
-order, 1e-6 rad from the reference) and with held inputs at H = 0.25 ms (first order,
-1e-4 rad).
+The reach goes through the generic master of cosim (``run_case(case, engine="fmu")``,
+what ``selfsense run CASE.toml`` runs: H = 0.25 ms, input and output derivatives, 1e-7 rad
+from the reference) and, for comparison, through the small FMPy master of
+tests/fmus/arm_master.py with input derivatives at H = 1 ms (1e-6 rad) and with held
+inputs at H = 0.25 ms (first order, 1e-4 rad).
 """
 
 from __future__ import annotations
@@ -72,9 +73,11 @@ def main(argv=None):
         case = load_case(DATA / "arm" / "ch4_icmar.toml")
         system = system_from_case(case)
         t_py = best_of(lambda: run_case(case), args.repeat)
+        t_gen = best_of(lambda: run_case(case, "fmu", Path(tmp) / "fmus"), args.repeat)
         t_der = best_of(lambda: cosimulate_arm(fmus, system, 1e-3, derivatives=True), args.repeat)
         t_held = best_of(lambda: cosimulate_arm(fmus, system, 2.5e-4), args.repeat)
         print(f"\nChapter 4 reach (ch4_icmar, 2.5 s): Python reference {t_py:.2f} s")
+        print(f"  FMUs, generic master, H = 0.25 ms   {t_gen:.2f} s   ratio FMU / Python {t_gen / t_py:.2f}")
         print(f"  FMUs, input derivatives, H = 1 ms   {t_der:.2f} s   ratio FMU / Python {t_der / t_py:.2f}")
         print(f"  FMUs, held inputs, H = 0.25 ms      {t_held:.2f} s   ratio FMU / Python {t_held / t_py:.2f}")
     return 0
