@@ -218,7 +218,7 @@ def fmu_trajectory(case: dict, fmus="build/fmus", progress=None):
         paths = build_all(fmus, names=ARM_MODELS)
     except BuildError as exc:
         raise UserError(f"building the arm FMUs into {fmus} failed: {str(exc).splitlines()[0]}") from None
-    arm = build(case)[0]
+    arm, ctrl = build(case)[:2]
     r = case["run"]
     steps_out = int(round(r["stop_time"] / r["output_interval"]))
     H = r["output_interval"] / STEPS_PER_OUTPUT
@@ -233,5 +233,5 @@ def fmu_trajectory(case: dict, fmus="build/fmus", progress=None):
     x = np.column_stack([c["arm_plant.x_e"], c["arm_plant.y_e"]])
     v = np.column_stack([c["arm_plant.vx_e"], c["arm_plant.vy_e"]])
     a = np.array([arm.jacobian(qq) @ dd2 + arm.jacobian_dot(qq, dd) @ dd for qq, dd, dd2 in zip(q, qd, qdd)])
-    u = np.array([arm.actuated(uu) - joint_damping(arm, build(case)[1]) * dd for uu, dd in zip(u, qd)])
+    u = u - joint_damping(arm, ctrl) * qd  # the full torque, as the reference reports it (0 on passive joints)
     return Trajectory(np.asarray(run.time), q, qd, u, x, v, np.zeros((len(q), 0)), a), run.interrupted
