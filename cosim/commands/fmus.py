@@ -17,21 +17,22 @@ def register(sub) -> None:
                                     "<out>/<name>.fmu with its sources, documentation and resources.")
     b.add_argument("--out", default="build/fmus", help="output folder (default build/fmus)")
     b.add_argument("--force", action="store_true", help="rebuild even if the sources did not change")
-    b.add_argument("--only", nargs="+", metavar="MODEL", help="build only these models")
+    b.add_argument("--only", nargs="+", metavar="MODEL",
+                   help="build only these models (the lock's four by default; also arm_plant, arm_controller)")
     b.set_defaults(func=run_build)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
 
 def run_build(args) -> int:
-    from fmus.build import MODELS, build_fmu, up_to_date
+    from fmus.build import ALL_MODELS, MODELS, build_fmu, up_to_date
     from fmus.errors import BuildError
 
     from ..errors import UserError
 
-    names = args.only or list(MODELS)
+    names = args.only or list(MODELS)   # the lock's four; the arm FMUs with --only
     for n in names:
-        if n not in MODELS:
-            raise UserError(f"--only: unknown model {n!r}; allowed: {', '.join(MODELS)}")
+        if n not in ALL_MODELS:
+            raise UserError(f"--only: unknown model {n!r}; allowed: {', '.join(ALL_MODELS)}")
     for n in names:
         fresh = not args.force and up_to_date(n, args.out)
         try:
