@@ -7,7 +7,7 @@ A spec lists the model's variables in order; ``fmus.generate`` turns it into the
 ``causality`` (``parameter`` | ``input`` | ``output``), ``start`` (parameters and inputs),
 ``unit`` (Real), ``min``/``max`` with ``min_open``/``max_open`` (Real: open bounds are
 checked by the runtime; the XML carries the closed hull), ``codes`` (Integer enums: a
-table ``{word = code}``, documented in the description), ``size`` (Real parameters:
+table ``{word = code}``, documented in the description), ``size`` (parameters of any type:
 an array ``name[1] .. name[size]``), ``depends`` (outputs: the inputs with direct
 feedthrough; default none), ``variability`` (``discrete`` for piecewise-constant Real
 outputs) and ``description``. ``[model] sources`` lists shared C files (paths relative
