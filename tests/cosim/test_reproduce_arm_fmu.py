@@ -19,7 +19,6 @@ def test_figure_4_1_from_either_engine(cli, tmp_path):
     b = np.genfromtxt(tmp_path / "py" / "fig_4_1.csv", delimiter=",", names=True)
     assert a.dtype.names == b.dtype.names
     for k in a.dtype.names[1:]:  # after the series label
-        # speed (m/s, peak 0.3): the regulator's first gain is computed inside the first
-        # step, so that step's torque rate is missing (5e-6 m/s at t = 2 ms); 2e-6
-        # afterwards (second-order coupling)
-        assert np.allclose(a[k], b[k], rtol=0, atol=1e-5, equal_nan=True), k
+        # speed (m/s, peak 0.3): second-order coupling at H = 0.5 ms (the fast output
+        # interval / 4), measured 1.8e-6 m/s
+        assert np.allclose(a[k], b[k], rtol=0, atol=5e-6, equal_nan=True), k

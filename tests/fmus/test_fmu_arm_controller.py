@@ -141,9 +141,9 @@ def test_bad_configurations_are_errors(arm_fmu_paths):
 def test_singular_configuration_is_an_error(arm_fmu_paths):
     arm, c, x0 = make("task_icmar")
     s = Slave(arm_fmu_paths["arm_controller"], params=controller_parameters(arm, c, x0),
-              inputs=_inputs([0.3, 0.0, 0.0], [0.0] * 3))  # stretched: J* has rank 1
-    with pytest.raises(FMICallException):
-        s.step(0.01)
+              inputs=_inputs([0.3, 0.0, 0.0], [0.0] * 3), initialize=False)  # stretched: J* has rank 1
+    with pytest.raises(FMICallException):  # the first gain is computed with the initial outputs
+        s.fmu.exitInitializationMode()
     assert any(st == 3 and "singular configuration" in m for st, _, m in s.messages), s.messages
     s.fmu.freeInstance()
 
@@ -155,8 +155,8 @@ def test_no_stabilising_solution_is_an_error(arm_fmu_paths):
     arm = PlanarArm(**TABLE_3_1, passive=(0,), friction=(0.3,))
     c = ctl.ICMAR(arm, np.radians([30, 40, 50]), [8, 7, 6], [0.0, 0.9, 0.8], [6, 5], 5.0, 5.0)
     s = Slave(arm_fmu_paths["arm_controller"], params=controller_parameters(arm, c),
-              inputs=_inputs(np.radians([35, 40, 50]), [0.0] * 3))
+              inputs=_inputs(np.radians([35, 40, 50]), [0.0] * 3), initialize=False)
     with pytest.raises(FMICallException):
-        s.step(0.01)
+        s.fmu.exitInitializationMode()
     assert any(st == 3 and "Riccati" in m for st, _, m in s.messages), s.messages
     s.fmu.freeInstance()

@@ -167,8 +167,7 @@ static fmi2Status solve_care(Instance *c, int N, int m, const double *A, const d
     if (la_solve(m, N, R, BT) != LA_OK) return FMU_ERROR(c, "arm_controller: R is singular at t = %g s", t);
     for (i = 0; i < m * N; i++)
         if (!isfinite(BT[i])) return FMU_ERROR(c, "arm_controller: non-finite LQR gain at t = %g s", t);
-    memcpy(s->G, BT, sizeof(double) * m * N);
-    s->has_G = 1;
+    memcpy(s->G_new, BT, sizeof(double) * m * N);
     return fmi2OK;
 }
 
@@ -233,7 +232,7 @@ static fmi2Status update_task(Instance *c, double t, const double *q, const doub
         Js[j] = cs * jx + sn * jy;
         Js[m + j] = -sn * jx + cs * jy;
     }
-    if (nearest_goal(c, q, Js, s->q_g) != 0)
+    if (nearest_goal(c, q, Js, s->qg_new) != 0)
         return FMU_ERROR(c, "arm_controller: task_icmar: the actuated joints are at a singular configuration at "
                             "t = %g s (J* J*^T is singular)", t);
     for (i = 0; i < m; i++)
@@ -247,7 +246,7 @@ static fmi2Status update_task(Instance *c, double t, const double *q, const doub
     memset(R, 0, sizeof R);
     for (i = 0; i < m; i++)
         for (j = 0; j < m; j++) Q[i * N + j] = Qq[i * m + j];
-    for (j = 0; j < m; j++) R[j * m + j] = r_weight(c, s->act[j], q[s->act[j]] - s->q_g[j], t);
+    for (j = 0; j < m; j++) R[j * m + j] = r_weight(c, s->act[j], q[s->act[j]] - s->qg_new[j], t);
     return solve_care(c, N, m, A, B, Q, R, t);
 }
 
@@ -383,7 +382,8 @@ fmi2Status model_init(Instance *c) {
 typedef struct {
     Instance *c;
     double q[ARM_MAX], qd[ARM_MAX];
-    double t0; /* communication point the step starts from */
+    double t0;               /* communication point the step starts from */
+    const double *G, *qg;    /* the held gain and goal */
 } Ctx;
 
 /* da/dt = -G z, z = [q - q_ref, qd, a] (icmar, task_icmar) with the inputs held, or
@@ -396,13 +396,13 @@ static void aux_rate(void *ctx, double t, const double *a, double *da) {
     double z[LA_MAX], tau = t - x->t0;
     for (j = 0; j < nj; j++) {
         int jj = task ? s->act[j] : j;
-        z[j] = fmu_input(c, VR_q1 + jj, tau) - (task ? s->q_g[j] : PAR(q_d, j));
+        z[j] = fmu_input(c, VR_q1 + jj, tau) - (task ? x->qg[j] : PAR(q_d, j));
         z[nj + j] = fmu_input(c, VR_qd1 + jj, tau);
     }
     for (j = 0; j < m; j++) z[2 * nj + j] = a[j];
     for (i = 0; i < m; i++) {
         double acc = 0.0;
-        for (j = 0; j < N; j++) acc += s->G[i * N + j] * z[j];
+        for (j = 0; j < N; j++) acc += x->G[i * N + j] * z[j];
         da[i] = -acc;
     }
 }
@@ -424,11 +424,15 @@ fmi2Status model_step(Instance *c, double t, double h) {
         }
         return fmi2OK;
     }
-    if (due(c)) {
-        fmi2Status st = kd == VR_controller_ICMAR ? update_icmar(c, t, x.q, x.qd) : update_task(c, t, x.q, x.qd);
-        if (st != fmi2OK) return st;
+    if (due(c)) { /* the gain computed from the inputs at t (model_outputs) is now held */
+        if (!s->gain_ok) return FMU_ERROR(c, "arm_controller: no gain at t = %g s", t);
+        memcpy(s->G, s->G_new, sizeof s->G);
+        memcpy(s->q_g, s->qg_new, sizeof s->q_g);
+        s->has_G = 1;
         s->n_upd++;
     }
+    x.G = s->G;
+    x.qg = s->q_g;
     {
         double atol[ARM_MAX], tt = t;
         OdeProblem p;
@@ -499,13 +503,17 @@ void model_outputs(Instance *c) {
         return;
     }
     inputs(c, q, qd);
-    s->cand_ok = 0;
-    if (kind(c) == VR_controller_IDMAR && due(c)) {
-        if (sample_idmar(c, c->d.time, q, qd) != fmi2OK) {
+    s->cand_ok = s->gain_ok = 0;
+    if (is_regulator(kind(c)) && due(c)) { /* the update due now, from the inputs now */
+        int kd = kind(c);
+        fmi2Status st = kd == VR_controller_IDMAR  ? sample_idmar(c, c->d.time, q, qd)
+                        : kd == VR_controller_ICMAR ? update_icmar(c, c->d.time, q, qd)
+                                                    : update_task(c, c->d.time, q, qd);
+        if (st != fmi2OK) {
             for (k = 0; k < ARM_MAX; k++) c->d.R[VR_u1 + k] = NAN; /* logged; the runtime refuses the outputs */
             return;
         }
-        s->cand_ok = 1;
+        s->cand_ok = s->gain_ok = 1;
     }
     torques(c, q, qd, held_now(c), u, &sh);
     for (k = 0; k < ARM_MAX; k++) c->d.R[VR_u1 + k] = u[k];
@@ -519,7 +527,7 @@ void model_free(Instance *c) { (void)c; }
 /* du/dt (order 1) along the inputs' derivatives q' and qd' (fmi2SetRealInputDerivatives;
  * zero if the master gave none) and the torque states' rate da/dt = -G z (icmar,
  * task_icmar; an IDMAR sample is held): a central difference of the torque function over
- * +-1e-6 s, accurate to ~1e-10 of the torque's scale. */
+ * +-1e-6 s, accurate to ~1e-10 of the torque's scale; at an update point the new gain. */
 fmi2Status model_output_derivative(Instance *c, int vr, int order, double *value) {
     const ModelState *s = &c->d.m;
     int k, m = s->m, kd = kind(c);
@@ -530,10 +538,12 @@ fmi2Status model_output_derivative(Instance *c, int vr, int order, double *value
         return FMU_ERROR(c, "arm_controller: output derivatives are provided for u1..u8, order 1 only");
     if (!state_valid(c)) return FMU_ERROR(c, "arm_controller: the model state is inconsistent");
     for (k = 0; k < m; k++) rate[k] = 0.0;
-    if ((kd == VR_controller_ICMAR || kd == VR_controller_TASK_ICMAR) && s->has_G) {
+    if ((kd == VR_controller_ICMAR || kd == VR_controller_TASK_ICMAR) && (s->gain_ok || s->has_G)) {
         Ctx x;
         x.c = (Instance *)c;
         x.t0 = c->d.time;
+        x.G = s->gain_ok ? s->G_new : s->G; /* the gain the next step holds */
+        x.qg = s->gain_ok ? s->qg_new : s->q_g;
         aux_rate(&x, c->d.time, s->a, rate);
     }
     for (k = 0; k < ARM_MAX; k++) {

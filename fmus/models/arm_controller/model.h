@@ -13,6 +13,9 @@ typedef struct {
     double G[ARM_MAX * LA_MAX]; /* held LQR gain (m x dim z) */
     int has_G;
     double q_g[ARM_MAX];      /* task_icmar: nearest goal of the actuated joints */
+    double G_new[ARM_MAX * LA_MAX]; /* the gain (and goal) of the update due at the present */
+    double qg_new[ARM_MAX];         /* communication point, from the inputs there; taken */
+    int gain_ok;                    /* by the step that starts there */
     double u_prev[ARM_MAX];   /* idmar: u_{k-1} of the actuated joints */
     double u_cand[ARM_MAX];   /* idmar: u_k at the current sample (from the inputs) */
     int cand_ok;
