@@ -19,9 +19,10 @@ naming the file and key.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from .errors import InputError
 from .scenario import SCENARIO_SPEC, check_table
@@ -33,7 +34,9 @@ __all__ = ["FEM_SPEC", "load_case", "to_fem", "build", "FemInputs", "fem_error",
 _G = "half-model dimension"
 FEM_SPEC: dict[str, dict[str, Key]] = {
     "meta": dict(SCENARIO_SPEC["meta"]),
-    "run": dict(SCENARIO_SPEC["run"]),
+    "run": {**SCENARIO_SPEC["run"],
+            "output_interval": Key("float", 2.5e-4, lo=0, lo_open=True, unit="s",
+                                   doc="spacing of the rows of results.csv (a whole multiple of solver.step)")},
     "coil": {**SCENARIO_SPEC["coil"],
              "x0": Key("float", 12.6e-6, lo=0, lo_open=True, unit="m",
                        doc="residual gap at contact (the FEM needs a finite gap band)")},
@@ -48,7 +51,7 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
         "coil_clearance": Key("float", 0.001, unit="m", doc="coil to window walls"),
         "armature_thickness": Key("float", 0.0167, lo=0, lo_open=True, unit="m"),
         "armature_overhang": Key("float", 0.0, lo=0, unit="m", doc="beyond the outer leg"),
-        "x": Key("float", 0.0, lo=0, unit="m", doc="fixed armature opening (this issue)"),
+        "x": Key("float", 0.0, lo=0, unit="m", doc="armature opening (initial, if solver.motion)"),
         "air_margin": Key("float", 0.04, lo=0, lo_open=True, unit="m",
                           doc="air to the A_z = 0 boundary"),
         "depth": Key("float", 0.2, lo=0, lo_open=True, unit="m", doc="out-of-plane length"),
@@ -256,10 +259,12 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     import time as _time
 
     import numpy as np
+
     from fem.extraction import eddy_quantities
     from fem.statics import solve_static
     from fem.transient import run_transient
 
+    from .lock_params import load_params
     from .lumped.loads import load_function
 
     if P is None:
@@ -279,7 +284,7 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     if s["motion"]:
         from fem.dynamics import run_moving
 
-        res = run_moving(P, V_th, coil["R_c"], R_th, load_function(case["load"])[0], coil["m"],
+        res = run_moving(P, V_th, coil["R_c"], R_th, load_function(load_params(case["load"]))[0], coil["m"],
                          h, n, scheme=s["scheme"], initial=r["initial"],
                          coupling_passes=s["coupling_passes"], snapshot_every=every_snap,
                          hold_until=s["hold_until"], progress=progress)

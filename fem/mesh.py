@@ -5,13 +5,14 @@ line, so each element lies in exactly one region. Spacing is graded: fine
 (``h_skin``) at the armature's surfaces, growing by at most ``1 + growth`` per element,
 capped at ``h_core`` inside the parts and ``h_air`` in the air. The gap band
 ``-g <= Y <= 0`` is its own row band of ``n_gap`` elements across the full width, so a
-moving armature (issue 6) only deforms that band.
+moving armature only deforms that band.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -29,6 +30,15 @@ MU0 = 4e-7 * math.pi
 
 def skin_depth(mu_r: float, sigma: float, t: float = 1e-3) -> float:
     """Diffusion length ``sqrt(t / (mu0 mu_r sigma))`` (m) of a step after time ``t`` (s).
+
+    Parameters
+    ----------
+    mu_r : float
+        Relative permeability (-).
+    sigma : float
+        Conductivity, S/m.
+    t : float
+        Time after the step, s.
 
     Examples
     --------
@@ -82,8 +92,14 @@ class MeshSpec:
             raise MeshError(f"mesh.h_skin = {self.h_skin!r} must not exceed mesh.h_core = "
                             f"{self.h_core!r}", "h_skin", self.h_skin)
 
-    def refined(self, level: int) -> "MeshSpec":
-        """Every size halved ``level`` times."""
+    def refined(self, level: int) -> MeshSpec:
+        """Every size halved ``level`` times.
+
+        Parameters
+        ----------
+        level : int
+            Number of halvings (0: this spec).
+        """
         f = 0.5 ** level
         return replace(self, h_core=self.h_core * f, h_air=self.h_air * f,
                        h_skin=self.h_skin * f, n_gap=self.n_gap * 2 ** level)
@@ -95,6 +111,17 @@ def graded_points(a: float, b: float, h_a: float, h_b: float, h_max: float,
 
     The local size is ``min(h_max, h_a + growth*(s - a), h_b + growth*(b - s))``;
     the number of elements is the integral of 1/size, rounded up.
+
+    Parameters
+    ----------
+    a, b : float
+        End points of the interval, m (``a < b``).
+    h_a, h_b : float
+        Element size at ``a`` and at ``b``, m.
+    h_max : float
+        Largest element size, m.
+    growth : float
+        Growth of the size per unit length away from the ends (-).
 
     Examples
     --------
@@ -139,7 +166,7 @@ class TaggedMesh:
         The tensor grid lines (m).
     """
 
-    mesh: object
+    mesh: Any   # skfem MeshQuad1 (skfem is untyped)
     region: np.ndarray
     geometry: EcoreGeometry
     spec: MeshSpec
@@ -148,7 +175,13 @@ class TaggedMesh:
     ys: np.ndarray
 
     def elements(self, name: str) -> np.ndarray:
-        """Indices of the elements of region ``name``."""
+        """Indices of the elements of region ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Region name, a key of :data:`REGIONS`.
+        """
         return np.nonzero(self.region == REGIONS[name])[0]
 
     @property

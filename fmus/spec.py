@@ -10,9 +10,11 @@ checked by the runtime; the XML carries the closed hull), ``codes`` (Integer enu
 table ``{word = code}``, documented in the description), ``size`` (parameters of any type:
 an array ``name[1] .. name[size]``), ``depends`` (outputs: the inputs with direct
 feedthrough; default none), ``variability`` (``discrete`` for piecewise-constant Real
-outputs) and ``description``. ``[model] sources`` lists shared C files (paths relative
-to ``fmus/``, e.g. ``arm/armdyn.c``) copied flat into the FMU's ``sources/`` and
-compiled with the model.
+outputs), ``description`` and ``scenario`` (parameters: the scenario key,
+``"section.key"``, whose value this parameter takes; the application derives that key's
+type, unit, range, default and doc from this variable, see ``cosim/fmu_keys.py``).
+``[model] sources`` lists shared C files (paths relative to ``fmus/``, e.g.
+``arm/armdyn.c``) copied flat into the FMU's ``sources/`` and compiled with the model.
 """
 
 from __future__ import annotations
@@ -31,12 +33,45 @@ MODELS_DIR = Path(__file__).parent / "models"
 TYPES = ("Real", "Integer", "Boolean", "String")
 CAUSALITIES = ("parameter", "input", "output")
 _KEYS = {"name", "type", "causality", "start", "unit", "min", "max", "min_open", "max_open", "codes",
-         "size", "depends", "variability", "description"}
+         "size", "depends", "variability", "description", "scenario"}
 
 
 @dataclass
 class Variable:
-    """One scalar variable of the FMU (arrays are expanded into scalars)."""
+    """One scalar variable of the FMU (arrays are expanded into scalars).
+
+    Parameters
+    ----------
+    name : str
+        FMI name (``R_e[2]`` for an element of an array).
+    type : {"Real", "Integer", "Boolean", "String"}
+        FMI type.
+    causality : str
+        FMI causality (``parameter``, ``input``, ``output``, ``local``).
+    description : str
+        Text of the ``description`` attribute.
+    start : object
+        Start value (``None``: none).
+    unit : str, optional
+        Unit name, one of :data:`fmus.generate.UNITS`.
+    min, max : float, optional
+        Bounds of the value, in ``unit``.
+    min_open, max_open : bool
+        Whether a bound itself is excluded (checked by the runtime; the XML carries the
+        closed hull).
+    codes : dict, optional
+        ``{word: code}`` of an Integer enum.
+    depends : list of str
+        Names of the variables an output depends on (``Dependencies``).
+    variability : str
+        FMI variability (empty: the FMI default for the causality).
+    vr : int
+        Value reference, numbered per type from 0.
+    index : int
+        1-based position in ``ModelVariables``.
+    scenario : str
+        The scenario key (``section.key``) this parameter takes, or empty.
+    """
 
     name: str
     type: str
@@ -51,6 +86,7 @@ class Variable:
     codes: dict | None = None
     depends: list = field(default_factory=list)
     variability: str = ""
+    scenario: str = ""   # the scenario key "section.key" this parameter takes (or "")
     vr: int = 0          # value reference, numbered per type from 0
     index: int = 0       # 1-based position in ModelVariables
 
@@ -62,7 +98,29 @@ class Variable:
 
 @dataclass
 class ModelSpec:
-    """A parsed model spec."""
+    """A parsed model spec.
+
+    Parameters
+    ----------
+    name : str
+        Model name (the FMU's ``modelIdentifier``).
+    description : str
+        One-line description.
+    path : Path
+        The ``model.toml`` it was read from.
+    variables : list of Variable
+        Every scalar variable, in ``ModelVariables`` order.
+    step_size : float
+        Default communication step, s (``DefaultExperiment``).
+    stop_time : float
+        Default stop time, s (``DefaultExperiment``).
+    max_output_derivative_order : int
+        ``maxOutputDerivativeOrder`` of the co-simulation capabilities.
+    can_interpolate_inputs : bool
+        ``canInterpolateInputs`` of the co-simulation capabilities.
+    resources : list of str
+        Files copied into the FMU's ``resources/``.
+    """
 
     name: str
     description: str
@@ -84,18 +142,40 @@ class ModelSpec:
     def guid(self) -> str:
         """Deterministic GUID: a hash of the spec text (changes with the interface)."""
         h = hashlib.sha256(self.path.read_bytes()).hexdigest()
-        return "{%s-%s-%s-%s-%s}" % (h[:8], h[8:12], h[12:16], h[16:20], h[20:32])
+        return f"{{{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}}}"
 
     def of_type(self, typ: str) -> list:
-        """Variables of one FMI type, in value-reference order."""
+        """Variables of one FMI type, in value-reference order.
+
+        Parameters
+        ----------
+        typ : {"Real", "Integer", "Boolean", "String"}
+            FMI type.
+        """
         return [v for v in self.variables if v.type == typ]
 
     def by_name(self, name: str) -> Variable:
-        """The variable called ``name`` (KeyError if there is none)."""
+        """The variable called ``name`` (KeyError if there is none).
+
+        Parameters
+        ----------
+        name : str
+            FMI name of the variable.
+        """
         for v in self.variables:
             if v.name == name:
                 return v
         raise KeyError(name)
+
+    def size(self, name: str) -> int:
+        """Number of elements of the array variable ``name`` (``name[1] .. name[size]``).
+
+        Parameters
+        ----------
+        name : str
+            Base name of the array, e.g. ``"R_e"``.
+        """
+        return sum(1 for v in self.variables if v.name.startswith(name + "["))
 
     @property
     def model_dir(self) -> Path:
@@ -130,6 +210,11 @@ def _variable(path, raw, k):
         raise SpecError(path, f"variable {name}: a {caus} needs a start value")
     if caus == "output" and "start" in raw:
         raise SpecError(path, f"variable {name}: outputs are calculated; remove start")
+    scen = raw.get("scenario", "")
+    if scen and (caus != "parameter" or "size" in raw or not isinstance(scen, str)
+                 or len(scen.split(".")) != 2 or not all(scen.split("."))):
+        raise SpecError(path, f"variable {name}: scenario = {scen!r} needs a scalar parameter and "
+                              "a key 'section.key'")
     if typ == "String" and caus != "parameter":
         raise SpecError(path, f"variable {name}: String variables must be parameters")
     size = raw.get("size")
@@ -144,7 +229,8 @@ def _variable(path, raw, k):
         st = starts[j] if size is not None else starts
         v = Variable(name=nm, type=typ, causality=caus, description=raw.get("description", ""),
                      unit=raw.get("unit"), depends=list(raw.get("depends", [])),
-                     variability=raw.get("variability", ""), codes=raw.get("codes"))
+                     variability=raw.get("variability", ""), codes=raw.get("codes"),
+                     scenario=raw.get("scenario", ""))
         if st is not None:
             if typ == "Boolean":
                 if not isinstance(st, bool):
@@ -177,6 +263,11 @@ def _variable(path, raw, k):
 
 def load_spec(name_or_path) -> ModelSpec:
     """Read and check a spec: a model name (``"coil"``) or the path of a model.toml.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A model name (a folder of ``fmus/models``) or the path of a ``model.toml``.
 
     Examples
     --------

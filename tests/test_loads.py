@@ -5,13 +5,14 @@ import math
 import numpy as np
 import pytest
 
+from cosim.lock_params import load_params
 from cosim.lumped import loads
 from cosim.scenario import SCENARIO_SPEC
 from cosim.schema import check
 
 
 def _load(**kw):
-    return check({"load": kw}, {"load": SCENARIO_SPEC["load"]}, "test")["load"]
+    return load_params(check({"load": kw}, {"load": SCENARIO_SPEC["load"]}, "test")["load"])
 
 
 def test_pendulum_energy_closed_form():
@@ -37,7 +38,8 @@ def test_load_functions():
     f, _ = loads.load_function(_load(kind="pulse", F_peak=100.0, t_start=0.0, duration=0.02))
     assert f(0.01) == pytest.approx(100.0) and f(0.03) == 0.0
     f, br = loads.load_function(_load(kind="ul1034", t_start=0.005))
-    assert f(0.004) == 0.0 and max(f(t) for t in np.linspace(0.005, br[1], 400)) == pytest.approx(1400.0, rel=1e-3)
+    assert f(0.004) == 0.0
+    assert max(f(t) for t in np.linspace(0.005, br[1], 400)) == pytest.approx(1400.0, rel=1e-3)
 
 
 def test_bad_pullback():

@@ -18,11 +18,12 @@ def _write(tmp_path, text, name="s.toml"):
 
 
 @pytest.mark.parametrize("text,key,value,allowed", [
-    ("[coil]\nR_x = 1.0\n", "coil.R_x", "1.0", "a known key of [coil]"),
-    ("[coil]\nR_c = -5.0\n", "coil.R_c", "-5.0", "a number > 0 (ohm)"),
+    ("[coil]\nR_x = 1.0\n", "coil.R_x", "1.0", "did you mean coil.R_c?"),
+    ("[coil]\nR_c = -5.0\n", "coil.R_c", "-5.0", "a number > 0 (Ohm)"),
     ("[coil]\nN = 0\n", "coil.N", "0", "a number > 0"),
     ("[circuit]\nV_sup = \"twelve\"\n", "circuit.V_sup", "'twelve'", "a number > 0 (V)"),
-    ("[load]\nkind = \"table\"\nfile = \"nope.csv\"\n", "load.file", "'nope.csv'", "the path of an existing file"),
+    ("[load]\nkind = \"table\"\nfile = \"nope.csv\"\n", "load.file", "'nope.csv'",
+     "the path of an existing file"),
     ("[detector]\nM = 0\n", "detector.M", "0", "an integer >= 1"),
     ("[nonsense]\na = 1\n", "nonsense", "'[section]'", "one of the sections"),
     ("[circuit]\nactivation = \"magic\"\n", "circuit.activation", "'magic'", "one of 'none', 'direct'"),
@@ -82,3 +83,66 @@ def test_every_shipped_scenario_loads():
     assert len(paths) >= 7
     for p in paths:
         load_scenario(p)
+
+
+@pytest.mark.parametrize("text, found", [
+    ("time,F_ex\n", "at least 2 data rows"),                                 # header only
+    ("time,F_ex\n0,1\n0.01,x\n", "row 3"),                                   # not a number
+    ("time,F_ex\n0,1\n0.02,2\n0.01,3\n", "row 4 has time 0.01 after 0.02"),  # decreasing
+    ("time,F_ex\n0,1\n0.01,nan\n", "finite numbers on row 3"),
+    ("time,F_ex\n0,1\n0.01,2,3\n", "row 3"),                                 # three columns
+])
+def test_bad_load_tables_are_located_by_row(cli, tmp_path, text, found):
+    csv = tmp_path / "f.csv"
+    csv.write_text(text)
+    code, _, err = cli("reference", _write(tmp_path, f'[load]\nkind = "table"\nfile = "{csv}"\n', "t.toml"))
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert code == 2 and len(lines) == 1 and found in lines[0] and "load.file" in lines[0]
+    assert "numpy" not in err.lower() and "Warning" not in err
+
+
+def test_spreadsheet_export_with_bom_and_crlf_runs(cli, tmp_path):
+    csv = tmp_path / "f.csv"
+    csv.write_bytes(b"\xef\xbb\xbftime,F_ex\r\n0,0\r\n0.01,0\r\n0.02,40\r\n")
+    path = _write(tmp_path, f'[load]\nkind = "table"\nfile = "{csv}"\n[run]\nstop_time = 0.03\n', "t.toml")
+    code, _, err = cli("reference", path, "--out", tmp_path / "o", "--no-plot")
+    assert code == 0, err
+
+
+def test_misspelt_key_suggests_and_stays_short(cli, tmp_path):
+    code, _, err = cli("reference", _write(tmp_path, GOOD), "--set", "coil.Rc=54")
+    assert code == 2 and "did you mean coil.R_c?" in err and len(err) < 300
+    assert "circuit." not in err and "detector." not in err       # only the section's keys
+
+
+def test_stop_time_below_the_output_interval_names_stop_time(cli, tmp_path):
+    code, _, err = cli("reference", _write(tmp_path, GOOD), "--set", "run.stop_time=1e-9")
+    assert code == 2 and "run.stop_time = 1e-09" in err
+
+
+def test_help_text_has_no_double_backticks(capsys):
+    from cosim.cli import build_parser
+
+    parser = build_parser()
+    for name in ("run", "reference", "sweep", "reproduce"):
+        with pytest.raises(SystemExit):
+            parser.parse_args([name, "--help"])
+        assert "``" not in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("over, key", [
+    (["run.stop_time=1e5"], "run.max_rows"),                          # 1e9 rows: 200 GB before
+    (["run.stop_time=1e4", "run.output_interval=1"], "run.max_steps"),  # 1e8 steps of 0.1 ms
+])
+def test_absurd_sizes_are_refused_naming_the_limit(cli, tmp_path, over, key):
+    args = [a for o in over for a in ("--set", o)]
+    for cmd in ("reference", "run"):
+        code, _, err = cli(cmd, _write(tmp_path, GOOD), *args, "--out", tmp_path / cmd)
+        assert code == 2 and key in err and "run.stop_time" in err, err
+
+
+def test_a_raised_limit_is_accepted(tmp_path):
+    from cosim.scenario import load_scenario
+
+    sc = load_scenario(_write(tmp_path, GOOD), ["run.stop_time=300", "run.max_rows=4000000"])
+    assert sc["run"]["max_rows"] == 4_000_000

@@ -32,7 +32,8 @@ def register(sub) -> None:
     for name, func, help_, desc in (
             ("run", run, "transient (armature fixed, or moving with solver.motion)",
              "Coupled field-circuit(-armature) transient."),
-            ("static", static, "tables of L(x, i) and F(x, i)", "Magnetostatic tables of inductance and force.")):
+            ("static", static, "tables of L(x, i) and F(x, i)",
+             "Magnetostatic tables of inductance and force.")):
         c = fsub.add_parser(name, help=help_, description=desc)
         c.add_argument("case", help="FEM case TOML (e.g. data/fem/cases/default.toml)")
         c.add_argument("--out", default=f"build/fem/{name}", help=f"output folder (default build/fem/{name})")
@@ -45,9 +46,10 @@ def register(sub) -> None:
 def load_force(case):
     """``F_ex(t)`` (N) of the case's ``[load]``: the same load models as the lumped
     reference (:func:`cosim.lumped.loads.load_function`)."""
+    from ..lock_params import load_params
     from ..lumped.loads import load_function
 
-    return load_function(case["load"])[0]
+    return load_function(load_params(case["load"]))[0]
 
 
 def run(args) -> int:

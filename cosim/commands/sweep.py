@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import sys
 from pathlib import Path
 
@@ -17,7 +18,8 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=2, help="processes of the local cluster (default 2)")
     p.add_argument("--local", action="store_true", help="run in this process, without Dask")
     p.add_argument("--fmus", default="build/fmus",
-                   help="folder of the FMUs for engine = 'cosim' (built there if missing; default build/fmus)")
+                   help="folder of the FMUs for engine = 'cosim' "
+                        "(built there if missing; default build/fmus)")
     p.set_defaults(func=run)
 
 
@@ -28,6 +30,12 @@ def run(args) -> int:
 
     if args.workers < 1:
         raise UserError(f"--workers {args.workers}: expected an integer >= 1")
+    if not args.local:
+        try:
+            import dask.distributed  # noqa: F401  (the optional extra [sweep])
+        except ImportError:
+            raise UserError("selfsense sweep needs Dask: pip install 'selfsense[sweep]' "
+                            "(or run it in this process with --local)") from None
     sweep = load_sweep(args.sweep)
     out = check_out(Path(args.out) if args.out else Path("build/sweeps") / Path(args.sweep).stem)
     where = "in this process" if args.local else (args.scheduler or f"a local Dask cluster of {args.workers}")
@@ -46,4 +54,8 @@ def run(args) -> int:
     with run_folder(out) as d:
         run_sweep(sweep, d, args.scheduler, args.workers, progress, local=args.local, fmus=fmus)
     print(f"wrote {out / 'sweep.csv'}")
-    return 0
+    with open(out / "sweep.csv", newline="") as fh:
+        failed = [(r["case"], r["error"]) for r in csv.DictReader(fh) if r["error"]]
+    for case, why in failed:
+        print(f"selfsense: case {case} failed: {why}", file=sys.stderr)
+    return 1 if failed else 0

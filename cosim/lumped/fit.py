@@ -20,14 +20,29 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares, nnls
 
-
 __all__ = ["Fit", "lowpass", "fit_cells"]
 
 
 @dataclass(frozen=True)
 class Fit:
     """Fitted lumped coil: ``R_m`` (A/Wb), cells ``R_e`` (A/Wb), ``G_e`` (S), and the
-    residual ``rms`` and ``max_err`` of the current (A) with the range of the data."""
+    residual ``rms`` and ``max_err`` of the current (A) with the range of the data.
+
+    Parameters
+    ----------
+    R_m : float
+        Static reluctance of the magnetic circuit, A/Wb.
+    R_e : ndarray
+        Reluctance of each eddy cell, A/Wb.
+    G_e : ndarray
+        Conductance of each eddy cell, S.
+    rms : float
+        Root-mean-square residual of the current, A.
+    max_err : float
+        Largest residual of the current, A.
+    i_range : float
+        Range of the fitted current data, A.
+    """
 
     R_m: float
     R_e: np.ndarray
@@ -47,6 +62,15 @@ def lowpass(t: np.ndarray, y: np.ndarray, tau: float) -> np.ndarray:
 
     ``z[n+1] = a z[n] + (1 - a) y[n] + b (y[n+1] - y[n])`` with ``a = exp(-h/tau)`` and
     ``b = 1 - tau (1 - a)/h``; a recursive filter for uniform samples, a loop otherwise.
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times, s (increasing).
+    y : ndarray
+        Samples of the input.
+    tau : float
+        Time constant, s (> 0).
     """
     from scipy.signal import lfilter
 
@@ -60,12 +84,12 @@ def lowpass(t: np.ndarray, y: np.ndarray, tau: float) -> np.ndarray:
         zi = np.array([y[0] * (1.0 - b)])
         z, _ = lfilter(num, den, y, zi=zi)
         return z
-    a = np.exp(-h / tau)
-    b = 1.0 - tau / h * (1.0 - a)
+    a_n = np.exp(-h / tau)
+    b_n = 1.0 - tau / h * (1.0 - a_n)
     z = np.empty_like(y)
     z[0] = y[0]
     for n in range(len(h)):
-        z[n + 1] = a[n] * z[n] + (1.0 - a[n]) * y[n] + (y[n + 1] - y[n]) * b[n]
+        z[n + 1] = a_n[n] * z[n] + (1.0 - a_n[n]) * y[n] + (y[n + 1] - y[n]) * b_n[n]
     return z
 
 
@@ -132,6 +156,7 @@ def fit_cells(t, i, psi, N: float, cells: int, R_m: float | None = None) -> Fit:
                               xtol=1e-12, ftol=1e-15, gtol=1e-15, max_nfev=400)
             if best is None or r.cost < best.cost:
                 best = r
+        assert best is not None  # three starts ran
         taus = np.exp(best.x)
         coef, _ = _solve(t, i, psi, taus, N, R_m)
     R_m, R_e = coef[0], coef[1:]

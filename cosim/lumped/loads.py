@@ -22,6 +22,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .constants import G
+from .params import LoadParams
 
 __all__ = ["G", "UL_PULLBACK", "UL_CRUSH", "UL_PEAK", "UL_BUFFER_N", "ram_speed",
            "ram_energy", "ul_buffer_defaults", "UL_BUFFER_K", "UL_TRANSFER",
@@ -39,6 +40,13 @@ def ram_speed(pullback: float, cable_length: float = UL_CABLE) -> float:
     """Speed of the ram at the bottom of its swing, m/s: ``sqrt(2 g h)`` with the drop
     ``h = L - sqrt(L^2 - d^2)`` of a pendulum of length L pulled back horizontally by d.
 
+    Parameters
+    ----------
+    pullback : float
+        Horizontal pull-back of the ram, m.
+    cable_length : float
+        Length of the pendulum's cables, m.
+
     Examples
     --------
     >>> round(ram_speed(0.889), 3)
@@ -52,7 +60,17 @@ def ram_speed(pullback: float, cable_length: float = UL_CABLE) -> float:
 
 def ram_energy(pullback: float, ram_mass: float = UL_RAM_MASS,
                cable_length: float = UL_CABLE) -> float:
-    """Kinetic energy of the ram at impact, J."""
+    """Kinetic energy of the ram at impact, J.
+
+    Parameters
+    ----------
+    pullback : float
+        Horizontal pull-back of the ram, m.
+    ram_mass : float
+        Mass of the ram, kg.
+    cable_length : float
+        Length of the pendulum's cables, m.
+    """
     return 0.5 * ram_mass * ram_speed(pullback, cable_length) ** 2
 
 
@@ -64,6 +82,15 @@ def ul_buffer_defaults(ram_mass: float = UL_RAM_MASS, cable_length: float = UL_C
     With ``F_b = k delta^n`` the ram's energy E is stored at the largest crush
     ``delta_m``: ``E = k delta_m^(n+1)/(n+1)``, so ``k = (n+1) E / delta_m^(n+1)`` and the
     buffer peak is ``k delta_m^n``.
+
+    Parameters
+    ----------
+    ram_mass : float
+        Mass of the ram, kg.
+    cable_length : float
+        Length of the pendulum's cables, m.
+    n : float
+        Exponent of the buffer law ``F_b = k delta^n`` (-).
     """
     e = ram_energy(UL_PULLBACK, ram_mass, cable_length)
     k = (n + 1.0) * e / UL_CRUSH ** (n + 1.0)
@@ -100,7 +127,25 @@ def ram_impact(pullback: float, ram_mass: float = UL_RAM_MASS, cable_length: flo
                k: float = UL_BUFFER_K, n: float = UL_BUFFER_N, c: float = 0.0,
                samples: int = 2001) -> RamImpact:
     """Integrate ``M d2(delta)/dt2 = -F_b(delta, d(delta)/dt)`` from first contact until the
-    ram leaves the buffer (tight tolerances; the result is a smooth bell)."""
+    ram leaves the buffer (tight tolerances; the result is a smooth bell).
+
+    Parameters
+    ----------
+    pullback : float
+        Horizontal pull-back of the ram, m.
+    ram_mass : float
+        Mass of the ram, kg.
+    cable_length : float
+        Length of the pendulum's cables, m.
+    k : float
+        Buffer stiffness, N/m^n.
+    n : float
+        Exponent of the buffer law ``F_b = k delta^n (1 + c d(delta)/dt)`` (-).
+    c : float
+        Damping of the buffer, s/m.
+    samples : int
+        Points of the stored force curve.
+    """
     v0 = ram_speed(pullback, cable_length)
 
     def force(d, w):
@@ -112,7 +157,7 @@ def ram_impact(pullback: float, ram_mass: float = UL_RAM_MASS, cable_length: flo
     def left(_t, y):
         return y[0]
 
-    left.terminal, left.direction = True, -1
+    left.terminal, left.direction = True, -1  # type: ignore[attr-defined]  # read by solve_ivp
     # the contact lasts a few (crush / speed); integrate far enough to see the release
     t_guess = 20.0 * UL_CRUSH / max(v0, 1e-9) + 1.0
     sol = solve_ivp(rhs, (0.0, t_guess), [1e-15, v0], events=left, rtol=1e-11,
@@ -124,11 +169,11 @@ def ram_impact(pullback: float, ram_mass: float = UL_RAM_MASS, cable_length: flo
     return RamImpact(tt, fb, t_end, v0, 0.5 * ram_mass * v0**2)
 
 
-def _ram_function(sec: dict):
+def _ram_function(sec: LoadParams):
     """``F_ex(t)`` of the UL 1034 ram described by a ``[load]`` section, with its dense
     solution (not an interpolation table) so both engines can be compared closely."""
-    v0 = ram_speed(sec["pullback"], sec["cable_length"])
-    k, n, c, mass, eta = sec["buffer_k"], sec["buffer_n"], sec["buffer_c"], sec["ram_mass"], sec["transfer"]
+    v0 = ram_speed(sec.pullback, sec.cable_length)
+    k, n, c, mass, eta = sec.buffer_k, sec.buffer_n, sec.buffer_c, sec.ram_mass, sec.transfer
 
     def fb(d, w):
         return max(0.0, k * d**n * (1.0 + c * w)) if d > 0 else 0.0
@@ -139,11 +184,11 @@ def _ram_function(sec: dict):
     def left(_t, y):
         return y[0]
 
-    left.terminal, left.direction = True, -1
+    left.terminal, left.direction = True, -1  # type: ignore[attr-defined]  # read by solve_ivp
     sol = solve_ivp(rhs, (0.0, 1.0 + 40.0 * UL_CRUSH / v0), [0.0, v0], events=left,
                     rtol=1e-12, atol=[1e-15, 1e-13], dense_output=True, method="DOP853")
     t_end = float(sol.t_events[0][0]) if sol.t_events[0].size else float(sol.t[-1])
-    t0 = sec["t_start"]
+    t0 = sec.t_start
 
     def f(t):
         s = t - t0
@@ -155,15 +200,15 @@ def _ram_function(sec: dict):
     return f, [t0, t0 + t_end]
 
 
-def load_function(sec: dict):
-    """``(F_ex, breakpoints)`` for a checked ``[load]`` section: the force in N as a
-    function of time in s, and the times where it is not smooth (integrators stop there)."""
-    kind, t0 = sec["kind"], sec["t_start"]
+def load_function(sec: LoadParams):
+    """``(F_ex, breakpoints)`` of a ``[load]`` section: the force in N as a function of
+    time in s, and the times where it is not smooth (integrators stop there)."""
+    kind, t0 = sec.kind, sec.t_start
     if kind == "step":
-        F = sec["F"]
+        F = sec.F
         return (lambda t: F if t >= t0 else 0.0), [t0]
     if kind == "pulse":
-        Fp, dur = sec["F_peak"], sec["duration"]
+        Fp, dur = sec.F_peak, sec.duration
 
         def f(t):
             s = (t - t0) / dur
@@ -173,7 +218,7 @@ def load_function(sec: dict):
     if kind == "ul1034":
         return _ram_function(sec)
     if kind == "table":
-        tab = np.loadtxt(sec["file"], delimiter=",", skiprows=1, ndmin=2)
+        tab = np.loadtxt(sec.file, delimiter=",", skiprows=1, ndmin=2)
         tt, ff = tab[:, 0], tab[:, 1]
         return (lambda t: float(np.interp(t, tt, ff))), [float(v) for v in tt]
     raise ValueError(f"unknown load kind {kind!r}")

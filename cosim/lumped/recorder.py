@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import contextlib
 import math
-from typing import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
@@ -75,7 +75,7 @@ class Recorder:
     # -- grids -------------------------------------------------------------------
     @classmethod
     def on_steps(cls, names: Sequence[str], n_steps: int, every: int, H: float,
-                 progress: Callable[[float], None] | None = None) -> "Recorder":
+                 progress: Callable[[float], None] | None = None) -> Recorder:
         """A recorder for ``n_steps`` fixed steps of ``H`` (s), a row every ``every`` steps.
 
         Parameters
@@ -101,7 +101,7 @@ class Recorder:
 
     @classmethod
     def on_times(cls, names: Sequence[str], stop_time: float, interval: float,
-                 progress: Callable[[float], None] | None = None) -> "Recorder":
+                 progress: Callable[[float], None] | None = None) -> Recorder:
         """A recorder for ``t = n interval`` up to ``stop_time`` (s), the end always a row.
 
         Parameters
@@ -125,7 +125,16 @@ class Recorder:
 
     # -- recording ---------------------------------------------------------------
     def set_row(self, row: int, values: Sequence[float] | Mapping[str, float]) -> None:
-        """Store the values of one row (a sequence in column order, or name -> value)."""
+        """Store the values of one row (a sequence in column order, or name -> value).
+
+        Parameters
+        ----------
+        row : int
+            Row index on the output grid.
+
+        values : sequence of float or mapping of str to float
+            The row in column order, or ``{name: value}`` (SI units).
+        """
         if isinstance(values, Mapping):
             r = self.data[row]
             for k, v in values.items():
@@ -136,7 +145,16 @@ class Recorder:
 
     def step(self, n: int, values: Callable[[], Sequence[float] | Mapping[str, float]]) -> None:
         """After step ``n`` (0 for the initial state) of an :meth:`on_steps` loop: store
-        ``values()`` when ``n`` is on the grid, and report progress."""
+        ``values()`` when ``n`` is on the grid, and report progress.
+
+        Parameters
+        ----------
+        n : int
+            The step just taken (0: the initial state).
+        values : callable
+            ``values()`` -> the row (a sequence in column order, or ``{name: value}``), called
+            only when ``n`` is on the grid.
+        """
         if n % self.every == 0:
             self.set_row(n // self.every, values())
         if self._n_steps:
@@ -145,7 +163,17 @@ class Recorder:
     def until(self, t: float, values: Callable[[float], Sequence[float] | Mapping[str, float]],
               inclusive: bool = False) -> None:
         """Fill every pending grid instant before ``t`` (and at ``t`` if ``inclusive``)
-        with ``values(t_row)``, and report progress ``t / t_end``."""
+        with ``values(t_row)``, and report progress ``t / t_end``.
+
+        Parameters
+        ----------
+        t : float
+            Time reached, s.
+        values : callable
+            ``values(t_row)`` -> the row at the grid time ``t_row`` (s).
+        inclusive : bool
+            Fill the row at ``t`` itself too.
+        """
         j, tt = self.filled, self.time
         while j < tt.size and (tt[j] < t or (inclusive and tt[j] <= t)):
             self.set_row(j, values(float(tt[j])))
@@ -154,13 +182,19 @@ class Recorder:
             self.report(t / self._t_end)
 
     def report(self, frac: float) -> None:
-        """Progress ``frac`` (0..1), passed on at most :data:`PROGRESS_UPDATES` times."""
+        """Progress ``frac`` (0..1), passed on at most :data:`PROGRESS_UPDATES` times.
+
+        Parameters
+        ----------
+        frac : float
+            Fraction done, 0..1.
+        """
         if self._progress is not None and frac - self._last_report >= 1.0 / PROGRESS_UPDATES:
             self._last_report = frac
             self._progress(min(frac, 1.0))
 
     @contextlib.contextmanager
-    def guard(self) -> Iterator["Recorder"]:
+    def guard(self) -> Iterator[Recorder]:
         """Run a loop: Ctrl-C ends it with ``interrupted = True`` (rows done are kept);
         an uninterrupted loop reports progress 1.0 at its end."""
         try:
@@ -181,5 +215,11 @@ class Recorder:
         return self.time[:self.filled]
 
     def column(self, name: str) -> np.ndarray:
-        """One whole column (unfilled rows NaN)."""
+        """One whole column (unfilled rows NaN).
+
+        Parameters
+        ----------
+        name : str
+            Column name.
+        """
         return self.data[:, self.index[name]]

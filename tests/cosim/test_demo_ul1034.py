@@ -1,5 +1,5 @@
 """`selfsense demo` (UL 1034 at 35 in, laminated vs solid, co-simulation) and the UL 1034
-outcomes the issue asks to record: the 35 in test with i_sb = 50 mA holds and the
+outcomes we record: the 35 in test with i_sb = 50 mA holds and the
 current reaches i_n within tens of milliseconds of activation."""
 
 import json
@@ -29,7 +29,8 @@ def test_demo_table_and_plots(cli, fmu_dir, tmp_path):
 @pytest.mark.parametrize("name, thesis_key", [("ul1034_35in", "t_ramp_35"), ("ul1034_39in", "t_ramp_39")])
 def test_ul1034_ramp_to_nominal_current(name, thesis_key, fmu_dir):
     sc = load_scenario(DATA / "scenarios" / f"{name}.toml")
-    assert sc["circuit"]["V_sup"] / (sc["coil"]["R_c"] + sc["circuit"]["Z_x"]) == pytest.approx(0.05, rel=1e-3)
+    i_sb = sc["circuit"]["V_sup"] / (sc["coil"]["R_c"] + sc["circuit"]["Z_x"])
+    assert i_sb == pytest.approx(0.05, rel=1e-3)
     r = cosimulate(sc, fmu_dir)
     t_ramp = ramp_time(r.time, r.columns["coil.i"], r.summary["t_activate"])
     thesis = values("settings_text")[thesis_key]

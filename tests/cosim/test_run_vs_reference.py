@@ -3,7 +3,6 @@ every shipped scenario: i, x and V_sens within 0.5 % of their range (tolerance b
 two communication steps in time, where the mode changes fall), detection time within
 one detector sample, the same mode sequence and the same outcome."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,7 +14,7 @@ from cosim.scenario import load_scenario
 from cosim.thesis_data import DATA
 
 SCENARIOS = sorted(p.stem for p in (DATA / "scenarios").glob("*.toml"))
-TOL = 0.005        # 0.5 % of the signal's range (the issue's acceptance figure)
+TOL = 0.005        # 0.5 % of the signal's range (our acceptance figure)
 
 
 def modes(m):

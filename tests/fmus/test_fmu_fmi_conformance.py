@@ -8,7 +8,6 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
-
 from fmu_master import FMICallException, Slave, _unzipped
 
 MODELS = ["coil", "circuit", "detector", "load"]
@@ -100,10 +99,16 @@ def _raw(path, name="raw"):
     md, unzip = _unzipped(path)
     s = Slave.__new__(Slave)
     s.md, s.vars, s.messages = md, {v.name: v for v in md.modelVariables}, []
-    from fmu_master import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
-        fmi2CallbackFreeMemoryTYPE, _libc
+    from fmu_master import (
+        _libc,
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+    )
     s._cb = fmi2CallbackFunctions()
-    s._cb.logger = fmi2CallbackLoggerTYPE(lambda e, i, st, c, m: s.messages.append((st, c.decode(), m.decode())))
+    s._cb.logger = fmi2CallbackLoggerTYPE(
+        lambda e, i, st, c, m: s.messages.append((st, c.decode(), m.decode())))
     s._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(lambda n, z: _libc.calloc(n, z))
     s._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(lambda p: _libc.free(p))
     s.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=name_of(md), instanceName=name)
@@ -178,13 +183,15 @@ def test_invalid_value_references_and_nan_inputs(fmu_paths, name):
 INVALID = [("coil", "R_c", 0.0), ("coil", "R_c", -1.0), ("coil", "N", 0.0), ("coil", "N", -5.0),
            ("coil", "A_eq", 0.0), ("coil", "m", 0.0), ("coil", "l", -1e-5), ("coil", "n_e", 9),
            ("coil", "R_e[1]", 0.0), ("coil", "G_e[3]", -1.0), ("coil", "junction", 2), ("coil", "rtol", 0.0),
-           ("circuit", "Z_x", -1.0), ("circuit", "C", 0.0), ("circuit", "L_s", 0.0), ("circuit", "i_safe", 0.0),
+           ("circuit", "Z_x", -1.0), ("circuit", "C", 0.0), ("circuit", "L_s", 0.0),
+           ("circuit", "i_safe", 0.0),
            ("circuit", "t_switch", -1e-3), ("circuit", "activation", 4),
            ("detector", "T_s", 0.0), ("detector", "T_s", -1e-3), ("detector", "M", 0), ("detector", "h", 0.0),
            ("detector", "sigma", 0.0), ("detector", "noise_sigma", -1.0), ("detector", "n_learn", 0),
            ("detector", "method", 3), ("detector", "method", -1),
            ("load", "duration", 0.0), ("load", "ram_mass", 0.0), ("load", "kind", 4), ("load", "transfer", 2.0),
-           ("load", "buffer_n", 0.5)]
+           ("load", "buffer_n", 0.5), ("circuit", "V_sup", 0.0), ("load", "pullback", 0.0),
+           ("detector", "M", 8193), ("detector", "n_learn", 8193)]
 
 
 @pytest.mark.parametrize("name, key, value", INVALID)
@@ -202,6 +209,7 @@ def test_invalid_parameters_are_errors(fmu_paths, name, key, value):
 
 def test_cross_parameter_checks_at_initialization(fmu_paths):
     s = _raw(fmu_paths["detector"])
+    s.fmu.setInteger([s.vars["method"].valueReference], [1])       # glr, learning sigma
     s.fmu.setInteger([s.vars["n_learn"].valueReference], [1])
     s.fmu.setupExperiment(startTime=0.0)
     s.fmu.enterInitializationMode()

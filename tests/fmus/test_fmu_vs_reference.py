@@ -13,12 +13,13 @@ import math
 
 import numpy as np
 import pytest
+from fmu_master import run
 from scipy.integrate import cumulative_trapezoid
 
+from cosim.lock_params import load_params
 from cosim.lumped.loads import load_function
 from cosim.reference import coil_from_scenario, simulate
 from cosim.scenario import load_scenario
-from fmu_master import run
 
 H = 1e-4
 DATA = __import__("pathlib").Path(__file__).parents[2] / "data" / "scenarios"
@@ -63,8 +64,8 @@ def coil_drive(sc, mode):
     """The circuit's Thevenin drive (fmus/README.md) for the reference's mode column."""
     c = sc["circuit"]
     act = mode == 1
-    V = np.where(act, {"direct": c["V_up"], "capacitor": c["V_up"] - c["V_C0"]}.get(c["activation"], c["V_sup"]),
-                 c["V_sup"])
+    V_act = {"direct": c["V_up"], "capacitor": c["V_up"] - c["V_C0"]}.get(c["activation"], c["V_sup"])
+    V = np.where(act, V_act, c["V_sup"])
     R = np.where(mode == 0, c["Z_x"], c["R_on"] + (c["R_s"] if c["activation"] == "inductor" else 0.0) * act)
     L = np.where(act & (c["activation"] == "inductor"), c["L_s"], 0.0)
     S = np.where(act & (c["activation"] == "capacitor"), 1.0 / c["C"], 0.0)
@@ -116,8 +117,9 @@ def test_circuit_alone_reproduces_the_reference(fmu_paths):
     inputs = {"i": lambda tt: col["i"][idx(tt)], "q": lambda tt: q[idx(tt)],
               "alarm": lambda tt: bool(col["alarm"][idx(tt)]),
               "t_alarm": lambda tt: t_det if col["alarm"][idx(tt)] else -1.0}
-    tf, r = run(fmu_paths["circuit"], sc["run"]["stop_time"], H, ["mode", "V_th", "R_th", "P_supply", "E_supply",
-                                                                  "t_act", "t_restore"], params=params, inputs=inputs)
+    tf, r = run(fmu_paths["circuit"], sc["run"]["stop_time"], H,
+                ["mode", "V_th", "R_th", "P_supply", "E_supply", "t_act", "t_restore"],
+                params=params, inputs=inputs)
     # activation exactly at t_alarm + t_switch
     assert r["t_act"][-1] == pytest.approx(t_act_ref, abs=1e-12)
     # restoration at the communication point after the one that sees i >= i_safe
@@ -142,7 +144,7 @@ def test_detector_alone_reproduces_the_reference(fmu_paths):
     # GLR with learning, seeded noise: the same samples, decisions and alarm time
     sc = load_scenario(DATA / "activation_direct.toml")
     ref = simulate(sc)
-    t, col, d = ref.time, ref.columns, sc["detector"]
+    col, d = ref.columns, sc["detector"]
     idx = lambda tt: int(round(tt / H))  # noqa: E731
     params = {"method": 1, "T_s": d["T_s"], "M": d["M"], "h": d["h"], "noise_sigma": d["noise_sigma"],
               "n_learn": d["n_learn"], "seed": sc["run"]["seed"], "learn_theta0": d["theta0"] == "learn",
@@ -169,7 +171,7 @@ def test_load_alone_reproduces_the_reference(fmu_paths, tmp_path, load):
     path = tmp_path / "sc.toml"
     path.write_text(f"[run]\nstop_time = 0.06\n[load]\n{body}\n")
     sc = load_scenario(path)
-    f, _ = load_function(sc["load"])
+    f, _ = load_function(load_params(sc["load"]))
     L = sc["load"]
     kinds = {"step": 0, "pulse": 1, "table": 2, "ul1034": 3}
     params = {k: L[k] for k in ("F", "t_start", "F_peak", "duration", "pullback", "ram_mass", "cable_length",
@@ -189,6 +191,7 @@ def test_cosimulation_against_the_reference(fmu_paths, scenario):
     # alarm sample, the activation and the whole motion up to the restoration agree; the
     # restoration itself lands one or two communication points after the crossing.
     from fmu_master import cosimulate
+
     from fmus.parameters import fmu_parameters
 
     sc = load_scenario(DATA / f"{scenario}.toml", ["circuit.t_switch=1e-3"])
@@ -217,6 +220,7 @@ def test_cosimulation_without_switching_delay_activates_two_steps_late(fmu_paths
     # communication steps later (the alarm is an output of the detector's step from t_k,
     # the circuit sees it at t_k + H and switches at the end of its next step).
     from fmu_master import cosimulate
+
     from fmus.parameters import fmu_parameters
 
     sc = load_scenario(DATA / "ul1034_35in.toml")
@@ -232,12 +236,14 @@ def test_cosimulation_converges_to_the_reference_first_order(fmu_paths):
     # t_switch = 0: x_max of the coupled FMUs against the reference for H = 1e-4, 5e-5,
     # 2.5e-5 s (errors 25 %, 12 %, 6 %): slope of log error vs log H near 1 (measured 1.04)
     from fmu_master import cosimulate
+
     from fmus.parameters import fmu_parameters
 
     sc = load_scenario(DATA / "activation_direct.toml")
     x_ref = simulate(sc).summary["x_max"]
     Hs = np.array([1e-4, 5e-5, 2.5e-5])
-    err = [abs(cosimulate(fmu_paths, fmu_parameters(sc), 0.1, h, ["coil.x"])[1]["coil.x"].max() - x_ref) / x_ref
+    err = [abs(cosimulate(fmu_paths, fmu_parameters(sc), 0.1, h,
+                          ["coil.x"])[1]["coil.x"].max() - x_ref) / x_ref
            for h in Hs]
     slope = np.polyfit(np.log(Hs), np.log(err), 1)[0]
     assert 0.85 < slope < 1.15, (err, slope)
