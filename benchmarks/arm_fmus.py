@@ -32,22 +32,32 @@ from fmus.spec import load_spec  # noqa: E402
 H = 1e-3
 # label: (model, Integer parameters, steps); default start values otherwise (Table 2.3
 # arm, Section 4.2 gains, inputs held at q0; the plant at rest with the damping of 4.2)
-CASES = {"controller jt": ("arm_controller", {"controller": 1}, 20000),
-         "controller icmar": ("arm_controller", {"controller": 4}, 2500),
-         "controller idmar": ("arm_controller", {"controller": 5}, 2500),
-         "plant (4 links)": ("arm_plant", {}, 2500)}
+CASES = {
+    "controller jt": ("arm_controller", {"controller": 1}, 20000),
+    "controller icmar": ("arm_controller", {"controller": 4}, 2500),
+    "controller idmar": ("arm_controller", {"controller": 5}, 2500),
+    "plant (4 links)": ("arm_plant", {}, 2500),
+}
 
 
 def c_step_ns(exe, fmu, name, ints, steps, repeat, reals=None):
     from fmpy import extract, read_model_description
+
     spec = load_spec(name)
     md = read_model_description(str(fmu))
     unzip = extract(str(fmu))
     so = Path(unzip) / "binaries" / "linux64" / f"{name}.so"
     cli = [f"I:{spec.by_name(k).vr}={v}" for k, v in ints.items()]
     cli += [f"R:{spec.by_name(k).vr}={v}" for k, v in (reals or {}).items()]
-    runs = [subprocess.run([str(exe), str(so), md.guid, (Path(unzip) / "resources").as_uri(), str(steps), str(H),
-                            *cli], capture_output=True, text=True, check=True).stdout.split() for _ in range(repeat)]
+    runs = [
+        subprocess.run(
+            [str(exe), str(so), md.guid, (Path(unzip) / "resources").as_uri(), str(steps), str(H), *cli],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.split()
+        for _ in range(repeat)
+    ]
     return min(float(r[0]) for r in runs)
 
 
@@ -56,13 +66,16 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3, help="repetitions; the fastest is reported")
     args = ap.parse_args(argv)
     from arm_master import cosimulate_arm
+
     from cosim.arm_case import DATA, load_case, run_case
     from cosim.arm_system import system_from_case
 
     with tempfile.TemporaryDirectory() as tmp:
         fmus = build_all(Path(tmp) / "fmus", names=ARM_MODELS)
         exe = c_master(tmp)
-        print(f"# {describe()}; communication step {H} s; best of {args.repeat}; machine shared with other jobs")
+        print(
+            f"# {describe()}; communication step {H} s; best of {args.repeat}; machine shared with other jobs"
+        )
         print(f"{'case':18s} {'steps':>6s} {'C doStep us':>12s}")
         jt = None
         for label, (name, ints, steps) in CASES.items():
@@ -79,7 +92,9 @@ def main(argv=None):
         print(f"\nChapter 4 reach (ch4_icmar, 2.5 s): Python reference {t_py:.2f} s")
         print(f"  FMUs, generic master, H = 0.25 ms   {t_gen:.2f} s   ratio FMU / Python {t_gen / t_py:.2f}")
         print(f"  FMUs, input derivatives, H = 1 ms   {t_der:.2f} s   ratio FMU / Python {t_der / t_py:.2f}")
-        print(f"  FMUs, held inputs, H = 0.25 ms      {t_held:.2f} s   ratio FMU / Python {t_held / t_py:.2f}")
+        print(
+            f"  FMUs, held inputs, H = 0.25 ms      {t_held:.2f} s   ratio FMU / Python {t_held / t_py:.2f}"
+        )
     return 0
 
 

@@ -27,9 +27,11 @@ __all__ = ["export_arm_ssp", "PARAMETERS", "FMU_OF"]
 PARAMETERS = "resources/parameters.ssv"
 #: the FMU model of each instance of the arm system
 FMU_OF = {"plant": "arm_plant", "controller": "arm_controller"}
-_NS = ('xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" '
-       'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
-       'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"')
+_NS = (
+    'xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" '
+    'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
+    'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"'
+)
 _TAG = {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean"}
 
 
@@ -42,11 +44,17 @@ def _value_xml(typ, value) -> str:
 
 
 def _component(name, md) -> str:
-    conns = [f'          <ssd:Connector name="{v.name}" kind="{v.causality}"><ssc:{_TAG[v.type]}/></ssd:Connector>'
-             for v in md.modelVariables if v.causality in ("input", "output") and v.type in _TAG]
-    return (f'      <ssd:Component name="{name}" source="resources/{name}.fmu" '
-            f'type="application/x-fmu-sharedlibrary">\n        <ssd:Connectors>\n' + "\n".join(conns)
-            + "\n        </ssd:Connectors>\n      </ssd:Component>")
+    conns = [
+        f'          <ssd:Connector name="{v.name}" kind="{v.causality}"><ssc:{_TAG[v.type]}/></ssd:Connector>'
+        for v in md.modelVariables
+        if v.causality in ("input", "output") and v.type in _TAG
+    ]
+    return (
+        f'      <ssd:Component name="{name}" source="resources/{name}.fmu" '
+        f'type="application/x-fmu-sharedlibrary">\n        <ssd:Connectors>\n'
+        + "\n".join(conns)
+        + "\n        </ssd:Connectors>\n      </ssd:Component>"
+    )
 
 
 def export_arm_ssp(system: dict, fmus: dict, path: str | Path, title: str = "planar arm") -> Path:
@@ -67,8 +75,11 @@ def export_arm_ssp(system: dict, fmus: dict, path: str | Path, title: str = "pla
 
     order = list(FMU_OF)
     mds = {n: read_model_description(str(fmus[FMU_OF[n]]), validate=False) for n in order}
-    links = "\n".join(f'      <ssd:Connection startElement="{a}" startConnector="{ao}" endElement="{b}" '
-                      f'endConnector="{bi}"/>' for (a, ao), (b, bi) in system["connections"])
+    links = "\n".join(
+        f'      <ssd:Connection startElement="{a}" startConnector="{ao}" endElement="{b}" '
+        f'endConnector="{bi}"/>'
+        for (a, ao), (b, bi) in system["connections"]
+    )
     ssd = f'''<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription {_NS} version="1.0" name={quoteattr(title)}>
   <ssd:System name="arm">
@@ -82,7 +93,7 @@ def export_arm_ssp(system: dict, fmus: dict, path: str | Path, title: str = "pla
 {links}
     </ssd:Connections>
   </ssd:System>
-  <ssd:DefaultExperiment startTime="0.0" stopTime="{float(system['stop_time'])!r}"/>
+  <ssd:DefaultExperiment startTime="0.0" stopTime="{float(system["stop_time"])!r}"/>
 </ssd:SystemStructureDescription>
 '''
     values = {f"{n}.{k}": v for n in order for k, v in system["instances"][n].items()}
@@ -96,14 +107,14 @@ def export_arm_ssp(system: dict, fmus: dict, path: str | Path, title: str = "pla
         typ = next(x.type for x in mds[inst].modelVariables if x.name == var)
         if typ == "Boolean" and not v:
             continue
-        params.append(f'    <ssv:Parameter name={quoteattr(full)}>{_value_xml(typ, v)}</ssv:Parameter>')
-    ssv = f'''<?xml version="1.0" encoding="UTF-8"?>
+        params.append(f"    <ssv:Parameter name={quoteattr(full)}>{_value_xml(typ, v)}</ssv:Parameter>")
+    ssv = f"""<?xml version="1.0" encoding="UTF-8"?>
 <ssv:ParameterSet {_NS} version="1.0" name="arm">
   <ssv:Parameters>
 {chr(10).join(params)}
   </ssv:Parameters>
 </ssv:ParameterSet>
-'''
+"""
     path = Path(path)
     with atomic_path(path) as tmp:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:

@@ -22,12 +22,30 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CODES", "plant_parameters", "controller_parameters", "joint_damping", "connections",
-           "ORDER", "system_from_case", "arm_system", "fmu_trajectory", "STEPS_PER_OUTPUT"]
+__all__ = [
+    "CODES",
+    "plant_parameters",
+    "controller_parameters",
+    "joint_damping",
+    "connections",
+    "ORDER",
+    "system_from_case",
+    "arm_system",
+    "fmu_trajectory",
+    "STEPS_PER_OUTPUT",
+]
 
 #: controller codes of the arm_controller FMU (Integer parameter ``controller``)
-CODES = {"JointPD": 0, "JacobianTranspose": 1, "ModifiedJacobianTranspose": 2, "ActiveJacobianTranspose": 3,
-         "ICMAR": 4, "IDMAR": 5, "TaskICMAR": 6, "RecruitingJacobianTranspose": 7}
+CODES = {
+    "JointPD": 0,
+    "JacobianTranspose": 1,
+    "ModifiedJacobianTranspose": 2,
+    "ActiveJacobianTranspose": 3,
+    "ICMAR": 4,
+    "IDMAR": 5,
+    "TaskICMAR": 6,
+    "RecruitingJacobianTranspose": 7,
+}
 #: order in which the instances' inputs are set at a communication point: the
 #: controller's from the plant's states first, then the plant's torques from the
 #: controller's outputs (which depend directly on q, qd), so both step from the
@@ -38,8 +56,14 @@ ORDER = ("controller", "plant")
 def _arm_parameters(arm) -> dict:
     p = {"n": arm.n, "gravity": arm.gravity}
     for k in range(arm.n):
-        p.update({f"l[{k + 1}]": float(arm.lengths[k]), f"m[{k + 1}]": float(arm.masses[k]),
-                  f"I[{k + 1}]": float(arm.inertias[k]), f"c[{k + 1}]": float(arm.com[k])})
+        p.update(
+            {
+                f"l[{k + 1}]": float(arm.lengths[k]),
+                f"m[{k + 1}]": float(arm.masses[k]),
+                f"I[{k + 1}]": float(arm.inertias[k]),
+                f"c[{k + 1}]": float(arm.com[k]),
+            }
+        )
     for k in arm.passive:  # only true Booleans (the start is false; fmpy.ssp reads "false" as true)
         p[f"passive[{k + 1}]"] = True
     return p
@@ -72,7 +96,7 @@ def joint_damping(arm, ctrl) -> np.ndarray:
     name = type(ctrl).__name__
     C = np.zeros(arm.n)
     if name == "ActiveJacobianTranspose":
-        C[ctrl.np_:] = np.diag(ctrl.C)
+        C[ctrl.np_ :] = np.diag(ctrl.C)
     elif name == "TaskICMAR":
         C[list(ctrl.act)] = np.diag(ctrl.Cd)
     elif name in ("ICMAR", "IDMAR"):
@@ -131,8 +155,14 @@ def controller_parameters(arm, ctrl, x0=None, plant_damping: bool = False) -> di
         R = np.diag(ctrl.Rstar)
         for j, k in enumerate(ctrl.act):
             p[f"R[{k + 1}]"] = float(R[j])
-        p.update({"alpha": ctrl.alpha, "beta": ctrl.beta, "update_period": ctrl.update_period,
-                  "attention": 1 if ctrl.attention == "abs" else 0})
+        p.update(
+            {
+                "alpha": ctrl.alpha,
+                "beta": ctrl.beta,
+                "update_period": ctrl.update_period,
+                "attention": 1 if ctrl.attention == "abs" else 0,
+            }
+        )
     if name == "TaskICMAR":
         p["eps"] = ctrl.eps
     return p
@@ -142,8 +172,11 @@ def connections(n: int) -> list:
     """Connection table ``((from, output), (to, input))`` of an n-joint arm."""
     out = []
     for k in range(1, n + 1):
-        out += [(("plant", f"q{k}"), ("controller", f"q{k}")), (("plant", f"qd{k}"), ("controller", f"qd{k}")),
-                (("controller", f"u{k}"), ("plant", f"u{k}"))]
+        out += [
+            (("plant", f"q{k}"), ("controller", f"q{k}")),
+            (("plant", f"qd{k}"), ("controller", f"qd{k}")),
+            (("controller", f"u{k}"), ("plant", f"u{k}")),
+        ]
     return out
 
 
@@ -159,11 +192,17 @@ def system_from_case(case: dict) -> dict:
     arm, ctrl, q0, x_d, q_d = build(case)
     x0 = arm.forward_kinematics(q0)
     C = joint_damping(arm, ctrl)
-    return {"instances": {"plant": plant_parameters(arm, q0, None, C),
-                          "controller": controller_parameters(arm, ctrl, x0, plant_damping=True)},
-            "connections": connections(arm.n), "order": ORDER,
-            "stop_time": case["run"]["stop_time"], "output_interval": case["run"]["output_interval"],
-            "sampled_torques": type(ctrl).__name__ == "IDMAR"}
+    return {
+        "instances": {
+            "plant": plant_parameters(arm, q0, None, C),
+            "controller": controller_parameters(arm, ctrl, x0, plant_damping=True),
+        },
+        "connections": connections(arm.n),
+        "order": ORDER,
+        "stop_time": case["run"]["stop_time"],
+        "output_interval": case["run"]["output_interval"],
+        "sampled_torques": type(ctrl).__name__ == "IDMAR",
+    }
 
 
 #: communication steps per output interval of an arm case run through the FMUs
@@ -189,16 +228,30 @@ def arm_system(case: dict):
     for (src, out), (dst, inp) in d["connections"]:
         # q: qd and qdd of the plant; qd: qdd; u: du/dt of the controller (none for
         # IDMAR's sampled torques, whose backward jumps are not a slope)
-        order = (2 if out.startswith("q") and not out.startswith("qd") else 1 if out.startswith("qd")
-                 else 0 if d["sampled_torques"] else 1)
+        order = (
+            2
+            if out.startswith("q") and not out.startswith("qd")
+            else 1
+            if out.startswith("qd")
+            else 0
+            if d["sampled_torques"]
+            else 1
+        )
         conns.append(Connection((names[src], out), (names[dst], inp), derivatives=order))
-    plant_rec = tuple(f"{v}{k}" for v in ("q", "qd", "qdd") for k in range(1, n + 1)) + ("x_e", "y_e", "vx_e", "vy_e")
-    return System(instances=("arm_plant", "arm_controller"),
-                  params={names[k]: v for k, v in d["instances"].items()},
-                  connections=tuple(conns),
-                  record={"arm_plant": plant_rec, "arm_controller": tuple(f"u{k}" for k in range(1, n + 1))},
-                  propagation=("arm_controller", "arm_plant"),
-                  gauss_seidel=("arm_controller", "arm_plant"))
+    plant_rec = tuple(f"{v}{k}" for v in ("q", "qd", "qdd") for k in range(1, n + 1)) + (
+        "x_e",
+        "y_e",
+        "vx_e",
+        "vy_e",
+    )
+    return System(
+        instances=("arm_plant", "arm_controller"),
+        params={names[k]: v for k, v in d["instances"].items()},
+        connections=tuple(conns),
+        record={"arm_plant": plant_rec, "arm_controller": tuple(f"u{k}" for k in range(1, n + 1))},
+        propagation=("arm_controller", "arm_plant"),
+        gauss_seidel=("arm_controller", "arm_plant"),
+    )
 
 
 def fmu_trajectory(case: dict, fmus="build/fmus", progress=None):
@@ -222,8 +275,16 @@ def fmu_trajectory(case: dict, fmus="build/fmus", progress=None):
     r = case["run"]
     steps_out = int(round(r["stop_time"] / r["output_interval"]))
     H = r["output_interval"] / STEPS_PER_OUTPUT
-    run = run_system(arm_system(case), paths, H, steps_out * STEPS_PER_OUTPUT, STEPS_PER_OUTPUT, "jacobi",
-                     where=case.get("_file", "case"), progress=progress)
+    run = run_system(
+        arm_system(case),
+        paths,
+        H,
+        steps_out * STEPS_PER_OUTPUT,
+        STEPS_PER_OUTPUT,
+        "jacobi",
+        where=case.get("_file", "case"),
+        progress=progress,
+    )
     c, n = run.columns, arm.n
 
     def cols(prefix, inst="arm_plant"):
@@ -233,5 +294,7 @@ def fmu_trajectory(case: dict, fmus="build/fmus", progress=None):
     x = np.column_stack([c["arm_plant.x_e"], c["arm_plant.y_e"]])
     v = np.column_stack([c["arm_plant.vx_e"], c["arm_plant.vy_e"]])
     a = np.array([arm.jacobian(qq) @ dd2 + arm.jacobian_dot(qq, dd) @ dd for qq, dd, dd2 in zip(q, qd, qdd)])
-    u = u - joint_damping(arm, ctrl) * qd  # the full torque, as the reference reports it (0 on passive joints)
+    u = (
+        u - joint_damping(arm, ctrl) * qd
+    )  # the full torque, as the reference reports it (0 on passive joints)
     return Trajectory(np.asarray(run.time), q, qd, u, x, v, np.zeros((len(q), 0)), a), run.interrupted

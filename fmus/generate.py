@@ -20,11 +20,12 @@ UNITS = {
     "H": {"kg": 1, "m": 2, "s": -2, "A": -2}, "F": {"kg": -1, "m": -2, "s": 4, "A": 2},
     "1/F": {"kg": 1, "m": 2, "s": -4, "A": -2}, "Wb": {"kg": 1, "m": 2, "s": -2, "A": -1},
     "A/Wb": {"kg": -1, "m": -2, "s": 2, "A": 2}, "s/m": {"s": 1, "m": -1},
-    "N/m^n": {"kg": 1, "s": -2},
+    "N/m^n": {"kg": 1, "s": -2},  # buffer stiffness k_b of F = k_b delta^n (exponent n is a parameter)
     # the arm FMUs (FMI 2.0 BaseUnit has an exponent for rad)
     "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1}, "rad/s2": {"rad": 1, "s": -2}, "m/s2": {"m": 1, "s": -2},
-    "N.m": {"kg": 1, "m": 2, "s": -2}, "kg.m2": {"kg": 1, "m": 2}, "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
-    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1}, "1/s": {"s": -1}, "1/rad": {"rad": -1},  # buffer stiffness k_b of F = k_b delta^n (exponent n is a parameter)
+    "N.m": {"kg": 1, "m": 2, "s": -2}, "kg.m2": {"kg": 1, "m": 2},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1}, "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+    "1/s": {"s": -1}, "1/rad": {"rad": -1},
 }
 
 # C sources of every FMU (flat in sources/ of the FMU), besides the model's own <name>.c

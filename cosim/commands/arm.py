@@ -28,7 +28,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    return report_case(args.case, args.overrides, Path(args.out) if args.out else Path("build/arm") / Path(args.case).stem)
+    out = Path(args.out) if args.out else Path("build/arm") / Path(args.case).stem
+    return report_case(args.case, args.overrides, out)
 
 
 def report_case(path, overrides, out, engine: str = "python", fmus="build/fmus") -> int:

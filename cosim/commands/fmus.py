@@ -18,7 +18,7 @@ def register(sub) -> None:
     b.add_argument("--out", default="build/fmus", help="output folder (default build/fmus)")
     b.add_argument("--force", action="store_true", help="rebuild even if the sources did not change")
     b.add_argument("--only", nargs="+", metavar="MODEL",
-                   help="build only these models (the lock's four by default; also arm_plant, arm_controller)")
+                   help="build only these models (default the lock's four; also arm_plant, arm_controller)")
     b.set_defaults(func=run_build)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 

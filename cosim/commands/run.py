@@ -106,10 +106,11 @@ def run_arm(args) -> int:
 
     out = Path(args.out) if args.out else Path("build/run") / Path(args.scenario).stem
     if args.ssp:
+        from fmus.build import ARM_MODELS, build_all
+
         from ..arm_case import load_case
         from ..arm_ssp import export_arm_ssp
         from ..arm_system import system_from_case
-        from fmus.build import ARM_MODELS, build_all
 
         export_arm_ssp(system_from_case(load_case(args.scenario, args.overrides)),
                        build_all(args.fmus, names=ARM_MODELS), args.ssp)

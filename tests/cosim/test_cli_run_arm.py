@@ -30,12 +30,24 @@ def test_run_arm_case_through_the_fmus(cli, tmp_path, name):
     assert np.hypot(a["x_e"] - b["x_e"], a["y_e"] - b["y_e"]).max() < 0.5e-3
     s = json.loads((tmp_path / "fmu" / "summary.json").read_text())
     assert s["engine"] == "fmu"
-    assert s["straightness"] == pytest.approx(json.loads((tmp_path / "py" / "summary.json").read_text())
-                                              ["straightness"], rel=0.02)
+    assert s["straightness"] == pytest.approx(
+        json.loads((tmp_path / "py" / "summary.json").read_text())["straightness"], rel=0.02
+    )
 
 
 def test_run_arm_case_exports_ssp(cli, tmp_path):
-    code, out, err = cli("run", DATA / "arm" / "ch4_pd.toml", "--out", tmp_path / "r", "--fmus", tmp_path / "fmus",
-                         "--ssp", tmp_path / "arm.ssp", "--set", "run.stop_time=0.05", "--no-plot")
+    code, out, err = cli(
+        "run",
+        DATA / "arm" / "ch4_pd.toml",
+        "--out",
+        tmp_path / "r",
+        "--fmus",
+        tmp_path / "fmus",
+        "--ssp",
+        tmp_path / "arm.ssp",
+        "--set",
+        "run.stop_time=0.05",
+        "--no-plot",
+    )
     assert code == 0, err
     assert (tmp_path / "arm.ssp").stat().st_size > 10000 and "wrote" in out

@@ -8,8 +8,17 @@ from cosim.gallery.arm import use_engine
 
 def test_figure_4_1_from_either_engine(cli, tmp_path):
     try:
-        code, out, err = cli("reproduce", "4.1", "--fast", "--engine", "fmu", "--fmus", tmp_path / "fmus",
-                             "--out", tmp_path / "fmu")
+        code, out, err = cli(
+            "reproduce",
+            "4.1",
+            "--fast",
+            "--engine",
+            "fmu",
+            "--fmus",
+            tmp_path / "fmus",
+            "--out",
+            tmp_path / "fmu",
+        )
         assert code == 0, err
     finally:
         use_engine("python")  # the engine is process-wide: leave the default for other tests

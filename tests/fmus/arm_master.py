@@ -18,7 +18,6 @@ then second order in H instead of first.
 from __future__ import annotations
 
 import numpy as np
-
 from fmu_master import Slave
 
 __all__ = ["cosimulate_arm", "like_simulate_ssp", "PATH_KEYS"]
@@ -64,14 +63,19 @@ def cosimulate_arm(paths, system, H, stop=None, every=1, derivatives=False):
         qd = s["plant"].get(*[f"qd{k + 1}" for k in range(n)])
         qdd = s["plant"].get(*[f"qdd{k + 1}" for k in range(n)])
         vrs = [cvr[f"q{k + 1}"] for k in range(n)] * 2 + [cvr[f"qd{k + 1}"] for k in range(n)]
-        s["controller"].fmu.setRealInputDerivatives(vrs, [1] * n + [2] * n + [1] * n, list(qd) + list(qdd) * 2)
+        s["controller"].fmu.setRealInputDerivatives(
+            vrs, [1] * n + [2] * n + [1] * n, list(qd) + list(qdd) * 2
+        )
         u = np.array(s["controller"].get(*[f"u{k + 1}" for k in range(n)]))
         if u_last is not None and not system.get("sampled_torques"):
-            s["plant"].fmu.setRealInputDerivatives([pvr[f"u{k + 1}"] for k in range(n)], [1] * n,
-                                                   list((u - u_last) / H))
+            s["plant"].fmu.setRealInputDerivatives(
+                [pvr[f"u{k + 1}"] for k in range(n)], [1] * n, list((u - u_last) / H)
+            )
         u_last = u
 
-    qn = [f"q{k + 1}" for k in range(n)] + [f"qd{k + 1}" for k in range(n)] + [f"qdd{k + 1}" for k in range(n)]
+    qn = (
+        [f"q{k + 1}" for k in range(n)] + [f"qd{k + 1}" for k in range(n)] + [f"qdd{k + 1}" for k in range(n)]
+    )
     un = [f"u{k + 1}" for k in range(n)]
     rows, urows, times = [], [], []
     for j in range(steps + 1):
@@ -88,8 +92,14 @@ def cosimulate_arm(paths, system, H, stop=None, every=1, derivatives=False):
     for x in s.values():
         x.free()
     R = np.array(rows)
-    rec = {"q": R[:, :n], "qd": R[:, n:2 * n], "qdd": R[:, 2 * n:3 * n], "x": R[:, 3 * n:3 * n + 2],
-           "v": R[:, 3 * n + 2:3 * n + 4], "u": np.array(urows)}
+    rec = {
+        "q": R[:, :n],
+        "qd": R[:, n : 2 * n],
+        "qdd": R[:, 2 * n : 3 * n],
+        "x": R[:, 3 * n : 3 * n + 2],
+        "v": R[:, 3 * n + 2 : 3 * n + 4],
+        "u": np.array(urows),
+    }
     return np.array(times), rec
 
 
@@ -104,8 +114,8 @@ def like_simulate_ssp(paths, system, H, steps):
     s = {k: Slave(fmu[k], name=k, params=inst[k]) for k in system["order"]}
     value = {src: 0.0 for src, _ in system["connections"]}
     rows = {f"{a}.{o}": [] for a, o in value}
-    for j in range(steps):
-        for (src, (dst, inp)) in system["connections"]:
+    for _ in range(steps):
+        for src, (dst, inp) in system["connections"]:
             s[dst].set(**{inp: value[src]})
         for x in s.values():
             x.step(H)

@@ -4,21 +4,38 @@ a logged message), plus their DefaultExperiment with default start values."""
 
 import numpy as np
 import pytest
+import test_fmu_fmi_conformance as conf
 from fmpy import simulate_fmu
 
-import test_fmu_fmi_conformance as conf
-
 ARM = ["arm_plant", "arm_controller"]
-conf.INPUTS.update({"arm_plant": dict(u1=0.01, u2=-0.02, u4=0.001),
-                    "arm_controller": dict(q1=1.4, q2=0.7, q3=0.9, q4=1.2, qd1=0.1, qd3=-0.2)})
+conf.INPUTS.update(
+    {
+        "arm_plant": dict(u1=0.01, u2=-0.02, u4=0.001),
+        "arm_controller": dict(q1=1.4, q2=0.7, q3=0.9, q4=1.2, qd1=0.1, qd3=-0.2),
+    }
+)
 conf.PARAMS.update({"arm_controller": {}})
 conf.PARAMS["arm_plant"] = {"d[4]": 0.7, "passive[1]": True, "mu[1]": 0.3}
-INVALID = [("arm_plant", "l[1]", 0.0), ("arm_plant", "m[2]", -1.0), ("arm_plant", "I[1]", -1e-3),
-           ("arm_plant", "n", 9), ("arm_plant", "n", 0), ("arm_plant", "d[3]", -0.1), ("arm_plant", "mu[2]", -1.0),
-           ("arm_plant", "rtol", 0.0), ("arm_controller", "controller", 8), ("arm_controller", "controller", -1),
-           ("arm_controller", "K[1]", 0.0), ("arm_controller", "R[2]", 0.0), ("arm_controller", "C[1]", -1.0),
-           ("arm_controller", "update_period", 0.0), ("arm_controller", "w2", 1.0), ("arm_controller", "eps", 0.0),
-           ("arm_controller", "attention", 2), ("arm_controller", "l[3]", -0.1)]
+INVALID = [
+    ("arm_plant", "l[1]", 0.0),
+    ("arm_plant", "m[2]", -1.0),
+    ("arm_plant", "I[1]", -1e-3),
+    ("arm_plant", "n", 9),
+    ("arm_plant", "n", 0),
+    ("arm_plant", "d[3]", -0.1),
+    ("arm_plant", "mu[2]", -1.0),
+    ("arm_plant", "rtol", 0.0),
+    ("arm_controller", "controller", 8),
+    ("arm_controller", "controller", -1),
+    ("arm_controller", "K[1]", 0.0),
+    ("arm_controller", "R[2]", 0.0),
+    ("arm_controller", "C[1]", -1.0),
+    ("arm_controller", "update_period", 0.0),
+    ("arm_controller", "w2", 1.0),
+    ("arm_controller", "eps", 0.0),
+    ("arm_controller", "attention", 2),
+    ("arm_controller", "l[3]", -0.1),
+]
 
 
 @pytest.fixture
@@ -51,8 +68,16 @@ def test_two_instances_are_independent(fmu_paths, name):
     conf.test_two_instances_are_independent(fmu_paths, name)
 
 
-@pytest.mark.parametrize("name, controller", [("arm_plant", None), ("arm_controller", 0), ("arm_controller", 1),
-                                              ("arm_controller", 4), ("arm_controller", 5)])
+@pytest.mark.parametrize(
+    "name, controller",
+    [
+        ("arm_plant", None),
+        ("arm_controller", 0),
+        ("arm_controller", 1),
+        ("arm_controller", 4),
+        ("arm_controller", 5),
+    ],
+)
 def test_fmu_state_restores_a_step_exactly(fmu_paths, name, controller):
     saved = dict(conf.PARAMS[name])
     if name == "arm_controller":

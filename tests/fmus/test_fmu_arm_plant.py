@@ -2,19 +2,25 @@
 
 import numpy as np
 import pytest
+from fmu_master import FMICallException, Slave
 from scipy.integrate import solve_ivp
 
 from arm.dynamics import PlanarArm
-from fmu_master import FMICallException, Slave
 
 N_MAX = 8
 
 
 def _random_arm(rng, n, passive=()):
     l = rng.uniform(0.05, 0.4, n)
-    return PlanarArm(l, rng.uniform(0.05, 2.0, n), rng.uniform(0.0, 0.02, n), com=l * rng.uniform(0.1, 0.9, n),
-                     gravity=rng.choice([0.0, 9.81]), passive=passive,
-                     friction=rng.uniform(0.0, 1.0, len(passive)))
+    return PlanarArm(
+        l,
+        rng.uniform(0.05, 2.0, n),
+        rng.uniform(0.0, 0.02, n),
+        com=l * rng.uniform(0.1, 0.9, n),
+        gravity=rng.choice([0.0, 9.81]),
+        passive=passive,
+        friction=rng.uniform(0.0, 1.0, len(passive)),
+    )
 
 
 def plant_params(arm, q0, qd0, d=None):
@@ -22,9 +28,18 @@ def plant_params(arm, q0, qd0, d=None):
     n = arm.n
     p = {"n": n, "gravity": arm.gravity}
     for k in range(n):
-        p.update({f"l[{k + 1}]": arm.lengths[k], f"m[{k + 1}]": arm.masses[k], f"I[{k + 1}]": arm.inertias[k],
-                  f"c[{k + 1}]": arm.com[k], f"q0[{k + 1}]": q0[k], f"qd0[{k + 1}]": qd0[k],
-                  f"passive[{k + 1}]": k in arm.passive, f"d[{k + 1}]": 0.0 if d is None else d[k]})
+        p.update(
+            {
+                f"l[{k + 1}]": arm.lengths[k],
+                f"m[{k + 1}]": arm.masses[k],
+                f"I[{k + 1}]": arm.inertias[k],
+                f"c[{k + 1}]": arm.com[k],
+                f"q0[{k + 1}]": q0[k],
+                f"qd0[{k + 1}]": qd0[k],
+                f"passive[{k + 1}]": k in arm.passive,
+                f"d[{k + 1}]": 0.0 if d is None else d[k],
+            }
+        )
     for j, k in enumerate(arm.passive):
         p[f"mu[{k + 1}]"] = arm.friction[j]
     return p
@@ -32,19 +47,26 @@ def plant_params(arm, q0, qd0, d=None):
 
 def reference_qdd(arm, q, qd, u, d):
     """Forward dynamics with the plant's extra joint damping -d qd."""
-    return np.linalg.solve(arm.mass_matrix(q), arm.actuated(u) + arm.passive_torque(qd) - d * qd - arm.bias(q, qd))
+    return np.linalg.solve(
+        arm.mass_matrix(q), arm.actuated(u) + arm.passive_torque(qd) - d * qd - arm.bias(q, qd)
+    )
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 8])
 def test_forward_dynamics_at_random_states(arm_fmu_paths, n):
     rng = np.random.default_rng(100 + n)
     for trial in range(8):
-        passive = tuple(sorted(rng.choice(n, size=rng.integers(0, n), replace=False).tolist())) if n > 1 else ()
+        passive = (
+            tuple(sorted(rng.choice(n, size=rng.integers(0, n), replace=False).tolist())) if n > 1 else ()
+        )
         arm = _random_arm(rng, n, passive)
         q, qd = rng.uniform(-np.pi, np.pi, n), rng.uniform(-3, 3, n)
         u, d = rng.uniform(-2, 2, n), rng.uniform(0, 1, n)
-        s = Slave(arm_fmu_paths["arm_plant"], params=plant_params(arm, q, qd, d),
-                  inputs={f"u{k + 1}": u[k] for k in range(n)})
+        s = Slave(
+            arm_fmu_paths["arm_plant"],
+            params=plant_params(arm, q, qd, d),
+            inputs={f"u{k + 1}": u[k] for k in range(n)},
+        )
         got = np.array(s.get(*[f"qdd{k + 1}" for k in range(n)]))
         ref = reference_qdd(arm, q, qd, u, d)
         # same formulas, different summation order: round-off only (1e-10 of the scale)
@@ -79,7 +101,9 @@ def test_open_loop_trajectory_matches_scipy(arm_fmu_paths, case):
         arm = PlanarArm([0.3, 0.31, 0.1, 0.1], [1.75, 1.25, 0.3, 0.05], [0.01, 0.01, 2e-4, 2e-5])
         d = np.array([1.0, 0.9, 0.8, 0.7])
     elif case == "passive3":
-        arm = PlanarArm([0.3, 0.31, 0.1], [1.75, 1.25, 0.3], [0.01, 0.01, 2e-4], passive=(0,), friction=(0.3,))
+        arm = PlanarArm(
+            [0.3, 0.31, 0.1], [1.75, 1.25, 0.3], [0.01, 0.01, 2e-4], passive=(0,), friction=(0.3,)
+        )
         d = np.array([0.0, 0.9, 0.8])
     else:
         arm = _random_arm(rng, 8)
@@ -99,8 +123,14 @@ def test_open_loop_trajectory_matches_scipy(arm_fmu_paths, case):
     ref = [y]
     for j in range(steps):
         u = u_of_t(j * H)
-        sol = solve_ivp(lambda t, y: np.concatenate([y[n:], reference_qdd(arm, y[:n], y[n:], u, d)]),
-                        (j * H, (j + 1) * H), y, method="DOP853", rtol=1e-12, atol=1e-13)
+        sol = solve_ivp(
+            lambda t, y, u=u: np.concatenate([y[n:], reference_qdd(arm, y[:n], y[n:], u, d)]),
+            (j * H, (j + 1) * H),
+            y,
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-13,
+        )
         y = sol.y[:, -1]
         ref.append(y)
     ref = np.array(ref)
@@ -129,4 +159,6 @@ def _expect_init_error(path, params, text):
 def test_cross_parameter_errors(arm_fmu_paths):
     path = arm_fmu_paths["arm_plant"]
     _expect_init_error(path, {"c[2]": 0.5}, "c[2] = 0.5 must lie on the link")
-    _expect_init_error(path, {"n": 2, "passive[1]": True, "passive[2]": True}, "at least one must be actuated")
+    _expect_init_error(
+        path, {"n": 2, "passive[1]": True, "passive[2]": True}, "at least one must be actuated"
+    )

@@ -2,7 +2,6 @@
 readmes against their specs (the lock FMUs' tests, for the arm models)."""
 
 import pytest
-
 import test_fmu_references as ref
 
 ARM = ["arm_plant", "arm_controller"]

@@ -18,8 +18,19 @@ HERE = __import__("pathlib").Path(__file__).parent
 @pytest.fixture(scope="module")
 def harness(tmp_path_factory):
     exe = tmp_path_factory.mktemp("ric") / "riccati_harness"
-    subprocess.run([compiler(), *CFLAGS, f"-I{FMUS_DIR / 'arm'}", str(HERE / "riccati_harness.c"),
-                    str(FMUS_DIR / "arm" / "riccati.c"), "-o", str(exe), "-lm"], check=True)
+    subprocess.run(
+        [
+            compiler(),
+            *CFLAGS,
+            f"-I{FMUS_DIR / 'arm'}",
+            str(HERE / "riccati_harness.c"),
+            str(FMUS_DIR / "arm" / "riccati.c"),
+            "-o",
+            str(exe),
+            "-lm",
+        ],
+        check=True,
+    )
     return exe
 
 
@@ -27,7 +38,9 @@ def solve(exe, what, A, B, Q, R, G0=None):
     n, m = B.shape
     mats = [A, B, Q, R] + ([G0] if G0 is not None else [])
     text = f"{what} {n} {m}\n" + "\n".join(" ".join(repr(float(x)) for x in M.ravel()) for M in mats) + "\n"
-    out = subprocess.run([str(exe)], input=text, capture_output=True, text=True, check=True).stdout.split("\n")
+    out = subprocess.run([str(exe)], input=text, capture_output=True, text=True, check=True).stdout.split(
+        "\n"
+    )
     status, iters = map(int, out[0].split())
     return status, iters, np.array(out[1].split(), dtype=float).reshape(n, n)
 
@@ -91,7 +104,7 @@ def test_care_and_dare_on_random_cases(harness, seed):
 
 def test_dare_on_the_idmar_model(harness):
     arm = PlanarArm([0.3, 0.31, 0.1, 0.1], [1.75, 1.25, 0.3, 0.05], [0.01, 0.01, 2e-4, 2e-5])
-    q, qd, h, n = np.radians([80, 40, 50, 70]), np.full(4, 0.2), 0.01, 4
+    q, qd, h = np.radians([80, 40, 50, 70]), np.full(4, 0.2), 0.01
     A2, B2 = _frozen_model(arm, q, qd, np.diag([1, 0.9, 0.8, 0.7]), np.eye(4))
     E = np.zeros((12, 12))
     E[:8, :8], E[:8, 8:] = A2, B2

@@ -4,8 +4,8 @@ on it equals, bit for bit, the same loop written on the raw FMI calls
 parameters (the accuracy of the co-simulation itself is test_fmu_arm_cosim.py's)."""
 
 import numpy as np
-
 from arm_master import like_simulate_ssp
+
 from cosim.arm_case import DATA, load_case
 from cosim.arm_ssp import PARAMETERS, export_arm_ssp
 from cosim.arm_system import system_from_case
