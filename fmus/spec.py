@@ -120,6 +120,9 @@ class ModelSpec:
         ``canInterpolateInputs`` of the co-simulation capabilities.
     resources : list of str
         Files copied into the FMU's ``resources/``.
+    sources : list of str
+        Shared C files (paths relative to ``fmus/``) copied into the FMU's ``sources/``;
+        the ``.c`` ones are compiled with the model.
     """
 
     name: str
