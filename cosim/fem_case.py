@@ -5,7 +5,7 @@
 
 * ``[geometry]``: dimensions of the half model, m (:class:`fem.geometry.EcoreGeometry`);
   the residual gap is ``coil.x0`` and the fixed armature opening ``geometry.x``.
-* ``[materials]``: armature lamination and the material models
+* ``[materials]``: armature and core lamination and the material models
   (:class:`fem.build.MaterialSpec`), optional B-H files (CSV ``H,B`` in A/m, T).
 * ``[mesh]``: element sizes and grading (:class:`fem.mesh.MeshSpec`), ``refine`` levels.
 * ``[solver]``: time step, scheme, field snapshots, activation time.
@@ -29,7 +29,7 @@ from .scenario import SCENARIO_SPEC, check_table
 from .schema import Key, load
 
 __all__ = ["FEM_SPEC", "load_case", "to_fem", "build", "FemInputs", "fem_error", "drive",
-           "FemRun", "simulate"]
+           "FemRun", "simulate", "circuit_of", "end_turn_L"]
 
 _G = "half-model dimension"
 FEM_SPEC: dict[str, dict[str, Key]] = {
@@ -39,7 +39,10 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
                                    doc="spacing of the rows of results.csv (a whole multiple of solver.step)")},
     "coil": {**SCENARIO_SPEC["coil"],
              "x0": Key("float", 12.6e-6, lo=0, lo_open=True, unit="m",
-                       doc="residual gap at contact (the FEM needs a finite gap band)")},
+                       doc="residual gap at contact (the FEM needs a finite gap band)"),
+             "L_end": Key("float", 0.0, lo=0, hi=100.0, words=("estimate",), unit="H",
+                          doc="end-turn inductance in series with the coil (2.5-D option; "
+                              "'estimate': Grover's rectangle, 0.26 mH for the lock)")},
     "circuit": dict(SCENARIO_SPEC["circuit"]),
     "load": dict(SCENARIO_SPEC["load"]),
     "geometry": {
@@ -61,12 +64,22 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
     "materials": {
         "armature": Key("str", "solid", choices=("laminated", "partial", "solid")),
         "partial_factor": Key("float", 0.1, lo=0, hi=1, lo_open=True, hi_open=True,
-                              doc="conductivity factor of a partially laminated armature"),
+                              doc="conductivity factor of a partially laminated part "
+                                  "(armature and core)"),
+        "core": Key("str", "laminated", choices=("laminated", "partial", "solid"),
+                    doc="core lamination (thesis Ch. 5 varies core and armature together, "
+                        "Ch. 6 has a laminated core)"),
+        "core_sigma": Key("float", 7.0e6, lo=0, hi=6.0e7, unit="S/m",
+                          doc="solid core steel (low-carbon steel, as the armature)"),
+        "end_effect": Key("bool", False,
+                          doc="2.5-D option: conductivities times the finite-depth plate "
+                              "factor of the E's width and the depth (0.811 for the lock)"),
         "core_model": Key("str", "linear", choices=("linear", "bh")),
         "armature_model": Key("str", "linear", choices=("linear", "bh")),
         "core_mu_r": Key("float", 680.0, lo=1, doc="linear core permeability (M940-100A mu_i)"),
         "armature_mu_r": Key("float", 1000.0, lo=1, doc="linear armature permeability"),
-        "armature_sigma": Key("float", 7.0e6, lo=0, unit="S/m", doc="solid armature steel"),
+        "armature_sigma": Key("float", 7.0e6, lo=0, hi=6.0e7, unit="S/m",
+                              doc="solid armature steel"),
         "core_bh": Key("str", "M940-100A", choices=("M940-100A", "1010")),
         "armature_bh": Key("str", "1010", choices=("M940-100A", "1010")),
         "core_bh_file": Key("path", "", doc="CSV H,B (A/m, T) replacing core_bh"),
@@ -90,9 +103,10 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
         "snapshot_interval": Key("float", 0.0, lo=0, unit="s",
                                  doc="field snapshots (0: stop_time / 10)"),
         "t_activate": Key("float", -1.0, unit="s",
-                          doc="switch to circuit.V_up through R_on at this time (< 0: never)"),
+                          doc="start circuit.activation (direct, capacitor, inductor) at this "
+                              "time (< 0: never); no restoration"),
         "motion": Key("bool", False,
-                      doc="move the armature under [load] and f_m (linear materials only)"),
+                      doc="move the armature under [load] and f_m (B-H: Newton per step)"),
         "hold_until": Key("float", 0.0, lo=0, unit="s",
                           doc="armature held at geometry.x until this time (a spacer)"),
         "coupling_passes": Key("int", 2, lo=1, hi=10,
@@ -120,14 +134,34 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict
     if m < 1 - 1e-9 or abs(m - round(m)) > 1e-6 * m:
         raise InputError(where, "run.output_interval", r["output_interval"],
                          f"a whole multiple of solver.step = {s['step']} (s)")
-    if s["t_activate"] >= 0 and case["circuit"]["activation"] not in ("direct", "none"):
+    if s["t_activate"] >= 0 and s["motion"] and \
+            case["circuit"]["activation"] not in ("direct", "none"):
         raise InputError(where, "circuit.activation", case["circuit"]["activation"],
-                         "'direct' or 'none' in selfsense fem run with a fixed armature")
-    if s["motion"]:
+                         "'direct' or 'none' with solver.motion = true (capacitor and "
+                         "inductor activation: fixed armature only)")
+    sup = case["circuit"]["suppression"]
+    if sup != "none":
+        if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
+            raise InputError(where, "circuit.suppression", sup,
+                             "'none' with capacitor or inductor activation (not supported)")
+        for k in ("core_model", "armature_model"):
+            if case["materials"][k] != "linear":
+                raise InputError(where, "circuit.suppression", sup,
+                                 f"'none' with materials.{k} = 'bh' (not supported)")
+    if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
         for k in ("core_model", "armature_model"):
             if case["materials"][k] != "linear":
                 raise InputError(where, f"materials.{k}", case["materials"][k],
-                                 "'linear' when solver.motion = true (moving B-H: not yet)")
+                                 f"'linear' with circuit.activation = "
+                                 f"{case['circuit']['activation']!r}")
+    L_end = case["coil"]["L_end"]
+    if L_end != 0.0:
+        bh = "bh" in (case["materials"]["core_model"], case["materials"]["armature_model"])
+        act = s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor")
+        if (bh and s["motion"]) or act:
+            raise InputError(where, "coil.L_end", L_end,
+                             "0 with moving B-H materials or capacitor/inductor activation "
+                             "(not supported)")
     if case["load"]["kind"] == "table":
         check_table(case["load"]["file"], where)
     case["_file"] = where
@@ -179,7 +213,11 @@ def to_fem(case: dict) -> FemInputs:
         | {k: "materials" for k in msec} | {"bh": "materials"}
     try:
         geom = EcoreGeometry(x0=case["coil"]["x0"], **gsec)
-        ms = MaterialSpec(**{f.name: msec[f.name] for f in fields(MaterialSpec)})
+        from fem.end_effects import plate_end_factor
+
+        end = plate_end_factor(2 * geom.x_outer, geom.depth) if msec["end_effect"] else 1.0
+        ms = MaterialSpec(**{f.name: msec[f.name] for f in fields(MaterialSpec)
+                             if f.name != "end_factor"}, end_factor=end)
         spec = MeshSpec(**{k: mesh[k] for k in ("h_core", "h_air", "h_skin", "growth", "n_gap",
                                                 "skin_time", "per_skin")}).refined(mesh["refine"])
         core, arm = core_material(ms), armature_material(ms)
@@ -201,19 +239,35 @@ def to_fem(case: dict) -> FemInputs:
 def build(case: dict):
     """Mesh and assemble the case's problem (mesh errors -> :class:`InputError`)."""
     from fem.assembly import make_problem
+    from fem.build import mesh_for
     from fem.errors import FemError
-    from fem.mesh import build_mesh, skin_depth
 
     fi = to_fem(case)
-    mu = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" \
-        else fi.armature.mu_r_initial
     try:
-        tm = build_mesh(fi.geometry, fi.mesh, skin_depth(mu, fi.armature.sigma,
-                                                         fi.mesh.skin_time))
+        tm = mesh_for(fi.geometry, fi.mesh, fi.core, fi.armature)
     except FemError as exc:
         raise fem_error(exc, case.get("_file", "case"),
                         {k: "mesh" for k in FEM_SPEC["mesh"]}) from None
     return fi, make_problem(tm, fi.N, fi.core, fi.armature)
+
+
+def end_turn_L(case: dict, fi) -> float:
+    """``coil.L_end`` (H): the number, or Grover's estimate for ``"estimate"``."""
+    from fem.end_effects import end_turn_inductance
+
+    v = case["coil"]["L_end"]
+    return end_turn_inductance(fi.geometry, case["coil"]["N"]) if v == "estimate" else float(v)
+
+
+def circuit_of(case: dict):
+    """The :class:`fem.activation.Circuit` of the case's ``[circuit]`` (same keys as the
+    lumped model) with ``solver.t_activate``."""
+    from fem.activation import Circuit
+
+    c = case["circuit"]
+    return Circuit(t_activate=case["solver"]["t_activate"],
+                   **{k: c[k] for k in ("V_sup", "Z_x", "activation", "V_up", "R_on", "C",
+                                        "V_C0", "L_s", "i_2", "R_s", "junction")})
 
 
 def drive(case: dict):
@@ -279,18 +333,29 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     every_snap = max(1, int(round(snap / h)))
     V_th, R_th = drive(case)
     i_sb = case["circuit"]["V_sup"] / (coil["R_c"] + case["circuit"]["Z_x"])
+    L_end = {} if coil["L_end"] == 0.0 else {"L_end": end_turn_L(case, fi)}
     L0 = solve_static(P, i_sb).L
     t0 = _time.perf_counter()
-    if s["motion"]:
+    if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
+        from fem.activation import run_activation
+
+        res = run_activation(P, coil["R_c"], circuit_of(case), h, n, scheme=s["scheme"],
+                             initial=r["initial"], snapshot_every=every_snap)
+    elif s["motion"] or case["circuit"]["suppression"] != "none":
         from fem.dynamics import run_moving
 
+        c = case["circuit"]
+        clamp = {"none": None, "diode": c["V_f"], "clamp": c["V_clamp"]}[c["suppression"]]
+        # a fixed armature with suppression: the moving solver, held for the whole run
+        hold = s["hold_until"] if s["motion"] else 2 * r["stop_time"]
         res = run_moving(P, V_th, coil["R_c"], R_th, load_function(load_params(case["load"]))[0], coil["m"],
                          h, n, scheme=s["scheme"], initial=r["initial"],
                          coupling_passes=s["coupling_passes"], snapshot_every=every_snap,
-                         hold_until=s["hold_until"], progress=progress)
+                         hold_until=hold, progress=progress, clamp=clamp, **L_end)
     else:
         res = run_transient(P, V_th, coil["R_c"], R_th, h, n, scheme=s["scheme"],
-                            initial=r["initial"], snapshot_every=every_snap, progress=progress)
+                            initial=r["initial"], snapshot_every=every_snap, progress=progress,
+                            **L_end)
     wall = _time.perf_counter() - t0
     cols = res.columns
     k = np.arange(0, res.time.size, every)
@@ -304,6 +369,10 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
              "P_ohm": cols["P_ohm"][k]}
     if moving:
         table.update(F_ex=cols["F_ex"][k], P_mech=cols["P_mech"][k])
+    if "v_C" in cols:
+        table.update(v_C=cols["v_C"][k], P_supply=cols["P_supply"][k])
+    if "P_supp" in cols and case["circuit"]["suppression"] != "none":
+        table.update(P_supp=cols["P_supp"][k], P_supply=cols["P_supply"][k])
     mu_a = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" \
         else fi.armature.mu_r_initial
     table.update(eddy_quantities(table["i"], table["phi"], table["x"], coil["N"], coil["A_eq"],

@@ -26,7 +26,7 @@ from .generate import SOURCE_FILES, model_description, vars_header
 from .spec import MODELS_DIR, load_spec
 
 __all__ = ["MODELS", "ARM_MODELS", "ALL_MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer",
-           "platform_dir", "compiler", "CFLAGS"]
+           "platform_dir", "compiler", "CFLAGS", "user_cache_dir", "sources_digest", "cached_fmus"]
 
 MODELS = ("coil", "circuit", "detector", "load")
 #: the arm FMUs (Part I of the thesis): built by the same tools, kept apart from the lock's
@@ -34,7 +34,9 @@ ARM_MODELS = ("arm_plant", "arm_controller")
 ALL_MODELS = MODELS + ARM_MODELS
 FMUS_DIR = Path(__file__).parent
 RUNTIME_DIR = Path(__file__).parent / "runtime"
-FUZZ_SOURCE = Path(__file__).parent / "fuzz" / "fuzz.c"
+FUZZ_DIR = Path(__file__).parent / "fuzz"
+FUZZ_SOURCE = FUZZ_DIR / "fuzz.c"
+DRIVERS = ("fuzz", "script")
 RUNTIME_HEADERS = ("fmi2.h", "runtime.h", "noise.h", "ode.h")
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-fno-fast-math"]
 SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g",
@@ -167,7 +169,7 @@ def build_fmu(name: str, out="build/fmus", force: bool = False, cc: str | None =
                 build_platform_binary(stage, build_dir=Path(tmp) / "cmake")
             except Exception as exc:  # cmake missing or failing: say what happened
                 raise BuildError(f"no C compiler on the PATH and fmpy.build (CMake) failed: {exc}") from exc
-        tmp_fmu = out / f".{name}.fmu.tmp"
+        tmp_fmu = out / f".{name}.fmu.{os.getpid()}.tmp"  # concurrent builds into one folder
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
             for p in sorted(stage.rglob("*")):
                 arc = p.relative_to(stage).as_posix()
@@ -225,41 +227,58 @@ def build_all(out="build/fmus", force: bool = False, names=None, cc: str | None 
     return {n: build_fmu(n, out, force=force, cc=cc) for n in (names or MODELS)}
 
 
-def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None) -> Path:
-    """Compile the random-call fuzz driver (``fmus/fuzz/fuzz.c``) linked with model ``name``.
+def user_cache_dir() -> Path:
+    """Per-user cache of built FMUs: ``$XDG_CACHE_HOME/selfsense/fmus``, else
+    ``~/.cache/selfsense/fmus``."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "selfsense" / "fmus"
 
-    With ``sanitize`` the executable is built with ``-fsanitize=address,undefined``
-    (exits non-zero at the first memory error or undefined behaviour). Cached by hash.
 
-    Parameters
-    ----------
-    name : str
-        Model name, e.g. ``"coil"``.
-    out : str or Path
-        Folder of the executable.
-    sanitize : bool
-        Build with the address and undefined-behaviour sanitizers.
-    cc : str, optional
-        C compiler (default :func:`compiler`).
+def sources_digest(cc: str | None = None) -> str:
+    """16 hex digits of the hash of every model's build inputs (specs, C sources,
+    generator, compiler): the name of the FMUs' folder in :func:`user_cache_dir`."""
+    cc = _cc(cc)
+    h = hashlib.sha256()
+    for name in MODELS:
+        h.update(_input_hash(name, [cc or "fmpy-cmake"]).encode())
+    return h.hexdigest()[:16]
+
+
+def cached_fmus(cc: str | None = None) -> dict:
+    """``{name: path}`` of every model FMU in the per-user cache, built there on first use
+    (``<user_cache_dir>/<sources_digest>/``; other versions of the sources keep theirs)."""
+    return build_all(user_cache_dir() / sources_digest(cc), cc=cc)
+
+
+def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None, driver: str = "fuzz") -> Path:
+    """Compile a C driver of ``fmus/fuzz/`` linked directly with model ``name``.
+
+    ``driver`` is ``"fuzz"`` (random FMI call sequences, ``fuzz.c``) or ``"script"`` (a call
+    sequence read from stdin, ``script.c``). With ``sanitize`` the executable is built with
+    ``-fsanitize=address,undefined`` (exits non-zero at the first memory error or undefined
+    behaviour). Cached by hash.
     """
+    if driver not in DRIVERS:
+        raise BuildError(f"unknown driver {driver!r}; drivers are {', '.join(DRIVERS)}")
     cc = cc or compiler()
     if not cc:
         raise BuildError("the fuzz driver needs a C compiler (gcc or clang)")
+    source = FUZZ_DIR / f"{driver}.c"
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     flags = SANITIZE if sanitize else ["-g"]
-    digest = _input_hash(name, flags + [cc, FUZZ_SOURCE.read_text()])
-    exe = out / f"fuzz_{name}{'_asan' if sanitize else ''}"
+    digest = _input_hash(name, flags + [cc, source.read_text()])
+    exe = out / f"{driver}_{name}{'_asan' if sanitize else ''}"
     stamp = out / (exe.name + ".sha256")
     if exe.is_file() and stamp.is_file() and stamp.read_text().strip() == digest:
         return exe
-    with tempfile.TemporaryDirectory(prefix=f"fuzz-{name}-") as tmp:
+    with tempfile.TemporaryDirectory(prefix=f"{driver}-{name}-") as tmp:
         stage = Path(tmp) / "fmu"
         _stage(name, stage)
         src = stage / "sources"
-        c_files = _c_files(src, name) + [str(FUZZ_SOURCE)]
+        c_files = _c_files(src, name) + [str(source)]
         tmp_exe = out / (exe.name + ".tmp")
-        _run([cc, *CFLAGS, *flags, f"-I{src}", *c_files, "-o", str(tmp_exe), "-lm"], f"compiling fuzz_{name}")
+        _run([cc, *CFLAGS, *flags, f"-I{src}", *c_files, "-o", str(tmp_exe), "-lm"], f"compiling {driver}_{name}")
         os.replace(tmp_exe, exe)
     stamp.write_text(digest + "\n")
     return exe

@@ -522,6 +522,12 @@ void model_outputs(Instance *c) {
     IV(riccati_iterations) = s->iters;
 }
 
+/* No fixed data: the arm model lives in ModelState (copied with the FMU state). */
+fmi2Status model_static(Instance *c) {
+    (void)c;
+    return fmi2OK;
+}
+
 void model_free(Instance *c) { (void)c; }
 
 /* du/dt (order 1) along the inputs' derivatives q' and qd' (fmi2SetRealInputDerivatives;

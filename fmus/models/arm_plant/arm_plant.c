@@ -126,6 +126,12 @@ void model_outputs(Instance *c) {
     }
 }
 
+/* No fixed data: the arm model lives in ModelState (copied with the FMU state). */
+fmi2Status model_static(Instance *c) {
+    (void)c;
+    return fmi2OK;
+}
+
 void model_free(Instance *c) { (void)c; }
 
 /* dq/dt = qd, d2q/dt2 = qdd, dqd/dt = qdd at the communication point (exact: states and
