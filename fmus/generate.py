@@ -29,6 +29,11 @@ UNITS = {
     # buffer stiffness k_b of F = k_b delta^n: kg m^(1 - n) s^-2 with the parameter n (1.5 by
     # default) is not a unit with integer base exponents; None = a named unit without BaseUnit
     "N/m^n": None,
+    # the arm FMUs (FMI 2.0 BaseUnit has an exponent for rad)
+    "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1}, "rad/s2": {"rad": 1, "s": -2}, "m/s2": {"m": 1, "s": -2},
+    "N.m": {"kg": 1, "m": 2, "s": -2}, "kg.m2": {"kg": 1, "m": 2},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1}, "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+    "1/s": {"s": -1}, "1/rad": {"rad": -1},
 }
 
 # C sources of every FMU (flat in sources/ of the FMU), besides the model's own <name>.c
@@ -88,7 +93,7 @@ def model_description(spec: ModelSpec, generation_date_and_time: str | None = No
     for u in units:
         if u not in UNITS:
             raise SpecError(spec.path, f"unit {u!r} is not in fmus.generate.UNITS")
-    sources = list(SOURCE_FILES) + [f"{spec.name}.c"]
+    sources = list(SOURCE_FILES) + spec.extra_c_files + [f"{spec.name}.c"]
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
            f'<fmiModelDescription fmiVersion="2.0" modelName={quoteattr(spec.name)} guid="{spec.guid}"'
            f' description={quoteattr(spec.description)} author={quoteattr(AUTHOR)}'

@@ -8,12 +8,14 @@ A spec lists the model's variables in order; ``fmus.generate`` turns it into the
 ``unit`` (Real), ``min``/``max`` with ``min_open``/``max_open`` (Real: open bounds are
 checked by the runtime; FMI 2.0 bounds are inclusive, so the XML leaves an open bound
 out), ``codes`` (Integer enums: a table ``{word = code}``, documented in the
-description), ``size`` (Real parameters: an array ``name[1] .. name[size]``),
+description), ``size`` (parameters of any type: an array ``name[1] .. name[size]``),
 ``depends`` (outputs: the inputs with direct feedthrough at the same communication
 point; default none), ``variability`` (``discrete`` for piecewise-constant Real
 outputs), ``description`` and ``scenario`` (parameters: the scenario key,
 ``"section.key"``, whose value this parameter takes; the application derives that key's
 type, unit, range, default and doc from this variable, see ``cosim/fmu_keys.py``).
+``[model] sources`` lists shared C files (paths relative to ``fmus/``, e.g.
+``arm/armdyn.c``) copied flat into the FMU's ``sources/`` and compiled with the model.
 """
 
 from __future__ import annotations
@@ -119,6 +121,9 @@ class ModelSpec:
         ``canInterpolateInputs`` of the co-simulation capabilities.
     resources : list of str
         Files copied into the FMU's ``resources/``.
+    sources : list of str
+        Shared C files (paths relative to ``fmus/``) copied into the FMU's ``sources/``;
+        the ``.c`` ones are compiled with the model.
     """
 
     name: str
@@ -130,6 +135,12 @@ class ModelSpec:
     max_output_derivative_order: int = 0
     can_interpolate_inputs: bool = False
     resources: list = field(default_factory=list)
+    sources: list = field(default_factory=list)
+
+    @property
+    def extra_c_files(self) -> list:
+        """File names of the shared C sources (``[model] sources``) compiled with the model."""
+        return [Path(s).name for s in self.sources if s.endswith(".c")]
 
     @property
     def guid(self) -> str:
@@ -307,4 +318,4 @@ def load_spec(name_or_path) -> ModelSpec:
                      stop_time=float(exp.get("stop_time", 0.1)),
                      max_output_derivative_order=int(model.get("max_output_derivative_order", 0)),
                      can_interpolate_inputs=bool(model.get("can_interpolate_inputs", False)),
-                     resources=list(model.get("resources", [])))
+                     resources=list(model.get("resources", [])), sources=list(model.get("sources", [])))

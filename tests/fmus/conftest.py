@@ -7,3 +7,10 @@ from fmus.build import build_all
 def fmu_paths(tmp_path_factory):
     """All model FMUs, built once per test session into a temporary folder."""
     return build_all(tmp_path_factory.mktemp("fmus"))
+
+
+@pytest.fixture(scope="session")
+def arm_fmu_paths(tmp_path_factory):
+    """The two arm FMUs (arm_plant, arm_controller), built once per test session."""
+    from fmus.build import ARM_MODELS
+    return build_all(tmp_path_factory.mktemp("arm_fmus"), names=ARM_MODELS)
