@@ -7,11 +7,12 @@ Modules, one concept each: :mod:`~fem.geometry` (parametric half model),
 :mod:`~fem.statics` (L, co-energy, force), :mod:`~fem.timestep` (implicit Euler / BDF2,
 Newton), :mod:`~fem.transient` (field-circuit coupling, armature fixed), :mod:`~fem.motion`
 (gap band and Schur solver), :mod:`~fem.dynamics` (moving armature),
-:mod:`~fem.extraction` (eddy variables of eqs 5.36-5.45), :mod:`~fem.slab` (1-D
+:mod:`~fem.extraction` (eddy variables of eqs 5.36-5.45), :mod:`~fem.tables` (static
+tables psi(x, i), W'(x, i), f_m(x, i) as data), :mod:`~fem.slab` (1-D
 diffusion oracle), :mod:`~fem.fields` (XDMF/VTU and flux-line plots).
 
 This package never imports :mod:`cosim`.
 """
 
 __all__ = ["errors", "geometry", "mesh", "materials", "assembly", "build", "statics",
-           "timestep", "transient", "motion", "dynamics", "extraction", "slab", "fields"]
+           "timestep", "transient", "motion", "dynamics", "extraction", "tables", "slab", "fields"]

@@ -11,6 +11,8 @@ variables ``phi_fl, i_eddy_aux, x_eddy, x_eddy_aux``, eqs 5.36-5.45), ``summary.
 ``mesh.vtu``, ``flux_lines.png`` (like Fig. 6.3) and ``transient.png``. A progress bar
 is drawn on a terminal; Ctrl-C writes all files for the steps done (``summary.json``:
 ``"interrupted": true``) and exits with 130.
+``fem tables`` writes the static tables psi(x, i), W'(x, i), f_m(x, i) over a graded grid
+(:mod:`cosim.commands._fem_tables`).
 ``fem static`` writes ``static.csv`` (L(x, i), F(x, i), eggshell and virtual work,
 the lumped model beside), ``summary.json`` and ``static.png``.
 """
@@ -23,12 +25,14 @@ from pathlib import Path
 
 import numpy as np
 
+from ._fem_tables import add_parser as add_tables_parser
+
 __all__ = ["register", "run", "static"]
 
 
 def register(sub) -> None:
     p = sub.add_parser("fem", help="2-D FEM of the E-core lock (scikit-fem)", description=__doc__)
-    fsub = p.add_subparsers(dest="fem_command", metavar="{run,static}")
+    fsub = p.add_subparsers(dest="fem_command", metavar="{run,static,tables}")
     for name, func, help_, desc in (
             ("run", run, "transient (armature fixed, or moving with solver.motion)",
              "Coupled field-circuit(-armature) transient."),
@@ -39,6 +43,7 @@ def register(sub) -> None:
         c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                        help="override a case key, e.g. --set materials.armature=laminated")
         c.set_defaults(func=func)
+    add_tables_parser(fsub)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
 
