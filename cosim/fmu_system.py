@@ -78,6 +78,9 @@ def lock_system(sc: dict, where: str = "scenario") -> LockSystem:
     from .calibration import load_eddy
 
     coil, det = sc["coil"], sc["detector"]
+    if coil.get("model", "analytic") != "analytic":
+        raise InputError(where, "coil.model", coil["model"],
+                         "'analytic' for the coil FMU (the table law runs in selfsense reference)")
     R_e = G_e = ()
     if coil["eddy"] == "calibration":
         cells = load_eddy(coil["calibration"])

@@ -23,7 +23,7 @@ def coil_from_scenario(coil: dict) -> CoilParams:
     ----------
     coil : dict
         The ``[coil]`` section (every key); ``eddy = "calibration"`` reads the cells of
-        ``calibration``.
+        ``calibration``, ``model = "table"`` the static law of ``table``.
 
     Returns
     -------
@@ -32,7 +32,12 @@ def coil_from_scenario(coil: dict) -> CoilParams:
     """
     eddy = load_eddy(coil["calibration"]) if coil["eddy"] == "calibration" else NO_EDDY
     m = coil["m"] + coil.get("m_door", 0.0)
-    return CoilParams(coil["N"], coil["A_eq"], coil["l"], coil["x0"], coil["R_c"], m, eddy)
+    law = None
+    if coil.get("model", "analytic") == "table":
+        from .scenario import check_coil_table
+
+        law = check_coil_table(coil["table"], "scenario")
+    return CoilParams(coil["N"], coil["A_eq"], coil["l"], coil["x0"], coil["R_c"], m, eddy, law)
 
 
 def simulate(sc: dict, rtol: float = 1e-10, method: str = "Radau") -> RunResult:

@@ -47,6 +47,11 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         "eddy": Key("str", "none", choices=("none", "calibration"),
                     doc="lumped eddy cells from a calibration file"),
         "calibration": Key("path", "", doc="calibration TOML with [eddy] R_e, G_e lists"),
+        "model": Key("str", "analytic", choices=("analytic", "table"),
+                     doc="static magnetic law: analytic reluctance (l + x0 + x)/(mu0 A_eq), or "
+                         "the FEM table psi(x, i) of coil.table (leakage, fringing, saturation)"),
+        "table": Key("path", "", doc="FEM static table CSV (selfsense fem tables) when "
+                                     "coil.model = 'table'"),
     },
     "circuit": {
         "V_sup": Key("float", 12.2, lo=0, lo_open=True, unit="V", doc="nominal supply"),
@@ -121,6 +126,8 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
     if coil["eddy"] == "calibration" and not coil["calibration"]:
         raise InputError(where, "coil.calibration", "", "a calibration file when coil.eddy = 'calibration'",
                          missing=True)
+    if coil["model"] == "table":
+        check_coil_table(coil["table"], where)
     if load_["kind"] == "table" and not load_["file"]:
         raise InputError(where, "load.file", "", "a CSV file when load.kind = 'table'", missing=True)
     if load_["kind"] == "table":
@@ -136,6 +143,20 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
                          "a number > 0 (V): sigma cannot be learned from noise-free samples "
                          "(detector.noise_sigma = 0)")
     return sc
+
+
+def check_coil_table(path: str, where: str):
+    """Read the ``coil.table`` of a ``coil.model = "table"`` scenario; returns the law."""
+    from .lumped.coil_table import load_table_law
+
+    if not path:
+        raise InputError(where, "coil.table", "", "a FEM table CSV when coil.model = 'table'",
+                         missing=True)
+    try:
+        return load_table_law(path)
+    except (OSError, ValueError) as exc:
+        raise InputError(where, "coil.table", path,
+                         f"a table CSV of selfsense fem tables ({exc})") from None
 
 
 def check_table(path: str, where: str) -> None:

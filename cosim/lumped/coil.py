@@ -1,6 +1,13 @@
 """Parameters and algebraic relations of the lumped coil (docs/lumped-model.md).
 
 Shared by the monolithic reference, the calibration and the figures; pure functions of the state.
+
+Two static magnetic laws: the analytic reluctance ``R_m(x) = (l + x0 + x)/(mu0 A_eq)``
+(``law = None``, the default) or a FEM table (:class:`~cosim.lumped.coil_table.TableLaw`:
+flux linkage ``psi(x, i)`` with leakage, fringing and saturation, force from the same
+co-energy). The eddy cells sit on the gap-plus-armature branch in both:
+``N i = N i_s(N phi, x) + sum_k R_e[k] (phi - phi_k)``, with ``i_s`` the static current
+of the law (``R_m(x) phi / N`` for the analytic one).
 """
 
 from __future__ import annotations
@@ -10,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .constants import MU0
+from .coil_table import TableLaw
 from .eddy_cells import NO_EDDY, EddyCells
 
 __all__ = ["CoilParams"]
@@ -34,6 +42,9 @@ class CoilParams:
         Moving mass (armature plus any door mass moving with it), kg.
     eddy : EddyCells
         Foster eddy cells (empty for none).
+    law : TableLaw, optional
+        Static magnetic law from a FEM table (``None``: the analytic reluctance; ``l``,
+        ``x0`` and ``A_eq`` then enter only ``x_eddy``).
     """
 
     N: float
@@ -43,6 +54,7 @@ class CoilParams:
     R_c: float
     m: float
     eddy: EddyCells = NO_EDDY
+    law: TableLaw | None = None
 
     @property
     def n_eddy(self) -> int:
@@ -52,25 +64,54 @@ class CoilParams:
         """Gap + core reluctance ``R_m(x) = (l + x0 + x)/(mu0 A_eq)``, A/Wb."""
         return (self.l + self.x0 + x) / (MU0 * self.A_eq)
 
-    def inductance(self, x: float) -> float:
-        """Static inductance ``N^2 / R_m(x)`` (5.11), H."""
-        return self.N**2 / self.reluctance(x)
+    def inductance(self, x: float, i: float = 0.0) -> float:
+        """Static (secant) inductance ``psi / i``, H: ``N^2 / R_m(x)`` (5.11) for the
+        analytic law, ``psi(x, i) / i`` for a table (its small-signal value at ``i = 0``)."""
+        if self.law is None:
+            return self.N**2 / self.reluctance(x)
+        if i == 0.0:
+            return self.law.derivatives(x, 0.0)[0]
+        return self.law.psi(x, i) / i
+
+    def static_mmf(self, phi: float, x: float) -> float:
+        """MMF ``N i_s`` (A) the static law needs for the flux ``phi`` (Wb) at gap ``x``."""
+        if self.law is None:
+            return self.reluctance(x) * phi
+        return self.N * self.law.current(x, self.N * phi)
+
+    def mmf_gradient(self, phi: float, x: float) -> tuple[float, float]:
+        """``(d(N i_s)/dphi, d(N i_s)/dx)`` (A/Wb, A/m) of the static law."""
+        if self.law is None:
+            return self.reluctance(x), phi / (MU0 * self.A_eq)
+        i = self.law.current(x, self.N * phi)
+        dpsi_di, dpsi_dx = self.law.derivatives(x, i)
+        return self.N**2 / dpsi_di, -self.N * dpsi_dx / dpsi_di
 
     def current(self, phi: float, phik: np.ndarray, x: float) -> float:
         """Coil current from the MMF balance, A."""
-        return (self.reluctance(x) * phi + float(np.sum(self.eddy.R_e * (phi - phik)))) / self.N
+        if self.law is None:
+            return (self.reluctance(x) * phi + float(np.sum(self.eddy.R_e * (phi - phik)))) / self.N
+        return (self.static_mmf(phi, x) + float(np.sum(self.eddy.R_e * (phi - phik)))) / self.N
 
     def flux_for_current(self, i: float, x: float) -> float:
         """DC flux (eddy cells relaxed) that carries current ``i``, Wb."""
-        return self.N * i / self.reluctance(x)
+        if self.law is None:
+            return self.N * i / self.reluctance(x)
+        return self.law.psi(x, i) / self.N
 
-    def force(self, phi: float) -> float:
-        """Magnetic attraction ``phi^2/(2 mu0 A_eq)`` (5.17 with our sign), N."""
-        return phi * phi / (2.0 * MU0 * self.A_eq)
+    def force(self, phi: float, x: float = 0.0) -> float:
+        """Magnetic attraction, N: ``phi^2/(2 mu0 A_eq)`` (5.17 with our sign) for the
+        analytic law, ``-dW'/dx`` at the static current for a table."""
+        if self.law is None:
+            return phi * phi / (2.0 * MU0 * self.A_eq)
+        return self.law.force(x, self.law.current(x, self.N * phi))
 
     def magnetic_energy(self, phi: float, phik: np.ndarray, x: float) -> float:
         """Stored magnetic energy, J."""
-        return 0.5 * self.reluctance(x) * phi**2 + 0.5 * float(np.sum(self.eddy.R_e * (phi - phik) ** 2))
+        cells = 0.5 * float(np.sum(self.eddy.R_e * (phi - phik) ** 2))
+        if self.law is None:
+            return 0.5 * self.reluctance(x) * phi**2 + cells
+        return self.law.energy(x, self.N * phi) + cells
 
     def x_eddy(self, phi: float, phik: np.ndarray) -> float:
         """Eddy-displacement (5.43): ``mu0 A_eq sum(theta_k) / phi``, m (0 where phi = 0)."""

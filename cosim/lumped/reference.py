@@ -56,6 +56,8 @@ def junction_current(coil: CoilParams, phi: float, phik: np.ndarray, x: float,
         ``"flux"``: ``N phi + L_s i_2 = N phi' + L_s i_a`` (physical);
         ``"energy"``: ``W(phi) + L_s i_2^2/2 = W(phi') + L_s i_a^2/2`` (thesis 5.65-5.68).
     """
+    if coil.law is not None:
+        return _junction_table(coil, phi, phik, x, L_s, i_2, rule)
     N, Re = coil.N, coil.eddy.R_e
     a = coil.reluctance(x) + float(Re.sum())
     b = float(np.sum(Re * phik))
@@ -69,6 +71,25 @@ def junction_current(coil: CoilParams, phi: float, phik: np.ndarray, x: float,
     # g is a convex quadratic; the root with the larger flux carries the positive current
     lo = b / a                       # zero current
     hi = max(abs(phi), lo) + 1e-12
+    while g(hi) < 0:
+        hi *= 2.0
+    p = brentq(g, lo, hi, xtol=1e-18, rtol=1e-15, maxiter=500)
+    return p, cur(p)
+
+
+def _junction_table(coil: CoilParams, phi, phik, x, L_s, i_2, rule):
+    """:func:`junction_current` for a table law: the coil current is monotone (not
+    affine) in the flux, so both rules are solved by bracketing."""
+    cur = lambda p: coil.current(p, phik, x)  # noqa: E731
+    if rule == "flux":
+        c0 = coil.N * phi + L_s * i_2
+        g = lambda p: coil.N * p + L_s * cur(p) - c0  # noqa: E731
+    else:
+        e0 = coil.magnetic_energy(phi, phik, x) + 0.5 * L_s * i_2**2
+        g = lambda p: coil.magnetic_energy(p, phik, x) + 0.5 * L_s * cur(p) ** 2 - e0  # noqa: E731
+    # zero coil current at p0 (g < 0 there for both rules), then the root above it
+    lo = brentq(cur, -abs(phi) - 1.0, abs(phi) + 1.0, xtol=1e-18, rtol=1e-15, maxiter=500)
+    hi = max(abs(phi), abs(lo)) + 1e-9
     while g(hi) < 0:
         hi *= 2.0
     p = brentq(g, lo, hi, xtol=1e-18, rtol=1e-15, maxiter=500)
@@ -125,7 +146,7 @@ class Reference:
 
     def settle_contact(self, t: float, y: np.ndarray) -> np.ndarray:
         """Make the contact flag consistent with the forces just after ``t``."""
-        f_ex, f_m = self.F_ex(t + _EPS_T), self.coil.force(y[0])
+        f_ex, f_m = self.F_ex(t + _EPS_T), self.coil.force(y[0], y[self.ix])
         if self.contact and f_ex > f_m:
             self.contact = False
         elif not self.contact and y[self.ix] <= 0.0 and y[self.iv] <= 0.0 and f_ex <= f_m:
@@ -138,21 +159,26 @@ class Reference:
         coil, ne = self.coil, self.ne
         phi, phik = y[0], y[1:1 + ne]
         x, v, vC = y[self.ix], y[self.iv], y[self.ic]
-        Rm = coil.reluctance(x)
         th = coil.eddy.R_e * (phi - phik)
-        i = (Rm * phi + th.sum()) / coil.N
+        i = (coil.static_mmf(phi, x) + th.sum()) / coil.N
+        f_m = coil.force(phi, x)
         V, R, L, Vs = self.drive(vC)
         dphik = th / coil.eddy.G_e if ne else th
         if self.contact:
             dx = dv = 0.0
         else:
             dx = v
-            dv = (self.force_ex(t) - coil.force(phi)) / coil.m
+            dv = (self.force_ex(t) - f_m) / coil.m
         if L == 0.0:
             dphi = (V - (R + coil.R_c) * i) / coil.N
-        else:  # N dphi + L di = V - R i, di = (a dphi + phi dx/(mu0 A) - sum R_e dphik)/N
-            a = (Rm + coil.eddy.R_e.sum()) / coil.N
+        elif coil.law is None:  # N dphi + L di = V - R i, di = (a dphi + phi dx/(mu0 A) - sum R_e dphik)/N
+            a = (coil.reluctance(x) + coil.eddy.R_e.sum()) / coil.N
             b = (phi * dx / (MU0 * coil.A_eq) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
+            dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
+        else:  # the same with the table's static MMF gradient
+            g_phi, g_x = coil.mmf_gradient(phi, x)
+            a = (g_phi + coil.eddy.R_e.sum()) / coil.N
+            b = (g_x * dx - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
             dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
         dvC = i / self.circ["C"] if (self.mode == ACTIVATION and self.circ["activation"] == "capacitor") else 0.0
         out = np.empty_like(y)
@@ -163,7 +189,7 @@ class Reference:
         out[q] = Vs * i                                       # supply power
         out[q + 1] = (R + coil.R_c) * i * i                   # ohmic loss
         out[q + 2] = float(np.sum(th * dphik)) if ne else 0.0  # eddy loss
-        out[q + 3] = -coil.force(phi) * v                     # power to the armature
+        out[q + 3] = -f_m * v                                 # power to the armature
         return out
 
     def algebraic(self, t: float, y: np.ndarray) -> dict:
@@ -177,7 +203,7 @@ class Reference:
         else:
             dy = self.derivatives(t, y)
             v_sens = coil.R_c * i + coil.N * dy[0]
-        return {"i": i, "V_sens": v_sens, "x": x, "v": y[self.iv], "f_m": coil.force(phi),
+        return {"i": i, "V_sens": v_sens, "x": x, "v": y[self.iv], "f_m": coil.force(phi, x),
                 "phi": phi, "psi": coil.N * phi, "x_eddy": coil.x_eddy(phi, phik),
                 "F_ex": self.F_ex(t), "v_C": y[self.ic], "P_supply": Vs * i,
                 "W_mag": coil.magnetic_energy(phi, phik, x)}
@@ -187,7 +213,7 @@ class Reference:
         ev = []
         if self.contact:
             def release(t, y):
-                return self.force_ex(t) - self.coil.force(y[0])
+                return self.force_ex(t) - self.coil.force(y[0], y[self.ix])
             release.terminal, release.direction = True, 1
             release.kind = "release"
             ev.append(release)
@@ -210,7 +236,7 @@ class Reference:
         ``(psi - L(0) i_safe)/L(0)`` (``restore = "flux"``), A."""
         i_safe = self.circ["i_safe"]
         if self.circ["restore"] == "flux":
-            L0 = self.coil.inductance(0.0)
+            L0 = self.coil.inductance(0.0, i_safe)
             return (self.coil.N * y[0] - L0 * i_safe) / L0
         return self.coil.current(y[0], y[1:1 + self.ne], y[self.ix]) - i_safe
 
@@ -220,7 +246,7 @@ class Reference:
             i_sb = self.circ["V_sup"] / (self.coil.R_c + self.circ["Z_x"])
             y[0] = self.coil.flux_for_current(i_sb, 0.0)
             y[1:1 + self.ne] = y[0]
-        self.contact = self.F_ex(0.0) <= self.coil.force(y[0])
+        self.contact = self.F_ex(0.0) <= self.coil.force(y[0], 0.0)
         return y
 
 
@@ -345,7 +371,7 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
             t, y = float(te), ye.copy()
             if e.kind == "impact":
                 y[m.ix], y[m.iv] = 0.0, 0.0
-                m.contact = m.F_ex(t + _EPS_T) <= m.coil.force(y[0])
+                m.contact = m.F_ex(t + _EPS_T) <= m.coil.force(y[0], 0.0)
                 events.append((t, "impact" + (", contact" if m.contact else "")))
             elif e.kind == "release":
                 m.contact = False
@@ -377,7 +403,7 @@ def simulate(sc: dict, coil: CoilParams, rtol: float = 1e-10, method: str = "Rad
         "V_sb": m.coil.R_c * i_sb,
         "P_standby": circ["V_sup"] * i_sb,
         "i_max": float(np.nanmax(rows["i"])),
-        "f_m_standby": m.coil.force(m.coil.flux_for_current(i_sb, 0.0)),
+        "f_m_standby": m.coil.force(m.coil.flux_for_current(i_sb, 0.0), 0.0),
         "E_supply": float(y[q]),
         "E_ohm": float(y[q + 1]),
         "E_eddy": float(y[q + 2]),
