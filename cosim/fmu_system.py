@@ -78,9 +78,6 @@ def lock_system(sc: dict, where: str = "scenario") -> LockSystem:
     from .calibration import load_eddy
 
     coil, det = sc["coil"], sc["detector"]
-    if coil.get("model", "analytic") != "analytic":
-        raise InputError(where, "coil.model", coil["model"],
-                         "'analytic' for the coil FMU (the table law runs in selfsense reference)")
     R_e = G_e = ()
     if coil["eddy"] == "calibration":
         cells = load_eddy(coil["calibration"])
@@ -92,4 +89,14 @@ def lock_system(sc: dict, where: str = "scenario") -> LockSystem:
         if det[key] > FMU_MAX_WINDOW:
             raise InputError(where, f"detector.{key}", det[key],
                              f"an integer <= {FMU_MAX_WINDOW} for the detector FMU (selfsense run)")
-    return LockSystem(fmu_parameters(sc, R_e, G_e), CONNECTIONS)
+    params = fmu_parameters(sc, R_e, G_e)
+    if coil.get("model", "analytic") == "table":
+        # the coil FMU reads the same CSV itself (no Python at run time)
+        from pathlib import Path
+
+        from .scenario import check_coil_table
+
+        law = check_coil_table(coil["table"], where)
+        params["coil"]["table_file"] = str(Path(coil["table"]).resolve())
+        params["coil"]["table_x_ref"] = law.x_ref
+    return LockSystem(params, CONNECTIONS)

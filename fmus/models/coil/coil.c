@@ -1,5 +1,7 @@
 /* coil FMU callbacks: equations in README.md (docs/lumped-model.md). */
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "ode.h"
@@ -12,7 +14,372 @@ typedef struct {
     double t0; /* communication point of the current step (input polynomial origin) */
 } Ctx;
 
+/* ------------------------------------------------------------------ table law
+ * The formulas of cosim/lumped/coil_table.py: monotone cubic (Fritsch-Carlson) along i
+ * at each opening, integrated exactly for the co-energy W'; not-a-knot cubic spline along
+ * u = ln(x + x_ref) through the rows, continued linearly beyond both ends. */
+static double sgn(double v) { return (v > 0.0) - (v < 0.0); }
+
+static double end_slope(double h0, double h1, double m0, double m1) {
+    double e = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1);
+    if (sgn(e) != sgn(m0)) return 0.0;
+    if (sgn(m0) != sgn(m1) && fabs(e) > fabs(3.0 * m0)) return 3.0 * m0;
+    return e;
+}
+
+/* slopes d[0..K-1] of the monotone cubic through (t, y) */
+static void pchip(int K, const double *t, const double *y, double *d) {
+    int k;
+    if (K == 2) {
+        d[0] = d[1] = (y[1] - y[0]) / (t[1] - t[0]);
+        return;
+    }
+    for (k = 1; k < K - 1; k++) {
+        double h0 = t[k] - t[k - 1], h1 = t[k + 1] - t[k];
+        double a = (y[k] - y[k - 1]) / h0, b = (y[k + 1] - y[k]) / h1;
+        double w1 = 2.0 * h1 + h0, w2 = h1 + 2.0 * h0;
+        d[k] = a * b > 0.0 ? (w1 + w2) / (w1 / a + w2 / b) : 0.0;
+    }
+    d[0] = end_slope(t[1] - t[0], t[2] - t[1], (y[1] - y[0]) / (t[1] - t[0]), (y[2] - y[1]) / (t[2] - t[1]));
+    d[K - 1] = end_slope(t[K - 1] - t[K - 2], t[K - 2] - t[K - 3], (y[K - 1] - y[K - 2]) / (t[K - 1] - t[K - 2]),
+                         (y[K - 2] - y[K - 3]) / (t[K - 2] - t[K - 3]));
+}
+
+/* S (J*J) with M = S y for the not-a-knot spline on knots u; A is J*J work. */
+static int spline_operator(int J, const double *u, double *S, double *A) {
+    int r, q, col;
+    for (r = 0; r < J * J; r++) S[r] = A[r] = 0.0;
+    if (J < 3) return 0;
+    for (r = 1; r < J - 1; r++) {
+        double h0 = u[r] - u[r - 1], h1 = u[r + 1] - u[r];
+        A[r * J + r - 1] = h0 / 6.0;
+        A[r * J + r] = (h0 + h1) / 3.0;
+        A[r * J + r + 1] = h1 / 6.0;
+        S[r * J + r - 1] = 1.0 / h0;
+        S[r * J + r] = -1.0 / h0 - 1.0 / h1;
+        S[r * J + r + 1] = 1.0 / h1;
+    }
+    if (J == 3) {
+        A[0] = 1.0, A[1] = -1.0;
+        A[8] = 1.0, A[7] = -1.0;
+    } else {
+        double h0 = u[1] - u[0], h1 = u[2] - u[1], g0 = u[J - 1] - u[J - 2], g1 = u[J - 2] - u[J - 3];
+        A[0] = -1.0 / h0, A[1] = 1.0 / h0 + 1.0 / h1, A[2] = -1.0 / h1;
+        A[(J - 1) * J + J - 1] = -1.0 / g0;
+        A[(J - 1) * J + J - 2] = 1.0 / g0 + 1.0 / g1;
+        A[(J - 1) * J + J - 3] = -1.0 / g1;
+    }
+    /* Gaussian elimination with partial pivoting, A S = R (R held in S) */
+    for (col = 0; col < J; col++) {
+        int piv = col;
+        for (r = col + 1; r < J; r++)
+            if (fabs(A[r * J + col]) > fabs(A[piv * J + col])) piv = r;
+        if (A[piv * J + col] == 0.0) return -2;
+        if (piv != col)
+            for (q = 0; q < J; q++) {
+                double t = A[col * J + q];
+                A[col * J + q] = A[piv * J + q], A[piv * J + q] = t;
+                t = S[col * J + q];
+                S[col * J + q] = S[piv * J + q], S[piv * J + q] = t;
+            }
+        for (r = 0; r < J; r++) {
+            double f;
+            if (r == col || A[r * J + col] == 0.0) continue;
+            f = A[r * J + col] / A[col * J + col];
+            for (q = 0; q < J; q++) {
+                A[r * J + q] -= f * A[col * J + q];
+                S[r * J + q] -= f * S[col * J + q];
+            }
+        }
+    }
+    for (r = 0; r < J; r++) {
+        double f = A[r * J + r];
+        for (q = 0; q < J; q++) S[r * J + q] /= f;
+    }
+    return 0;
+}
+
+static int table_law_init(TableLaw *law, int J, int K, const double *x, const double *i, const double *psi,
+                   double x_ref, void *(*alloc)(void *ctx, size_t n, size_t size), void *ctx) {
+    int j, k;
+    double *A;
+    if (J < 2 || K < 2 || !(x_ref > 0.0) || x[0] != 0.0 || i[0] != 0.0) return -2;
+    for (j = 1; j < J; j++)
+        if (!(x[j] > x[j - 1])) return -2;
+    for (k = 1; k < K; k++)
+        if (!(i[k] > i[k - 1])) return -2;
+    for (j = 0; j < J; j++) {
+        if (psi[j * K] != 0.0) return -2;
+        for (k = 1; k < K; k++)
+            if (!(psi[j * K + k] > psi[j * K + k - 1])) return -2;
+    }
+    law->J = J, law->K = K, law->x_ref = x_ref;
+    law->u = (double *)alloc(ctx, (size_t)J, sizeof(double));
+    law->cur = (double *)alloc(ctx, (size_t)K, sizeof(double));
+    law->p = (double *)alloc(ctx, (size_t)(J * K), sizeof(double));
+    law->d = (double *)alloc(ctx, (size_t)(J * K), sizeof(double));
+    law->w = (double *)alloc(ctx, (size_t)(J * K), sizeof(double));
+    law->S = (double *)alloc(ctx, (size_t)(J * J), sizeof(double));
+    law->c = (double *)alloc(ctx, (size_t)(5 * J), sizeof(double));
+    A = (double *)alloc(ctx, (size_t)(J * J), sizeof(double));
+    if (!law->u || !law->cur || !law->p || !law->d || !law->w || !law->S || !law->c || !A) return -1;
+    law->dc = law->c + J, law->rp = law->c + 2 * J, law->rd = law->c + 3 * J, law->rw = law->c + 4 * J;
+    for (j = 0; j < J; j++) law->u[j] = log(x[j] + x_ref);
+    for (k = 0; k < K; k++) law->cur[k] = i[k];
+    for (j = 0; j < J * K; j++) law->p[j] = psi[j];
+    for (j = 0; j < J; j++) {
+        const double *pj = law->p + j * K;
+        double *dj = law->d + j * K, *wj = law->w + j * K;
+        pchip(K, law->cur, pj, dj);
+        wj[0] = 0.0;
+        for (k = 0; k < K - 1; k++) {
+            double h = law->cur[k + 1] - law->cur[k];
+            wj[k + 1] = wj[k] + (h * (pj[k] + pj[k + 1]) / 2.0 + h * h * (dj[k] - dj[k + 1]) / 12.0);
+        }
+    }
+    return spline_operator(J, law->u, law->S, A);
+}
+
+/* weights c, dc/du of the rows at opening x */
+static void weights(const TableLaw *law, double x) {
+    int J = law->J, j = 0, q;
+    const double *U = law->u, *S = law->S;
+    double *c = law->c, *dc = law->dc, u = log(fmax(x + law->x_ref, 1e-300)), h, a, b;
+    while (j < J && U[j] < u) j++;
+    j = j - 1 < 0 ? 0 : (j - 1 > J - 2 ? J - 2 : j - 1);
+    h = U[j + 1] - U[j];
+    for (q = 0; q < J; q++) c[q] = dc[q] = 0.0;
+    if (u < U[0] || u > U[J - 1]) {
+        int e = u < U[0] ? 0 : J - 1;
+        a = e == 0 ? 1.0 : 0.0;
+        b = 1.0 - a;
+        for (q = 0; q < J; q++)
+            dc[q] = (1.0 - 3.0 * a * a) * h / 6.0 * S[j * J + q] + (3.0 * b * b - 1.0) * h / 6.0 * S[(j + 1) * J + q];
+        dc[j] += -1.0 / h, dc[j + 1] += 1.0 / h;
+        for (q = 0; q < J; q++) c[q] = (u - U[e]) * dc[q];
+        c[e] += 1.0;
+        return;
+    }
+    a = (U[j + 1] - u) / h;
+    b = 1.0 - a;
+    for (q = 0; q < J; q++) {
+        c[q] = (a * a * a - a) * h * h / 6.0 * S[j * J + q] + (b * b * b - b) * h * h / 6.0 * S[(j + 1) * J + q];
+        dc[q] = (1.0 - 3.0 * a * a) * h / 6.0 * S[j * J + q] + (3.0 * b * b - 1.0) * h / 6.0 * S[(j + 1) * J + q];
+    }
+    c[j] += a, c[j + 1] += b;
+    dc[j] += -1.0 / h, dc[j + 1] += 1.0 / h;
+}
+
+/* row values psi_j(|i|), dpsi_j/di, W'_j(|i|) */
+static void rows(const TableLaw *law, double i) {
+    int J = law->J, K = law->K, j, k = 0;
+    const double *I = law->cur;
+    double a = fabs(i), h, t, t2, t3, t4;
+    if (a >= I[K - 1]) {
+        double s = a - I[K - 1];
+        for (j = 0; j < J; j++) {
+            double P = law->p[j * K + K - 1], D = law->d[j * K + K - 1];
+            law->rp[j] = P + D * s;
+            law->rd[j] = D;
+            law->rw[j] = law->w[j * K + K - 1] + P * s + D * s * s / 2.0;
+        }
+        return;
+    }
+    while (k < K && I[k] <= a) k++;
+    k = k - 1 > K - 2 ? K - 2 : k - 1;
+    h = I[k + 1] - I[k];
+    t = (a - I[k]) / h, t2 = t * t, t3 = t2 * t, t4 = t2 * t2;
+    for (j = 0; j < J; j++) {
+        double p0 = law->p[j * K + k], p1 = law->p[j * K + k + 1];
+        double d0 = h * law->d[j * K + k], d1 = h * law->d[j * K + k + 1];
+        law->rp[j] = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * d1;
+        law->rd[j] = ((6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1) / h;
+        law->rw[j] = law->w[j * K + k] + h * ((t - t3 + t4 / 2) * p0 + (t2 / 2 - 2 * t3 / 3 + t4 / 4) * d0 +
+                                             (t3 - t4 / 2) * p1 + (-t3 / 3 + t4 / 4) * d1);
+    }
+}
+
+static void table_law_eval(const TableLaw *law, double x, double i, double *psi, double *dpsi_di, double *dpsi_dx,
+                    double *W, double *f_m) {
+    int j, J = law->J;
+    double sp = 0.0, sd = 0.0, sdx = 0.0, sw = 0.0, sfw = 0.0, sign = i > 0.0 ? 1.0 : -1.0, r = x + law->x_ref;
+    weights(law, x);
+    rows(law, i);
+    for (j = 0; j < J; j++) {
+        sp += law->c[j] * law->rp[j];
+        sd += law->c[j] * law->rd[j];
+        sdx += law->dc[j] * law->rp[j];
+        sw += law->c[j] * law->rw[j];
+        sfw += law->dc[j] * law->rw[j];
+    }
+    if (psi) *psi = i != 0.0 ? sign * sp : 0.0;
+    if (dpsi_di) *dpsi_di = sd;
+    if (dpsi_dx) *dpsi_dx = i != 0.0 ? sign * sdx / r : 0.0;
+    if (W) *W = sw;
+    if (f_m) *f_m = -sfw / r;
+}
+
+static double table_law_current(const TableLaw *law, double x, double psi) {
+    int J = law->J, K = law->K, j, k, it;
+    const double *I = law->cur;
+    double target = fabs(psi), sign = psi > 0.0 ? 1.0 : -1.0, PK = 0.0, DK = 0.0;
+    double p0 = 0.0, p1 = 0.0, d0 = 0.0, d1 = 0.0, h, lo = 0.0, hi = 1.0, t;
+    if (psi == 0.0) return 0.0;
+    weights(law, x);
+    for (j = 0; j < J; j++) PK += law->c[j] * law->p[j * K + K - 1], DK += law->c[j] * law->d[j * K + K - 1];
+    if (target >= PK) return sign * (I[K - 1] + (target - PK) / DK);
+    /* bisect the knots: P_k = c . p[:, k] is increasing in k */
+    {
+        int a = 0, b = K - 1;
+        while (b - a > 1) {
+            int m = (a + b) / 2;
+            double Pm = 0.0;
+            for (j = 0; j < J; j++) Pm += law->c[j] * law->p[j * K + m];
+            if (Pm <= target) a = m;
+            else b = m;
+        }
+        k = a;
+    }
+    h = I[k + 1] - I[k];
+    for (j = 0; j < J; j++) {
+        p0 += law->c[j] * law->p[j * K + k], p1 += law->c[j] * law->p[j * K + k + 1];
+        d0 += law->c[j] * law->d[j * K + k], d1 += law->c[j] * law->d[j * K + k + 1];
+    }
+    d0 *= h, d1 *= h;
+    t = (target - p0) / (p1 - p0);
+    for (it = 0; it < 100; it++) {
+        double t2 = t * t, t3 = t2 * t, tn;
+        double f = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * d1 - target;
+        double df = (6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1;
+        if (f > 0.0) hi = t;
+        else lo = t;
+        tn = df > 0.0 ? t - f / df : 0.5 * (lo + hi);
+        if (!(lo <= tn && tn <= hi)) tn = 0.5 * (lo + hi);
+        if (fabs(tn - t) <= 1e-16 * fmax(1.0, fabs(t)) || hi - lo <= 1e-16) {
+            t = tn;
+            break;
+        }
+        t = tn;
+    }
+    return sign * (I[k] + h * t);
+}
+
+/* ------------------------------------------------------------------ table file */
+#define MAX_TABLE_BYTES (16L << 20)
+#define MAX_TABLE_ROWS 65536
+
+static void *law_alloc(void *ctx, size_t n, size_t size) {
+    Instance *c = (Instance *)ctx;
+    double *p = c->ms.n_mem < 10 ? (double *)fmu_calloc(c, n, size) : NULL;
+    if (p) c->ms.mem[c->ms.n_mem++] = p;
+    return p;
+}
+
+static char *read_file(Instance *c, const char *path) {
+    FILE *fh = fopen(path, "rb");
+    long size;
+    char *text;
+    if (!fh) return NULL;
+    if (fseek(fh, 0, SEEK_END) != 0 || (size = ftell(fh)) < 0 || size > MAX_TABLE_BYTES || fseek(fh, 0, SEEK_SET) != 0) {
+        fclose(fh);
+        return NULL;
+    }
+    text = (char *)fmu_calloc(c, (size_t)size + 1, 1);
+    if (text && fread(text, 1, (size_t)size, fh) != (size_t)size) {
+        fmu_free(c, text);
+        text = NULL;
+    }
+    fclose(fh);
+    if (text) text[size] = '\0';
+    return text;
+}
+
+/* rows "x,i,psi[,...]" (header skipped) in x-major order on a full grid */
+static fmi2Status parse_coil_table(Instance *c, char *text, const char *path) {
+    double *x = (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double));
+    double *i = (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double));
+    double *p = (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double));
+    char *line = text, *next;
+    int n = 0, K = 0, J, r, row = 0, st;
+    fmi2Status out = fmi2OK;
+    if (!x || !i || !p) {
+        out = FMU_ERROR(c, "coil: out of memory for the table");
+        goto done;
+    }
+    for (; line && *line; line = next) {
+        char *q, *e;
+        double v[3];
+        int f;
+        next = strchr(line, '\n');
+        if (next) *next++ = '\0';
+        row++;
+        for (q = line; *q == ' ' || *q == '\t' || *q == '\r'; q++) {}
+        if (*q == '\0' || *q == '#') continue;
+        for (f = 0; f < 3; f++) {
+            v[f] = strtod(q, &e);
+            if (e == q) break;
+            for (q = e; *q == ' ' || *q == '\t' || *q == ','; q++) {}
+        }
+        if (f < 3) {
+            if (row == 1) continue; /* header */
+            out = FMU_ERROR(c, "coil: %s row %d is not 'x,i,psi,...'", path, row);
+            goto done;
+        }
+        if (n == MAX_TABLE_ROWS) {
+            out = FMU_ERROR(c, "coil: %s has more than %d rows", path, MAX_TABLE_ROWS);
+            goto done;
+        }
+        x[n] = v[0], i[n] = v[1], p[n] = v[2];
+        n++;
+    }
+    while (K < n && x[K] == x[0]) K++;
+    J = K > 0 ? n / K : 0;
+    for (r = 0; r < n && J * K == n; r++)
+        if (x[r] != x[(r / K) * K] || i[r] != i[r % K]) J = 0;
+    if (J * K != n || J < 2 || K < 2) {
+        out = FMU_ERROR(c, "coil: %s: %d rows are not a full grid of openings x currents in x-major order", path, n);
+        goto done;
+    }
+    for (r = 0; r < J; r++) x[r] = x[r * K];
+    st = table_law_init(&c->ms.law, J, K, x, i, p, RV(table_x_ref), law_alloc, c);
+    if (st == -1) out = FMU_ERROR(c, "coil: out of memory for the table");
+    else if (st != 0)
+        out = FMU_ERROR(c, "coil: %s: openings and currents must increase from 0, psi = 0 at i = 0 and increase "
+                           "with i", path);
+    else c->ms.has_table = 1;
+done:
+    fmu_free(c, x);
+    fmu_free(c, i);
+    fmu_free(c, p);
+    return out;
+}
+
+static fmi2Status load_coil_table(Instance *c) {
+    const char *file = SV(table_file);
+    char path[8192];
+    char *text;
+    fmi2Status st;
+    if (file[0] == '/' || (file[0] && file[1] == ':')) {
+        snprintf(path, sizeof path, "%s", file);
+    } else {
+        if (!c->resources[0]) return FMU_ERROR(c, "coil: table_file \"%s\" is relative but the resources folder is unknown", file);
+        snprintf(path, sizeof path, "%s/%s", c->resources, file);
+    }
+    text = read_file(c, path);
+    if (!text) return FMU_ERROR(c, "coil: cannot read table_file \"%s\" (or larger than 16 MB)", path);
+    st = parse_coil_table(c, text, path);
+    fmu_free(c, text);
+    return st;
+}
+
+/* ------------------------------------------------------------------ the coil */
 static double reluctance(const Instance *c, double x) { return (RV(l) + RV(x0) + x) / (MU0 * RV(A_eq)); }
+
+/* MMF N i_s of the static law for the flux phi at gap x */
+static double static_mmf(const Instance *c, double phi, double x) {
+    if (!c->ms.has_table) return reluctance(c, x) * phi;
+    return RV(N) * table_law_current(&c->ms.law, x, RV(N) * phi);
+}
 
 /* MMF of the eddy cells and the coil current for state y */
 static double current(const Instance *c, const double *y, double *sum_theta) {
@@ -20,10 +387,24 @@ static double current(const Instance *c, const double *y, double *sum_theta) {
     int k;
     for (k = 0; k < IV(n_e); k++) s += c->d.R[VR_R_e_1 + k] * (y[Y_PHI] - y[Y_PK + k]);
     if (sum_theta) *sum_theta = s;
-    return (reluctance(c, y[Y_X]) * y[Y_PHI] + s) / RV(N);
+    return (static_mmf(c, y[Y_PHI], y[Y_X]) + s) / RV(N);
 }
 
-static double force(const Instance *c, double phi) { return phi * phi / (2.0 * MU0 * RV(A_eq)); }
+static double force(const Instance *c, double phi, double x) {
+    double f;
+    if (!c->ms.has_table) return phi * phi / (2.0 * MU0 * RV(A_eq));
+    table_law_eval(&c->ms.law, x, table_law_current(&c->ms.law, x, RV(N) * phi), NULL, NULL, NULL, NULL, &f);
+    return f;
+}
+
+/* static magnetic energy of the law at flux phi, gap x */
+static double static_energy(const Instance *c, double phi, double x) {
+    double i, W;
+    if (!c->ms.has_table) return 0.5 * reluctance(c, x) * phi * phi;
+    i = table_law_current(&c->ms.law, x, RV(N) * phi);
+    table_law_eval(&c->ms.law, x, i, NULL, NULL, NULL, &W, NULL);
+    return RV(N) * phi * i - W;
+}
 
 static void deriv(void *ctx, double t, const double *y, double *dy) {
     const Ctx *x = (const Ctx *)ctx;
@@ -45,12 +426,19 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
     if (L == 0.0) {
         dy[Y_PHI] = (V - R * i) / N;
     } else { /* N dphi/dt + L di/dt = V - R i, with di/dt from the MMF balance */
-        double Rm = reluctance(c, y[Y_X]), vv = c->d.m.contact ? 0.0 : y[Y_V];
-        dy[Y_PHI] = (V - R * i - L / N * (y[Y_PHI] * vv / (MU0 * RV(A_eq)) - sum_Rd)) / (N + L * (Rm + sum_R) / N);
+        double vv = c->d.m.contact ? 0.0 : y[Y_V];
+        if (!c->ms.has_table) {
+            double Rm = reluctance(c, y[Y_X]);
+            dy[Y_PHI] = (V - R * i - L / N * (y[Y_PHI] * vv / (MU0 * RV(A_eq)) - sum_Rd)) / (N + L * (Rm + sum_R) / N);
+        } else { /* the table's gradients: d(N i_s)/dphi = N^2/(dpsi/di), d(N i_s)/dx = -N (dpsi/dx)/(dpsi/di) */
+            double is = table_law_current(&c->ms.law, y[Y_X], N * y[Y_PHI]), pi, px;
+            table_law_eval(&c->ms.law, y[Y_X], is, NULL, &pi, &px, NULL, NULL);
+            dy[Y_PHI] = (V - R * i - L / N * (-N * px / pi * vv - sum_Rd)) / (N + L * (N * N / pi + sum_R) / N);
+        }
     }
     if (!c->d.m.contact) {
         dy[Y_X] = y[Y_V];
-        dy[Y_V] = (fmu_input(c, VR_F_ex, tau) - force(c, y[Y_PHI])) / RV(m);
+        dy[Y_V] = (fmu_input(c, VR_F_ex, tau) - force(c, y[Y_PHI], y[Y_X])) / RV(m);
     }
     dy[Y_Q] = i;
     dy[Y_EE] = p_eddy;
@@ -60,14 +448,14 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
 static double event(void *ctx, double t, const double *y) {
     const Ctx *x = (const Ctx *)ctx;
     const Instance *c = x->c;
-    if (c->d.m.contact) return force(c, y[Y_PHI]) - fmu_input(c, VR_F_ex, t - x->t0);
+    if (c->d.m.contact) return force(c, y[Y_PHI], y[Y_X]) - fmu_input(c, VR_F_ex, t - x->t0);
     return y[Y_X];
 }
 
 /* Contact logic at time tau after the communication point */
 static void settle(Instance *c, double tau) {
     ModelState *s = &c->d.m;
-    double F = fmu_input(c, VR_F_ex, tau), fm = force(c, s->y[Y_PHI]);
+    double F = fmu_input(c, VR_F_ex, tau), fm = force(c, s->y[Y_PHI], s->y[Y_X]);
     if (s->contact && F > fm) {
         s->contact = 0;
         FMU_EVENT(c, "release at t = %.9g s: F_ex = %g N > f_m = %g N", c->d.time + tau, F, fm);
@@ -83,7 +471,7 @@ static void settle(Instance *c, double tau) {
 }
 
 static double magnetic_energy(const Instance *c, const double *y, double phi) {
-    double W = 0.5 * reluctance(c, y[Y_X]) * phi * phi;
+    double W = static_energy(c, phi, y[Y_X]);
     int k;
     for (k = 0; k < IV(n_e); k++) {
         double d = phi - y[Y_PK + k];
@@ -92,12 +480,59 @@ static double magnetic_energy(const Instance *c, const double *y, double phi) {
     return W;
 }
 
+/* coil current for the main flux p, other states as in y */
+static double current_at(const Instance *c, const double *y, double p) {
+    double yy[NY];
+    memcpy(yy, y, sizeof yy);
+    yy[Y_PHI] = p;
+    return current(c, yy, NULL);
+}
+
+/* junction residual: flux rule N p + L i(p) - (N phi + L i2), or the energy rule */
+static double join_residual(const Instance *c, const double *y, double p, double target) {
+    double L = RV(L_th), i = current_at(c, y, p);
+    if (IV(junction) == VR_junction_FLUX) return RV(N) * p + L * i - target;
+    return magnetic_energy(c, y, p) + 0.5 * L * i * i - target;
+}
+
+static double bisect_root(const Instance *c, const double *y, double lo, double hi, double target, int zero_current) {
+    int it;
+    for (it = 0; it < 400 && hi - lo > 1e-18 + 1e-16 * fabs(hi); it++) {
+        double mid = 0.5 * (lo + hi);
+        double g = zero_current ? current_at(c, y, mid) : join_residual(c, y, mid, target);
+        if (g < 0.0) lo = mid;
+        else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* the join for a table law: the current is monotone, not affine, in the flux */
+static void join_table(Instance *c) {
+    ModelState *s = &c->d.m;
+    double N = RV(N), L = RV(L_th), i2 = RV(i_join), phi = s->y[Y_PHI], i1 = current(c, s->y, NULL);
+    double W0 = magnetic_energy(c, s->y, phi) + 0.5 * L * i2 * i2;
+    double target = IV(junction) == VR_junction_FLUX ? N * phi + L * i2 : W0, lo, hi, p, i_a, W1;
+    lo = bisect_root(c, s->y, -fabs(phi) - 1.0, fabs(phi) + 1.0, 0.0, 1); /* zero coil current */
+    hi = fmax(fabs(phi), fabs(lo)) + 1e-9;
+    while (join_residual(c, s->y, hi, target) < 0.0) hi *= 2.0;
+    p = bisect_root(c, s->y, lo, hi, target, 0);
+    i_a = current_at(c, s->y, p);
+    W1 = magnetic_energy(c, s->y, p) + 0.5 * L * i_a * i_a;
+    s->y[Y_PHI] = p;
+    s->E_join += W0 - W1;
+    FMU_EVENT(c, "inductor joined at t = %.9g s: i %g -> %g A, energy lost %g J", c->d.time, i1, i_a, W0 - W1);
+}
+
 /* The supplementary inductor (current i_join) joins the coil: new main flux phi. */
 static void join(Instance *c) {
     ModelState *s = &c->d.m;
     double N = RV(N), L = RV(L_th), i2 = RV(i_join);
     double sum_R = 0.0, sum_Rp = 0.0, sum_Rpp = 0.0, a, b, phi = s->y[Y_PHI], phi_new, W0, W1, i_a;
     int k;
+    if (c->ms.has_table) {
+        join_table(c);
+        return;
+    }
     for (k = 0; k < IV(n_e); k++) {
         double Rk = c->d.R[VR_R_e_1 + k], pk = s->y[Y_PK + k];
         sum_R += Rk;
@@ -144,11 +579,17 @@ fmi2Status model_check(Instance *c) {
 fmi2Status model_init(Instance *c) {
     ModelState *s = &c->d.m;
     int k;
+    if (SV(table_file)[0] && load_coil_table(c) != fmi2OK) return fmi2Error;
     s->y[Y_X] = RV(x_start);
     s->y[Y_V] = RV(v_start);
     if (IV(initial) == VR_initial_STANDBY) {
         double i0 = RV(S_th) > 0.0 ? 0.0 : RV(V_th) / (RV(R_th) + RV(R_c));
-        s->y[Y_PHI] = RV(N) * i0 / reluctance(c, s->y[Y_X]);
+        if (c->ms.has_table) {
+            table_law_eval(&c->ms.law, s->y[Y_X], i0, &s->y[Y_PHI], NULL, NULL, NULL, NULL);
+            s->y[Y_PHI] /= RV(N);
+        } else {
+            s->y[Y_PHI] = RV(N) * i0 / reluctance(c, s->y[Y_X]);
+        }
     }
     for (k = 0; k < COIL_CELLS; k++) s->y[Y_PK + k] = s->y[Y_PHI]; /* relaxed eddy cells */
     s->L_prev = RV(L_th);
@@ -203,10 +644,11 @@ void model_outputs(Instance *c) {
     RV(V_sens) = RV(R_c) * i + RV(N) * dy[Y_PHI];
     RV(x) = s->y[Y_X];
     RV(v) = s->contact ? 0.0 : s->y[Y_V];
-    RV(f_m) = force(c, phi);
+    RV(f_m) = force(c, phi, s->y[Y_X]);
     RV(phi) = phi;
     RV(psi) = RV(N) * phi;
-    RV(phi_fl) = RV(N) * i / Rm;
+    if (c->ms.has_table) table_law_eval(&c->ms.law, s->y[Y_X], i, &RV(phi_fl), NULL, NULL, NULL, NULL);
+    RV(phi_fl) = c->ms.has_table ? RV(phi_fl) / RV(N) : RV(N) * i / Rm;
     RV(x_eddy) = phi != 0.0 ? MU0 * RV(A_eq) * st / phi : 0.0;
     RV(W_mag) = magnetic_energy(c, s->y, phi);
     RV(P_eddy) = 0.0;
@@ -218,7 +660,11 @@ void model_outputs(Instance *c) {
     BV(contact) = s->contact;
 }
 
-void model_free(Instance *c) { (void)c; }
+void model_free(Instance *c) {
+    int k;
+    for (k = 0; k < c->ms.n_mem; k++) fmu_free(c, c->ms.mem[k]);
+    memset(&c->ms, 0, sizeof c->ms);
+}
 
 fmi2Status model_output_derivative(Instance *c, int vr, int order, double *value) {
     (void)vr, (void)order, (void)value;
