@@ -1,6 +1,6 @@
 /* A plain C FMI 2.0 co-simulation master (dlopen, no FMPy) timing fmi2DoStep.
  *
- *   fmus_master LIB.so GUID RESOURCE_URI N_STEPS H [R:vr=value | I:vr=value ...]
+ *   fmus_master LIB.so GUID RESOURCE_URI N_STEPS H [R:vr=value | I:vr=value | S:vr=text ...]
  *
  * Prints: ns per doStep, ns per get+set FMU state pair. */
 #define _POSIX_C_SOURCE 199309L
@@ -30,6 +30,7 @@ typedef fmi2Status (*fmi2EnterInitializationMode_t)(fmi2Component);
 typedef fmi2Status (*fmi2ExitInitializationMode_t)(fmi2Component);
 typedef fmi2Status (*fmi2SetReal_t)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2Real *);
 typedef fmi2Status (*fmi2SetInteger_t)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2Integer *);
+typedef fmi2Status (*fmi2SetString_t)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2String *);
 typedef fmi2Status (*fmi2DoStep_t)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
 typedef fmi2Status (*fmi2GetFMUstate_t)(fmi2Component, fmi2FMUstate *);
 typedef fmi2Status (*fmi2SetFMUstate_t)(fmi2Component, fmi2FMUstate);
@@ -52,7 +53,7 @@ int main(int argc, char **argv) {
     }
     {
         LOAD(fmi2Instantiate) LOAD(fmi2SetupExperiment) LOAD(fmi2EnterInitializationMode)
-        LOAD(fmi2ExitInitializationMode) LOAD(fmi2SetReal) LOAD(fmi2SetInteger) LOAD(fmi2DoStep)
+        LOAD(fmi2ExitInitializationMode) LOAD(fmi2SetReal) LOAD(fmi2SetInteger) LOAD(fmi2SetString) LOAD(fmi2DoStep)
         LOAD(fmi2GetFMUstate) LOAD(fmi2SetFMUstate) LOAD(fmi2FreeFMUstate) LOAD(fmi2FreeInstance)
         n = atol(argv[4]);
         h = atof(argv[5]);
@@ -67,6 +68,9 @@ int main(int argc, char **argv) {
             if (kind == 'R') {
                 fmi2Real v = atof(eq + 1);
                 if (fmi2SetReal(c, &vr, 1, &v) != fmi2OK) return 1;
+            } else if (kind == 'S') {
+                fmi2String v = eq + 1;
+                if (fmi2SetString(c, &vr, 1, &v) != fmi2OK) return 1;
             } else {
                 fmi2Integer v = atoi(eq + 1);
                 if (fmi2SetInteger(c, &vr, 1, &v) != fmi2OK) return 1;

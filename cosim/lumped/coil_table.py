@@ -242,7 +242,7 @@ class TableLaw:
             tn = t - f / df if df > 0 else 0.5 * (lo + hi)
             if not lo <= tn <= hi:
                 tn = 0.5 * (lo + hi)
-            if abs(tn - t) <= 1e-16 * max(1.0, abs(t)) or hi - lo <= 1e-16:
+            if abs(tn - t) <= 1e-14 or hi - lo <= 1e-16:   # quadratic: exact to rounding
                 t = tn
                 break
             t = tn

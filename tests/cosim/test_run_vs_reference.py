@@ -56,3 +56,22 @@ def test_cli_run_and_reference_files_agree(cli, fmu_dir, tmp_path):
     ref, co = read_results(tmp_path / "ref" / "results.csv"), read_results(tmp_path / "run" / "results.csv")
     for q in ("i", "x", "V_sens"):
         assert relative_band_error(ref["time"], ref[q], co[f"coil.{q}"], tau=2e-4) <= TOL, q
+
+
+@pytest.mark.parametrize("table", ["tables_linear.csv", "tables_bh.csv"])
+def test_cosim_with_the_table_coil_agrees_with_reference(table, fmu_dir):
+    # the shipped UL 1034 scenario on the table coil (FEM statics with leakage; B-H:
+    # saturation), both engines: the same acceptance as the analytic coil above
+    sc = load_scenario(DATA / "scenarios" / "ul1034_35in.toml",
+                       ["coil.model=table", f"coil.table={DATA / 'fem' / table}", "coil.x0=1.26e-5"])
+    ref, co = simulate(sc), cosimulate(sc, fmu_dir)
+    H = sc["cosim"]["step"]
+    moved = np.ptp(ref.columns["x"]) > 1e-9         # B-H: 254 N of hold, the ram does not open it
+    errs = {q: relative_band_error(ref.time, ref.columns[q], co.columns[f"coil.{q}"], tau=2 * H)
+            for q in ("i", "x", "V_sens") if q != "x" or moved}
+    assert max(errs.values()) <= TOL, errs
+    if not moved:
+        assert np.max(np.abs(co.columns["coil.x"])) < 1e-9
+    assert moved == (table == "tables_linear.csv")
+    assert co.summary["held"] == ref.summary["held"]
+    assert modes(co.columns["circuit.mode"]) == modes(ref.columns["mode"])

@@ -153,9 +153,9 @@ def test_scenario_errors(tmp_path):
     bad.write_text("x,i,psi\n0,0,0\n0,1,1\n1e-3,0,0\n1e-3,1,0.5\n1e-2,0,0\n")
     with pytest.raises(InputError, match="coil.table"):
         scenario("t", coil={"model": "table", "table": str(bad)})
-    # the coil FMU has the analytic law only: the co-simulation refuses a table coil
-    with pytest.raises(InputError, match="coil.model"):
-        lock_system(scenario("t", coil={"model": "table", "table": str(BH)}))
+    # the co-simulation hands the coil FMU the same table (absolute path) and x_ref
+    p = lock_system(scenario("t", coil={"model": "table", "table": str(BH)})).params["coil"]
+    assert Path(p["table_file"]) == BH.resolve() and p["table_x_ref"] == pytest.approx(12.6e-6)
 
 
 def test_law_rejects_non_monotone_tables():

@@ -120,10 +120,10 @@ static int table_law_init(TableLaw *law, int J, int K, const double *x, const do
     law->d = (double *)alloc(ctx, (size_t)(J * K), sizeof(double));
     law->w = (double *)alloc(ctx, (size_t)(J * K), sizeof(double));
     law->S = (double *)alloc(ctx, (size_t)(J * J), sizeof(double));
-    law->c = (double *)alloc(ctx, (size_t)(5 * J), sizeof(double));
+    law->Sp = (double *)alloc(ctx, (size_t)(3 * J * K), sizeof(double));
     A = (double *)alloc(ctx, (size_t)(J * J), sizeof(double));
-    if (!law->u || !law->cur || !law->p || !law->d || !law->w || !law->S || !law->c || !A) return -1;
-    law->dc = law->c + J, law->rp = law->c + 2 * J, law->rd = law->c + 3 * J, law->rw = law->c + 4 * J;
+    if (!law->u || !law->cur || !law->p || !law->d || !law->w || !law->S || !law->Sp || !A) return -1;
+    law->Sd = law->Sp + J * K, law->Sw = law->Sp + 2 * J * K;
     for (j = 0; j < J; j++) law->u[j] = log(x[j] + x_ref);
     for (k = 0; k < K; k++) law->cur[k] = i[k];
     for (j = 0; j < J * K; j++) law->p[j] = psi[j];
@@ -137,115 +137,158 @@ static int table_law_init(TableLaw *law, int J, int K, const double *x, const do
             wj[k + 1] = wj[k] + (h * (pj[k] + pj[k + 1]) / 2.0 + h * h * (dj[k] - dj[k + 1]) / 12.0);
         }
     }
-    return spline_operator(J, law->u, law->S, A);
+    if (spline_operator(J, law->u, law->S, A) != 0) return -2;
+    for (j = 0; j < J; j++) /* second derivatives along u of p, d, w at every current knot */
+        for (k = 0; k < K; k++) {
+            double sp = 0.0, sd = 0.0, sw = 0.0;
+            int q;
+            for (q = 0; q < J; q++) {
+                double Sjq = law->S[j * J + q];
+                sp += Sjq * law->p[q * K + k], sd += Sjq * law->d[q * K + k], sw += Sjq * law->w[q * K + k];
+            }
+            law->Sp[j * K + k] = sp, law->Sd[j * K + k] = sd, law->Sw[j * K + k] = sw;
+        }
+    return 0;
 }
 
-/* weights c, dc/du of the rows at opening x */
-static void weights(const TableLaw *law, double x) {
-    int J = law->J, j = 0, q;
-    const double *U = law->u, *S = law->S;
-    double *c = law->c, *dc = law->dc, u = log(fmax(x + law->x_ref, 1e-300)), h, a, b;
-    while (j < J && U[j] < u) j++;
-    j = j - 1 < 0 ? 0 : (j - 1 > J - 2 ? J - 2 : j - 1);
-    h = U[j + 1] - U[j];
-    for (q = 0; q < J; q++) c[q] = dc[q] = 0.0;
-    if (u < U[0] || u > U[J - 1]) {
+/* The spline weights over the rows at opening x, in local form: for any tabulated
+ * quantity X (J*K) with SX = S X, c . X[:, k] = a0 X[j,k] + a1 X[j+1,k] + b0 SX[j,k] + b1 SX[j+1,k]
+ * and dc/du . X[:, k] the same with (g0, g1, e0, e1): O(1) per evaluation. */
+static Weights weights_at(const TableLaw *law, double x);
+
+/* weights at x, remembered for the last x (a held armature keeps x = 0) */
+static Weights weights(const TableLaw *law, double x) {
+    TableLaw *memo = (TableLaw *)law; /* a cache of a pure function, not model state */
+    if (!memo->has_w || memo->w_x != x) {
+        memo->w_last = weights_at(law, x);
+        memo->w_x = x;
+        memo->has_w = 1;
+    }
+    return memo->w_last;
+}
+
+static Weights weights_at(const TableLaw *law, double x) {
+    int J = law->J, lo = 0, hi = J - 1;
+    const double *U = law->u;
+    double u = log(fmax(x + law->x_ref, 1e-300)), h, a, b;
+    Weights w;
+    while (hi - lo > 1) { /* U[lo] < u <= U[hi] (searchsorted) */
+        int m = (lo + hi) / 2;
+        if (U[m] < u) lo = m;
+        else hi = m;
+    }
+    w.j = lo;
+    h = U[lo + 1] - U[lo];
+    if (u < U[0] || u > U[J - 1]) { /* linear continuation with the end slope */
         int e = u < U[0] ? 0 : J - 1;
+        double s = u - U[e];
         a = e == 0 ? 1.0 : 0.0;
         b = 1.0 - a;
-        for (q = 0; q < J; q++)
-            dc[q] = (1.0 - 3.0 * a * a) * h / 6.0 * S[j * J + q] + (3.0 * b * b - 1.0) * h / 6.0 * S[(j + 1) * J + q];
-        dc[j] += -1.0 / h, dc[j + 1] += 1.0 / h;
-        for (q = 0; q < J; q++) c[q] = (u - U[e]) * dc[q];
-        c[e] += 1.0;
-        return;
+        w.g0 = -1.0 / h, w.g1 = 1.0 / h;
+        w.e0 = (1.0 - 3.0 * a * a) * h / 6.0, w.e1 = (3.0 * b * b - 1.0) * h / 6.0;
+        w.a0 = s * w.g0 + (e == 0), w.a1 = s * w.g1 + (e == J - 1);
+        w.b0 = s * w.e0, w.b1 = s * w.e1;
+        return w;
     }
-    a = (U[j + 1] - u) / h;
+    a = (U[lo + 1] - u) / h;
     b = 1.0 - a;
-    for (q = 0; q < J; q++) {
-        c[q] = (a * a * a - a) * h * h / 6.0 * S[j * J + q] + (b * b * b - b) * h * h / 6.0 * S[(j + 1) * J + q];
-        dc[q] = (1.0 - 3.0 * a * a) * h / 6.0 * S[j * J + q] + (3.0 * b * b - 1.0) * h / 6.0 * S[(j + 1) * J + q];
-    }
-    c[j] += a, c[j + 1] += b;
-    dc[j] += -1.0 / h, dc[j + 1] += 1.0 / h;
+    w.a0 = a, w.a1 = b;
+    w.b0 = (a * a * a - a) * h * h / 6.0, w.b1 = (b * b * b - b) * h * h / 6.0;
+    w.g0 = -1.0 / h, w.g1 = 1.0 / h;
+    w.e0 = (1.0 - 3.0 * a * a) * h / 6.0, w.e1 = (3.0 * b * b - 1.0) * h / 6.0;
+    return w;
 }
 
-/* row values psi_j(|i|), dpsi_j/di, W'_j(|i|) */
-static void rows(const TableLaw *law, double i) {
-    int J = law->J, K = law->K, j, k = 0;
+/* c . X[:, k] (deriv = 0) or dc/du . X[:, k] (deriv = 1) */
+static double comb(const TableLaw *law, const Weights *w, const double *X, const double *SX, int k, int deriv) {
+    int K = law->K, r0 = w->j * K + k, r1 = r0 + K;
+    if (deriv) return w->g0 * X[r0] + w->g1 * X[r1] + w->e0 * SX[r0] + w->e1 * SX[r1];
+    return w->a0 * X[r0] + w->a1 * X[r1] + w->b0 * SX[r0] + w->b1 * SX[r1];
+}
+
+/* value, d/di and integral of the combined rows (deriv: with dc/du) at |i| */
+static void combined(const TableLaw *law, const Weights *w, double i, int deriv, double *P, double *D, double *W) {
+    int K = law->K, k, lo = 0, hi = K - 1;
     const double *I = law->cur;
-    double a = fabs(i), h, t, t2, t3, t4;
+    double a = fabs(i), h, t, t2, t3, t4, p0, p1, d0, d1;
     if (a >= I[K - 1]) {
         double s = a - I[K - 1];
-        for (j = 0; j < J; j++) {
-            double P = law->p[j * K + K - 1], D = law->d[j * K + K - 1];
-            law->rp[j] = P + D * s;
-            law->rd[j] = D;
-            law->rw[j] = law->w[j * K + K - 1] + P * s + D * s * s / 2.0;
-        }
+        p0 = comb(law, w, law->p, law->Sp, K - 1, deriv);
+        d0 = comb(law, w, law->d, law->Sd, K - 1, deriv);
+        *P = p0 + d0 * s, *D = d0;
+        *W = comb(law, w, law->w, law->Sw, K - 1, deriv) + p0 * s + d0 * s * s / 2.0;
         return;
     }
-    while (k < K && I[k] <= a) k++;
-    k = k - 1 > K - 2 ? K - 2 : k - 1;
+    while (hi - lo > 1) { /* I[lo] <= a < I[hi] */
+        int m = (lo + hi) / 2;
+        if (I[m] <= a) lo = m;
+        else hi = m;
+    }
+    k = lo;
     h = I[k + 1] - I[k];
     t = (a - I[k]) / h, t2 = t * t, t3 = t2 * t, t4 = t2 * t2;
-    for (j = 0; j < J; j++) {
-        double p0 = law->p[j * K + k], p1 = law->p[j * K + k + 1];
-        double d0 = h * law->d[j * K + k], d1 = h * law->d[j * K + k + 1];
-        law->rp[j] = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * d1;
-        law->rd[j] = ((6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1) / h;
-        law->rw[j] = law->w[j * K + k] + h * ((t - t3 + t4 / 2) * p0 + (t2 / 2 - 2 * t3 / 3 + t4 / 4) * d0 +
-                                             (t3 - t4 / 2) * p1 + (-t3 / 3 + t4 / 4) * d1);
-    }
+    p0 = comb(law, w, law->p, law->Sp, k, deriv), p1 = comb(law, w, law->p, law->Sp, k + 1, deriv);
+    d0 = h * comb(law, w, law->d, law->Sd, k, deriv), d1 = h * comb(law, w, law->d, law->Sd, k + 1, deriv);
+    *P = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * d1;
+    *D = ((6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1) / h;
+    *W = comb(law, w, law->w, law->Sw, k, deriv) +
+         h * ((t - t3 + t4 / 2) * p0 + (t2 / 2 - 2 * t3 / 3 + t4 / 4) * d0 + (t3 - t4 / 2) * p1 + (-t3 / 3 + t4 / 4) * d1);
 }
 
 static void table_law_eval(const TableLaw *law, double x, double i, double *psi, double *dpsi_di, double *dpsi_dx,
-                    double *W, double *f_m) {
-    int j, J = law->J;
-    double sp = 0.0, sd = 0.0, sdx = 0.0, sw = 0.0, sfw = 0.0, sign = i > 0.0 ? 1.0 : -1.0, r = x + law->x_ref;
-    weights(law, x);
-    rows(law, i);
-    for (j = 0; j < J; j++) {
-        sp += law->c[j] * law->rp[j];
-        sd += law->c[j] * law->rd[j];
-        sdx += law->dc[j] * law->rp[j];
-        sw += law->c[j] * law->rw[j];
-        sfw += law->dc[j] * law->rw[j];
+                           double *W, double *f_m) {
+    Weights w = weights(law, x);
+    double sign = i > 0.0 ? 1.0 : -1.0, r = x + law->x_ref, P, D, Wc, Px, Dx, Wx;
+    if (psi || dpsi_di || W) {
+        combined(law, &w, i, 0, &P, &D, &Wc);
+        if (psi) *psi = i != 0.0 ? sign * P : 0.0;
+        if (dpsi_di) *dpsi_di = D;
+        if (W) *W = Wc;
     }
-    if (psi) *psi = i != 0.0 ? sign * sp : 0.0;
-    if (dpsi_di) *dpsi_di = sd;
-    if (dpsi_dx) *dpsi_dx = i != 0.0 ? sign * sdx / r : 0.0;
-    if (W) *W = sw;
-    if (f_m) *f_m = -sfw / r;
+    if (dpsi_dx || f_m) {
+        combined(law, &w, i, 1, &Px, &Dx, &Wx);
+        if (dpsi_dx) *dpsi_dx = i != 0.0 ? sign * Px / r : 0.0;
+        if (f_m) *f_m = -Wx / r;
+    }
 }
 
+static double table_law_invert(const TableLaw *law, double x, double psi);
+
+/* i(psi, x), remembered for the last (x, psi): the derivatives, the contact event and
+ * the outputs ask for the same state several times */
 static double table_law_current(const TableLaw *law, double x, double psi) {
-    int J = law->J, K = law->K, j, k, it;
+    TableLaw *memo = (TableLaw *)law;
+    if (!memo->has_i || memo->i_x != x || memo->i_psi != psi) {
+        memo->i_last = table_law_invert(law, x, psi);
+        memo->i_x = x, memo->i_psi = psi, memo->has_i = 1;
+    }
+    return memo->i_last;
+}
+
+static double table_law_invert(const TableLaw *law, double x, double psi) {
+    int K = law->K, k, it;
     const double *I = law->cur;
-    double target = fabs(psi), sign = psi > 0.0 ? 1.0 : -1.0, PK = 0.0, DK = 0.0;
-    double p0 = 0.0, p1 = 0.0, d0 = 0.0, d1 = 0.0, h, lo = 0.0, hi = 1.0, t;
+    Weights w;
+    double target = fabs(psi), sign = psi > 0.0 ? 1.0 : -1.0, PK, DK, p0, p1, d0, d1, h, lo = 0.0, hi = 1.0, t;
     if (psi == 0.0) return 0.0;
-    weights(law, x);
-    for (j = 0; j < J; j++) PK += law->c[j] * law->p[j * K + K - 1], DK += law->c[j] * law->d[j * K + K - 1];
-    if (target >= PK) return sign * (I[K - 1] + (target - PK) / DK);
-    /* bisect the knots: P_k = c . p[:, k] is increasing in k */
-    {
+    w = weights(law, x);
+    PK = comb(law, &w, law->p, law->Sp, K - 1, 0);
+    if (target >= PK) {
+        DK = comb(law, &w, law->d, law->Sd, K - 1, 0);
+        return sign * (I[K - 1] + (target - PK) / DK);
+    }
+    { /* bisect the knots: c . p[:, k] increases with k */
         int a = 0, b = K - 1;
         while (b - a > 1) {
             int m = (a + b) / 2;
-            double Pm = 0.0;
-            for (j = 0; j < J; j++) Pm += law->c[j] * law->p[j * K + m];
-            if (Pm <= target) a = m;
+            if (comb(law, &w, law->p, law->Sp, m, 0) <= target) a = m;
             else b = m;
         }
         k = a;
     }
     h = I[k + 1] - I[k];
-    for (j = 0; j < J; j++) {
-        p0 += law->c[j] * law->p[j * K + k], p1 += law->c[j] * law->p[j * K + k + 1];
-        d0 += law->c[j] * law->d[j * K + k], d1 += law->c[j] * law->d[j * K + k + 1];
-    }
-    d0 *= h, d1 *= h;
+    p0 = comb(law, &w, law->p, law->Sp, k, 0), p1 = comb(law, &w, law->p, law->Sp, k + 1, 0);
+    d0 = h * comb(law, &w, law->d, law->Sd, k, 0), d1 = h * comb(law, &w, law->d, law->Sd, k + 1, 0);
     t = (target - p0) / (p1 - p0);
     for (it = 0; it < 100; it++) {
         double t2 = t * t, t3 = t2 * t, tn;
@@ -255,7 +298,7 @@ static double table_law_current(const TableLaw *law, double x, double psi) {
         else lo = t;
         tn = df > 0.0 ? t - f / df : 0.5 * (lo + hi);
         if (!(lo <= tn && tn <= hi)) tn = 0.5 * (lo + hi);
-        if (fabs(tn - t) <= 1e-16 * fmax(1.0, fabs(t)) || hi - lo <= 1e-16) {
+        if (fabs(tn - t) <= 1e-14 || hi - lo <= 1e-16) { /* quadratic: t is exact to rounding */
             t = tn;
             break;
         }

@@ -20,7 +20,14 @@ typedef struct {
     double dphi;    /* dphi/dt at the communication point */
 } ModelState;
 
-/* Table coil law (coil.c, docs/lumped-model.md "Table coil"): fixed after initialisation. */
+/* spline weights over the table rows at one opening (coil.c, weights) */
+typedef struct {
+    int j;
+    double a0, a1, b0, b1, g0, g1, e0, e1;
+} Weights;
+
+/* Table coil law (coil.c, docs/lumped-model.md "Table coil"): fixed after initialisation
+ * but for the memo of its last weights and inverse (pure functions of their arguments). */
 typedef struct {
     int J, K;        /* openings, currents */
     double x_ref;    /* u = ln(x + x_ref) */
@@ -30,8 +37,10 @@ typedef struct {
     double *d;       /* J*K monotone-cubic slopes dpsi/di */
     double *w;       /* J*K co-energy at the current knots */
     double *S;       /* J*J not-a-knot operator: second derivatives M = S y */
-    double *c, *dc;  /* J work: weights of the rows at the last x */
-    double *rp, *rd, *rw; /* J work: row values at the last i */
+    double *Sp, *Sd, *Sw; /* J*K: S p, S d, S w (second derivatives along u) */
+    int has_w, has_i;
+    double w_x, i_x, i_psi, i_last;
+    Weights w_last;
 } TableLaw;
 
 typedef struct {
