@@ -118,7 +118,7 @@ class TableLaw:
     >>> x, i = np.array([0.0, 1e-4, 1e-3]), np.array([0.0, 0.1, 0.2])
     >>> L = 20.0 / (1 + x / 6e-5)
     >>> law = TableLaw(x, i, np.outer(L, i), 1.26e-5)
-    >>> round(law.psi(1e-4, 0.1) / 0.1, 9) == round(L[1], 9)
+    >>> bool(abs(law.psi(1e-4, 0.1) / 0.1 - L[1]) < 1e-12 * L[1])
     True
     """
 
@@ -141,6 +141,18 @@ class TableLaw:
         seg = h * (psi[:, :-1] + psi[:, 1:]) / 2 + h ** 2 * (self.d[:, :-1] - self.d[:, 1:]) / 12
         self.w = np.concatenate([np.zeros((x.size, 1)), np.cumsum(seg, axis=1)], axis=1)
         self.S = spline_operator(self.u)
+
+    def shifted(self, x_s: float) -> "TableLaw":
+        """The same law seen from a spacer at opening ``x_s`` (m, a tabulated opening):
+        openings ``x - x_s >= 0``, the same spline coordinate ``ln(x + x_ref)``.
+
+        For a lumped armature whose contact is at ``x_s`` (e.g. a run that starts from a
+        held 100 um opening). Raises ``ValueError`` if ``x_s`` is not a table opening.
+        """
+        j = int(np.searchsorted(self.x, x_s))
+        if j >= self.x.size - 1 or not math.isclose(self.x[j], x_s, rel_tol=1e-12, abs_tol=1e-15):
+            raise ValueError(f"x_s = {x_s!r} is not one of the table's openings (but the last)")
+        return TableLaw(self.x[j:] - self.x[j], self.i, self.p[j:], self.x_ref + self.x[j])
 
     # -- weights along u ---------------------------------------------------------------
     def weights(self, x: float) -> tuple[np.ndarray, np.ndarray]:

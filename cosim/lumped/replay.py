@@ -1,0 +1,72 @@
+"""Kinematic replay: the lumped coil's electromagnetics with the armature's x(t) imposed.
+
+Validation mode of issue 11: the FEM's opening ``x(t)`` drives the lumped coil, so the
+comparison isolates the coil law and the eddy cells from the mechanics. States: main
+flux ``phi`` and eddy fluxes ``phi_k``; drive a Thevenin source ``(V_th(t), R_th(t))``:
+
+    N dphi/dt = V_th - (R_th + R_c) i,   dphi_k/dt = R_e[k] (phi - phi_k) / G_e[k]
+
+with ``i`` from :meth:`cosim.lumped.coil.CoilParams.current` (analytic or table law).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .coil import CoilParams
+
+__all__ = ["replay"]
+
+
+def replay(coil: CoilParams, t, x, V_th: float, R_th: float, rtol: float = 1e-9) -> dict:
+    """Integrate the coil along the imposed opening ``x(t)`` (linear between samples).
+
+    Parameters
+    ----------
+    coil : CoilParams
+    t, x : array_like
+        Times (s, increasing, from the start) and openings (m) of the replayed motion.
+    V_th, R_th : float
+        Thevenin drive (V, ohm), constant; the coil starts in its stand-by steady state
+        at ``x[0]``.
+    rtol : float
+        Relative tolerance of the stiff integrator.
+
+    Returns
+    -------
+    dict
+        ``i`` (A), ``V_sens`` (V), ``psi`` (Wb), ``x_eddy`` (m), ``f_m`` (N) at ``t``.
+    """
+    t, x = np.asarray(t, float), np.asarray(x, float)
+    ne, N = coil.n_eddy, coil.N
+    Re, Ge = coil.eddy.R_e, coil.eddy.G_e
+
+    def xt(tt):
+        return float(np.interp(tt, t, x))
+
+    def rhs(tt, y):
+        phi, phik = y[0], y[1:]
+        i = coil.current(phi, phik, xt(tt))
+        out = np.empty_like(y)
+        out[0] = (V_th - (R_th + coil.R_c) * i) / N
+        out[1:] = Re * (phi - phik) / Ge if ne else 0.0
+        return out
+
+    i_sb = V_th / (R_th + coil.R_c)
+    y0 = np.full(1 + ne, coil.flux_for_current(i_sb, float(x[0])))
+    scale = abs(y0[0]) or coil.flux_for_current(1.0, float(x[0]))
+    sol = solve_ivp(rhs, (t[0], t[-1]), y0, method="Radau", t_eval=t, rtol=rtol,
+                    atol=scale * rtol * 1e-2, max_step=float(np.min(np.diff(t))))
+    if sol.status != 0:
+        raise RuntimeError(f"replay failed: {sol.message}")
+    out = {k: np.empty(t.size) for k in ("i", "V_sens", "psi", "x_eddy", "f_m")}
+    for j in range(t.size):
+        phi, phik = sol.y[0, j], sol.y[1:, j]
+        i = coil.current(phi, phik, x[j])
+        out["i"][j] = i
+        out["V_sens"][j] = V_th - R_th * i
+        out["psi"][j] = N * phi
+        out["x_eddy"][j] = coil.x_eddy(phi, phik)
+        out["f_m"][j] = coil.force(phi, x[j])
+    return out
