@@ -102,6 +102,9 @@ def lock_system(sc: dict, where: str = "scenario") -> System:
         law = check_coil_table(coil["table"], where)
         params["coil"]["table_file"] = str(Path(coil["table"]).resolve())
         params["coil"]["table_x_ref"] = law.x_ref
+        # restore = "flux": the circuit compares psi with psi(0, i_safe) of the same law
+        i_safe = sc["circuit"]["i_safe"]
+        params["circuit"]["L_0"] = law.psi(0.0, i_safe) / i_safe
     return System(
         instances=INSTANCES,
         params=params,
