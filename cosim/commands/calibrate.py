@@ -1,5 +1,9 @@
 """``selfsense calibrate RESULTS.csv``: fit the lumped coil's eddy cells to a FEM
-transient with the armature held (``selfsense fem run`` output or ``data/fem/*.csv``)."""
+transient with the armature held (``selfsense fem run`` output or ``data/fem/*.csv``).
+
+``selfsense calibrate FEM_CASE.toml``: regenerate the whole lumped coil from a FEM case
+(static table, held switch-on, cells with the count chosen by a stated criterion,
+provenance; :mod:`cosim.calibrate_case`)."""
 
 from __future__ import annotations
 
@@ -11,7 +15,11 @@ __all__ = ["register", "run"]
 def register(sub) -> None:
     p = sub.add_parser("calibrate", help="fit lumped eddy cells to a held-armature FEM transient",
                        description=__doc__)
-    p.add_argument("results", help="results.csv with time, i and psi columns (armature held)")
+    p.add_argument("results", help="results.csv with time, i and psi columns (armature held), or a "
+                                   "FEM case TOML: statics, training transient and cells regenerated "
+                                   "(--cells is then the most tried)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a key of the FEM case (with a case TOML)")
     p.add_argument("--N", type=float, default=870.0, help="turns (default 870, Table 6.1)")
     p.add_argument("--A-eq", dest="A_eq", type=float, default=0.0016,
                    help="equivalent cross-section, m^2 (default 0.0016, Table 6.1)")
@@ -43,7 +51,22 @@ def _series(path: str):
     return d
 
 
+def _run_case(args) -> int:
+    from ..calibrate_case import calibrate_case
+    from ..errors import UserError
+
+    if not 0 <= args.cells <= 8:
+        raise UserError(f"--cells {args.cells}: expected an integer from 0 to 8 (the most tried)")
+    r = calibrate_case(args.results, args.out, args.set, max_cells=args.cells)
+    print(f"{r.n_cells} cells (criterion: smallest n with max current error <= 0.5 % of its range); "
+          "max error / range by n: " + ", ".join(f"{k}: {v:.3%}" for k, v in r.residuals.items()))
+    print(f"wrote {r.path} and the static table {r.table}")
+    return 0
+
+
 def run(args) -> int:
+    if str(args.results).endswith(".toml"):
+        return _run_case(args)
     from ..calibration import write_calibration
     from ..lumped.fit import fit_cells
     from ..errors import UserError

@@ -69,3 +69,31 @@ def test_cli_refuses_a_moving_armature_and_bad_files(cli, tmp_path):
     code, _, err = cli("calibrate", bad, "--out", tmp_path / "c.toml")
     assert code == 2 and "'psi'" in err
     assert not (tmp_path / "c.toml").exists()
+
+
+def test_calibrate_from_a_fem_case_is_reproducible_and_states_its_cell_count(tmp_path):
+    # `selfsense calibrate FEM_CASE.toml` (coarse mesh, 20 ms switch-on, small table grid):
+    # the same FEM inputs give the same parameters to 1e-6 (the bound; the runs
+    # are deterministic, so they agree to rounding), the cell count follows the stated
+    # criterion, and the file carries its provenance and loads as a calibration
+    import tomllib
+    from pathlib import Path
+
+    from cosim.calibrate_case import calibrate_case
+    from cosim.calibration import load_eddy
+
+    case = str(Path(__file__).resolve().parents[2] / "data/fem/cases/default.toml")
+    over = ["mesh.h_core=2e-3", "mesh.h_air=1.6e-2", "mesh.h_skin=1.5e-4", "run.stop_time=0.02",
+            "solver.step=5e-4", "run.output_interval=5e-4"]
+    runs = [calibrate_case(case, str(tmp_path / f"c{k}.toml"), over, max_cells=3,
+                           openings=[0.0, 1e-4, 1e-3], currents=[0.0, 0.05, 0.2]) for k in (1, 2)]
+    a, b = runs
+    assert a.n_cells == b.n_cells and a.fit.R_e.size == a.n_cells
+    assert np.allclose(a.fit.R_e, b.fit.R_e, rtol=1e-6) and np.allclose(a.fit.G_e, b.fit.G_e, rtol=1e-6)
+    ok = [n for n, r in sorted(a.residuals.items()) if r <= 0.005]
+    assert a.n_cells == (ok[0] if ok else min(a.residuals, key=a.residuals.get))
+    assert a.residuals[0] > a.residuals[a.n_cells]          # the cells earn their place
+    doc = tomllib.loads(a.path.read_text())
+    assert doc["provenance"]["cells"] == a.n_cells and doc["provenance"]["armature"] == "solid"
+    assert (tmp_path / doc["table"]["path"]).is_file()
+    assert load_eddy(a.path).R_e.size == a.n_cells

@@ -1,0 +1,123 @@
+"""``selfsense calibrate FEM_CASE.toml``: the lumped coil from a FEM case, in one command.
+
+Steps (issue 11), each from the case file alone:
+
+1. statics: the table psi(x, i), W'(x, i), f_m(x, i) of the case's materials on the graded
+   grid (:func:`fem.tables.static_tables`), written as ``<out>.table.csv`` (+ ``.json``);
+2. training transient: the FEM switch-on of the case's armature held at contact
+   (``geometry.x = 0``, ``solver.motion = false``, ``run.initial = "zero"``);
+3. cells: Foster eddy cells fitted to it (:func:`cosim.lumped.fit.fit_cells`) with the
+   static reluctance fixed by the table at contact, ``R_m = N^2 / L(0)`` (so the cells
+   carry only the eddy currents), for ``n = 0 .. max_cells``; **criterion**: the smallest
+   ``n`` whose largest current error is at most ``tol`` (default 0.5 %) of the current's
+   range, else the ``n`` with the smallest error; a laminated armature (sigma = 0) gets 0.
+
+The calibration TOML holds ``[eddy]``, ``[static]``, ``[table]`` (its path) and
+``[provenance]`` (case, overrides, mesh, commands, the residual of every ``n``).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["CaseCalibration", "calibrate_case"]
+
+
+@dataclass
+class CaseCalibration:
+    """Result: the chosen fit, the residual (max error / range) of every cell count, the
+    table path and the calibration path."""
+
+    fit: object
+    n_cells: int
+    residuals: dict
+    table: Path
+    path: Path
+
+
+def _inline(d: dict) -> str:
+    """A TOML inline table of numbers."""
+    return "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
+
+
+def _training(case: dict, armature: str, overrides):
+    from .fem_case import load_case, simulate
+
+    over = list(overrides) + [f"materials.armature={armature}", "geometry.x=0.0",
+                              "solver.motion=false", "run.initial=zero"]
+    c = load_case(case["_file"], over)
+    fr = simulate(c)
+    return fr.time, fr.table["i"], fr.table["psi"], over
+
+
+def calibrate_case(path: str, out: str, overrides=(), max_cells: int = 6, tol: float = 0.005,
+                   openings=None, currents=None) -> CaseCalibration:
+    """Regenerate the lumped coil of a FEM case (see the module docstring).
+
+    Parameters
+    ----------
+    path : str
+        FEM case TOML.
+    out : str
+        Calibration TOML to write; the table goes to ``<out stem>.table.csv``.
+    overrides : sequence of str
+        ``--set`` overrides of the case.
+    max_cells : int
+        Largest number of cells tried.
+    tol : float
+        Cell-count criterion: largest current error / range (-).
+    openings, currents : array_like, optional
+        Grids of the table (default: :func:`fem.tables.graded_openings` to 10 mm and
+        :func:`fem.tables.graded_currents` to ``1.05 V_up / R_c``).
+    """
+    from fem.tables import graded_currents, graded_openings, static_tables, write_tables
+
+    from .fem_case import load_case, to_fem
+    from .lumped.fit import fit_cells
+    from .results import atomic_path
+
+    case = load_case(path, overrides)
+    fi = to_fem(case)
+    coil, circ = case["coil"], case["circuit"]
+    xs = graded_openings(1e-2) if openings is None else np.asarray(openings, float)
+    cs = graded_currents(1.05 * circ["V_up"] / coil["R_c"]) if currents is None \
+        else np.asarray(currents, float)
+    tab = static_tables(fi.geometry, fi.N, fi.core, fi.armature, xs, cs, fi.mesh)
+    out = Path(out)
+    table = out.with_name(out.stem + ".table.csv")
+    write_tables(tab, table, {"case": str(path), "overrides": list(overrides),
+                              "command": f"selfsense calibrate {path}"})
+    L0 = tab.psi[0, 1] / tab.i[1]
+    R_m = coil["N"] ** 2 / L0
+    armature = case["materials"]["armature"]
+    t, i, psi, over = _training(case, armature, overrides)
+    residuals, fits = {}, {}
+    for n in range(0, max_cells + 1 if fi.armature.sigma > 0 else 1):
+        f = fit_cells(t, i, psi, coil["N"], n, R_m)
+        fits[n], residuals[n] = f, f.max_err / f.i_range
+    ok = [n for n in sorted(residuals) if residuals[n] <= tol]
+    n = ok[0] if ok else min(residuals, key=residuals.get)
+    fit = fits[n]
+    fmt = lambda a: "[" + ", ".join(f"{v:.9g}" for v in a) + "]"  # noqa: E731
+    mesh = {k: case["mesh"][k] for k in ("h_core", "h_air", "h_skin", "n_gap", "refine")}
+    text = (f'source = "selfsense calibrate {path}"\n\n'
+            f"[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n"
+            f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
+            f"[static]\nR_m = {R_m:.9g}   # A/Wb, N^2 / L(0) of the table (fixed in the fit)\n"
+            f"rms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\n"
+            f"i_range_A = {fit.i_range:.6g}\n\n"
+            f'[table]\npath = "{table.name}"   # coil.model = "table", coil.table (beside this file)\n\n'
+            f"[provenance]\ncase = \"{path}\"\narmature = \"{armature}\"\n"
+            f"overrides = {json.dumps(list(overrides))}\n"
+            f"training_overrides = {json.dumps(over)}\n"
+            f"mesh = {_inline(mesh)}\n"
+            f"criterion = \"smallest n with max current error <= {tol:g} of its range\"\n"
+            f"cells = {n}\n"
+            f"max_error_over_range = {_inline({f'n{k}': float(f'{v:.6g}') for k, v in residuals.items()})}\n")
+    with atomic_path(out) as tmp:
+        tmp.write_text(text)
+    return CaseCalibration(fit, n, residuals, table, out)
