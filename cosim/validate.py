@@ -56,7 +56,8 @@ class Row:
 
     def passed(self) -> bool:
         """All bounds of :data:`BOUNDS` met (NaN metrics, i.e. not applicable, pass)."""
-        return all(not (v > BOUNDS[k]) for k, v in self.metrics.items() if k in BOUNDS) \
+        # 1e-9 relative slack: an alarm exactly one sample apart is within the bound
+        return all(not (v > BOUNDS[k] * (1 + 1e-9)) for k, v in self.metrics.items() if k in BOUNDS) \
             and self.metrics.get("held_same", True)
 
 
