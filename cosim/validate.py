@@ -97,7 +97,11 @@ def _coupled(coil, case: dict, t) -> dict:
                   run={"stop_time": float(t[-1]), "output_interval": float(t[1] - t[0])},
                   circuit={"V_sup": ci["V_sup"], "Z_x": ci["Z_x"], "activation": "none"},
                   load={k: ld[k] for k in ("kind", "F", "t_start")})
-    res = simulate(sc, coil)
+    from dataclasses import replace
+
+    from .lock_params import lock_params
+
+    res = simulate(replace(lock_params(sc), coil=coil))
     return {k: np.interp(t, res.time, res.columns[k]) for k in ("i", "V_sens", "psi", "x", "x_eddy")}
 
 
