@@ -85,13 +85,9 @@ def lock_system(sc: dict, where: str = "scenario") -> System:
     params = fmu_parameters(sc, R_e, G_e)
     if coil.get("model", "analytic") == "table":
         # the coil FMU reads the same CSV itself (no Python at run time)
-        from pathlib import Path
-
         from .scenario import check_coil_table
 
-        law = check_coil_table(coil["table"], where)
-        params["coil"]["table_file"] = str(Path(coil["table"]).resolve())
-        params["coil"]["table_x_ref"] = law.x_ref
+        law = check_coil_table(coil["table"], where)   # table_file, table_x_ref: fmu_parameters
         # restore = "flux": the circuit compares psi with psi(0, i_safe) of the same law
         i_safe = sc["circuit"]["i_safe"]
         params["circuit"]["L_0"] = law.psi(0.0, i_safe) / i_safe

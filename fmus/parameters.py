@@ -62,6 +62,20 @@ def _mapped(model: str, sc: dict) -> dict:
     return out
 
 
+def _coil_table(coil: dict) -> tuple[str, float]:
+    """``table_file`` (absolute path, "" for the analytic law) and ``table_x_ref`` (the
+    table's residual gap ``x0_m`` from its ``.json``, else 12.6 um) of ``coil.model``."""
+    import json
+    from pathlib import Path
+
+    if coil.get("model", "analytic") != "table":
+        return "", 1.26e-5
+    path = Path(coil["table"]).resolve()
+    js = path.with_suffix(".json")
+    x_ref = json.loads(js.read_text()).get("x0_m", 1.26e-5) if js.is_file() else 1.26e-5
+    return str(path), float(x_ref)
+
+
 def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
     """Start values of the four FMUs for a checked scenario.
 
@@ -103,6 +117,7 @@ def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
     c["n_e"] = len(R_e)
     for k, (r, g) in enumerate(zip(R_e, G_e)):
         c[f"R_e[{k + 1}]"], c[f"G_e[{k + 1}]"] = float(r), float(g)
+    c["table_file"], c["table_x_ref"] = _coil_table(coil)
     trig = circ.get("t_trigger", "none")
     ci["t_trigger"] = -1.0 if trig == "none" else float(trig)
     ci["L_0"] = c["N"] ** 2 * MU0 * c["A_eq"] / (c["l"] + c["x0"])
