@@ -117,7 +117,8 @@ def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
     c["n_e"] = len(R_e)
     for k, (r, g) in enumerate(zip(R_e, G_e)):
         c[f"R_e[{k + 1}]"], c[f"G_e[{k + 1}]"] = float(r), float(g)
-    c["table_file"], c["table_x_ref"] = _coil_table(coil)
+    if coil.get("model", "analytic") == "table":   # a String only when used (FMPy's SSP sets no Strings)
+        c["table_file"], c["table_x_ref"] = _coil_table(coil)
     trig = circ.get("t_trigger", "none")
     ci["t_trigger"] = -1.0 if trig == "none" else float(trig)
     ci["L_0"] = c["N"] ** 2 * MU0 * c["A_eq"] / (c["l"] + c["x0"])
