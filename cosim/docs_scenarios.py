@@ -24,6 +24,9 @@ Equations: [lumped-model.md](lumped-model.md).
 A `load.kind = "table"` file is a CSV with the header `time,F_ex` (s, N), linearly
 interpolated, end values held. A calibration file (`coil.calibration`) holds
 `[eddy] R_e = [...]` (A/Wb) and `G_e = [...]` (S), one entry per Foster eddy cell.
+A coil table (`coil.model = "table"`, `coil.table`) is a CSV of `selfsense fem tables`
+(`x, i, psi, ...` on a full grid; shipped: `data/fem/tables_linear.csv`,
+`data/fem/tables_bh.csv`); the table coil runs in `selfsense reference` only so far.
 
 One spec for both engines: a key that an FMU parameter takes (it names the key in
 `fmus/models/<name>/model.toml`, `scenario = "detector.M"`) has that parameter's type,

@@ -82,9 +82,18 @@ def lock_system(sc: dict, where: str = "scenario") -> System:
     if coil["eddy"] == "calibration":
         cells = load_eddy(coil["calibration"])
         R_e, G_e = cells.R_e.tolist(), cells.G_e.tolist()
+    params = fmu_parameters(sc, R_e, G_e)
+    if coil.get("model", "analytic") == "table":
+        # the coil FMU reads the same CSV itself (no Python at run time)
+        from .scenario import check_coil_table
+
+        law = check_coil_table(coil["table"], where)   # table_file, table_x_ref: fmu_parameters
+        # restore = "flux": the circuit compares psi with psi(0, i_safe) of the same law
+        i_safe = sc["circuit"]["i_safe"]
+        params["circuit"]["L_0"] = law.psi(0.0, i_safe) / i_safe
     return System(
         instances=INSTANCES,
-        params=fmu_parameters(sc, R_e, G_e),
+        params=params,
         connections=tuple(Connection(src, dst, derivatives=2 if src == ("load", "F_ex") else 0,
                                      at_point=src == ("coil", "q"))
                           for src, dst in CONNECTIONS),

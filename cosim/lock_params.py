@@ -20,7 +20,8 @@ __all__ = ["FOLDED", "APPLICATION_ONLY", "SECTIONS", "coil_from_scenario", "circ
            "detector_params", "load_params", "run_params", "lock_params"]
 
 #: Scenario keys with no field of their own: key -> the field that carries them.
-FOLDED = {"coil.m_door": "coil.m", "coil.calibration": "coil.eddy"}
+FOLDED = {"coil.m_door": "coil.m", "coil.calibration": "coil.eddy", "coil.model": "coil.law",
+          "coil.table": "coil.law"}
 
 #: Scenario keys the application alone reads (limits of a run, checked on loading).
 APPLICATION_ONLY = frozenset({"run.max_rows", "run.max_steps"})
@@ -48,7 +49,7 @@ def coil_from_scenario(coil: dict) -> CoilParams:
     ----------
     coil : dict
         The ``[coil]`` section (every key); ``eddy = "calibration"`` reads the cells of
-        ``calibration``.
+        ``calibration``, ``model = "table"`` the static law of ``table``.
 
     Returns
     -------
@@ -56,7 +57,12 @@ def coil_from_scenario(coil: dict) -> CoilParams:
         The moving mass is ``m + m_door``.
     """
     eddy = load_eddy(coil["calibration"]) if coil["eddy"] == "calibration" else NO_EDDY
-    return _build(CoilParams, coil, m=coil["m"] + coil.get("m_door", 0.0), eddy=eddy)
+    law = None
+    if coil.get("model", "analytic") == "table":
+        from .scenario import check_coil_table
+
+        law = check_coil_table(coil["table"], "scenario")
+    return _build(CoilParams, coil, m=coil["m"] + coil.get("m_door", 0.0), eddy=eddy, law=law)
 
 
 def run_params(run: dict) -> RunParams:

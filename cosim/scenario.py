@@ -50,6 +50,11 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         "eddy": Key("str", "none", choices=("none", "calibration"),
                     doc="lumped eddy cells from a calibration file"),
         "calibration": Key("path", "", doc="calibration TOML with [eddy] R_e, G_e lists"),
+        "model": Key("str", "analytic", choices=("analytic", "table"),
+                     doc="static magnetic law: analytic reluctance (l + x0 + x)/(mu0 A_eq), or "
+                         "the FEM table psi(x, i) of coil.table (leakage, fringing, saturation)"),
+        "table": Key("path", "", doc="FEM static table CSV (selfsense fem tables) when "
+                                     "coil.model = 'table'"),
     },
     "circuit": {
         **fmu_keys("circuit"),
@@ -102,6 +107,8 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
     if coil["eddy"] == "calibration" and not coil["calibration"]:
         raise InputError(where, "coil.calibration", "", "a calibration file when coil.eddy = 'calibration'",
                          missing=True)
+    if coil["model"] == "table":
+        check_coil_table(coil["table"], where)
     if coil["eddy"] == "calibration":
         check_cells(coil["calibration"], where)
     if circ["suppression"] != "none" and circ["activation"] in ("capacitor", "inductor"):
@@ -126,6 +133,20 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
         raise InputError(where, "detector.n_learn", det["n_learn"],
                          "an integer >= 2 when the GLR learns sigma (detector.sigma = 'learn')")
     return sc
+
+
+def check_coil_table(path: str, where: str):
+    """Read the ``coil.table`` of a ``coil.model = "table"`` scenario; returns the law."""
+    from .lumped.coil_table import load_table_law
+
+    if not path:
+        raise InputError(where, "coil.table", "", "a FEM table CSV when coil.model = 'table'",
+                         missing=True)
+    try:
+        return load_table_law(path)
+    except (OSError, ValueError) as exc:
+        raise InputError(where, "coil.table", path,
+                         f"a table CSV of selfsense fem tables ({exc})") from None
 
 
 def check_cells(path: str, where: str) -> None:

@@ -17,7 +17,10 @@ def test_fields_are_the_scenario_keys(section):
     names = {f.name for f in dataclasses.fields(SECTIONS[section])}
     folded = {k.split(".")[1] for k in FOLDED if k.startswith(section + ".")}
     app = {k.split(".")[1] for k in APPLICATION_ONLY if k.startswith(section + ".")}
-    assert names | folded | app == set(SCENARIO_SPEC[section]), section
+    # a field no key names, carried by folded keys (coil.law from coil.model, coil.table)
+    carried = {v.split(".")[1] for v in FOLDED.values() if v.startswith(section + ".")} \
+        - set(SCENARIO_SPEC[section])
+    assert (names - carried) | folded | app == set(SCENARIO_SPEC[section]), section
     assert not names & folded and not names & app
 
 
@@ -38,7 +41,7 @@ def test_params_are_frozen_and_keep_the_values():
     for name in SECTIONS:
         sec = getattr(p, name)
         for f in dataclasses.fields(sec):
-            if f.name not in ("m", "eddy", "t_trigger", "theta0", "sigma"):
+            if f.name not in ("m", "eddy", "law", "t_trigger", "theta0", "sigma"):
                 assert getattr(sec, f.name) == sc[name][f.name], f"{name}.{f.name}"
 
 

@@ -2,6 +2,8 @@
 #ifndef COIL_MODEL_H
 #define COIL_MODEL_H
 
+#include <stddef.h>
+
 #define COIL_CELLS 8
 /* layout of the ODE state */
 enum { Y_PHI = 0, Y_PK = 1, Y_X = 1 + COIL_CELLS, Y_V, Y_Q, Y_EE, NY };
@@ -18,8 +20,34 @@ typedef struct {
     double dphi;    /* dphi/dt at the communication point */
 } ModelState;
 
+/* spline weights over the table rows at one opening (coil.c, weights) */
 typedef struct {
-    int unused;
+    int j;
+    double a0, a1, b0, b1, g0, g1, e0, e1;
+} Weights;
+
+/* Table coil law (coil.c, docs/lumped-model.md "Table coil"): fixed after initialisation
+ * but for the memo of its last weights and inverse (pure functions of their arguments). */
+typedef struct {
+    int J, K;        /* openings, currents */
+    double x_ref;    /* u = ln(x + x_ref) */
+    double *u;       /* J knots in u */
+    double *cur;     /* K currents, cur[0] = 0 */
+    double *p;       /* J*K flux linkage, row j = opening j */
+    double *d;       /* J*K monotone-cubic slopes dpsi/di */
+    double *w;       /* J*K co-energy at the current knots */
+    double *S;       /* J*J not-a-knot operator: second derivatives M = S y */
+    double *Sp, *Sd, *Sw; /* J*K: S p, S d, S w (second derivatives along u) */
+    int has_w, has_i;
+    double w_x, i_x, i_psi, i_last;
+    Weights w_last;
+} TableLaw;
+
+typedef struct {
+    int has_table;   /* 1: static law from table_file; 0: analytic reluctance */
+    TableLaw law;
+    double *mem[10]; /* allocations of the table, freed by model_free */
+    int n_mem;
 } ModelStatic;
 
 #endif
