@@ -92,7 +92,7 @@ def _coupled(coil, case: dict, t) -> dict:
     from .lumped.reference import simulate
     from .thesis_data import scenario
 
-    r, ci, ld = case["run"], case["circuit"], case["load"]
+    ci, ld = case["circuit"], case["load"]
     sc = scenario("validate", coil={k: case["coil"][k] for k in ("N", "A_eq", "l", "R_c", "m")},
                   run={"stop_time": float(t[-1]), "output_interval": float(t[1] - t[0])},
                   circuit={"V_sup": ci["V_sup"], "Z_x": ci["Z_x"], "activation": "none"},

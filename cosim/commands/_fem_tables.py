@@ -99,7 +99,8 @@ def tables(args) -> int:
         "core_model": m["core_model"], "armature_model": m["armature_model"],
         "valid_for_armatures": ["laminated", "partial", "solid"],
         "command": " ".join(["selfsense fem tables", args.case, *(f"--set {o}" for o in args.set),
-                             *(["--openings " + args.openings] if args.openings else [f"--x-max {args.x_max:g}"]),
+                             *(["--openings " + args.openings] if args.openings
+                               else [f"--x-max {args.x_max:g}"]),
                              *(["--currents " + args.currents] if args.currents
                                else [f"--i-max {i_max:g}"]), f"--out {args.out}"]),
         "checks": checks})

@@ -72,7 +72,15 @@ class CoilParams:
 
     def inductance(self, x: float, i: float = 0.0) -> float:
         """Static (secant) inductance ``psi / i``, H: ``N^2 / R_m(x)`` (5.11) for the
-        analytic law, ``psi(x, i) / i`` for a table (its small-signal value at ``i = 0``)."""
+        analytic law, ``psi(x, i) / i`` for a table (its small-signal value at ``i = 0``).
+
+        Parameters
+        ----------
+        x : float
+            Gap (armature opening), m.
+        i : float
+            Coil current, A.
+        """
         if self.law is None:
             return self.N**2 / self.reluctance(x)
         if i == 0.0:
@@ -80,13 +88,29 @@ class CoilParams:
         return self.law.psi(x, i) / i
 
     def static_mmf(self, phi: float, x: float) -> float:
-        """MMF ``N i_s`` (A) the static law needs for the flux ``phi`` (Wb) at gap ``x``."""
+        """MMF ``N i_s`` (A) the static law needs for the flux ``phi`` (Wb) at gap ``x``.
+
+        Parameters
+        ----------
+        phi : float
+            Main flux, Wb.
+        x : float
+            Gap (armature opening), m.
+        """
         if self.law is None:
             return self.reluctance(x) * phi
         return self.N * self.law.current(x, self.N * phi)
 
     def mmf_gradient(self, phi: float, x: float) -> tuple[float, float]:
-        """``(d(N i_s)/dphi, d(N i_s)/dx)`` (A/Wb, A/m) of the static law."""
+        """``(d(N i_s)/dphi, d(N i_s)/dx)`` (A/Wb, A/m) of the static law.
+
+        Parameters
+        ----------
+        phi : float
+            Main flux, Wb.
+        x : float
+            Gap (armature opening), m.
+        """
         if self.law is None:
             return self.reluctance(x), phi / (MU0 * self.A_eq)
         i = self.law.current(x, self.N * phi)
@@ -94,26 +118,62 @@ class CoilParams:
         return self.N**2 / dpsi_di, -self.N * dpsi_dx / dpsi_di
 
     def current(self, phi: float, phik: np.ndarray, x: float) -> float:
-        """Coil current from the MMF balance, A."""
+        """Coil current from the MMF balance, A.
+
+        Parameters
+        ----------
+        phi : float
+            Main flux, Wb.
+        phik : ndarray
+            Eddy-cell fluxes, Wb.
+        x : float
+            Gap (armature opening), m.
+        """
         if self.law is None:
             return (self.reluctance(x) * phi + float(np.sum(self.eddy.R_e * (phi - phik)))) / self.N
         return (self.static_mmf(phi, x) + float(np.sum(self.eddy.R_e * (phi - phik)))) / self.N
 
     def flux_for_current(self, i: float, x: float) -> float:
-        """DC flux (eddy cells relaxed) that carries current ``i``, Wb."""
+        """DC flux (eddy cells relaxed) that carries current ``i``, Wb.
+
+        Parameters
+        ----------
+        i : float
+            Coil current, A.
+        x : float
+            Gap (armature opening), m.
+        """
         if self.law is None:
             return self.N * i / self.reluctance(x)
         return self.law.psi(x, i) / self.N
 
     def force(self, phi: float, x: float = 0.0) -> float:
         """Magnetic attraction, N: ``phi^2/(2 mu0 A_eq)`` (5.17 with our sign) for the
-        analytic law, ``-dW'/dx`` at the static current for a table."""
+        analytic law, ``-dW'/dx`` at the static current for a table.
+
+        Parameters
+        ----------
+        phi : float
+            Main flux, Wb.
+        x : float
+            Gap (armature opening), m.
+        """
         if self.law is None:
             return phi * phi / (2.0 * MU0 * self.A_eq)
         return self.law.force(x, self.law.current(x, self.N * phi))
 
     def magnetic_energy(self, phi: float, phik: np.ndarray, x: float) -> float:
-        """Stored magnetic energy, J."""
+        """Stored magnetic energy, J.
+
+        Parameters
+        ----------
+        phi : float
+            Main flux, Wb.
+        phik : ndarray
+            Eddy-cell fluxes, Wb.
+        x : float
+            Gap (armature opening), m.
+        """
         cells = 0.5 * float(np.sum(self.eddy.R_e * (phi - phik) ** 2))
         if self.law is None:
             return 0.5 * self.reluctance(x) * phi**2 + cells

@@ -148,6 +148,11 @@ class TableLaw:
 
         For a lumped armature whose contact is at ``x_s`` (e.g. a run that starts from a
         held 100 um opening). Raises ``ValueError`` if ``x_s`` is not a table opening.
+
+        Parameters
+        ----------
+        x_s : float
+            Opening of the spacer (the new contact), m; one of the table's openings.
         """
         j = int(np.searchsorted(self.x, x_s))
         if j >= self.x.size - 1 or not math.isclose(self.x[j], x_s, rel_tol=1e-12, abs_tol=1e-15):
@@ -156,7 +161,13 @@ class TableLaw:
 
     # -- weights along u ---------------------------------------------------------------
     def weights(self, x: float) -> tuple[np.ndarray, np.ndarray]:
-        """Spline weights ``c`` and ``dc/du`` over the table rows at opening ``x`` (m)."""
+        """Spline weights ``c`` and ``dc/du`` over the table rows at opening ``x`` (m).
+
+        Parameters
+        ----------
+        x : float
+            Gap (armature opening), m.
+        """
         u = math.log(max(x + self.x_ref, 1e-300))
         U, S = self.u, self.S
         J = U.size
@@ -182,7 +193,13 @@ class TableLaw:
 
     # -- rows along i ------------------------------------------------------------------
     def rows(self, i: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Row values ``psi_j(|i|)``, ``dpsi_j/di`` and ``W'_j(|i|)`` at every opening."""
+        """Row values ``psi_j(|i|)``, ``dpsi_j/di`` and ``W'_j(|i|)`` at every opening.
+
+        Parameters
+        ----------
+        i : float
+            Coil current, A.
+        """
         a = abs(i)
         I, P, D, W = self.i, self.p, self.d, self.w
         K = I.size
@@ -205,29 +222,69 @@ class TableLaw:
 
     # -- the law -----------------------------------------------------------------------
     def psi(self, x: float, i: float) -> float:
-        """Flux linkage ``dW'/di`` (Wb) at opening ``x`` (m) and current ``i`` (A)."""
+        """Flux linkage ``dW'/di`` (Wb) at opening ``x`` (m) and current ``i`` (A).
+
+        Parameters
+        ----------
+        x : float
+            Gap (armature opening), m.
+        i : float
+            Coil current, A.
+        """
         c, _ = self.weights(x)
         return float(c @ self.rows(i)[0]) * (1.0 if i > 0 else -1.0) if i else 0.0
 
     def coenergy(self, x: float, i: float) -> float:
-        """Co-energy ``W'(x, i)`` (J)."""
+        """Co-energy ``W'(x, i)`` (J).
+
+        Parameters
+        ----------
+        x : float
+            Gap (armature opening), m.
+        i : float
+            Coil current, A.
+        """
         c, _ = self.weights(x)
         return float(c @ self.rows(i)[2])
 
     def force(self, x: float, i: float) -> float:
-        """Attraction ``f_m = -dW'/dx`` at fixed current (N, > 0 pulls the armature in)."""
+        """Attraction ``f_m = -dW'/dx`` at fixed current (N, > 0 pulls the armature in).
+
+        Parameters
+        ----------
+        x : float
+            Gap (armature opening), m.
+        i : float
+            Coil current, A.
+        """
         _, dc = self.weights(x)
         return -float(dc @ self.rows(i)[2]) / (x + self.x_ref)
 
     def derivatives(self, x: float, i: float) -> tuple[float, float]:
-        """``(dpsi/di, dpsi/dx)`` (H, Wb/m) at ``(x, i)``."""
+        """``(dpsi/di, dpsi/dx)`` (H, Wb/m) at ``(x, i)``.
+
+        Parameters
+        ----------
+        x : float
+            Gap (armature opening), m.
+        i : float
+            Coil current, A.
+        """
         c, dc = self.weights(x)
         p, dp, _ = self.rows(i)
         sign = 1.0 if i > 0 else -1.0
         return float(c @ dp), (sign * float(dc @ p) / (x + self.x_ref) if i else 0.0)
 
     def current(self, x: float, psi: float) -> float:
-        """Current ``i(psi, x)`` (A) inverting ``psi(x, i)`` at fixed ``x``."""
+        """Current ``i(psi, x)`` (A) inverting ``psi(x, i)`` at fixed ``x``.
+
+        Parameters
+        ----------
+        x : float
+            Gap (armature opening), m.
+        psi : float
+            Flux linkage, Wb.
+        """
         if psi == 0.0:
             return 0.0
         c, _ = self.weights(x)
@@ -261,7 +318,15 @@ class TableLaw:
         return math.copysign(I[k] + h * t, psi)
 
     def energy(self, x: float, psi: float) -> float:
-        """Stored magnetic energy ``W = psi i - W'`` (J) at flux linkage ``psi`` (Wb)."""
+        """Stored magnetic energy ``W = psi i - W'`` (J) at flux linkage ``psi`` (Wb).
+
+        Parameters
+        ----------
+        x : float
+            Gap (armature opening), m.
+        psi : float
+            Flux linkage, Wb.
+        """
         i = self.current(x, psi)
         return psi * i - self.coenergy(x, i)
 

@@ -223,7 +223,15 @@ class Reference:
         return self.F_ex(min(max(t, lo + _EPS_T), hi - _EPS_T))
 
     def settle_contact(self, t: float, y: np.ndarray) -> np.ndarray:
-        """Make the contact flag consistent with the forces just after ``t``."""
+        """Make the contact flag consistent with the forces just after ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        y : ndarray
+            State: ``phi``, ``phi_k``, ``x``, ``v``, ``v_C`` and the energy integrals (SI).
+        """
         f_ex, f_m = self.F_ex(t + _EPS_T), self.coil.force(y[0], y[self.ix])
         if self.contact and f_ex > f_m:
             self.contact = False
@@ -267,7 +275,8 @@ class Reference:
             a = (g_phi + coil.eddy.R_e.sum()) / coil.N
             b = (g_x * dx - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
             dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
-        dvC = i / self.circuit.C if (self.mode == ACTIVATION and self.circuit.activation == "capacitor") else 0.0
+        dvC = (i / self.circuit.C
+               if (self.mode == ACTIVATION and self.circuit.activation == "capacitor") else 0.0)
         out = np.empty_like(y)
         out[0] = dphi
         out[1:1 + ne] = dphik

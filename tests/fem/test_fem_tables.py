@@ -66,9 +66,10 @@ def test_linear_table_matches_the_shipped_linear_statics():
 
 def test_coenergy_force_agrees_with_the_eggshell_force_saturated():
     # f_m = -dW'/dx at fixed i from the FEM co-energy at neighbouring openings, against the
-    # Maxwell-stress force of each solve, on the shipped grid of openings, at currents from the linear regime (20 mA) to
-    # deep saturation at contact (1.8 A). Bound 3 %: the eggshell and virtual work agree
-    # to ~1 % on this coarse mesh (test_fem_statics), plus the spline's truncation.
+    # Maxwell-stress force of each solve, on the shipped grid of openings, at currents from
+    # the linear regime (20 mA) to deep saturation at contact (1.8 A). Bound 3 %: the
+    # eggshell and virtual work agree to ~1 % on this coarse mesh (test_fem_statics),
+    # plus the spline's truncation.
     core, arm = core_material(BH), armature_material(BH)
     x = graded_openings(1e-4)          # the shipped grid's first 8 openings
     tab = static_tables(EcoreGeometry(), N, core, arm, x, [0.0, 0.02, 0.2, 1.8], COARSE)

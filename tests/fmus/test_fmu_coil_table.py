@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy.fmi1 import FMICallException
 from fmu_master import Slave, run
 
 from cosim.reference import coil_from_scenario, simulate
@@ -77,5 +78,5 @@ def test_coil_fmu_table_law_at_points(fmu_paths):
 def test_coil_fmu_refuses_a_bad_table(fmu_paths, tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("x,i,psi\n0,0,0\n0,1,1\n1e-3,0,0\n")
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException):
         Slave(fmu_paths["coil"], params={"table_file": str(bad)})
