@@ -345,16 +345,23 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component comp) {
     return fmi2OK;
 }
 
+/* Every Real and Integer of d within its declared range (and finite). */
+static fmi2Status check_ranges(Instance *c, const Dyn *d) {
+    int k;
+    for (k = 0; k < NR; k++)
+        if (check_real_range(c, k, d->R[k]) != fmi2OK) return fmi2Error;
+    for (k = 0; k < NI; k++)
+        if (d->I[k] < INT_INFO[k].lo || d->I[k] > INT_INFO[k].hi)
+            return FMU_ERROR(c, "%s = %d out of range [%d, %d]", INT_INFO[k].name, d->I[k], INT_INFO[k].lo,
+                             INT_INFO[k].hi);
+    return fmi2OK;
+}
+
 fmi2Status fmi2ExitInitializationMode(fmi2Component comp) {
     Instance *c = enter(comp, "fmi2ExitInitializationMode", ST_INIT);
-    int k;
     if (!c) return fmi2Error;
-    for (k = 0; k < NR; k++) /* inputs and parameters passed the checks when set; starts are checked here */
-        if (check_real_range(c, k, c->d.R[k]) != fmi2OK) return fmi2Error;
-    for (k = 0; k < NI; k++)
-        if (c->d.I[k] < INT_INFO[k].lo || c->d.I[k] > INT_INFO[k].hi)
-            return FMU_ERROR(c, "%s = %d out of range [%d, %d]", INT_INFO[k].name, c->d.I[k], INT_INFO[k].lo,
-                             INT_INFO[k].hi);
+    /* inputs and parameters passed the checks when set; starts are checked here */
+    if (check_ranges(c, &c->d) != fmi2OK) return fmi2Error;
     if (initialize(c) != fmi2OK) return fmi2Error;
     c->fsm = ST_STEP_COMPLETE;
     c->last_successful_time = c->d.time;
@@ -644,6 +651,10 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component comp, const fmi2Byte serialized
     memcpy(&tmp, serializedState, sizeof tmp);
     if (tmp.magic != STATE_MAGIC || (tmp.fsm & ANY_STATE) == 0 || (tmp.fsm & (tmp.fsm - 1)) != 0)
         return FMU_ERROR(c, "fmi2DeSerializeFMUstate: bytes are not a state of this FMU");
+    /* any bytes of the right size may arrive: a state whose parameters are out of their
+       ranges (an array length, say) would be used as an index later */
+    if (check_ranges(c, &tmp.d) != fmi2OK)
+        return FMU_ERROR(c, "fmi2DeSerializeFMUstate: the bytes hold values out of range (a corrupted state?)");
     s = (Snapshot *)*FMUstate;
     if (s && s->magic != STATE_MAGIC) return FMU_ERROR(c, "fmi2DeSerializeFMUstate: *FMUstate is invalid");
     if (!s) s = (Snapshot *)fmu_calloc(c, 1, sizeof(Snapshot));
