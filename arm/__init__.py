@@ -9,5 +9,13 @@ from .dynamics import PlanarArm
 from .errors import ArmError, ArmParameterError, DivergenceError, ReachError, SingularityError
 from .simulate import Trajectory, simulate
 
-__all__ = ["PlanarArm", "Trajectory", "simulate", "ArmError", "ArmParameterError",
-           "DivergenceError", "ReachError", "SingularityError"]
+__all__ = [
+    "PlanarArm",
+    "Trajectory",
+    "simulate",
+    "ArmError",
+    "ArmParameterError",
+    "DivergenceError",
+    "ReachError",
+    "SingularityError",
+]

@@ -93,8 +93,10 @@ class Sampled(_Wrapper):
     def __init__(self, inner, period: float):
         super().__init__(inner)
         if self.n_aux or self.update_period:
-            raise ArmParameterError("a sample time applies to controllers without states or gain "
-                                    "updates of their own (use idmar for the minimally-attended regulator)")
+            raise ArmParameterError(
+                "a sample time applies to controllers without states or gain "
+                "updates of their own (use idmar for the minimally-attended regulator)"
+            )
         if not (np.isfinite(period) and period > 0):
             raise ArmParameterError(f"the sample time must be > 0 s, got {period!r}")
         self.update_period = float(period)
@@ -163,8 +165,10 @@ class NoisySensors(_Wrapper):
         if not (np.isfinite(period) and period > 0):
             raise ArmParameterError(f"the sensor period must be > 0 s, got {period!r}")
         if self.update_period and abs(self.update_period - period) > 1e-12 * period:
-            raise ArmParameterError(f"the sensor period must equal the controller's update period "
-                                    f"{self.update_period:g} s, got {period!r}")
+            raise ArmParameterError(
+                f"the sensor period must equal the controller's update period "
+                f"{self.update_period:g} s, got {period!r}"
+            )
         if not (sigma_q >= 0 and sigma_qd >= 0):
             raise ArmParameterError(f"sigma_q and sigma_qd must be >= 0, got {sigma_q!r}, {sigma_qd!r}")
         self.sigma_q, self.sigma_qd = float(sigma_q), float(sigma_qd)

@@ -21,10 +21,23 @@ from .dynamics import PlanarArm
 from .errors import ArmParameterError
 
 __all__ = [
-    "Controller", "JointPD", "JacobianTranspose", "ModifiedJacobianTranspose",
-    "ActiveJacobianTranspose", "ICMAR", "IDMAR", "TaskICMAR", "RecruitingJacobianTranspose",
-    "line_offset", "auxiliary_target", "smoothstep", "MAX_SCHEDULE_RATIO",
-    "RICCATI", "RICCATI_RTOL", "riccati_backward", "STIFFNESS_FRAMES",
+    "Controller",
+    "JointPD",
+    "JacobianTranspose",
+    "ModifiedJacobianTranspose",
+    "ActiveJacobianTranspose",
+    "ICMAR",
+    "IDMAR",
+    "TaskICMAR",
+    "RecruitingJacobianTranspose",
+    "line_offset",
+    "auxiliary_target",
+    "smoothstep",
+    "MAX_SCHEDULE_RATIO",
+    "RICCATI",
+    "RICCATI_RTOL",
+    "riccati_backward",
+    "STIFFNESS_FRAMES",
 ]
 
 
@@ -279,7 +292,7 @@ def auxiliary_target(arm: PlanarArm, q, x_d, n_passive: int) -> tuple[np.ndarray
     xs = np.array([l[n_passive:] @ np.cos(rel), l[n_passive:] @ np.sin(rel)])
     phi = th[n_passive - 1]
     c, s = np.cos(phi), np.sin(phi)
-    R = np.array([[c, s], [-s, c]])                      # R_{-q_{1:n}}
+    R = np.array([[c, s], [-s, c]])  # R_{-q_{1:n}}
     p = np.array([l[:n_passive] @ np.cos(th[:n_passive]), l[:n_passive] @ np.sin(th[:n_passive])])
     return xs, R @ (np.asarray(x_d, dtype=float) - p)
 
@@ -309,11 +322,13 @@ class ActiveJacobianTranspose(Controller):
     def __init__(self, arm: PlanarArm, x_d, K, C, stiffness_frame: str = "auxiliary"):
         p = arm.passive
         if not p or sorted(p) != list(range(len(p))):
-            raise ArmParameterError("the active-Jacobian controller needs the first joints passive, "
-                                    f"got passive = {list(p)}")
+            raise ArmParameterError(
+                f"the active-Jacobian controller needs the first joints passive, got passive = {list(p)}"
+            )
         if stiffness_frame not in STIFFNESS_FRAMES:
-            raise ArmParameterError(f"stiffness_frame must be one of {STIFFNESS_FRAMES}, "
-                                    f"got {stiffness_frame!r}")
+            raise ArmParameterError(
+                f"stiffness_frame must be one of {STIFFNESS_FRAMES}, got {stiffness_frame!r}"
+            )
         self.arm, self.np_ = arm, len(p)
         self.x_d = arm.check_reachable(x_d)
         self.K = _gain("K", K, 2)
@@ -332,7 +347,7 @@ class ActiveJacobianTranspose(Controller):
         """
         if self.stiffness_frame == "auxiliary":
             return self.K
-        phi = float(np.sum(np.asarray(q, dtype=float)[:self.np_]))
+        phi = float(np.sum(np.asarray(q, dtype=float)[: self.np_]))
         c, s = np.cos(phi), np.sin(phi)
         R = np.array([[c, s], [-s, c]])
         return R @ self.K @ R.T
@@ -343,7 +358,7 @@ class ActiveJacobianTranspose(Controller):
         rel = np.cumsum(q[n0:])
         l = self.arm.lengths[n0:]
         Jt = np.vstack([-l * np.sin(rel), l * np.cos(rel)])
-        Js = Jt @ np.tril(np.ones((rel.size, rel.size)))      # J* = dx*/dq* (3.2)
+        Js = Jt @ np.tril(np.ones((rel.size, rel.size)))  # J* = dx*/dq* (3.2)
         u = np.zeros(self.arm.n)
         u[n0:] = -Js.T @ self.stiffness(q) @ (xs - xds) - self.C @ qd[n0:]
         return u + self.arm.gravity_vector(q)
@@ -407,8 +422,10 @@ def _lqr_gain(A, B, Q, R, G_prev=None):
             return G
     except (ValueError, np.linalg.LinAlgError):
         pass
-    raise ArmParameterError("the Riccati equation of the minimally-attended regulator has no "
-                            "stabilising solution; check K, R and C")
+    raise ArmParameterError(
+        "the Riccati equation of the minimally-attended regulator has no "
+        "stabilising solution; check K, R and C"
+    )
 
 
 #: how ICMAR/IDMAR compute their gain at each update: the algebraic Riccati equation of
@@ -422,8 +439,9 @@ RICCATI = ("frozen", "time-varying")
 RICCATI_RTOL = 1e-8
 
 
-def riccati_backward(A, B, Q_of, R_of, horizon: float, P_end=None, rtol: float = 1e-10,
-                     atol: float = 1e-12) -> np.ndarray:
+def riccati_backward(
+    A, B, Q_of, R_of, horizon: float, P_end=None, rtol: float = 1e-10, atol: float = 1e-12
+) -> np.ndarray:
     """``P(0)`` of the Riccati differential equation of a finite-horizon LQR,
 
         -dP/dt = A^T P + P A - P B R(t)^-1 B^T P + Q(t),   P(horizon) = P_end,
@@ -466,11 +484,10 @@ def riccati_backward(A, B, Q_of, R_of, horizon: float, P_end=None, rtol: float =
 
     eye = np.eye(nz)
 
-    def rhs(s, p):                              # s = horizon - t runs forward
+    def rhs(s, p):  # s = horizon - t runs forward
         P = p.reshape(nz, nz)
         BtP = B.T @ P
-        return (A.T @ P + P @ A - BtP.T @ np.linalg.solve(R_of(horizon - s), BtP)
-                + Q_of(horizon - s)).ravel()
+        return (A.T @ P + P @ A - BtP.T @ np.linalg.solve(R_of(horizon - s), BtP) + Q_of(horizon - s)).ravel()
 
     def jac(s, p):
         # d/dP of the right side is dP -> Acl^T dP + dP Acl, Acl = A - B R^-1 B^T P;
@@ -482,8 +499,9 @@ def riccati_backward(A, B, Q_of, R_of, horizon: float, P_end=None, rtol: float =
     # the implicit steps factor a (nz^2 x nz^2) matrix: small enough that a threaded BLAS
     # only loses time (25x on the shared 2-core machine)
     with threadpool_limits(1):
-        sol = solve_ivp(rhs, (0.0, horizon), P_end.ravel(), method="Radau", jac=jac, rtol=rtol,
-                        atol=atol * scale)
+        sol = solve_ivp(
+            rhs, (0.0, horizon), P_end.ravel(), method="Radau", jac=jac, rtol=rtol, atol=atol * scale
+        )
     if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
         raise ArmParameterError(f"the Riccati differential equation failed: {sol.message}")
     P = sol.y[:, -1].reshape(nz, nz)
@@ -578,9 +596,20 @@ class ICMAR(Controller):
 
     n_aux = 0
 
-    def __init__(self, arm: PlanarArm, q_d, K, C, R, alpha: float, beta: float,
-                 update_period: float = 0.01, attention: str = "signed",
-                 riccati: str = "frozen", horizon: float = 1.0):
+    def __init__(
+        self,
+        arm: PlanarArm,
+        q_d,
+        K,
+        C,
+        R,
+        alpha: float,
+        beta: float,
+        update_period: float = 0.01,
+        attention: str = "signed",
+        riccati: str = "frozen",
+        horizon: float = 1.0,
+    ):
         self.arm = arm
         self.attention = _attention(attention)
         self.riccati = _riccati_word(riccati)
@@ -685,10 +714,12 @@ class ICMAR(Controller):
         Q_of, R_of = self.scaled_weights(t, q)
         G_end = _lqr_gain(A, B, Q_of(self.horizon), R_of(self.horizon), self.G_end)
         self.G_end = G_end
-        P_end = solve_continuous_lyapunov((A - B @ G_end).T,
-                                          -(Q_of(self.horizon) + G_end.T @ R_of(self.horizon) @ G_end))
-        P = riccati_backward(A, B, Q_of, R_of, self.horizon, P_end, rtol=RICCATI_RTOL,
-                             atol=RICCATI_RTOL * 1e-2)
+        P_end = solve_continuous_lyapunov(
+            (A - B @ G_end).T, -(Q_of(self.horizon) + G_end.T @ R_of(self.horizon) @ G_end)
+        )
+        P = riccati_backward(
+            A, B, Q_of, R_of, self.horizon, P_end, rtol=RICCATI_RTOL, atol=RICCATI_RTOL * 1e-2
+        )
         self.G = np.linalg.solve(R_of(0.0), B.T @ P)
 
     def aux0(self, q, qd):
@@ -748,7 +779,7 @@ class IDMAR(ICMAR):
         if self.riccati == "frozen":
             Q, R = self.weights(t, q)
             s = np.exp(-self.alpha * _schedule_time(t, self.alpha))
-            Qd, Rd = Q * s * h, R * s / h          # rectangle rule of the integral cost
+            Qd, Rd = Q * s * h, R * s / h  # rectangle rule of the integral cost
             P = solve_discrete_are(Az, Bz, Qd, Rd)
         else:
             # Riccati difference equation of the time-varying weights, backward over
@@ -759,8 +790,7 @@ class IDMAR(ICMAR):
             for k in range(N - 1, 0, -1):
                 Rk = R_of(k * h) / h
                 BtPA = Bz.T @ P @ Az
-                P = (Q_of(k * h) * h + Az.T @ P @ Az
-                     - BtPA.T @ np.linalg.solve(Rk + Bz.T @ P @ Bz, BtPA))
+                P = Q_of(k * h) * h + Az.T @ P @ Az - BtPA.T @ np.linalg.solve(Rk + Bz.T @ P @ Bz, BtPA)
                 P = 0.5 * (P + P.T)
             Rd = R_of(0.0) / h
         G = np.linalg.solve(Rd + Bz.T @ P @ Bz, Bz.T @ P @ Az)
@@ -816,8 +846,19 @@ class TaskICMAR(Controller):
         Distance weight of ``R`` (default "abs": attention grows near the goal).
     """
 
-    def __init__(self, arm: PlanarArm, x_d, K, C, R, alpha, beta, update_period=0.01,
-                 eps: float = 1e-3, attention: str = "abs"):
+    def __init__(
+        self,
+        arm: PlanarArm,
+        x_d,
+        K,
+        C,
+        R,
+        alpha,
+        beta,
+        update_period=0.01,
+        eps: float = 1e-3,
+        attention: str = "abs",
+    ):
         self.attention = _attention(attention)
         p = arm.passive
         if p and sorted(p) != list(range(len(p))):
@@ -847,7 +888,7 @@ class TaskICMAR(Controller):
         """Rotation ``R_{-q_{1:n}}`` into the auxiliary frame (identity without passive joints)."""
         if not self.np_:
             return np.eye(2)
-        phi = float(np.sum(q[:self.np_]))
+        phi = float(np.sum(q[: self.np_]))
         c, s = np.cos(phi), np.sin(phi)
         return np.array([[c, s], [-s, c]])
 
@@ -868,8 +909,11 @@ class TaskICMAR(Controller):
         B2 = np.vstack([np.zeros((m, m)), Hinv])
         A, B = _augment_continuous(A2, B2)
         t = _schedule_time(t, self.alpha)
-        R = np.exp(-self.alpha * t) * _distance_weight(self.beta, q[act] - self.q_g,
-                                                       self.attention) @ self.Rstar
+        R = (
+            np.exp(-self.alpha * t)
+            * _distance_weight(self.beta, q[act] - self.q_g, self.attention)
+            @ self.Rstar
+        )
         Q = np.zeros((3 * m, 3 * m))
         Q[:m, :m] = np.exp(self.alpha * t) * Qq
         s = np.exp(-self.alpha * t)
@@ -920,8 +964,9 @@ class RecruitingJacobianTranspose(Controller):
         self.jt = JacobianTranspose(arm, x_d, K, C)
         Cv = np.diag(self.jt.C)
         self.mu = Cv[0]
-        shadow = PlanarArm(arm.lengths, arm.masses, arm.inertias, arm.com, arm.gravity,
-                           passive=(0,), friction=(self.mu,))
+        shadow = PlanarArm(
+            arm.lengths, arm.masses, arm.inertias, arm.com, arm.gravity, passive=(0,), friction=(self.mu,)
+        )
         self.active_ctrl = ActiveJacobianTranspose(shadow, x_d, K, Cv[1:])
         self.x_d = self.jt.x_d
         self.L0 = float(np.hypot(*(np.asarray(x0, dtype=float) - self.x_d)))
@@ -941,5 +986,5 @@ class RecruitingJacobianTranspose(Controller):
     def torque(self, t, q, qd, a):
         s = self.share(q)
         ua = self.active_ctrl.torque(t, q, qd, a)
-        ua[0] = -self.mu * qd[0]                  # joint friction while not recruited
+        ua[0] = -self.mu * qd[0]  # joint friction while not recruited
         return (1.0 - s) * ua + s * self.jt.torque(t, q, qd, a)

@@ -91,8 +91,7 @@ class PlanarArm:
     _gcoef: np.ndarray = field(init=False, repr=False, compare=False)
     _T: np.ndarray = field(init=False, repr=False, compare=False)
 
-    def __init__(self, lengths, masses, inertias, com=None, gravity: float = 0.0,
-                 passive=(), friction=()):
+    def __init__(self, lengths, masses, inertias, com=None, gravity: float = 0.0, passive=(), friction=()):
         l = _vector("lengths", lengths, None, True)
         n = l.size
         if n < 1:
@@ -106,21 +105,21 @@ class PlanarArm:
             raise ArmParameterError(f"gravity must be finite, got {gravity!r}")
         p = tuple(int(k) for k in passive)
         if any(k < 0 or k >= n for k in p) or len(set(p)) != len(p):
-            raise ArmParameterError(f"passive must list distinct joint indices in 0..{n - 1}, "
-                                    f"got {list(passive)}")
+            raise ArmParameterError(
+                f"passive must list distinct joint indices in 0..{n - 1}, got {list(passive)}"
+            )
         if len(p) >= n:
             raise ArmParameterError("at least one joint must be actuated")
         f = _vector("friction", friction, len(p), True, allow_zero=True)
-        for name, val in (("lengths", l), ("masses", m), ("inertias", i), ("com", c),
-                          ("friction", f)):
+        for name, val in (("lengths", l), ("masses", m), ("inertias", i), ("com", c), ("friction", f)):
             val.setflags(write=False)
             object.__setattr__(self, name, val)
         object.__setattr__(self, "gravity", float(gravity))
         object.__setattr__(self, "passive", p)
         # constant coefficient matrix M_ab of the absolute-angle kinetic energy
-        r = np.tril(np.tile(l, (n, 1)), -1) + np.diag(c)          # r[i, k]
+        r = np.tril(np.tile(l, (n, 1)), -1) + np.diag(c)  # r[i, k]
         M = np.einsum("i,ia,ib->ab", m, r, r) + np.diag(i)
-        g_coef = np.einsum("i,ik->k", m, r)                          # sum_i m_i r_ik
+        g_coef = np.einsum("i,ik->k", m, r)  # sum_i m_i r_ik
         T = np.tril(np.ones((n, n)))
         for name, val in (("_M", M), ("_gcoef", g_coef), ("_T", T)):
             val.setflags(write=False)
@@ -309,7 +308,7 @@ class PlanarArm:
         """
         th = self.absolute_angles(q)
         thd = self._T @ self._q(qd)
-        b = (self._M * np.sin(th[:, None] - th[None, :])) @ (thd ** 2)
+        b = (self._M * np.sin(th[:, None] - th[None, :])) @ (thd**2)
         return self._T.T @ b + self.gravity_vector(q)
 
     def passive_torque(self, qd) -> np.ndarray:
@@ -403,8 +402,10 @@ class PlanarArm:
         outer = self.reach
         inner = max(0.0, 2 * self.lengths.max() - outer)
         if r > outer or r < inner:
-            raise ReachError(f"{where} ({x[0]:g}, {x[1]:g}) m is {r:.4g} m from the base; "
-                             f"the arm reaches from {inner:.4g} m to {outer:.4g} m")
+            raise ReachError(
+                f"{where} ({x[0]:g}, {x[1]:g}) m is {r:.4g} m from the base; "
+                f"the arm reaches from {inner:.4g} m to {outer:.4g} m"
+            )
         return x
 
     def manipulability(self, q, joints=None) -> float:
@@ -441,8 +442,10 @@ class PlanarArm:
             What ``q`` is, for the message.
         """
         w = self.manipulability(q, joints)
-        if w < tol * self.reach ** 2:
+        if w < tol * self.reach**2:
             deg = np.degrees(self._q(q)).round(3).tolist()
-            raise SingularityError(f"{where} configuration q = {deg} deg is singular "
-                                   f"(manipulability {w:.3g} m^2): the end-effector cannot "
-                                   "move in every direction; choose a bent posture")
+            raise SingularityError(
+                f"{where} configuration q = {deg} deg is singular "
+                f"(manipulability {w:.3g} m^2): the end-effector cannot "
+                "move in every direction; choose a bent posture"
+            )

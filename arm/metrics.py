@@ -34,11 +34,20 @@ from scipy.signal import find_peaks
 from .errors import ArmParameterError
 
 __all__ = [
-    "straightness", "peak_to_mean_speed", "accel_decel_ratio", "speed_peaks",
-    "settling_time", "log_dimensionless_jerk", "movement_window", "bell_end",
+    "straightness",
+    "peak_to_mean_speed",
+    "accel_decel_ratio",
+    "speed_peaks",
+    "settling_time",
+    "log_dimensionless_jerk",
+    "movement_window",
+    "bell_end",
     "minimum_jerk_reference",
     "reach_metrics",
-    "stability_conditions", "damping_bound", "lyapunov_w", "H_FORMS",
+    "stability_conditions",
+    "damping_bound",
+    "lyapunov_w",
+    "H_FORMS",
 ]
 
 
@@ -121,7 +130,7 @@ def speed_peaks(speed, prominence: float = 0.05) -> int:
     top = s.max()
     if top <= 0:
         return 0
-    padded = np.concatenate([[0.0], s, [0.0]])   # a maximum at an end still counts
+    padded = np.concatenate([[0.0], s, [0.0]])  # a maximum at an end still counts
     peaks, _ = find_peaks(padded, prominence=prominence * top)
     return int(peaks.size)
 
@@ -188,7 +197,7 @@ def movement_window(t, speed, threshold: float = 0.02) -> tuple[float, float]:
     above = np.nonzero(s >= level)[0]
     i, j = int(above[0]), int(above[-1])
 
-    def cross(a, b):                       # time between samples a and b where s = level
+    def cross(a, b):  # time between samples a and b where s = level
         return float(t[a] + (level - s[a]) * (t[b] - t[a]) / (s[b] - s[a]))
 
     t_on = float(t[0]) if i == 0 else cross(i - 1, i)
@@ -218,7 +227,7 @@ def bell_end(t, speed, threshold: float = 0.02) -> float:
     1.75
     """
     t, s = np.asarray(t, dtype=float), np.asarray(speed, dtype=float)
-    movement_window(t, s, threshold)                  # same checks
+    movement_window(t, s, threshold)  # same checks
     i = int(np.argmax(s))
     level = threshold * s[i]
     below = np.nonzero(s[i:] < level)[0]
@@ -236,7 +245,7 @@ def _peak_time(t, s) -> tuple[float, float]:
         y0, y1, y2 = s[i - 1], s[i], s[i + 1]
         den = y0 - 2 * y1 + y2
         if den < 0:
-            d = 0.5 * (y0 - y2) / den                    # offset in samples, |d| <= 1/2
+            d = 0.5 * (y0 - y2) / den  # offset in samples, |d| <= 1/2
             h = 0.5 * (t[i + 1] - t[i - 1])
             return float(t[i] + d * h), float(y1 - 0.25 * (y0 - y2) * d)
     return float(t[i]), float(s[i])
@@ -250,8 +259,12 @@ def _clip(t, t_on: float, t_off: float, *series):
     out = [tt]
     for y in series:
         y = np.asarray(y, dtype=float)
-        ends = [np.interp(te, t, y) if y.ndim == 1 else
-                np.array([np.interp(te, t, y[:, c]) for c in range(y.shape[1])]) for te in (t_on, t_off)]
+        ends = [
+            np.interp(te, t, y)
+            if y.ndim == 1
+            else np.array([np.interp(te, t, y[:, c]) for c in range(y.shape[1])])
+            for te in (t_on, t_off)
+        ]
         out.append(np.concatenate([ends[0][None], y[inside], ends[1][None]]))
     return out
 
@@ -288,13 +301,16 @@ def minimum_jerk_reference(threshold: float = 0.02, n: int = 200_001) -> dict:
     p = np.sqrt(threshold * 1.875 / 30.0)
     a = 0.5 - np.sqrt(0.25 - p)
     tau = np.linspace(a, 1.0 - a, n)
-    pos = 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5
-    jerk = 60 - 360 * tau + 360 * tau ** 2
+    pos = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    jerk = 60 - 360 * tau + 360 * tau**2
     T = 1.0 - 2 * a
-    return {"accel_decel_ratio": 1.0, "peak_fraction": 0.5,
-            "peak_to_mean": float(1.875 / ((pos[-1] - pos[0]) / T)),
-            "log_dimensionless_jerk": float(-np.log(T ** 3 / 1.875 ** 2 * np.trapezoid(jerk ** 2, tau))),
-            "window": (float(a), float(1.0 - a))}
+    return {
+        "accel_decel_ratio": 1.0,
+        "peak_fraction": 0.5,
+        "peak_to_mean": float(1.875 / ((pos[-1] - pos[0]) / T)),
+        "log_dimensionless_jerk": float(-np.log(T**3 / 1.875**2 * np.trapezoid(jerk**2, tau))),
+        "window": (float(a), float(1.0 - a)),
+    }
 
 
 def log_dimensionless_jerk(t, v, a=None) -> float:
@@ -320,8 +336,8 @@ def log_dimensionless_jerk(t, v, a=None) -> float:
     a2 = np.gradient(np.asarray(a, dtype=float), h, axis=0, edge_order=2)
     T = t[-1] - t[0]
     vpk = np.hypot(v[:, 0], v[:, 1]).max()
-    integral = np.trapezoid(np.sum(a2 ** 2, axis=1), t)
-    return float(-np.log(T ** 3 / vpk ** 2 * integral))
+    integral = np.trapezoid(np.sum(a2**2, axis=1), t)
+    return float(-np.log(T**3 / vpk**2 * integral))
 
 
 def reach_metrics(t, x, v, x_d, tol: float = 0.02, a=None, threshold: float = 0.02) -> dict:
@@ -368,7 +384,7 @@ def reach_metrics(t, x, v, x_d, tol: float = 0.02, a=None, threshold: float = 0.
     dur = t_off - t_on
     dec = t_off - t_pk
     t_bell = bell_end(t, s, threshold)
-    inside = (t >= t_on) & (t <= t_off)                 # uniform samples for the jerk
+    inside = (t >= t_on) & (t <= t_off)  # uniform samples for the jerk
     if np.count_nonzero(inside) < 5:
         inside = slice(max(0, int(np.searchsorted(t, t_on)) - 2), int(np.searchsorted(t, t_off)) + 3)
     return {
@@ -386,7 +402,8 @@ def reach_metrics(t, x, v, x_d, tol: float = 0.02, a=None, threshold: float = 0.
         "t_peak": t_pk,
         "v_peak": v_pk,
         "log_dimensionless_jerk": log_dimensionless_jerk(
-            t[inside], v[inside], None if a is None else np.asarray(a)[inside]),
+            t[inside], v[inside], None if a is None else np.asarray(a)[inside]
+        ),
         "final_error": float(np.hypot(*(x[-1] - np.asarray(x_d, dtype=float)))),
     }
 
@@ -470,21 +487,30 @@ def stability_conditions(arm, traj, k: float, C, x_d, gamma: float, form: str = 
     for q, qd, x in zip(traj.q, traj.qd, traj.x):
         H, J = arm.mass_matrix(q), arm.jacobian(q)
         dx = x - x_d
-        h = _h(arm, q, qd, dx, Ci, form)                                     # (2.10)
-        f = (qd @ (C - gamma / 2 * H - gamma * k / 4 * H) @ qd
-             + k * dx @ (k * J @ Ci @ J.T - gamma * np.eye(2)
-                         - gamma * J @ Ci @ H @ Ci @ J.T) @ dx)             # (2.11)
+        h = _h(arm, q, qd, dx, Ci, form)  # (2.10)
+        f = (
+            qd @ (C - gamma / 2 * H - gamma * k / 4 * H) @ qd
+            + k * dx @ (k * J @ Ci @ J.T - gamma * np.eye(2) - gamma * J @ Ci @ H @ Ci @ J.T) @ dx
+        )  # (2.11)
         lhs.append(k * h + f)
         hs.append(h)
         ws.append(lyapunov_w(arm, q, qd, k, np.diag(C), x_d))
-        rates.append(-qd @ C @ qd - k ** 2 * dx @ J @ Ci @ J.T @ dx - k * h)   # (A.5)
+        rates.append(-qd @ C @ qd - k**2 * dx @ J @ Ci @ J.T @ dx - k * h)  # (A.5)
         ev = np.linalg.eigvalsh(2 * np.eye(2) - k * J @ Ci @ H @ Ci @ J.T)  # (2.9)
         emin.append(ev[0])
         emax.append(ev[-1])
     lhs_a, emin_a, emax_a = np.array(lhs), np.array(emin), np.array(emax)
-    return {"lhs": lhs_a, "holds_2_8": float(np.mean(lhs_a >= 0)), "h": np.array(hs),
-            "w": np.array(ws), "w_rate": np.array(rates), "eig_min": emin_a,
-            "eig_max": emax_a, "b": float(emin_a.min()), "a": float(emax_a.max())}
+    return {
+        "lhs": lhs_a,
+        "holds_2_8": float(np.mean(lhs_a >= 0)),
+        "h": np.array(hs),
+        "w": np.array(ws),
+        "w_rate": np.array(rates),
+        "eig_min": emin_a,
+        "eig_max": emax_a,
+        "b": float(emin_a.min()),
+        "a": float(emax_a.max()),
+    }
 
 
 def damping_bound(arm, traj, k: float, C, x_d) -> dict:
@@ -522,11 +548,14 @@ def damping_bound(arm, traj, k: float, C, x_d) -> dict:
     x_d = np.asarray(x_d, dtype=float)
     t, q, qd = traj.t, traj.q, traj.qd
     Hq = np.array([arm.mass_matrix(a) @ b for a, b in zip(q, qd)])
-    gyro = np.array([(0.5 * arm.mass_matrix_dot(a, b) - arm.skew_matrix(a, b)) @ b
-                     for a, b in zip(q, qd)])
+    gyro = np.array([(0.5 * arm.mass_matrix_dot(a, b) - arm.skew_matrix(a, b)) @ b for a, b in zip(q, qd)])
     spring = np.array([arm.jacobian(a).T @ (x - x_d) for a, x in zip(q, traj.x)])
-    r = (-Hq + Hq[0] + cumulative_trapezoid(gyro, t, axis=0, initial=0)
-         - k * cumulative_trapezoid(spring, t, axis=0, initial=0))
+    r = (
+        -Hq
+        + Hq[0]
+        + cumulative_trapezoid(gyro, t, axis=0, initial=0)
+        - k * cumulative_trapezoid(spring, t, axis=0, initial=0)
+    )
     resid = float(np.abs((q - q[0]) @ Cm.T - r).max())
     need = np.full(n, np.nan)
     ok = np.ones(n, dtype=bool)

@@ -61,9 +61,19 @@ class Trajectory:
         return np.hypot(self.v[:, 0], self.v[:, 1])
 
 
-def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0=None,
-             rtol: float = 1e-8, atol: float = 1e-10, method: str = "LSODA",
-             max_speed: float = 1e3, max_evals: int | None = None) -> Trajectory:
+def simulate(
+    arm: PlanarArm,
+    controller,
+    q0,
+    t_end: float,
+    dt: float = 1e-3,
+    qd0=None,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    method: str = "LSODA",
+    max_speed: float = 1e3,
+    max_evals: int | None = None,
+) -> Trajectory:
     """Integrate the closed loop from ``(q0, qd0)`` to ``t_end``.
 
     Parameters
@@ -117,8 +127,8 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
     if max_evals is None:
         max_evals = int(100_000 + 25_000 * t_end)
 
-    def runaway(t, y):                      # checked on accepted steps only
-        return max_speed - np.abs(y[n:2 * n]).max()
+    def runaway(t, y):  # checked on accepted steps only
+        return max_speed - np.abs(y[n : 2 * n]).max()
 
     runaway.terminal = True  # type: ignore[attr-defined]  # an event attribute read by solve_ivp
 
@@ -127,14 +137,15 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
         if evals[0] > max_evals:
             raise DivergenceError(
                 f"the integration needed more than {max_evals} evaluations by t = {t:.4g} s: "
-                "the closed loop is too stiff or runs away; lower the gains or raise the damping")
-        q, qd, a = y[:n], y[n:2 * n], y[2 * n:]
+                "the closed loop is too stiff or runs away; lower the gains or raise the damping"
+            )
+        q, qd, a = y[:n], y[n : 2 * n], y[2 * n :]
         u = controller.torque(t, q, qd, a)
         qdd = arm.acceleration(q, qd, u)
         out = np.empty_like(y)
-        out[:n], out[n:2 * n] = qd, qdd
+        out[:n], out[n : 2 * n] = qd, qdd
         if k:
-            out[2 * n:] = controller.aux_rate(t, q, qd, a)
+            out[2 * n :] = controller.aux_rate(t, q, qd, a)
         return out
 
     # break points: every update of held quantities (a multiple of dt); without updates,
@@ -147,29 +158,43 @@ def simulate(arm: PlanarArm, controller, q0, t_end: float, dt: float = 1e-3, qd0
     U = np.empty((steps + 1, n))
     for i0, i1 in zip(marks[:-1], marks[1:]):
         if period:
-            controller.update(t_out[i0], y[:n], y[n:2 * n], y[2 * n:])
-        sol = solve_ivp(rhs, (t_out[i0], t_out[i1]), y, method=method, rtol=rtol, atol=atol,
-                        t_eval=t_out[i0:i1 + 1], events=runaway)
+            controller.update(t_out[i0], y[:n], y[n : 2 * n], y[2 * n :])
+        sol = solve_ivp(
+            rhs,
+            (t_out[i0], t_out[i1]),
+            y,
+            method=method,
+            rtol=rtol,
+            atol=atol,
+            t_eval=t_out[i0 : i1 + 1],
+            events=runaway,
+        )
         if sol.status == 1:
             raise DivergenceError(
                 f"the reach diverged at t = {sol.t_events[0][0]:.4g} s (a joint rate reached "
-                f"{max_speed:g} rad/s): lower the gains or raise the damping")
+                f"{max_speed:g} rad/s): lower the gains or raise the damping"
+            )
         if not sol.success or sol.y.shape[1] != i1 - i0 + 1:
             raise DivergenceError(f"integration failed at t = {t_out[i0]:.4g} s: {sol.message}")
         seg = sol.y.T
-        if not np.all(np.isfinite(seg)) or np.abs(seg[:, n:2 * n]).max() > max_speed:
+        if not np.all(np.isfinite(seg)) or np.abs(seg[:, n : 2 * n]).max() > max_speed:
             raise DivergenceError(
                 f"the reach diverged between t = {t_out[i0]:.4g} s and {t_out[i1]:.4g} s "
-                f"(joint rate above {max_speed:g} rad/s): lower the gains or raise the damping")
-        Y[i0:i1 + 1] = seg
+                f"(joint rate above {max_speed:g} rad/s): lower the gains or raise the damping"
+            )
+        Y[i0 : i1 + 1] = seg
         # torques at the samples of this interval, with the gains held over it
         for j in range(i0, i1 + (1 if i1 == steps else 0)):
             s = seg[j - i0]
-            U[j] = arm.actuated(controller.torque(t_out[j], s[:n], s[n:2 * n], s[2 * n:]))
+            U[j] = arm.actuated(controller.torque(t_out[j], s[:n], s[n : 2 * n], s[2 * n :]))
         y = seg[-1].copy()
-    q, qd, a = Y[:, :n], Y[:, n:2 * n], Y[:, 2 * n:]
+    q, qd, a = Y[:, :n], Y[:, n : 2 * n], Y[:, 2 * n :]
     x = np.array([arm.forward_kinematics(qq) for qq in q])
     v = np.array([arm.end_velocity(qq, dd) for qq, dd in zip(q, qd)])
-    acc = np.array([arm.jacobian(qq) @ arm.acceleration(qq, dd, uu) + arm.jacobian_dot(qq, dd) @ dd
-                    for qq, dd, uu in zip(q, qd, U)])
+    acc = np.array(
+        [
+            arm.jacobian(qq) @ arm.acceleration(qq, dd, uu) + arm.jacobian_dot(qq, dd) @ dd
+            for qq, dd, uu in zip(q, qd, U)
+        ]
+    )
     return Trajectory(t_out, q, qd, U, x, v, a, acc)

@@ -15,8 +15,15 @@ import itertools
 
 ALPHA = (2.5, 5.0, 7.5)
 BETA = (0.0, 5.0, 10.0)
-KEYS = ("bell_peak_fraction", "peak_fraction", "bell_end", "movement_end", "settling_time",
-        "n_peaks", "straightness")
+KEYS = (
+    "bell_peak_fraction",
+    "peak_fraction",
+    "bell_end",
+    "movement_end",
+    "settling_time",
+    "n_peaks",
+    "straightness",
+)
 
 
 def run_one(alpha: float, beta: float, fast: bool, riccati: str) -> dict:
@@ -27,7 +34,7 @@ def run_one(alpha: float, beta: float, fast: bool, riccati: str) -> dict:
 
     sets = [f"controller.alpha={alpha!r}", f"controller.beta={beta!r}", f"controller.riccati={riccati}"]
     case = load_case(DATA / "arm" / "ch4_icmar.toml", sets + (list(FAST) if fast else []))
-    with threadpool_limits(1):                 # one reach per worker process
+    with threadpool_limits(1):  # one reach per worker process
         _, _, s = run_case(case)
     return {"alpha": alpha, "beta": beta, **{k: s[k] for k in KEYS}}
 
@@ -46,8 +53,12 @@ def main() -> None:
     else:
         from dask.distributed import Client, LocalCluster
 
-        with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster, Client(cluster) as client:
+        with (
+            LocalCluster(
+                n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,
+            Client(cluster) as client,
+        ):
             futures = [client.submit(run_one, a, b, fast, args.riccati, pure=False) for a, b in grid]
             rows = client.gather(futures)
     print(f"{'alpha':>6s} {'beta':>6s} " + " ".join(f"{k[:14]:>14s}" for k in KEYS))

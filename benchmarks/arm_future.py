@@ -16,9 +16,17 @@ import numpy as np
 from cosim.arm_case import DATA, FAST, build, load_case, run_case
 
 CASES = ("ch3_simple", "ch3_active", "future_recruiting", "future_task_icmar", "future_task_icmar_full")
-KEYS = ("straightness", "peak_to_mean", "accel_decel_ratio", "bell_peak_fraction", "n_peaks",
-        "movement_end", "settling_time",
-        "log_dimensionless_jerk", "final_error")
+KEYS = (
+    "straightness",
+    "peak_to_mean",
+    "accel_decel_ratio",
+    "bell_peak_fraction",
+    "n_peaks",
+    "movement_end",
+    "settling_time",
+    "log_dimensionless_jerk",
+    "final_error",
+)
 
 
 def main(fast: bool) -> None:
@@ -35,10 +43,10 @@ def main(fast: bool) -> None:
         qd, a = np.zeros(arm.n), np.zeros(ctrl.n_aux)
         ctrl.update(0.0, q0, qd, a)
         best = np.inf
-        for _ in range(7):                     # best of 7 batches: the machine is shared
+        for _ in range(7):  # best of 7 batches: the machine is shared
             t0 = time.perf_counter()
             for _ in range(20):
-                ctrl.G = None                  # a cold Riccati solve each time
+                ctrl.G = None  # a cold Riccati solve each time
                 ctrl.update(0.0, q0, qd, a)
             best = min(best, (time.perf_counter() - t0) / 20)
         print(f"{name}: Riccati state size {3 * ctrl.n_aux}, {best * 1e3:.2f} ms per cold gain update")

@@ -20,9 +20,12 @@ import numpy as np
 
 #: (label, shipped case, overrides): the chapter-2 and chapter-4 controllers
 CONTROLLERS = (
-    ("jt (set two)", "ch2_reach", ("controller.kind=jt", "controller.k=10",
-                                    'controller.C=[1.0, 0.9, 0.8, 0.7]')),
-    ("modified_jt w2=0.9", "ch2_reach", ("controller.w2=0.9", 'controller.C=[1.0, 0.9, 0.8, 0.7]')),
+    (
+        "jt (set two)",
+        "ch2_reach",
+        ("controller.kind=jt", "controller.k=10", "controller.C=[1.0, 0.9, 0.8, 0.7]"),
+    ),
+    ("modified_jt w2=0.9", "ch2_reach", ("controller.w2=0.9", "controller.C=[1.0, 0.9, 0.8, 0.7]")),
     ("joint_pd", "ch4_pd", ()),
     ("icmar", "ch4_icmar", ()),
 )
@@ -33,8 +36,9 @@ def draw(samples: int, seed: int) -> list[tuple[list, list]]:
     """``samples`` pairs of (start, goal) joint angles in degrees."""
     rng = np.random.default_rng(seed)
     lo, hi = np.array([40.0, 20, 20, 20]), np.array([100.0, 80, 80, 80])
-    return [(rng.uniform(lo, hi).round(3).tolist(), rng.uniform(lo, hi).round(3).tolist())
-            for _ in range(samples)]
+    return [
+        (rng.uniform(lo, hi).round(3).tolist(), rng.uniform(lo, hi).round(3).tolist()) for _ in range(samples)
+    ]
 
 
 def run_one(label: str, name: str, overrides: tuple, q0: list, qg: list, fast: bool) -> dict:
@@ -78,8 +82,12 @@ def main() -> None:
     else:
         from dask.distributed import Client, LocalCluster
 
-        with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster, Client(cluster) as client:
+        with (
+            LocalCluster(
+                n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,
+            Client(cluster) as client,
+        ):
             rows = client.gather([client.submit(run_one, *j, pure=False) for j in jobs])
     print(f"{args.samples} (start, goal) pairs, seed {args.seed}")
     print(f"{'controller':20s} {'success':>8s} " + " ".join(f"{k:>24s}" for k in KEYS))
@@ -89,8 +97,11 @@ def main() -> None:
         cells = []
         for k in KEYS:
             v = np.array([r[k] for r in good], dtype=float)
-            cells.append("-" if v.size == 0 else
-                         f"{np.median(v):.3g} [{np.quantile(v, 0.1):.3g}, {np.quantile(v, 0.9):.3g}]")
+            cells.append(
+                "-"
+                if v.size == 0
+                else f"{np.median(v):.3g} [{np.quantile(v, 0.1):.3g}, {np.quantile(v, 0.9):.3g}]"
+            )
         print(f"{lab:20s} {len(good):>3d}/{len(mine):<4d} " + " ".join(f"{c:>24s}" for c in cells))
 
 

@@ -17,12 +17,18 @@ from cosim.gallery.arm import shipped_run, table_ref
 
 
 def main() -> None:
-    print(f"{'target':6s} {'damping':10s} {'miss corrected':>15s} {'miss printed':>13s} "
-          f"{'(2.8) corrected':>16s} {'(2.8) printed':>14s}")
+    print(
+        f"{'target':6s} {'damping':10s} {'miss corrected':>15s} {'miss printed':>13s} "
+        f"{'(2.8) corrected':>16s} {'(2.8) printed':>14s}"
+    )
     for point in ("P_1", "P_2"):
         for c_set in ("c_set_one", "c_set_two"):
-            ov = (f"target.x_d={table_ref('table_2_1', point)}",
-                  f"controller.C={table_ref('table_2_2', c_set)}", "controller.kind=jt", "controller.k=10")
+            ov = (
+                f"target.x_d={table_ref('table_2_1', point)}",
+                f"controller.C={table_ref('table_2_2', c_set)}",
+                "controller.kind=jt",
+                "controller.k=10",
+            )
             arm, traj, _ = shipped_run("ch2_reach", ov)
             case = load_case(DATA / "arm" / "ch2_reach.toml", list(ov))
             _, ctrl, _, x_d, _ = build(case)
@@ -30,15 +36,22 @@ def main() -> None:
             rate = []
             for q, qd in zip(traj.q, traj.qd):
                 qdd = arm.acceleration(q, qd, ctrl.torque(0.0, q, qd, None))
-                rate.append((lyapunov_w(arm, q + eps * qd, qd + eps * qdd, 10.0, C, x_d)
-                             - lyapunov_w(arm, q - eps * qd, qd - eps * qdd, 10.0, C, x_d)) / (2 * eps))
+                rate.append(
+                    (
+                        lyapunov_w(arm, q + eps * qd, qd + eps * qdd, 10.0, C, x_d)
+                        - lyapunov_w(arm, q - eps * qd, qd - eps * qdd, 10.0, C, x_d)
+                    )
+                    / (2 * eps)
+                )
             rate = np.array(rate)
             row = []
             for form in ("corrected", "printed"):
                 st = stability_conditions(arm, traj, 10.0, C, x_d, 0.5, form)
                 row.append((np.abs(st["w_rate"] - rate).max() / np.abs(rate).max(), st["holds_2_8"]))
-            print(f"{point:6s} {c_set:10s} {row[0][0]:15.3g} {row[1][0]:13.3g} "
-                  f"{100 * row[0][1]:15.2f}% {100 * row[1][1]:13.2f}%")
+            print(
+                f"{point:6s} {c_set:10s} {row[0][0]:15.3g} {row[1][0]:13.3g} "
+                f"{100 * row[0][1]:15.2f}% {100 * row[1][1]:13.2f}%"
+            )
 
 
 if __name__ == "__main__":

@@ -34,7 +34,7 @@ def _args(spec, values):
     out = []
     for k, v in values.items():
         t = spec.by_name(k).type
-        out.append(f"{ {'Real': 'R', 'Integer': 'I', 'String': 'S'}[t]}:{spec.by_name(k).vr}={v}")
+        out.append(f"{ {'Real': 'R', 'Integer': 'I', 'String': 'S'}[t] }:{spec.by_name(k).vr}={v}")
     return out
 
 
@@ -51,21 +51,37 @@ def main(argv=None):
         md = read_model_description(str(fmu))
         unzip = Path(extract(str(fmu)))
         so = unzip / "binaries" / "linux64" / "coil.so"
-        print(f"# {describe()}; communication step {H} s; best of {args.repeat}; "
-              "the machine may be loaded")
+        print(f"# {describe()}; communication step {H} s; best of {args.repeat}; the machine may be loaded")
         print(f"{'case':22s} {'steps':>6s} {'analytic ns':>12s} {'table ns':>10s} {'ratio':>6s}")
         for label, (inputs, steps) in CASES.items():
             ns = {}
-            for law, extra in (("analytic", {}),
-                               ("table", {"table_file": str(TABLE), "table_x_ref": 1.26e-5})):
+            for law, extra in (
+                ("analytic", {}),
+                ("table", {"table_file": str(TABLE), "table_x_ref": 1.26e-5}),
+            ):
                 cli = _args(spec, {**EDDY, "x0": 1.26e-5, **extra, **inputs})
-                runs = [subprocess.run([str(exe), str(so), md.guid, (unzip / "resources").as_uri(),
-                                        str(steps), str(H), *cli],
-                                       capture_output=True, text=True, check=True).stdout.split()
-                        for _ in range(args.repeat)]
+                runs = [
+                    subprocess.run(
+                        [
+                            str(exe),
+                            str(so),
+                            md.guid,
+                            (unzip / "resources").as_uri(),
+                            str(steps),
+                            str(H),
+                            *cli,
+                        ],
+                        capture_output=True,
+                        text=True,
+                        check=True,
+                    ).stdout.split()
+                    for _ in range(args.repeat)
+                ]
                 ns[law] = min(float(r[0]) for r in runs)
-            print(f"{label:22s} {steps:6d} {ns['analytic']:12.0f} {ns['table']:10.0f} "
-                  f"{ns['table'] / ns['analytic']:6.2f}")
+            print(
+                f"{label:22s} {steps:6d} {ns['analytic']:12.0f} {ns['table']:10.0f} "
+                f"{ns['table'] / ns['analytic']:6.2f}"
+            )
 
 
 if __name__ == "__main__":

@@ -36,17 +36,24 @@ def measure(level: int) -> dict:
     t_nl = _best(lambda: solve_static(Pn, 0.22), 2)
     from fem.dynamics import run_moving
 
-    pull = lambda t: 100.0                                     # noqa: E731
-    t_mov = _best(lambda: run_moving(P, lambda t: 12.0, 54.5, 500.0, pull, 1.58, 2e-4, 100,
-                                     initial="standby"), 2)
-    t_mov1 = _best(lambda: run_moving(P, lambda t: 12.0, 54.5, 500.0, pull, 1.58, 2e-4, 1,
-                                      initial="standby"), 2)
-    return {"level": level, "dofs": P.ndof + 1, "elements": P.tm.mesh.t.shape[1],
-            "moving_step_ms": (t_mov - t_mov1) / 99 * 1e3,
-            "step_ms": (t_run - t_run1) / (n - 1) * 1e3,
-            "step_noforce_ms": (t_bare - t_run1) / (n - 1) * 1e3,
-            "setup_ms": t_run1 * 1e3, "static_ms": t_static * 1e3,
-            "static_bh_ms": t_nl * 1e3}
+    pull = lambda t: 100.0  # noqa: E731
+    t_mov = _best(
+        lambda: run_moving(P, lambda t: 12.0, 54.5, 500.0, pull, 1.58, 2e-4, 100, initial="standby"), 2
+    )
+    t_mov1 = _best(
+        lambda: run_moving(P, lambda t: 12.0, 54.5, 500.0, pull, 1.58, 2e-4, 1, initial="standby"), 2
+    )
+    return {
+        "level": level,
+        "dofs": P.ndof + 1,
+        "elements": P.tm.mesh.t.shape[1],
+        "moving_step_ms": (t_mov - t_mov1) / 99 * 1e3,
+        "step_ms": (t_run - t_run1) / (n - 1) * 1e3,
+        "step_noforce_ms": (t_bare - t_run1) / (n - 1) * 1e3,
+        "setup_ms": t_run1 * 1e3,
+        "static_ms": t_static * 1e3,
+        "static_bh_ms": t_nl * 1e3,
+    }
 
 
 def main():
@@ -55,13 +62,14 @@ def main():
     print("| " + " | ".join(keys) + " |")
     print("|" + "---|" * len(keys))
     for r in rows:
-        print("| " + " | ".join(f"{r[k]:.3g}" if isinstance(r[k], float) else str(r[k])
-                                for k in keys) + " |")
+        print("| " + " | ".join(f"{r[k]:.3g}" if isinstance(r[k], float) else str(r[k]) for k in keys) + " |")
     a, b = rows
-    print(f"ratios refined/default: dofs {b['dofs'] / a['dofs']:.2f}, moving step "
-          f"{b['moving_step_ms'] / a['moving_step_ms']:.2f}, step "
-          f"{b['step_ms'] / a['step_ms']:.2f}, static {b['static_ms'] / a['static_ms']:.2f}, "
-          f"static B-H {b['static_bh_ms'] / a['static_bh_ms']:.2f}")
+    print(
+        f"ratios refined/default: dofs {b['dofs'] / a['dofs']:.2f}, moving step "
+        f"{b['moving_step_ms'] / a['moving_step_ms']:.2f}, step "
+        f"{b['step_ms'] / a['step_ms']:.2f}, static {b['static_ms'] / a['static_ms']:.2f}, "
+        f"static B-H {b['static_bh_ms'] / a['static_bh_ms']:.2f}"
+    )
 
 
 if __name__ == "__main__":

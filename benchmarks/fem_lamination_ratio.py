@@ -27,24 +27,33 @@ def main(argv: list[str]) -> None:
 
     def show(start, refine, r):
         d = r["dips"]
-        print(f"# {start} refine {refine}: dips " + ", ".join(
-            f"{k} {v['dip_V']:.3f} V at {v['t_dip_s'] * 1e3:.1f} ms (energy "
-            f"{v['energy_rel_mismatch']:+.1e})" for k, v in d.items())
-            + f"; ({time.perf_counter() - t0:.0f} s)", flush=True)
+        print(
+            f"# {start} refine {refine}: dips "
+            + ", ".join(
+                f"{k} {v['dip_V']:.3f} V at {v['t_dip_s'] * 1e3:.1f} ms (energy "
+                f"{v['energy_rel_mismatch']:+.1e})"
+                for k, v in d.items()
+            )
+            + f"; ({time.perf_counter() - t0:.0f} s)",
+            flush=True,
+        )
 
     t = {} if "--study-only" in argv else fl.table(progress=show)
     if t:
         print(fl.markdown(t))
     # stand-by current against source impedance, from contact, refine 1
     i_fix = 12.0 / (fl.R_C + 1100.0)
-    pts = [(i, 1100.0) for i in (i_fix / 4, i_fix / 2, i_fix)] \
-        + [(i_fix, Z) for Z in (522.0, 1100.0, 2200.0, 4561.0)]
+    pts = [(i, 1100.0) for i in (i_fix / 4, i_fix / 2, i_fix)] + [
+        (i_fix, Z) for Z in (522.0, 1100.0, 2200.0, 4561.0)
+    ]
     study = fl.source_study(pts)
     print("| i_sb (mA) | Z_x (ohm) | V_sup (V) | armature only | armature + core |")
     print("|---|---|---|---|---|")
     for r in study:
-        print(f"| {r['i_sb'] * 1e3:.2f} | {r['Z_x']:g} | {r['V_sup']:.2f} | "
-              f"{r['ratio']['armature only']:.3f} | {r['ratio']['armature + core']:.3f} |")
+        print(
+            f"| {r['i_sb'] * 1e3:.2f} | {r['Z_x']:g} | {r['V_sup']:.2f} | "
+            f"{r['ratio']['armature only']:.3f} | {r['ratio']['armature + core']:.3f} |"
+        )
     print(f"({time.perf_counter() - t0:.0f} s)")
     files = [a for a in argv if not a.startswith("--")]
     if files:

@@ -28,9 +28,18 @@ def per_step(case, P):
 
     stamps = []
     c, s = case["circuit"], case["solver"]
-    res = run_moving(P, lambda t: c["V_sup"], case["coil"]["R_c"], c["Z_x"],
-                     load_function(case["load"])[0], case["coil"]["m"], s["step"], N_STEPS,
-                     hold_until=0.0, progress=lambda f: stamps.append(time.perf_counter()))
+    res = run_moving(
+        P,
+        lambda t: c["V_sup"],
+        case["coil"]["R_c"],
+        c["Z_x"],
+        load_function(case["load"])[0],
+        case["coil"]["m"],
+        s["step"],
+        N_STEPS,
+        hold_until=0.0,
+        progress=lambda f: stamps.append(time.perf_counter()),
+    )
     return (stamps[-1] - stamps[FIRST - 1]) / (N_STEPS - FIRST), res
 
 
@@ -38,20 +47,30 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--refine", type=int, default=0, help="mesh.refine of the default mesh")
     a = ap.parse_args()
-    common = ["materials.armature=solid", "load.t_start=0.0", "solver.hold_until=0.0",
-              f"mesh.refine={a.refine}"]
+    common = [
+        "materials.armature=solid",
+        "load.t_start=0.0",
+        "solver.hold_until=0.0",
+        f"mesh.refine={a.refine}",
+    ]
     out = {}
-    for label, extra in (("linear", []), ("B-H", ["materials.core_model=bh",
-                                                  "materials.armature_model=bh"])):
+    for label, extra in (("linear", []), ("B-H", ["materials.core_model=bh", "materials.armature_model=bh"])):
         case = load_case("data/fem/cases/separation.toml", common + extra)
         _, P = build(case)
         dt, res = per_step(case, P)
         it = res.columns.get("newton_it")
         out[label] = dt
-        print(f"{label}: {P.ndof + 1} unknowns, {dt * 1e3:.2f} ms per step"
-              + (f", Newton iterations per step (last pass) {np.mean(it[FIRST:]):.2f}, "
-                 f"LU per step {res.factorizations / N_STEPS:.2f}" if it is not None else "")
-              + f", x after {N_STEPS} steps {res.columns['x'][-1] * 1e6:.1f} um", flush=True)
+        print(
+            f"{label}: {P.ndof + 1} unknowns, {dt * 1e3:.2f} ms per step"
+            + (
+                f", Newton iterations per step (last pass) {np.mean(it[FIRST:]):.2f}, "
+                f"LU per step {res.factorizations / N_STEPS:.2f}"
+                if it is not None
+                else ""
+            )
+            + f", x after {N_STEPS} steps {res.columns['x'][-1] * 1e6:.1f} um",
+            flush=True,
+        )
     print(f"ratio B-H / linear: {out['B-H'] / out['linear']:.1f}")
 
 

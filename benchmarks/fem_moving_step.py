@@ -93,8 +93,7 @@ def main(argv=None):
     def ext(K, r=0.0):
         return sp.bmat([[K[f][:, f], None], [None, sp.csr_matrix([[r]])]], format="csr")
 
-    Mx = sp.bmat([[P.M[f][:, f], None], [sp.csr_matrix(P.k * P.c[f][None, :]), None]],
-                 format="csr")
+    Mx = sp.bmat([[P.M[f][:, f], None], [sp.csr_matrix(P.k * P.c[f][None, :]), None]], format="csr")
     Mx.resize((nf + 1, nf + 1))
     coup = sp.lil_matrix((nf + 1, nf + 1))
     coup[:nf, nf] = -P.c[f][:, None]
@@ -104,11 +103,11 @@ def main(argv=None):
     s_vals = iter(np.linspace(1.01, 30.0, 10000))
     with single_thread_blas():
         S13 = (S0 + 1.3 * K1 + K2 / 1.3).tocsc()
-        lu = splu(S13)                                      # as fem.timestep (COLAMD)
+        lu = splu(S13)  # as fem.timestep (COLAMD)
         t_colamd = _best(lambda: lu.solve(b), 20)
-        lu_m = splu(S13, permc_spec="MMD_AT_PLUS_A")        # as BandSolver's LU
+        lu_m = splu(S13, permc_spec="MMD_AT_PLUS_A")  # as BandSolver's LU
         t_mmd = _best(lambda: lu_m.solve(b), 20)
-        t_solve = min(t_colamd, t_mmd)                      # the faster: a strict baseline
+        t_solve = min(t_colamd, t_mmd)  # the faster: a strict baseline
         bs = BandSolver(S0, K1, K2, bu)
         t_schur = _best(lambda: bs.solve(next(s_vals), b), 20)
         t_ref = _best(lambda: splu((S0 + (s := next(s_vals)) * K1 + K2 / s).tocsc()).solve(b), 5)
@@ -117,7 +116,7 @@ def main(argv=None):
     err = float(np.max(abs(u1 - u2)) / np.max(abs(u2)))
 
     V_th, R_th = drive(case)
-    F = lambda t: 100.0                                         # noqa: E731  (pull-off)
+    F = lambda t: 100.0  # noqa: E731  (pull-off)
     n = 60
 
     def per_step(fn, repeat):
@@ -133,31 +132,32 @@ def main(argv=None):
         return best
 
     def run(progress):
-        return dyn.run_moving(P, V_th, 54.5, R_th, F, 1.6, h, n, initial="standby",
-                              progress=progress)
+        return dyn.run_moving(P, V_th, 54.5, R_th, F, 1.6, h, n, initial="standby", progress=progress)
 
     from fem.transient import run_transient
 
     t_mov = per_step(run, 5)
-    t_fix = per_step(lambda pr: run_transient(P, V_th, 54.5, R_th, h, n, initial="standby",
-                                              progress=pr), 5)
+    t_fix = per_step(lambda pr: run_transient(P, V_th, 54.5, R_th, h, n, initial="standby", progress=pr), 5)
     dyn.BandSolver = Refactor
     try:
         t_movr = per_step(run, 2)
     finally:
         dyn.BandSolver = BandSolver
-    ms = lambda x: f"{x * 1e3:.3f} ms"                          # noqa: E731
-    print(f"mesh refine {a.refine}: {nf + 1} unknowns, {bu.size} band unknowns; "
-          f"Schur vs sparse solution agree to {err:.1e}")
-    print(f"  one solve, existing LU: COLAMD {ms(t_colamd)}, MMD(A'+A) {ms(t_mmd)}; "
-          f"baseline {ms(t_solve)}")
+    ms = lambda x: f"{x * 1e3:.3f} ms"  # noqa: E731
+    print(
+        f"mesh refine {a.refine}: {nf + 1} unknowns, {bu.size} band unknowns; "
+        f"Schur vs sparse solution agree to {err:.1e}"
+    )
+    print(f"  one solve, existing LU: COLAMD {ms(t_colamd)}, MMD(A'+A) {ms(t_mmd)}; baseline {ms(t_solve)}")
     print(f"  one solve at a new gap, Schur  {ms(t_schur)}   = {t_schur / t_solve:.2f} x solve")
     print(f"  one solve at a new gap, refactor {ms(t_ref)} = {t_ref / t_solve:.2f} x solve")
     print(f"  fixed-armature step            {ms(t_fix)}   = {t_fix / t_solve:.2f} x solve")
     print(f"  moving step, Schur             {ms(t_mov)}   = {t_mov / t_solve:.2f} x solve")
     print(f"  moving step, refactor          {ms(t_movr)}   = {t_movr / t_solve:.2f} x solve")
-    print(f"  refactor / Schur: per solve {t_ref / t_schur:.1f}, per step {t_movr / t_mov:.1f}; "
-          f"moving / fixed step {t_mov / t_fix:.2f}")
+    print(
+        f"  refactor / Schur: per solve {t_ref / t_schur:.1f}, per step {t_movr / t_mov:.1f}; "
+        f"moving / fixed step {t_mov / t_fix:.2f}"
+    )
 
 
 if __name__ == "__main__":

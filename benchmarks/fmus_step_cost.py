@@ -36,8 +36,19 @@ CASES = {  # label: (model, parameters, constant inputs, steps): representative 
 def c_master(tmp):
     exe = Path(tmp) / "fmus_master"
     src = Path(__file__).parents[1] / "fmus" / "runtime"
-    subprocess.run([compiler(), *CFLAGS, "-D_GNU_SOURCE", f"-I{src}", str(HERE / "fmus_master.c"),
-                    "-o", str(exe), "-ldl"], check=True)
+    subprocess.run(
+        [
+            compiler(),
+            *CFLAGS,
+            "-D_GNU_SOURCE",
+            f"-I{src}",
+            str(HERE / "fmus_master.c"),
+            "-o",
+            str(exe),
+            "-ldl",
+        ],
+        check=True,
+    )
     return exe
 
 
@@ -52,20 +63,37 @@ def main(argv=None):
         fmus = build_all(Path(tmp) / "fmus")
         exe = c_master(tmp)
         print(f"# {describe()}; communication step {H} s; best of {args.repeat}")
-        print(f"{'case':12s} {'steps':>6s} {'C doStep ns':>12s} {'state get+set ns':>17s} "
-              f"{'FMPy round trip us':>19s} {'ratio':>7s}")
+        print(
+            f"{'case':12s} {'steps':>6s} {'C doStep ns':>12s} {'state get+set ns':>17s} "
+            f"{'FMPy round trip us':>19s} {'ratio':>7s}"
+        )
         for label, (name, params, inputs, steps) in CASES.items():
             spec = load_spec(name)
             md = read_model_description(str(fmus[name]))
             unzip = extract(str(fmus[name]))
             so = Path(unzip) / "binaries" / "linux64" / f"{name}.so"
             vals = {**params, **inputs}
-            cli = [f"{'R' if spec.by_name(k).type == 'Real' else 'I'}:{spec.by_name(k).vr}={v}"
-                   for k, v in vals.items()]
-            runs = [subprocess.run([str(exe), str(so), md.guid, (Path(unzip) / "resources").as_uri(),
-                                    str(steps), str(H), *cli],
-                                   capture_output=True, text=True, check=True).stdout.split()
-                    for _ in range(args.repeat)]
+            cli = [
+                f"{'R' if spec.by_name(k).type == 'Real' else 'I'}:{spec.by_name(k).vr}={v}"
+                for k, v in vals.items()
+            ]
+            runs = [
+                subprocess.run(
+                    [
+                        str(exe),
+                        str(so),
+                        md.guid,
+                        (Path(unzip) / "resources").as_uri(),
+                        str(steps),
+                        str(H),
+                        *cli,
+                    ],
+                    capture_output=True,
+                    text=True,
+                    check=True,
+                ).stdout.split()
+                for _ in range(args.repeat)
+            ]
             c_ns, state_ns = min(float(r[0]) for r in runs), min(float(r[1]) for r in runs)
             # FMPy round trip
             s = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=name, instanceName="b")
@@ -87,8 +115,10 @@ def main(argv=None):
             rt_us = 1e6 * (time.perf_counter() - t0) / steps
             s.terminate()
             s.freeInstance()
-            print(f"{label:12s} {steps:6d} {c_ns:12.0f} {state_ns:17.0f} {rt_us:19.1f} "
-                  f"{1e3 * rt_us / c_ns:7.1f}")
+            print(
+                f"{label:12s} {steps:6d} {c_ns:12.0f} {state_ns:17.0f} {rt_us:19.1f} "
+                f"{1e3 * rt_us / c_ns:7.1f}"
+            )
     return 0
 
 

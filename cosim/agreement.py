@@ -39,7 +39,7 @@ def band_error(t, ref, test, tau: float) -> np.ndarray:
     hi_i = np.searchsorted(t, t + tau + 1e-12, side="right")
     err = np.empty(t.size)
     for j in range(t.size):
-        seg = ref[lo_i[j]:hi_i[j]]
+        seg = ref[lo_i[j] : hi_i[j]]
         lo, hi = seg.min(), seg.max()
         err[j] = max(lo - test[j], test[j] - hi, 0.0)
     return err

@@ -36,8 +36,18 @@ import numpy as np
 from .errors import InputError, UserError
 from .schema import Key, check, load_file, parse_override
 
-__all__ = ["SPEC", "KINDS", "thesis_value", "thesis_table", "load_case", "build", "run_case",
-           "write_outputs", "FAST", "DATA"]
+__all__ = [
+    "SPEC",
+    "KINDS",
+    "thesis_value",
+    "thesis_table",
+    "load_case",
+    "build",
+    "run_case",
+    "write_outputs",
+    "FAST",
+    "DATA",
+]
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 
@@ -46,22 +56,37 @@ KINDS = ("joint_pd", "jt", "modified_jt", "active_jt", "icmar", "idmar", "task_i
 SPEC = {
     "run": {
         "stop_time": Key("float", 3.0, lo=0.0, hi=60.0, lo_open=True, unit="s", doc="simulated time"),
-        "output_interval": Key("float", 1e-3, lo=1e-5, hi=0.1, unit="s",
-                               doc="sample interval of results.csv"),
+        "output_interval": Key(
+            "float", 1e-3, lo=1e-5, hi=0.1, unit="s", doc="sample interval of results.csv"
+        ),
         "rtol": Key("float", 1e-8, lo=1e-12, hi=1e-3, doc="relative tolerance of the integrator"),
-        "settle_tol": Key("float", 0.02, lo=0.0, hi=0.5, lo_open=True,
-                          doc="settling band as a fraction of the initial distance to the target"),
-        "speed_threshold": Key("float", 0.02, lo=0.0, hi=0.5, lo_open=True,
-                               doc="movement window: speed above this fraction of its peak"),
+        "settle_tol": Key(
+            "float",
+            0.02,
+            lo=0.0,
+            hi=0.5,
+            lo_open=True,
+            doc="settling band as a fraction of the initial distance to the target",
+        ),
+        "speed_threshold": Key(
+            "float",
+            0.02,
+            lo=0.0,
+            hi=0.5,
+            lo_open=True,
+            doc="movement window: speed above this fraction of its peak",
+        ),
     },
     "arm": {
         "lengths": Key("floats", lo=0.0, lo_open=True, unit="m", doc="link lengths"),
         "masses": Key("floats", lo=0.0, lo_open=True, unit="kg", doc="link masses"),
         "inertias": Key("floats", lo=0.0, unit="kg m^2", doc="moments of inertia about the centres of mass"),
-        "com": Key("floats", None, lo=0.0, unit="m",
-                   doc="centre of mass from the proximal joint (default mid-link)"),
-        "gravity": Key("float", 0.0, lo=-100.0, hi=100.0, unit="m/s^2",
-                       doc="gravity along -y (0: horizontal plane)"),
+        "com": Key(
+            "floats", None, lo=0.0, unit="m", doc="centre of mass from the proximal joint (default mid-link)"
+        ),
+        "gravity": Key(
+            "float", 0.0, lo=-100.0, hi=100.0, unit="m/s^2", doc="gravity along -y (0: horizontal plane)"
+        ),
         "passive": Key("floats", [], lo=1.0, doc="un-actuated joints, numbered from 1 at the base"),
         "friction": Key("floats", [], lo=0.0, unit="N m s/rad", doc="viscous friction of each passive joint"),
     },
@@ -69,63 +94,143 @@ SPEC = {
         "q0": Key("floats", lo=-720.0, hi=720.0, unit="deg", doc="initial joint angles (relative)"),
     },
     "target": {
-        "x_d": Key("floats", None, lo=-100.0, hi=100.0, unit="m",
-                   doc="target point (task-space controllers)"),
-        "q_d": Key("floats", None, lo=-720.0, hi=720.0, unit="deg",
-                   doc="target joint angles (joint-space controllers)"),
+        "x_d": Key(
+            "floats", None, lo=-100.0, hi=100.0, unit="m", doc="target point (task-space controllers)"
+        ),
+        "q_d": Key(
+            "floats",
+            None,
+            lo=-720.0,
+            hi=720.0,
+            unit="deg",
+            doc="target joint angles (joint-space controllers)",
+        ),
     },
     "controller": {
         "kind": Key("str", choices=KINDS, doc="controller"),
-        "k": Key("float", None, lo=0.0, lo_open=True, unit="N/m",
-                 doc="scalar task stiffness (jt, modified_jt: k w1 is the target spring)"),
-        "K": Key("floats", None, lo=0.0, lo_open=True,
-                 doc="diagonal stiffness: task (N/m) or joint (N m/rad)"),
-        "k_w1": Key("float", None, lo=0.0, lo_open=True, unit="N/m",
-                     doc="modified_jt: target-spring stiffness k w1; then k = k_w1 / (1 - w2)"),
+        "k": Key(
+            "float",
+            None,
+            lo=0.0,
+            lo_open=True,
+            unit="N/m",
+            doc="scalar task stiffness (jt, modified_jt: k w1 is the target spring)",
+        ),
+        "K": Key(
+            "floats", None, lo=0.0, lo_open=True, doc="diagonal stiffness: task (N/m) or joint (N m/rad)"
+        ),
+        "k_w1": Key(
+            "float",
+            None,
+            lo=0.0,
+            lo_open=True,
+            unit="N/m",
+            doc="modified_jt: target-spring stiffness k w1; then k = k_w1 / (1 - w2)",
+        ),
         "w2": Key("float", 0.0, lo=0.0, hi=1.0, hi_open=True, doc="weight of the line spring (modified_jt)"),
-        "C": Key("floats", None, lo=0.0, unit="N m s/rad",
-                 doc="joint damping (actuated joints for active_jt/task_icmar)"),
+        "C": Key(
+            "floats",
+            None,
+            lo=0.0,
+            unit="N m s/rad",
+            doc="joint damping (actuated joints for active_jt/task_icmar)",
+        ),
         "alpha": Key("float", 5.0, lo=0.0, hi=50.0, unit="1/s", doc="attention schedule in time"),
         "beta": Key("float", 5.0, lo=0.0, hi=50.0, unit="1/rad", doc="attention schedule in distance"),
         "R": Key("floats", None, lo=0.0, lo_open=True, doc="R* diagonal (minimally-attended regulators)"),
-        "update_period": Key("float", 0.01, lo=1e-4, hi=0.5, unit="s",
-                             doc="gain update interval / sample time"),
-        "riccati": Key("str", "frozen", choices=("frozen", "time-varying"),
-                       doc="icmar/idmar gain: algebraic Riccati of the weights at each update, "
-                           "or the Riccati differential equation over the horizon"),
-        "horizon": Key("float", 1.0, lo=0.0, hi=10.0, lo_open=True, unit="s",
-                       doc="icmar/idmar: horizon of the time-varying Riccati equation"),
-        "stiffness_frame": Key("str", "auxiliary", choices=("auxiliary", "base"),
-                               doc="active_jt: axes of K in the auxiliary frame (3.8 as read) "
-                                   "or fixed to the base"),
-        "attention": Key("str", None, choices=("signed", "abs"),
-                         doc="distance weight of R: expm(beta diag(q - q_d)) as printed, or with "
-                             "|q - q_d| (default: signed for icmar/idmar, abs for task_icmar)"),
+        "update_period": Key(
+            "float", 0.01, lo=1e-4, hi=0.5, unit="s", doc="gain update interval / sample time"
+        ),
+        "riccati": Key(
+            "str",
+            "frozen",
+            choices=("frozen", "time-varying"),
+            doc="icmar/idmar gain: algebraic Riccati of the weights at each update, "
+            "or the Riccati differential equation over the horizon",
+        ),
+        "horizon": Key(
+            "float",
+            1.0,
+            lo=0.0,
+            hi=10.0,
+            lo_open=True,
+            unit="s",
+            doc="icmar/idmar: horizon of the time-varying Riccati equation",
+        ),
+        "stiffness_frame": Key(
+            "str",
+            "auxiliary",
+            choices=("auxiliary", "base"),
+            doc="active_jt: axes of K in the auxiliary frame (3.8 as read) or fixed to the base",
+        ),
+        "attention": Key(
+            "str",
+            None,
+            choices=("signed", "abs"),
+            doc="distance weight of R: expm(beta diag(q - q_d)) as printed, or with "
+            "|q - q_d| (default: signed for icmar/idmar, abs for task_icmar)",
+        ),
         "eps": Key("float", 1e-3, lo=0.0, hi=1.0, lo_open=True, doc="self-motion weight of task_icmar"),
         "d_on": Key("float", 0.5, lo=0.0, hi=1.0, doc="remaining reach fraction where recruiting starts"),
-        "d_full": Key("float", 0.1, lo=0.0, hi=1.0,
-                      doc="remaining reach fraction where recruiting is complete"),
+        "d_full": Key(
+            "float", 0.1, lo=0.0, hi=1.0, doc="remaining reach fraction where recruiting is complete"
+        ),
     },
     "actuator": {
-        "u_max": Key("floats", None, lo=0.0, lo_open=True, unit="N m",
-                     doc="torque limit per joint (or one for all); off by default"),
-        "sample_time": Key("float", None, lo=0.0, hi=1.0, lo_open=True, unit="s",
-                           doc="controller sample time (zero-order hold; multiple of "
-                               "run.output_interval); off by default"),
-        "noise_q": Key("float", 0.0, lo=0.0, hi=10.0, unit="deg",
-                       doc="standard deviation of the joint-angle sensor noise"),
-        "noise_qd": Key("float", 0.0, lo=0.0, hi=100.0, unit="deg/s",
-                        doc="standard deviation of the joint-rate sensor noise"),
-        "sensor_period": Key("float", None, lo=0.0, hi=1.0, lo_open=True, unit="s",
-                             doc="sensor sample time (default: the controller's update period, "
-                                 "else run.output_interval)"),
+        "u_max": Key(
+            "floats",
+            None,
+            lo=0.0,
+            lo_open=True,
+            unit="N m",
+            doc="torque limit per joint (or one for all); off by default",
+        ),
+        "sample_time": Key(
+            "float",
+            None,
+            lo=0.0,
+            hi=1.0,
+            lo_open=True,
+            unit="s",
+            doc="controller sample time (zero-order hold; multiple of run.output_interval); off by default",
+        ),
+        "noise_q": Key(
+            "float",
+            0.0,
+            lo=0.0,
+            hi=10.0,
+            unit="deg",
+            doc="standard deviation of the joint-angle sensor noise",
+        ),
+        "noise_qd": Key(
+            "float",
+            0.0,
+            lo=0.0,
+            hi=100.0,
+            unit="deg/s",
+            doc="standard deviation of the joint-rate sensor noise",
+        ),
+        "sensor_period": Key(
+            "float",
+            None,
+            lo=0.0,
+            hi=1.0,
+            lo_open=True,
+            unit="s",
+            doc="sensor sample time (default: the controller's update period, else run.output_interval)",
+        ),
         "seed": Key("int", 0, lo=0, doc="seed of the sensor noise"),
     },
     "checks": {
-        "gamma": Key("float", 0.5, lo=0.0, hi=100.0, lo_open=True, unit="1/s",
-                     doc="rate gamma of the check of (2.8)"),
-        "h_form": Key("str", "corrected", choices=("corrected", "printed"),
-                      doc="S term of h (2.10): corrected -Hdot/2 + S, or -Hdot/2 - S as printed"),
+        "gamma": Key(
+            "float", 0.5, lo=0.0, hi=100.0, lo_open=True, unit="1/s", doc="rate gamma of the check of (2.8)"
+        ),
+        "h_form": Key(
+            "str",
+            "corrected",
+            choices=("corrected", "printed"),
+            doc="S term of h (2.10): corrected -Hdot/2 + S, or -Hdot/2 - S as printed",
+        ),
     },
 }
 
@@ -153,8 +258,10 @@ def thesis_value(name: str, key: str, unit: str | None = None):
 def _pick(table: dict, key: str, unit: str | None, where: str):
     if key.endswith("_*"):
         stem = key[:-1]
-        names = sorted((k for k in table if k.startswith(stem) and k[len(stem):].isdigit()),
-                       key=lambda k: int(k[len(stem):]))
+        names = sorted(
+            (k for k in table if k.startswith(stem) and k[len(stem) :].isdigit()),
+            key=lambda k: int(k[len(stem) :]),
+        )
         if not names:
             raise UserError(f"{where}: no entries {key}")
         entries = [table[k] for k in names]
@@ -187,8 +294,9 @@ def _resolve(value: Any, key: Key, where: str, name: str, base: Path):
     if not path.is_absolute():
         path = base / path
     if not path.is_file():
-        raise InputError(where, name, value,
-                         f"a reference FILE.toml#NAME to an existing file (no file {path})")
+        raise InputError(
+            where, name, value, f"a reference FILE.toml#NAME to an existing file (no file {path})"
+        )
     name_in = m["name"] + ("*" if m["star"] else "")
     try:
         return _pick(_table(str(path)), name_in, key.unit or None, str(path))
@@ -205,7 +313,7 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> dict:
             for k, v in body.items():
                 if k in SPEC[sec]:
                     body[k] = _resolve(v, SPEC[sec][k], str(path), f"{sec}.{k}", path.parent)
-    check(data, SPEC, str(path), base=path.parent)          # the file alone names the file
+    check(data, SPEC, str(path), base=path.parent)  # the file alone names the file
     for text in overrides:
         sec, k, v = parse_override(text)
         if sec not in SPEC or k not in SPEC[sec]:
@@ -228,8 +336,13 @@ def _need(case, sec, key):
     v = case[sec][key]
     if v is None:
         kind = case["controller"]["kind"]
-        raise InputError(case.get("_file", "case"), f"{sec}.{key}", None,
-                         f"a value (controller kind {kind!r} needs it)", missing=True)
+        raise InputError(
+            case.get("_file", "case"),
+            f"{sec}.{key}",
+            None,
+            f"a value (controller kind {kind!r} needs it)",
+            missing=True,
+        )
     return v
 
 
@@ -243,8 +356,15 @@ def build(case: dict):
     if any(abs(p - round(p)) > 0 for p in a["passive"]):
         raise _fail(case, "arm.passive", a["passive"], "whole joint numbers")
     try:
-        arm = PlanarArm(a["lengths"], a["masses"], a["inertias"], com=a["com"],
-                        gravity=a["gravity"], passive=passive, friction=a["friction"])
+        arm = PlanarArm(
+            a["lengths"],
+            a["masses"],
+            a["inertias"],
+            com=a["com"],
+            gravity=a["gravity"],
+            passive=passive,
+            friction=a["friction"],
+        )
     except ArmError as exc:
         word = str(exc).split()[0]
         key = word if word in SPEC["arm"] else ("passive" if "actuated" in str(exc) else "lengths")
@@ -280,26 +400,46 @@ def build(case: dict):
             ctrl = ctl.JacobianTranspose(arm, x_d, K, _need(case, "controller", "C"))
         elif kind == "modified_jt":
             k = c["k_w1"] / (1.0 - c["w2"]) if c["k_w1"] is not None else _need(case, "controller", "k")
-            ctrl = ctl.ModifiedJacobianTranspose(arm, x_d, k, c["w2"],
-                                                 _need(case, "controller", "C"), x0)
+            ctrl = ctl.ModifiedJacobianTranspose(arm, x_d, k, c["w2"], _need(case, "controller", "C"), x0)
         elif kind == "active_jt":
             K = c["K"] if c["K"] is not None else _need(case, "controller", "k")
-            ctrl = ctl.ActiveJacobianTranspose(arm, x_d, K, _need(case, "controller", "C"),
-                                               c["stiffness_frame"])
+            ctrl = ctl.ActiveJacobianTranspose(
+                arm, x_d, K, _need(case, "controller", "C"), c["stiffness_frame"]
+            )
         elif kind in ("icmar", "idmar"):
             cls = ctl.ICMAR if kind == "icmar" else ctl.IDMAR
-            ctrl = cls(arm, q_d, _need(case, "controller", "K"), _need(case, "controller", "C"),
-                       _need(case, "controller", "R"), c["alpha"], c["beta"], c["update_period"],
-                       c["attention"] or "signed", c["riccati"], c["horizon"])
+            ctrl = cls(
+                arm,
+                q_d,
+                _need(case, "controller", "K"),
+                _need(case, "controller", "C"),
+                _need(case, "controller", "R"),
+                c["alpha"],
+                c["beta"],
+                c["update_period"],
+                c["attention"] or "signed",
+                c["riccati"],
+                c["horizon"],
+            )
         elif kind == "task_icmar":
             K = c["K"] if c["K"] is not None else _need(case, "controller", "k")
-            ctrl = ctl.TaskICMAR(arm, x_d, K, _need(case, "controller", "C"), _need(case, "controller", "R"),
-                                 c["alpha"], c["beta"], c["update_period"], c["eps"],
-                                 c["attention"] or "abs")
+            ctrl = ctl.TaskICMAR(
+                arm,
+                x_d,
+                K,
+                _need(case, "controller", "C"),
+                _need(case, "controller", "R"),
+                c["alpha"],
+                c["beta"],
+                c["update_period"],
+                c["eps"],
+                c["attention"] or "abs",
+            )
         else:  # recruiting
             K = c["K"] if c["K"] is not None else _need(case, "controller", "k")
-            ctrl = ctl.RecruitingJacobianTranspose(arm, x_d, K, _need(case, "controller", "C"), x0,
-                                                   c["d_on"], c["d_full"])
+            ctrl = ctl.RecruitingJacobianTranspose(
+                arm, x_d, K, _need(case, "controller", "C"), x0, c["d_on"], c["d_full"]
+            )
     except ArmError as exc:
         word = str(exc).split()[0]
         key = word if word in SPEC["controller"] else "kind"
@@ -319,11 +459,13 @@ def _actuated(case: dict, ctrl):
     except ArmError as exc:
         raise _fail(case, "actuator.sample_time", act["sample_time"], exc) from None
     if act.get("noise_q") or act.get("noise_qd"):
-        period = act.get("sensor_period") or getattr(ctrl, "update_period", None) \
-            or case["run"]["output_interval"]
+        period = (
+            act.get("sensor_period") or getattr(ctrl, "update_period", None) or case["run"]["output_interval"]
+        )
         try:
-            ctrl = NoisySensors(ctrl, np.radians(act["noise_q"]), np.radians(act["noise_qd"]),
-                                period, act.get("seed", 0))
+            ctrl = NoisySensors(
+                ctrl, np.radians(act["noise_q"]), np.radians(act["noise_qd"]), period, act.get("seed", 0)
+            )
         except ArmError as exc:
             raise _fail(case, "actuator.sensor_period", act.get("sensor_period"), exc) from None
     if act.get("u_max") is not None:
@@ -350,29 +492,41 @@ def run_case(case: dict, engine: str = "python", fmus="build/fmus"):
 
             traj, interrupted = fmu_trajectory(case, fmus)
         else:
-            traj = simulate(arm, ctrl, q0, r["stop_time"], r["output_interval"], rtol=r["rtol"],
-                            atol=r["rtol"] * 1e-2)
+            traj = simulate(
+                arm, ctrl, q0, r["stop_time"], r["output_interval"], rtol=r["rtol"], atol=r["rtol"] * 1e-2
+            )
     except ArmError as exc:
         raise UserError(f"{case.get('_file', 'case')}: {exc}") from None
-    summary = {"controller": case["controller"]["kind"], "n_joints": arm.n, "engine": engine,
-               "x_0": traj.x[0].tolist(), "x_d": np.asarray(x_d).tolist()}
-    summary.update(metrics.reach_metrics(traj.t, traj.x, traj.v, x_d, r["settle_tol"], traj.a,
-                                         r["speed_threshold"]))
+    summary = {
+        "controller": case["controller"]["kind"],
+        "n_joints": arm.n,
+        "engine": engine,
+        "x_0": traj.x[0].tolist(),
+        "x_d": np.asarray(x_d).tolist(),
+    }
+    summary.update(
+        metrics.reach_metrics(traj.t, traj.x, traj.v, x_d, r["settle_tol"], traj.a, r["speed_threshold"])
+    )
     kind = case["controller"]["kind"]
     if q_d is not None:
         summary["final_joint_error_deg"] = float(np.degrees(np.abs(traj.q[-1] - q_d)).max())
     if kind == "jt" and case["controller"]["K"] is None and arm.gravity == 0 and not arm.passive:
         k, C = case["controller"]["k"], case["controller"]["C"]
-        st = metrics.stability_conditions(arm, traj, k, C, x_d, case["checks"]["gamma"],
-                                          case["checks"]["h_form"])
+        st = metrics.stability_conditions(
+            arm, traj, k, C, x_d, case["checks"]["gamma"], case["checks"]["h_form"]
+        )
         db = metrics.damping_bound(arm, traj, k, C, x_d)
-        summary.update({"h_form": case["checks"]["h_form"],
-                        "cond_2_8_fraction": st["holds_2_8"], "cond_2_9_b": st["b"],
-                        "cond_2_9_a": st["a"],
-                        "damping_required": [None if not np.isfinite(v) else float(v)
-                                             for v in db["c_required"]],
-                        "damping_bound_satisfied": bool(np.all(db["satisfied"])),
-                        "identity_2_13_residual": db["identity_residual"]})
+        summary.update(
+            {
+                "h_form": case["checks"]["h_form"],
+                "cond_2_8_fraction": st["holds_2_8"],
+                "cond_2_9_b": st["b"],
+                "cond_2_9_a": st["a"],
+                "damping_required": [None if not np.isfinite(v) else float(v) for v in db["c_required"]],
+                "damping_bound_satisfied": bool(np.all(db["satisfied"])),
+                "identity_2_13_residual": db["identity_residual"],
+            }
+        )
     if arm.passive:
         i = arm.passive[0]
         summary["passive_joint_change_deg"] = float(np.degrees(traj.q[-1, i] - traj.q[0, i]))
@@ -381,8 +535,10 @@ def run_case(case: dict, engine: str = "python", fmus="build/fmus"):
         if i == 0:
             # (3.15): H_1l qd^l + C_11 (q1 - q1(0)) = 0 along the whole reach
             mu = arm.friction[0]
-            res = [float(arm.mass_matrix(q)[0] @ qd + mu * (q[0] - traj.q[0, 0]))
-                   for q, qd in zip(traj.q, traj.qd)]
+            res = [
+                float(arm.mass_matrix(q)[0] @ qd + mu * (q[0] - traj.q[0, 0]))
+                for q, qd in zip(traj.q, traj.qd)
+            ]
             summary["identity_3_15_residual"] = float(np.max(np.abs(res)))
     summary["stop_time"] = r["stop_time"]
     return arm, traj, summary
@@ -406,8 +562,15 @@ def write_outputs(outdir: str | Path, arm, traj, summary, x_d) -> list[Path]:
         cols[f"qd{j + 1}"] = traj.qd[:, j]
     for j in range(arm.n):
         cols[f"u{j + 1}"] = traj.u[:, j]
-    cols.update({"x_e": traj.x[:, 0], "y_e": traj.x[:, 1], "vx_e": traj.v[:, 0],
-                 "vy_e": traj.v[:, 1], "speed": traj.speed})
+    cols.update(
+        {
+            "x_e": traj.x[:, 0],
+            "y_e": traj.x[:, 1],
+            "vx_e": traj.v[:, 0],
+            "vy_e": traj.v[:, 1],
+            "speed": traj.speed,
+        }
+    )
     files = [write_results(out / "results.csv", traj.t, cols), write_summary(out / "summary.json", summary)]
     fig, ax = plt.subplots(figsize=(5, 5))
     ax.plot(traj.x[:, 0], traj.x[:, 1], label="end-effector")

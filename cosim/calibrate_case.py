@@ -47,15 +47,20 @@ def _inline(d: dict) -> str:
 def _training(case: dict, armature: str, overrides):
     from .fem_case import load_case, simulate
 
-    over = list(overrides) + [f"materials.armature={armature}", "geometry.x=0.0",
-                              "solver.motion=false", "run.initial=zero"]
+    over = list(overrides) + [
+        f"materials.armature={armature}",
+        "geometry.x=0.0",
+        "solver.motion=false",
+        "run.initial=zero",
+    ]
     c = load_case(case["_file"], over)
     fr = simulate(c)
     return fr.time, fr.table["i"], fr.table["psi"], over
 
 
-def calibrate_case(path: str, out: str, overrides=(), max_cells: int = 6, tol: float = 0.005,
-                   openings=None, currents=None) -> CaseCalibration:
+def calibrate_case(
+    path: str, out: str, overrides=(), max_cells: int = 6, tol: float = 0.005, openings=None, currents=None
+) -> CaseCalibration:
     """Regenerate the lumped coil of a FEM case (see the module docstring).
 
     Parameters
@@ -84,13 +89,19 @@ def calibrate_case(path: str, out: str, overrides=(), max_cells: int = 6, tol: f
     fi = to_fem(case)
     coil, circ = case["coil"], case["circuit"]
     xs = graded_openings(1e-2) if openings is None else np.asarray(openings, float)
-    cs = graded_currents(1.05 * circ["V_up"] / coil["R_c"]) if currents is None \
+    cs = (
+        graded_currents(1.05 * circ["V_up"] / coil["R_c"])
+        if currents is None
         else np.asarray(currents, float)
+    )
     tab = static_tables(fi.geometry, fi.N, fi.core, fi.armature, xs, cs, fi.mesh)
     out = Path(out)
     table = out.with_name(out.stem + ".table.csv")
-    write_tables(tab, table, {"case": str(path), "overrides": list(overrides),
-                              "command": f"selfsense calibrate {path}"})
+    write_tables(
+        tab,
+        table,
+        {"case": str(path), "overrides": list(overrides), "command": f"selfsense calibrate {path}"},
+    )
     L0 = tab.psi[0, 1] / tab.i[1]
     R_m = coil["N"] ** 2 / L0
     armature = case["materials"]["armature"]
@@ -104,20 +115,22 @@ def calibrate_case(path: str, out: str, overrides=(), max_cells: int = 6, tol: f
     fit = fits[n]
     fmt = lambda a: "[" + ", ".join(f"{v:.9g}" for v in a) + "]"  # noqa: E731
     mesh = {k: case["mesh"][k] for k in ("h_core", "h_air", "h_skin", "n_gap", "refine")}
-    text = (f'source = "selfsense calibrate {path}"\n\n'
-            f"[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n"
-            f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
-            f"[static]\nR_m = {R_m:.9g}   # A/Wb, N^2 / L(0) of the table (fixed in the fit)\n"
-            f"rms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\n"
-            f"i_range_A = {fit.i_range:.6g}\n\n"
-            f'[table]\npath = "{table.name}"   # coil.model = "table", coil.table (beside this file)\n\n'
-            f"[provenance]\ncase = \"{path}\"\narmature = \"{armature}\"\n"
-            f"overrides = {json.dumps(list(overrides))}\n"
-            f"training_overrides = {json.dumps(over)}\n"
-            f"mesh = {_inline(mesh)}\n"
-            f"criterion = \"smallest n with max current error <= {tol:g} of its range\"\n"
-            f"cells = {n}\n"
-            f"max_error_over_range = {_inline({f'n{k}': float(f'{v:.6g}') for k, v in residuals.items()})}\n")
+    text = (
+        f'source = "selfsense calibrate {path}"\n\n'
+        f"[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n"
+        f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
+        f"[static]\nR_m = {R_m:.9g}   # A/Wb, N^2 / L(0) of the table (fixed in the fit)\n"
+        f"rms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\n"
+        f"i_range_A = {fit.i_range:.6g}\n\n"
+        f'[table]\npath = "{table.name}"   # coil.model = "table", coil.table (beside this file)\n\n'
+        f'[provenance]\ncase = "{path}"\narmature = "{armature}"\n'
+        f"overrides = {json.dumps(list(overrides))}\n"
+        f"training_overrides = {json.dumps(over)}\n"
+        f"mesh = {_inline(mesh)}\n"
+        f'criterion = "smallest n with max current error <= {tol:g} of its range"\n'
+        f"cells = {n}\n"
+        f"max_error_over_range = {_inline({f'n{k}': float(f'{v:.6g}') for k, v in residuals.items()})}\n"
+    )
     with atomic_path(out) as tmp:
         tmp.write_text(text)
     return CaseCalibration(fit, n, residuals, table, out)

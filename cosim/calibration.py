@@ -39,19 +39,23 @@ def load_eddy(path: str | Path) -> EddyCells:
     body = {"eddy": data.get("eddy", {})}
     sc = check(body, CALIBRATION_SPEC, str(path))["eddy"]
     if len(sc["R_e"]) != len(sc["G_e"]):
-        raise InputError(str(path), "eddy.G_e", sc["G_e"],
-                         f"a list as long as eddy.R_e ({len(sc['R_e'])} values)")
+        raise InputError(
+            str(path), "eddy.G_e", sc["G_e"], f"a list as long as eddy.R_e ({len(sc['R_e'])} values)"
+        )
     return EddyCells(np.array(sc["R_e"]), np.array(sc["G_e"]))
+
 
 def write_calibration(path: str | Path, fit: Fit, A_eq: float, source: str) -> Path:
     """Write a calibration TOML (``[eddy] R_e, G_e``; ``[static]`` fitted reluctance)."""
     L_eq = MU0 * A_eq * fit.R_m
     fmt = lambda a: "[" + ", ".join(f"{v:.9g}" for v in a) + "]"  # noqa: E731
-    text = (f'source = "{source}"\n\n[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n'
-            f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
-            f"[static]\nR_m = {fit.R_m:.9g}   # A/Wb, fitted static reluctance\n"
-            f"gap_length = {L_eq:.9g}   # m, mu0 A_eq R_m = l + x0 + x of the held armature\n"
-            f"rms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\ni_range_A = {fit.i_range:.6g}\n")
+    text = (
+        f'source = "{source}"\n\n[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n'
+        f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
+        f"[static]\nR_m = {fit.R_m:.9g}   # A/Wb, fitted static reluctance\n"
+        f"gap_length = {L_eq:.9g}   # m, mu0 A_eq R_m = l + x0 + x of the held armature\n"
+        f"rms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\ni_range_A = {fit.i_range:.6g}\n"
+    )
     with atomic_path(path) as tmp:
         tmp.write_text(text)
     return Path(path)

@@ -40,14 +40,15 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The full parser, with every subcommand module found in :mod:`cosim.commands`."""
-    parser = _Parser(prog="selfsense",
-                     description="Self-sensing energy-saving EM locks and redundant arms "
-                                 "(Babakeshizadeh, Waterloo 2013): FEM, FMI 2.0 FMUs, co-simulation.",
-                     epilog="Exit codes: 0 success, 2 a user error (one line naming file, key, value and "
-                            "the allowed range), 1 an internal failure (--debug shows the traceback).")
+    parser = _Parser(
+        prog="selfsense",
+        description="Self-sensing energy-saving EM locks and redundant arms "
+        "(Babakeshizadeh, Waterloo 2013): FEM, FMI 2.0 FMUs, co-simulation.",
+        epilog="Exit codes: 0 success, 2 a user error (one line naming file, key, value and "
+        "the allowed range), 1 an internal failure (--debug shows the traceback).",
+    )
     parser.add_argument("--version", action="version", version=f"selfsense {version()}")
-    parser.add_argument("--debug", action="store_true",
-                        help="print the traceback of internal failures")
+    parser.add_argument("--debug", action="store_true", help="print the traceback of internal failures")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
         if not info.name.startswith("_"):

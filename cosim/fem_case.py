@@ -28,22 +28,55 @@ from .errors import InputError
 from .scenario import SCENARIO_SPEC, check_table
 from .schema import Key, load
 
-__all__ = ["FEM_SPEC", "load_case", "to_fem", "build", "FemInputs", "fem_error", "drive",
-           "FemRun", "simulate", "circuit_of", "end_turn_L"]
+__all__ = [
+    "FEM_SPEC",
+    "load_case",
+    "to_fem",
+    "build",
+    "FemInputs",
+    "fem_error",
+    "drive",
+    "FemRun",
+    "simulate",
+    "circuit_of",
+    "end_turn_L",
+]
 
 _G = "half-model dimension"
 FEM_SPEC: dict[str, dict[str, Key]] = {
     "meta": dict(SCENARIO_SPEC["meta"]),
-    "run": {**SCENARIO_SPEC["run"],
-            "output_interval": Key("float", 2.5e-4, lo=0, lo_open=True, unit="s",
-                                   doc="spacing of the rows of results.csv (a whole multiple of "
-                                       "solver.step)")},
-    "coil": {**SCENARIO_SPEC["coil"],
-             "x0": Key("float", 12.6e-6, lo=0, lo_open=True, unit="m",
-                       doc="residual gap at contact (the FEM needs a finite gap band)"),
-             "L_end": Key("float", 0.0, lo=0, hi=100.0, words=("estimate",), unit="H",
-                          doc="end-turn inductance in series with the coil (2.5-D option; "
-                              "'estimate': Grover's rectangle, 0.26 mH for the lock)")},
+    "run": {
+        **SCENARIO_SPEC["run"],
+        "output_interval": Key(
+            "float",
+            2.5e-4,
+            lo=0,
+            lo_open=True,
+            unit="s",
+            doc="spacing of the rows of results.csv (a whole multiple of solver.step)",
+        ),
+    },
+    "coil": {
+        **SCENARIO_SPEC["coil"],
+        "x0": Key(
+            "float",
+            12.6e-6,
+            lo=0,
+            lo_open=True,
+            unit="m",
+            doc="residual gap at contact (the FEM needs a finite gap band)",
+        ),
+        "L_end": Key(
+            "float",
+            0.0,
+            lo=0,
+            hi=100.0,
+            words=("estimate",),
+            unit="H",
+            doc="end-turn inductance in series with the coil (2.5-D option; "
+            "'estimate': Grover's rectangle, 0.26 mH for the lock)",
+        ),
+    },
     "circuit": dict(SCENARIO_SPEC["circuit"]),
     "load": dict(SCENARIO_SPEC["load"]),
     "geometry": {
@@ -56,31 +89,47 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
         "armature_thickness": Key("float", 0.0167, lo=0, lo_open=True, unit="m"),
         "armature_overhang": Key("float", 0.0, lo=0, unit="m", doc="beyond the outer leg"),
         "x": Key("float", 0.0, lo=0, unit="m", doc="armature opening (initial, if solver.motion)"),
-        "air_margin": Key("float", 0.04, lo=0, lo_open=True, unit="m",
-                          doc="air to the A_z = 0 boundary"),
+        "air_margin": Key("float", 0.04, lo=0, lo_open=True, unit="m", doc="air to the A_z = 0 boundary"),
         "depth": Key("float", 0.2, lo=0, lo_open=True, unit="m", doc="out-of-plane length"),
-        "density": Key("float", 7870.0, lo=0, lo_open=True, unit="kg/m^3",
-                       doc="armature density"),
+        "density": Key("float", 7870.0, lo=0, lo_open=True, unit="kg/m^3", doc="armature density"),
     },
     "materials": {
         "armature": Key("str", "solid", choices=("laminated", "partial", "solid")),
-        "partial_factor": Key("float", 0.1, lo=0, hi=1, lo_open=True, hi_open=True,
-                              doc="conductivity factor of a partially laminated part "
-                                  "(armature and core)"),
-        "core": Key("str", "laminated", choices=("laminated", "partial", "solid"),
-                    doc="core lamination (thesis Ch. 5 varies core and armature together, "
-                        "Ch. 6 has a laminated core)"),
-        "core_sigma": Key("float", 7.0e6, lo=0, hi=6.0e7, unit="S/m",
-                          doc="solid core steel (low-carbon steel, as the armature)"),
-        "end_effect": Key("bool", False,
-                          doc="2.5-D option: conductivities times the finite-depth plate "
-                              "factor of the E's width and the depth (0.811 for the lock)"),
+        "partial_factor": Key(
+            "float",
+            0.1,
+            lo=0,
+            hi=1,
+            lo_open=True,
+            hi_open=True,
+            doc="conductivity factor of a partially laminated part (armature and core)",
+        ),
+        "core": Key(
+            "str",
+            "laminated",
+            choices=("laminated", "partial", "solid"),
+            doc="core lamination (thesis Ch. 5 varies core and armature together, "
+            "Ch. 6 has a laminated core)",
+        ),
+        "core_sigma": Key(
+            "float",
+            7.0e6,
+            lo=0,
+            hi=6.0e7,
+            unit="S/m",
+            doc="solid core steel (low-carbon steel, as the armature)",
+        ),
+        "end_effect": Key(
+            "bool",
+            False,
+            doc="2.5-D option: conductivities times the finite-depth plate "
+            "factor of the E's width and the depth (0.811 for the lock)",
+        ),
         "core_model": Key("str", "linear", choices=("linear", "bh")),
         "armature_model": Key("str", "linear", choices=("linear", "bh")),
         "core_mu_r": Key("float", 680.0, lo=1, doc="linear core permeability (M940-100A mu_i)"),
         "armature_mu_r": Key("float", 1000.0, lo=1, doc="linear armature permeability"),
-        "armature_sigma": Key("float", 7.0e6, lo=0, hi=6.0e7, unit="S/m",
-                              doc="solid armature steel"),
+        "armature_sigma": Key("float", 7.0e6, lo=0, hi=6.0e7, unit="S/m", doc="solid armature steel"),
         "core_bh": Key("str", "M940-100A", choices=("M940-100A", "1010")),
         "armature_bh": Key("str", "1010", choices=("M940-100A", "1010")),
         "core_bh_file": Key("path", "", doc="CSV H,B (A/m, T) replacing core_bh"),
@@ -89,33 +138,44 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
     "mesh": {
         "h_core": Key("float", 1.0e-3, lo=0, lo_open=True, unit="m"),
         "h_air": Key("float", 8.0e-3, lo=0, lo_open=True, unit="m"),
-        "h_skin": Key("float", 1.0e-4, lo=0, lo_open=True, unit="m",
-                      doc="element size at the armature surfaces"),
+        "h_skin": Key(
+            "float", 1.0e-4, lo=0, lo_open=True, unit="m", doc="element size at the armature surfaces"
+        ),
         "growth": Key("float", 0.3, lo=0, hi=1, lo_open=True, doc="size growth per element"),
         "n_gap": Key("int", 2, lo=1, hi=64, doc="elements across the gap band"),
-        "skin_time": Key("float", 1e-3, lo=0, lo_open=True, unit="s",
-                         doc="time scale whose skin depth must be resolved"),
+        "skin_time": Key(
+            "float", 1e-3, lo=0, lo_open=True, unit="s", doc="time scale whose skin depth must be resolved"
+        ),
         "per_skin": Key("float", 2.0, lo=0, lo_open=True, doc="elements per skin depth"),
         "refine": Key("int", 0, lo=0, hi=4, doc="halve every size this many times"),
     },
     "solver": {
         "step": Key("float", 2.5e-4, lo=0, lo_open=True, unit="s", doc="time step"),
         "scheme": Key("str", "bdf2", choices=("bdf2", "euler")),
-        "snapshot_interval": Key("float", 0.0, lo=0, unit="s",
-                                 doc="field snapshots (0: stop_time / 10)"),
-        "t_activate": Key("float", -1.0, unit="s",
-                          doc="start circuit.activation (direct, capacitor, inductor) at this "
-                              "time (< 0: never); no restoration"),
-        "motion": Key("bool", False,
-                      doc="move the armature under [load] and f_m (B-H: Newton per step)"),
-        "hold_until": Key("float", 0.0, lo=0, unit="s",
-                          doc="armature held at geometry.x until this time (a spacer)"),
-        "coupling_passes": Key("int", 2, lo=1, hi=10,
-                               doc="mechanics-field passes per step (2: predictor-corrector)"),
+        "snapshot_interval": Key("float", 0.0, lo=0, unit="s", doc="field snapshots (0: stop_time / 10)"),
+        "t_activate": Key(
+            "float",
+            -1.0,
+            unit="s",
+            doc="start circuit.activation (direct, capacitor, inductor) at this "
+            "time (< 0: never); no restoration",
+        ),
+        "motion": Key("bool", False, doc="move the armature under [load] and f_m (B-H: Newton per step)"),
+        "hold_until": Key(
+            "float", 0.0, lo=0, unit="s", doc="armature held at geometry.x until this time (a spacer)"
+        ),
+        "coupling_passes": Key(
+            "int", 2, lo=1, hi=10, doc="mechanics-field passes per step (2: predictor-corrector)"
+        ),
     },
     "static": {
-        "openings": Key("floats", [0.0, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3],
-                        lo=0, unit="m", doc="armature openings x of the tables"),
+        "openings": Key(
+            "floats",
+            [0.0, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3],
+            lo=0,
+            unit="m",
+            doc="armature openings x of the tables",
+        ),
         "currents": Key("floats", [0.0216, 0.05, 0.1, 0.22], lo=0, lo_open=True, unit="A"),
         "virtual_work": Key("bool", True, doc="cross-check the eggshell force by virtual work"),
     },
@@ -129,40 +189,59 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict
     where = str(path)
     n = r["stop_time"] / s["step"]
     if abs(n - round(n)) > 1e-6 * n:
-        raise InputError(where, "solver.step", s["step"],
-                         f"a divisor of run.stop_time = {r['stop_time']} (s)")
+        raise InputError(
+            where, "solver.step", s["step"], f"a divisor of run.stop_time = {r['stop_time']} (s)"
+        )
     m = r["output_interval"] / s["step"]
     if m < 1 - 1e-9 or abs(m - round(m)) > 1e-6 * m:
-        raise InputError(where, "run.output_interval", r["output_interval"],
-                         f"a whole multiple of solver.step = {s['step']} (s)")
-    if s["t_activate"] >= 0 and s["motion"] and \
-            case["circuit"]["activation"] not in ("direct", "none"):
-        raise InputError(where, "circuit.activation", case["circuit"]["activation"],
-                         "'direct' or 'none' with solver.motion = true (capacitor and "
-                         "inductor activation: fixed armature only)")
+        raise InputError(
+            where,
+            "run.output_interval",
+            r["output_interval"],
+            f"a whole multiple of solver.step = {s['step']} (s)",
+        )
+    if s["t_activate"] >= 0 and s["motion"] and case["circuit"]["activation"] not in ("direct", "none"):
+        raise InputError(
+            where,
+            "circuit.activation",
+            case["circuit"]["activation"],
+            "'direct' or 'none' with solver.motion = true (capacitor and "
+            "inductor activation: fixed armature only)",
+        )
     sup = case["circuit"]["suppression"]
     if sup != "none":
         if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
-            raise InputError(where, "circuit.suppression", sup,
-                             "'none' with capacitor or inductor activation (not supported)")
+            raise InputError(
+                where,
+                "circuit.suppression",
+                sup,
+                "'none' with capacitor or inductor activation (not supported)",
+            )
         for k in ("core_model", "armature_model"):
             if case["materials"][k] != "linear":
-                raise InputError(where, "circuit.suppression", sup,
-                                 f"'none' with materials.{k} = 'bh' (not supported)")
+                raise InputError(
+                    where, "circuit.suppression", sup, f"'none' with materials.{k} = 'bh' (not supported)"
+                )
     if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
         for k in ("core_model", "armature_model"):
             if case["materials"][k] != "linear":
-                raise InputError(where, f"materials.{k}", case["materials"][k],
-                                 f"'linear' with circuit.activation = "
-                                 f"{case['circuit']['activation']!r}")
+                raise InputError(
+                    where,
+                    f"materials.{k}",
+                    case["materials"][k],
+                    f"'linear' with circuit.activation = {case['circuit']['activation']!r}",
+                )
     L_end = case["coil"]["L_end"]
     if L_end != 0.0:
         bh = "bh" in (case["materials"]["core_model"], case["materials"]["armature_model"])
         act = s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor")
         if (bh and s["motion"]) or act:
-            raise InputError(where, "coil.L_end", L_end,
-                             "0 with moving B-H materials or capacitor/inductor activation "
-                             "(not supported)")
+            raise InputError(
+                where,
+                "coil.L_end",
+                L_end,
+                "0 with moving B-H materials or capacitor/inductor activation (not supported)",
+            )
     if case["load"]["kind"] == "table":
         check_table(case["load"]["file"], where)
     case["_file"] = where
@@ -210,17 +289,24 @@ def to_fem(case: dict) -> FemInputs:
 
     where = case.get("_file", "case")
     gsec, msec, mesh = case["geometry"], case["materials"], case["mesh"]
-    owners = {k: "geometry" for k in gsec} | {"x0": "coil"} | {k: "mesh" for k in mesh} \
-        | {k: "materials" for k in msec} | {"bh": "materials"}
+    owners = (
+        {k: "geometry" for k in gsec}
+        | {"x0": "coil"}
+        | {k: "mesh" for k in mesh}
+        | {k: "materials" for k in msec}
+        | {"bh": "materials"}
+    )
     try:
         geom = EcoreGeometry(x0=case["coil"]["x0"], **gsec)
         from fem.end_effects import plate_end_factor
 
         end = plate_end_factor(2 * geom.x_outer, geom.depth) if msec["end_effect"] else 1.0
-        ms = MaterialSpec(**{f.name: msec[f.name] for f in fields(MaterialSpec)
-                             if f.name != "end_factor"}, end_factor=end)
-        spec = MeshSpec(**{k: mesh[k] for k in ("h_core", "h_air", "h_skin", "growth", "n_gap",
-                                                "skin_time", "per_skin")}).refined(mesh["refine"])
+        ms = MaterialSpec(
+            **{f.name: msec[f.name] for f in fields(MaterialSpec) if f.name != "end_factor"}, end_factor=end
+        )
+        spec = MeshSpec(
+            **{k: mesh[k] for k in ("h_core", "h_air", "h_skin", "growth", "n_gap", "skin_time", "per_skin")}
+        ).refined(mesh["refine"])
         core, arm = core_material(ms), armature_material(ms)
         if msec["core_bh_file"] and ms.core_model == "bh":
             B, H = _read_bh(msec["core_bh_file"], where, "materials.core_bh_file")
@@ -232,8 +318,9 @@ def to_fem(case: dict) -> FemInputs:
         raise fem_error(exc, where, owners) from None
     A_eq = case["coil"]["A_eq"]
     if not math.isclose(A_eq, geom.A_eq, rel_tol=0.01):
-        raise InputError(where, "coil.A_eq", A_eq,
-                         f"the geometry's A_eq = {geom.A_eq:.6g} m^2 (eq. 5.7) within 1 %")
+        raise InputError(
+            where, "coil.A_eq", A_eq, f"the geometry's A_eq = {geom.A_eq:.6g} m^2 (eq. 5.7) within 1 %"
+        )
     return FemInputs(geom, ms, spec, case["coil"]["N"], core, arm)
 
 
@@ -247,8 +334,7 @@ def build(case: dict):
     try:
         tm = mesh_for(fi.geometry, fi.mesh, fi.core, fi.armature)
     except FemError as exc:
-        raise fem_error(exc, case.get("_file", "case"),
-                        {k: "mesh" for k in FEM_SPEC["mesh"]}) from None
+        raise fem_error(exc, case.get("_file", "case"), {k: "mesh" for k in FEM_SPEC["mesh"]}) from None
     return fi, make_problem(tm, fi.N, fi.core, fi.armature)
 
 
@@ -266,9 +352,25 @@ def circuit_of(case: dict):
     from fem.activation import Circuit
 
     c = case["circuit"]
-    return Circuit(t_activate=case["solver"]["t_activate"],
-                   **{k: c[k] for k in ("V_sup", "Z_x", "activation", "V_up", "R_on", "C",
-                                        "V_C0", "L_s", "i_2", "R_s", "junction")})
+    return Circuit(
+        t_activate=case["solver"]["t_activate"],
+        **{
+            k: c[k]
+            for k in (
+                "V_sup",
+                "Z_x",
+                "activation",
+                "V_up",
+                "R_on",
+                "C",
+                "V_C0",
+                "L_s",
+                "i_2",
+                "R_s",
+                "junction",
+            )
+        },
+    )
 
 
 def drive(case: dict):
@@ -280,8 +382,7 @@ def drive(case: dict):
     if t_act < 0 or c["activation"] == "none":
         return (lambda t: V_sup), (lambda t: Z_x)
     V_up, R_on = c["V_up"], c["R_on"]
-    return (lambda t: V_up if t > t_act + 1e-12 else V_sup), \
-        (lambda t: R_on if t > t_act + 1e-12 else Z_x)
+    return (lambda t: V_up if t > t_act + 1e-12 else V_sup), (lambda t: R_on if t > t_act + 1e-12 else Z_x)
 
 
 @dataclass
@@ -340,8 +441,16 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
     if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
         from fem.activation import run_activation
 
-        res = run_activation(P, coil["R_c"], circuit_of(case), h, n, scheme=s["scheme"],
-                             initial=r["initial"], snapshot_every=every_snap)
+        res = run_activation(
+            P,
+            coil["R_c"],
+            circuit_of(case),
+            h,
+            n,
+            scheme=s["scheme"],
+            initial=r["initial"],
+            snapshot_every=every_snap,
+        )
     elif s["motion"] or case["circuit"]["suppression"] != "none":
         from fem.dynamics import run_moving
 
@@ -349,33 +458,72 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
         clamp = {"none": None, "diode": c["V_f"], "clamp": c["V_clamp"]}[c["suppression"]]
         # a fixed armature with suppression: the moving solver, held for the whole run
         hold = s["hold_until"] if s["motion"] else 2 * r["stop_time"]
-        res = run_moving(P, V_th, coil["R_c"], R_th, load_function(load_params(case["load"]))[0], coil["m"],
-                         h, n, scheme=s["scheme"], initial=r["initial"],
-                         coupling_passes=s["coupling_passes"], snapshot_every=every_snap,
-                         hold_until=hold, progress=progress, clamp=clamp, **L_end)
+        res = run_moving(
+            P,
+            V_th,
+            coil["R_c"],
+            R_th,
+            load_function(load_params(case["load"]))[0],
+            coil["m"],
+            h,
+            n,
+            scheme=s["scheme"],
+            initial=r["initial"],
+            coupling_passes=s["coupling_passes"],
+            snapshot_every=every_snap,
+            hold_until=hold,
+            progress=progress,
+            clamp=clamp,
+            **L_end,
+        )
     else:
-        res = run_transient(P, V_th, coil["R_c"], R_th, h, n, scheme=s["scheme"],
-                            initial=r["initial"], snapshot_every=every_snap, progress=progress,
-                            **L_end)
+        res = run_transient(
+            P,
+            V_th,
+            coil["R_c"],
+            R_th,
+            h,
+            n,
+            scheme=s["scheme"],
+            initial=r["initial"],
+            snapshot_every=every_snap,
+            progress=progress,
+            **L_end,
+        )
     wall = _time.perf_counter() - t0
     cols = res.columns
     k = np.arange(0, res.time.size, every)
     g = fi.geometry
     moving = "x" in cols
-    table = {"i": cols["i"][k], "V_sens": cols["V_sens"][k], "psi": cols["psi"][k],
-             "phi": cols["phi"][k],
-             "x": cols["x"][k] if moving else np.full(k.size, g.x),
-             "v": cols["v"][k] if moving else np.zeros(k.size),
-             "f_m": cols["f_m"][k], "P_eddy": cols["P_eddy"][k], "W_mag": cols["W_mag"][k],
-             "P_ohm": cols["P_ohm"][k]}
+    table = {
+        "i": cols["i"][k],
+        "V_sens": cols["V_sens"][k],
+        "psi": cols["psi"][k],
+        "phi": cols["phi"][k],
+        "x": cols["x"][k] if moving else np.full(k.size, g.x),
+        "v": cols["v"][k] if moving else np.zeros(k.size),
+        "f_m": cols["f_m"][k],
+        "P_eddy": cols["P_eddy"][k],
+        "W_mag": cols["W_mag"][k],
+        "P_ohm": cols["P_ohm"][k],
+    }
     if moving:
         table.update(F_ex=cols["F_ex"][k], P_mech=cols["P_mech"][k])
     if "v_C" in cols:
         table.update(v_C=cols["v_C"][k], P_supply=cols["P_supply"][k])
     if "P_supp" in cols and case["circuit"]["suppression"] != "none":
         table.update(P_supp=cols["P_supp"][k], P_supply=cols["P_supply"][k])
-    mu_a = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" \
-        else fi.armature.mu_r_initial
-    table.update(eddy_quantities(table["i"], table["phi"], table["x"], coil["N"], coil["A_eq"],
-                                 coil["l"], g.x0, g.armature_path / mu_a))
+    mu_a = fi.materials.armature_mu_r if fi.materials.armature_model == "linear" else fi.armature.mu_r_initial
+    table.update(
+        eddy_quantities(
+            table["i"],
+            table["phi"],
+            table["x"],
+            coil["N"],
+            coil["A_eq"],
+            coil["l"],
+            g.x0,
+            g.armature_path / mu_a,
+        )
+    )
     return FemRun(fi, P, res, res.time[k], table, L0, wall)

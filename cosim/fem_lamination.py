@@ -22,8 +22,21 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["CASES", "STARTS", "CONDUCTORS", "VARIANTS", "BASE_MESH", "case", "largest_dip",
-           "ratios", "observed", "table", "markdown", "source_study", "R_C"]
+__all__ = [
+    "CASES",
+    "STARTS",
+    "CONDUCTORS",
+    "VARIANTS",
+    "BASE_MESH",
+    "case",
+    "largest_dip",
+    "ratios",
+    "observed",
+    "table",
+    "markdown",
+    "source_study",
+    "R_C",
+]
 
 CASES = Path(__file__).resolve().parents[1] / "data" / "fem" / "cases"
 
@@ -36,16 +49,17 @@ STARTS = {
 }
 
 #: conductor -> (materials.armature, materials.core)
-CONDUCTORS = {"laminated": ("laminated", "laminated"),
-              "solid armature": ("solid", "laminated"),
-              "solid conductor": ("solid", "solid")}
+CONDUCTORS = {
+    "laminated": ("laminated", "laminated"),
+    "solid armature": ("solid", "laminated"),
+    "solid conductor": ("solid", "solid"),
+}
 
 #: ratio variant -> the solid conductor divided by the laminated one
 VARIANTS = {"armature only": "solid armature", "armature + core": "solid conductor"}
 
 #: coarsest mesh of the sequence (``mesh.refine`` = 0); refine 1 is close to the default
-BASE_MESH = ("mesh.h_core=2e-3", "mesh.h_air=1.6e-2", "mesh.h_skin=2.5e-4",
-             "mesh.skin_time=4e-3")
+BASE_MESH = ("mesh.h_core=2e-3", "mesh.h_air=1.6e-2", "mesh.h_skin=2.5e-4", "mesh.skin_time=4e-3")
 
 
 def case(start: str, conductor: str, refine: int, extra: tuple = ()) -> dict:
@@ -53,9 +67,12 @@ def case(start: str, conductor: str, refine: int, extra: tuple = ()) -> dict:
     from .fem_case import load_case
 
     arm, core = CONDUCTORS[conductor]
-    return load_case(CASES / STARTS[start][0],
-                     BASE_MESH + (f"mesh.refine={refine}", f"materials.armature={arm}",
-                                  f"materials.core={core}") + tuple(extra))
+    return load_case(
+        CASES / STARTS[start][0],
+        BASE_MESH
+        + (f"mesh.refine={refine}", f"materials.armature={arm}", f"materials.core={core}")
+        + tuple(extra),
+    )
 
 
 def largest_dip(c: dict) -> dict:
@@ -79,9 +96,13 @@ def largest_dip(c: dict) -> dict:
     drop = held - V
     j = int(np.argmax(drop))
     k5 = int(np.argmin(abs(fr.time - (c["load"]["t_start"] + 5e-3))))
-    return {"dip_V": float(drop[j]), "t_dip_s": float(fr.time[j]),
-            "dip_5ms_V": float(drop[k5]), "at_end": j == V.size - 1,
-            "energy_rel_mismatch": float(fr.res.energy_balance()["rel_mismatch"])}
+    return {
+        "dip_V": float(drop[j]),
+        "t_dip_s": float(fr.time[j]),
+        "dip_5ms_V": float(drop[k5]),
+        "at_end": j == V.size - 1,
+        "energy_rel_mismatch": float(fr.res.energy_balance()["rel_mismatch"]),
+    }
 
 
 def ratios(start: str, refine: int, extra: tuple = (), variants=tuple(VARIANTS)) -> dict:
@@ -90,10 +111,11 @@ def ratios(start: str, refine: int, extra: tuple = (), variants=tuple(VARIANTS))
     need = ("laminated",) + tuple(VARIANTS[v] for v in variants)
     dips = {k: largest_dip(case(start, k, refine, extra)) for k in need}
     lam = dips["laminated"]
-    return {"dips": dips,
-            "ratio": {v: dips[VARIANTS[v]]["dip_V"] / lam["dip_V"] for v in variants},
-            "ratio_5ms": {v: dips[VARIANTS[v]]["dip_5ms_V"] / lam["dip_5ms_V"]
-                          for v in variants}}
+    return {
+        "dips": dips,
+        "ratio": {v: dips[VARIANTS[v]]["dip_V"] / lam["dip_V"] for v in variants},
+        "ratio_5ms": {v: dips[VARIANTS[v]]["dip_5ms_V"] / lam["dip_5ms_V"] for v in variants},
+    }
 
 
 def observed(r: list[float]) -> dict:
@@ -119,7 +141,7 @@ def observed(r: list[float]) -> dict:
     """
     d1, d2 = r[1] - r[0], r[2] - r[1]
     p = math.log2(d1 / d2) if d1 * d2 > 0 and abs(d2) < abs(d1) else math.nan
-    lim = r[2] + d2 / (2 ** p - 1) if math.isfinite(p) else r[2]
+    lim = r[2] + d2 / (2**p - 1) if math.isfinite(p) else r[2]
     return {"order": p, "limit": lim, "change": d2}
 
 
@@ -142,8 +164,12 @@ def table(refines=(0, 1, 2), starts=tuple(STARTS), progress=None) -> dict:
             per.append(ratios(s, k))
             if progress:
                 progress(s, k, per[-1])
-        row = {"start": STARTS[s][1], "case": f"data/fem/cases/{STARTS[s][0]}",
-               "refine": list(refines), "meshes": per}
+        row = {
+            "start": STARTS[s][1],
+            "case": f"data/fem/cases/{STARTS[s][0]}",
+            "refine": list(refines),
+            "meshes": per,
+        }
         for v in VARIANTS:
             vals = [p["ratio"][v] for p in per]
             row[v] = {"ratio": vals, **(observed(vals) if len(vals) == 3 else {})}
@@ -153,14 +179,21 @@ def table(refines=(0, 1, 2), starts=tuple(STARTS), progress=None) -> dict:
 
 def markdown(t: dict) -> str:
     """The table of :func:`table` as a markdown table."""
-    lines = ["| start | variant | ratio on refine " + ", ".join(map(str, t[next(iter(t))]["refine"]))
-             + " | observed order | extrapolated |", "|---|---|---|---|---|"]
+    lines = [
+        "| start | variant | ratio on refine "
+        + ", ".join(map(str, t[next(iter(t))]["refine"]))
+        + " | observed order | extrapolated |",
+        "|---|---|---|---|---|",
+    ]
     for row in t.values():
         for v in VARIANTS:
             e = row[v]
-            lines.append(f"| {row['start']} | {v} | " + ", ".join(f"{x:.4f}" for x in e["ratio"])
-                         + f" | {e.get('order', math.nan):.2f} | "
-                         f"{e.get('limit', math.nan):.3f} |")
+            lines.append(
+                f"| {row['start']} | {v} | "
+                + ", ".join(f"{x:.4f}" for x in e["ratio"])
+                + f" | {e.get('order', math.nan):.2f} | "
+                f"{e.get('limit', math.nan):.3f} |"
+            )
     return "\n".join(lines)
 
 
@@ -168,8 +201,7 @@ def markdown(t: dict) -> str:
 R_C = 54.5
 
 
-def source_study(points, refine: int = 1, extra: tuple = (),
-                 variants=tuple(VARIANTS)) -> list[dict]:
+def source_study(points, refine: int = 1, extra: tuple = (), variants=tuple(VARIANTS)) -> list[dict]:
     """Ratio from contact for pairs ``(i_sb, Z_x)``: stand-by current against source
     impedance (``V_sup = i_sb (R_c + Z_x)``, start ``contact_Zx1100`` otherwise).
 
@@ -192,7 +224,6 @@ def source_study(points, refine: int = 1, extra: tuple = (),
     out = []
     for i_sb, Z in points:
         V = i_sb * (R_C + Z)
-        r = ratios("contact_Zx1100", refine, (f"circuit.Z_x={Z}", f"circuit.V_sup={V}") + extra,
-                   variants)
+        r = ratios("contact_Zx1100", refine, (f"circuit.Z_x={Z}", f"circuit.V_sup={V}") + extra, variants)
         out.append({"i_sb": i_sb, "Z_x": Z, "V_sup": V, **r})
     return out

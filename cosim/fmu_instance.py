@@ -35,13 +35,17 @@ def check_fmu(path: str | Path, needs: tuple[str, ...] = (), model: str | None =
     if md.coSimulation is None:
         raise FMUError(f"FMU {path} has no co-simulation interface: {how}")
     if model is not None and md.modelName != model:
-        raise FMUError(f"FMU {path} is the model {md.modelName!r}, not selfsense's {model!r}: "
-                       f"give --fmus a folder of FMUs built by `selfsense fmus build`")
+        raise FMUError(
+            f"FMU {path} is the model {md.modelName!r}, not selfsense's {model!r}: "
+            f"give --fmus a folder of FMUs built by `selfsense fmus build`"
+        )
     names = {v.name for v in md.modelVariables}
     missing = [n for n in needs if n not in names]
     if missing:
-        raise FMUError(f"FMU {path} is outdated (no variable {', '.join(missing)}): "
-                       f"rebuild it with `selfsense fmus build --force --out {path.parent}`")
+        raise FMUError(
+            f"FMU {path} is outdated (no variable {', '.join(missing)}): "
+            f"rebuild it with `selfsense fmus build --force --out {path.parent}`"
+        )
     return md
 
 
@@ -66,8 +70,12 @@ class Instance:
         self.messages: list[str] = []
         self._dir = extract(str(path))
         try:
-            self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
-                                 modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+            self.fmu = FMU2Slave(
+                guid=self.md.guid,
+                unzipDirectory=self._dir,
+                modelIdentifier=self.md.coSimulation.modelIdentifier,
+                instanceName=name,
+            )
             from fmpy.fmi2 import (
                 calloc,
                 fmi2CallbackAllocateMemoryTYPE,
@@ -84,14 +92,15 @@ class Instance:
             cb.logger = fmi2CallbackLoggerTYPE(log)
             cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            self._callbacks = cb          # keep the ctypes callbacks alive
+            self._callbacks = cb  # keep the ctypes callbacks alive
             self.fmu.instantiate(callbacks=cb, loggingOn=False)
         except Exception as exc:
             shutil.rmtree(self._dir, ignore_errors=True)
-            raise FMUError(f"FMU {path} cannot be loaded ({exc}): "
-                           + REBUILD.format(out=self.path.parent)) from None
+            raise FMUError(
+                f"FMU {path} cannot be loaded ({exc}): " + REBUILD.format(out=self.path.parent)
+            ) from None
         self._live = True
-        self.started = False      # set by the master after fmi2ExitInitializationMode
+        self.started = False  # set by the master after fmi2ExitInitializationMode
 
     def vr(self, names) -> list[int]:
         return [self.vars[n].valueReference for n in names]
@@ -102,8 +111,10 @@ class Instance:
         for n, v in values.items():
             var = self.vars.get(n)
             if var is None:
-                raise FMUError(f"FMU {self.path} has no variable {n}: "
-                               f"rebuild it with `selfsense fmus build --force --out {self.path.parent}`")
+                raise FMUError(
+                    f"FMU {self.path} has no variable {n}: "
+                    f"rebuild it with `selfsense fmus build --force --out {self.path.parent}`"
+                )
             vrs, vals = groups.setdefault(var.type, ([], []))
             vrs.append(var.valueReference)
             vals.append(v)
@@ -127,7 +138,7 @@ class Instance:
 
         def call(*args):
             status = fn(comp, *args)
-            if status > 1:                    # fmi2Discard, fmi2Error, fmi2Fatal
+            if status > 1:  # fmi2Discard, fmi2Error, fmi2Fatal
                 raise FMICallException(function=fname, status=status)
 
         return call
@@ -145,14 +156,20 @@ class Instance:
             typed.setdefault(var.type, ([], []))
             typed[var.type][0].append(j)
             typed[var.type][1].append(var.valueReference)
-        return [(t, idx, (fmi2ValueReference * len(vrs))(*vrs), (ctype[t] * len(vrs))())
-                for t, (idx, vrs) in typed.items()]
+        return [
+            (t, idx, (fmi2ValueReference * len(vrs))(*vrs), (ctype[t] * len(vrs))())
+            for t, (idx, vrs) in typed.items()
+        ]
 
     def getter(self, names):
         """A fast function returning the Real/Integer/Boolean ``names`` as floats, in order
         (one raw FMI call per type into preallocated arrays)."""
-        fn = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Enumeration": "fmi2GetInteger",
-              "Boolean": "fmi2GetBoolean"}
+        fn = {
+            "Real": "fmi2GetReal",
+            "Integer": "fmi2GetInteger",
+            "Enumeration": "fmi2GetInteger",
+            "Boolean": "fmi2GetBoolean",
+        }
         parts = [(idx, vr, val, len(idx), self._raw(fn[t])) for t, idx, vr, val in self._typed(names)]
         out = [0.0] * len(names)
 
@@ -168,11 +185,16 @@ class Instance:
     def setter(self, names):
         """A fast function setting the Real/Integer/Boolean ``names`` from a sequence of
         numbers in that order (Booleans from truth values)."""
-        fn = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Enumeration": "fmi2SetInteger",
-              "Boolean": "fmi2SetBoolean"}
+        fn = {
+            "Real": "fmi2SetReal",
+            "Integer": "fmi2SetInteger",
+            "Enumeration": "fmi2SetInteger",
+            "Boolean": "fmi2SetBoolean",
+        }
         conv = {"Real": float, "Integer": int, "Enumeration": int, "Boolean": lambda v: int(bool(v))}
-        parts = [(idx, vr, val, len(idx), conv[t], self._raw(fn[t]))
-                 for t, idx, vr, val in self._typed(names)]
+        parts = [
+            (idx, vr, val, len(idx), conv[t], self._raw(fn[t])) for t, idx, vr, val in self._typed(names)
+        ]
 
         def put(values):
             for idx, vr, val, n, c, call in parts:

@@ -45,8 +45,10 @@ def fmu_variables() -> dict[str, tuple[str, Variable]]:
         for v in load_spec(model).variables:
             if v.scenario:
                 if v.scenario in out:
-                    raise ValueError(f"scenario key {v.scenario} is named by {out[v.scenario][0]}."
-                                     f"{out[v.scenario][1].name} and {model}.{v.name}")
+                    raise ValueError(
+                        f"scenario key {v.scenario} is named by {out[v.scenario][0]}."
+                        f"{out[v.scenario][1].name} and {model}.{v.name}"
+                    )
                 out[v.scenario] = (model, v)
     return out
 
@@ -71,11 +73,12 @@ def fmu_key(v: Variable, **override: Any) -> Key:
         fields: dict[str, Any] = dict(kind="str", default=words[v.start], choices=tuple(v.codes))
     elif v.type in ("Real", "Integer"):
         kind = {"Real": "float", "Integer": "int"}[v.type]
-        fields = dict(kind=kind, default=v.start, lo=v.min, hi=v.max, lo_open=v.min_open,
-                      hi_open=v.max_open)
+        fields = dict(kind=kind, default=v.start, lo=v.min, hi=v.max, lo_open=v.min_open, hi_open=v.max_open)
     else:
-        raise ValueError(f"{v.name} ({v.type}) names scenario key {v.scenario}: only Real and "
-                         "Integer parameters derive a key; write a Boolean or String key by hand")
+        raise ValueError(
+            f"{v.name} ({v.type}) names scenario key {v.scenario}: only Real and "
+            "Integer parameters derive a key; write a Boolean or String key by hand"
+        )
     fields.update(unit="" if v.unit in (None, "1") else v.unit, doc=v.description)
     fields.update(override)
     return Key(**fields)

@@ -41,8 +41,22 @@ CONNECTIONS = (
 
 #: Recorded variables, as results.csv columns ``instance.variable``.
 RECORD = {
-    "coil": ("i", "V_sens", "psi", "phi", "x", "v", "f_m", "x_eddy", "W_mag", "q", "P_eddy", "E_eddy",
-             "E_join", "contact"),
+    "coil": (
+        "i",
+        "V_sens",
+        "psi",
+        "phi",
+        "x",
+        "v",
+        "f_m",
+        "x_eddy",
+        "W_mag",
+        "q",
+        "P_eddy",
+        "E_eddy",
+        "E_join",
+        "contact",
+    ),
     "circuit": ("mode", "V_th", "R_th", "P_supply", "E_supply", "v_C", "t_act", "t_restore"),
     "detector": ("alarm", "g", "t_alarm", "y"),
     "load": ("F_ex",),
@@ -87,16 +101,19 @@ def lock_system(sc: dict, where: str = "scenario") -> System:
         # the coil FMU reads the same CSV itself (no Python at run time)
         from .scenario import check_coil_table
 
-        law = check_coil_table(coil["table"], where)   # table_file, table_x_ref: fmu_parameters
+        law = check_coil_table(coil["table"], where)  # table_file, table_x_ref: fmu_parameters
         # restore = "flux": the circuit compares psi with psi(0, i_safe) of the same law
         i_safe = sc["circuit"]["i_safe"]
         params["circuit"]["L_0"] = law.psi(0.0, i_safe) / i_safe
     return System(
         instances=INSTANCES,
         params=params,
-        connections=tuple(Connection(src, dst, derivatives=2 if src == ("load", "F_ex") else 0,
-                                     at_point=src == ("coil", "q"))
-                          for src, dst in CONNECTIONS),
+        connections=tuple(
+            Connection(
+                src, dst, derivatives=2 if src == ("load", "F_ex") else 0, at_point=src == ("coil", "q")
+            )
+            for src, dst in CONNECTIONS
+        ),
         record=RECORD,
         propagation=("circuit", "coil", "detector"),
         gauss_seidel=("detector", "coil", "circuit", "load"),
@@ -118,11 +135,9 @@ def _activation_retake(sc: dict) -> Retake | None:
 
     def due(o: Outputs, t: float, H: float) -> bool:
         d = o["detector"]
-        return (o["circuit"]["mode"] == 0 and bool(d["alarm"])
-                and d["t_alarm"] + t_switch <= t + 1e-9 * H)
+        return o["circuit"]["mode"] == 0 and bool(d["alarm"]) and d["t_alarm"] + t_switch <= t + 1e-9 * H
 
-    return Retake("circuit", "detector", {"circuit": ("mode",), "detector": ("alarm", "t_alarm")},
-                  armed, due)
+    return Retake("circuit", "detector", {"circuit": ("mode",), "detector": ("alarm", "t_alarm")}, armed, due)
 
 
 def _when(v):

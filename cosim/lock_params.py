@@ -16,19 +16,37 @@ from .lumped.coil import CoilParams
 from .lumped.eddy_cells import NO_EDDY
 from .lumped.params import CircuitParams, DetectorParams, LoadParams, LockParams, RunParams
 
-__all__ = ["FOLDED", "APPLICATION_ONLY", "SECTIONS", "coil_from_scenario", "circuit_params",
-           "detector_params", "load_params", "run_params", "lock_params"]
+__all__ = [
+    "FOLDED",
+    "APPLICATION_ONLY",
+    "SECTIONS",
+    "coil_from_scenario",
+    "circuit_params",
+    "detector_params",
+    "load_params",
+    "run_params",
+    "lock_params",
+]
 
 #: Scenario keys with no field of their own: key -> the field that carries them.
-FOLDED = {"coil.m_door": "coil.m", "coil.calibration": "coil.eddy", "coil.model": "coil.law",
-          "coil.table": "coil.law"}
+FOLDED = {
+    "coil.m_door": "coil.m",
+    "coil.calibration": "coil.eddy",
+    "coil.model": "coil.law",
+    "coil.table": "coil.law",
+}
 
 #: Scenario keys the application alone reads (limits of a run, checked on loading).
 APPLICATION_ONLY = frozenset({"run.max_rows", "run.max_steps"})
 
 #: Scenario section -> parameter class.
-SECTIONS = {"run": RunParams, "coil": CoilParams, "circuit": CircuitParams,
-            "detector": DetectorParams, "load": LoadParams}
+SECTIONS = {
+    "run": RunParams,
+    "coil": CoilParams,
+    "circuit": CircuitParams,
+    "detector": DetectorParams,
+    "load": LoadParams,
+}
 
 
 def _build(cls, sec: dict, **translated: Any):
@@ -77,8 +95,9 @@ def circuit_params(circuit: dict) -> CircuitParams:
 
 def detector_params(det: dict) -> DetectorParams:
     """The ``[detector]`` section as :class:`DetectorParams` (``"learn"``: None)."""
-    return _build(DetectorParams, det, theta0=_word(det["theta0"], "learn"),
-                  sigma=_word(det["sigma"], "learn"))
+    return _build(
+        DetectorParams, det, theta0=_word(det["theta0"], "learn"), sigma=_word(det["sigma"], "learn")
+    )
 
 
 def load_params(load: dict) -> LoadParams:
@@ -88,6 +107,10 @@ def load_params(load: dict) -> LoadParams:
 
 def lock_params(sc: dict) -> LockParams:
     """A checked scenario (:func:`cosim.scenario.load_scenario`) as :class:`LockParams`."""
-    return LockParams(run=run_params(sc["run"]), coil=coil_from_scenario(sc["coil"]),
-                      circuit=circuit_params(sc["circuit"]), detector=detector_params(sc["detector"]),
-                      load=load_params(sc["load"]))
+    return LockParams(
+        run=run_params(sc["run"]),
+        coil=coil_from_scenario(sc["coil"]),
+        circuit=circuit_params(sc["circuit"]),
+        detector=detector_params(sc["detector"]),
+        load=load_params(sc["load"]),
+    )

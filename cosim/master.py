@@ -80,8 +80,13 @@ def grid(sc: dict, where: str = "scenario") -> tuple[float, int, int]:
     return H, n, every
 
 
-def cosimulate(sc: dict, fmus: str | Path | dict, where: str = "scenario",
-               progress: Callable[[float], None] | None = None, compat: str | None = None) -> RunResult:
+def cosimulate(
+    sc: dict,
+    fmus: str | Path | dict,
+    where: str = "scenario",
+    progress: Callable[[float], None] | None = None,
+    compat: str | None = None,
+) -> RunResult:
     """Run a checked scenario on the lock FMUs.
 
     Parameters
@@ -145,9 +150,17 @@ class SystemRun:
     t_end: float
 
 
-def run_system(system: System, paths: dict, H: float, n_steps: int, every: int,
-               coupling: str = "jacobi", where: str = "system",
-               progress: Callable[[float], None] | None = None, compat: str | None = None) -> SystemRun:
+def run_system(
+    system: System,
+    paths: dict,
+    H: float,
+    n_steps: int,
+    every: int,
+    coupling: str = "jacobi",
+    where: str = "system",
+    progress: Callable[[float], None] | None = None,
+    compat: str | None = None,
+) -> SystemRun:
     """Co-simulate ``system`` for ``n_steps`` steps of ``H`` (s), a row every ``every``.
 
     Parameters
@@ -183,7 +196,7 @@ def run_system(system: System, paths: dict, H: float, n_steps: int, every: int,
             inst[name] = Instance(paths[name], name)
         m = _Master(system, inst, H, compat is None, where)
         m.start(n_steps * H)
-        if compat == "fmpy-ssp":      # simulate_ssp starts every connector at 0
+        if compat == "fmpy-ssp":  # simulate_ssp starts every connector at 0
             m.zero_inputs()
         rec = Recorder.on_steps(m.names, n_steps, every, H, progress)
         done = m.loop(rec, n_steps, coupling == "gauss-seidel")
@@ -210,7 +223,7 @@ class _Master:
         self._watch = {k: (vs, inst[k].getter(vs)) for k, vs in rt.watch.items()} if rt else {}
         # an instance whose step may be retaken announces it (noSetFMUStatePriorToCurrentPoint)
         self._step = {n: x.stepper(no_set_prior=not (rt and n == rt.instance)) for n, x in inst.items()}
-        self.saved = None        # (FMU state, inputs) of the retake instance before its last step
+        self.saved = None  # (FMU state, inputs) of the retake instance before its last step
 
     def start(self, stop_time: float) -> None:
         """Set up, set the start values, initialise and propagate the initial outputs."""
@@ -221,8 +234,10 @@ class _Master:
                 try:
                     x.set({var: value})
                 except FMICallException:
-                    raise UserError(f"{self.where}: the {name} FMU refuses {var} = {value!r}: "
-                                    f"{x.last_message()} (see fmus/models/{name}/README.md)") from None
+                    raise UserError(
+                        f"{self.where}: the {name} FMU refuses {var} = {value!r}: "
+                        f"{x.last_message()} (see fmus/models/{name}/README.md)"
+                    ) from None
         for x in self.inst.values():
             x.fmu.enterInitializationMode()
         self.propagate()
@@ -284,8 +299,9 @@ class _Master:
         try:
             yield
         except FMICallException as exc:
-            said = [(k, x.messages[logged[k]:][-3:]) for k, x in self.inst.items()
-                    if len(x.messages) > logged[k]]
+            said = [
+                (k, x.messages[logged[k] :][-3:]) for k, x in self.inst.items() if len(x.messages) > logged[k]
+            ]
             who = "; ".join(f"the {k} FMU: " + "; ".join(m) for k, m in said) or str(exc)
             raise ModelError(f"{self.where}: the co-simulation stopped at t = {now():.6g} s: {who}") from None
 
@@ -302,10 +318,14 @@ class _Master:
                     self.saved = (self.inst[name].fmu.getFMUstate(), list(port.values))
             self._step[name](t, H)
             stepped.add(name)
-            if (rt is not None and name == rt.after and self.saved is not None
-                    and rt.due(self.outputs(), t, H)):
+            if (
+                rt is not None
+                and name == rt.after
+                and self.saved is not None
+                and rt.due(self.outputs(), t, H)
+            ):
                 self._retake(rt.instance, rt.after, t)
-                if n % rec.every == 0:     # the row at t holds the values just after t
+                if n % rec.every == 0:  # the row at t holds the values just after t
                     rec.set_row(n // rec.every, self.row())
 
     def _retake(self, name: str, after: str, t: float) -> None:
@@ -332,16 +352,26 @@ class _Port:
     def __init__(self, system: System, inst: dict[str, Instance], name: str):
         conns = system.inputs_of(name)
         dst = inst[name]
-        self.values = [0.0] * len(conns)          # the inputs as last set, in connection order
+        self.values = [0.0] * len(conns)  # the inputs as last set, in connection order
         self.put_all = dst.setter([c.dst[1] for c in conns])
-        self.sources = []                         # (source, getter, positions, GS setter, GS positions)
+        self.sources = []  # (source, getter, positions, GS setter, GS positions)
         for src in dict.fromkeys(c.src[0] for c in conns):
             pos = [j for j, c in enumerate(conns) if c.src[0] == src]
             gs = [j for j in pos if not conns[j].at_point]
-            self.sources.append((src, inst[src].getter(tuple(conns[j].src[1] for j in pos)), pos,
-                                 dst.setter([conns[j].dst[1] for j in gs]) if gs else None, gs))
-        self.derivs = [(inst[c.src[0]], inst[c.src[0]].vr([c.src[1]]), dst, dst.vr([c.dst[1]]), c.derivatives)
-                       for c in conns if c.derivatives > 0]
+            self.sources.append(
+                (
+                    src,
+                    inst[src].getter(tuple(conns[j].src[1] for j in pos)),
+                    pos,
+                    dst.setter([conns[j].dst[1] for j in gs]) if gs else None,
+                    gs,
+                )
+            )
+        self.derivs = [
+            (inst[c.src[0]], inst[c.src[0]].vr([c.src[1]]), dst, dst.vr([c.dst[1]]), c.derivatives)
+            for c in conns
+            if c.derivatives > 0
+        ]
 
     def put(self, values: list[float]) -> None:
         """Set every input to ``values`` (connection order)."""

@@ -55,8 +55,10 @@ def check_out(out: str | os.PathLike, key: str = "--out") -> Path:
     if out.exists() and not out.is_dir():
         raise UserError(f"{key} {out}: is a file; expected a folder (new, empty, or an earlier run's)")
     if out.is_dir() and not _is_run_folder(out):
-        raise UserError(f"{key} {out}: a folder holding other files than a run's; "
-                        f"expected a new or empty folder, or an earlier run's")
+        raise UserError(
+            f"{key} {out}: a folder holding other files than a run's; "
+            f"expected a new or empty folder, or an earlier run's"
+        )
     anc = out.absolute().parent
     while not anc.exists():
         anc = anc.parent
@@ -92,7 +94,7 @@ def run_folder(out: str | os.PathLike, key: str = "--out") -> Iterator[Path]:
         raise UserError(f"{key} {out}: cannot create it ({exc.strerror})") from None
     try:
         yield tmp
-        os.chmod(tmp, 0o777 & ~_umask())        # mkdtemp makes 0700; give the usual mode
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700; give the usual mode
         if out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=parent))
             os.replace(out, old / out.name)

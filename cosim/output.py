@@ -12,11 +12,29 @@ __all__ = ["write_run", "plot_run", "run_title", "SUMMARY_UNITS"]
 
 #: Units of the summary figures (README.md lists them too).
 SUMMARY_UNITS = {
-    "t_detect": "s", "t_activate": "s", "t_safe": "s", "x_max": "m", "x_final": "m",
-    "held": "-", "i_sb": "A", "V_sb": "V", "P_standby": "W", "i_max": "A",
-    "f_m_standby": "N", "E_supply": "J", "E_ohm": "J", "E_eddy": "J", "W_mech": "J",
-    "E_spark": "J", "W_mag_change": "J", "E_capacitor_change": "J", "energy_residual": "J",
-    "seed": "-", "t_end": "s", "t_ramp_to_i_n": "s", "wall_time_s": "s",
+    "t_detect": "s",
+    "t_activate": "s",
+    "t_safe": "s",
+    "x_max": "m",
+    "x_final": "m",
+    "held": "-",
+    "i_sb": "A",
+    "V_sb": "V",
+    "P_standby": "W",
+    "i_max": "A",
+    "f_m_standby": "N",
+    "E_supply": "J",
+    "E_ohm": "J",
+    "E_eddy": "J",
+    "W_mech": "J",
+    "E_spark": "J",
+    "W_mag_change": "J",
+    "E_capacitor_change": "J",
+    "energy_residual": "J",
+    "seed": "-",
+    "t_end": "s",
+    "t_ramp_to_i_n": "s",
+    "wall_time_s": "s",
 }
 
 
@@ -32,16 +50,22 @@ def plot_run(time, columns: dict, title: str, prefix: str = ""):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    c = {k[len(prefix):] if k.startswith(prefix) else k: v for k, v in columns.items()}
-    panels = [("i", "i (mA)", 1e3), ("V_sens", "V_sens (V)", 1.0), ("x", "x (mm)", 1e3),
-              ("F_ex", "force (N)", 1.0), ("mode", "mode", 1.0)]
+    c = {k[len(prefix) :] if k.startswith(prefix) else k: v for k, v in columns.items()}
+    panels = [
+        ("i", "i (mA)", 1e3),
+        ("V_sens", "V_sens (V)", 1.0),
+        ("x", "x (mm)", 1e3),
+        ("F_ex", "force (N)", 1.0),
+        ("mode", "mode", 1.0),
+    ]
     panels = [p for p in panels if p[0] in c]
     if "V_sens" in c and "mode" in c and np.any(np.asarray(c["mode"]) > 0):
         # activation drives V_sens far above stand-by: a panel of the stand-by part shows the dip
         c = dict(c, V_sens_standby=np.where(np.asarray(c["mode"]) == 0, c["V_sens"], np.nan))
         panels.insert(2, ("V_sens_standby", "V_sens, stand-by (V)", 1.0))
-    fig, axes = plt.subplots(len(panels), 1, figsize=(7, 1.9 * len(panels) + 0.8), sharex=True,
-                             squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(
+        len(panels), 1, figsize=(7, 1.9 * len(panels) + 0.8), sharex=True, squeeze=False, layout="constrained"
+    )
     t_ms = np.asarray(time) * 1e3
     for ax, (k, lab, sc) in zip(axes[:, 0], panels):
         ax.plot(t_ms, np.asarray(c[k]) * sc, label=k)
@@ -49,8 +73,7 @@ def plot_run(time, columns: dict, title: str, prefix: str = ""):
             cap = 5 * max(1.0, float(np.nanmax(c["F_ex"])))
             f_m = np.asarray(c["f_m"])
             clipped = bool(np.nanmax(f_m) > cap)
-            ax.plot(t_ms, np.minimum(f_m, cap),
-                    label=f"f_m (clipped at {cap:.4g} N)" if clipped else "f_m")
+            ax.plot(t_ms, np.minimum(f_m, cap), label=f"f_m (clipped at {cap:.4g} N)" if clipped else "f_m")
             ax.legend(fontsize=8)
         if k == "mode":
             ax.set_yticks([0, 1, 2], ["stand-by", "activation", "restoration"])
@@ -78,8 +101,9 @@ def run_title(name: str, overrides=()) -> str:
     return f"{name} (--set {', '.join(overrides)})" if overrides else name
 
 
-def write_run(outdir: str | Path, time, columns: dict, summary: dict, title: str,
-              plot: bool = True, prefix: str = "") -> Path:
+def write_run(
+    outdir: str | Path, time, columns: dict, summary: dict, title: str, plot: bool = True, prefix: str = ""
+) -> Path:
     """Write ``results.csv``, ``summary.json`` and ``signals.png`` into ``outdir``, as a
     set (:func:`cosim.outdir.run_folder`: the folder holds this run whole or the one
     before)."""

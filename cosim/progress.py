@@ -32,8 +32,10 @@ class ProgressBar:
         n = int(round(self.width * min(max(frac, 0.0), 1.0)))
         el = now - self._t0
         eta = el * (1 - frac) / frac if frac > 0 else float("nan")
-        self.stream.write(f"\r{self.label} [{'#' * n}{'.' * (self.width - n)}] {100 * frac:5.1f}% "
-                          f"{el:6.1f} s, {eta:5.1f} s left")
+        self.stream.write(
+            f"\r{self.label} [{'#' * n}{'.' * (self.width - n)}] {100 * frac:5.1f}% "
+            f"{el:6.1f} s, {eta:5.1f} s left"
+        )
         self.stream.flush()
         self._drawn = True
 

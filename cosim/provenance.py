@@ -46,5 +46,9 @@ def provenance(sc: dict, wall_time_s: float, argv: list[str] | None = None) -> d
         The command line (default ``sys.argv``).
     """
     args = sys.argv if argv is None else argv
-    return {"command": " ".join(["selfsense", *map(str, args[1:])]), "scenario_hash": scenario_hash(sc),
-            "version": version(), "wall_time_s": wall_time_s}
+    return {
+        "command": " ".join(["selfsense", *map(str, args[1:])]),
+        "scenario_hash": scenario_hash(sc),
+        "version": version(),
+        "wall_time_s": wall_time_s,
+    }

@@ -35,7 +35,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         yield tmp
         umask = os.umask(0)
         os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)      # mkstemp makes 0600; give the usual file mode
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual file mode
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
@@ -62,8 +62,7 @@ def write_results(path: str | os.PathLike, time, columns: Mapping[str, np.ndarra
             raise ValueError(f"column {k!r} has {col.size} values, time has {time.size}")
     table = np.column_stack(data) if time.size else np.empty((0, len(data)))
     with atomic_path(path) as tmp:
-        np.savetxt(tmp, table, delimiter=",", header=",".join(["time"] + names),
-                   comments="", fmt="%.10g")
+        np.savetxt(tmp, table, delimiter=",", header=",".join(["time"] + names), comments="", fmt="%.10g")
     return Path(path)
 
 

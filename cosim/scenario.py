@@ -18,8 +18,7 @@ from .errors import InputError
 from .fmu_keys import fmu_keys, max_eddy_cells
 from .schema import Key, load
 
-__all__ = ["SCENARIO_SPEC", "load_scenario", "check_scenario", "check_table", "check_cells",
-           "DEFAULTS_DOC"]
+__all__ = ["SCENARIO_SPEC", "load_scenario", "check_scenario", "check_table", "check_cells", "DEFAULTS_DOC"]
 
 INF = math.inf
 
@@ -30,51 +29,108 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
     },
     "run": {
         "stop_time": Key("float", 0.2, lo=0, lo_open=True, unit="s", doc="end of the run"),
-        "output_interval": Key("float", 1e-4, lo=0, lo_open=True, unit="s",
-                               doc="spacing of the rows of results.csv"),
+        "output_interval": Key(
+            "float", 1e-4, lo=0, lo_open=True, unit="s", doc="spacing of the rows of results.csv"
+        ),
         "seed": Key("int", 0, lo=0, hi=2**63 - 1, doc="seed of the detector noise"),
         **fmu_keys("run"),
-        "x_fail": Key("float", 5e-3, lo=0, lo_open=True, unit="m",
-                      doc="armature opening counted as a break-in (held = false)"),
-        "max_rows": Key("int", 2_000_000, lo=1, hi=10**9,
-                        doc="most rows of results.csv a run may make (stop_time / output_interval + 1; "
-                            "the columns are kept in memory); raise it for a run you mean"),
-        "max_steps": Key("int", 10_000_000, lo=1, hi=10**10,
-                         doc="most co-simulation steps a run may take (stop_time / cosim.step); "
-                             "raise it for a run you mean"),
+        "x_fail": Key(
+            "float",
+            5e-3,
+            lo=0,
+            lo_open=True,
+            unit="m",
+            doc="armature opening counted as a break-in (held = false)",
+        ),
+        "max_rows": Key(
+            "int",
+            2_000_000,
+            lo=1,
+            hi=10**9,
+            doc="most rows of results.csv a run may make (stop_time / output_interval + 1; "
+            "the columns are kept in memory); raise it for a run you mean",
+        ),
+        "max_steps": Key(
+            "int",
+            10_000_000,
+            lo=1,
+            hi=10**10,
+            doc="most co-simulation steps a run may take (stop_time / cosim.step); "
+            "raise it for a run you mean",
+        ),
     },
     "coil": {
         **fmu_keys("coil", m=dict(doc="armature mass (the coil FMU's moving mass is m + m_door)")),
-        "m_door": Key("float", 0.0, lo=0, unit="kg",
-                      doc="effective mass of the door moving with the armature (moving mass m + m_door)"),
-        "eddy": Key("str", "none", choices=("none", "calibration"),
-                    doc="lumped eddy cells from a calibration file"),
+        "m_door": Key(
+            "float",
+            0.0,
+            lo=0,
+            unit="kg",
+            doc="effective mass of the door moving with the armature (moving mass m + m_door)",
+        ),
+        "eddy": Key(
+            "str", "none", choices=("none", "calibration"), doc="lumped eddy cells from a calibration file"
+        ),
         "calibration": Key("path", "", doc="calibration TOML with [eddy] R_e, G_e lists"),
-        "model": Key("str", "analytic", choices=("analytic", "table"),
-                     doc="static magnetic law: analytic reluctance (l + x0 + x)/(mu0 A_eq), or "
-                         "the FEM table psi(x, i) of coil.table (leakage, fringing, saturation)"),
-        "table": Key("path", "", doc="FEM static table CSV (selfsense fem tables) when "
-                                     "coil.model = 'table'"),
+        "model": Key(
+            "str",
+            "analytic",
+            choices=("analytic", "table"),
+            doc="static magnetic law: analytic reluctance (l + x0 + x)/(mu0 A_eq), or "
+            "the FEM table psi(x, i) of coil.table (leakage, fringing, saturation)",
+        ),
+        "table": Key("path", "", doc="FEM static table CSV (selfsense fem tables) when coil.model = 'table'"),
     },
     "circuit": {
         **fmu_keys("circuit"),
-        "t_trigger": Key("float", "none", lo=0, words=("none",), unit="s",
-                         doc="start activation at this time whatever the detector says"),
-        "suppression": Key("str", "none", choices=("none", "diode", "clamp"),
-                           doc="element across the coil: freewheel diode (V_f) or clamp "
-                               "(V_clamp) holding V_sens >= -V_f / -V_clamp (reference, FEM)"),
-        "V_f": Key("float", 0.7, lo=0, lo_open=True, hi=5.0, unit="V",
-                   doc="forward drop of the freewheel diode (silicon: 0.7 V)"),
-        "V_clamp": Key("float", 30.0, lo=0, lo_open=True, hi=1000.0, unit="V",
-                       doc="clamp voltage of a TVS / MOV across the coil"),
+        "t_trigger": Key(
+            "float",
+            "none",
+            lo=0,
+            words=("none",),
+            unit="s",
+            doc="start activation at this time whatever the detector says",
+        ),
+        "suppression": Key(
+            "str",
+            "none",
+            choices=("none", "diode", "clamp"),
+            doc="element across the coil: freewheel diode (V_f) or clamp "
+            "(V_clamp) holding V_sens >= -V_f / -V_clamp (reference, FEM)",
+        ),
+        "V_f": Key(
+            "float",
+            0.7,
+            lo=0,
+            lo_open=True,
+            hi=5.0,
+            unit="V",
+            doc="forward drop of the freewheel diode (silicon: 0.7 V)",
+        ),
+        "V_clamp": Key(
+            "float",
+            30.0,
+            lo=0,
+            lo_open=True,
+            hi=1000.0,
+            unit="V",
+            doc="clamp voltage of a TVS / MOV across the coil",
+        ),
     },
     "detector": {
-        **fmu_keys("detector",
-                   theta0=dict(default="learn", words=("learn",),
-                               doc="stand-by mean of V_sens ('learn': mean of the first n_learn samples)"),
-                   sigma=dict(default="learn", words=("learn",),
-                              doc="std of V_sens assumed by the GLR ('learn': std (ddof = 1) of the "
-                                  "first n_learn samples)")),
+        **fmu_keys(
+            "detector",
+            theta0=dict(
+                default="learn",
+                words=("learn",),
+                doc="stand-by mean of V_sens ('learn': mean of the first n_learn samples)",
+            ),
+            sigma=dict(
+                default="learn",
+                words=("learn",),
+                doc="std of V_sens assumed by the GLR ('learn': std (ddof = 1) of the first n_learn samples)",
+            ),
+        ),
     },
     "load": {
         **fmu_keys("load"),
@@ -94,44 +150,72 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
     run, coil, circ, det, load_ = sc["run"], sc["coil"], sc["circuit"], sc["detector"], sc["load"]
     rows = run["stop_time"] / run["output_interval"] + 1
     if rows > run["max_rows"]:
-        raise InputError(where, "run.stop_time", run["stop_time"],
-                         f"a run of at most run.max_rows = {run['max_rows']} rows (this one makes "
-                         f"{rows:.3g} of output_interval = {run['output_interval']:g} s): a larger "
-                         f"output_interval, or raise run.max_rows")
+        raise InputError(
+            where,
+            "run.stop_time",
+            run["stop_time"],
+            f"a run of at most run.max_rows = {run['max_rows']} rows (this one makes "
+            f"{rows:.3g} of output_interval = {run['output_interval']:g} s): a larger "
+            f"output_interval, or raise run.max_rows",
+        )
     steps = run["stop_time"] / sc["cosim"]["step"]
     if steps > run["max_steps"]:
-        raise InputError(where, "run.stop_time", run["stop_time"],
-                         f"a run of at most run.max_steps = {run['max_steps']} steps (this one takes "
-                         f"{steps:.3g} of cosim.step = {sc['cosim']['step']:g} s): a larger cosim.step, "
-                         f"or raise run.max_steps")
+        raise InputError(
+            where,
+            "run.stop_time",
+            run["stop_time"],
+            f"a run of at most run.max_steps = {run['max_steps']} steps (this one takes "
+            f"{steps:.3g} of cosim.step = {sc['cosim']['step']:g} s): a larger cosim.step, "
+            f"or raise run.max_steps",
+        )
     if coil["eddy"] == "calibration" and not coil["calibration"]:
-        raise InputError(where, "coil.calibration", "", "a calibration file when coil.eddy = 'calibration'",
-                         missing=True)
+        raise InputError(
+            where, "coil.calibration", "", "a calibration file when coil.eddy = 'calibration'", missing=True
+        )
     if coil["model"] == "table":
         check_coil_table(coil["table"], where)
     if coil["eddy"] == "calibration":
         check_cells(coil["calibration"], where)
     if circ["suppression"] != "none" and circ["activation"] in ("capacitor", "inductor"):
-        raise InputError(where, "circuit.suppression", circ["suppression"],
-                         "'none' with capacitor or inductor activation (not supported)")
+        raise InputError(
+            where,
+            "circuit.suppression",
+            circ["suppression"],
+            "'none' with capacitor or inductor activation (not supported)",
+        )
     if load_["kind"] == "table" and not load_["file"]:
         raise InputError(where, "load.file", "", "a CSV file when load.kind = 'table'", missing=True)
     if load_["kind"] == "table":
         check_table(load_["file"], where)
     if load_["kind"] == "ul1034" and load_["pullback"] >= load_["cable_length"]:
-        raise InputError(where, "load.pullback", load_["pullback"],
-                         f"a number < cable_length = {load_['cable_length']} (m)")
+        raise InputError(
+            where,
+            "load.pullback",
+            load_["pullback"],
+            f"a number < cable_length = {load_['cable_length']} (m)",
+        )
     if run["output_interval"] > run["stop_time"]:
-        raise InputError(where, "run.stop_time", run["stop_time"],
-                         f"a number >= run.output_interval = {run['output_interval']} (s), "
-                         f"or a run.output_interval <= {run['stop_time']} (s)")
+        raise InputError(
+            where,
+            "run.stop_time",
+            run["stop_time"],
+            f"a number >= run.output_interval = {run['output_interval']} (s), "
+            f"or a run.output_interval <= {run['stop_time']} (s)",
+        )
     if det["method"] == "glr" and det["sigma"] == "learn" and det["noise_sigma"] == 0.0:
-        raise InputError(where, "detector.sigma", "learn",
-                         "a number > 0 (V): sigma cannot be learned from noise-free samples "
-                         "(detector.noise_sigma = 0)")
+        raise InputError(
+            where,
+            "detector.sigma",
+            "learn",
+            "a number > 0 (V): sigma cannot be learned from noise-free samples (detector.noise_sigma = 0)",
+        )
     if det["method"] == "glr" and det["sigma"] == "learn" and det["n_learn"] < 2:
-        raise InputError(where, "detector.n_learn", det["n_learn"],
-                         "an integer >= 2 when the GLR learns sigma (detector.sigma = 'learn')")
+        raise InputError(
+            where,
+            "detector.n_learn",
+            det["n_learn"],
+            "an integer >= 2 when the GLR learns sigma (detector.sigma = 'learn')",
+        )
     return sc
 
 
@@ -140,13 +224,11 @@ def check_coil_table(path: str, where: str):
     from .lumped.coil_table import load_table_law
 
     if not path:
-        raise InputError(where, "coil.table", "", "a FEM table CSV when coil.model = 'table'",
-                         missing=True)
+        raise InputError(where, "coil.table", "", "a FEM table CSV when coil.model = 'table'", missing=True)
     try:
         return load_table_law(path)
     except (OSError, ValueError) as exc:
-        raise InputError(where, "coil.table", path,
-                         f"a table CSV of selfsense fem tables ({exc})") from None
+        raise InputError(where, "coil.table", path, f"a table CSV of selfsense fem tables ({exc})") from None
 
 
 def check_cells(path: str, where: str) -> None:
@@ -156,8 +238,12 @@ def check_cells(path: str, where: str) -> None:
 
     n, most = load_eddy(path).R_e.size, max_eddy_cells()
     if n > most:
-        raise InputError(where, "coil.calibration", path,
-                         f"a file of at most {most} eddy cells (the coil FMU's R_e array; it has {n})")
+        raise InputError(
+            where,
+            "coil.calibration",
+            path,
+            f"a file of at most {most} eddy cells (the coil FMU's R_e array; it has {n})",
+        )
 
 
 def check_table(path: str, where: str) -> None:
@@ -182,13 +268,15 @@ def check_table(path: str, where: str) -> None:
         except ValueError:
             t = F = None
         if t is None or F is None:
-            raise InputError(where, "load.file", path,
-                             f"two numbers 'time,F_ex' on row {row} (found {line!r})")
+            raise InputError(
+                where, "load.file", path, f"two numbers 'time,F_ex' on row {row} (found {line!r})"
+            )
         if not (math.isfinite(t) and math.isfinite(F)):
             raise InputError(where, "load.file", path, f"finite numbers on row {row} (found {line!r})")
         if not t > t_prev:
-            raise InputError(where, "load.file", path,
-                             f"increasing time: row {row} has time {t:g} after {t_prev:g}")
+            raise InputError(
+                where, "load.file", path, f"increasing time: row {row} has time {t:g} after {t_prev:g}"
+            )
         t_prev, rows = t, rows + 1
     if rows < 2:
         raise InputError(where, "load.file", path, f"at least 2 data rows below the header (found {rows})")

@@ -145,7 +145,7 @@ def _check_value(key: Key, value: Any, where: str, name: str, base: Path | None)
                 p = base / p
             if not p.is_file():
                 raise InputError(where, name, value, f"the path of an existing file (no file {p})")
-            value = str(p.resolve())      # absolute: an FMU reads it from wherever it runs
+            value = str(p.resolve())  # absolute: an FMU reads it from wherever it runs
     elif kind == "table":
         if not isinstance(value, dict):
             raise bad
@@ -154,8 +154,9 @@ def _check_value(key: Key, value: Any, where: str, name: str, base: Path | None)
     return value
 
 
-def check(data: Mapping[str, Any], spec: Mapping[str, Mapping[str, Key]], where: str,
-          base: Path | None = None) -> dict[str, dict[str, Any]]:
+def check(
+    data: Mapping[str, Any], spec: Mapping[str, Mapping[str, Key]], where: str, base: Path | None = None
+) -> dict[str, dict[str, Any]]:
     """Check a parsed document against ``spec`` and fill in defaults.
 
     Parameters
@@ -210,14 +211,14 @@ def unknown_key_hint(spec: Mapping[str, Mapping[str, Key]], sec: str, key: str) 
 
     if sec not in spec:
         close = difflib.get_close_matches(sec, list(spec), n=1)
-        return (f"a known section{f' (did you mean [{close[0]}]?)' if close else ''}: "
-                + ", ".join(spec))
+        return f"a known section{f' (did you mean [{close[0]}]?)' if close else ''}: " + ", ".join(spec)
     names = list(spec[sec])
     close = difflib.get_close_matches(key, names, n=3, cutoff=0.5)
     close = close or [n for n in names if n.lower() == key.lower()]
     hint = f" (did you mean {' or '.join(f'{sec}.{c}' for c in close)}?)" if close else ""
-    listing = (f"; [{sec}] has {', '.join(sorted(names))}" if len(names) <= 25
-               else f"; see the [{sec}] keys in docs")
+    listing = (
+        f"; [{sec}] has {', '.join(sorted(names))}" if len(names) <= 25 else f"; see the [{sec}] keys in docs"
+    )
     return "a known key" + hint + listing
 
 
@@ -255,8 +256,9 @@ def load_file(path: str | Path) -> dict:
         raise UserError(f"{path}: not valid TOML: {exc}") from None
 
 
-def load(path: str | Path, spec: Mapping[str, Mapping[str, Key]],
-         overrides: Sequence[str] = ()) -> dict[str, dict[str, Any]]:
+def load(
+    path: str | Path, spec: Mapping[str, Mapping[str, Key]], overrides: Sequence[str] = ()
+) -> dict[str, dict[str, Any]]:
     """Read ``path``, apply ``--set`` overrides and check it against ``spec``.
 
     A key set by an override is reported as coming from ``--set`` when it is wrong.
@@ -270,8 +272,9 @@ def load(path: str | Path, spec: Mapping[str, Mapping[str, Key]],
     # check the file alone first (errors name the file), then the overrides (name --set)
     check(data, spec, str(path), base=path.parent)
     for sec, key, value in parsed:
-        data.setdefault(sec, {})[key] = _check_value(spec[sec][key], value, "--set",
-                                                     f"{sec}.{key}", Path.cwd())
+        data.setdefault(sec, {})[key] = _check_value(
+            spec[sec][key], value, "--set", f"{sec}.{key}", Path.cwd()
+        )
     return check(data, spec, str(path), base=path.parent)
 
 

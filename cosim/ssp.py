@@ -30,9 +30,11 @@ from .fmu_system import INSTANCES, lock_system
 from .results import atomic_path
 
 __all__ = ["export_ssp", "parameter_file", "fmpy_parameter_set"]
-_NS = ('xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" '
-       'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
-       'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"')
+_NS = (
+    'xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" '
+    'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
+    'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"'
+)
 
 
 def _type_of(md, name):
@@ -59,29 +61,36 @@ def _component_xml(name: str, md) -> str:
     for v in md.modelVariables:
         tag = {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean"}.get(v.type)
         if v.causality in ("input", "output") and tag:
-            conns.append(f'          <ssd:Connector name="{v.name}" kind="{v.causality}">'
-                         f'<ssc:{tag}/></ssd:Connector>')
-    return (f'      <ssd:Component name="{name}" source="resources/{name}.fmu" '
-            f'type="application/x-fmu-sharedlibrary">\n        <ssd:Connectors>\n' + "\n".join(conns)
-            + '\n        </ssd:Connectors>\n        <ssd:ParameterBindings>\n'
-            f'          <ssd:ParameterBinding source="{parameter_file(name)}"/>\n'
-            '        </ssd:ParameterBindings>\n      </ssd:Component>')
+            conns.append(
+                f'          <ssd:Connector name="{v.name}" kind="{v.causality}"><ssc:{tag}/></ssd:Connector>'
+            )
+    return (
+        f'      <ssd:Component name="{name}" source="resources/{name}.fmu" '
+        f'type="application/x-fmu-sharedlibrary">\n        <ssd:Connectors>\n'
+        + "\n".join(conns)
+        + "\n        </ssd:Connectors>\n        <ssd:ParameterBindings>\n"
+        f'          <ssd:ParameterBinding source="{parameter_file(name)}"/>\n'
+        "        </ssd:ParameterBindings>\n      </ssd:Component>"
+    )
 
 
 def _ssv_xml(name: str, values: dict, md) -> str:
-    params = [f'    <ssv:Parameter name={quoteattr(var)}>{_value_xml(_type_of(md, var), v)}</ssv:Parameter>'
-              for var, v in values.items()]
-    return f'''<?xml version="1.0" encoding="UTF-8"?>
+    params = [
+        f"    <ssv:Parameter name={quoteattr(var)}>{_value_xml(_type_of(md, var), v)}</ssv:Parameter>"
+        for var, v in values.items()
+    ]
+    return f"""<?xml version="1.0" encoding="UTF-8"?>
 <ssv:ParameterSet {_NS} version="1.0" name={quoteattr(name)}>
   <ssv:Parameters>
 {chr(10).join(params)}
   </ssv:Parameters>
 </ssv:ParameterSet>
-'''
+"""
 
 
-def export_ssp(sc: dict, fmus: dict, path: str | Path, where: str = "scenario",
-               initial_inputs: dict | None = None) -> Path:
+def export_ssp(
+    sc: dict, fmus: dict, path: str | Path, where: str = "scenario", initial_inputs: dict | None = None
+) -> Path:
     """Write the scenario's system as an SSP file.
 
     Parameters
@@ -107,9 +116,11 @@ def export_ssp(sc: dict, fmus: dict, path: str | Path, where: str = "scenario",
     for full, v in inputs.items():
         inst, var = full.split(".", 1)
         values[inst][var] = v
-    links = "\n".join(f'      <ssd:Connection startElement="{a}" startConnector="{ao}" endElement="{b}" '
-                      f'endConnector="{bi}"/>'
-                      for (a, ao), (b, bi) in ((c.src, c.dst) for c in system.connections))
+    links = "\n".join(
+        f'      <ssd:Connection startElement="{a}" startConnector="{ao}" endElement="{b}" '
+        f'endConnector="{bi}"/>'
+        for (a, ao), (b, bi) in ((c.src, c.dst) for c in system.connections)
+    )
     title = quoteattr(sc["meta"]["title"] or "EM lock")
     ssd = f'''<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription {_NS} version="1.0" name={title}>
@@ -121,7 +132,7 @@ def export_ssp(sc: dict, fmus: dict, path: str | Path, where: str = "scenario",
 {links}
     </ssd:Connections>
   </ssd:System>
-  <ssd:DefaultExperiment startTime="0.0" stopTime="{sc['run']['stop_time']!r}"/>
+  <ssd:DefaultExperiment startTime="0.0" stopTime="{sc["run"]["stop_time"]!r}"/>
 </ssd:SystemStructureDescription>
 '''
     path = Path(path)

@@ -41,8 +41,12 @@ __all__ = ["SWEEP_SPEC", "Sweep", "load_sweep", "run_case", "run_sweep"]
 SWEEP_SPEC = {
     "sweep": {
         "scenario": Key("path", doc="scenario file, relative to the sweep file"),
-        "engine": Key("str", "reference", choices=("reference", "cosim"),
-                      doc="which engine runs each case: the monolithic reference or the FMU co-simulation"),
+        "engine": Key(
+            "str",
+            "reference",
+            choices=("reference", "cosim"),
+            doc="which engine runs each case: the monolithic reference or the FMU co-simulation",
+        ),
         "combine": Key("str", "grid", choices=("grid", "zip")),
         "outputs": Key("table", {}, doc="(list) summary keys tabulated in sweep.csv"),
         "write_runs": Key("bool", False, doc="write each case's results.csv and summary.json"),
@@ -86,8 +90,9 @@ def load_sweep(path: str | Path) -> Sweep:
     where = str(path)
     params = data.pop("parameters", None)
     sweep_table = data.get("sweep")
-    outputs = (sweep_table.pop("outputs", DEFAULT_OUTPUTS) if isinstance(sweep_table, dict)
-               else DEFAULT_OUTPUTS)
+    outputs = (
+        sweep_table.pop("outputs", DEFAULT_OUTPUTS) if isinstance(sweep_table, dict) else DEFAULT_OUTPUTS
+    )
     spec = {"sweep": {k: v for k, v in SWEEP_SPEC["sweep"].items() if k != "outputs"}}
     sw = check(data, spec, where, base=path.parent)["sweep"]
     if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs) or not outputs:
@@ -96,26 +101,33 @@ def load_sweep(path: str | Path) -> Sweep:
     if unknown:
         raise InputError(where, "sweep.outputs", unknown[0], "a summary key: " + ", ".join(OUTPUTS))
     if not isinstance(params, dict) or not params:
-        raise InputError(where, "parameters", params, "a [parameters] table of 'section.key' = [values]",
-                         missing=params is None)
+        raise InputError(
+            where,
+            "parameters",
+            params,
+            "a [parameters] table of 'section.key' = [values]",
+            missing=params is None,
+        )
     keys = list(params)
     for k in keys:
         sec, _, name = k.partition(".")
         if sec not in SCENARIO_SPEC or name not in SCENARIO_SPEC[sec]:
-            raise InputError(where, f"parameters.{k}", params[k],
-                             "a scenario key 'section.key' of docs/scenarios.md")
+            raise InputError(
+                where, f"parameters.{k}", params[k], "a scenario key 'section.key' of docs/scenarios.md"
+            )
         if not isinstance(params[k], list) or not params[k]:
             raise InputError(where, f"parameters.{k}", params[k], "a non-empty list of values")
     lists = [params[k] for k in keys]
     if sw["combine"] == "zip":
         if len({len(v) for v in lists}) != 1:
-            raise InputError(where, "sweep.combine", "zip",
-                             "lists of equal length under [parameters] for 'zip'")
+            raise InputError(
+                where, "sweep.combine", "zip", "lists of equal length under [parameters] for 'zip'"
+            )
         cases = [list(t) for t in zip(*lists)]
     else:
         cases = [list(t) for t in itertools.product(*lists)]
     sweep = Sweep(path, Path(sw["scenario"]), sw["engine"], keys, cases, outputs, sw["write_runs"])
-    for j in range(len(cases)):         # fail before anything runs
+    for j in range(len(cases)):  # fail before anything runs
         try:
             load_scenario(sweep.scenario, sweep.overrides(j))
         except InputError as exc:
@@ -123,8 +135,9 @@ def load_sweep(path: str | Path) -> Sweep:
     return sweep
 
 
-def run_case(scenario: str, overrides: list[str], engine: str, outdir: str | None,
-             fmus: dict | None = None) -> dict:
+def run_case(
+    scenario: str, overrides: list[str], engine: str, outdir: str | None, fmus: dict | None = None
+) -> dict:
     """Run one case (on a Dask worker or in-process); returns its summary.
 
     ``fmus`` (``{instance: path}``, built beforehand) is needed for ``engine = "cosim"``.
@@ -135,7 +148,7 @@ def run_case(scenario: str, overrides: list[str], engine: str, outdir: str | Non
         return _run_case(scenario, overrides, engine, outdir, fmus)
     except (UserError, ModelError) as exc:
         return {"error": str(exc)}
-    except Exception as exc:      # a case's internal failure is tabulated, not fatal to the sweep
+    except Exception as exc:  # a case's internal failure is tabulated, not fatal to the sweep
         return {"error": f"internal error: {type(exc).__name__}: {exc}"}
 
 
@@ -165,14 +178,21 @@ def _client(scheduler: str | None, workers: int):
             return Client(scheduler, timeout="3s"), None
         except OSError as exc:
             raise UserError(f"--scheduler {scheduler}: no Dask scheduler answers there ({exc})") from None
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=40)  # any free port
+    cluster = LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
+    )  # any free port
     return Client(cluster), cluster
 
 
-def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, workers: int = 2,
-              progress: Callable[[int, int], None] | None = None, local: bool = False,
-              fmus: dict | None = None) -> Path:
+def run_sweep(
+    sweep: Sweep,
+    out: str | Path,
+    scheduler: str | None = None,
+    workers: int = 2,
+    progress: Callable[[int, int], None] | None = None,
+    local: bool = False,
+    fmus: dict | None = None,
+) -> Path:
     """Run every case and write ``sweep.csv`` (and each case's folder if asked).
 
     Parameters
@@ -207,9 +227,19 @@ def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, worke
 
         client, cluster = _client(scheduler, workers)
         try:
-            futs = [client.submit(run_case, str(sweep.scenario), sweep.overrides(j), sweep.engine, dirs[j],
-                                  fmus, key=f"selfsense-case-{j}-{sweep.path.stem}", pure=False)
-                    for j in range(n)]
+            futs = [
+                client.submit(
+                    run_case,
+                    str(sweep.scenario),
+                    sweep.overrides(j),
+                    sweep.engine,
+                    dirs[j],
+                    fmus,
+                    key=f"selfsense-case-{j}-{sweep.path.stem}",
+                    pure=False,
+                )
+                for j in range(n)
+            ]
             index = {f.key: j for j, f in enumerate(futs)}
             for done, fut in enumerate(as_completed(futs), 1):
                 results[index[fut.key]] = fut.result()
@@ -224,6 +254,10 @@ def run_sweep(sweep: Sweep, out: str | Path, scheduler: str | None = None, worke
         w = csv.writer(fh)
         w.writerow(["case"] + sweep.keys + sweep.outputs + ["error"])
         for j, (vals, s) in enumerate(zip(sweep.cases, results)):
-            w.writerow([j] + vals + ["" if s.get(o) is None else s.get(o) for o in sweep.outputs]
-                       + [s.get("error", "")])
+            w.writerow(
+                [j]
+                + vals
+                + ["" if s.get(o) is None else s.get(o) for o in sweep.outputs]
+                + [s.get("error", "")]
+            )
     return path

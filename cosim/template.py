@@ -34,8 +34,9 @@ def toml_value(v) -> str:
     return repr(v)
 
 
-def template(spec: Mapping[str, Mapping[str, Key]], title: str, skip: tuple[str, ...] = (),
-             extra: str = "") -> str:
+def template(
+    spec: Mapping[str, Mapping[str, Key]], title: str, skip: tuple[str, ...] = (), extra: str = ""
+) -> str:
     """The commented template of ``spec``.
 
     Parameters
@@ -63,7 +64,7 @@ def template(spec: Mapping[str, Mapping[str, Key]], title: str, skip: tuple[str,
             doc = f"{key.doc}; " if key.doc else ""
             lines.append(f"# {doc}{key.allowed()}")
             if key.default is REQUIRED:
-                lines.append(f'# {name} = ...   (required)')
+                lines.append(f"# {name} = ...   (required)")
             elif key.kind == "path" and not key.default:
                 lines.append(f'# {name} = "FILE"   (none by default)')
             else:

@@ -37,10 +37,15 @@ CELLS = {"solid": ROOT / "data" / "calibration" / "fem_solid.toml", "laminated":
 VARIANTS = ("laminated", "partial", "solid")
 COILS = ("analytic", "analytic+cells", "table", "table+cells")
 #: metric -> bound (relative unless noted)
-BOUNDS = {"V_rms_over_dip": 0.01, "dip_rel": 0.02, "x_over_xmax": 0.02, "x_eddy_over_peak": 0.05,
-          "t_alarm_s": 1e-4}
-THRESHOLD = 0.12   # V below V_sb (UL test)
-X_FAIL = 5e-3      # m
+BOUNDS = {
+    "V_rms_over_dip": 0.01,
+    "dip_rel": 0.02,
+    "x_over_xmax": 0.02,
+    "x_eddy_over_peak": 0.05,
+    "t_alarm_s": 1e-4,
+}
+THRESHOLD = 0.12  # V below V_sb (UL test)
+X_FAIL = 5e-3  # m
 
 
 @dataclass
@@ -57,8 +62,9 @@ class Row:
     def passed(self) -> bool:
         """All bounds of :data:`BOUNDS` met (NaN metrics, i.e. not applicable, pass)."""
         # 1e-9 relative slack: an alarm exactly one sample apart is within the bound
-        return all(not (v > BOUNDS[k] * (1 + 1e-9)) for k, v in self.metrics.items() if k in BOUNDS) \
-            and self.metrics.get("held_same", True)
+        return all(
+            not (v > BOUNDS[k] * (1 + 1e-9)) for k, v in self.metrics.items() if k in BOUNDS
+        ) and self.metrics.get("held_same", True)
 
 
 def _fem(variant: str) -> dict:
@@ -79,7 +85,7 @@ def _coil(variant: str, name: str, x_s: float):
     cells = name.endswith("+cells")
     path = CELLS.get(variant)
     if cells and variant != "laminated" and path is None:
-        return None                        # no cells shipped for this variant
+        return None  # no cells shipped for this variant
     eddy = load_eddy(path) if cells and path is not None else NO_EDDY
     if name.startswith("table"):
         law = load_table_law(TABLE)
@@ -93,10 +99,13 @@ def _coupled(coil, case: dict, t) -> dict:
     from .thesis_data import scenario
 
     ci, ld = case["circuit"], case["load"]
-    sc = scenario("validate", coil={k: case["coil"][k] for k in ("N", "A_eq", "l", "R_c", "m")},
-                  run={"stop_time": float(t[-1]), "output_interval": float(t[1] - t[0])},
-                  circuit={"V_sup": ci["V_sup"], "Z_x": ci["Z_x"], "activation": "none"},
-                  load={k: ld[k] for k in ("kind", "F", "t_start")})
+    sc = scenario(
+        "validate",
+        coil={k: case["coil"][k] for k in ("N", "A_eq", "l", "R_c", "m")},
+        run={"stop_time": float(t[-1]), "output_interval": float(t[1] - t[0])},
+        circuit={"V_sup": ci["V_sup"], "Z_x": ci["Z_x"], "activation": "none"},
+        load={k: ld[k] for k in ("kind", "F", "t_start")},
+    )
     from dataclasses import replace
 
     from .lock_params import lock_params
@@ -121,8 +130,9 @@ def _x_eddy(lum: dict, x, coil: dict) -> np.ndarray:
     lumped run, as to the FEM's: eddy currents and leakage/fringing lumped together."""
     from fem.extraction import eddy_quantities
 
-    return eddy_quantities(lum["i"], lum["psi"] / coil["N"], x, coil["N"], coil["A_eq"],
-                           coil["l"], coil["x0"])["x_eddy"]
+    return eddy_quantities(
+        lum["i"], lum["psi"] / coil["N"], x, coil["N"], coil["A_eq"], coil["l"], coil["x0"]
+    )["x_eddy"]
 
 
 def _metrics(t, fem: dict, lum: dict, t0: float, coupled: bool) -> dict:
@@ -131,16 +141,23 @@ def _metrics(t, fem: dict, lum: dict, t0: float, coupled: bool) -> dict:
     dip_f, dip_l = V_sb - Vf.min(), Vl[0] - Vl.min()
     t_dip = t[int(np.argmin(Vf))]
     w = (t >= t0) & (t <= t_dip + 5e-3)
-    m = {"dip_fem_V": dip_f, "dip_lumped_V": dip_l,
-         "V_rms_over_dip": float(np.sqrt(np.mean((Vl[w] - Vf[w]) ** 2)) / dip_f),
-         "dip_rel": abs(dip_l / dip_f - 1)}
+    m = {
+        "dip_fem_V": dip_f,
+        "dip_lumped_V": dip_l,
+        "V_rms_over_dip": float(np.sqrt(np.mean((Vl[w] - Vf[w]) ** 2)) / dip_f),
+        "dip_rel": abs(dip_l / dip_f - 1),
+    }
     xe = np.abs(fem["x_eddy"][w]).max()
-    m["x_eddy_over_peak"] = float(np.abs(lum["x_eddy"][w] - fem["x_eddy"][w]).max() / xe) if xe > 0 \
-        else math.nan
+    m["x_eddy_over_peak"] = (
+        float(np.abs(lum["x_eddy"][w] - fem["x_eddy"][w]).max() / xe) if xe > 0 else math.nan
+    )
     ta_f, ta_l = _alarm(t, Vf, V_sb), _alarm(t, Vl, Vl[0])
     m["t_alarm_fem_s"], m["t_alarm_lumped_s"] = ta_f, ta_l
-    m["t_alarm_s"] = abs(ta_l - ta_f) if math.isfinite(ta_f) and math.isfinite(ta_l) else \
-        (0.0 if math.isfinite(ta_f) == math.isfinite(ta_l) else math.inf)
+    m["t_alarm_s"] = (
+        abs(ta_l - ta_f)
+        if math.isfinite(ta_f) and math.isfinite(ta_l)
+        else (0.0 if math.isfinite(ta_f) == math.isfinite(ta_l) else math.inf)
+    )
     if coupled:
         xm = fem["x"].max()
         m["x_over_xmax"] = float(np.abs(lum["x"][w] - fem["x"][w]).max() / xm)
@@ -163,18 +180,33 @@ def validate_variant(variant: str, coils=COILS) -> list[Row]:
     V, R = case["circuit"]["V_sup"], case["circuit"]["Z_x"]
     rows = []
     for name in coils:
-        calibrated = name == ("table" if variant == "laminated" else "table+cells") \
-            and variant in CELLS
+        calibrated = name == ("table" if variant == "laminated" else "table+cells") and variant in CELLS
         c_rep = _coil(variant, name, 0.0)
         if c_rep is None:
             continue
         lum = replay(c_rep, t, fem["x"], V, R)
         lum["x_eddy"] = _x_eddy(lum, fem["x"], case["coil"])
-        rows.append(Row(variant, name, "replay", calibrated, _metrics(t, fem, lum, t0, False),
-                        {"t": t, "fem": fem, "lumped": lum}))
+        rows.append(
+            Row(
+                variant,
+                name,
+                "replay",
+                calibrated,
+                _metrics(t, fem, lum, t0, False),
+                {"t": t, "fem": fem, "lumped": lum},
+            )
+        )
         lum = _coupled(_coil(variant, name, x_s), case, t)
         lum["x"] = lum["x"] + x_s
         lum["x_eddy"] = _x_eddy(lum, lum["x"], case["coil"])
-        rows.append(Row(variant, name, "coupled", calibrated, _metrics(t, fem, lum, t0, True),
-                        {"t": t, "fem": fem, "lumped": lum}))
+        rows.append(
+            Row(
+                variant,
+                name,
+                "coupled",
+                calibrated,
+                _metrics(t, fem, lum, t0, True),
+                {"t": t, "fem": fem, "lumped": lum},
+            )
+        )
     return rows

@@ -14,5 +14,20 @@ diffusion oracle), :mod:`~fem.fields` (XDMF/VTU and flux-line plots).
 This package never imports :mod:`cosim`.
 """
 
-__all__ = ["errors", "geometry", "mesh", "materials", "assembly", "build", "statics",
-           "timestep", "transient", "motion", "dynamics", "extraction", "tables", "slab", "fields"]
+__all__ = [
+    "errors",
+    "geometry",
+    "mesh",
+    "materials",
+    "assembly",
+    "build",
+    "statics",
+    "timestep",
+    "transient",
+    "motion",
+    "dynamics",
+    "extraction",
+    "tables",
+    "slab",
+    "fields",
+]

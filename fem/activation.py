@@ -156,20 +156,27 @@ class ActivationResult(TransientResult):
         magnetic, capacitor and supplementary-inductor energy, the junction's loss, and
         ``rel_mismatch`` (supply minus the rest, over the supply)."""
         c, h = self.columns, np.diff(self.time)
-        E = {k: float(np.sum(h * c[col][1:])) for k, col in
-             (("E_supply", "P_supply"), ("E_ohm", "P_ohm"), ("E_ext", "P_ext"),
-              ("E_eddy", "P_eddy"))}
+        E = {
+            k: float(np.sum(h * c[col][1:]))
+            for k, col in (
+                ("E_supply", "P_supply"),
+                ("E_ohm", "P_ohm"),
+                ("E_ext", "P_ext"),
+                ("E_eddy", "P_eddy"),
+            )
+        }
         E["dW_mag"] = float(c["W_mag"][-1] - c["W_mag"][0])
         cc = self.circuit
         assert cc is not None  # run_activation always records its circuit
         act = np.isfinite(self.t_act)
-        E["dE_C"] = 0.5 * cc.C * (c["v_C"][-1] ** 2 - cc.V_C0 ** 2) \
-            if act and cc.activation == "capacitor" else 0.0
-        E["dE_Ls"] = 0.5 * cc.L_s * (c["i"][-1] ** 2 - cc.i_2 ** 2) \
-            if act and cc.activation == "inductor" else 0.0
+        E["dE_C"] = (
+            0.5 * cc.C * (c["v_C"][-1] ** 2 - cc.V_C0**2) if act and cc.activation == "capacitor" else 0.0
+        )
+        E["dE_Ls"] = (
+            0.5 * cc.L_s * (c["i"][-1] ** 2 - cc.i_2**2) if act and cc.activation == "inductor" else 0.0
+        )
         E["spark"] = self.spark
-        rest = sum(E[k] for k in ("E_ohm", "E_ext", "E_eddy", "dW_mag", "dE_C", "dE_Ls",
-                                  "spark"))
+        rest = sum(E[k] for k in ("E_ohm", "E_ext", "E_eddy", "dW_mag", "dE_C", "dE_Ls", "spark"))
         E["rel_mismatch"] = (E["E_supply"] - rest) / abs(E["E_supply"])
         return E
 
@@ -214,7 +221,7 @@ def junction(P: Problem, A: np.ndarray, L_s: float, i_2: float, rule: str):
     A1 = np.zeros(P.ndof)
     A1[nc] = lu.solve(P.c[nc])
     k = P.k
-    W = lambda a, b: 0.5 * k * float(a @ (K @ b))   # noqa: E731
+    W = lambda a, b: 0.5 * k * float(a @ (K @ b))  # noqa: E731
     psi_b, W_b = P.psi(A), W(A, A)
     psi0, psi1 = P.psi(A0), P.psi(A1)
     if rule == "flux":
@@ -222,10 +229,10 @@ def junction(P: Problem, A: np.ndarray, L_s: float, i_2: float, rule: str):
     else:
         # W(i) + L_s i^2 / 2 = W_b + L_s i_2^2 / 2, W(i) = W00 + 2 W01 i + W11 i^2
         a2, a1 = W(A1, A1) + 0.5 * L_s, 2 * W(A0, A1)
-        a0 = W(A0, A0) - W_b - 0.5 * L_s * i_2 ** 2
+        a0 = W(A0, A0) - W_b - 0.5 * L_s * i_2**2
         i_a = (-a1 + math.sqrt(a1 * a1 - 4 * a2 * a0)) / (2 * a2)
     A_new = A0 + i_a * A1
-    spark = W_b + 0.5 * L_s * i_2 ** 2 - W(A_new, A_new) - 0.5 * L_s * i_a ** 2
+    spark = W_b + 0.5 * L_s * i_2**2 - W(A_new, A_new) - 0.5 * L_s * i_a**2
     return A_new, float(i_a), float(spark)
 
 
@@ -237,19 +244,36 @@ def _system(P: Problem, R_c: float, mode: tuple, C: float):
     nf = f.size
     _, R, L, aC, _ = mode
     c = P.c[f][:, None]
-    Mx = sp.bmat([[P.M[f][:, f], None, None],
-                  [sp.csr_matrix(P.k * c.T), sp.csr_matrix([[L]]), None],
-                  [None, None, sp.csr_matrix([[C]])]], format="csr")
-    Kx = sp.bmat([[P.stiffness()[f][:, f], sp.csr_matrix(-c), None],
-                  [None, sp.csr_matrix([[R_c + R]]), sp.csr_matrix([[aC]])],
-                  [None, sp.csr_matrix([[-aC]]), sp.csr_matrix((1, 1))]], format="csr")
+    Mx = sp.bmat(
+        [
+            [P.M[f][:, f], None, None],
+            [sp.csr_matrix(P.k * c.T), sp.csr_matrix([[L]]), None],
+            [None, None, sp.csr_matrix([[C]])],
+        ],
+        format="csr",
+    )
+    Kx = sp.bmat(
+        [
+            [P.stiffness()[f][:, f], sp.csr_matrix(-c), None],
+            [None, sp.csr_matrix([[R_c + R]]), sp.csr_matrix([[aC]])],
+            [None, sp.csr_matrix([[-aC]]), sp.csr_matrix((1, 1))],
+        ],
+        format="csr",
+    )
     assert Mx.shape == Kx.shape == (nf + 2, nf + 2)
     return Mx, Kx
 
 
-def run_activation(P: Problem, R_c: float, circuit: Circuit, h: float, n_steps: int,
-                   scheme: str = "bdf2", initial: str = "standby",
-                   snapshot_every: int = 0) -> ActivationResult:
+def run_activation(
+    P: Problem,
+    R_c: float,
+    circuit: Circuit,
+    h: float,
+    n_steps: int,
+    scheme: str = "bdf2",
+    initial: str = "standby",
+    snapshot_every: int = 0,
+) -> ActivationResult:
     """Step the fixed-armature lock through stand-by and ``circuit``'s activation.
 
     Parameters
@@ -281,11 +305,10 @@ def run_activation(P: Problem, R_c: float, circuit: Circuit, h: float, n_steps: 
     systems = {a: _system(P, R_c, modes[a], cc.C) for a in modes}
     lus = {}
     u = np.zeros(nf + 2)
-    u[:nf + 1] = initial_unknowns(P, initial, lambda t: cc.V_sup, lambda t: cc.Z_x, R_c)
+    u[: nf + 1] = initial_unknowns(P, initial, lambda t: cc.V_sup, lambda t: cc.Z_x, R_c)
     u[-1] = cc.V_C0
     Q, K = eggshell_matrix(P), P.stiffness()
-    names = ("i", "V_sens", "psi", "phi", "f_m", "P_eddy", "W_mag", "P_ohm", "v_C",
-             "P_supply", "P_ext")
+    names = ("i", "V_sens", "psi", "phi", "f_m", "P_eddy", "W_mag", "P_ohm", "v_C", "P_supply", "P_ext")
     cols = {k: np.zeros(n_steps + 1) for k in names}
     time = np.zeros(n_steps + 1)
     A_full = np.zeros(P.ndof)

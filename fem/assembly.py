@@ -74,9 +74,9 @@ class Problem:
     """
 
     tm: TaggedMesh
-    basis: Any   # skfem Basis (skfem is untyped)
+    basis: Any  # skfem Basis (skfem is untyped)
     materials: dict
-    M: Any       # scipy.sparse matrix
+    M: Any  # scipy.sparse matrix
     c: np.ndarray
     k: float
     free: np.ndarray
@@ -134,8 +134,7 @@ class Problem:
         if not self.nonlinear:
             return K
         b2 = self.b2(A)
-        J = asm(newton_term, self.basis, dnu=self._per_region("dnu_db2", b2),
-                a=self.basis.interpolate(A))
+        J = asm(newton_term, self.basis, dnu=self._per_region("dnu_db2", b2), a=self.basis.interpolate(A))
         return K + J
 
     def _zero_qp(self):
@@ -218,5 +217,6 @@ def make_problem(tm: TaggedMesh, N: float, core, armature, coil=COPPER, air=AIR)
     c = asm(_coil_load, basis, turns_density=np.repeat(dens[:, None], nqp, axis=1))
     free = basis.complement_dofs(tm.mesh.boundary_nodes())
     nonlinear = any(not getattr(m, "linear", True) for m in mats.values())
-    return Problem(tm, basis, mats, M.tocsr(), np.asarray(c), tm.geometry.symmetry_factor,
-                   free, nonlinear, float(N))
+    return Problem(
+        tm, basis, mats, M.tocsr(), np.asarray(c), tm.geometry.symmetry_factor, free, nonlinear, float(N)
+    )

@@ -15,8 +15,7 @@ from .geometry import EcoreGeometry
 from .materials import LinearMaterial, bh_material, lamination_conductivity
 from .mesh import MeshSpec, build_mesh, skin_depth
 
-__all__ = ["MaterialSpec", "build_problem", "armature_material", "core_material",
-           "mesh_for", "initial_mu_r"]
+__all__ = ["MaterialSpec", "build_problem", "armature_material", "core_material", "mesh_for", "initial_mu_r"]
 
 
 @dataclass(frozen=True)
@@ -62,13 +61,15 @@ class MaterialSpec:
     def __post_init__(self):
         for k in ("core_model", "armature_model"):
             if getattr(self, k) not in ("linear", "bh"):
-                raise MaterialError(f"materials.{k} = {getattr(self, k)!r}: expected 'linear' "
-                                    "or 'bh'", k, getattr(self, k))
+                raise MaterialError(
+                    f"materials.{k} = {getattr(self, k)!r}: expected 'linear' or 'bh'", k, getattr(self, k)
+                )
         lamination_conductivity(1.0, self.armature, self.partial_factor)
         lamination_conductivity(1.0, self.core, self.partial_factor, part="core")
         if not (isinstance(self.end_factor, (int, float)) and 0 < self.end_factor <= 1):
-            raise MaterialError(f"end_factor = {self.end_factor!r}: must be in (0, 1]",
-                                "end_factor", self.end_factor)
+            raise MaterialError(
+                f"end_factor = {self.end_factor!r}: must be in (0, 1]", "end_factor", self.end_factor
+            )
         for k in ("armature_sigma", "core_sigma"):
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and v >= 0 and v < float("inf")):
@@ -86,8 +87,7 @@ def armature_material(ms: MaterialSpec):
     -------
     LinearMaterial or BHMaterial
     """
-    sigma = ms.end_factor * lamination_conductivity(ms.armature_sigma, ms.armature,
-                                                    ms.partial_factor)
+    sigma = ms.end_factor * lamination_conductivity(ms.armature_sigma, ms.armature, ms.partial_factor)
     if ms.armature_model == "bh":
         return bh_material(ms.armature_bh, sigma)
     return LinearMaterial("armature steel", ms.armature_mu_r, sigma)
@@ -107,8 +107,7 @@ def core_material(ms: MaterialSpec):
     -------
     LinearMaterial or BHMaterial
     """
-    sigma = ms.end_factor * lamination_conductivity(ms.core_sigma, ms.core, ms.partial_factor,
-                                                    part="core")
+    sigma = ms.end_factor * lamination_conductivity(ms.core_sigma, ms.core, ms.partial_factor, part="core")
     if ms.core_model == "bh":
         return bh_material(ms.core_bh, sigma)
     return LinearMaterial(f"{ms.core} core", ms.core_mu_r, sigma)
@@ -139,14 +138,17 @@ def mesh_for(geom: EcoreGeometry, spec: MeshSpec, core, armature):
     -------
     TaggedMesh
     """
-    return build_mesh(geom, spec,
-                      skin_depth(initial_mu_r(armature), armature.sigma, spec.skin_time),
-                      core_skin_depth=skin_depth(initial_mu_r(core), core.sigma,
-                                                 spec.skin_time))
+    return build_mesh(
+        geom,
+        spec,
+        skin_depth(initial_mu_r(armature), armature.sigma, spec.skin_time),
+        core_skin_depth=skin_depth(initial_mu_r(core), core.sigma, spec.skin_time),
+    )
 
 
-def build_problem(geom: EcoreGeometry, N: float, ms: MaterialSpec = MaterialSpec(),
-                  spec: MeshSpec = MeshSpec()) -> Problem:
+def build_problem(
+    geom: EcoreGeometry, N: float, ms: MaterialSpec = MaterialSpec(), spec: MeshSpec = MeshSpec()
+) -> Problem:
     """Mesh and assemble the lock of ``geom`` with ``N`` turns.
 
     Parameters

@@ -34,12 +34,25 @@ from .transient import TransientResult, initial_unknowns
 __all__ = ["run_moving"]
 
 
-def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mass: float,
-               h: float, n_steps: int, scheme: str = "bdf2", initial: str = "standby",
-               i0: float | None = None, coupling_passes: int = 2,
-               snapshot_every: int = 0, hold_until: float = 0.0,
-               progress: Callable[[float], None] | None = None,
-               clamp: float | None = None, L_end: float = 0.0) -> TransientResult:
+def run_moving(
+    P: Problem,
+    V_th: Callable,
+    R_c: float,
+    R_th,
+    F_ex: Callable,
+    mass: float,
+    h: float,
+    n_steps: int,
+    scheme: str = "bdf2",
+    initial: str = "standby",
+    i0: float | None = None,
+    coupling_passes: int = 2,
+    snapshot_every: int = 0,
+    hold_until: float = 0.0,
+    progress: Callable[[float], None] | None = None,
+    clamp: float | None = None,
+    L_end: float = 0.0,
+) -> TransientResult:
     """Step the moving-armature problem from the opening of ``P``'s geometry.
 
     Parameters
@@ -91,8 +104,23 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
 
         if clamp is not None or L_end:
             raise ValueError("a suppression clamp or L_end with B-H materials: not supported")
-        return run_moving_bh(P, V_th, R_c, R_th, F_ex, mass, h, n_steps, scheme, initial, i0,
-                             coupling_passes, snapshot_every, hold_until, progress)
+        return run_moving_bh(
+            P,
+            V_th,
+            R_c,
+            R_th,
+            F_ex,
+            mass,
+            h,
+            n_steps,
+            scheme,
+            initial,
+            i0,
+            coupling_passes,
+            snapshot_every,
+            hold_until,
+            progress,
+        )
     geom = P.tm.geometry
     x0 = geom.x0
     band = GapBand(P)
@@ -124,7 +152,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         if key not in solvers:
             Rm = sp.csr_matrix(([R], ([nf], [nf])), shape=(nf + 1, nf + 1))
             S = BandSolver((alpha * Mx + Kfix + coup + Rm).tocsr(), K1, K2, band_u)
-            S.rows(keep)                                 # set-up work, not per step
+            S.rows(keep)  # set-up work, not per step
             solvers[key] = (S, S.quadratic(Qf_u), S.quadratic(Qy_u))
         return solvers[key]
 
@@ -133,7 +161,6 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     # band solution (BandSolver.quadratic): no recovery of the field for the force
     Qf_u, Qy_u = ext(band.Q_fixed), ext(band.Qyy)
 
-
     # Per step only the unknowns the next step and the outputs need are recovered from
     # the band solution: the conductors (history, P_eddy, W_mag) and the current;
     # psi = k c.A as a functional of the solution (the circuit row of the history is
@@ -141,7 +168,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
     # snapshots.
     Mfull = ext(P.M)
     keep = np.unique(np.r_[Mfull.tocoo().col, nf])
-    Mb = _MatVec(Mfull[:, keep])                   # field rows of Mx (circuit row: psi)
+    Mb = _MatVec(Mfull[:, keep])  # field rows of Mx (circuit row: psi)
     M_k = _MatVec(Mfull[keep][:, keep])
     cw = np.zeros(nf + 1)
     cw[:nf] = c_f
@@ -152,8 +179,23 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
 
     u = initial_unknowns(P, initial, V_th, Rth, R_c, i0)
 
-    names = ("i", "V_sens", "psi", "phi", "f_m", "P_eddy", "W_mag", "P_ohm", "x", "v",
-             "F_ex", "P_mech", "P_supp", "P_supply", "P_ext")
+    names = (
+        "i",
+        "V_sens",
+        "psi",
+        "phi",
+        "f_m",
+        "P_eddy",
+        "W_mag",
+        "P_ohm",
+        "x",
+        "v",
+        "F_ex",
+        "P_mech",
+        "P_supp",
+        "P_supply",
+        "P_ext",
+    )
     clamp_on = restart = False
     cols = {k: np.zeros(n_steps + 1) for k in names}
     time = np.zeros(n_steps + 1)
@@ -166,8 +208,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         return n == 0 or n == n_steps or bool(snapshot_every and n % snapshot_every == 0)
 
     # a snapshot at n, n+1 or n+2 needs the whole u_n (BDF2 history)
-    need_full = [any(snap_step(m) for m in (n, n + 1, n + 2) if m <= n_steps)
-                 for n in range(n_steps + 1)]
+    need_full = [any(snap_step(m) for m in (n, n + 1, n + 2) if m <= n_steps) for n in range(n_steps + 1)]
 
     def record(n, t, uk, udk, psi, x, v, fm, p_mech, Fx, Vt, Rt, W=None):
         """Output row n from the kept unknowns (W_mag from the field equation:
@@ -178,8 +219,7 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         time[n] = t
         c["i"][n], c["V_sens"][n], c["psi"][n], c["phi"][n] = i, Vt - Rt * i, psi, psi / P.N
         c["f_m"][n], c["P_eddy"][n] = fm, P.k * float(udk @ MAd)
-        c["W_mag"][n] = (0.5 * (i * psi - P.k * float(uk @ MAd)) if W is None else W) \
-            + 0.5 * L_end * i * i
+        c["W_mag"][n] = (0.5 * (i * psi - P.k * float(uk @ MAd)) if W is None else W) + 0.5 * L_end * i * i
         c["P_ohm"][n] = R_c * i * i
         c["x"][n], c["v"][n], c["F_ex"][n], c["P_mech"][n] = x, v, Fx, p_mech
 
@@ -188,12 +228,24 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
         with single_thread_blas():
             uk = u[keep]
             psi = P.psi(A)
-            record(0, 0.0, uk, np.zeros(keep.size), psi, x, v, fm, 0.0, F_ex(0.0), V_th(0.0),
-                   Rth(0.0),
-                   W=band.energy(A, x0 + x))
+            record(
+                0,
+                0.0,
+                uk,
+                np.zeros(keep.size),
+                psi,
+                x,
+                v,
+                fm,
+                0.0,
+                F_ex(0.0),
+                V_th(0.0),
+                Rth(0.0),
+                W=band.energy(A, x0 + x),
+            )
             snaps[0] = (0.0, A, np.zeros(P.ndof), x)
-            uf, uf_prev = u, None            # full solutions of the last two steps (or None)
-            uk_prev, psi_prev = uk, psi      # unused at the first step (w2 = 0)
+            uf, uf_prev = u, None  # full solutions of the last two steps (or None)
+            uk_prev, psi_prev = uk, psi  # unused at the first step (w2 = 0)
             for n in range(n_steps):
                 t = (n + 1) * h
                 Fx = F_ex(t)
@@ -210,23 +262,23 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                     hist = w1 * uk + (w2 * uk_prev if w2 else 0.0)  # noqa: B023
                     b = Mb @ hist
                     b[-1] = (w1 * psi + (w2 * psi_prev if w2 else 0.0)) + Vt  # noqa: B023
-                    if L_end:                             # L_end di/dt: its history
+                    if L_end:  # L_end di/dt: its history
                         b[-1] += L_end * (w1 * uk[-1] + (w2 * uk_prev[-1] if w2 else 0.0))  # noqa: B023
                     S, qf, qy = solver(alpha, R_c + Rt)
                     f_use = fm  # noqa: B023
-                    y = S.prepare(b)                      # gap-independent, once per step
+                    y = S.prepare(b)  # gap-independent, once per step
                     passes = max(1, coupling_passes)
                     for p in range(passes):
                         v_new = v + h * (Fx - f_use) / mass  # noqa: B023
                         x_new = x + 0.5 * h * (v + v_new)  # noqa: B023
-                        if t <= hold_until:               # held by a spacer  # noqa: B023
+                        if t <= hold_until:  # held by a spacer  # noqa: B023
                             x_new, v_new = x, 0.0  # noqa: B023
-                        elif x_new <= 0.0:                # contact: held, or inelastic impact
+                        elif x_new <= 0.0:  # contact: held, or inelastic impact
                             x_new, v_new = 0.0, 0.0
                         s_gap = (x0 + x_new) / band.g_ref
                         uB = S.band_solution(s_gap, b, y)
                         fm_new = qf(y, uB) + (band.g_ref / (x0 + x_new)) ** 2 * qy(y, uB)
-                        if p == passes - 1:               # predictor passes: the force only
+                        if p == passes - 1:  # predictor passes: the force only
                             if full_now:  # noqa: B023
                                 uf_new = S.recover(y, uB)
                                 uk_new = uf_new[keep]
@@ -235,23 +287,23 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                                 uk_new = S.recover(y, uB, keep)
                             psi_new = P.k * S.functional(cw, y, uB)
                         f_use = 0.5 * (fm + fm_new)  # noqa: B023
-                    return (uk_new, uf_new, psi_new, x_new, v_new, fm_new, f_use, alpha, w1,
-                            w2, hist)
+                    return (uk_new, uf_new, psi_new, x_new, v_new, fm_new, f_use, alpha, w1, w2, hist)
 
                 Vs_, Rs_ = V_th(t), Rth(t)
                 euler = scheme == "euler" or n == 0 or restart
                 restart = False
-                for _ in range(3):        # suppression: switch on or off and redo the step
+                for _ in range(3):  # suppression: switch on or off and redo the step
                     if clamp_on:
                         assert clamp is not None  # clamp_on is only set with a suppression element
                         Vt, Rt = -clamp, 0.0
                     else:
                         Vt, Rt = Vs_, Rs_
-                    (uk_new, uf_new, psi_new, x_new, v_new, fm_new, f_use, alpha, w1, w2,
-                     hist) = attempt(Vt, Rt, euler)
+                    (uk_new, uf_new, psi_new, x_new, v_new, fm_new, f_use, alpha, w1, w2, hist) = attempt(
+                        Vt, Rt, euler
+                    )
                     if clamp is None:
                         break
-                    i_d = uk_new[-1] - (Vs_ + clamp) / Rs_      # diode current, A
+                    i_d = uk_new[-1] - (Vs_ + clamp) / Rs_  # diode current, A
                     if not clamp_on and Vs_ - Rs_ * uk_new[-1] < -clamp:
                         clamp_on = True
                     elif clamp_on and i_d < 0:
@@ -274,10 +326,10 @@ def run_moving(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mas
                 if clamp_on:
                     i_s = (Vs_ + clamp) / Rs_
                     cols["P_supp"][n + 1] = clamp * (uk[-1] - i_s)
-                    cols["P_supply"][n + 1], cols["P_ext"][n + 1] = Vs_ * i_s, Rs_ * i_s ** 2
+                    cols["P_supply"][n + 1], cols["P_ext"][n + 1] = Vs_ * i_s, Rs_ * i_s**2
                 else:
                     i_s = uk[-1]
-                    cols["P_supply"][n + 1], cols["P_ext"][n + 1] = Vs_ * i_s, Rs_ * i_s ** 2
+                    cols["P_supply"][n + 1], cols["P_ext"][n + 1] = Vs_ * i_s, Rs_ * i_s**2
                 done = n + 1
                 if progress is not None:
                     progress(done / n_steps)

@@ -88,16 +88,14 @@ class BandNewton:
         Largest number of iterations per solve.
     """
 
-    def __init__(self, P: Problem, band: GapBand, R_c: float, tol: float = 1e-10,
-                 maxit: int = 25):
+    def __init__(self, P: Problem, band: GapBand, R_c: float, tol: float = 1e-10, maxit: int = 25):
         import scipy.sparse as sp
 
         self.P, self.band, self.R_c, self.tol, self.maxit = P, band, R_c, tol, maxit
         f = P.free
         self.f, self.nf = f, f.size
         self.c_f = P.c[f]
-        Mx = sp.bmat([[P.M[f][:, f], None], [sp.csr_matrix(P.k * self.c_f[None, :]), None]],
-                     format="csr")
+        Mx = sp.bmat([[P.M[f][:, f], None], [sp.csr_matrix(P.k * self.c_f[None, :]), None]], format="csr")
         Mx.resize((self.nf + 1, self.nf + 1))
         self.Mx = Mx
         self.Kxx, self.Kyy = band.Kxx.tocsr(), band.Kyy.tocsr()
@@ -113,7 +111,7 @@ class BandNewton:
         u : ndarray
             Unknowns ``(A_free, i)``: free nodal ``A`` (Wb/m) and coil current (A).
         """
-        self._A[self.f] = u[:self.nf]
+        self._A[self.f] = u[: self.nf]
         return self._A.copy()
 
     def _band(self, s: float):
@@ -146,7 +144,7 @@ class BandNewton:
         A = self.full(u)
         K = self._stiffness(A) - self.Kxx - self.Kyy + self._band(s)
         r = alpha * (self.Mx @ u) - b
-        r[:self.nf] += (K @ A)[self.f] - self.c_f * u[-1]
+        r[: self.nf] += (K @ A)[self.f] - self.c_f * u[-1]
         r[-1] += R * u[-1]
         return r
 
@@ -164,8 +162,7 @@ class BandNewton:
         from .assembly import newton_term
 
         P = self.P
-        J = asm(newton_term, P.basis, dnu=P._per_region("dnu_db2", P.b2(A)),
-                a=P.basis.interpolate(A))
+        J = asm(newton_term, P.basis, dnu=P._per_region("dnu_db2", P.b2(A)), a=P.basis.interpolate(A))
         return self._stiffness(A) + J
 
     def jacobian(self, u, alpha, s, R):
@@ -187,8 +184,7 @@ class BandNewton:
 
         f = self.f
         T = (self.tangent(self.full(u)) - self.Kxx - self.Kyy + self._band(s))[f][:, f]
-        G = sp.bmat([[T, sp.csr_matrix(-self.c_f[:, None])], [None, sp.csr_matrix([[R]])]],
-                    format="csr")
+        G = sp.bmat([[T, sp.csr_matrix(-self.c_f[:, None])], [None, sp.csr_matrix([[R]])]], format="csr")
         return alpha * self.Mx + G
 
     def solve(self, u0, alpha, b, s, R):
@@ -225,12 +221,14 @@ class BandNewton:
                 return u, hist
             # minimum degree on A^T + A: the Jacobian is symmetric but for the circuit
             # row and column (measured: half the fill and time of the default COLAMD)
-            lu = splu(self.jacobian(u, alpha, s, R).tocsc(), permc_spec="MMD_AT_PLUS_A",
-                      options=dict(SymmetricMode=True))
+            lu = splu(
+                self.jacobian(u, alpha, s, R).tocsc(),
+                permc_spec="MMD_AT_PLUS_A",
+                options=dict(SymmetricMode=True),
+            )
             u = u - lu.solve(r)
             self.factorizations += 1
-        raise ArithmeticError(f"Newton did not converge at gap ratio {s:g} "
-                              f"(residuals {hist[-3:]})")
+        raise ArithmeticError(f"Newton did not converge at gap ratio {s:g} (residuals {hist[-3:]})")
 
     def energy(self, A, s: float) -> float:
         """Magnetic energy of the full model at the gap ``s g_ref`` (J).
@@ -246,12 +244,24 @@ class BandNewton:
         return self.P.energy(A) - ref + 0.5 * self.P.k * float(A @ (self._band(s) @ A))
 
 
-def run_moving_bh(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, mass: float,
-                  h: float, n_steps: int, scheme: str = "bdf2", initial: str = "standby",
-                  i0: float | None = None, coupling_passes: int = 2,
-                  snapshot_every: int = 0, hold_until: float = 0.0,
-                  progress: Callable[[float], None] | None = None,
-                  newton_tol: float = 1e-10) -> MovingBHResult:
+def run_moving_bh(
+    P: Problem,
+    V_th: Callable,
+    R_c: float,
+    R_th,
+    F_ex: Callable,
+    mass: float,
+    h: float,
+    n_steps: int,
+    scheme: str = "bdf2",
+    initial: str = "standby",
+    i0: float | None = None,
+    coupling_passes: int = 2,
+    snapshot_every: int = 0,
+    hold_until: float = 0.0,
+    progress: Callable[[float], None] | None = None,
+    newton_tol: float = 1e-10,
+) -> MovingBHResult:
     """Step the moving-armature problem with B-H materials.
 
     Parameters
@@ -289,8 +299,21 @@ def run_moving_bh(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, 
     nw = BandNewton(P, band, R_c, tol=newton_tol)
     Rth = R_th if callable(R_th) else (lambda t, _r=float(R_th): _r)
     x0, nf = P.tm.geometry.x0, nw.nf
-    names = ("i", "V_sens", "psi", "phi", "f_m", "P_eddy", "W_mag", "P_ohm", "x", "v",
-             "F_ex", "P_mech", "newton_it")
+    names = (
+        "i",
+        "V_sens",
+        "psi",
+        "phi",
+        "f_m",
+        "P_eddy",
+        "W_mag",
+        "P_ohm",
+        "x",
+        "v",
+        "F_ex",
+        "P_mech",
+        "newton_it",
+    )
     cols = {k: np.zeros(n_steps + 1) for k in names}
     time = np.zeros(n_steps + 1)
     u = initial_unknowns(P, initial, V_th, Rth, R_c, i0)
@@ -334,9 +357,9 @@ def run_moving_bh(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, 
             for _ in range(max(1, coupling_passes)):
                 v_new = v + h * (Fx - f_use) / mass
                 x_new = x + 0.5 * h * (v + v_new)
-                if t <= hold_until:                       # held by a spacer
+                if t <= hold_until:  # held by a spacer
                     x_new, v_new = x, 0.0
-                elif x_new <= 0.0:                        # contact: held, or inelastic
+                elif x_new <= 0.0:  # contact: held, or inelastic
                     x_new, v_new = 0.0, 0.0
                 s = (x0 + x_new) / band.g_ref
                 u_new, rh = nw.solve(u_new, alpha, b, s, R_c + Rt)
@@ -353,7 +376,7 @@ def run_moving_bh(P: Problem, V_th: Callable, R_c: float, R_th, F_ex: Callable, 
     except KeyboardInterrupt:
         r = MovingBHResult(time, cols, snaps, nw.factorizations, int(cols["newton_it"].sum()))
         t_ = r.truncated(done)
-        return MovingBHResult(t_.time, t_.columns, t_.snapshots, t_.factorizations,
-                              t_.newton_iterations, True, res_hist)
-    return MovingBHResult(time, cols, snaps, nw.factorizations, int(cols["newton_it"].sum()),
-                          False, res_hist)
+        return MovingBHResult(
+            t_.time, t_.columns, t_.snapshots, t_.factorizations, t_.newton_iterations, True, res_hist
+        )
+    return MovingBHResult(time, cols, snaps, nw.factorizations, int(cols["newton_it"].sum()), False, res_hist)

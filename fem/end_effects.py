@@ -67,10 +67,9 @@ def plate_end_factor(width: float, depth: float, terms: int = 200) -> float:
         raise ValueError("width and depth must be > 0")
     a, b = min(width, depth), max(width, depth)
     n = 2 * np.arange(terms) + 1
-    ratio = 1 - 192 / math.pi ** 5 * (a / b) * float(np.sum(np.tanh(n * math.pi * b / (2 * a))
-                                                         / n ** 5))
-    J = a ** 3 * b * ratio / 3            # torsion constant (units of a^3 b)
-    return J / (width ** 3 * depth / 3)   # over the strip of width ``width``
+    ratio = 1 - 192 / math.pi**5 * (a / b) * float(np.sum(np.tanh(n * math.pi * b / (2 * a)) / n**5))
+    J = a**3 * b * ratio / 3  # torsion constant (units of a^3 b)
+    return J / (width**3 * depth / 3)  # over the strip of width ``width``
 
 
 def rectangle_inductance(a: float, b: float, g: float) -> float:
@@ -84,8 +83,18 @@ def rectangle_inductance(a: float, b: float, g: float) -> float:
         Geometric mean distance of the conductor's cross-section, m.
     """
     d = math.hypot(a, b)
-    return MU0 / math.pi * (a * math.log(2 * a / g) + b * math.log(2 * b / g) + 2 * d
-                            - a * math.asinh(a / b) - b * math.asinh(b / a) - 2 * (a + b))
+    return (
+        MU0
+        / math.pi
+        * (
+            a * math.log(2 * a / g)
+            + b * math.log(2 * b / g)
+            + 2 * d
+            - a * math.asinh(a / b)
+            - b * math.asinh(b / a)
+            - 2 * (a + b)
+        )
+    )
 
 
 def end_turn_inductance(geom, N: float) -> float:
@@ -106,5 +115,5 @@ def end_turn_inductance(geom, N: float) -> float:
     c = geom.coil
     w, h = c.x1 - c.x0, c.y1 - c.y0
     g = 0.2235 * (w + h)
-    a, b = c.x0 + c.x1, geom.depth                   # 2 x centre of the coil side
-    return N ** 2 * (rectangle_inductance(a, b, g) - MU0 / math.pi * b * math.log(a / g))
+    a, b = c.x0 + c.x1, geom.depth  # 2 x centre of the coil side
+    return N**2 * (rectangle_inductance(a, b, g) - MU0 / math.pi * b * math.log(a / g))

@@ -23,8 +23,9 @@ from .materials import MU0
 __all__ = ["eddy_quantities"]
 
 
-def eddy_quantities(i, phi, x, N: float, A_eq: float, l: float, x0: float = 0.0,
-                    l_prime: float | None = None) -> dict:
+def eddy_quantities(
+    i, phi, x, N: float, A_eq: float, l: float, x0: float = 0.0, l_prime: float | None = None
+) -> dict:
     """Thesis eddy variables (SI units) of a run.
 
     Parameters

@@ -51,8 +51,7 @@ def cell_fields(P: Problem, A, dA_dt, x: float | None = None) -> dict:
     """
     B = element_B(P, A, x)
     dA = np.asarray(P.basis.interpolate(dA_dt)).mean(axis=1)
-    return {"B": np.column_stack([B[0], B[1], np.zeros(B.shape[1])]),
-            "J_eddy": -P.element_sigma() * dA}
+    return {"B": np.column_stack([B[0], B[1], np.zeros(B.shape[1])]), "J_eddy": -P.element_sigma() * dA}
 
 
 def write_xdmf_series(path, P: Problem, snapshots: dict) -> Path:
@@ -89,20 +88,30 @@ def write_xdmf_series(path, P: Problem, snapshots: dict) -> Path:
                 g = P.tm.geometry
                 d = moved_points(P, g.x0 + snapshots[n][3]) - P.tm.mesh.p
                 pd["displacement"] = np.column_stack([d.T, np.zeros(d.shape[1])])
-            w.write_data(float(t), point_data=pd,
-                         cell_data={"B": [cf["B"]], "J_eddy": [cf["J_eddy"]],
-                                    "region": [P.tm.region.astype(float)]})
+            w.write_data(
+                float(t),
+                point_data=pd,
+                cell_data={"B": [cf["B"]], "J_eddy": [cf["J_eddy"]], "region": [P.tm.region.astype(float)]},
+            )
     return path
 
 
 def _outline(ax, g, sign):
     import matplotlib.patches as mp
 
-    for b, col in ((g.centre_leg, "0.4"), (g.outer_leg, "0.4"), (g.back_iron, "0.4"),
-                   (g.coil, "tab:orange"), (g.armature, "tab:blue")):
+    for b, col in (
+        (g.centre_leg, "0.4"),
+        (g.outer_leg, "0.4"),
+        (g.back_iron, "0.4"),
+        (g.coil, "tab:orange"),
+        (g.armature, "tab:blue"),
+    ):
         x0, x1 = (b.x0, b.x1) if sign > 0 else (-b.x1, -b.x0)
-        ax.add_patch(mp.Rectangle((x0 * 1e3, b.y0 * 1e3), (x1 - x0) * 1e3,
-                                  (b.y1 - b.y0) * 1e3, fill=False, ec=col, lw=0.8))
+        ax.add_patch(
+            mp.Rectangle(
+                (x0 * 1e3, b.y0 * 1e3), (x1 - x0) * 1e3, (b.y1 - b.y0) * 1e3, fill=False, ec=col, lw=0.8
+            )
+        )
 
 
 def plot_flux_lines(P: Problem, frames, n_lines: int = 12):
@@ -138,17 +147,16 @@ def plot_flux_lines(P: Problem, frames, n_lines: int = 12):
             X, Y = tm.mesh.p
             g_fr = g
         Bm = np.hypot(*element_B(P, A, fr[2] if len(fr) > 2 else None))
-        for sign in (1, -1):   # A_z is odd in X: the mirror half has -A
+        for sign in (1, -1):  # A_z is odd in X: the mirror half has -A
             T = Triangulation(sign * X * 1e3, Y * 1e3, tri)
-            ax.tripcolor(T, facecolors=np.concatenate([Bm, Bm]), cmap="magma_r",
-                         vmin=0, vmax=bmax, shading="flat")
-            ax.tricontour(T, sign * A, levels=levels, colors="k", linewidths=0.5,
-                          linestyles="solid")
+            ax.tripcolor(
+                T, facecolors=np.concatenate([Bm, Bm]), cmap="magma_r", vmin=0, vmax=bmax, shading="flat"
+            )
+            ax.tricontour(T, sign * A, levels=levels, colors="k", linewidths=0.5, linestyles="solid")
             _outline(ax, g_fr, sign)
         lim = g.x_armature + 0.3 * g.air_margin
         ax.set_xlim(-lim * 1e3, lim * 1e3)
-        ax.set_ylim((g_fr.armature.y0 - 0.2 * g.air_margin) * 1e3,
-                    (g.y_top + 0.2 * g.air_margin) * 1e3)
+        ax.set_ylim((g_fr.armature.y0 - 0.2 * g.air_margin) * 1e3, (g.y_top + 0.2 * g.air_margin) * 1e3)
         ax.set_aspect("equal")
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("X (mm)")

@@ -74,8 +74,10 @@ class Box:
             The other rectangle.
         """
         tol = 1e-12
-        return (min(self.x1, other.x1) - max(self.x0, other.x0) > tol
-                and min(self.y1, other.y1) - max(self.y0, other.y0) > tol)
+        return (
+            min(self.x1, other.x1) - max(self.x0, other.x0) > tol
+            and min(self.y1, other.y1) - max(self.y0, other.y0) > tol
+        )
 
 
 @dataclass(frozen=True)
@@ -128,28 +130,44 @@ class EcoreGeometry:
 
     # ---- checks --------------------------------------------------------------------
     def __post_init__(self):
-        positive = ("w_centre_half", "w_window", "w_outer", "h_window", "t_back",
-                    "armature_thickness", "x0", "air_margin", "depth", "density")
+        positive = (
+            "w_centre_half",
+            "w_window",
+            "w_outer",
+            "h_window",
+            "t_back",
+            "armature_thickness",
+            "x0",
+            "air_margin",
+            "depth",
+            "density",
+        )
         for f in fields(self):
             v = getattr(self, f.name)
             if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise GeometryError(f"geometry.{f.name} = {v!r}: expected a finite number",
-                                    f.name, v)
+                raise GeometryError(f"geometry.{f.name} = {v!r}: expected a finite number", f.name, v)
             if f.name in positive and v <= 0:
                 raise GeometryError(f"geometry.{f.name} = {v!r}: must be > 0 (m)", f.name, v)
             if f.name not in positive and f.name != "coil_clearance" and v < 0:
                 raise GeometryError(f"geometry.{f.name} = {v!r}: must be >= 0 (m)", f.name, v)
-        if self.coil_clearance >= 0 and 2 * self.coil_clearance >= min(self.w_window,
-                                                                        self.h_window):
+        if self.coil_clearance >= 0 and 2 * self.coil_clearance >= min(self.w_window, self.h_window):
             raise GeometryError(
                 f"geometry.coil_clearance = {self.coil_clearance!r}: the coil would vanish or "
                 f"overlap the legs; must be < {min(self.w_window, self.h_window) / 2:g} m "
-                "(half the smaller window dimension)", "coil_clearance", self.coil_clearance)
+                "(half the smaller window dimension)",
+                "coil_clearance",
+                self.coil_clearance,
+            )
         self._check_overlaps()
 
     def _check_overlaps(self):
-        parts = {"centre leg": self.centre_leg, "outer leg": self.outer_leg,
-                 "back iron": self.back_iron, "coil": self.coil, "armature": self.armature}
+        parts = {
+            "centre leg": self.centre_leg,
+            "outer leg": self.outer_leg,
+            "back iron": self.back_iron,
+            "coil": self.coil,
+            "armature": self.armature,
+        }
         names = list(parts)
         for a in range(len(names)):
             for b in range(a + 1, len(names)):
@@ -213,8 +231,7 @@ class EcoreGeometry:
     @property
     def air_box(self) -> Box:
         m = self.air_margin
-        return Box(0.0, max(self.x_outer, self.x_armature) + m, self.armature.y0 - m,
-                   self.y_top + m)
+        return Box(0.0, max(self.x_outer, self.x_armature) + m, self.armature.y0 - m, self.y_top + m)
 
     @property
     def A5(self) -> float:

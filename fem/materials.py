@@ -34,8 +34,18 @@ import numpy as np
 
 from .errors import MaterialError
 
-__all__ = ["MU0", "LinearMaterial", "BHMaterial", "AIR", "COPPER", "bh_material",
-           "lamination_conductivity", "LAMINATIONS", "STEEL_1010_BH", "roschke_bh"]
+__all__ = [
+    "MU0",
+    "LinearMaterial",
+    "BHMaterial",
+    "AIR",
+    "COPPER",
+    "bh_material",
+    "lamination_conductivity",
+    "LAMINATIONS",
+    "STEEL_1010_BH",
+    "roschke_bh",
+]
 
 MU0 = 4e-7 * math.pi
 LAMINATIONS = ("laminated", "partial", "solid")
@@ -126,7 +136,7 @@ class BHMaterial:
     B: tuple
     H: tuple
     sigma: float = 0.0
-    _spl: Any = field(default=None, repr=False, compare=False)   # set in __post_init__
+    _spl: Any = field(default=None, repr=False, compare=False)  # set in __post_init__
 
     linear = False
 
@@ -141,8 +151,7 @@ class BHMaterial:
         if not self.sigma >= 0:
             raise MaterialError(f"material {self.name}: sigma = {self.sigma!r} must be >= 0")
         spl = PchipInterpolator(B, H, extrapolate=False)
-        object.__setattr__(self, "_spl", (spl, spl.derivative(), spl.antiderivative(), B[-1],
-                                          H[-1]))
+        object.__setattr__(self, "_spl", (spl, spl.derivative(), spl.antiderivative(), B[-1], H[-1]))
 
     @property
     def mu_r_initial(self) -> float:
@@ -183,7 +192,7 @@ class BHMaterial:
         h, dh = self._H(b)
         small = b < 1e-3
         bs = np.where(small, 1.0, b)
-        return np.where(small, 0.0, (dh - h / bs) / (2 * bs ** 2))
+        return np.where(small, 0.0, (dh - h / bs) / (2 * bs**2))
 
     def energy_density(self, b2):
         """int_0^B H dB' (J/m^3).
@@ -214,10 +223,52 @@ class BHMaterial:
 #: FEMM 4.2 library "1010 Steel": (H in A/m, B in T), up to 1.73 T at 7958 A/m; the
 #: library's higher points continue it to 2.2 T at 1.59e5 A/m.
 STEEL_1010_BH = (
-    (0.0, 238.7, 318.3, 358.1, 437.7, 477.5, 636.6, 795.8, 1114.1, 1273.2, 1591.5, 2228.2,
-     3183.1, 4774.6, 6366.2, 7957.7, 15915.5, 47746.5, 63662.0, 79577.5, 159155.0),
-    (0.0, 0.2003, 0.3204, 0.40045, 0.50055, 0.5606, 0.7908, 0.9310, 1.1014, 1.2016, 1.302,
-     1.4028, 1.524, 1.626, 1.698, 1.73, 1.87, 2.04, 2.07, 2.095, 2.2),
+    (
+        0.0,
+        238.7,
+        318.3,
+        358.1,
+        437.7,
+        477.5,
+        636.6,
+        795.8,
+        1114.1,
+        1273.2,
+        1591.5,
+        2228.2,
+        3183.1,
+        4774.6,
+        6366.2,
+        7957.7,
+        15915.5,
+        47746.5,
+        63662.0,
+        79577.5,
+        159155.0,
+    ),
+    (
+        0.0,
+        0.2003,
+        0.3204,
+        0.40045,
+        0.50055,
+        0.5606,
+        0.7908,
+        0.9310,
+        1.1014,
+        1.2016,
+        1.302,
+        1.4028,
+        1.524,
+        1.626,
+        1.698,
+        1.73,
+        1.87,
+        2.04,
+        2.07,
+        2.095,
+        2.2,
+    ),
 )
 
 
@@ -236,13 +287,13 @@ def roschke_bh(mu_i, B_mymax, c_a, c_b, n, b_max=2.0, npts=60):
     """
     B = np.linspace(0.0, b_max, npts)
     bn = B / B_mymax
-    mu_r = 1 + (mu_i - 1 + c_a * bn) / (1 + c_b * bn + bn ** n)
+    mu_r = 1 + (mu_i - 1 + c_a * bn) / (1 + c_b * bn + bn**n)
     H = np.where(B > 0, B / (MU0 * mu_r), 0.0)
     return tuple(B), tuple(H)
 
 
 AIR = LinearMaterial("air", 1.0, 0.0)
-COPPER = LinearMaterial("copper (stranded coil)", 1.0, 0.0)   # stranded: no eddy currents
+COPPER = LinearMaterial("copper (stranded coil)", 1.0, 0.0)  # stranded: no eddy currents
 
 
 def bh_material(name: str, sigma: float | None = None) -> BHMaterial:
@@ -256,17 +307,16 @@ def bh_material(name: str, sigma: float | None = None) -> BHMaterial:
     """
     if name == "1010":
         H, B = STEEL_1010_BH
-        return BHMaterial("1010 steel (FEMM)", tuple(B), tuple(H),
-                          7.0e6 if sigma is None else sigma)
+        return BHMaterial("1010 steel (FEMM)", tuple(B), tuple(H), 7.0e6 if sigma is None else sigma)
     if name == "M940-100A":
         B, H = roschke_bh(680.0, 1.26, 17760.0, 3.13, 13.9)
         return BHMaterial("M940-100A (Roschke)", B, H, 0.0 if sigma is None else sigma)
-    raise MaterialError(f"unknown B-H material {name!r}: expected '1010' or 'M940-100A'",
-                        "bh", name)
+    raise MaterialError(f"unknown B-H material {name!r}: expected '1010' or 'M940-100A'", "bh", name)
 
 
-def lamination_conductivity(sigma: float, kind: str, partial_factor: float = 0.1,
-                             part: str = "armature") -> float:
+def lamination_conductivity(
+    sigma: float, kind: str, partial_factor: float = 0.1, part: str = "armature"
+) -> float:
     """Effective conductivity (S/m) along z of a part with lamination ``kind``.
 
     Parameters
@@ -288,10 +338,10 @@ def lamination_conductivity(sigma: float, kind: str, partial_factor: float = 0.1
         return 0.0
     if kind == "partial":
         if not 0 < partial_factor < 1:
-            raise MaterialError(f"partial_factor = {partial_factor!r}: must be in (0, 1)",
-                                "partial_factor", partial_factor)
+            raise MaterialError(
+                f"partial_factor = {partial_factor!r}: must be in (0, 1)", "partial_factor", partial_factor
+            )
         return sigma * partial_factor
     if kind == "solid":
         return sigma
-    raise MaterialError(f"{part} lamination {kind!r}: expected one of {', '.join(LAMINATIONS)}",
-                        part, kind)
+    raise MaterialError(f"{part} lamination {kind!r}: expected one of {', '.join(LAMINATIONS)}", part, kind)

@@ -20,8 +20,7 @@ import numpy as np
 from .errors import MeshError
 from .geometry import EcoreGeometry
 
-__all__ = ["MeshSpec", "TaggedMesh", "REGIONS", "build_mesh", "graded_points", "skin_depth",
-           "to_meshio"]
+__all__ = ["MeshSpec", "TaggedMesh", "REGIONS", "build_mesh", "graded_points", "skin_depth", "to_meshio"]
 
 #: Region tag of each element (``TaggedMesh.region``).
 REGIONS = {"air": 0, "gap": 1, "core": 2, "coil": 3, "armature": 4}
@@ -87,11 +86,13 @@ class MeshSpec:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise MeshError(f"mesh.{k} = {v!r}: must be a number > 0", k, v)
         if not (isinstance(self.n_gap, int) and self.n_gap >= 1):
-            raise MeshError(f"mesh.n_gap = {self.n_gap!r}: must be an integer >= 1", "n_gap",
-                            self.n_gap)
+            raise MeshError(f"mesh.n_gap = {self.n_gap!r}: must be an integer >= 1", "n_gap", self.n_gap)
         if self.h_skin > self.h_core:
-            raise MeshError(f"mesh.h_skin = {self.h_skin!r} must not exceed mesh.h_core = "
-                            f"{self.h_core!r}", "h_skin", self.h_skin)
+            raise MeshError(
+                f"mesh.h_skin = {self.h_skin!r} must not exceed mesh.h_core = {self.h_core!r}",
+                "h_skin",
+                self.h_skin,
+            )
 
     def refined(self, level: int) -> MeshSpec:
         """Every size halved ``level`` times.
@@ -101,13 +102,17 @@ class MeshSpec:
         level : int
             Number of halvings (0: this spec).
         """
-        f = 0.5 ** level
-        return replace(self, h_core=self.h_core * f, h_air=self.h_air * f,
-                       h_skin=self.h_skin * f, n_gap=self.n_gap * 2 ** level)
+        f = 0.5**level
+        return replace(
+            self,
+            h_core=self.h_core * f,
+            h_air=self.h_air * f,
+            h_skin=self.h_skin * f,
+            n_gap=self.n_gap * 2**level,
+        )
 
 
-def graded_points(a: float, b: float, h_a: float, h_b: float, h_max: float,
-                  growth: float) -> np.ndarray:
+def graded_points(a: float, b: float, h_a: float, h_b: float, h_max: float, growth: float) -> np.ndarray:
     """Points from ``a`` to ``b`` with size ``h_a`` at ``a``, ``h_b`` at ``b``, graded.
 
     The local size is ``min(h_max, h_a + growth*(s - a), h_b + growth*(b - s))``;
@@ -133,8 +138,7 @@ def graded_points(a: float, b: float, h_a: float, h_b: float, h_max: float,
     if b <= a:
         raise MeshError(f"empty mesh interval [{a!r}, {b!r}]")
     s = np.linspace(a, b, 2001)
-    size = np.minimum.reduce([np.full_like(s, h_max), h_a + growth * (s - a),
-                              h_b + growth * (b - s)])
+    size = np.minimum.reduce([np.full_like(s, h_max), h_a + growth * (s - a), h_b + growth * (b - s)])
     dens = np.concatenate([[0.0], np.cumsum(0.5 * (1 / size[1:] + 1 / size[:-1]) * np.diff(s))])
     n = max(1, int(math.ceil(dens[-1] - 1e-9)))
     pts = np.interp(np.linspace(0.0, dens[-1], n + 1), dens, s)
@@ -167,7 +171,7 @@ class TaggedMesh:
         The tensor grid lines (m).
     """
 
-    mesh: Any   # skfem MeshQuad1 (skfem is untyped)
+    mesh: Any  # skfem MeshQuad1 (skfem is untyped)
     region: np.ndarray
     geometry: EcoreGeometry
     spec: MeshSpec
@@ -196,13 +200,18 @@ def _check_skin(spec: MeshSpec, part: str, depth: float) -> None:
         raise MeshError(
             f"mesh.h_skin = {spec.h_skin:g} m is too coarse for the {part} skin depth "
             f"{depth * 1e3:.3g} mm at {spec.skin_time * 1e3:g} ms: need "
-            f"<= {need:.3g} m ({spec.per_skin:g} elements per skin depth)", "h_skin",
-            spec.h_skin)
+            f"<= {need:.3g} m ({spec.per_skin:g} elements per skin depth)",
+            "h_skin",
+            spec.h_skin,
+        )
 
 
-def build_mesh(geom: EcoreGeometry, spec: MeshSpec = MeshSpec(),
-               armature_skin_depth: float = math.inf,
-               core_skin_depth: float = math.inf) -> TaggedMesh:
+def build_mesh(
+    geom: EcoreGeometry,
+    spec: MeshSpec = MeshSpec(),
+    armature_skin_depth: float = math.inf,
+    core_skin_depth: float = math.inf,
+) -> TaggedMesh:
     """Mesh the half model of ``geom``.
 
     Parameters
@@ -231,8 +240,13 @@ def build_mesh(geom: EcoreGeometry, spec: MeshSpec = MeshSpec(),
     hcs = hs if math.isfinite(core_skin_depth) else None
     box = g.air_box
     # X lines: symmetry line, window, coil, outer leg, armature edge (fine), air box
-    xb = [(0.0, hc), (g.w_centre_half, hcs or hc / 2), (g.coil.x0, hc), (g.coil.x1, hc),
-          (g.w_centre_half + g.w_window, hcs or hc / 2)]
+    xb = [
+        (0.0, hc),
+        (g.w_centre_half, hcs or hc / 2),
+        (g.coil.x0, hc),
+        (g.coil.x1, hc),
+        (g.w_centre_half + g.w_window, hcs or hc / 2),
+    ]
     if g.armature_overhang > 0:
         xb += [(g.x_outer, hcs or hc / 2), (g.x_armature, hs)]
     else:
@@ -249,8 +263,14 @@ def build_mesh(geom: EcoreGeometry, spec: MeshSpec = MeshSpec(),
     # size just above the pole face: from the residual gap x0 only, so the mesh topology
     # does not depend on the opening x (virtual work, motion)
     h0 = hcs or max(min(hc / 2, 4 * g.x0), hs)
-    yb_up = [(0.0, h0), (g.coil.y0, hc), (g.coil.y1, hc), (g.h_window, hcs or hc),
-             (g.y_top, hcs or hc), (box.y1, ha)]
+    yb_up = [
+        (0.0, h0),
+        (g.coil.y0, hc),
+        (g.coil.y1, hc),
+        (g.h_window, hcs or hc),
+        (g.y_top, hcs or hc),
+        (box.y1, ha),
+    ]
     ys_up = _axis(yb_up, [hc] * 4 + [ha], gr)
     ys = np.concatenate([ys_low, ys_gap[1:], ys_up[1:]])
     gap_rows = np.arange(len(ys_low) - 1, len(ys_low) + spec.n_gap)
@@ -290,5 +310,6 @@ def to_meshio(tm: TaggedMesh, point_data: dict | None = None, cell_data: dict | 
     cd = {"region": [tm.region.astype(np.int32)]}
     for k, v in (cell_data or {}).items():
         cd[k] = [np.asarray(v)]
-    return meshio.Mesh(pts, [("quad", tm.mesh.t.T.astype(np.int64))],
-                       point_data=dict(point_data or {}), cell_data=cd)
+    return meshio.Mesh(
+        pts, [("quad", tm.mesh.t.T.astype(np.int64))], point_data=dict(point_data or {}), cell_data=cd
+    )

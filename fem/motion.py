@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from scipy.linalg.lapack import dpotrf as _potrf, dpotrs as _potrs
 
-try:    # the kernel behind scipy.sparse's CSR @ vector, without its per-call dispatch
+try:  # the kernel behind scipy.sparse's CSR @ vector, without its per-call dispatch
     from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
 except ImportError:  # pragma: no cover - private scipy module moved: use the public path
     _csr_matvec = None
@@ -130,10 +130,11 @@ class GapBand:
         xi = bb.interpolate(shell_function(P))
 
         @BilinearForm
-        def qyy(u, v, w):   # the only eggshell term scaling as 1/g^2 in the band
+        def qyy(u, v, w):  # the only eggshell term scaling as 1/g^2 in the band
             return -nu0 * (-0.5 * u.grad[1] * v.grad[1] * w["xi"].grad[1])
 
         from .statics import eggshell_matrix
+
         self.Qyy = (P.k * asm(qyy, bb, xi=xi)).tocsr()
         self.Q_fixed = (eggshell_matrix(P) - self.Qyy).tocsr()
 
@@ -181,8 +182,11 @@ class GapBand:
             Gap, m.
         """
         s = g / self.g_ref
-        return 0.5 * self.P.k * float(A @ (self.K_fixed @ A) + s * (A @ (self.Kxx @ A))
-                                      + (A @ (self.Kyy @ A)) / s)
+        return (
+            0.5
+            * self.P.k
+            * float(A @ (self.K_fixed @ A) + s * (A @ (self.Kxx @ A)) + (A @ (self.Kyy @ A)) / s)
+        )
 
 
 def _flush(a: np.ndarray) -> np.ndarray:
@@ -262,7 +266,7 @@ class BandSolver:
         from the measured cost ratio of a Cholesky factorisation to a solve).
     """
 
-    S_fixed: Any   # scipy.sparse matrices
+    S_fixed: Any  # scipy.sparse matrices
     S1: Any
     S2: Any
     band: np.ndarray
@@ -280,18 +284,18 @@ class BandSolver:
         # minimum degree on A^T + A: 35 % less fill than COLAMD on the lock (faster solves)
         self._lu = splu(S[O][:, O].tocsc(), permc_spec="MMD_AT_PLUS_A")
         S_OB = S[O][:, B].toarray()
-        self._X = _flush(self._lu.solve(S_OB))                   # S_OO^-1 S_OB
-        self._C0 = _flush(S[B][:, B].toarray() - S[B][:, O] @ self._X)   # fixed Schur part
+        self._X = _flush(self._lu.solve(S_OB))  # S_OO^-1 S_OB
+        self._C0 = _flush(S[B][:, B].toarray() - S[B][:, O] @ self._X)  # fixed Schur part
         self._S_BO = _MatVec(S[B][:, O])
         S1B = self.S1.tocsr()[B][:, B]
         S2B = self.S2.tocsr()[B][:, B]
         self._S1B, self._S2B = _MatVec(S1B), _MatVec(S2B)
         pat = (abs(S1B) + abs(S2B)).tocoo()
         nb = B.size
-        self._flat = pat.row * nb + pat.col                     # band-block entries
+        self._flat = pat.row * nb + pat.col  # band-block entries
         self._pr, self._pc = pat.row, pat.col
         self._C0F = np.asfortranarray(self._C0)
-        self._Cbuf = np.empty_like(self._C0F, order="F")        # Cholesky work array
+        self._Cbuf = np.empty_like(self._C0F, order="F")  # Cholesky work array
         self._v1 = np.asarray(S1B[pat.row, pat.col]).ravel()
         self._v2 = np.asarray(S2B[pat.row, pat.col]).ravel()
 
@@ -303,10 +307,10 @@ class BandSolver:
         self.symmetric = bool(sym(self._C0) and sym(S1B) and sym(S2B))
         self.kmax = self._kmax = max(2, nb // 40) if self.kmax is None else self.kmax
         self._rows = {}
-        self._cache: tuple = (None, None, None)   # (s, kind, factorisation)
-        self._last = None             # (y, band rhs, its solve, s of that factorisation)
-        self.factorizations = 0       # dense factorisations of the Schur complement
-        self.neumann_terms = 0        # Neumann terms (dense solves) instead of those
+        self._cache: tuple = (None, None, None)  # (s, kind, factorisation)
+        self._last = None  # (y, band rhs, its solve, s of that factorisation)
+        self.factorizations = 0  # dense factorisations of the Schur complement
+        self.neumann_terms = 0  # Neumann terms (dense solves) instead of those
 
     def prepare(self, b: np.ndarray) -> np.ndarray:
         """The gap-independent part ``S_OO^-1 b_O`` of a solve (one sparse LU solve):
@@ -348,7 +352,7 @@ class BandSolver:
 
         _, kind, fac = self._cache
         if kind == "chol":
-            return _potrs(fac[0], r, lower=1)[0]    # cho_solve without its checks
+            return _potrs(fac[0], r, lower=1)[0]  # cho_solve without its checks
         return sl.lu_solve(fac, r, check_finite=False)
 
     def band_solution(self, s: float, b: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -389,7 +393,7 @@ class BandSolver:
                     z = z + d
                     self.neumann_terms += 1
                     new = np.abs(d).max()
-                    q = new / size if size else 0.0       # measured ratio of the series
+                    q = new / size if size else 0.0  # measured ratio of the series
                     size = new
                     # the rest of the series, q/(1-q) of the last term, below tol of z
                     if q < 0.5 and new * q / (1.0 - q) <= self.tol * np.abs(z).max():
@@ -425,7 +429,7 @@ class BandSolver:
             return u
         _, iOo, inB, notB, posB, Xr = self.rows(idx)
         out = np.empty(idx.size)
-        out[inB] = uB[posB]                      # inB, notB: integer positions in idx
+        out[inB] = uB[posB]  # inB, notB: integer positions in idx
         out[notB] = y[iOo] - Xr @ uB
         return out
 
@@ -445,9 +449,14 @@ class BandSolver:
             iO = where[idx]
             inB = np.isin(idx, self._B)
             posB = np.searchsorted(self._B, idx[inB])
-            rows = self._rows[id(idx)] = (idx, iO[~inB], np.flatnonzero(inB),
-                                          np.flatnonzero(~inB), posB,
-                                          _LowRank(self._X[iO[~inB]]))
+            rows = self._rows[id(idx)] = (
+                idx,
+                iO[~inB],
+                np.flatnonzero(inB),
+                np.flatnonzero(~inB),
+                posB,
+                _LowRank(self._X[iO[~inB]]),
+            )
         return rows
 
     def functional(self, w: np.ndarray, y: np.ndarray, uB: np.ndarray) -> float:
@@ -554,14 +563,14 @@ class BandQuadratic:
         self._iO = where[so]
         Q_BB = Qs[B][:, B].tocsr()
         self._y: np.ndarray | None = None
-        if so.size == 0:              # support in the band only (e.g. the 1/g^2 term)
+        if so.size == 0:  # support in the band only (e.g. the 1/g^2 term)
             self._H = _MatVec(Q_BB)
             return
         Xo = solver._X[self._iO]
         Q_OO = Qs[so][:, so].tocsr()
         Q_OB = Qs[so][:, B].toarray()
         G = Q_OB - Q_OO @ Xo
-        Hc = -(Xo.T @ G + Q_OB.T @ Xo)              # H = Q_BB + Hc, Hc of low rank
+        Hc = -(Xo.T @ G + Q_OB.T @ Xo)  # H = Q_BB + Hc, Hc of low rank
         self._Q_OO, self._Gt = _MatVec(Q_OO), _LowRank(G.T)
         self._H, self._Hc = _MatVec(Q_BB), _LowRank(0.5 * (Hc + Hc.T))
 
@@ -570,6 +579,5 @@ class BandQuadratic:
             return float(uB @ (self._H @ uB))
         if self._y is not y:
             yo = y[self._iO]
-            self._c0, self._g2, self._y = (float(yo @ (self._Q_OO @ yo)),
-                                           2.0 * (self._Gt @ yo), y)
+            self._c0, self._g2, self._y = (float(yo @ (self._Q_OO @ yo)), 2.0 * (self._Gt @ yo), y)
         return self._c0 + float(uB @ (self._g2 + self._H @ uB + self._Hc @ uB))

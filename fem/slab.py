@@ -25,7 +25,7 @@ __all__ = ["slab_B", "slab_flux", "solve_slab"]
 
 
 def _tau(a, mu, sigma):
-    return 4 * a * a * mu * sigma / np.pi ** 2
+    return 4 * a * a * mu * sigma / np.pi**2
 
 
 def slab_B(X, t, a=1.0, mu=1.0, sigma=1.0, B0=1.0, terms=400):
@@ -50,8 +50,13 @@ def slab_B(X, t, a=1.0, mu=1.0, sigma=1.0, B0=1.0, terms=400):
     n = np.arange(terms)[:, None]
     k = 2 * n + 1
     X = np.atleast_1d(np.asarray(X, float))[None, :]
-    s = 4 * (-1.0) ** n / (k * np.pi) * np.exp(-k ** 2 * t / _tau(a, mu, sigma)) \
+    s = (
+        4
+        * (-1.0) ** n
+        / (k * np.pi)
+        * np.exp(-(k**2) * t / _tau(a, mu, sigma))
         * np.cos(k * np.pi * X / (2 * a))
+    )
     return B0 * (1 - s.sum(axis=0))
 
 
@@ -68,12 +73,10 @@ def slab_flux(t, a=1.0, mu=1.0, sigma=1.0, B0=1.0, terms=400):
         Terms of the series.
     """
     k = 2 * np.arange(terms) + 1
-    return B0 * a * (1 - np.sum(8 / (k ** 2 * np.pi ** 2)
-                                * np.exp(-k ** 2 * t / _tau(a, mu, sigma))))
+    return B0 * a * (1 - np.sum(8 / (k**2 * np.pi**2) * np.exp(-(k**2) * t / _tau(a, mu, sigma))))
 
 
-def solve_slab(nx: int, dt: float, T: float, scheme: str = "bdf2", a=1.0, mu=1.0, sigma=1.0,
-               B0=1.0):
+def solve_slab(nx: int, dt: float, T: float, scheme: str = "bdf2", a=1.0, mu=1.0, sigma=1.0, B0=1.0):
     """FEM solution at time ``T``.
 
     Parameters
@@ -107,8 +110,7 @@ def solve_slab(nx: int, dt: float, T: float, scheme: str = "bdf2", a=1.0, mu=1.0
     ones = np.ones((mesh.t.shape[1], basis.X.shape[1]))
     K = asm(laplace_nu, basis, nu=ones / mu).tocsr()
     M = asm(mass_sigma, basis, sigma=ones * sigma).tocsr()
-    right = FacetBasis(mesh, ElementQuad1(), facets=mesh.facets_satisfying(
-        lambda x: np.isclose(x[0], a)))
+    right = FacetBasis(mesh, ElementQuad1(), facets=mesh.facets_satisfying(lambda x: np.isclose(x[0], a)))
     H0 = B0 / mu
     g = asm(LinearForm(lambda v, w: -H0 * v), right)
     left = basis.get_dofs(lambda x: np.isclose(x[0], 0.0)).all()
@@ -119,9 +121,9 @@ def solve_slab(nx: int, dt: float, T: float, scheme: str = "bdf2", a=1.0, mu=1.0
     uf = st.run(np.zeros(free.size), dt, n_steps)
     A = np.zeros(basis.N)
     A[free] = uf
-    dA = basis.interpolate(A).grad[0]          # (nelem, nqp)
+    dA = basis.interpolate(A).grad[0]  # (nelem, nqp)
     Bq = -dA
-    Xq = basis.mapping.F(basis.X)[0]           # physical X of the quadrature points
+    Xq = basis.mapping.F(basis.X)[0]  # physical X of the quadrature points
     Bex = slab_B(Xq.ravel(), T, a, mu, sigma, B0).reshape(Xq.shape)
     err = np.sqrt(np.sum(basis.dx * (Bq - Bex) ** 2) / (a / nx)) / (B0 * np.sqrt(a))
     Xc = mesh.p[0, mesh.t].mean(axis=0)

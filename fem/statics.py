@@ -21,8 +21,14 @@ import numpy as np
 from .assembly import Problem
 from .materials import MU0
 
-__all__ = ["StaticResult", "solve_static", "eggshell_force", "eggshell_matrix", "shell_function",
-           "NewtonError"]
+__all__ = [
+    "StaticResult",
+    "solve_static",
+    "eggshell_force",
+    "eggshell_matrix",
+    "shell_function",
+    "NewtonError",
+]
 
 
 class NewtonError(ArithmeticError):
@@ -71,8 +77,7 @@ def _solve_free(P: Problem, mat, rhs):
     return x
 
 
-def solve_static(P: Problem, i: float, tol: float = 1e-8, maxit: int = 40,
-                 A0=None) -> StaticResult:
+def solve_static(P: Problem, i: float, tol: float = 1e-8, maxit: int = 40, A0=None) -> StaticResult:
     """Solve ``K(A) A = c i`` (Newton for a nonlinear material).
 
     Parameters
@@ -110,8 +115,7 @@ def solve_static(P: Problem, i: float, tol: float = 1e-8, maxit: int = 40,
             raise NewtonError(f"static Newton did not converge in {maxit} iterations at i = {i} A")
     psi = P.psi(A)
     W = P.energy(A)
-    return StaticResult(i, A, psi, psi / i if i else float("nan"), W, i * psi - W,
-                        eggshell_force(P, A), it)
+    return StaticResult(i, A, psi, psi / i if i else float("nan"), W, i * psi - W, eggshell_force(P, A), it)
 
 
 def shell_function(P: Problem, width: float | None = None) -> np.ndarray:
@@ -135,8 +139,11 @@ def shell_function(P: Problem, width: float | None = None) -> np.ndarray:
     d = width or min(g.armature_thickness, g.air_margin / 2)
     X, Y = P.tm.mesh.p
     fx = np.clip(1 - (X - arm.x1) / d, 0, 1)
-    fy = np.where(Y > arm.y1, np.clip(1 - (Y - arm.y1) / g.gap, 0, 1),
-                  np.where(Y < arm.y0, np.clip(1 - (arm.y0 - Y) / d, 0, 1), 1.0))
+    fy = np.where(
+        Y > arm.y1,
+        np.clip(1 - (Y - arm.y1) / g.gap, 0, 1),
+        np.where(Y < arm.y0, np.clip(1 - (arm.y0 - Y) / d, 0, 1), 1.0),
+    )
     return fx * fy
 
 
@@ -188,6 +195,6 @@ def eggshell_force(P: Problem, A, width: float | None = None) -> float:
     nu0 = 1 / MU0
     # force on the armature in +Y: F_y = -int (T_yx dxi/dx + T_yy dxi/dy)
     Tyx = nu0 * By * Bx
-    Tyy = nu0 * 0.5 * (By ** 2 - Bx ** 2)
+    Tyy = nu0 * 0.5 * (By**2 - Bx**2)
     dens = -(Tyx * gx[0] + Tyy * gx[1])
     return float(P.k * asm(Functional(lambda w: w["d"]), P.basis, d=dens))

@@ -26,8 +26,17 @@ from .assembly import make_problem
 from .mesh import MeshSpec, build_mesh
 from .statics import solve_static
 
-__all__ = ["StaticTables", "static_tables", "coenergy_force", "coenergy_integral",
-           "graded_openings", "graded_currents", "write_tables", "read_tables", "COLUMNS"]
+__all__ = [
+    "StaticTables",
+    "static_tables",
+    "coenergy_force",
+    "coenergy_integral",
+    "graded_openings",
+    "graded_currents",
+    "write_tables",
+    "read_tables",
+    "COLUMNS",
+]
 
 #: Columns of the long-format CSV, one row per (x, i).
 COLUMNS = ("x", "i", "psi", "W_co", "f_m", "newton_iterations")
@@ -45,8 +54,29 @@ def graded_openings(x_max: float = 1.0e-2) -> np.ndarray:
     x_max : float
         Largest opening (m), > 0.
     """
-    base = np.array([0.0, 5e-6, 1e-5, 2e-5, 3.5e-5, 5e-5, 7.5e-5, 1e-4, 1.5e-4, 2e-4, 3e-4,
-                     4.5e-4, 6.5e-4, 1e-3, 1.5e-3, 2.2e-3, 3.3e-3, 5e-3, 7.5e-3])
+    base = np.array(
+        [
+            0.0,
+            5e-6,
+            1e-5,
+            2e-5,
+            3.5e-5,
+            5e-5,
+            7.5e-5,
+            1e-4,
+            1.5e-4,
+            2e-4,
+            3e-4,
+            4.5e-4,
+            6.5e-4,
+            1e-3,
+            1.5e-3,
+            2.2e-3,
+            3.3e-3,
+            5e-3,
+            7.5e-3,
+        ]
+    )
     return np.append(base[base < x_max * (1 - 1e-9)], x_max)
 
 
@@ -61,8 +91,9 @@ def graded_currents(i_max: float) -> np.ndarray:
     i_max : float
         Largest current (A), > 0 (e.g. ``1.05 V_up / R_c``).
     """
-    frac = np.array([0.0, 0.0025, 0.005, 0.01, 0.02, 0.035, 0.05, 0.075, 0.1, 0.15, 0.2, 0.3,
-                     0.4, 0.55, 0.7, 0.85, 1.0])
+    frac = np.array(
+        [0.0, 0.0025, 0.005, 0.01, 0.02, 0.035, 0.05, 0.075, 0.1, 0.15, 0.2, 0.3, 0.4, 0.55, 0.7, 0.85, 1.0]
+    )
     return i_max * frac
 
 
@@ -99,12 +130,14 @@ class StaticTables:
     def rows(self) -> np.ndarray:
         """Long format ``(x.size * i.size, 6)`` with the :data:`COLUMNS`, x slowest."""
         X, I = np.meshgrid(self.x, self.i, indexing="ij")
-        return np.column_stack([a.ravel() for a in (X, I, self.psi, self.W_co, self.f_m,
-                                                    self.newton_iterations)])
+        return np.column_stack(
+            [a.ravel() for a in (X, I, self.psi, self.W_co, self.f_m, self.newton_iterations)]
+        )
 
 
-def static_tables(geom, N: float, core, armature, openings, currents,
-                  spec: MeshSpec = MeshSpec(), progress=None) -> StaticTables:
+def static_tables(
+    geom, N: float, core, armature, openings, currents, spec: MeshSpec = MeshSpec(), progress=None
+) -> StaticTables:
     """Solve the magnetostatics on every (opening, current) of the grid.
 
     Parameters
@@ -149,13 +182,17 @@ def static_tables(geom, N: float, core, armature, openings, currents,
             psi[j, k], wco[j, k], f[j, k], nit[j, k] = r.psi, r.W_co, r.f_egg, r.newton_iterations
         if progress is not None:
             progress((j + 1) / x.size)
-    meta = {"N": float(N), "x0_m": float(geom.x0), "core": getattr(core, "name", str(core)),
-            "armature": getattr(armature, "name", str(armature)),
-            "nonlinear": not (getattr(core, "linear", True) and getattr(armature, "linear", True)),
-            "mesh": {k: getattr(spec, k) for k in ("h_core", "h_air", "h_skin", "growth",
-                                                   "n_gap")},
-            "ndof_max": int(ndof), "solves": int(x.size * (cur.size - 1)),
-            "wall_time_s": time.perf_counter() - t0}
+    meta = {
+        "N": float(N),
+        "x0_m": float(geom.x0),
+        "core": getattr(core, "name", str(core)),
+        "armature": getattr(armature, "name", str(armature)),
+        "nonlinear": not (getattr(core, "linear", True) and getattr(armature, "linear", True)),
+        "mesh": {k: getattr(spec, k) for k in ("h_core", "h_air", "h_skin", "growth", "n_gap")},
+        "ndof_max": int(ndof),
+        "solves": int(x.size * (cur.size - 1)),
+        "wall_time_s": time.perf_counter() - t0,
+    }
     return StaticTables(x, cur, psi, wco, f, nit, meta)
 
 
@@ -219,11 +256,23 @@ def write_tables(tab: StaticTables, path: str | Path, extra_meta: dict | None = 
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    np.savetxt(path, tab.rows(), delimiter=",", header=",".join(COLUMNS), comments="",
-               fmt=["%.10g"] * 5 + ["%d"])
-    meta = dict(tab.meta, **(extra_meta or {}), nx=int(tab.x.size), ni=int(tab.i.size),
-                columns={"x": "m", "i": "A", "psi": "Wb", "W_co": "J", "f_m": "N (attraction)",
-                         "newton_iterations": "-"})
+    np.savetxt(
+        path, tab.rows(), delimiter=",", header=",".join(COLUMNS), comments="", fmt=["%.10g"] * 5 + ["%d"]
+    )
+    meta = dict(
+        tab.meta,
+        **(extra_meta or {}),
+        nx=int(tab.x.size),
+        ni=int(tab.i.size),
+        columns={
+            "x": "m",
+            "i": "A",
+            "psi": "Wb",
+            "W_co": "J",
+            "f_m": "N (attraction)",
+            "newton_iterations": "-",
+        },
+    )
     js = path.with_suffix(".json")
     js.write_text(json.dumps(meta, indent=2, sort_keys=True, default=float) + "\n")
     return js

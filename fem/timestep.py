@@ -44,7 +44,7 @@ class Stepper:
         Most Newton iterations per step before ``ArithmeticError``.
     """
 
-    Mx: Any   # scipy.sparse matrices
+    Mx: Any  # scipy.sparse matrices
     f: Callable
     Kx: Any = None
     G: Callable | None = None

@@ -68,8 +68,14 @@ class TransientResult:
         """
         k = n_done + 1
         snaps = {j: v for j, v in self.snapshots.items() if j <= n_done}
-        return TransientResult(self.time[:k].copy(), {a: b[:k].copy() for a, b in self.columns.items()},
-                               snaps, self.factorizations, self.newton_iterations, True)
+        return TransientResult(
+            self.time[:k].copy(),
+            {a: b[:k].copy() for a, b in self.columns.items()},
+            snaps,
+            self.factorizations,
+            self.newton_iterations,
+            True,
+        )
 
     def energy_balance(self) -> dict:
         """Integrated energies (J): input at the coil terminals, ohmic, eddy, change of
@@ -84,8 +90,14 @@ class TransientResult:
         E_eddy = float(np.sum(h * c["P_eddy"][1:]))
         dW = float(c["W_mag"][-1] - c["W_mag"][0])
         ref = max(abs(E_in), abs(E_mech))
-        return {"E_in": E_in, "E_ohm": E_ohm, "E_eddy": E_eddy, "dW_mag": dW, "E_mech": E_mech,
-                "rel_mismatch": (E_in - E_ohm - E_eddy - dW - E_mech) / ref if ref else 0.0}
+        return {
+            "E_in": E_in,
+            "E_ohm": E_ohm,
+            "E_eddy": E_eddy,
+            "dW_mag": dW,
+            "E_mech": E_mech,
+            "rel_mismatch": (E_in - E_ohm - E_eddy - dW - E_mech) / ref if ref else 0.0,
+        }
 
 
 def initial_unknowns(P: Problem, initial: str, V_th, Rth, R_c: float, i0: float | None = None) -> np.ndarray:
@@ -115,12 +127,21 @@ def initial_unknowns(P: Problem, initial: str, V_th, Rth, R_c: float, i0: float 
     return u
 
 
-def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
-                  R_th: float | Callable[[float], float], h: float, n_steps: int,
-                  scheme: str = "bdf2", initial: str = "zero",
-                  i0: float | None = None, snapshot_every: int = 0,
-                  force: bool = True, progress: Callable[[float], None] | None = None,
-                  L_end: float = 0.0) -> TransientResult:
+def run_transient(
+    P: Problem,
+    V_th: Callable[[float], float],
+    R_c: float,
+    R_th: float | Callable[[float], float],
+    h: float,
+    n_steps: int,
+    scheme: str = "bdf2",
+    initial: str = "zero",
+    i0: float | None = None,
+    snapshot_every: int = 0,
+    force: bool = True,
+    progress: Callable[[float], None] | None = None,
+    L_end: float = 0.0,
+) -> TransientResult:
     """Step the coupled field-circuit problem.
 
     Parameters
@@ -176,13 +197,14 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
         return b
 
     A_full = np.zeros(P.ndof)
-    now = [0.0]   # time of the step being solved (for R_th(t) inside Newton)
+    now = [0.0]  # time of the step being solved (for R_th(t) inside Newton)
 
     def full(u):
         A_full[f] = u[:nf]
         return A_full.copy()
 
     if P.nonlinear:
+
         def G(u):
             A = full(u)
             r = np.empty(nf + 1)
@@ -232,8 +254,9 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
         cols["phi"][n] = psi / P.N
         cols["f_m"][n] = float(A @ (Q @ A)) if force else np.nan
         cols["P_eddy"][n] = P.eddy_power(Ad)
-        cols["W_mag"][n] = (0.5 * P.k * float(A @ (K_lin @ A)) if K_lin is not None
-                            else P.energy(A)) + 0.5 * L_end * i * i
+        cols["W_mag"][n] = (
+            0.5 * P.k * float(A @ (K_lin @ A)) if K_lin is not None else P.energy(A)
+        ) + 0.5 * L_end * i * i
         cols["P_ohm"][n] = R_c * i * i
         if n == 0 or n == n_steps or (snapshot_every and n % snapshot_every == 0):
             snaps[n] = (t, A, Ad)
@@ -245,7 +268,7 @@ def run_transient(P: Problem, V_th: Callable[[float], float], R_c: float,
     from .motion import single_thread_blas
 
     try:
-        with single_thread_blas():   # small BLAS calls inside SuperLU: threads only contend
+        with single_thread_blas():  # small BLAS calls inside SuperLU: threads only contend
             stepper.run(u0, h, n_steps, 0.0, record)
     except KeyboardInterrupt:
         res = TransientResult(time, cols, snaps, stepper.factorizations, stepper.newton_iterations)

@@ -10,6 +10,17 @@ from .errors import BuildError, FmuError, SpecError
 from .parameters import fmu_parameters
 from .spec import load_spec
 
-__all__ = ["MODELS", "ARM_MODELS", "ALL_MODELS", "build_all", "build_fmu", "build_fuzzer", "up_to_date",
-           "load_spec", "fmu_parameters",
-           "FmuError", "SpecError", "BuildError"]
+__all__ = [
+    "MODELS",
+    "ARM_MODELS",
+    "ALL_MODELS",
+    "build_all",
+    "build_fmu",
+    "build_fuzzer",
+    "up_to_date",
+    "load_spec",
+    "fmu_parameters",
+    "FmuError",
+    "SpecError",
+    "BuildError",
+]

@@ -25,8 +25,21 @@ from .errors import BuildError
 from .generate import SOURCE_FILES, model_description, vars_header
 from .spec import MODELS_DIR, load_spec
 
-__all__ = ["MODELS", "ARM_MODELS", "ALL_MODELS", "build_fmu", "build_all", "up_to_date", "build_fuzzer",
-           "platform_dir", "compiler", "CFLAGS", "user_cache_dir", "sources_digest", "cached_fmus"]
+__all__ = [
+    "MODELS",
+    "ARM_MODELS",
+    "ALL_MODELS",
+    "build_fmu",
+    "build_all",
+    "up_to_date",
+    "build_fuzzer",
+    "platform_dir",
+    "compiler",
+    "CFLAGS",
+    "user_cache_dir",
+    "sources_digest",
+    "cached_fmus",
+]
 
 MODELS = ("coil", "circuit", "detector", "load")
 #: the arm FMUs (Part I of the thesis): built by the same tools, kept apart from the lock's
@@ -39,8 +52,13 @@ FUZZ_SOURCE = FUZZ_DIR / "fuzz.c"
 DRIVERS = ("fuzz", "script")
 RUNTIME_HEADERS = ("fmi2.h", "runtime.h", "noise.h", "ode.h")
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-fno-fast-math"]
-SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g",
-            "-O1"]
+SANITIZE = [
+    "-fsanitize=address,undefined",
+    "-fno-sanitize-recover=all",
+    "-fno-omit-frame-pointer",
+    "-g",
+    "-O1",
+]
 _ZIP_DATE = (2026, 1, 1, 0, 0, 0)
 
 
@@ -75,8 +93,9 @@ def _input_hash(name: str, extra: list[str]) -> str:
     here = Path(__file__).parent
     mdir = MODELS_DIR / name
     files = _sources(name) + [here / "spec.py", here / "generate.py", here / "build.py"]
-    files += sorted(p for p in mdir.rglob("*")
-                    if p.is_file() and p not in files and "__pycache__" not in p.parts)
+    files += sorted(
+        p for p in mdir.rglob("*") if p.is_file() and p not in files and "__pycache__" not in p.parts
+    )
     for p in files:
         h.update(str(p.relative_to(here)).encode())
         h.update(p.read_bytes())
@@ -114,8 +133,13 @@ def _compile_shared(cc: str, src: Path, name: str, out: Path, extra: list[str]) 
     _run([cc, *flags, f"-I{src}", *c_files, "-o", str(out), "-lm"], f"compiling {name}")
 
 
-def build_fmu(name: str, out="build/fmus", force: bool = False, cc: str | None = None,
-              extra_flags: list[str] | None = None) -> Path:
+def build_fmu(
+    name: str,
+    out="build/fmus",
+    force: bool = False,
+    cc: str | None = None,
+    extra_flags: list[str] | None = None,
+) -> Path:
     """Build ``<out>/<name>.fmu`` if its sources changed; returns its path.
 
     Parameters
@@ -262,8 +286,7 @@ def cached_fmus(cc: str | None = None) -> dict:
     return build_all(user_cache_dir() / sources_digest(cc), cc=cc)
 
 
-def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None,
-                 driver: str = "fuzz") -> Path:
+def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None, driver: str = "fuzz") -> Path:
     """Compile a C driver of ``fmus/fuzz/`` linked directly with model ``name``.
 
     ``driver`` is ``"fuzz"`` (random FMI call sequences, ``fuzz.c``) or ``"script"`` (a call
@@ -309,8 +332,10 @@ def build_fuzzer(name: str, out, sanitize: bool = True, cc: str | None = None,
         src = stage / "sources"
         c_files = _c_files(src, name) + [str(source)]
         tmp_exe = out / (exe.name + ".tmp")
-        _run([cc, *CFLAGS, *flags, f"-I{src}", *c_files, "-o", str(tmp_exe), "-lm"],
-             f"compiling {driver}_{name}")
+        _run(
+            [cc, *CFLAGS, *flags, f"-I{src}", *c_files, "-o", str(tmp_exe), "-lm"],
+            f"compiling {driver}_{name}",
+        )
         os.replace(tmp_exe, exe)
     stamp.write_text(digest + "\n")
     return exe

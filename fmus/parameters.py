@@ -35,8 +35,10 @@ def split_seed(seed: int) -> tuple[int, int]:
     >>> split_seed(9223372036854775813)
     (5, -2147483648)
     """
+
     def signed(u):
         return u - 2**32 if u >= 2**31 else u
+
     return signed(seed & 0xFFFFFFFF), signed((seed >> 32) & 0xFFFFFFFF)
 
 
@@ -122,7 +124,7 @@ def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
     c["n_e"] = len(R_e)
     for k, (r, g) in enumerate(zip(R_e, G_e)):
         c[f"R_e[{k + 1}]"], c[f"G_e[{k + 1}]"] = float(r), float(g)
-    if coil.get("model", "analytic") == "table":   # a String only when used (FMPy's SSP sets no Strings)
+    if coil.get("model", "analytic") == "table":  # a String only when used (FMPy's SSP sets no Strings)
         c["table_file"], c["table_x_ref"] = _coil_table(coil)
     trig = circ.get("t_trigger", "none")
     ci["t_trigger"] = -1.0 if trig == "none" else float(trig)

@@ -33,8 +33,23 @@ __all__ = ["Variable", "ModelSpec", "load_spec", "MODELS_DIR"]
 MODELS_DIR = Path(__file__).parent / "models"
 TYPES = ("Real", "Integer", "Boolean", "String")
 CAUSALITIES = ("parameter", "input", "output")
-_KEYS = {"name", "type", "causality", "start", "unit", "min", "max", "min_open", "max_open", "codes",
-         "size", "depends", "variability", "description", "scenario"}
+_KEYS = {
+    "name",
+    "type",
+    "causality",
+    "start",
+    "unit",
+    "min",
+    "max",
+    "min_open",
+    "max_open",
+    "codes",
+    "size",
+    "depends",
+    "variability",
+    "description",
+    "scenario",
+}
 
 
 @dataclass
@@ -87,9 +102,9 @@ class Variable:
     codes: dict | None = None
     depends: list = field(default_factory=list)
     variability: str = ""
-    scenario: str = ""   # the scenario key "section.key" this parameter takes (or "")
-    vr: int = 0          # value reference, numbered per type from 0
-    index: int = 0       # 1-based position in ModelVariables
+    scenario: str = ""  # the scenario key "section.key" this parameter takes (or "")
+    vr: int = 0  # value reference, numbered per type from 0
+    index: int = 0  # 1-based position in ModelVariables
 
     @property
     def c_name(self) -> str:
@@ -215,10 +230,16 @@ def _variable(path, raw, k):
     if caus == "output" and "start" in raw:
         raise SpecError(path, f"variable {name}: outputs are calculated; remove start")
     scen = raw.get("scenario", "")
-    if scen and (caus != "parameter" or "size" in raw or not isinstance(scen, str)
-                 or len(scen.split(".")) != 2 or not all(scen.split("."))):
-        raise SpecError(path, f"variable {name}: scenario = {scen!r} needs a scalar parameter and "
-                              "a key 'section.key'")
+    if scen and (
+        caus != "parameter"
+        or "size" in raw
+        or not isinstance(scen, str)
+        or len(scen.split(".")) != 2
+        or not all(scen.split("."))
+    ):
+        raise SpecError(
+            path, f"variable {name}: scenario = {scen!r} needs a scalar parameter and a key 'section.key'"
+        )
     if typ == "String" and caus != "parameter":
         raise SpecError(path, f"variable {name}: String variables must be parameters")
     size = raw.get("size")
@@ -231,10 +252,17 @@ def _variable(path, raw, k):
     out = []
     for j, nm in enumerate(names):
         st = starts[j] if size is not None else starts
-        v = Variable(name=nm, type=typ, causality=caus, description=raw.get("description", ""),
-                     unit=raw.get("unit"), depends=list(raw.get("depends", [])),
-                     variability=raw.get("variability", ""), codes=raw.get("codes"),
-                     scenario=raw.get("scenario", ""))
+        v = Variable(
+            name=nm,
+            type=typ,
+            causality=caus,
+            description=raw.get("description", ""),
+            unit=raw.get("unit"),
+            depends=list(raw.get("depends", [])),
+            variability=raw.get("variability", ""),
+            codes=raw.get("codes"),
+            scenario=raw.get("scenario", ""),
+        )
         if st is not None:
             if typ == "Boolean":
                 if not isinstance(st, bool):
@@ -313,9 +341,15 @@ def load_spec(name_or_path) -> ModelSpec:
             if d not in inputs:
                 raise SpecError(path, f"variable {v.name}: depends on {d!r}, which is not an input")
     exp = raw.get("experiment", {})
-    return ModelSpec(name=model["name"], description=model.get("description", ""), path=path,
-                     variables=variables, step_size=float(exp.get("step_size", 1e-4)),
-                     stop_time=float(exp.get("stop_time", 0.1)),
-                     max_output_derivative_order=int(model.get("max_output_derivative_order", 0)),
-                     can_interpolate_inputs=bool(model.get("can_interpolate_inputs", False)),
-                     resources=list(model.get("resources", [])), sources=list(model.get("sources", [])))
+    return ModelSpec(
+        name=model["name"],
+        description=model.get("description", ""),
+        path=path,
+        variables=variables,
+        step_size=float(exp.get("step_size", 1e-4)),
+        stop_time=float(exp.get("stop_time", 0.1)),
+        max_output_derivative_order=int(model.get("max_output_derivative_order", 0)),
+        can_interpolate_inputs=bool(model.get("can_interpolate_inputs", False)),
+        resources=list(model.get("resources", [])),
+        sources=list(model.get("sources", [])),
+    )

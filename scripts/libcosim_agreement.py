@@ -34,7 +34,7 @@ def main(folder=None):
         masks = T._masks(sc, fmus, ref)
         worst, where = 0.0, None
         for k in types:
-            got, want, keep = lc[k][every - 1::every], ref[k][1:], ~masks[k][1:]
+            got, want, keep = lc[k][every - 1 :: every], ref[k][1:], ~masks[k][1:]
             if keep.any():
                 e = np.max(np.abs(got[keep] - want[keep])) / max(np.max(np.abs(want)), 1e-300)
                 if e > worst:

@@ -21,22 +21,33 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-IGNORED_KEYS = {"wall_time", "wall_time_s", "version", "command", "scenario_hash", "elapsed_s",
-                "time_per_step_s", "time_per_solve_s", "scenario"}
+IGNORED_KEYS = {
+    "wall_time",
+    "wall_time_s",
+    "version",
+    "command",
+    "scenario_hash",
+    "elapsed_s",
+    "time_per_step_s",
+    "time_per_solve_s",
+    "scenario",
+}
 
 
 def write(out: Path) -> None:
     """Run every figure (fast) and every shipped scenario into ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     run = [sys.executable, "-m", "cosim"]
-    subprocess.run(run + ["reproduce", "all", "--fast", "--out", str(out / "figures")],
-                   check=True, cwd=ROOT)
+    subprocess.run(run + ["reproduce", "all", "--fast", "--out", str(out / "figures")], check=True, cwd=ROOT)
     for scenario in sorted((ROOT / "data" / "scenarios").glob("*.toml")):
         for engine in ("run", "reference"):
-            subprocess.run(run + [engine, str(scenario), "--no-plot",
-                                  "--out", str(out / engine / scenario.stem)]
-                           + (["--build"] if engine == "run" else []),
-                           check=True, cwd=ROOT)
+            subprocess.run(
+                run
+                + [engine, str(scenario), "--no-plot", "--out", str(out / engine / scenario.stem)]
+                + (["--build"] if engine == "run" else []),
+                check=True,
+                cwd=ROOT,
+            )
 
 
 def _read_csv(path: Path) -> tuple[list[str], list[list[str]]]:
@@ -72,8 +83,7 @@ def compare_csv(a: Path, b: Path, rtol: float) -> str:
             if [r[j] for r in ra] != [r[j] for r in rb]:
                 return f"DIFFERENT text in column {name}"
             continue
-        scale = max((abs(x) for x in col_a if x is not None and math.isfinite(x)),
-                    default=0.0) or 1.0
+        scale = max((abs(x) for x in col_a if x is not None and math.isfinite(x)), default=0.0) or 1.0
         for x, y in zip(col_a, col_b):
             if x is None or x == y or (math.isnan(x) and math.isnan(y)):
                 continue
@@ -106,20 +116,19 @@ def compare_json(a: Path, b: Path, rtol: float) -> str:
         y = fb[k]
         if x == y:
             continue
-        if isinstance(x, (int, float)) and isinstance(y, (int, float)) \
-                and not isinstance(x, bool):
+        if isinstance(x, (int, float)) and isinstance(y, (int, float)) and not isinstance(x, bool):
             worst = max(worst, abs(x - y) / max(abs(x), 1e-300))
         else:
             return f"DIFFERENT {k}: {x!r} vs {y!r}"
     if worst == 0.0:
         return "equal"
-    return (f"within rtol (max rel {worst:.2e})" if worst <= rtol
-            else f"DIFFERENT max rel {worst:.2e} > {rtol:g}")
+    return (
+        f"within rtol (max rel {worst:.2e})" if worst <= rtol else f"DIFFERENT max rel {worst:.2e} > {rtol:g}"
+    )
 
 
 def compare(old: Path, new: Path, rtol: float) -> int:
-    files = sorted(p.relative_to(old) for p in old.rglob("*")
-                   if p.suffix in (".csv", ".json"))
+    files = sorted(p.relative_to(old) for p in old.rglob("*") if p.suffix in (".csv", ".json"))
     missing = [f for f in files if not (new / f).exists()]
     bad = len(missing)
     counts: dict[str, int] = {}
@@ -135,8 +144,7 @@ def compare(old: Path, new: Path, rtol: float) -> int:
         if verdict.startswith("DIFFERENT"):
             bad += 1
         print(f"{f}: {verdict}")
-    print("summary:", ", ".join(f"{k} {v}" for k, v in sorted(counts.items())),
-          f"missing {len(missing)}")
+    print("summary:", ", ".join(f"{k} {v}" for k, v in sorted(counts.items())), f"missing {len(missing)}")
     return 1 if bad else 0
 
 

@@ -21,8 +21,9 @@ def test_glr_matches_the_definition():
 
 
 def test_streaming_window_learning_and_latch():
-    det = Detector(method="glr", M=5, h=30.0, noise_sigma=0.01, theta0="learn", sigma="learn",
-                   n_learn=20, seed=4)
+    det = Detector(
+        method="glr", M=5, h=30.0, noise_sigma=0.01, theta0="learn", sigma="learn", n_learn=20, seed=4
+    )
     clean = [1.0] * 40 + [0.9] * 10
     alarms = [det.sample(k, v) for k, v in enumerate(clean)]
     ys = [1.0 + 0.01 * normal(4, k) for k in range(20)]
@@ -32,17 +33,18 @@ def test_streaming_window_learning_and_latch():
     assert first >= 40 and all(alarms[first:])
     assert det.t_alarm == pytest.approx(first * 1e-3)
     # the statistic at the alarm sample is the brute-force one over the last M samples
-    det2 = Detector(method="glr", M=5, h=30.0, noise_sigma=0.01, theta0="learn", sigma="learn",
-                    n_learn=20, seed=4)
+    det2 = Detector(
+        method="glr", M=5, h=30.0, noise_sigma=0.01, theta0="learn", sigma="learn", n_learn=20, seed=4
+    )
     ys_all = [det2.observe(k, v) for k, v in enumerate(clean)]
-    g = _brute_glr(np.array(ys_all[first - 4:first + 1]), det._th, det._sg)
-    assert g >= 30.0 and _brute_glr(np.array(ys_all[first - 5:first]), det._th, det._sg) < 30.0
+    g = _brute_glr(np.array(ys_all[first - 4 : first + 1]), det._th, det._sg)
+    assert g >= 30.0 and _brute_glr(np.array(ys_all[first - 5 : first]), det._th, det._sg) < 30.0
 
 
 def test_threshold_and_quantisation():
     det = Detector(method="threshold", theta0=2.8, threshold=0.12, adc_lsb=0.01)
-    assert not det.sample(0, 2.70)             # 2.70 - 2.8 = -0.10
-    assert det.sample(1, 2.664)                # quantised to 2.66: 0.14 below, alarm
+    assert not det.sample(0, 2.70)  # 2.70 - 2.8 = -0.10
+    assert det.sample(1, 2.664)  # quantised to 2.66: 0.14 below, alarm
     assert det.observe(2, 2.6749) == pytest.approx(2.67)
 
 

@@ -17,13 +17,16 @@ def test_fem_laminated_switch_on_against_the_lumped_model(tmp_path, cli):
     # FEM (laminated armature, held at x0): the lumped coil with the FEM's own gap length
     # reproduces it; the FEM's effective length is 6.07e-5 m (docs/fem.md), Table 6.1 says 6.11e-5
     fem = DATA / "fem" / "switch_on_laminated.csv"
-    sc = scenario("t", run={"stop_time": 0.2, "output_interval": 5e-4, "initial": "zero"},
-                  coil={"N": 870.0, "A_eq": 0.0016, "l": 6.066e-5, "x0": 1.26e-5, "R_c": 54.5},
-                  circuit={"V_sup": 12.0, "Z_x": 500.0, "activation": "none"})
+    sc = scenario(
+        "t",
+        run={"stop_time": 0.2, "output_interval": 5e-4, "initial": "zero"},
+        coil={"N": 870.0, "A_eq": 0.0016, "l": 6.066e-5, "x0": 1.26e-5, "R_c": 54.5},
+        circuit={"V_sup": 12.0, "Z_x": 500.0, "activation": "none"},
+    )
     r = simulate(sc)
     write_results(tmp_path / "results.csv", r.time, r.columns)
     c = compare_results(tmp_path / "results.csv", fem, ["i", "psi", "V_sens"])
-    assert c.error["i"] < 2e-3 and c.error["psi"] < 2e-3     # FEM time stepping (BDF2, 0.5 ms)
+    assert c.error["i"] < 2e-3 and c.error["psi"] < 2e-3  # FEM time stepping (BDF2, 0.5 ms)
     code, out, err = cli("compare", tmp_path, fem, "--only", "i", "psi", "--plot", tmp_path / "c.png")
     assert code == 0, err
     assert "psi" in out and (tmp_path / "c.png").is_file()
@@ -37,9 +40,14 @@ def test_identical_runs_compare_to_zero(tmp_path):
     assert c.names == ["i", "x"] and all(v == 0.0 for v in c.error.values())
 
 
-@pytest.mark.parametrize("args,needle", [(["nope", "nope2"], "no such file"),
-                                         (["A", "B", "--only", "zz"], "not in both files"),
-                                         (["A", "B", "--tau", "-1"], "--tau")])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["nope", "nope2"], "no such file"),
+        (["A", "B", "--only", "zz"], "not in both files"),
+        (["A", "B", "--tau", "-1"], "--tau"),
+    ],
+)
 def test_bad_compare_input(cli, tmp_path, args, needle):
     t = np.linspace(0, 1, 5)
     write_results(tmp_path / "A.csv", t, {"i": t})

@@ -79,17 +79,24 @@ def _named_args(obj) -> list[str]:
         sig = inspect.signature(target)
     except (TypeError, ValueError):
         return []
-    return [p.name for p in sig.parameters.values()
-            if p.name not in SKIP_ARGS and not p.name.startswith("_")  # private state
-            and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+    return [
+        p.name
+        for p in sig.parameters.values()
+        if p.name not in SKIP_ARGS
+        and not p.name.startswith("_")  # private state
+        and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
+    ]
 
 
 def _documented(obj) -> set[str]:
     # inspect.getdoc: a method that overrides a documented one inherits its docstring
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # docscrape warns about unknown sections
-        doc = (docscrape.ClassDoc(obj, doc=inspect.getdoc(obj), config={"show_class_members": False})
-               if inspect.isclass(obj) else docscrape.FunctionDoc(obj, doc=inspect.getdoc(obj)))
+        doc = (
+            docscrape.ClassDoc(obj, doc=inspect.getdoc(obj), config={"show_class_members": False})
+            if inspect.isclass(obj)
+            else docscrape.FunctionDoc(obj, doc=inspect.getdoc(obj))
+        )
     names = set()
     sections = ["Parameters", "Other Parameters"]
     if hasattr(obj, "__dataclass_fields__"):
@@ -109,15 +116,13 @@ def problems(key: str, obj) -> list[str]:
         return []
     args = _named_args(obj)
     documented = _documented(obj)
-    out = [f"{key}: argument {a!r} not in its Parameters section" for a in args
-           if a not in documented]
+    out = [f"{key}: argument {a!r} not in its Parameters section" for a in args if a not in documented]
     try:
         params = inspect.signature(obj).parameters
     except (TypeError, ValueError):
         return out
     if params:  # prose that fell into a Parameters section shows up here as a "name"
-        out += [f"{key}: documents {d!r}, which is not an argument"
-                for d in sorted(documented - set(params))]
+        out += [f"{key}: documents {d!r}, which is not an argument" for d in sorted(documented - set(params))]
     return out
 
 
@@ -126,16 +131,19 @@ OBJECTS = dict(_public_objects())
 
 def test_the_walk_finds_the_public_api():
     # the check is not vacuous: the libraries' main entry points are among the objects
-    for key in ("cosim.lumped.reference.simulate", "fem.mesh.build_mesh", "arm.dynamics.PlanarArm",
-                "fmus.spec.load_spec"):
+    for key in (
+        "cosim.lumped.reference.simulate",
+        "fem.mesh.build_mesh",
+        "arm.dynamics.PlanarArm",
+        "fmus.spec.load_spec",
+    ):
         assert key in OBJECTS, key
     assert len(OBJECTS) > 150
 
 
 @pytest.mark.parametrize("pkg", PACKAGES)
 def test_every_public_object_documents_its_arguments(pkg):
-    found = [p for key, obj in OBJECTS.items() if key.startswith(pkg + ".")
-             for p in problems(key, obj)]
+    found = [p for key, obj in OBJECTS.items() if key.startswith(pkg + ".") for p in problems(key, obj)]
     assert not found, f"{len(found)} docstring problems:\n" + "\n".join(found)
 
 
@@ -153,7 +161,8 @@ def test_the_check_catches_an_undocumented_argument():
         return x
 
     assert problems("t.documented", documented) == [
-        "t.documented: argument 'y' not in its Parameters section"]
+        "t.documented: argument 'y' not in its Parameters section"
+    ]
     assert problems("t.undocumented", undocumented) == ["t.undocumented: no docstring"]
 
     def prose_in_parameters(x):
@@ -168,7 +177,8 @@ def test_the_check_catches_an_undocumented_argument():
         """
 
     assert problems("t.p", prose_in_parameters) == [
-        "t.p: documents 'This sentence belongs in Notes.', which is not an argument"]
+        "t.p: documents 'This sentence belongs in Notes.', which is not an argument"
+    ]
 
 
 def test_exemptions_are_still_needed():

@@ -8,8 +8,11 @@ import pytest
 
 import cosim
 
-MODULES = sorted(m.name for m in pkgutil.walk_packages(cosim.__path__, "cosim.")
-                 if not m.name.startswith("cosim.figures.") and m.name != "cosim.__main__")
+MODULES = sorted(
+    m.name
+    for m in pkgutil.walk_packages(cosim.__path__, "cosim.")
+    if not m.name.startswith("cosim.figures.") and m.name != "cosim.__main__"
+)
 
 
 @pytest.mark.parametrize("name", MODULES)

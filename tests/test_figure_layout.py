@@ -9,14 +9,20 @@ from cosim.gallery.figure import Curve, FigureData, Panel, layout_problems, rend
 
 
 def test_stacked_panels_without_layout_overlap_and_ours_do_not():
-    fig, ax = plt.subplots(3, 1, figsize=(7, 8.4))       # the former layout: no layout engine
+    fig, ax = plt.subplots(3, 1, figsize=(7, 8.4))  # the former layout: no layout engine
     for a in ax:
         a.plot([0, 1], [0, 1])
         a.set_xlabel("time (s)")
     assert any("time (s)" in p for p in layout_problems(fig))
     plt.close(fig)
-    data = FigureData("9.9", "t", "time", "time (s)", [Curve("a", [0, 1], {"y": [0, 1], "z": [1, 0]})],
-                      [Panel("y", "y (V)"), Panel("z", "z (A)"), Panel("y", "y again (V)")])
+    data = FigureData(
+        "9.9",
+        "t",
+        "time",
+        "time (s)",
+        [Curve("a", [0, 1], {"y": [0, 1], "z": [1, 0]})],
+        [Panel("y", "y (V)"), Panel("z", "z (A)"), Panel("y", "y again (V)")],
+    )
     fig = render_figure(data)
     assert layout_problems(fig) == []
     plt.close(fig)
@@ -29,8 +35,15 @@ def test_signals_plot_names_the_modes_and_shows_the_standby_dip():
 
     t = np.linspace(0, 0.1, 101)
     mode = (t > 0.05).astype(float)
-    cols = {"i": t, "V_sens": np.where(mode > 0, 95.0, 2.7 - t), "x": 0 * t, "F_ex": 10 + 0 * t,
-            "f_m": 1e4 * t, "mode": mode, "alarm": mode}
+    cols = {
+        "i": t,
+        "V_sens": np.where(mode > 0, 95.0, 2.7 - t),
+        "x": 0 * t,
+        "F_ex": 10 + 0 * t,
+        "f_m": 1e4 * t,
+        "mode": mode,
+        "alarm": mode,
+    }
     fig = plot_run(t, cols, "a title")
     labels = [a.get_ylabel() for a in fig.axes]
     assert "V_sens, stand-by (V)" in labels

@@ -9,9 +9,27 @@ import pytest
 
 from cosim import figures
 
-CH5 = ["5.4", "5.5", "5.6", "5.7", "5.8", "5.14", "5.15", "5.16", "5.17", "5.18", "5.21", "5.24", "5.25",
-       "5.26", "5.28", "5.29", "5.30", "5.32", "5.33"]
-
+CH5 = [
+    "5.4",
+    "5.5",
+    "5.6",
+    "5.7",
+    "5.8",
+    "5.14",
+    "5.15",
+    "5.16",
+    "5.17",
+    "5.18",
+    "5.21",
+    "5.24",
+    "5.25",
+    "5.26",
+    "5.28",
+    "5.29",
+    "5.30",
+    "5.32",
+    "5.33",
+]
 
 
 @cache
@@ -29,13 +47,13 @@ def test_fig_5_4_time_constant():
     n = fast("5.4").notes
     # the 63.2 % time of the simulated current equals L/(R_c + Z_x) from the equations
     assert n["tau_measured_63pct_s"] == pytest.approx(n["tau_from_equations_s"], rel=2e-3)
-    assert n["L_from_equations_H"] == pytest.approx(2 * n["L_stated_H"], rel=2e-3)   # the thesis's 3.14 H
+    assert n["L_from_equations_H"] == pytest.approx(2 * n["L_stated_H"], rel=2e-3)  # the thesis's 3.14 H
 
 
 def test_fig_5_18_time_to_level_is_the_closed_form():
     n = figures.get("5.18").compute(fast=False).notes
     for V in (12.0, 24.0, 48.0, 96.0):
-        exact = -0.01 * math.log(1 - 0.1 * 100.0 / V)     # tau = L/R = 10 ms
+        exact = -0.01 * math.log(1 - 0.1 * 100.0 / V)  # tau = L/R = 10 ms
         assert n[f"t_to_100mA_at_{V:g}V_s"] == pytest.approx(exact, rel=1e-3)
 
 
@@ -53,13 +71,13 @@ def test_sensing_dip_grows_with_force_and_stand_by_current():
     assert all(a < b for a, b in zip(dips, dips[1:]))
     n8 = fast("5.8").notes
     dips8 = [v for k, v in n8.items() if k.endswith("largest dip_V")]
-    assert all(a > b for a, b in zip(dips8, dips8[1:]))     # falling i_sb, falling dip
+    assert all(a > b for a, b in zip(dips8, dips8[1:]))  # falling i_sb, falling dip
 
 
 def test_detection_trade_off():
     d = fast("5.14")
     for c in d.curves:
         fa = c.y["false_alarms"]
-        assert fa[0] >= fa[-1] and fa[-1] == 0.0        # a higher threshold never adds false alarms
+        assert fa[0] >= fa[-1] and fa[-1] == 0.0  # a higher threshold never adds false alarms
         ok = np.isfinite(c.y["delay_after_onset"])
         assert np.all(c.y["delay_after_onset"][ok] >= 0) and np.all(c.y["delay_after_onset"][ok] <= 0.005)

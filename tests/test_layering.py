@@ -61,12 +61,17 @@ def imported_modules(source: str, module: str, is_package: bool) -> list[tuple[i
             found += [(node.lineno, alias.name) for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
             base = _resolve(node, module, is_package)
-            found += [(node.lineno, f"{base}.{alias.name}" if base else alias.name)
-                      for alias in node.names]
-        elif (isinstance(node, ast.Call) and node.args
-              and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)
-              and (getattr(node.func, "attr", None) == "import_module"
-                   or getattr(node.func, "id", None) in ("import_module", "__import__"))):
+            found += [(node.lineno, f"{base}.{alias.name}" if base else alias.name) for alias in node.names]
+        elif (
+            isinstance(node, ast.Call)
+            and node.args
+            and isinstance(node.args[0], ast.Constant)
+            and isinstance(node.args[0].value, str)
+            and (
+                getattr(node.func, "attr", None) == "import_module"
+                or getattr(node.func, "id", None) in ("import_module", "__import__")
+            )
+        ):
             found.append((node.lineno, node.args[0].value))
     return found
 
@@ -75,10 +80,11 @@ def violations(path: Path) -> list[str]:
     """The imports of one library file that leave its library for another layer."""
     module, is_package = module_name(path)
     own = layer_of(module)
-    return [f"{path.relative_to(ROOT)}:{line}: {module} ({own}) imports {target} "
-            f"({layer_of(target)})"
-            for line, target in imported_modules(path.read_text(), module, is_package)
-            if layer_of(target) not in (None, own)]
+    return [
+        f"{path.relative_to(ROOT)}:{line}: {module} ({own}) imports {target} ({layer_of(target)})"
+        for line, target in imported_modules(path.read_text(), module, is_package)
+        if layer_of(target) not in (None, own)
+    ]
 
 
 def library_files(lib: str) -> list[Path]:
@@ -100,8 +106,7 @@ def test_the_walk_sees_relative_imports_inside_functions_and_import_module():
     cases = {
         "def f():\n    from .. import cli\n": ("cosim.lumped.coil", False, "cosim.cli"),
         "from ..scenario import load\n": ("cosim.lumped.coil", False, "cosim.scenario.load"),
-        "import importlib\nimportlib.import_module('cosim.master')\n":
-            ("fem.mesh", False, "cosim.master"),
+        "import importlib\nimportlib.import_module('cosim.master')\n": ("fem.mesh", False, "cosim.master"),
         "from . import detector\n": ("cosim.lumped", True, "cosim.lumped.detector"),
         "import fmus.spec as s\n": ("arm.dynamics", False, "fmus.spec"),
     }
@@ -117,7 +122,10 @@ def test_the_walk_sees_relative_imports_inside_functions_and_import_module():
 def test_the_application_does_use_the_libraries():
     # The other direction is allowed, and happens: a sanity check that the walk reads
     # real imports (the application imports cosim.lumped and fem somewhere).
-    targets = {layer_of(t) for path in sorted((ROOT / "cosim").rglob("*.py"))
-               if layer_of(module_name(path)[0]) == APPLICATION
-               for _, t in imported_modules(path.read_text(), *module_name(path))}
+    targets = {
+        layer_of(t)
+        for path in sorted((ROOT / "cosim").rglob("*.py"))
+        if layer_of(module_name(path)[0]) == APPLICATION
+        for _, t in imported_modules(path.read_text(), *module_name(path))
+    }
     assert {"cosim.lumped", "fem", "fmus", "arm"} <= targets

@@ -57,4 +57,4 @@ def test_fig_6_11_peak_rises_and_pulse_shortens_with_energy(tmp_path):
     energies, peaks, durations = zip(*rows)
     assert list(energies) == sorted(energies)
     assert list(peaks) == sorted(peaks) and list(durations) == sorted(durations, reverse=True)
-    assert peaks[2] == pytest.approx(1400.0, rel=1e-3)          # 35 in: the thesis's peak
+    assert peaks[2] == pytest.approx(1400.0, rel=1e-3)  # 35 in: the thesis's peak

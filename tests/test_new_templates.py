@@ -27,7 +27,7 @@ def load_scenario_defaults(tmp_path):
 def test_fem_case_template_loads_as_the_defaults(cli, tmp_path):
     assert cli("new", "fem-case", tmp_path / "case.toml")[0] == 0
     empty = tmp_path / "empty.toml"
-    empty.write_text("")                      # an empty case is valid: its defaults agree
+    empty.write_text("")  # an empty case is valid: its defaults agree
     a, b = load_case(tmp_path / "case.toml"), load_case(empty)
     assert {k: v for k, v in a.items() if k != "_file"} == {k: v for k, v in b.items() if k != "_file"}
 

@@ -31,6 +31,10 @@ def test_the_test_command_installs_every_optional_extra():
 def test_ci_runs_the_readme_test_command_after_the_linters():
     ci = [line.strip() for line in (ROOT / ".ci" / "run").read_text().splitlines()]
     install = _commands()[1].removesuffix(TEST_STEP)
-    steps = [ci.index(install), ci.index("ruff check ."), ci.index("mypy"),
-             ci.index(TEST_STEP.removeprefix(" && "))]
+    steps = [
+        ci.index(install),
+        ci.index("ruff check ."),
+        ci.index("mypy"),
+        ci.index(TEST_STEP.removeprefix(" && ")),
+    ]
     assert steps == sorted(steps)

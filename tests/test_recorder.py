@@ -8,8 +8,8 @@ from cosim.lumped.recorder import PROGRESS_UPDATES, Recorder
 
 def test_time_grid_is_n_times_interval_and_ends_at_stop_time():
     rec = Recorder.on_times(["y"], stop_time=1.05, interval=0.1)
-    assert rec.time[-1] == 1.05 and rec.time[3] == 3 * 0.1      # t = n dt, never a running sum
-    rec.until(0.35, lambda t: [2 * t])                            # fills 0, 0.1, 0.2, 0.3
+    assert rec.time[-1] == 1.05 and rec.time[3] == 3 * 0.1  # t = n dt, never a running sum
+    rec.until(0.35, lambda t: [2 * t])  # fills 0, 0.1, 0.2, 0.3
     assert rec.filled == 4
     rec.until(1.05, lambda t: {"y": 2 * t}, inclusive=True)
     np.testing.assert_array_equal(rec.columns()["y"], 2 * rec.time)

@@ -17,17 +17,24 @@ def _write(tmp_path, text, name="s.toml"):
     return p
 
 
-@pytest.mark.parametrize("text,key,value,allowed", [
-    ("[coil]\nR_x = 1.0\n", "coil.R_x", "1.0", "did you mean coil.R_c?"),
-    ("[coil]\nR_c = -5.0\n", "coil.R_c", "-5.0", "a number > 0 (Ohm)"),
-    ("[coil]\nN = 0\n", "coil.N", "0", "a number > 0"),
-    ("[circuit]\nV_sup = \"twelve\"\n", "circuit.V_sup", "'twelve'", "a number > 0 (V)"),
-    ("[load]\nkind = \"table\"\nfile = \"nope.csv\"\n", "load.file", "'nope.csv'",
-     "the path of an existing file"),
-    ("[detector]\nM = 0\n", "detector.M", "0", "an integer >= 1"),
-    ("[nonsense]\na = 1\n", "nonsense", "'[section]'", "one of the sections"),
-    ("[circuit]\nactivation = \"magic\"\n", "circuit.activation", "'magic'", "one of 'none', 'direct'"),
-])
+@pytest.mark.parametrize(
+    "text,key,value,allowed",
+    [
+        ("[coil]\nR_x = 1.0\n", "coil.R_x", "1.0", "did you mean coil.R_c?"),
+        ("[coil]\nR_c = -5.0\n", "coil.R_c", "-5.0", "a number > 0 (Ohm)"),
+        ("[coil]\nN = 0\n", "coil.N", "0", "a number > 0"),
+        ('[circuit]\nV_sup = "twelve"\n', "circuit.V_sup", "'twelve'", "a number > 0 (V)"),
+        (
+            '[load]\nkind = "table"\nfile = "nope.csv"\n',
+            "load.file",
+            "'nope.csv'",
+            "the path of an existing file",
+        ),
+        ("[detector]\nM = 0\n", "detector.M", "0", "an integer >= 1"),
+        ("[nonsense]\na = 1\n", "nonsense", "'[section]'", "one of the sections"),
+        ('[circuit]\nactivation = "magic"\n', "circuit.activation", "'magic'", "one of 'none', 'direct'"),
+    ],
+)
 def test_bad_input_exits_2_with_one_line(cli, tmp_path, text, key, value, allowed):
     path = _write(tmp_path, text)
     code, out, err = cli("reference", path, "--out", tmp_path / "out")
@@ -35,7 +42,7 @@ def test_bad_input_exits_2_with_one_line(cli, tmp_path, text, key, value, allowe
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
     assert str(path) in lines[0] and key in lines[0] and value in lines[0] and allowed in lines[0]
-    assert not (tmp_path / "out").exists()          # nothing written for a rejected scenario
+    assert not (tmp_path / "out").exists()  # nothing written for a rejected scenario
 
 
 def test_missing_scenario_file(cli, tmp_path):
@@ -85,13 +92,16 @@ def test_every_shipped_scenario_loads():
         load_scenario(p)
 
 
-@pytest.mark.parametrize("text, found", [
-    ("time,F_ex\n", "at least 2 data rows"),                                 # header only
-    ("time,F_ex\n0,1\n0.01,x\n", "row 3"),                                   # not a number
-    ("time,F_ex\n0,1\n0.02,2\n0.01,3\n", "row 4 has time 0.01 after 0.02"),  # decreasing
-    ("time,F_ex\n0,1\n0.01,nan\n", "finite numbers on row 3"),
-    ("time,F_ex\n0,1\n0.01,2,3\n", "row 3"),                                 # three columns
-])
+@pytest.mark.parametrize(
+    "text, found",
+    [
+        ("time,F_ex\n", "at least 2 data rows"),  # header only
+        ("time,F_ex\n0,1\n0.01,x\n", "row 3"),  # not a number
+        ("time,F_ex\n0,1\n0.02,2\n0.01,3\n", "row 4 has time 0.01 after 0.02"),  # decreasing
+        ("time,F_ex\n0,1\n0.01,nan\n", "finite numbers on row 3"),
+        ("time,F_ex\n0,1\n0.01,2,3\n", "row 3"),  # three columns
+    ],
+)
 def test_bad_load_tables_are_located_by_row(cli, tmp_path, text, found):
     csv = tmp_path / "f.csv"
     csv.write_text(text)
@@ -112,7 +122,7 @@ def test_spreadsheet_export_with_bom_and_crlf_runs(cli, tmp_path):
 def test_misspelt_key_suggests_and_stays_short(cli, tmp_path):
     code, _, err = cli("reference", _write(tmp_path, GOOD), "--set", "coil.Rc=54")
     assert code == 2 and "did you mean coil.R_c?" in err and len(err) < 300
-    assert "circuit." not in err and "detector." not in err       # only the section's keys
+    assert "circuit." not in err and "detector." not in err  # only the section's keys
 
 
 def test_stop_time_below_the_output_interval_names_stop_time(cli, tmp_path):
@@ -130,10 +140,13 @@ def test_help_text_has_no_double_backticks(capsys):
         assert "``" not in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("over, key", [
-    (["run.stop_time=1e5"], "run.max_rows"),                          # 1e9 rows: 200 GB before
-    (["run.stop_time=1e4", "run.output_interval=1"], "run.max_steps"),  # 1e8 steps of 0.1 ms
-])
+@pytest.mark.parametrize(
+    "over, key",
+    [
+        (["run.stop_time=1e5"], "run.max_rows"),  # 1e9 rows: 200 GB before
+        (["run.stop_time=1e4", "run.output_interval=1"], "run.max_steps"),  # 1e8 steps of 0.1 ms
+    ],
+)
 def test_absurd_sizes_are_refused_naming_the_limit(cli, tmp_path, over, key):
     args = [a for o in over for a in ("--set", o)]
     for cmd in ("reference", "run"):

@@ -20,22 +20,36 @@ __all__ = ["add_parser", "tables"]
 
 def add_parser(fsub) -> None:
     """Add ``tables`` to the ``fem`` subparsers ``fsub``."""
-    c = fsub.add_parser("tables", help="static tables psi(x, i), W'(x, i), f_m(x, i) as data",
-                        description=__doc__)
+    c = fsub.add_parser(
+        "tables", help="static tables psi(x, i), W'(x, i), f_m(x, i) as data", description=__doc__
+    )
     c.add_argument("case", help="FEM case TOML (e.g. data/fem/cases/default.toml)")
-    c.add_argument("--out", default="build/fem/tables/tables.csv",
-                   help="CSV to write; provenance beside it as .json "
-                        "(default build/fem/tables/tables.csv)")
-    c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a case key, e.g. --set materials.armature_model=bh")
-    c.add_argument("--x-max", type=float, default=1.0e-2,
-                   help="largest opening, m (default 0.01)")
-    c.add_argument("--i-max", type=float, default=None,
-                   help="largest current, A (default 1.05 V_up / R_c)")
-    c.add_argument("--openings", default=None, metavar="X1,X2,...",
-                   help="openings, m, replacing the graded grid (increasing, first 0)")
-    c.add_argument("--currents", default=None, metavar="I1,I2,...",
-                   help="currents, A, replacing the graded grid (increasing, first 0)")
+    c.add_argument(
+        "--out",
+        default="build/fem/tables/tables.csv",
+        help="CSV to write; provenance beside it as .json (default build/fem/tables/tables.csv)",
+    )
+    c.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a case key, e.g. --set materials.armature_model=bh",
+    )
+    c.add_argument("--x-max", type=float, default=1.0e-2, help="largest opening, m (default 0.01)")
+    c.add_argument("--i-max", type=float, default=None, help="largest current, A (default 1.05 V_up / R_c)")
+    c.add_argument(
+        "--openings",
+        default=None,
+        metavar="X1,X2,...",
+        help="openings, m, replacing the graded grid (increasing, first 0)",
+    )
+    c.add_argument(
+        "--currents",
+        default=None,
+        metavar="I1,I2,...",
+        help="currents, A, replacing the graded grid (increasing, first 0)",
+    )
     c.set_defaults(func=tables)
 
 
@@ -60,11 +74,13 @@ def _checks(tab) -> dict:
     k = tab.i > 0
     rel_f = np.abs(F[:, k] / tab.f_m[:, k] - 1)
     rel_w = np.abs(Wi[:, k] / tab.W_co[:, k] - 1)
-    return {"max_rel_diff_coenergy_force_vs_eggshell": float(rel_f.max()),
-            "median_rel_diff_coenergy_force_vs_eggshell": float(np.median(rel_f)),
-            "max_rel_diff_int_psi_di_vs_W_co": float(rel_w.max()),
-            "psi_increasing_in_i": bool(np.all(np.diff(tab.psi, axis=1) > 0)),
-            "psi_decreasing_in_x": bool(np.all(np.diff(tab.psi[:, k], axis=0) < 0))}
+    return {
+        "max_rel_diff_coenergy_force_vs_eggshell": float(rel_f.max()),
+        "median_rel_diff_coenergy_force_vs_eggshell": float(np.median(rel_f)),
+        "max_rel_diff_int_psi_di_vs_W_co": float(rel_w.max()),
+        "psi_increasing_in_i": bool(np.all(np.diff(tab.psi, axis=1) > 0)),
+        "psi_decreasing_in_x": bool(np.all(np.diff(tab.psi[:, k], axis=0) < 0)),
+    }
 
 
 def tables(args) -> int:
@@ -88,26 +104,43 @@ def tables(args) -> int:
     fi = to_fem(case)
     bar = ProgressBar("fem tables")
     try:
-        tab = static_tables(fi.geometry, fi.N, fi.core, fi.armature, xs, cs, fi.mesh,
-                            progress=bar)
+        tab = static_tables(fi.geometry, fi.N, fi.core, fi.armature, xs, cs, fi.mesh, progress=bar)
     finally:
         bar.close()
     checks = _checks(tab)
     m = case["materials"]
-    js = write_tables(tab, args.out, {
-        "case": where, "overrides": list(args.set), "x_max_m": float(xs[-1]), "i_max_A": float(cs[-1]),
-        "core_model": m["core_model"], "armature_model": m["armature_model"],
-        "valid_for_armatures": ["laminated", "partial", "solid"],
-        "command": " ".join(["selfsense fem tables", args.case, *(f"--set {o}" for o in args.set),
-                             *(["--openings " + args.openings] if args.openings
-                               else [f"--x-max {args.x_max:g}"]),
-                             *(["--currents " + args.currents] if args.currents
-                               else [f"--i-max {i_max:g}"]), f"--out {args.out}"]),
-        "checks": checks})
-    print(f"fem tables: {tab.x.size} openings x {tab.i.size} currents, "
-          f"{tab.meta['solves']} solves, {tab.meta['wall_time_s']:.1f} s")
-    print(f"    -dW'/dx vs eggshell force: max {checks['max_rel_diff_coenergy_force_vs_eggshell']:.2%}"
-          f", median {checks['median_rel_diff_coenergy_force_vs_eggshell']:.3%}; "
-          f"int psi di vs W_co: max {checks['max_rel_diff_int_psi_di_vs_W_co']:.2%}")
+    js = write_tables(
+        tab,
+        args.out,
+        {
+            "case": where,
+            "overrides": list(args.set),
+            "x_max_m": float(xs[-1]),
+            "i_max_A": float(cs[-1]),
+            "core_model": m["core_model"],
+            "armature_model": m["armature_model"],
+            "valid_for_armatures": ["laminated", "partial", "solid"],
+            "command": " ".join(
+                [
+                    "selfsense fem tables",
+                    args.case,
+                    *(f"--set {o}" for o in args.set),
+                    *(["--openings " + args.openings] if args.openings else [f"--x-max {args.x_max:g}"]),
+                    *(["--currents " + args.currents] if args.currents else [f"--i-max {i_max:g}"]),
+                    f"--out {args.out}",
+                ]
+            ),
+            "checks": checks,
+        },
+    )
+    print(
+        f"fem tables: {tab.x.size} openings x {tab.i.size} currents, "
+        f"{tab.meta['solves']} solves, {tab.meta['wall_time_s']:.1f} s"
+    )
+    print(
+        f"    -dW'/dx vs eggshell force: max {checks['max_rel_diff_coenergy_force_vs_eggshell']:.2%}"
+        f", median {checks['median_rel_diff_coenergy_force_vs_eggshell']:.3%}; "
+        f"int psi di vs W_co: max {checks['max_rel_diff_int_psi_di_vs_W_co']:.2%}"
+    )
     print(f"    table: {args.out} (provenance {js})")
     return 0

@@ -15,14 +15,19 @@ __all__ = ["register", "run", "report_case"]
 
 
 def register(sub) -> None:
-    p = sub.add_parser("arm", help="redundant planar arm reaches (thesis chapters 2-4)",
-                       description=__doc__)
+    p = sub.add_parser("arm", help="redundant planar arm reaches (thesis chapters 2-4)", description=__doc__)
     armsub = p.add_subparsers(dest="arm_command", metavar="ARM_COMMAND")
     r = armsub.add_parser("run", help="simulate one reach from a case file", description=__doc__)
     r.add_argument("case", help="case file (TOML), e.g. data/arm/ch2_reach.toml")
     r.add_argument("--out", default=None, help="output folder (default build/arm/<case name>)")
-    r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a key, e.g. --set controller.w2=0.9 (repeatable)")
+    r.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a key, e.g. --set controller.w2=0.9 (repeatable)",
+    )
     r.set_defaults(func=run)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
@@ -46,8 +51,15 @@ def report_case(path, overrides, out, engine: str = "python", fmus="build/fmus")
     summary["overrides"] = list(args.overrides)
     with run_folder(out) as d:
         write_outputs(d, arm, traj, summary, summary["x_d"])
-    keys = ("straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks", "settling_time",
-            "log_dimensionless_jerk", "final_error")
+    keys = (
+        "straightness",
+        "peak_to_mean",
+        "accel_decel_ratio",
+        "n_peaks",
+        "settling_time",
+        "log_dimensionless_jerk",
+        "final_error",
+    )
     print(f"{args.case}: {summary['controller']} reach ({engine}) written to {out}")
     for k in keys:
         print(f"    {k} = {json.dumps(summary[k])}")

@@ -13,20 +13,38 @@ __all__ = ["register", "run"]
 
 
 def register(sub) -> None:
-    p = sub.add_parser("calibrate", help="fit lumped eddy cells to a held-armature FEM transient",
-                       description=__doc__)
-    p.add_argument("results", help="results.csv with time, i and psi columns (armature held), or a "
-                                   "FEM case TOML: statics, training transient and cells regenerated "
-                                   "(--cells is then the most tried)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a key of the FEM case (with a case TOML)")
+    p = sub.add_parser(
+        "calibrate", help="fit lumped eddy cells to a held-armature FEM transient", description=__doc__
+    )
+    p.add_argument(
+        "results",
+        help="results.csv with time, i and psi columns (armature held), or a "
+        "FEM case TOML: statics, training transient and cells regenerated "
+        "(--cells is then the most tried)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a key of the FEM case (with a case TOML)",
+    )
     p.add_argument("--N", type=float, default=870.0, help="turns (default 870, Table 6.1)")
-    p.add_argument("--A-eq", dest="A_eq", type=float, default=0.0016,
-                   help="equivalent cross-section, m^2 (default 0.0016, Table 6.1)")
+    p.add_argument(
+        "--A-eq",
+        dest="A_eq",
+        type=float,
+        default=0.0016,
+        help="equivalent cross-section, m^2 (default 0.0016, Table 6.1)",
+    )
     p.add_argument("--cells", type=int, default=4, help="number of Foster eddy cells (default 4)")
-    p.add_argument("--static", default=None, metavar="CSV",
-                   help="a transient of the same coil without eddy currents (laminated armature) "
-                        "that fixes the static reluctance; fitted with the cells when omitted")
+    p.add_argument(
+        "--static",
+        default=None,
+        metavar="CSV",
+        help="a transient of the same coil without eddy currents (laminated armature) "
+        "that fixes the static reluctance; fitted with the cells when omitted",
+    )
     p.add_argument("--out", required=True, help="calibration TOML to write")
     p.set_defaults(func=run)
 
@@ -46,8 +64,9 @@ def _series(path: str):
         if k not in d:
             raise UserError(f"{p}: column {k!r} is missing (need time, i, psi)")
     if "x" in d and float(d["x"].max() - d["x"].min()) > 0.0:
-        raise UserError(f"{p}: the armature moves (column x is not constant); calibrate on a "
-                        "held-armature transient")
+        raise UserError(
+            f"{p}: the armature moves (column x is not constant); calibrate on a held-armature transient"
+        )
     return d
 
 
@@ -58,8 +77,10 @@ def _run_case(args) -> int:
     if not 0 <= args.cells <= 8:
         raise UserError(f"--cells {args.cells}: expected an integer from 0 to 8 (the most tried)")
     r = calibrate_case(args.results, args.out, args.set, max_cells=args.cells)
-    print(f"{r.n_cells} cells (criterion: smallest n with max current error <= 0.5 % of its range); "
-          "max error / range by n: " + ", ".join(f"{k}: {v:.3%}" for k, v in r.residuals.items()))
+    print(
+        f"{r.n_cells} cells (criterion: smallest n with max current error <= 0.5 % of its range); "
+        "max error / range by n: " + ", ".join(f"{k}: {v:.3%}" for k, v in r.residuals.items())
+    )
     print(f"wrote {r.path} and the static table {r.table}")
     return 0
 
@@ -84,8 +105,9 @@ def run(args) -> int:
         fit = fit_cells(d["time"], d["i"], d["psi"], args.N, args.cells, R_m)
     except ValueError as exc:
         raise UserError(f"{args.results}: {exc}") from None
-    src = (f"selfsense calibrate {args.results} --cells {args.cells}"
-           + (f" --static {args.static}" if args.static else ""))
+    src = f"selfsense calibrate {args.results} --cells {args.cells}" + (
+        f" --static {args.static}" if args.static else ""
+    )
     path = write_calibration(args.out, fit, args.A_eq, src)
     print(f"{len(fit.R_e)} cells, time constants (ms): " + ", ".join(f"{1e3 * v:.3g}" for v in fit.tau))
     print(f"current error: max {fit.max_err / fit.i_range:.3%} of its range, rms {fit.rms:.3g} A")

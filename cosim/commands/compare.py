@@ -17,19 +17,28 @@ __all__ = ["register", "run"]
 
 
 def register(sub) -> None:
-    p = sub.add_parser("compare", help="compare two runs' results.csv quantity by quantity",
-                       description=__doc__)
+    p = sub.add_parser(
+        "compare", help="compare two runs' results.csv quantity by quantity", description=__doc__
+    )
     p.add_argument("first", help="results.csv or a run folder (the reference of the comparison)")
     p.add_argument("second", help="results.csv or a run folder")
-    p.add_argument("--only", nargs="+", default=None, metavar="NAME",
-                   help="quantities to compare (e.g. i x V_sens)")
+    p.add_argument(
+        "--only", nargs="+", default=None, metavar="NAME", help="quantities to compare (e.g. i x V_sens)"
+    )
     p.add_argument("--tau", type=float, default=0.0, help="half-width of the time band, s (default 0)")
     p.add_argument("--plot", default=None, metavar="PNG", help="write a plot of the compared quantities")
-    p.add_argument("--rtol", type=float, default=None,
-                   help="pass when the error is at most this fraction of the first run's range "
-                        "(exit 1 on a miss)")
-    p.add_argument("--atol", type=float, default=None,
-                   help="pass when the error is at most this, in the quantity's unit (exit 1 on a miss)")
+    p.add_argument(
+        "--rtol",
+        type=float,
+        default=None,
+        help="pass when the error is at most this fraction of the first run's range (exit 1 on a miss)",
+    )
+    p.add_argument(
+        "--atol",
+        type=float,
+        default=None,
+        help="pass when the error is at most this, in the quantity's unit (exit 1 on a miss)",
+    )
     p.set_defaults(func=run)
 
 
@@ -77,8 +86,9 @@ def run(args) -> int:
 
         from ..results import save_figure
 
-        fig, axes = plt.subplots(len(c.names), 1, figsize=(7, 1.8 * len(c.names) + 0.8), sharex=True,
-                                 squeeze=False)
+        fig, axes = plt.subplots(
+            len(c.names), 1, figsize=(7, 1.8 * len(c.names) + 0.8), sharex=True, squeeze=False
+        )
         for ax, n in zip(axes[:, 0], c.names):
             ax.plot(c.time * 1e3, c.first[n], label=str(a))
             ax.plot(c.time * 1e3, c.second[n], "--", label=str(b))
@@ -89,13 +99,14 @@ def run(args) -> int:
         save_figure(fig, args.plot)
         print(f"wrote {args.plot}")
     if missed:
-        print(f"selfsense: compare: {len(missed)} of {len(c.names)} quantities outside the tolerance: "
-              + ", ".join(missed))
+        print(
+            f"selfsense: compare: {len(missed)} of {len(c.names)} quantities outside the tolerance: "
+            + ", ".join(missed)
+        )
         return 1
     return 0
 
 
 def _passes(c, name: str, rtol: float | None, atol: float | None) -> bool:
     """Within ``rtol`` (of the range) or within ``atol`` (absolute)."""
-    return ((rtol is not None and c.error[name] <= rtol)
-            or (atol is not None and c.abs_error[name] <= atol))
+    return (rtol is not None and c.error[name] <= rtol) or (atol is not None and c.abs_error[name] <= atol)

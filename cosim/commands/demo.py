@@ -16,12 +16,16 @@ from pathlib import Path
 __all__ = ["register", "run", "DEMO_SCENARIOS", "ramp_time"]
 
 DEMO_SCENARIOS = (("laminated", "ul1034_35in"), ("solid", "ul1034_35in_solid"))
-I_N = 0.220   # nominal current of Table 6.1, A
+I_N = 0.220  # nominal current of Table 6.1, A
 
 
 def register(sub) -> None:
-    p = sub.add_parser("demo", help="run the main job: UL 1034 at 35 in, laminated vs solid armature "
-                                    "(co-simulation), table and plots", description=__doc__)
+    p = sub.add_parser(
+        "demo",
+        help="run the main job: UL 1034 at 35 in, laminated vs solid armature "
+        "(co-simulation), table and plots",
+        description=__doc__,
+    )
     p.add_argument("--out", default="build/demo", help="output folder (default build/demo)")
     p.add_argument("--fmus", default="build/fmus", help="folder of the FMUs (built there if needed)")
     p.set_defaults(func=run)
@@ -71,9 +75,11 @@ def run(args) -> int:
 
     out = check_out(Path(args.out))
     fmus = ensure_fmus(args.fmus, build=True)
-    print("selfsense demo: UL 1034 dynamic test at 35 in, FMI 2.0 co-simulation of the lock FMUs "
-          "(lumped coil; the solid armature's eddy cells are fitted to the FEM, "
-          "data/calibration/fem_solid.toml)")
+    print(
+        "selfsense demo: UL 1034 dynamic test at 35 in, FMI 2.0 co-simulation of the lock FMUs "
+        "(lumped coil; the solid armature's eddy cells are fitted to the FEM, "
+        "data/calibration/fem_solid.toml)"
+    )
     runs, rows = [], []
     for label, name in DEMO_SCENARIOS:
         path = DATA / "scenarios" / f"{name}.toml"
@@ -89,8 +95,11 @@ def run(args) -> int:
     for label, s in rows:
         fmt = {k: format_value(k if k != "t_ramp_to_i_n" else "t_safe", s[k]) for k in keys}
         e = s["energy"]["E_activation"]
-        print(f"{label:<10}" + "".join(f"{fmt[k]:>15}" for k in keys)
-              + f"{('-' if e is None else f'{e:.3f} J'):>15}")
+        print(
+            f"{label:<10}"
+            + "".join(f"{fmt[k]:>15}" for k in keys)
+            + f"{('-' if e is None else f'{e:.3f} J'):>15}"
+        )
     print("thesis (Fig 6.12): the current reaches i_n = 220 mA about 20 ms after activation at 35 in")
     print("energy (laminated run):")
     print(format_energy(rows[0][1]["energy"]))

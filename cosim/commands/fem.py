@@ -34,15 +34,24 @@ def register(sub) -> None:
     p = sub.add_parser("fem", help="2-D FEM of the E-core lock (scikit-fem)", description=__doc__)
     fsub = p.add_subparsers(dest="fem_command", metavar="{run,static,tables}")
     for name, func, help_, desc in (
-            ("run", run, "transient (armature fixed, or moving with solver.motion)",
-             "Coupled field-circuit(-armature) transient."),
-            ("static", static, "tables of L(x, i) and F(x, i)",
-             "Magnetostatic tables of inductance and force.")):
+        (
+            "run",
+            run,
+            "transient (armature fixed, or moving with solver.motion)",
+            "Coupled field-circuit(-armature) transient.",
+        ),
+        ("static", static, "tables of L(x, i) and F(x, i)", "Magnetostatic tables of inductance and force."),
+    ):
         c = fsub.add_parser(name, help=help_, description=desc)
         c.add_argument("case", help="FEM case TOML (e.g. data/fem/cases/default.toml)")
         c.add_argument("--out", default=f"build/fem/{name}", help=f"output folder (default build/fem/{name})")
-        c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                       help="override a case key, e.g. --set materials.armature=laminated")
+        c.add_argument(
+            "--set",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="override a case key, e.g. --set materials.armature=laminated",
+        )
         c.set_defaults(func=func)
     add_tables_parser(fsub)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
@@ -89,23 +98,41 @@ def run(args) -> int:
         to_meshio(P.tm).write(tmp, file_format="vtu")
     picks = sorted(res.snapshots)
     sel = sorted({picks[0], picks[len(picks) // 2], picks[-1]})
-    frames = [(f"t = {res.snapshots[j][0] * 1e3:.2f} ms, i = {cols['i'][j] * 1e3:.1f} mA"
-               + (f", x = {res.snapshots[j][3] * 1e3:.2f} mm" if moving else ""),
-               *res.snapshots[j][1:2], *res.snapshots[j][3:4]) for j in sel]
+    frames = [
+        (
+            f"t = {res.snapshots[j][0] * 1e3:.2f} ms, i = {cols['i'][j] * 1e3:.1f} mA"
+            + (f", x = {res.snapshots[j][3] * 1e3:.2f} mm" if moving else ""),
+            *res.snapshots[j][1:2],
+            *res.snapshots[j][3:4],
+        )
+        for j in sel
+    ]
     save_figure(plot_flux_lines(P, frames), out / "flux_lines.png")
     save_figure(_transient_figure(res, L0), out / "transient.png")
     summary = {
-        "armature": fi.materials.armature, "core": fi.materials.core, "x": g.x, "x0": g.x0,
+        "armature": fi.materials.armature,
+        "core": fi.materials.core,
+        "x": g.x,
+        "x0": g.x0,
         "ndof": P.ndof + 1,
-        "n_steps": n, "n_steps_requested": int(round(r["stop_time"] / h)), "step": h,
-        "scheme": s["scheme"], "wall_time_s": wall,
-        "time_per_step_s": wall / max(n, 1), "factorizations": res.factorizations,
-        "newton_iterations": res.newton_iterations, "interrupted": res.interrupted,
+        "n_steps": n,
+        "n_steps_requested": int(round(r["stop_time"] / h)),
+        "step": h,
+        "scheme": s["scheme"],
+        "wall_time_s": wall,
+        "time_per_step_s": wall / max(n, 1),
+        "factorizations": res.factorizations,
+        "newton_iterations": res.newton_iterations,
+        "interrupted": res.interrupted,
         "t_end_s": float(res.time[-1]),
-        "L_static_standby_H": L0, "tau_static_s": L0 / (coil["R_c"] + case["circuit"]["Z_x"]),
-        "i_final_A": float(cols["i"][-1]), "psi_final_Wb": float(cols["psi"][-1]),
-        "f_m_final_N": float(cols["f_m"][-1]), "armature_mass_kg": g.armature_mass,
-        "A_eq_m2": g.A_eq, **{f"energy_{a}": b for a, b in eb.items()},
+        "L_static_standby_H": L0,
+        "tau_static_s": L0 / (coil["R_c"] + case["circuit"]["Z_x"]),
+        "i_final_A": float(cols["i"][-1]),
+        "psi_final_Wb": float(cols["psi"][-1]),
+        "f_m_final_N": float(cols["f_m"][-1]),
+        "armature_mass_kg": g.armature_mass,
+        "A_eq_m2": g.A_eq,
+        **{f"energy_{a}": b for a, b in eb.items()},
         "energy_balance_ok": abs(eb["rel_mismatch"]) < 0.01,
         "motion": bool(moving),
         "x_max_m": float(cols["x"].max()) if moving else g.x,
@@ -113,12 +140,17 @@ def run(args) -> int:
     }
     write_summary(out / "summary.json", summary)
     if res.interrupted:
-        print(f"fem run: interrupted at t = {res.time[-1] * 1e3:.2f} ms after {n} steps; "
-              f"the files hold the steps computed", file=sys.stderr)
+        print(
+            f"fem run: interrupted at t = {res.time[-1] * 1e3:.2f} ms after {n} steps; "
+            f"the files hold the steps computed",
+            file=sys.stderr,
+        )
         print(f"    results: {out / 'results.csv'}")
         return 130
-    print(f"fem run: {n} steps, {P.ndof + 1} unknowns, {wall:.2f} s "
-          f"({wall / max(n, 1) * 1e3:.2f} ms/step); energy mismatch {eb['rel_mismatch'] * 100:.3f} %")
+    print(
+        f"fem run: {n} steps, {P.ndof + 1} unknowns, {wall:.2f} s "
+        f"({wall / max(n, 1) * 1e3:.2f} ms/step); energy mismatch {eb['rel_mismatch'] * 100:.3f} %"
+    )
     print(f"    results: {out / 'results.csv'}")
     return 0
 
@@ -169,8 +201,7 @@ def static(args) -> int:
     rows, t0, n_solves = [], _time.perf_counter(), 0
     for x in st["openings"]:
         P = problem(x)
-        Pp, Pm = ((problem(x + dg), problem(max(x - dg, 0.0))) if st["virtual_work"]
-                  else (None, None))
+        Pp, Pm = (problem(x + dg), problem(max(x - dg, 0.0))) if st["virtual_work"] else (None, None)
         for i in st["currents"]:
             r = solve_static(P, i)
             n_solves += 1
@@ -180,10 +211,21 @@ def static(args) -> int:
                 f_vw = -(wp - wm) / (x + dg - max(x - dg, 0.0))
                 n_solves += 2
             gap = x + fi.geometry.x0
-            L_l = MU0 * N ** 2 * A_eq / (l + gap)
-            rows.append([x, i, r.L, r.psi, r.W_co, r.f_egg, f_vw, L_l,
-                         0.5 * L_l / (l + gap) * i * i,
-                         MU0 * N ** 2 * A_eq / r.L - gap])
+            L_l = MU0 * N**2 * A_eq / (l + gap)
+            rows.append(
+                [
+                    x,
+                    i,
+                    r.L,
+                    r.psi,
+                    r.W_co,
+                    r.f_egg,
+                    f_vw,
+                    L_l,
+                    0.5 * L_l / (l + gap) * i * i,
+                    MU0 * N**2 * A_eq / r.L - gap,
+                ]
+            )
     wall = _time.perf_counter() - t0
     rows = np.array(rows)
     header = "x,i,L,psi,W_co,f_m,f_m_virtual_work,L_lumped,f_m_lumped,l_eff"
@@ -194,16 +236,26 @@ def static(args) -> int:
     i_sb = case["circuit"]["V_sup"] / (coil["R_c"] + case["circuit"]["Z_x"])
     r_sb = solve_static(P0, i_sb)
     vw = rows[:, 6]
-    summary = {"ndof": P0.ndof, "static_solves": n_solves, "wall_time_s": wall,
-               "time_per_solve_s": wall / n_solves, "x0": fi.geometry.x0,
-               "i_standby_A": i_sb, "L_standby_x_H": r_sb.L, "f_m_standby_x_N": r_sb.f_egg,
-               "l_eff_smallest_opening_m": float(rows[0, -1]),
-               "max_rel_diff_eggshell_vs_virtual_work":
-                   float(np.nanmax(abs(rows[:, 5] / vw - 1))) if np.isfinite(vw).any() else None}
+    summary = {
+        "ndof": P0.ndof,
+        "static_solves": n_solves,
+        "wall_time_s": wall,
+        "time_per_solve_s": wall / n_solves,
+        "x0": fi.geometry.x0,
+        "i_standby_A": i_sb,
+        "L_standby_x_H": r_sb.L,
+        "f_m_standby_x_N": r_sb.f_egg,
+        "l_eff_smallest_opening_m": float(rows[0, -1]),
+        "max_rel_diff_eggshell_vs_virtual_work": float(np.nanmax(abs(rows[:, 5] / vw - 1)))
+        if np.isfinite(vw).any()
+        else None,
+    }
     write_summary(out / "summary.json", summary)
     print(f"fem static: {len(rows)} table rows, {P0.ndof} DOFs, {wall:.2f} s")
-    print(f"    stand-by i = {i_sb * 1e3:.2f} mA at x = {fi.geometry.x:g} m: L = {r_sb.L:.3f} H, "
-          f"f_m = {r_sb.f_egg:.2f} N; l_eff = {rows[0, -1]:.4g} m")
+    print(
+        f"    stand-by i = {i_sb * 1e3:.2f} mA at x = {fi.geometry.x:g} m: L = {r_sb.L:.3f} H, "
+        f"f_m = {r_sb.f_egg:.2f} N; l_eff = {rows[0, -1]:.4g} m"
+    )
     print(f"    table: {out / 'static.csv'}")
     return 0
 

@@ -8,17 +8,27 @@ __all__ = ["register", "run_build"]
 
 
 def register(sub) -> None:
-    p = sub.add_parser("fmus", help="build the FMI 2.0 co-simulation FMUs (coil, circuit, detector, load)",
-                       description=__doc__)
+    p = sub.add_parser(
+        "fmus",
+        help="build the FMI 2.0 co-simulation FMUs (coil, circuit, detector, load)",
+        description=__doc__,
+    )
     fsub = p.add_subparsers(dest="fmus_command", metavar="ACTION")
-    b = fsub.add_parser("build", help="compile and package every FMU; only changed sources are rebuilt",
-                        description="Compile the C sources of each model with the system C compiler (CC, gcc "
-                                    "or cc; without one FMPy's CMake build) and package it as "
-                                    "<out>/<name>.fmu with its sources, documentation and resources.")
+    b = fsub.add_parser(
+        "build",
+        help="compile and package every FMU; only changed sources are rebuilt",
+        description="Compile the C sources of each model with the system C compiler (CC, gcc "
+        "or cc; without one FMPy's CMake build) and package it as "
+        "<out>/<name>.fmu with its sources, documentation and resources.",
+    )
     b.add_argument("--out", default="build/fmus", help="output folder (default build/fmus)")
     b.add_argument("--force", action="store_true", help="rebuild even if the sources did not change")
-    b.add_argument("--only", nargs="+", metavar="MODEL",
-                   help="build only these models (default the lock's four; also arm_plant, arm_controller)")
+    b.add_argument(
+        "--only",
+        nargs="+",
+        metavar="MODEL",
+        help="build only these models (default the lock's four; also arm_plant, arm_controller)",
+    )
     b.set_defaults(func=run_build)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
@@ -29,7 +39,7 @@ def run_build(args) -> int:
 
     from ..errors import UserError
 
-    names = args.only or list(MODELS)   # the lock's four; the arm FMUs with --only
+    names = args.only or list(MODELS)  # the lock's four; the arm FMUs with --only
     for n in names:
         if n not in ALL_MODELS:
             raise UserError(f"--only: unknown model {n!r}; allowed: {', '.join(ALL_MODELS)}")

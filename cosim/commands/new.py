@@ -12,8 +12,9 @@ KINDS = ("scenario", "fem-case", "sweep")
 
 
 def register(sub) -> None:
-    p = sub.add_parser("new", help="write a commented template: scenario, FEM case or sweep",
-                       description=__doc__)
+    p = sub.add_parser(
+        "new", help="write a commented template: scenario, FEM case or sweep", description=__doc__
+    )
     p.add_argument("kind", choices=KINDS, help="what to write")
     p.add_argument("name", help="file to write (.toml added when missing)")
     p.set_defaults(func=run)
@@ -37,14 +38,18 @@ def render(kind: str) -> str:
 
     spec = {"sweep": {k: v for k, v in SWEEP_SPEC["sweep"].items() if k not in ("scenario", "outputs")}}
     scenario = toml_value(str(DATA / "scenarios" / "ul1034_35in.toml"))
-    head = ('[sweep]\n# scenario file, relative to this sweep file (required)\n'
-            f'scenario = {scenario}\n'
-            '# summary keys tabulated in sweep.csv\n'
-            'outputs = ["t_detect", "t_safe", "x_max", "held"]\n')
+    head = (
+        "[sweep]\n# scenario file, relative to this sweep file (required)\n"
+        f"scenario = {scenario}\n"
+        "# summary keys tabulated in sweep.csv\n"
+        'outputs = ["t_detect", "t_safe", "x_max", "held"]\n'
+    )
     body = template(spec, "selfsense sweep (docs/sweeps.md): selfsense sweep FILE")
     body = body.replace("[sweep]\n", head, 1)
-    return body + ('[parameters]\n# "section.key" = [values]: every scenario key of docs/scenarios.md\n'
-                   '"circuit.V_up" = [60.0, 95.0]\n')
+    return body + (
+        '[parameters]\n# "section.key" = [values]: every scenario key of docs/scenarios.md\n'
+        '"circuit.V_up" = [60.0, 95.0]\n'
+    )
 
 
 def run(args) -> int:

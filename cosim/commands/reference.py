@@ -16,8 +16,9 @@ __all__ = ["register", "run"]
 
 
 def register(sub) -> None:
-    p = sub.add_parser("reference", help="run a scenario on the monolithic reference model",
-                       description=__doc__)
+    p = sub.add_parser(
+        "reference", help="run a scenario on the monolithic reference model", description=__doc__
+    )
     add_scenario_args(p, "build/reference", "circuit.V_up=40")
     p.set_defaults(func=run)
 
@@ -41,14 +42,29 @@ def run(args) -> int:
         res = simulate(sc, progress=bar)
     finally:
         bar.close()
-    summary = dict(res.summary, engine="reference", scenario=str(args.scenario),
-                   **provenance(sc, time.perf_counter() - t0))
-    summary["energy"] = energy_report(circuit_params(sc["circuit"]), sc["coil"]["R_c"], res.time,
-                                      res.columns["E_supply"], summary["t_activate"], summary["t_safe"],
-                                      res.columns["P_supply"])
-    write_run(out, res.time, res.columns, summary,
-              run_title(sc["meta"]["title"] or Path(args.scenario).stem, args.overrides),
-              plot=not args.no_plot)
+    summary = dict(
+        res.summary,
+        engine="reference",
+        scenario=str(args.scenario),
+        **provenance(sc, time.perf_counter() - t0),
+    )
+    summary["energy"] = energy_report(
+        circuit_params(sc["circuit"]),
+        sc["coil"]["R_c"],
+        res.time,
+        res.columns["E_supply"],
+        summary["t_activate"],
+        summary["t_safe"],
+        res.columns["P_supply"],
+    )
+    write_run(
+        out,
+        res.time,
+        res.columns,
+        summary,
+        run_title(sc["meta"]["title"] or Path(args.scenario).stem, args.overrides),
+        plot=not args.no_plot,
+    )
     print_summary(summary, res.events)
     print(format_energy(summary["energy"]))
     print(f"wrote {out}/results.csv, summary.json" + ("" if args.no_plot else ", signals.png"))

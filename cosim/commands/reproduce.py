@@ -8,14 +8,19 @@ __all__ = ["register", "run"]
 
 
 def register(sub) -> None:
-    p = sub.add_parser("reproduce", help="reproduce a simulation figure of the thesis (PNG + CSV)",
-                       description=__doc__)
+    p = sub.add_parser(
+        "reproduce", help="reproduce a simulation figure of the thesis (PNG + CSV)", description=__doc__
+    )
     p.add_argument("figure", nargs="+", help='figure number(s), e.g. 5.13, or "all" or "list"')
     p.add_argument("--out", default="build/figures", help="output folder (default build/figures)")
     p.add_argument("--fast", action="store_true", help="coarser, quicker computation")
-    p.add_argument("--engine", choices=("python", "fmu"), default="python",
-                   help="engine of the arm reaches of chapters 2-4: the Python reference (default) or the "
-                        "arm_plant + arm_controller FMUs co-simulated (built into --fmus)")
+    p.add_argument(
+        "--engine",
+        choices=("python", "fmu"),
+        default="python",
+        help="engine of the arm reaches of chapters 2-4: the Python reference (default) or the "
+        "arm_plant + arm_controller FMUs co-simulated (built into --fmus)",
+    )
     p.add_argument("--fmus", default="build/fmus", help="folder of the arm FMUs for --engine fmu")
     p.set_defaults(func=run)
 

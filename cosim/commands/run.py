@@ -23,19 +23,36 @@ from ._args import add_scenario_args
 __all__ = ["register", "run", "execute", "PLOT_NAMES", "is_arm_case", "run_arm"]
 
 #: results.csv column -> short name used by the signals plot
-PLOT_NAMES = {"coil.i": "i", "coil.V_sens": "V_sens", "coil.x": "x", "load.F_ex": "F_ex", "coil.f_m": "f_m",
-              "circuit.mode": "mode", "detector.alarm": "alarm"}
+PLOT_NAMES = {
+    "coil.i": "i",
+    "coil.V_sens": "V_sens",
+    "coil.x": "x",
+    "load.F_ex": "F_ex",
+    "coil.f_m": "f_m",
+    "circuit.mode": "mode",
+    "detector.alarm": "alarm",
+}
 
 
 def register(sub) -> None:
-    p = sub.add_parser("run", help="run a scenario as a co-simulation of the FMUs (results, summary, plots)",
-                       description=__doc__)
+    p = sub.add_parser(
+        "run",
+        help="run a scenario as a co-simulation of the FMUs (results, summary, plots)",
+        description=__doc__,
+    )
     add_scenario_args(p, "build/run", "cosim.step=5e-5")
-    p.add_argument("--fmus", default=None,
-                   help="folder of the FMUs (default: the per-user cache, built there on first use)")
+    p.add_argument(
+        "--fmus",
+        default=None,
+        help="folder of the FMUs (default: the per-user cache, built there on first use)",
+    )
     p.add_argument("--build", action="store_true", help="build missing or outdated FMUs first")
-    p.add_argument("--ssp", default=None, metavar="FILE.ssp",
-                   help="also export the scenario's system as an SSP file (FMUs and parameters)")
+    p.add_argument(
+        "--ssp",
+        default=None,
+        metavar="FILE.ssp",
+        help="also export the scenario's system as an SSP file (FMUs and parameters)",
+    )
     p.set_defaults(func=run)
 
 
@@ -54,8 +71,10 @@ def ensure_fmus(folder, build: bool):
         try:
             cached_fmus()
         except (BuildError, OSError) as exc:
-            raise UserError(f"building the FMUs into {where} failed: {str(exc).splitlines()[0]} "
-                            "(pass --fmus FOLDER of built FMUs)") from None
+            raise UserError(
+                f"building the FMUs into {where} failed: {str(exc).splitlines()[0]} "
+                "(pass --fmus FOLDER of built FMUs)"
+            ) from None
         folder = where
     elif build:
         from fmus.build import build_all
@@ -70,8 +89,9 @@ def ensure_fmus(folder, build: bool):
     return fmu_paths(folder)
 
 
-def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, title: str = "",
-            quiet: bool = False):
+def execute(
+    sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, title: str = "", quiet: bool = False
+):
     """Run, write the folder, return the result (its summary has the energy report)."""
     from ..lock_params import circuit_params
     from ..lumped.energy import energy_report
@@ -92,10 +112,23 @@ def execute(sc: dict, scenario: str, out: Path, fmus: dict, plot: bool = True, t
             bar.close()
     wall = time.perf_counter() - t0
     c, s = res.columns, res.summary
-    s["energy"] = energy_report(circuit_params(sc["circuit"]), sc["coil"]["R_c"], res.time,
-                                c["circuit.E_supply"], s["t_activate"], s["t_safe"], c["circuit.P_supply"])
-    summary = dict(s, engine="cosim", scenario=str(scenario), step=sc["cosim"]["step"],
-                   coupling=sc["cosim"]["coupling"], **provenance(sc, wall))
+    s["energy"] = energy_report(
+        circuit_params(sc["circuit"]),
+        sc["coil"]["R_c"],
+        res.time,
+        c["circuit.E_supply"],
+        s["t_activate"],
+        s["t_safe"],
+        c["circuit.P_supply"],
+    )
+    summary = dict(
+        s,
+        engine="cosim",
+        scenario=str(scenario),
+        step=sc["cosim"]["step"],
+        coupling=sc["cosim"]["coupling"],
+        **provenance(sc, wall),
+    )
     res.summary = summary
     with run_folder(out) as d:
         write_results(d / "results.csv", res.time, c)
@@ -114,7 +147,7 @@ def is_arm_case(path) -> bool:
         with open(path, "rb") as fh:
             return isinstance(tomllib.load(fh).get("arm"), dict)
     except (OSError, tomllib.TOMLDecodeError):
-        return False                   # load_scenario reports the file's problem
+        return False  # load_scenario reports the file's problem
 
 
 def run_arm(args) -> int:
@@ -129,8 +162,11 @@ def run_arm(args) -> int:
         from ..arm_ssp import export_arm_ssp
         from ..arm_system import system_from_case
 
-        export_arm_ssp(system_from_case(load_case(args.scenario, args.overrides)),
-                       build_all(args.fmus, names=ARM_MODELS), args.ssp)
+        export_arm_ssp(
+            system_from_case(load_case(args.scenario, args.overrides)),
+            build_all(args.fmus, names=ARM_MODELS),
+            args.ssp,
+        )
         print(f"wrote {args.ssp}")
     return report_case(args.scenario, args.overrides, out, engine="fmu", fmus=args.fmus)
 
@@ -147,9 +183,13 @@ def run(args) -> int:
     if sc["circuit"]["suppression"] != "none":
         from ..errors import InputError
 
-        raise InputError(args.scenario, "circuit.suppression", sc["circuit"]["suppression"],
-                         "'none' in selfsense run (the circuit FMU has no suppression "
-                         "element yet; selfsense reference and fem run have it)")
+        raise InputError(
+            args.scenario,
+            "circuit.suppression",
+            sc["circuit"]["suppression"],
+            "'none' in selfsense run (the circuit FMU has no suppression "
+            "element yet; selfsense reference and fem run have it)",
+        )
     fmus = ensure_fmus(args.fmus, args.build)
     out = Path(args.out) if args.out else Path("build/run") / Path(args.scenario).stem
     if args.ssp:
@@ -157,8 +197,14 @@ def run(args) -> int:
 
         export_ssp(sc, fmus, args.ssp, where=args.scenario)
         print(f"wrote {args.ssp}")
-    res = execute(sc, args.scenario, out, fmus, plot=not args.no_plot,
-                  title=run_title(sc["meta"]["title"] or Path(args.scenario).stem, args.overrides))
+    res = execute(
+        sc,
+        args.scenario,
+        out,
+        fmus,
+        plot=not args.no_plot,
+        title=run_title(sc["meta"]["title"] or Path(args.scenario).stem, args.overrides),
+    )
     print_summary(res.summary, res.events)
     print(format_energy(res.summary["energy"]))
     print(f"wrote {out}/results.csv, summary.json" + ("" if args.no_plot else ", signals.png"))

@@ -13,13 +13,19 @@ def register(sub) -> None:
     p = sub.add_parser("sweep", help="run a scenario over parameter values on Dask", description=__doc__)
     p.add_argument("sweep", help="sweep TOML file ([sweep] scenario, outputs; [parameters] key = [values])")
     p.add_argument("--out", default=None, help="output folder (default build/sweeps/<name>)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="address of a running Dask scheduler (default: a local cluster)")
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="address of a running Dask scheduler (default: a local cluster)",
+    )
     p.add_argument("--workers", type=int, default=2, help="processes of the local cluster (default 2)")
     p.add_argument("--local", action="store_true", help="run in this process, without Dask")
-    p.add_argument("--fmus", default="build/fmus",
-                   help="folder of the FMUs for engine = 'cosim' "
-                        "(built there if missing; default build/fmus)")
+    p.add_argument(
+        "--fmus",
+        default="build/fmus",
+        help="folder of the FMUs for engine = 'cosim' (built there if missing; default build/fmus)",
+    )
     p.set_defaults(func=run)
 
 
@@ -34,8 +40,10 @@ def run(args) -> int:
         try:
             import dask.distributed  # noqa: F401  (the optional extra [sweep])
         except ImportError:
-            raise UserError("selfsense sweep needs Dask: pip install 'selfsense[sweep]' "
-                            "(or run it in this process with --local)") from None
+            raise UserError(
+                "selfsense sweep needs Dask: pip install 'selfsense[sweep]' "
+                "(or run it in this process with --local)"
+            ) from None
     sweep = load_sweep(args.sweep)
     out = check_out(Path(args.out) if args.out else Path("build/sweeps") / Path(args.sweep).stem)
     where = "in this process" if args.local else (args.scheduler or f"a local Dask cluster of {args.workers}")

@@ -16,22 +16,46 @@ from pathlib import Path
 
 __all__ = ["register", "run"]
 
-COLUMNS = ("variant", "coil", "mode", "calibrated", "passed", "dip_fem_V", "dip_lumped_V",
-           "V_rms_over_dip", "dip_rel", "x_over_xmax", "x_eddy_over_peak", "t_alarm_fem_s",
-           "t_alarm_lumped_s", "t_alarm_s", "held_same")
+COLUMNS = (
+    "variant",
+    "coil",
+    "mode",
+    "calibrated",
+    "passed",
+    "dip_fem_V",
+    "dip_lumped_V",
+    "V_rms_over_dip",
+    "dip_rel",
+    "x_over_xmax",
+    "x_eddy_over_peak",
+    "t_alarm_fem_s",
+    "t_alarm_lumped_s",
+    "t_alarm_s",
+    "held_same",
+)
 
 
 def register(sub) -> None:
     from ..validate import VARIANTS
 
-    p = sub.add_parser("validate", help="FEM against the calibrated lumped coils on held-out runs",
-                       description=__doc__)
-    p.add_argument("variants", nargs="*", default=list(VARIANTS), metavar="VARIANT",
-                   help=f"armatures ({', '.join(VARIANTS)}; default all)")
+    p = sub.add_parser(
+        "validate", help="FEM against the calibrated lumped coils on held-out runs", description=__doc__
+    )
+    p.add_argument(
+        "variants",
+        nargs="*",
+        default=list(VARIANTS),
+        metavar="VARIANT",
+        help=f"armatures ({', '.join(VARIANTS)}; default all)",
+    )
     p.add_argument("--out", default="build/validate", help="output folder (default build/validate)")
-    p.add_argument("--coils", nargs="+", default=None, metavar="COIL",
-                   help="lumped coils to compare (analytic, analytic+cells, table, table+cells; "
-                        "default all)")
+    p.add_argument(
+        "--coils",
+        nargs="+",
+        default=None,
+        metavar="COIL",
+        help="lumped coils to compare (analytic, analytic+cells, table, table+cells; default all)",
+    )
     p.add_argument("--no-plot", action="store_true", help="skip the overlay plots")
     p.set_defaults(func=run)
 
@@ -56,11 +80,17 @@ def _value(row, k):
 def _markdown(rows) -> str:
     from ..validate import BOUNDS
 
-    lines = ["# selfsense validate: FEM against the lumped coils (16 N separation, held out)", "",
-             "Bounds: " + ", ".join(f"`{k}` <= {v:g}" for k, v in BOUNDS.items())
-             + ", the same held verdict. Only calibrated coils (table law with the variant's cells) "
-               "count for the exit code.", "",
-             "| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    lines = [
+        "# selfsense validate: FEM against the lumped coils (16 N separation, held out)",
+        "",
+        "Bounds: "
+        + ", ".join(f"`{k}` <= {v:g}" for k, v in BOUNDS.items())
+        + ", the same held verdict. Only calibrated coils (table law with the variant's cells) "
+        "count for the exit code.",
+        "",
+        "| " + " | ".join(COLUMNS) + " |",
+        "|" + "---|" * len(COLUMNS),
+    ]
     lines += ["| " + " | ".join(_fmt(_value(r, k)) for k in COLUMNS) + " |" for r in rows]
     return "\n".join(lines) + "\n"
 
@@ -78,12 +108,17 @@ def _overlay(variant, rows, path):
         return
     fem, t = pick[0].curves["fem"], pick[0].curves["t"] * 1e3
     fig, ax = plt.subplots(3, 1, figsize=(6.4, 7.5), sharex=True)
-    for k, (q, scale, lab) in enumerate((("V_sens", 1, "V_sens (V)"), ("x", 1e3, "x (mm)"),
-                                         ("x_eddy", 1e6, "x_eddy (um)"))):
+    for k, (q, scale, lab) in enumerate(
+        (("V_sens", 1, "V_sens (V)"), ("x", 1e3, "x (mm)"), ("x_eddy", 1e6, "x_eddy (um)"))
+    ):
         ax[k].plot(t, fem[q] * scale, "k", lw=2, label="FEM")
         for r in pick:
-            ax[k].plot(t, r.curves["lumped"][q] * scale, lw=1,
-                       label=f"{r.coil}{' (calibrated)' if r.calibrated else ''}")
+            ax[k].plot(
+                t,
+                r.curves["lumped"][q] * scale,
+                lw=1,
+                label=f"{r.coil}{' (calibrated)' if r.calibrated else ''}",
+            )
         ax[k].set_ylabel(lab)
     ax[0].legend(fontsize=7)
     ax[0].set_title(f"{variant} armature, 16 N separation, coupled")
@@ -108,8 +143,11 @@ def run(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with atomic_path(out / "validate.csv") as tmp:
-        tmp.write_text(",".join(COLUMNS) + "\n" + "".join(
-            ",".join(_fmt(_value(r, k)) for k in COLUMNS) + "\n" for r in rows))
+        tmp.write_text(
+            ",".join(COLUMNS)
+            + "\n"
+            + "".join(",".join(_fmt(_value(r, k)) for k in COLUMNS) + "\n" for r in rows)
+        )
     with atomic_path(out / "validate.md") as tmp:
         tmp.write_text(_markdown(rows))
     if not args.no_plot:
@@ -118,9 +156,11 @@ def run(args) -> int:
     failed = [r for r in rows if r.calibrated and not r.passed()]
     for r in rows:
         if r.calibrated:
-            print(f"{r.variant:10s} {r.coil:14s} {r.mode:8s} {'pass' if r.passed() else 'FAIL'}: "
-                  f"V_rms/dip {r.metrics['V_rms_over_dip']:.2%}, dip {r.metrics['dip_rel']:.2%}, "
-                  f"x_eddy {r.metrics['x_eddy_over_peak']:.2%}")
+            print(
+                f"{r.variant:10s} {r.coil:14s} {r.mode:8s} {'pass' if r.passed() else 'FAIL'}: "
+                f"V_rms/dip {r.metrics['V_rms_over_dip']:.2%}, dip {r.metrics['dip_rel']:.2%}, "
+                f"x_eddy {r.metrics['x_eddy_over_peak']:.2%}"
+            )
     print(f"    table: {out / 'validate.md'}")
     if not any(r.calibrated for r in rows):
         print("validate: no calibrated coil among these variants (partial: no cells shipped)")

@@ -22,9 +22,15 @@ __all__ = ["FIGURE", "TITLE", "compute", "family", "ch2_run", "w2_label"]
 def ch2_run(point: str, c_set: str, w2: float, fast: bool):
     """The shipped chapter-2 reach towards ``point`` of Table 2.1 with damping ``c_set``
     of Table 2.2 and line weight ``w2``; returns (arm, traj, summary)."""
-    return shipped_run("ch2_reach", (f"target.x_d={table_ref('table_2_1', point)}",
-                                     f"controller.C={table_ref('table_2_2', c_set)}",
-                                     f"controller.w2={float(w2)!r}"), fast)
+    return shipped_run(
+        "ch2_reach",
+        (
+            f"target.x_d={table_ref('table_2_1', point)}",
+            f"controller.C={table_ref('table_2_2', c_set)}",
+            f"controller.w2={float(w2)!r}",
+        ),
+        fast,
+    )
 
 
 def w2_label(w2: float) -> str:
@@ -42,8 +48,10 @@ def family(figure: str, title: str, point: str, c_set: str, fast: bool) -> Figur
         notes.update(metric_notes(f"w2={w2:g}", s))
         straight.append(s["straightness"])
     notes["straightness_decreases_with_w2"] = bool(np.all(np.diff(straight) < 0))
-    panels = [Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True),
-              Panel("speed", "end-effector speed (m/s)")]
+    panels = [
+        Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True),
+        Panel("speed", "end-effector speed (m/s)"),
+    ]
     return FigureData(figure, title, "time", "time (s)", curves, panels, notes)
 
 

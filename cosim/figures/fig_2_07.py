@@ -19,8 +19,9 @@ def compute(fast: bool = False) -> FigureData:
     for c_set, word in (("c_set_one", "set_one"), ("c_set_two", "set_two")):
         for w2 in thesis_value("ch2_controller", "w2_sweep"):
             _, traj, _ = ch2_run("P_1", c_set, w2, fast)
-            curves.append(reach_curve(f"{word.replace('_', ' ')}, {w2_label(w2)}", traj,
-                                      quantities=(f"q1:q1_{word}",)))
+            curves.append(
+                reach_curve(f"{word.replace('_', ' ')}, {w2_label(w2)}", traj, quantities=(f"q1:q1_{word}",))
+            )
             notes[f"{word}.w2={w2:g}.q1_final_deg"] = float(curves[-1].y[f"q1_{word}"][-1])
     panels = [Panel("q1_set_one", "q1 (deg), set one"), Panel("q1_set_two", "q1 (deg), set two")]
     return FigureData(FIGURE, TITLE, "time", "time (s)", curves, panels, notes)

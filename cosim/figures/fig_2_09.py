@@ -26,11 +26,17 @@ def compute(fast: bool = False) -> FigureData:
     curve = reach_curve(f"w2 = {w2:g}", traj, quantities=("speed",), t_max=T)
     L = float(np.hypot(*(np.asarray(s["x_d"]) - np.asarray(s["x_0"]))))
     tau = curve.x / T
-    mj = L / T * (30 * tau ** 2 - 60 * tau ** 3 + 30 * tau ** 4)
+    mj = L / T * (30 * tau**2 - 60 * tau**3 + 30 * tau**4)
     notes = metric_notes(f"w2={w2:g}", s)
     # the same speed window as the measured profile's (1.875 over the whole movement)
     notes["minimum_jerk.peak_to_mean"] = minimum_jerk_reference()["peak_to_mean"]
     notes["minimum_jerk.t_peak"] = T / 2
-    return FigureData(FIGURE, TITLE, "time", "time (s)",
-                      [curve, Curve("minimum jerk, same distance and duration", curve.x, {"speed": mj})],
-                      [Panel("speed", "end-effector speed (m/s)")], notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (s)",
+        [curve, Curve("minimum jerk, same distance and duration", curve.x, {"speed": mj})],
+        [Panel("speed", "end-effector speed (m/s)")],
+        notes,
+    )

@@ -39,6 +39,12 @@ def ch3_notes(s_active: dict, s_simple: dict | None = None) -> dict:
 
 def compute(fast: bool = False) -> FigureData:
     _, traj, s = active(fast)
-    return FigureData(FIGURE, TITLE, "time", "time (s)", [reach_curve("active JT", traj)],
-                      [Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True)],
-                      ch3_notes(s))
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (s)",
+        [reach_curve("active JT", traj)],
+        [Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True)],
+        ch3_notes(s),
+    )

@@ -14,7 +14,12 @@ __all__ = ["FIGURE", "TITLE", "compute"]
 
 def compute(fast: bool = False) -> FigureData:
     _, traj, s = active(fast)
-    return FigureData(FIGURE, TITLE, "time", "time (s)",
-                      [reach_curve("active JT", traj, quantities=("speed", "q1"))],
-                      [Panel("speed", "end-effector speed (m/s)"),
-                       Panel("q1", "passive joint q1 (deg)")], ch3_notes(s))
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (s)",
+        [reach_curve("active JT", traj, quantities=("speed", "q1"))],
+        [Panel("speed", "end-effector speed (m/s)"), Panel("q1", "passive joint q1 (deg)")],
+        ch3_notes(s),
+    )

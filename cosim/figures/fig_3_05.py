@@ -16,7 +16,12 @@ __all__ = ["FIGURE", "TITLE", "compute"]
 def compute(fast: bool = False) -> FigureData:
     _, ta, sa = active(fast)
     _, ts, ss = simple(fast)
-    return FigureData(FIGURE, TITLE, "time", "time (s)",
-                      [reach_curve("active JT", ta), reach_curve("simple JT", ts)],
-                      [Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True)],
-                      ch3_notes(sa, ss))
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (s)",
+        [reach_curve("active JT", ta), reach_curve("simple JT", ts)],
+        [Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True)],
+        ch3_notes(sa, ss),
+    )

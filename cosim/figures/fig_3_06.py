@@ -19,7 +19,15 @@ def compute(fast: bool = False) -> FigureData:
     notes = ch3_notes(sa, ss)
     notes["active_jt.v_peak"] = sa["v_peak"]
     notes["simple_jt.v_peak"] = ss["v_peak"]
-    return FigureData(FIGURE, TITLE, "time", "time (s)",
-                      [reach_curve("active JT", ta, quantities=("speed",)),
-                       reach_curve("simple JT", ts, quantities=("speed",))],
-                      [Panel("speed", "end-effector speed (m/s)")], notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (s)",
+        [
+            reach_curve("active JT", ta, quantities=("speed",)),
+            reach_curve("simple JT", ts, quantities=("speed",)),
+        ],
+        [Panel("speed", "end-effector speed (m/s)")],
+        notes,
+    )

@@ -50,6 +50,12 @@ def compute(fast: bool = False) -> FigureData:
     _, traj, s = icmar(fast)
     notes = ch4_notes("icmar", s)
     notes["thesis_settle_time_s"] = thesis_value("ch4_controller", "settle_time")
-    return FigureData(FIGURE, TITLE, "time", "time (s)",
-                      [reach_curve("ICMAR", traj, quantities=("speed",))],
-                      [Panel("speed", "end-effector speed (m/s)")], notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (s)",
+        [reach_curve("ICMAR", traj, quantities=("speed",))],
+        [Panel("speed", "end-effector speed (m/s)")],
+        notes,
+    )

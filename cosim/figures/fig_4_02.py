@@ -15,6 +15,12 @@ __all__ = ["FIGURE", "TITLE", "compute"]
 
 def compute(fast: bool = False) -> FigureData:
     _, traj, s = icmar(fast)
-    return FigureData(FIGURE, TITLE, "time", "time (s)", [reach_curve("ICMAR", traj)],
-                      [Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True)],
-                      ch4_notes("icmar", s))
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (s)",
+        [reach_curve("ICMAR", traj)],
+        [Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True)],
+        ch4_notes("icmar", s),
+    )

@@ -19,7 +19,15 @@ def compute(fast: bool = False) -> FigureData:
     notes = {**ch4_notes("icmar", si), **ch4_notes("joint_pd", sp)}
     notes["icmar_more_symmetric_than_pd"] = bool(asymmetry(si) < asymmetry(sp))
     notes["icmar_straighter_than_pd"] = bool(si["straightness"] < sp["straightness"])
-    return FigureData(FIGURE, TITLE, "time", "time (s)",
-                      [reach_curve("ICMAR", ti), reach_curve("joint PD", tp)],
-                      [Panel("speed", "end-effector speed (m/s)"),
-                       Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True)], notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (s)",
+        [reach_curve("ICMAR", ti), reach_curve("joint PD", tp)],
+        [
+            Panel("speed", "end-effector speed (m/s)"),
+            Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True),
+        ],
+        notes,
+    )

@@ -38,10 +38,20 @@ def compute(fast: bool = False) -> FigureData:
         ptm.append(abs(s["peak_to_mean"] - mj))
     notes["spearman_straightness_vs_asymmetry"] = float(spearmanr(straight, asym).statistic)
     notes["spearman_straightness_vs_bell_asymmetry"] = float(
-        spearmanr(straight, [abs(np.log(b / (1 - b))) for b in bell]).statistic)
+        spearmanr(straight, [abs(np.log(b / (1 - b))) for b in bell]).statistic
+    )
     notes["bell_peak_fraction_spread"] = float(max(bell) - min(bell))
     notes["minimum_jerk.peak_to_mean"] = mj
     notes["spearman_straightness_vs_peak_to_mean_gap"] = float(spearmanr(straight, ptm).statistic)
-    return FigureData(FIGURE, TITLE, "time", "time (s)", curves,
-                      [Panel("speed", "end-effector speed (m/s)"),
-                       Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True)], notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (s)",
+        curves,
+        [
+            Panel("speed", "end-effector speed (m/s)"),
+            Panel("y_e", "y (m)", x="x_e", xlabel="x (m)", equal_aspect=True),
+        ],
+        notes,
+    )

@@ -16,10 +16,14 @@ def compute(fast: bool = False) -> FigureData:
     dt = 2e-4 if fast else 5e-5
     curves, notes = [], {}
     for V in VOLTAGES:
-        c, res = run_curve("Fig 5.5", f"V_sup = {V:g} V", {"f_m": "f_m", "i": "i"},
-                           run={"stop_time": 0.06, "output_interval": dt, "initial": "zero"},
-                           coil=coil_of("table_5_1"),
-                           circuit=circuit_of("table_5_1", V_sup=V, activation="none"))
+        c, res = run_curve(
+            "Fig 5.5",
+            f"V_sup = {V:g} V",
+            {"f_m": "f_m", "i": "i"},
+            run={"stop_time": 0.06, "output_interval": dt, "initial": "zero"},
+            coil=coil_of("table_5_1"),
+            circuit=circuit_of("table_5_1", V_sup=V, activation="none"),
+        )
         curves.append(c)
     # time to 90 % of the 12 V system's final force and current, for every voltage
     f_target = float(curves[0].y["f_m"][-1])
@@ -27,5 +31,6 @@ def compute(fast: bool = False) -> FigureData:
     for V, c in zip(VOLTAGES, curves):
         notes[f"t_to_12V_final_force_at_{V:g}V_s"] = time_to(c.x, c.y["f_m"], 0.9 * f_target)
         notes[f"t_to_12V_final_current_at_{V:g}V_s"] = time_to(c.x, c.y["i"], 0.9 * i_target)
-    return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
-                      [Panel("f_m", "f_m (N)", xscale=1e3)], notes)
+    return FigureData(
+        FIGURE, TITLE, "time", "time (ms)", curves, [Panel("f_m", "f_m (N)", xscale=1e3)], notes
+    )

@@ -12,6 +12,8 @@ RESISTANCES = (400.0, 500.0, 700.0, 1000.0)
 
 def compute(fast: bool = False):
     v = values("table_5_1")
-    cases = [(f"Z_x = {Z:g} ohm (i_sb = {1e3 * v['V_sup'] / (v['R_c'] + Z):.1f} mA)", {}, {"Z_x": Z}, 30.0)
-             for Z in RESISTANCES]
+    cases = [
+        (f"Z_x = {Z:g} ohm (i_sb = {1e3 * v['V_sup'] / (v['R_c'] + Z):.1f} mA)", {}, {"Z_x": Z}, 30.0)
+        for Z in RESISTANCES
+    ]
     return sensing_figure(FIGURE, TITLE, cases, fast)

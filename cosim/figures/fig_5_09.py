@@ -13,7 +13,15 @@ TITLE = "Magnetic flux for different conductor structures (FEM)"
 
 def compute(fast: bool = False) -> FigureData:
     curves = _fem.curves(fast, {"phi_eddy": "phi", "phi_fl": "phi_fl"})
-    return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
-                      [Panel("phi_eddy", "phi_eddy, FEM (mWb)", scale=1e3, xscale=1e3),
-                       Panel("phi_fl", "phi_fl, ideal (mWb)", scale=1e3, xscale=1e3)],
-                      _fem.notes(fast, ("flux_lag_s",)))
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (ms)",
+        curves,
+        [
+            Panel("phi_eddy", "phi_eddy, FEM (mWb)", scale=1e3, xscale=1e3),
+            Panel("phi_fl", "phi_fl, ideal (mWb)", scale=1e3, xscale=1e3),
+        ],
+        _fem.notes(fast, ("flux_lag_s",)),
+    )

@@ -12,6 +12,12 @@ TITLE = "Equivalent auxiliary eddy current for different conductor structures (F
 
 def compute(fast: bool = False) -> FigureData:
     curves = _fem.curves(fast, {"i_eddy_aux": "i_eddy_aux"})
-    return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
-                      [Panel("i_eddy_aux", "i'_eddy (mA)", scale=1e3, xscale=1e3)],
-                      _fem.notes(fast, ("i_eddy_aux_max_A",)))
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (ms)",
+        curves,
+        [Panel("i_eddy_aux", "i'_eddy (mA)", scale=1e3, xscale=1e3)],
+        _fem.notes(fast, ("i_eddy_aux_max_A",)),
+    )

@@ -12,8 +12,15 @@ TITLE = "Armature position and auxiliary eddy displacement (FEM)"
 
 def compute(fast: bool = False) -> FigureData:
     curves = _fem.curves(fast, {"x": "x", "x_eddy_aux": "x_eddy_aux", "x_eddy": "x_eddy"})
-    return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
-                      [Panel("x", "x (mm)", scale=1e3, xscale=1e3),
-                       Panel("x_eddy_aux", "x'_eddy (um)", scale=1e6, xscale=1e3)],
-                      _fem.notes(fast, ("x_eddy_at_dip_m", "x_eddy_eddy_part_m",
-                                        "x_eddy_aux_at_dip_m")))
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (ms)",
+        curves,
+        [
+            Panel("x", "x (mm)", scale=1e3, xscale=1e3),
+            Panel("x_eddy_aux", "x'_eddy (um)", scale=1e6, xscale=1e3),
+        ],
+        _fem.notes(fast, ("x_eddy_at_dip_m", "x_eddy_eddy_part_m", "x_eddy_aux_at_dip_m")),
+    )

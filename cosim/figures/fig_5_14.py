@@ -20,12 +20,25 @@ def compute(fast: bool = False) -> FigureData:
     curves, notes = [], {}
     for s in NOISE_LEVELS:
         rows = np.array([delays(float(np.exp(lh)), M, seeds, s) for lh in log_h])
-        curves.append(Curve(f"noise {s * 1e3:g} mV", log_h,
-                            {"delay": rows[:, 0], "delay_after_onset": rows[:, 1],
-                             "false_alarms": rows[:, 2]}))
+        curves.append(
+            Curve(
+                f"noise {s * 1e3:g} mV",
+                log_h,
+                {"delay": rows[:, 0], "delay_after_onset": rows[:, 1], "false_alarms": rows[:, 2]},
+            )
+        )
         notes[f"noise {s * 1e3:g} mV: delay at ln h = 2, 7 (s)"] = [float(rows[0, 0]), float(rows[-1, 0])]
         notes[f"noise {s * 1e3:g} mV: false-alarm fraction at ln h = 2"] = float(rows[0, 2])
-    return FigureData(FIGURE, TITLE, "ln_h", "ln(h)", curves,
-                      [Panel("delay", "delay after (5.58) estimate (ms)", scale=1e3),
-                       Panel("delay_after_onset", "delay after the step (ms)", scale=1e3),
-                       Panel("false_alarms", "false-alarm fraction")], notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "ln_h",
+        "ln(h)",
+        curves,
+        [
+            Panel("delay", "delay after (5.58) estimate (ms)", scale=1e3),
+            Panel("delay_after_onset", "delay after the step (ms)", scale=1e3),
+            Panel("false_alarms", "false-alarm fraction"),
+        ],
+        notes,
+    )

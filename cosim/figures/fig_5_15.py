@@ -18,8 +18,15 @@ def compute(fast: bool = False) -> FigureData:
     t, v, det, onset = samples()
     y = v + NOISE_LEVELS[1] * normals(0, 0, v.size)
     keep = t >= onset - 0.02
-    return FigureData(FIGURE, TITLE, "time", "time (ms)",
-                      [Curve("V_sens", t[keep], {"V_sens": v[keep]}),
-                       Curve("samples with noise", t[keep], {"V_sens": y[keep]})],
-                      [Panel("V_sens", "V_sens (V)", xscale=1e3)],
-                      {"V_sb_V": float(v[0]), "dip_after_5ms_V": float(v[0] - np.interp(onset + 5e-3, t, v))})
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (ms)",
+        [
+            Curve("V_sens", t[keep], {"V_sens": v[keep]}),
+            Curve("samples with noise", t[keep], {"V_sens": y[keep]}),
+        ],
+        [Panel("V_sens", "V_sens (V)", xscale=1e3)],
+        {"V_sb_V": float(v[0]), "dip_after_5ms_V": float(v[0] - np.interp(onset + 5e-3, t, v))},
+    )

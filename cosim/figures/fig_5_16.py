@@ -17,6 +17,12 @@ TITLE = "Noise signal (seed 0)"
 def compute(fast: bool = False) -> FigureData:
     t, v, det, onset = samples()
     n = NOISE_LEVELS[1] * normals(0, 0, v.size)
-    return FigureData(FIGURE, TITLE, "time", "time (ms)", [Curve("noise", t, {"noise": n})],
-                      [Panel("noise", "noise (mV)", scale=1e3, xscale=1e3)],
-                      {"std_V": float(np.std(n)), "sigma_V": NOISE_LEVELS[1]})
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (ms)",
+        [Curve("noise", t, {"noise": n})],
+        [Panel("noise", "noise (mV)", scale=1e3, xscale=1e3)],
+        {"std_V": float(np.std(n)), "sigma_V": NOISE_LEVELS[1]},
+    )

@@ -19,13 +19,27 @@ def compute(fast: bool = False) -> FigureData:
     curves, notes = [], {}
     for s in NOISE_LEVELS:
         rows = np.array([delays(H, int(M), seeds, s) for M in Ms])
-        curves.append(Curve(f"noise {s * 1e3:g} mV", Ms.astype(float),
-                            {"delay": rows[:, 0], "delay_after_onset": rows[:, 1],
-                             "false_alarms": rows[:, 2]}))
+        curves.append(
+            Curve(
+                f"noise {s * 1e3:g} mV",
+                Ms.astype(float),
+                {"delay": rows[:, 0], "delay_after_onset": rows[:, 1], "false_alarms": rows[:, 2]},
+            )
+        )
         ok = np.isfinite(rows[:, 1])
-        notes[f"noise {s * 1e3:g} mV: linear fit slope of delay after onset (s per sample)"] = \
+        notes[f"noise {s * 1e3:g} mV: linear fit slope of delay after onset (s per sample)"] = (
             float(np.polyfit(Ms[ok], rows[ok, 1], 1)[0]) if ok.sum() > 1 else None
-    return FigureData(FIGURE, TITLE, "M", "window size M", curves,
-                      [Panel("delay", "delay after (5.58) estimate (ms)", scale=1e3),
-                       Panel("delay_after_onset", "delay after the step (ms)", scale=1e3),
-                       Panel("false_alarms", "false-alarm fraction")], notes)
+        )
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "M",
+        "window size M",
+        curves,
+        [
+            Panel("delay", "delay after (5.58) estimate (ms)", scale=1e3),
+            Panel("delay_after_onset", "delay after the step (ms)", scale=1e3),
+            Panel("false_alarms", "false-alarm fraction"),
+        ],
+        notes,
+    )

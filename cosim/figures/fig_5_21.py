@@ -20,8 +20,10 @@ def compute(fast: bool = False) -> FigureData:
     curves = rl_curves(FIGURE, [(f"R' = {Rp:g} ohm", s["V_sup_rl"], Rp) for Rp in RESISTORS], fast)
     notes = {}
     for Rp, c in zip(RESISTORS, curves):
-        notes[f"slope over the first output interval at R'={Rp:g}_A_per_s"] = float(np.diff(c.y["i"][:2])[0]
-                                                                                     / np.diff(c.x[:2])[0])
+        notes[f"slope over the first output interval at R'={Rp:g}_A_per_s"] = float(
+            np.diff(c.y["i"][:2])[0] / np.diff(c.x[:2])[0]
+        )
         notes[f"tau at R'={Rp:g}_s"] = s["L_rl"] / (s["R_rl"] + Rp)
-    return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
-                      [Panel("i", "i (mA)", scale=1e3, xscale=1e3)], notes)
+    return FigureData(
+        FIGURE, TITLE, "time", "time (ms)", curves, [Panel("i", "i (mA)", scale=1e3, xscale=1e3)], notes
+    )

@@ -15,8 +15,17 @@ FORCES = (20.0, 80.0)
 
 def compute(fast: bool = False) -> FigureData:
     V_up = values("table_5_4")["V_up"]
-    panels = [Panel("F_ex", "F_ex (N)", xscale=1e3), Panel("x", "x (mm)", scale=1e3, xscale=1e3),
-              Panel("i", "i (mA)", scale=1e3, xscale=1e3), Panel("V_sens", "V_sens (V)", xscale=1e3),
-              Panel("mode", "mode", xscale=1e3)]
-    return activation_figure(FIGURE, TITLE, [(f"F_ex = {F:g} N, V_up = {V_up:g} V", f"F_ex={F:g}", F,
-                                              "direct", {"V_up": V_up}) for F in FORCES], fast, panels)
+    panels = [
+        Panel("F_ex", "F_ex (N)", xscale=1e3),
+        Panel("x", "x (mm)", scale=1e3, xscale=1e3),
+        Panel("i", "i (mA)", scale=1e3, xscale=1e3),
+        Panel("V_sens", "V_sens (V)", xscale=1e3),
+        Panel("mode", "mode", xscale=1e3),
+    ]
+    return activation_figure(
+        FIGURE,
+        TITLE,
+        [(f"F_ex = {F:g} N, V_up = {V_up:g} V", f"F_ex={F:g}", F, "direct", {"V_up": V_up}) for F in FORCES],
+        fast,
+        panels,
+    )

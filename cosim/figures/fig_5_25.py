@@ -14,5 +14,9 @@ FORCE = 20.0
 
 
 def compute(fast: bool = False):
-    return activation_figure(FIGURE, TITLE, [(f"V_up = {V:g} V", f"V_up={V:g}", FORCE, "direct", {"V_up": V})
-                                             for V in VOLTAGES], fast)
+    return activation_figure(
+        FIGURE,
+        TITLE,
+        [(f"V_up = {V:g} V", f"V_up={V:g}", FORCE, "direct", {"V_up": V}) for V in VOLTAGES],
+        fast,
+    )

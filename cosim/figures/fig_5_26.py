@@ -13,5 +13,6 @@ FORCES = (10.0, 15.0, 20.0, 30.0)
 
 def compute(fast: bool = False):
     V_up = values("table_5_4")["V_up"]
-    return activation_figure(FIGURE, TITLE, [(f"F_ex = {F:g} N", f"F_ex={F:g}", F, "direct", {"V_up": V_up})
-                                             for F in FORCES], fast)
+    return activation_figure(
+        FIGURE, TITLE, [(f"F_ex = {F:g} N", f"F_ex={F:g}", F, "direct", {"V_up": V_up}) for F in FORCES], fast
+    )

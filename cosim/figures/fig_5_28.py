@@ -15,6 +15,9 @@ CAPACITORS = (100e-6, 250e-6, 500e-6, 1000e-6)
 
 def compute(fast: bool = False):
     F = values("settings_text")["F_ex_capacitor"]
-    return activation_figure(FIGURE, TITLE, [(f"C = {C * 1e6:g} uF", f"C={C * 1e6:g}uF", F, "capacitor",
-                                              {"C": C})
-                                             for C in CAPACITORS], fast)
+    return activation_figure(
+        FIGURE,
+        TITLE,
+        [(f"C = {C * 1e6:g} uF", f"C={C * 1e6:g}uF", F, "capacitor", {"C": C}) for C in CAPACITORS],
+        fast,
+    )

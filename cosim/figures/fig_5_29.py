@@ -13,5 +13,6 @@ FORCES = (10.0, 15.0, 20.0, 25.0)
 
 def compute(fast: bool = False):
     C = values("settings_text")["C"]
-    return activation_figure(FIGURE, TITLE, [(f"F_ex = {F:g} N", f"F_ex={F:g}", F, "capacitor", {"C": C})
-                                             for F in FORCES], fast)
+    return activation_figure(
+        FIGURE, TITLE, [(f"F_ex = {F:g} N", f"F_ex={F:g}", F, "capacitor", {"C": C}) for F in FORCES], fast
+    )

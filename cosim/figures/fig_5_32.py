@@ -14,7 +14,19 @@ FORCES = (10.0, 15.0, 20.0)
 
 def compute(fast: bool = False):
     s = values("settings_text")
-    return activation_figure(FIGURE, TITLE, [(f"F_ex = {F:g} N, {j} junction", f"{j} F_ex={F:g}", F,
-                                              "inductor",
-                                              {"L_s": s["L_s"], "i_2": s["i_2"], "junction": j})
-                                             for j in ("flux", "energy") for F in FORCES], fast)
+    return activation_figure(
+        FIGURE,
+        TITLE,
+        [
+            (
+                f"F_ex = {F:g} N, {j} junction",
+                f"{j} F_ex={F:g}",
+                F,
+                "inductor",
+                {"L_s": s["L_s"], "i_2": s["i_2"], "junction": j},
+            )
+            for j in ("flux", "energy")
+            for F in FORCES
+        ],
+        fast,
+    )

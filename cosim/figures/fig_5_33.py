@@ -24,7 +24,7 @@ JOINS = 10
 def _sequence(coil, V, L_s, i_2, rule, n_joins, samples):
     """Current over ``n_joins`` periods; returns (t, i)."""
     L_c = coil.inductance(0.0)
-    i = V / (coil.R_c + values("table_5_4")["Z_x"])          # stand-by current before
+    i = V / (coil.R_c + values("table_5_4")["Z_x"])  # stand-by current before
     ts, ys = [], []
     for j in range(n_joins):
         phi = coil.flux_for_current(i, 0.0)
@@ -43,10 +43,14 @@ def compute(fast: bool = False) -> FigureData:
     coil = CoilParams(N=float(v["N"]), A_eq=v["A_eq"], l=v["l"], x0=0.0, R_c=v["R_c"], m=v["m"])
     samples = 10 if fast else 50
     curves, notes = [], {}
-    for rule, label in ((None, "no joins (12 V only)"), ("flux", "flux junction"),
-                        ("energy", "energy junction")):
+    for rule, label in (
+        (None, "no joins (12 V only)"),
+        ("flux", "flux junction"),
+        ("energy", "energy junction"),
+    ):
         t, i = _sequence(coil, v["V_sup"], s["L_s"], s["i_2"], rule, JOINS, samples)
         curves.append(Curve(label, t, {"i": i}))
         notes[f"{label}: i after {JOINS} periods_A"] = float(i[-1])
-    return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
-                      [Panel("i", "i (mA)", scale=1e3, xscale=1e3)], notes)
+    return FigureData(
+        FIGURE, TITLE, "time", "time (ms)", curves, [Panel("i", "i (mA)", scale=1e3, xscale=1e3)], notes
+    )

@@ -21,7 +21,7 @@ from ..gallery.figure import Curve, FigureData, Panel
 
 FIGURE = "6.3"
 TITLE = "Field in the solid armature as it leaves the pole face (FEM)"
-TIMES = (0.0, 0.012, 0.020, 0.028)   # s
+TIMES = (0.0, 0.012, 0.020, 0.028)  # s
 
 
 def profiles(fr, times=TIMES):
@@ -36,7 +36,7 @@ def profiles(fr, times=TIMES):
     col_x = cen[0, arm][np.argmin(abs(cen[0, arm] - X_c))]
     sel = arm[np.isclose(cen[0, arm], col_x)]
     sel = sel[np.argsort(-cen[1, sel])]
-    depth = -g.gap - cen[1, sel]            # below the pole-side surface, m
+    depth = -g.gap - cen[1, sel]  # below the pole-side surface, m
     Y_top, Y_bot = -g.gap, -g.gap - g.armature_thickness
     node_top = np.argmin(abs(m.p[0] - col_x) + abs(m.p[1] - Y_top))
     node_bot = np.argmin(abs(m.p[0] - col_x) + abs(m.p[1] - Y_bot))
@@ -48,15 +48,28 @@ def profiles(fr, times=TIMES):
         ts, A, Ad, x = snaps[j]
         cf = cell_fields(P, A, Ad, x)
         BX, J = cf["B"][sel, 0], cf["J_eddy"][sel]
-        phi_arm = g.depth * abs(A[node_top] - A[node_bot])     # Wb, one side
+        phi_arm = g.depth * abs(A[node_top] - A[node_bot])  # Wb, one side
         phi_coil = fr.res.columns["phi"][j]
         mid = np.argmin(abs(depth - g.armature_thickness / 2))
-        out.append((f"t = {ts * 1e3:.0f} ms, x = {x * 1e3:.2f} mm", depth, BX, J,
-                    {"t_s": ts, "x_m": x, "phi_coil_Wb": phi_coil, "phi_armature_Wb": phi_arm,
-                     "armature_over_coil": phi_arm / phi_coil if phi_coil else float("nan"),
-                     "BX_surface_T": float(BX[0]), "BX_mid_T": float(BX[mid]),
-                     "BX_surface_over_mid": abs(BX[0]) / abs(BX[mid]) if BX[mid] else float("nan"),
-                     "J_eddy_max_A_m2": float(np.max(abs(J)))}))
+        out.append(
+            (
+                f"t = {ts * 1e3:.0f} ms, x = {x * 1e3:.2f} mm",
+                depth,
+                BX,
+                J,
+                {
+                    "t_s": ts,
+                    "x_m": x,
+                    "phi_coil_Wb": phi_coil,
+                    "phi_armature_Wb": phi_arm,
+                    "armature_over_coil": phi_arm / phi_coil if phi_coil else float("nan"),
+                    "BX_surface_T": float(BX[0]),
+                    "BX_mid_T": float(BX[mid]),
+                    "BX_surface_over_mid": abs(BX[0]) / abs(BX[mid]) if BX[mid] else float("nan"),
+                    "J_eddy_max_A_m2": float(np.max(abs(J))),
+                },
+            )
+        )
     return out
 
 
@@ -66,7 +79,15 @@ def compute(fast: bool = False) -> FigureData:
     for label, depth, BX, J, nt in profiles(fr):
         curves.append(Curve(label, depth, {"B_X": BX, "J_eddy": J}))
         notes.update({f"{label}: {k}": v for k, v in nt.items()})
-    return FigureData(FIGURE, TITLE, "depth", "depth below the armature's pole-side surface (mm)",
-                      curves, [Panel("B_X", "B_X in the armature (T)", xscale=1e3),
-                               Panel("J_eddy", "J_eddy (MA/m^2)", scale=1e-6, xscale=1e3)],
-                      notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "depth",
+        "depth below the armature's pole-side surface (mm)",
+        curves,
+        [
+            Panel("B_X", "B_X in the armature (T)", xscale=1e3),
+            Panel("J_eddy", "J_eddy (MA/m^2)", scale=1e-6, xscale=1e3),
+        ],
+        notes,
+    )

@@ -33,12 +33,15 @@ def lumped(fast: bool, eddy: bool):
     coil["x0"] = c["coil"]["x0"] + c["geometry"]["x"]
     if eddy:
         coil.update(eddy="calibration", calibration=str(CALIBRATION))
-    return simulate(scenario(f"Fig {FIGURE}", coil=coil,
-                             run={"stop_time": c["run"]["stop_time"],
-                                  "output_interval": c["run"]["output_interval"]},
-                             circuit={"V_sup": c["circuit"]["V_sup"], "Z_x": c["circuit"]["Z_x"],
-                                      "activation": "none"},
-                             load={k: c["load"][k] for k in ("kind", "F", "t_start")}))
+    return simulate(
+        scenario(
+            f"Fig {FIGURE}",
+            coil=coil,
+            run={"stop_time": c["run"]["stop_time"], "output_interval": c["run"]["output_interval"]},
+            circuit={"V_sup": c["circuit"]["V_sup"], "Z_x": c["circuit"]["Z_x"], "activation": "none"},
+            load={k: c["load"][k] for k in ("kind", "F", "t_start")},
+        )
+    )
 
 
 def compute(fast: bool = False) -> FigureData:
@@ -47,8 +50,7 @@ def compute(fast: bool = False) -> FigureData:
     curves = [Curve("FEM (solid armature)", t, {"x": fr.table["x"], "V_sens": fr.table["V_sens"]})]
     notes = {}
     V_fem = fr.table["V_sens"]
-    for label, eddy in (("lumped, no eddy current", False),
-                        ("lumped, FEM-fitted eddy cells", True)):
+    for label, eddy in (("lumped, no eddy current", False), ("lumped, FEM-fitted eddy cells", True)):
         res = lumped(fast, eddy)
         x = np.interp(t, res.time, res.columns["x"])
         V = np.interp(t, res.time, res.columns["V_sens"])
@@ -59,6 +61,12 @@ def compute(fast: bool = False) -> FigureData:
         notes[f"{c.series}: t_dip_s"] = float(t[int(np.argmin(V))])
         notes[f"{c.series}: x_at_20ms_m"] = float(np.interp(0.02, t, c.y["x"]))
         notes[f"{c.series}: rms_V_sens_minus_FEM_V"] = float(np.sqrt(np.mean((V - V_fem) ** 2)))
-    return FigureData(FIGURE, TITLE, "time", "time (ms)", curves,
-                      [Panel("x", "x (mm)", scale=1e3, xscale=1e3),
-                       Panel("V_sens", "V_sens (V)", xscale=1e3)], notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (ms)",
+        curves,
+        [Panel("x", "x (mm)", scale=1e3, xscale=1e3), Panel("V_sens", "V_sens (V)", xscale=1e3)],
+        notes,
+    )

@@ -25,11 +25,26 @@ def lab_run(fast: bool, *overrides: str):
 def compute(fast: bool = False) -> FigureData:
     res = lab_run(fast, "run.stop_time=0.2")
     c = res.columns
-    curve = Curve("lab test, F_ex = 60 N", res.time,
-                  {k: c[k] for k in ("x", "V_sens", "i", "F_ex", "mode")})
+    curve = Curve("lab test, F_ex = 60 N", res.time, {k: c[k] for k in ("x", "V_sens", "i", "F_ex", "mode")})
     s = res.summary
-    notes = {"t_detect_after_step_s": s["t_detect"] - 0.1, "t_safe_after_step_s": s["t_safe"] - 0.1,
-             "x_max_m": s["x_max"], "held": s["held"], "i_sb_A": s["i_sb"]}
-    return FigureData(FIGURE, TITLE, "time", "time (ms)", [curve],
-                      [Panel("x", "x (mm)", scale=1e3, xscale=1e3), Panel("V_sens", "V_sens (V)", xscale=1e3),
-                       Panel("i", "i (mA)", scale=1e3, xscale=1e3), Panel("mode", "mode", xscale=1e3)], notes)
+    notes = {
+        "t_detect_after_step_s": s["t_detect"] - 0.1,
+        "t_safe_after_step_s": s["t_safe"] - 0.1,
+        "x_max_m": s["x_max"],
+        "held": s["held"],
+        "i_sb_A": s["i_sb"],
+    }
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time (ms)",
+        [curve],
+        [
+            Panel("x", "x (mm)", scale=1e3, xscale=1e3),
+            Panel("V_sens", "V_sens (V)", xscale=1e3),
+            Panel("i", "i (mA)", scale=1e3, xscale=1e3),
+            Panel("mode", "mode", xscale=1e3),
+        ],
+        notes,
+    )

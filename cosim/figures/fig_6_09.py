@@ -21,5 +21,12 @@ def compute(fast: bool = False) -> FigureData:
         curves.append(Curve(f"F_ex = {F:g} N", res.time[keep] - 0.1, {"x": res.columns["x"][keep]}))
         notes[f"F_ex={F:g}: x_max_m"] = res.summary["x_max"]
         notes[f"F_ex={F:g}: held"] = res.summary["held"]
-    return FigureData(FIGURE, TITLE, "time", "time since the weights act (ms)", curves,
-                      [Panel("x", "x (mm)", scale=1e3, xscale=1e3)], notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time since the weights act (ms)",
+        curves,
+        [Panel("x", "x (mm)", scale=1e3, xscale=1e3)],
+        notes,
+    )

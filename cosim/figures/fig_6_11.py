@@ -24,5 +24,12 @@ def compute(fast: bool = False) -> FigureData:
         F = UL_TRANSFER * imp.F_b
         curves.append(Curve(f"{d_in:g} in ({imp.energy:.0f} J)", imp.t, {"F_ex": F}))
         notes[f"{d_in:g} in: energy_J, peak_N, duration_s"] = [imp.energy, float(np.max(F)), imp.t_end]
-    return FigureData(FIGURE, TITLE, "time", "time from first contact (ms)", curves,
-                      [Panel("F_ex", "force on the lock (N)", xscale=1e3)], notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time from first contact (ms)",
+        curves,
+        [Panel("F_ex", "force on the lock (N)", xscale=1e3)],
+        notes,
+    )

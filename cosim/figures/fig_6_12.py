@@ -27,13 +27,23 @@ def compute(fast: bool = False) -> FigureData:
         res = simulate(load_scenario(DATA / "scenarios" / f"{name}.toml", over))
         ta = res.summary["t_activate"]
         keep = res.time >= ta - 0.005
-        curves.append(Curve(f"{label} pull-back", res.time[keep] - ta,
-                            {"i": res.columns["i"][keep], "x": res.columns["x"][keep]}))
+        curves.append(
+            Curve(
+                f"{label} pull-back",
+                res.time[keep] - ta,
+                {"i": res.columns["i"][keep], "x": res.columns["x"][keep]},
+            )
+        )
         notes[f"{label}: t_to_i_n_s"] = ramp_time(res.time, res.columns["i"], ta, I_N)
         notes[f"{label}: thesis_t_to_i_n_s"] = thesis[key]
         notes[f"{label}: held"] = res.summary["held"]
         notes[f"{label}: x_max_m"] = res.summary["x_max"]
-    return FigureData(FIGURE, TITLE, "time", "time since activation (ms)", curves,
-                      [Panel("i", "i (mA)", scale=1e3, xscale=1e3),
-                       Panel("x", "x (mm)", scale=1e3, xscale=1e3)],
-                      notes)
+    return FigureData(
+        FIGURE,
+        TITLE,
+        "time",
+        "time since activation (ms)",
+        curves,
+        [Panel("i", "i (mA)", scale=1e3, xscale=1e3), Panel("x", "x (mm)", scale=1e3, xscale=1e3)],
+        notes,
+    )

@@ -13,9 +13,9 @@ from .lumped import circuit_of, coil_of, run_curve
 
 __all__ = ["activation_run", "activation_figure", "outcome", "T_START", "DETECTOR", "I_SAFE"]
 
-T_START = 0.06          # s: after the 50 ms learning window
-I_SAFE = 0.30           # A
-NOISE = 0.005           # V
+T_START = 0.06  # s: after the 50 ms learning window
+I_SAFE = 0.30  # A
+NOISE = 0.005  # V
 
 
 def detector():
@@ -26,26 +26,33 @@ def detector():
 DETECTOR = detector
 
 
-def activation_run(figure: str, label: str, F: float, activation: str, fast: bool,
-                   stop: float = 0.05, **circ_over):
+def activation_run(
+    figure: str, label: str, F: float, activation: str, fast: bool, stop: float = 0.05, **circ_over
+):
     """Run one curve; the x-axis is the time since the force step."""
     dt = 2e-4 if fast else 5e-5
-    return run_curve(f"Fig {figure}", label,
-                     {"x": "x", "i": "i", "V_sens": "V_sens", "F_ex": "F_ex", "f_m": "f_m", "mode": "mode"},
-                     t_from=T_START - 0.005,
-                     run={"stop_time": T_START + stop, "output_interval": dt, "seed": 1},
-                     coil=coil_of("table_5_4"),
-                     circuit=circuit_of("table_5_4", activation=activation, i_safe=I_SAFE, **circ_over),
-                     detector=detector(),
-                     load={"kind": "step", "F": F, "t_start": T_START})
+    return run_curve(
+        f"Fig {figure}",
+        label,
+        {"x": "x", "i": "i", "V_sens": "V_sens", "F_ex": "F_ex", "f_m": "f_m", "mode": "mode"},
+        t_from=T_START - 0.005,
+        run={"stop_time": T_START + stop, "output_interval": dt, "seed": 1},
+        coil=coil_of("table_5_4"),
+        circuit=circuit_of("table_5_4", activation=activation, i_safe=I_SAFE, **circ_over),
+        detector=detector(),
+        load={"kind": "step", "F": F, "t_start": T_START},
+    )
 
 
 def outcome(res) -> dict:
     """Scalar results of an activation run."""
     s = res.summary
-    return {"t_detect_after_step_s": None if s["t_detect"] is None else s["t_detect"] - T_START,
-            "t_safe_after_step_s": None if s["t_safe"] is None else s["t_safe"] - T_START,
-            "x_max_m": s["x_max"], "held": s["held"]}
+    return {
+        "t_detect_after_step_s": None if s["t_detect"] is None else s["t_detect"] - T_START,
+        "t_safe_after_step_s": None if s["t_safe"] is None else s["t_safe"] - T_START,
+        "x_max_m": s["x_max"],
+        "held": s["held"],
+    }
 
 
 def activation_figure(figure: str, title: str, cases, fast: bool, panels=None):
@@ -60,6 +67,8 @@ def activation_figure(figure: str, title: str, cases, fast: bool, panels=None):
         notes.update({f"{prefix}: {k}": val for k, val in outcome(res).items()})
         if activation == "inductor":
             notes[f"{prefix}: E_spark_J"] = res.summary["E_spark"]
-    panels = panels or [Panel("x", "x (mm)", scale=1e3, xscale=1e3),
-                        Panel("i", "i (mA)", scale=1e3, xscale=1e3)]
+    panels = panels or [
+        Panel("x", "x (mm)", scale=1e3, xscale=1e3),
+        Panel("i", "i (mA)", scale=1e3, xscale=1e3),
+    ]
     return FigureData(figure, title, "time", "time since 5 ms before the step (ms)", curves, panels, notes)

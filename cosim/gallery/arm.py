@@ -47,8 +47,13 @@ def reach_curve(series: str, traj, quantities=("x_e", "y_e", "speed"), t_max=Non
     """A :class:`cosim.gallery.figure.Curve` of a reach against time: end-effector ``x_e``,
     ``y_e`` (m), ``speed`` (m/s) and joint angles ``q1..`` (deg) as asked."""
     w = slice(None) if t_max is None else traj.t <= t_max + 1e-12
-    cols = {"x_e": traj.x[:, 0], "y_e": traj.x[:, 1], "speed": traj.speed,
-            "vx_e": traj.v[:, 0], "vy_e": traj.v[:, 1]}
+    cols = {
+        "x_e": traj.x[:, 0],
+        "y_e": traj.x[:, 1],
+        "speed": traj.speed,
+        "vx_e": traj.v[:, 0],
+        "vy_e": traj.v[:, 1],
+    }
     for j in range(traj.q.shape[1]):
         cols[f"q{j + 1}"] = np.degrees(traj.q[:, j])
     y = {}
@@ -58,9 +63,22 @@ def reach_curve(series: str, traj, quantities=("x_e", "y_e", "speed"), t_max=Non
     return Curve(series, traj.t[w], y)
 
 
-def metric_notes(prefix: str, summary: dict,
-                 keys=("straightness", "peak_to_mean", "accel_decel_ratio", "peak_fraction",
-                       "bell_peak_fraction", "n_peaks", "settling_time", "bell_end",
-                       "movement_end", "t_peak", "log_dimensionless_jerk")) -> dict:
+def metric_notes(
+    prefix: str,
+    summary: dict,
+    keys=(
+        "straightness",
+        "peak_to_mean",
+        "accel_decel_ratio",
+        "peak_fraction",
+        "bell_peak_fraction",
+        "n_peaks",
+        "settling_time",
+        "bell_end",
+        "movement_end",
+        "t_peak",
+        "log_dimensionless_jerk",
+    ),
+) -> dict:
     """Selected summary metrics as figure notes named ``<prefix>.<metric>``."""
     return {f"{prefix}.{k}": summary[k] for k in keys}

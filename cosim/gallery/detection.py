@@ -25,7 +25,7 @@ from ..thesis_data import DATA
 
 __all__ = ["samples", "delays", "SCENARIO", "NOISE_LEVELS"]
 
-NOISE_LEVELS = (0.05, 0.2, 0.5)   # V
+NOISE_LEVELS = (0.05, 0.2, 0.5)  # V
 
 SCENARIO = DATA / "scenarios" / "detection_table_5_3.toml"
 
@@ -48,8 +48,17 @@ def delays(h: float, M: int, seeds, noise: float) -> tuple[float, float, float]:
     T_s = det["T_s"]
     est, true, false = [], [], 0
     for seed in seeds:
-        d = Detector(method="glr", M=M, h=h, noise_sigma=noise, theta0=det["theta0"],
-                     sigma=det["sigma"], n_learn=det["n_learn"], seed=seed, T_s=T_s)
+        d = Detector(
+            method="glr",
+            M=M,
+            h=h,
+            noise_sigma=noise,
+            theta0=det["theta0"],
+            sigma=det["sigma"],
+            n_learn=det["n_learn"],
+            seed=seed,
+            T_s=T_s,
+        )
         ys = []
         for k, vk in enumerate(v):
             ys.append(d.observe(k, vk))

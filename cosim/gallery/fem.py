@@ -23,22 +23,28 @@ import numpy as np
 
 from .figure import Curve
 
-__all__ = ["CASE", "ARMATURES", "separation", "runs", "curves", "findings", "t_load", "notes",
-           "ratio_notes"]
+__all__ = ["CASE", "ARMATURES", "separation", "runs", "curves", "findings", "t_load", "notes", "ratio_notes"]
 
 CASE = Path(__file__).resolve().parents[2] / "data" / "fem" / "cases" / "separation.toml"
-ARMATURES = (("fully laminated", "laminated"), ("partially laminated", "partial"),
-             ("solid", "solid"))
-FAST = ("mesh.h_core=2e-3", "mesh.h_air=1.6e-2", "mesh.h_skin=2.5e-4", "mesh.skin_time=4e-3",
-        "run.stop_time=0.03", "solver.step=4e-4", "run.output_interval=4e-4")
+ARMATURES = (("fully laminated", "laminated"), ("partially laminated", "partial"), ("solid", "solid"))
+FAST = (
+    "mesh.h_core=2e-3",
+    "mesh.h_air=1.6e-2",
+    "mesh.h_skin=2.5e-4",
+    "mesh.skin_time=4e-3",
+    "run.stop_time=0.03",
+    "solver.step=4e-4",
+    "run.output_interval=4e-4",
+)
 
 
 def case(armature: str, fast: bool, extra: tuple = (), core: str = "laminated") -> dict:
     """The checked separation case for one armature and core lamination."""
     from ..fem_case import load_case
 
-    return load_case(CASE, (f"materials.armature={armature}", f"materials.core={core}")
-                     + (FAST if fast else ()) + extra)
+    return load_case(
+        CASE, (f"materials.armature={armature}", f"materials.core={core}") + (FAST if fast else ()) + extra
+    )
 
 
 @cache
@@ -52,8 +58,9 @@ def separation(armature: str, fast: bool, extra: tuple = (), core: str = "lamina
 def runs(fast: bool, whole: bool = True):
     """(legend, lamination, FemRun) for the three laminations: of the whole conductor
     (``whole``, Chapter 5) or of the armature on a laminated core."""
-    return [(label, arm, separation(arm, fast, core=arm if whole else "laminated"))
-            for label, arm in ARMATURES]
+    return [
+        (label, arm, separation(arm, fast, core=arm if whole else "laminated")) for label, arm in ARMATURES
+    ]
 
 
 def t_load(fast: bool) -> float:
@@ -67,8 +74,7 @@ def curves(fast: bool, quantities: dict, whole: bool = True) -> list[Curve]:
     the time (s)."""
     out = []
     for label, _, fr in runs(fast, whole):
-        y = {q: (np.asarray(fn(fr.table)) if callable(fn) else fr.table[fn])
-             for q, fn in quantities.items()}
+        y = {q: (np.asarray(fn(fr.table)) if callable(fn) else fr.table[fn]) for q, fn in quantities.items()}
         out.append(Curve(label, fr.time, y))
     return out
 
@@ -87,7 +93,7 @@ def _crossing(t, y, level) -> float:
 def _of_supply(fr, eb) -> float:
     """Energy mismatch (J) over the supply's energy ``int V_sup i dt`` (J) (-)."""
     c = fr.res.columns
-    V = float(case("laminated", False)["circuit"]["V_sup"])     # every run's: no extra
+    V = float(case("laminated", False)["circuit"]["V_sup"])  # every run's: no extra
     E_sup = float(np.sum(np.diff(fr.res.time) * V * c["i"][1:]))
     return eb["rel_mismatch"] * max(abs(eb["E_in"]), abs(eb["E_mech"])) / E_sup
 
@@ -123,7 +129,8 @@ def findings(fast: bool, whole: bool = True) -> dict:
         half_fl = 0.5 * (pfl[0] + pfl[-1])
         eb = fr.res.energy_balance()
         out[arm] = {
-            "dip_V": float(V[0] - V[j]), "t_dip_s": float(fr.time[j]),
+            "dip_V": float(V[0] - V[j]),
+            "t_dip_s": float(fr.time[j]),
             "dip_5ms_V": float(V[0] - V[k5]),
             "x_eddy_at_dip_m": float(T["x_eddy"][j_ref]),
             "x_eddy_eddy_part_m": float(T["x_eddy"][j_ref] - lam.table["x_eddy"][j_ref]),
@@ -131,15 +138,17 @@ def findings(fast: bool, whole: bool = True) -> dict:
             "i_eddy_aux_max_A": float(np.max(abs(T["i_eddy_aux"] - T["i_eddy_aux"][0]))),
             "flux_lag_s": _crossing(fr.time, phi, half) - _crossing(fr.time, pfl, half_fl),
             "x_at_dip_m": float(T["x"][j_ref]),
-            "E_eddy_J": eb["E_eddy"], "energy_rel_mismatch": eb["rel_mismatch"],
+            "E_eddy_J": eb["E_eddy"],
+            "energy_rel_mismatch": eb["rel_mismatch"],
             "energy_mismatch_of_supply": _of_supply(fr, eb),
         }
     out["t_ref_s"] = float(t[j_ref])
     return out
 
 
-def notes(fast: bool, keys=("dip_V", "dip_5ms_V", "x_eddy_at_dip_m", "flux_lag_s"),
-          whole: bool = True) -> dict:
+def notes(
+    fast: bool, keys=("dip_V", "dip_5ms_V", "x_eddy_at_dip_m", "flux_lag_s"), whole: bool = True
+) -> dict:
     """Flat ``"lamination: key"`` notes of :func:`findings` for a figure (the whole
     conductor's), with the solid/laminated dip ratio of the whole conductor and of the
     armature alone."""
@@ -147,8 +156,9 @@ def notes(fast: bool, keys=("dip_V", "dip_5ms_V", "x_eddy_at_dip_m", "flux_lag_s
     out = {f"{arm}: {k}": f[arm][k] for _, arm in ARMATURES for k in keys}
     out["dip ratio solid/laminated"] = f["solid"]["dip_V"] / f["laminated"]["dip_V"]
     a = findings(fast, False)
-    out["dip ratio solid/laminated, armature only (laminated core)"] = \
+    out["dip ratio solid/laminated, armature only (laminated core)"] = (
         a["solid"]["dip_V"] / a["laminated"]["dip_V"]
+    )
     out["t_ref_s (largest laminated dip)"] = f["t_ref_s"]
     return out
 
@@ -166,8 +176,10 @@ def ratio_notes(fast: bool) -> dict:
         w, a = findings(True, True), findings(True, False)
         lam = w["laminated"]["dip_V"]
         tag = "fast: the figures' coarse 30 ms runs"
-        return {f"ratio | open_100um | armature only | {tag}": a["solid"]["dip_V"] / lam,
-                f"ratio | open_100um | armature + core | {tag}": w["solid"]["dip_V"] / lam}
+        return {
+            f"ratio | open_100um | armature only | {tag}": a["solid"]["dip_V"] / lam,
+            f"ratio | open_100um | armature + core | {tag}": w["solid"]["dip_V"] / lam,
+        }
     out = {}
     for start, row in fl.table().items():
         for v in fl.VARIANTS:

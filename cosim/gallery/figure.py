@@ -47,12 +47,12 @@ class Panel:
     ylabel: str
     x: str | None = None
     xlabel: str | None = None
-    scale: float = 1.0       # multiply y for display only (e.g. 1e3 for mA)
+    scale: float = 1.0  # multiply y for display only (e.g. 1e3 for mA)
     xscale: float = 1.0
     equal_aspect: bool = False
-    yscale: str = "linear"   # or "log" (a decision function over decades)
-    hlines: tuple = ()       # (y, label): reference levels, e.g. a threshold h
-    vlines: tuple = ()       # (x, label) in the x column's unit: instants, e.g. the alarm
+    yscale: str = "linear"  # or "log" (a decision function over decades)
+    hlines: tuple = ()  # (y, label): reference levels, e.g. a threshold h
+    vlines: tuple = ()  # (x, label) in the x column's unit: instants, e.g. the alarm
 
 
 @dataclass
@@ -142,8 +142,11 @@ def layout_problems(fig) -> list[str]:
             if not t.get_visible() or not t.get_text():
                 continue
             bb = t.get_window_extent(r)
-            out += [f"{t.get_text()!r} of axes {i} overlaps axes {j}"
-                    for j, other in enumerate(boxes) if j != i and bb.overlaps(other)]
+            out += [
+                f"{t.get_text()!r} of axes {i} overlaps axes {j}"
+                for j, other in enumerate(boxes)
+                if j != i and bb.overlaps(other)
+            ]
     return out
 
 
@@ -163,8 +166,9 @@ def write_figure(data: FigureData, outdir: str | Path) -> tuple[Path, Path]:
             x = np.asarray(c.x, dtype=float)
             cols = [np.asarray(c.y[k], dtype=float) if k in c.y else None for k in names]
             for j in range(x.size):
-                w.writerow([c.series, f"{x[j]:.10g}"]
-                           + ["" if col is None else f"{col[j]:.10g}" for col in cols])
+                w.writerow(
+                    [c.series, f"{x[j]:.10g}"] + ["" if col is None else f"{col[j]:.10g}" for col in cols]
+                )
     fig = render_figure(data)
     png_path = save_figure(fig, outdir / f"{stem}.png")
     if data.notes:

@@ -16,8 +16,13 @@ def coil_of(name: str, **over) -> dict:
     """``[coil]`` keys of a thesis table (``table_5_1`` ...); the mass defaults to the
     table's, or 0.2 kg (Table 5.4's armature) where the table gives none."""
     v = values(name)
-    c = {"N": float(v["N"]), "A_eq": v["A_eq"], "l": v["l"], "R_c": v["R_c"],
-         "m": float(v.get("m", values("table_5_4")["m"]))}
+    c = {
+        "N": float(v["N"]),
+        "A_eq": v["A_eq"],
+        "l": v["l"],
+        "R_c": v["R_c"],
+        "m": float(v.get("m", values("table_5_4")["m"])),
+    }
     c.update(over)
     return c
 
@@ -31,8 +36,7 @@ def circuit_of(name: str, **over) -> dict:
     return c
 
 
-def run_curve(where: str, series: str, columns: dict[str, str], t_from: float = 0.0,
-              **sections):
+def run_curve(where: str, series: str, columns: dict[str, str], t_from: float = 0.0, **sections):
     """Run the reference on a scenario built from ``sections``; returns (Curve, result).
 
     ``columns`` maps the figure's quantity names to results columns; the x-axis is the

@@ -20,7 +20,14 @@ def rl_curves(figure: str, cases, fast: bool):
 
     s = values("settings_text")
     dt = 2e-4 if fast else 5e-5
-    return [run_curve(f"Fig {figure}", label, {"i": "i"},
-                      run={"stop_time": 0.05, "output_interval": dt, "initial": "zero"},
-                      coil=rl_coil(s["L_rl"], s["R_rl"]),
-                      circuit={"V_sup": V, "Z_x": Rp, "activation": "none"})[0] for label, V, Rp in cases]
+    return [
+        run_curve(
+            f"Fig {figure}",
+            label,
+            {"i": "i"},
+            run={"stop_time": 0.05, "output_interval": dt, "initial": "zero"},
+            coil=rl_coil(s["L_rl"], s["R_rl"]),
+            circuit={"V_sup": V, "Z_x": Rp, "activation": "none"},
+        )[0]
+        for label, V, Rp in cases
+    ]

@@ -22,6 +22,7 @@ from .eddy_cells import NO_EDDY, EddyCells
 
 __all__ = ["CoilParams"]
 
+
 @dataclass(frozen=True)
 class CoilParams:
     """Lumped coil and armature.

@@ -87,10 +87,10 @@ def spline_operator(u: np.ndarray) -> np.ndarray:
     for r in range(1, J - 1):
         A[r, r - 1], A[r, r], A[r, r + 1] = h[r - 1] / 6, (h[r - 1] + h[r]) / 3, h[r] / 6
         R[r, r - 1], R[r, r], R[r, r + 1] = 1 / h[r - 1], -1 / h[r - 1] - 1 / h[r], 1 / h[r]
-    if J == 3:     # one cubic = the parabola: equal second derivatives
+    if J == 3:  # one cubic = the parabola: equal second derivatives
         A[0, 0], A[0, 1] = 1.0, -1.0
         A[-1, -1], A[-1, -2] = 1.0, -1.0
-    else:          # third derivative continuous across the second and last-but-one knots
+    else:  # third derivative continuous across the second and last-but-one knots
         A[0, 0], A[0, 1], A[0, 2] = -1 / h[0], 1 / h[0] + 1 / h[1], -1 / h[1]
         A[-1, -1], A[-1, -2], A[-1, -3] = -1 / h[-1], 1 / h[-1] + 1 / h[-2], -1 / h[-2]
     return np.linalg.solve(A, R)
@@ -138,7 +138,7 @@ class TableLaw:
         self.u = np.log(x + x_ref)
         self.d = pchip_slopes(cur, psi)
         h = np.diff(cur)
-        seg = h * (psi[:, :-1] + psi[:, 1:]) / 2 + h ** 2 * (self.d[:, :-1] - self.d[:, 1:]) / 12
+        seg = h * (psi[:, :-1] + psi[:, 1:]) / 2 + h**2 * (self.d[:, :-1] - self.d[:, 1:]) / 12
         self.w = np.concatenate([np.zeros((x.size, 1)), np.cumsum(seg, axis=1)], axis=1)
         self.S = spline_operator(self.u)
 
@@ -174,7 +174,7 @@ class TableLaw:
         c, dc = np.zeros(J), np.zeros(J)
         j = min(max(int(np.searchsorted(U, u)) - 1, 0), J - 2)
         h = U[j + 1] - U[j]
-        if u < U[0] or u > U[-1]:          # linear continuation with the end slope
+        if u < U[0] or u > U[-1]:  # linear continuation with the end slope
             e = 0 if u < U[0] else J - 1
             a = 1.0 if e == 0 else 0.0
             b = 1.0 - a
@@ -186,7 +186,7 @@ class TableLaw:
         a = (U[j + 1] - u) / h
         b = 1 - a
         c[j], c[j + 1] = a, b
-        c += (a ** 3 - a) * h * h / 6 * S[j] + (b ** 3 - b) * h * h / 6 * S[j + 1]
+        c += (a**3 - a) * h * h / 6 * S[j] + (b**3 - b) * h * h / 6 * S[j + 1]
         dc[j], dc[j + 1] = -1 / h, 1 / h
         dc += (1 - 3 * a * a) * h / 6 * S[j] + (3 * b * b - 1) * h / 6 * S[j + 1]
         return c, dc
@@ -211,13 +211,17 @@ class TableLaw:
         t = (a - I[k]) / h
         t2, t3 = t * t, t * t * t
         p0, p1, d0, d1 = P[:, k], P[:, k + 1], h * D[:, k], h * D[:, k + 1]
-        psi = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * p1 \
-            + (t3 - t2) * d1
-        dpsi = ((6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1
-                + (3 * t2 - 2 * t) * d1) / h
+        psi = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * d1
+        dpsi = (
+            (6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1
+        ) / h
         t4 = t2 * t2
-        w = W[:, k] + h * ((t - t3 + t4 / 2) * p0 + (t2 / 2 - 2 * t3 / 3 + t4 / 4) * d0
-                           + (t3 - t4 / 2) * p1 + (-t3 / 3 + t4 / 4) * d1)
+        w = W[:, k] + h * (
+            (t - t3 + t4 / 2) * p0
+            + (t2 / 2 - 2 * t3 / 3 + t4 / 4) * d0
+            + (t3 - t4 / 2) * p1
+            + (-t3 / 3 + t4 / 4) * d1
+        )
         return psi, dpsi, w
 
     # -- the law -----------------------------------------------------------------------
@@ -300,18 +304,27 @@ class TableLaw:
         t = (target - p0) / (p1 - p0)
         for _ in range(100):
             t2, t3 = t * t, t * t * t
-            f = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * p1 \
-                + (t3 - t2) * d1 - target
+            f = (
+                (2 * t3 - 3 * t2 + 1) * p0
+                + (t3 - 2 * t2 + t) * d0
+                + (-2 * t3 + 3 * t2) * p1
+                + (t3 - t2) * d1
+                - target
+            )
             if f > 0:
                 hi = t
             else:
                 lo = t
-            df = (6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 \
+            df = (
+                (6 * t2 - 6 * t) * p0
+                + (3 * t2 - 4 * t + 1) * d0
+                + (-6 * t2 + 6 * t) * p1
                 + (3 * t2 - 2 * t) * d1
+            )
             tn = t - f / df if df > 0 else 0.5 * (lo + hi)
             if not lo <= tn <= hi:
                 tn = 0.5 * (lo + hi)
-            if abs(tn - t) <= 1e-14 or hi - lo <= 1e-16:   # quadratic: exact to rounding
+            if abs(tn - t) <= 1e-14 or hi - lo <= 1e-16:  # quadratic: exact to rounding
                 t = tn
                 break
             t = tn

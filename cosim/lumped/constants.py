@@ -6,5 +6,5 @@ import math
 
 __all__ = ["MU0", "G"]
 
-MU0 = 4e-7 * math.pi   # permeability of free space, H/m (the thesis's value)
-G = 9.80665            # standard gravity, m/s^2
+MU0 = 4e-7 * math.pi  # permeability of free space, H/m (the thesis's value)
+G = 9.80665  # standard gravity, m/s^2

@@ -43,7 +43,7 @@ def glr_statistic(window: np.ndarray, theta0: float, sigma: float) -> float:
     >>> glr_statistic(np.array([1.0, 1.0]), 0.0, 1.0)   # j = 1: 2/2 * 1^2
     1.0
     """
-    y = np.asarray(window, dtype=float)[::-1]          # newest first
+    y = np.asarray(window, dtype=float)[::-1]  # newest first
     n = np.arange(1, y.size + 1)
     means = np.cumsum(y) / n
     return float(np.max(n / 2.0 * (means - theta0) ** 2) / sigma**2)
@@ -120,10 +120,19 @@ class Detector:
         seed : int
             Seed of the measurement noise (``run.seed``).
         """
-        return cls(method=p.method, M=p.M, h=p.h, noise_sigma=p.noise_sigma,
-                   theta0="learn" if p.theta0 is None else p.theta0,
-                   sigma="learn" if p.sigma is None else p.sigma, n_learn=p.n_learn,
-                   threshold=p.threshold, adc_lsb=p.adc_lsb, seed=seed, T_s=p.T_s)
+        return cls(
+            method=p.method,
+            M=p.M,
+            h=p.h,
+            noise_sigma=p.noise_sigma,
+            theta0="learn" if p.theta0 is None else p.theta0,
+            sigma="learn" if p.sigma is None else p.sigma,
+            n_learn=p.n_learn,
+            threshold=p.threshold,
+            adc_lsb=p.adc_lsb,
+            seed=seed,
+            T_s=p.T_s,
+        )
 
     def __post_init__(self):
         self._window = deque(maxlen=int(self.M))
@@ -168,11 +177,13 @@ class Detector:
                 arr = np.array(self._learn)
                 if self._th is None:
                     self._th = float(arr.mean())
-                if self._sg is None and self.method == "glr":   # the threshold check needs no sigma
+                if self._sg is None and self.method == "glr":  # the threshold check needs no sigma
                     self._sg = float(arr.std(ddof=1))
                     if not self._sg > 0:
-                        raise ValueError("detector.sigma: learned sigma is 0 (noise-free "
-                                         "samples); give sigma or noise_sigma > 0")
+                        raise ValueError(
+                            "detector.sigma: learned sigma is 0 (noise-free "
+                            "samples); give sigma or noise_sigma > 0"
+                        )
             return self.alarm
         if self.method == "glr":
             self._window.append(y)
@@ -208,7 +219,7 @@ def change_time(y) -> int:
     if s < 2:
         raise ValueError("change_time needs at least 2 samples")
     c1, c2 = np.cumsum(y), np.cumsum(y**2)
-    k = np.arange(1, s)                          # samples 0..k-1 before, k..s-1 after
+    k = np.arange(1, s)  # samples 0..k-1 before, k..s-1 after
     before = c2[k - 1] - c1[k - 1] ** 2 / k
     after = (c2[-1] - c2[k - 1]) - (c1[-1] - c1[k - 1]) ** 2 / (s - k)
     return int(k[np.argmin(before + after)])

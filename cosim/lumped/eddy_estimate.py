@@ -37,7 +37,7 @@ from .constants import MU0
 
 __all__ = ["slab_cells", "STEEL", "ARMATURE", "slab_reluctance_ratio", "main"]
 
-STEEL = {"resistivity": 1.59e-7, "mu_r": 1000.0}                 # ohm m, -
+STEEL = {"resistivity": 1.59e-7, "mu_r": 1000.0}  # ohm m, -
 ARMATURE = {"thickness": 0.0127, "width": 0.061, "length": 0.185}  # m
 
 
@@ -61,16 +61,17 @@ def slab_cells(n_cells: int = 6, steel=STEEL, armature=ARMATURE) -> dict:
     """
     d, w, L = armature["thickness"], armature["width"], armature["length"]
     sigma, mu = 1.0 / steel["resistivity"], MU0 * steel["mu_r"]
-    l_half = w / 3.0                           # centre pole to an outer pole
-    R_a = (l_half / (mu * d * L)) / 2.0        # two halves in parallel
+    l_half = w / 3.0  # centre pole to an outer pole
+    R_a = (l_half / (mu * d * L)) / 2.0  # two halves in parallel
     tau_d = mu * sigma * d**2 / 4.0
     taus = [tau_d / (n * math.pi) ** 2 for n in range(1, n_cells + 1)]
     R_e = [2.0 * R_a] * n_cells
     return {"R_a": R_a, "tau_d": tau_d, "tau": taus, "R_e": R_e, "G_e": [r * t for r, t in zip(R_e, taus)]}
 
 
-def slab_reluctance_ratio(s: complex, n_cells: int, steel=STEEL,
-                          armature=ARMATURE) -> tuple[complex, complex]:
+def slab_reluctance_ratio(
+    s: complex, n_cells: int, steel=STEEL, armature=ARMATURE
+) -> tuple[complex, complex]:
     """``R(s)/R_a`` exactly (``u coth u``) and from ``n_cells`` Foster terms.
 
     Parameters
@@ -96,7 +97,7 @@ def main() -> str:
     c = slab_cells()
     fmt = lambda xs: "[" + ", ".join(f"{x:.6g}" for x in xs) + "]"  # noqa: E731
     size = " x ".join(f"{ARMATURE[k] * 1e3:g}" for k in ("length", "width", "thickness"))
-    return f'''# Solid armature: PHYSICS ESTIMATE, to be replaced by the FEM calibration (cosim/calibrate).
+    return f"""# Solid armature: PHYSICS ESTIMATE, to be replaced by the FEM calibration (cosim/calibrate).
 # Written by `python -m cosim.lumped.eddy_estimate` (see its docstring for the derivation):
 # first {len(c["R_e"])} Foster terms of a steel slab's reluctance R_a u coth(u),
 # AISI 1018 (rho = {STEEL["resistivity"]:g} ohm m, mu_r = {STEEL["mu_r"]:g}),
@@ -108,7 +109,7 @@ estimate = true
 [eddy]
 R_e = {fmt(c["R_e"])}
 G_e = {fmt(c["G_e"])}
-'''
+"""
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -17,11 +17,12 @@ from .params import CircuitParams
 
 __all__ = ["THESIS_SAVING_PCT", "energy_report", "format_energy"]
 
-THESIS_SAVING_PCT = 75.0   # Section 6.4: "more than 75 % of the energy consumption"
+THESIS_SAVING_PCT = 75.0  # Section 6.4: "more than 75 % of the energy consumption"
 
 
-def energy_report(circuit: CircuitParams, R_c: float, time, E_supply, t_activate, t_safe,
-                  P_supply=None) -> dict:
+def energy_report(
+    circuit: CircuitParams, R_c: float, time, E_supply, t_activate, t_safe, P_supply=None
+) -> dict:
     """Energy figures of a run (SI units; percentages in %).
 
     Parameters
@@ -49,13 +50,18 @@ def energy_report(circuit: CircuitParams, R_c: float, time, E_supply, t_activate
     i_sb, i_n = V / (Rc + Zx), V / Rc
     P_sb, P_n, P_reg = V * i_sb, V * i_n, Rc * i_sb**2
     out = {
-        "i_standby": i_sb, "i_nominal": i_n,
-        "P_standby_Zx": P_sb, "P_standby_regulated": P_reg, "P_nominal": P_n,
+        "i_standby": i_sb,
+        "i_nominal": i_n,
+        "P_standby_Zx": P_sb,
+        "P_standby_regulated": P_reg,
+        "P_nominal": P_n,
         "saving_thesis_quote_pct": THESIS_SAVING_PCT,
         "saving_current_ratio_pct": 100.0 * (1.0 - i_sb / i_n),
         "saving_power_Zx_pct": 100.0 * (1.0 - P_sb / P_n),
         "saving_regulated_pct": 100.0 * (1.0 - P_reg / P_n),
-        "E_activation": None, "t_activation": None, "standby_equivalent_s": None,
+        "E_activation": None,
+        "t_activation": None,
+        "standby_equivalent_s": None,
     }
     if P_supply is not None and len(P_supply):
         out["P_standby_measured"] = float(np.asarray(P_supply)[0])
@@ -86,6 +92,8 @@ def format_energy(r: dict) -> str:
         f" regulated stand-by supply {r['saving_regulated_pct']:.1f} %",
     ]
     if r["E_activation"] is not None:
-        lines.append(f"  one activation      {r['E_activation']:.3f} J over {r['t_activation'] * 1e3:.1f} ms"
-                     f" (= {r['standby_equivalent_s']:.1f} s of stand-by through Z_x)")
+        lines.append(
+            f"  one activation      {r['E_activation']:.3f} J over {r['t_activation'] * 1e3:.1f} ms"
+            f" (= {r['standby_equivalent_s']:.1f} s of stand-by through Z_x)"
+        )
     return "\n".join(lines)

@@ -152,8 +152,16 @@ def fit_cells(t, i, psi, N: float, cells: int, R_m: float | None = None) -> Fit:
         # a few log-spaced starts: the cost has local minima where cells swap
         for shift in (-0.25, 0.0, 0.25):
             u0 = np.linspace(lo + 4.0, hi - 4.0, cells) + shift * (hi - lo) / (cells + 1)
-            r = least_squares(residual, np.clip(u0, lo, hi), bounds=(lo, hi), x_scale=1.0,
-                              xtol=1e-12, ftol=1e-15, gtol=1e-15, max_nfev=400)
+            r = least_squares(
+                residual,
+                np.clip(u0, lo, hi),
+                bounds=(lo, hi),
+                x_scale=1.0,
+                xtol=1e-12,
+                ftol=1e-15,
+                gtol=1e-15,
+                max_nfev=400,
+            )
             if best is None or r.cost < best.cost:
                 best = r
         assert best is not None  # three starts ran
@@ -166,5 +174,11 @@ def fit_cells(t, i, psi, N: float, cells: int, R_m: float | None = None) -> Fit:
     R_e, taus = R_e[order], taus[order]
     model = _design(t, psi, taus, N) @ np.concatenate([[R_m], R_e])
     err = model - i
-    return Fit(float(R_m), R_e, R_e * taus, float(np.sqrt(np.mean(err**2))), float(np.max(np.abs(err))),
-               float(np.ptp(i)))
+    return Fit(
+        float(R_m),
+        R_e,
+        R_e * taus,
+        float(np.sqrt(np.mean(err**2))),
+        float(np.max(np.abs(err))),
+        float(np.ptp(i)),
+    )

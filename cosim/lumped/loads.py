@@ -24,16 +24,27 @@ from scipy.integrate import solve_ivp
 from .constants import G
 from .params import LoadParams
 
-__all__ = ["G", "UL_PULLBACK", "UL_CRUSH", "UL_PEAK", "UL_BUFFER_N", "ram_speed",
-           "ram_energy", "ul_buffer_defaults", "UL_BUFFER_K", "UL_TRANSFER",
-           "RamImpact", "ram_impact"]
+__all__ = [
+    "G",
+    "UL_PULLBACK",
+    "UL_CRUSH",
+    "UL_PEAK",
+    "UL_BUFFER_N",
+    "ram_speed",
+    "ram_energy",
+    "ul_buffer_defaults",
+    "UL_BUFFER_K",
+    "UL_TRANSFER",
+    "RamImpact",
+    "ram_impact",
+]
 
-UL_PULLBACK = 0.889    # 35 in, m (Section 6.3.2)
-UL_CRUSH = 0.040       # buffer crush at the rated pull-back, m (51 mm thick buffer)
-UL_PEAK = 1400.0       # peak force on the lock at the rated pull-back, N (Section 6.3.2)
-UL_BUFFER_N = 1.5      # Hertz exponent of the buffer contact
-UL_RAM_MASS = 45.4     # kg
-UL_CABLE = 1.8         # m
+UL_PULLBACK = 0.889  # 35 in, m (Section 6.3.2)
+UL_CRUSH = 0.040  # buffer crush at the rated pull-back, m (51 mm thick buffer)
+UL_PEAK = 1400.0  # peak force on the lock at the rated pull-back, N (Section 6.3.2)
+UL_BUFFER_N = 1.5  # Hertz exponent of the buffer contact
+UL_RAM_MASS = 45.4  # kg
+UL_CABLE = 1.8  # m
 
 
 def ram_speed(pullback: float, cable_length: float = UL_CABLE) -> float:
@@ -58,8 +69,7 @@ def ram_speed(pullback: float, cable_length: float = UL_CABLE) -> float:
     return math.sqrt(2.0 * G * h)
 
 
-def ram_energy(pullback: float, ram_mass: float = UL_RAM_MASS,
-               cable_length: float = UL_CABLE) -> float:
+def ram_energy(pullback: float, ram_mass: float = UL_RAM_MASS, cable_length: float = UL_CABLE) -> float:
     """Kinetic energy of the ram at impact, J.
 
     Parameters
@@ -74,8 +84,9 @@ def ram_energy(pullback: float, ram_mass: float = UL_RAM_MASS,
     return 0.5 * ram_mass * ram_speed(pullback, cable_length) ** 2
 
 
-def ul_buffer_defaults(ram_mass: float = UL_RAM_MASS, cable_length: float = UL_CABLE,
-                       n: float = UL_BUFFER_N) -> tuple[float, float]:
+def ul_buffer_defaults(
+    ram_mass: float = UL_RAM_MASS, cable_length: float = UL_CABLE, n: float = UL_BUFFER_N
+) -> tuple[float, float]:
     """Buffer stiffness ``k_b`` (N/m^n) and lock share ``transfer`` that give the crush
     ``UL_CRUSH`` and the lock peak ``UL_PEAK`` at ``UL_PULLBACK`` (undamped buffer).
 
@@ -123,9 +134,15 @@ class RamImpact:
     energy: float
 
 
-def ram_impact(pullback: float, ram_mass: float = UL_RAM_MASS, cable_length: float = UL_CABLE,
-               k: float = UL_BUFFER_K, n: float = UL_BUFFER_N, c: float = 0.0,
-               samples: int = 2001) -> RamImpact:
+def ram_impact(
+    pullback: float,
+    ram_mass: float = UL_RAM_MASS,
+    cable_length: float = UL_CABLE,
+    k: float = UL_BUFFER_K,
+    n: float = UL_BUFFER_N,
+    c: float = 0.0,
+    samples: int = 2001,
+) -> RamImpact:
     """Integrate ``M d2(delta)/dt2 = -F_b(delta, d(delta)/dt)`` from first contact until the
     ram leaves the buffer (tight tolerances; the result is a smooth bell).
 
@@ -160,8 +177,16 @@ def ram_impact(pullback: float, ram_mass: float = UL_RAM_MASS, cable_length: flo
     left.terminal, left.direction = True, -1  # type: ignore[attr-defined]  # read by solve_ivp
     # the contact lasts a few (crush / speed); integrate far enough to see the release
     t_guess = 20.0 * UL_CRUSH / max(v0, 1e-9) + 1.0
-    sol = solve_ivp(rhs, (0.0, t_guess), [1e-15, v0], events=left, rtol=1e-11,
-                    atol=[1e-14, 1e-12], dense_output=True, method="DOP853")
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_guess),
+        [1e-15, v0],
+        events=left,
+        rtol=1e-11,
+        atol=[1e-14, 1e-12],
+        dense_output=True,
+        method="DOP853",
+    )
     t_end = float(sol.t_events[0][0]) if sol.t_events[0].size else float(sol.t[-1])
     tt = np.linspace(0.0, t_end, samples)
     yy = sol.sol(tt)
@@ -185,8 +210,16 @@ def _ram_function(sec: LoadParams):
         return y[0]
 
     left.terminal, left.direction = True, -1  # type: ignore[attr-defined]  # read by solve_ivp
-    sol = solve_ivp(rhs, (0.0, 1.0 + 40.0 * UL_CRUSH / v0), [0.0, v0], events=left,
-                    rtol=1e-12, atol=[1e-15, 1e-13], dense_output=True, method="DOP853")
+    sol = solve_ivp(
+        rhs,
+        (0.0, 1.0 + 40.0 * UL_CRUSH / v0),
+        [0.0, v0],
+        events=left,
+        rtol=1e-12,
+        atol=[1e-15, 1e-13],
+        dense_output=True,
+        method="DOP853",
+    )
     t_end = float(sol.t_events[0][0]) if sol.t_events[0].size else float(sol.t[-1])
     t0 = sec.t_start
 

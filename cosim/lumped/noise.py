@@ -42,9 +42,9 @@ def uniform(seed: int, k: int, j: int) -> float:
     j : int
         Stream index (the two uniforms of one Box-Muller pair use 0 and 1).
     """
-    seed, k, j = int(seed), int(k), int(j)        # numpy integers would overflow in 2k + j
+    seed, k, j = int(seed), int(k), int(j)  # numpy integers would overflow in 2k + j
     z = splitmix64(splitmix64(seed & _MASK) ^ ((2 * k + j) & _MASK))
-    return ((z >> 11) + 0.5) * 2.0 ** -53
+    return ((z >> 11) + 0.5) * 2.0**-53
 
 
 def normal(seed: int, k: int) -> float:

@@ -58,24 +58,35 @@ class Recorder:
         defaults to the last output instant.
     """
 
-    def __init__(self, names: Sequence[str], time: np.ndarray,
-                 progress: Callable[[float], None] | None = None, t_end: float | None = None):
+    def __init__(
+        self,
+        names: Sequence[str],
+        time: np.ndarray,
+        progress: Callable[[float], None] | None = None,
+        t_end: float | None = None,
+    ):
         self.names = list(names)
         self.index = {n: j for j, n in enumerate(self.names)}
         self.time = np.asarray(time, dtype=float)
         self.data = np.full((self.time.size, len(self.names)), np.nan)
-        self.filled = 0                 # rows 0 .. filled - 1 hold values
+        self.filled = 0  # rows 0 .. filled - 1 hold values
         self.interrupted = False
         self._progress = progress
         self._t_end = float(self.time[-1]) if t_end is None else float(t_end)
-        self.every = 1                  # steps per row of an on_steps grid
+        self.every = 1  # steps per row of an on_steps grid
         self._n_steps = 0
         self._last_report = -math.inf
 
     # -- grids -------------------------------------------------------------------
     @classmethod
-    def on_steps(cls, names: Sequence[str], n_steps: int, every: int, H: float,
-                 progress: Callable[[float], None] | None = None) -> Recorder:
+    def on_steps(
+        cls,
+        names: Sequence[str],
+        n_steps: int,
+        every: int,
+        H: float,
+        progress: Callable[[float], None] | None = None,
+    ) -> Recorder:
         """A recorder for ``n_steps`` fixed steps of ``H`` (s), a row every ``every`` steps.
 
         Parameters
@@ -100,8 +111,13 @@ class Recorder:
         return rec
 
     @classmethod
-    def on_times(cls, names: Sequence[str], stop_time: float, interval: float,
-                 progress: Callable[[float], None] | None = None) -> Recorder:
+    def on_times(
+        cls,
+        names: Sequence[str],
+        stop_time: float,
+        interval: float,
+        progress: Callable[[float], None] | None = None,
+    ) -> Recorder:
         """A recorder for ``t = n interval`` up to ``stop_time`` (s), the end always a row.
 
         Parameters
@@ -118,7 +134,7 @@ class Recorder:
         Recorder
         """
         n_out = int(math.floor(stop_time / interval + 1e-9)) + 1
-        t_out = np.minimum(np.arange(n_out) * interval, stop_time)   # t = n dt, never a running sum
+        t_out = np.minimum(np.arange(n_out) * interval, stop_time)  # t = n dt, never a running sum
         if t_out[-1] < stop_time * (1 - 1e-12):
             t_out = np.append(t_out, stop_time)
         return cls(names, t_out, progress, t_end=stop_time)
@@ -160,8 +176,12 @@ class Recorder:
         if self._n_steps:
             self.report(n / self._n_steps)
 
-    def until(self, t: float, values: Callable[[float], Sequence[float] | Mapping[str, float]],
-              inclusive: bool = False) -> None:
+    def until(
+        self,
+        t: float,
+        values: Callable[[float], Sequence[float] | Mapping[str, float]],
+        inclusive: bool = False,
+    ) -> None:
         """Fill every pending grid instant before ``t`` (and at ``t`` if ``inclusive``)
         with ``values(t_row)``, and report progress ``t / t_end``.
 
@@ -207,12 +227,12 @@ class Recorder:
     # -- results -----------------------------------------------------------------
     def columns(self) -> dict[str, np.ndarray]:
         """Name -> column of the rows filled so far."""
-        d = self.data[:self.filled]
+        d = self.data[: self.filled]
         return {n: d[:, j] for j, n in enumerate(self.names)}
 
     def times(self) -> np.ndarray:
         """The output instants of the rows filled so far, s."""
-        return self.time[:self.filled]
+        return self.time[: self.filled]
 
     def column(self, name: str) -> np.ndarray:
         """One whole column (unfilled rows NaN).

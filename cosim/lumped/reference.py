@@ -33,7 +33,7 @@ from .recorder import Recorder
 __all__ = ["Reference", "RunResult", "simulate", "junction_current"]
 
 STANDBY, ACTIVATION, RESTORATION = 0, 1, 2
-_EPS_T = 1e-13   # s; offset that puts a load breakpoint on the right side of a segment
+_EPS_T = 1e-13  # s; offset that puts a load breakpoint on the right side of a segment
 
 
 @dataclass
@@ -59,8 +59,9 @@ class RunResult:
     events: list = field(default_factory=list)
 
 
-def junction_current(coil: CoilParams, phi: float, phik: np.ndarray, x: float,
-                     L_s: float, i_2: float, rule: str) -> tuple[float, float]:
+def junction_current(
+    coil: CoilParams, phi: float, phik: np.ndarray, x: float, L_s: float, i_2: float, rule: str
+) -> tuple[float, float]:
     """Flux ``phi'`` and common current ``i_a`` after joining the supplementary inductor.
 
     The eddy fluxes ``phik`` and the gap ``x`` do not jump, so the coil current is affine
@@ -97,7 +98,7 @@ def junction_current(coil: CoilParams, phi: float, phik: np.ndarray, x: float,
     e0 = coil.magnetic_energy(phi, phik, x) + 0.5 * L_s * i_2**2
     g = lambda p: coil.magnetic_energy(p, phik, x) + 0.5 * L_s * cur(p) ** 2 - e0  # noqa: E731
     # g is a convex quadratic; the root with the larger flux carries the positive current
-    lo = b / a                       # zero current
+    lo = b / a  # zero current
     hi = max(abs(phi), lo) + 1e-12
     while g(hi) < 0:
         hi *= 2.0
@@ -151,7 +152,7 @@ class Reference:
         self.clamp_on = False
         self.mode = STANDBY
         self.contact = True
-        self._seg = (-math.inf, math.inf)   # present integration segment (load branch)
+        self._seg = (-math.inf, math.inf)  # present integration segment (load branch)
         self.det = Detector.from_params(p.detector, p.run.seed)
 
     # -- circuit ---------------------------------------------------------------------
@@ -252,7 +253,7 @@ class Reference:
             State: ``phi``, ``phi_k``, ``x``, ``v``, ``v_C`` and the energy integrals (SI).
         """
         coil, ne = self.coil, self.ne
-        phi, phik = y[0], y[1:1 + ne]
+        phi, phik = y[0], y[1 : 1 + ne]
         x, v, vC = y[self.ix], y[self.iv], y[self.ic]
         th = coil.eddy.R_e * (phi - phik)
         i = (coil.static_mmf(phi, x) + th.sum()) / coil.N
@@ -275,20 +276,23 @@ class Reference:
             a = (g_phi + coil.eddy.R_e.sum()) / coil.N
             b = (g_x * dx - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
             dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
-        dvC = (i / self.circuit.C
-               if (self.mode == ACTIVATION and self.circuit.activation == "capacitor") else 0.0)
+        dvC = (
+            i / self.circuit.C
+            if (self.mode == ACTIVATION and self.circuit.activation == "capacitor")
+            else 0.0
+        )
         out = np.empty_like(y)
         out[0] = dphi
-        out[1:1 + ne] = dphik
+        out[1 : 1 + ne] = dphik
         out[self.ix], out[self.iv], out[self.ic] = dx, dv, dvC
         q = self.iq
         i_s = self.source_current(vC, i)
         R_src = self.source(vC)[1] if self.clamp_on else R
-        out[q] = Vs * i_s                                     # supply power
-        out[q + 1] = coil.R_c * i * i + R_src * i_s * i_s     # ohmic loss
-        out[q + 4] = self.V_s * (i - i_s) if self.clamp_on else 0.0   # suppression
+        out[q] = Vs * i_s  # supply power
+        out[q + 1] = coil.R_c * i * i + R_src * i_s * i_s  # ohmic loss
+        out[q + 4] = self.V_s * (i - i_s) if self.clamp_on else 0.0  # suppression
         out[q + 2] = float(np.sum(th * dphik)) if ne else 0.0  # eddy loss
-        out[q + 3] = -f_m * v                                 # power to the armature
+        out[q + 3] = -f_m * v  # power to the armature
         return out
 
     def algebraic(self, t: float, y: np.ndarray) -> dict:
@@ -303,7 +307,7 @@ class Reference:
             State (see :meth:`derivatives`).
         """
         coil, ne = self.coil, self.ne
-        phi, phik, x = y[0], y[1:1 + ne], y[self.ix]
+        phi, phik, x = y[0], y[1 : 1 + ne], y[self.ix]
         i = coil.current(phi, phik, x)
         V, R, L, Vs = self.drive(y[self.ic])
         if L == 0.0:
@@ -311,32 +315,47 @@ class Reference:
         else:
             dy = self.derivatives(t, y)
             v_sens = coil.R_c * i + coil.N * dy[0]
-        return {"i": i, "V_sens": v_sens, "x": x, "v": y[self.iv], "f_m": coil.force(phi, x),
-                "phi": phi, "psi": coil.N * phi, "x_eddy": coil.x_eddy(phi, phik),
-                "F_ex": self.F_ex(t), "v_C": y[self.ic],
-                "P_supply": Vs * self.source_current(y[self.ic], i),
-                "W_mag": coil.magnetic_energy(phi, phik, x)}
+        return {
+            "i": i,
+            "V_sens": v_sens,
+            "x": x,
+            "v": y[self.iv],
+            "f_m": coil.force(phi, x),
+            "phi": phi,
+            "psi": coil.N * phi,
+            "x_eddy": coil.x_eddy(phi, phik),
+            "F_ex": self.F_ex(t),
+            "v_C": y[self.ic],
+            "P_supply": Vs * self.source_current(y[self.ic], i),
+            "W_mag": coil.magnetic_energy(phi, phik, x),
+        }
 
     # -- events ----------------------------------------------------------------------
     def _events(self):
         ev = []
         if self.contact:
+
             def release(t, y):
                 return self.force_ex(t) - self.coil.force(y[0], y[self.ix])
+
             release.terminal, release.direction = True, 1
             release.kind = "release"
             ev.append(release)
         else:
+
             def impact(t, y):
                 return y[self.ix]
+
             impact.terminal, impact.direction = True, -1
             impact.kind = "impact"
             ev.append(impact)
         if self.V_s is not None:
             ev.append(self._clamp_event())
         if self.mode == ACTIVATION:
+
             def safe(t, y):
                 return self.restore_margin(y)
+
             safe.terminal, safe.direction = True, 1
             safe.kind = "safe"
             ev.append(safe)
@@ -348,16 +367,20 @@ class Reference:
         coil = self.coil
 
         def cur(y):
-            return coil.current(y[0], y[1:1 + self.ne], y[self.ix])
+            return coil.current(y[0], y[1 : 1 + self.ne], y[self.ix])
 
         if self.clamp_on:
+
             def clamp_off(t, y):
                 return cur(y) - self.source_current(y[self.ic], cur(y))
+
             ev = clamp_off
         else:
+
             def clamp_on(t, y):
                 V, R, _, _ = self.source(y[self.ic])
                 return V - R * cur(y) + self.V_s
+
             ev = clamp_on
         ev.terminal, ev.direction, ev.kind = True, -1, ev.__name__
         return ev
@@ -375,7 +398,7 @@ class Reference:
         if self.circuit.restore == "flux":
             L0 = self.coil.inductance(0.0, i_safe)
             return (self.coil.N * y[0] - L0 * i_safe) / L0
-        return self.coil.current(y[0], y[1:1 + self.ne], y[self.ix]) - i_safe
+        return self.coil.current(y[0], y[1 : 1 + self.ne], y[self.ix]) - i_safe
 
     def initial_state(self) -> np.ndarray:
         """State at t = 0 (stand-by steady state or zero, per ``run.initial``)."""
@@ -383,18 +406,35 @@ class Reference:
         if self.run.initial == "standby":
             i_sb = self.circuit.V_sup / (self.coil.R_c + self.circuit.Z_x)
             y[0] = self.coil.flux_for_current(i_sb, 0.0)
-            y[1:1 + self.ne] = y[0]
+            y[1 : 1 + self.ne] = y[0]
         self.contact = self.F_ex(0.0) <= self.coil.force(y[0], 0.0)
         return y
 
 
 #: results.csv columns of the reference, in order
-COLUMNS = ("i", "V_sens", "psi", "phi", "x", "v", "f_m", "x_eddy", "F_ex", "mode", "alarm", "g",
-           "P_supply", "E_supply", "W_mag", "v_C")
+COLUMNS = (
+    "i",
+    "V_sens",
+    "psi",
+    "phi",
+    "x",
+    "v",
+    "f_m",
+    "x_eddy",
+    "F_ex",
+    "mode",
+    "alarm",
+    "g",
+    "P_supply",
+    "E_supply",
+    "W_mag",
+    "v_C",
+)
 
 
-def simulate(p: LockParams, rtol: float = 1e-10, method: str = "Radau",
-             progress: Callable[[float], None] | None = None) -> RunResult:
+def simulate(
+    p: LockParams, rtol: float = 1e-10, method: str = "Radau", progress: Callable[[float], None] | None = None
+) -> RunResult:
     """Run the monolithic reference.
 
     Parameters
@@ -441,7 +481,7 @@ class _Run:
         self.spark = 0.0
         self.t_act: float | None = None
         self.t_safe: float | None = None
-        self.i_restore: float | None = None   # coil current when restoration bypasses L_s
+        self.i_restore: float | None = None  # coil current when restoration bypasses L_s
         self.T_s = det.T_s
         self.k_next = 0 if det.method != "none" else None
         self.breaks = sorted(b for b in m.breaks if 0 < b < self.T)
@@ -455,9 +495,9 @@ class _Run:
         y = m.initial_state()
         phi_scale = max(abs(y[0]), m.coil.flux_for_current(circ.V_sup / m.coil.R_c, 0.0) * 1e-2)
         atol = np.full(m.nstate, 1e-12)
-        atol[:1 + m.ne] = phi_scale * rtol * 1e-2
+        atol[: 1 + m.ne] = phi_scale * rtol * 1e-2
         atol[m.ix], atol[m.iv], atol[m.ic] = 1e-13, 1e-11, 1e-9
-        atol[m.iq:] = 1e-12
+        atol[m.iq :] = 1e-12
         return atol
 
     def row(self, t: float, y: np.ndarray) -> dict:
@@ -493,14 +533,14 @@ class _Run:
             y[m.ic] = circ.V_C0
         elif circ.activation == "inductor":
             y = y.copy()
-            phik, x = y[1:1 + m.ne], y[m.ix]
-            e_before = m.coil.magnetic_energy(y[0], phik, x) + 0.5 * circ.L_s * circ.i_2 ** 2
+            phik, x = y[1 : 1 + m.ne], y[m.ix]
+            e_before = m.coil.magnetic_energy(y[0], phik, x) + 0.5 * circ.L_s * circ.i_2**2
             p, ia = junction_current(m.coil, y[0], phik, x, circ.L_s, circ.i_2, circ.junction)
             y[0] = p
             self.spark += e_before - (m.coil.magnetic_energy(p, phik, x) + 0.5 * circ.L_s * ia**2)
         if m.restore_margin(y) >= 0.0:
             m.mode = RESTORATION
-            self.i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
+            self.i_restore = m.coil.current(y[0], y[1 : 1 + m.ne], y[m.ix])
             self.events.append((t, "restoration"))
         return y
 
@@ -517,8 +557,16 @@ class _Run:
         y = m.settle_contact(t, y)
         m._seg = (t, t_next)
         evs = m._events()
-        sol = solve_ivp(m.derivatives, (t, t_next), y, method=self.method, rtol=self.rtol, atol=self.atol,
-                        events=evs, dense_output=True)
+        sol = solve_ivp(
+            m.derivatives,
+            (t, t_next),
+            y,
+            method=self.method,
+            rtol=self.rtol,
+            atol=self.atol,
+            events=evs,
+            dense_output=True,
+        )
         if sol.status == -1:
             raise RuntimeError(f"integration failed at t = {t}: {sol.message}")
         hit = [(te[0], e) for te, e in zip(sol.t_events, evs) if te.size]
@@ -551,7 +599,7 @@ class _Run:
         elif kind == "safe":
             m.mode = RESTORATION
             self.t_safe = t
-            self.i_restore = m.coil.current(y[0], y[1:1 + m.ne], y[m.ix])
+            self.i_restore = m.coil.current(y[0], y[1 : 1 + m.ne], y[m.ix])
             self.events.append((t, "restoration"))
 
     def summary(self, t: float, y: np.ndarray) -> dict:
@@ -585,10 +633,16 @@ class _Run:
             "W_mag_change": float(W[-1]) - float(W[0]),
             "seed": run.seed,
         }
-        summary["energy_residual"] = (summary["E_supply"] - summary["E_ohm"] - summary["E_eddy"]
-                                      - self.stored_change(summary, y) - summary["W_mech"] - self.spark
-                                      - summary["E_suppression"])
-        if self.rec.interrupted:     # the figures of the part done, up to the last row
+        summary["energy_residual"] = (
+            summary["E_supply"]
+            - summary["E_ohm"]
+            - summary["E_eddy"]
+            - self.stored_change(summary, y)
+            - summary["W_mech"]
+            - self.spark
+            - summary["E_suppression"]
+        )
+        if self.rec.interrupted:  # the figures of the part done, up to the last row
             summary.update(interrupted=True, t_end=float(self.rec.times()[-1]))
         return summary
 
@@ -596,15 +650,18 @@ class _Run:
         """Energy stored in the coil, the capacitor and the supplementary inductor since
         the start, J (``summary`` gets ``E_capacitor_change``)."""
         m, circ = self.m, self.circuit
-        cap = 0.0            # energy stored in the activation capacitor since it was connected
+        cap = 0.0  # energy stored in the activation capacitor since it was connected
         if circ.activation == "capacitor" and summary["t_activate"] is not None:
-            cap = 0.5 * circ.C * (y[m.ic] ** 2 - circ.V_C0 ** 2)
+            cap = 0.5 * circ.C * (y[m.ic] ** 2 - circ.V_C0**2)
         summary["E_capacitor_change"] = cap
         stored = summary["W_mag_change"] + cap
         if circ.activation == "inductor" and summary["t_activate"] is not None:
             # energy the supplementary inductor gave up while in the loop: it joined with i_2
             # and leaves (bypassed) with the current it carries at restoration
-            i_end = (self.i_restore if self.i_restore is not None
-                     else m.coil.current(y[0], y[1:1 + m.ne], y[m.ix]))
-            stored += 0.5 * circ.L_s * (i_end**2 - circ.i_2 ** 2)
+            i_end = (
+                self.i_restore
+                if self.i_restore is not None
+                else m.coil.current(y[0], y[1 : 1 + m.ne], y[m.ix])
+            )
+            stored += 0.5 * circ.L_s * (i_end**2 - circ.i_2**2)
         return stored

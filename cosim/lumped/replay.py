@@ -56,8 +56,16 @@ def replay(coil: CoilParams, t, x, V_th: float, R_th: float, rtol: float = 1e-9)
     i_sb = V_th / (R_th + coil.R_c)
     y0 = np.full(1 + ne, coil.flux_for_current(i_sb, float(x[0])))
     scale = abs(y0[0]) or coil.flux_for_current(1.0, float(x[0]))
-    sol = solve_ivp(rhs, (t[0], t[-1]), y0, method="Radau", t_eval=t, rtol=rtol,
-                    atol=scale * rtol * 1e-2, max_step=float(np.min(np.diff(t))))
+    sol = solve_ivp(
+        rhs,
+        (t[0], t[-1]),
+        y0,
+        method="Radau",
+        t_eval=t,
+        rtol=rtol,
+        atol=scale * rtol * 1e-2,
+        max_step=float(np.min(np.diff(t))),
+    )
     if sol.status != 0:
         raise RuntimeError(f"replay failed: {sol.message}")
     out = {k: np.empty(t.size) for k in ("i", "V_sens", "psi", "x_eddy", "f_m")}

@@ -8,8 +8,9 @@ from arm.actuators import NoisySensors, Sampled, Saturated
 from arm.controllers import ICMAR, JacobianTranspose, JointPD
 from arm.errors import ArmParameterError
 
-ARM4 = dict(lengths=[0.3, 0.31, 0.1, 0.1], masses=[1.75, 1.25, 0.3, 0.05],
-            inertias=[0.01, 0.01, 0.0002, 0.00002])
+ARM4 = dict(
+    lengths=[0.3, 0.31, 0.1, 0.1], masses=[1.75, 1.25, 0.3, 0.05], inertias=[0.01, 0.01, 0.0002, 0.00002]
+)
 Q0, X_D, C = np.radians([80, 40, 50, 70]), np.array([0.0, 0.1]), [1.0, 0.9, 0.8, 0.7]
 
 
@@ -21,8 +22,15 @@ def reach(wrap=lambda c: c, t_end=1.0, two_link=False):
         a, q0, c = PlanarArm(**ARM2), np.radians([30.0, 60.0]), [1.0, 0.8]
     else:
         a, q0, c = PlanarArm(**ARM4), Q0, C
-    return simulate(a, wrap(JacobianTranspose(a, X_D if not two_link else [0.1, 0.4], 10.0, c)),
-                    q0, t_end, 2e-3, rtol=1e-9, atol=1e-11)
+    return simulate(
+        a,
+        wrap(JacobianTranspose(a, X_D if not two_link else [0.1, 0.4], 10.0, c)),
+        q0,
+        t_end,
+        2e-3,
+        rtol=1e-9,
+        atol=1e-11,
+    )
 
 
 def test_a_loose_limit_changes_nothing_a_tight_one_holds():
@@ -31,7 +39,7 @@ def test_a_loose_limit_changes_nothing_a_tight_one_holds():
     top = np.abs(free.u).max()
     tight = reach(lambda c: Saturated(c, 0.3 * top))
     assert np.abs(tight.u).max() <= 0.3 * top * (1 + 1e-12)
-    assert np.abs(tight.q - free.q).max() > 1e-3                 # the limit acts
+    assert np.abs(tight.q - free.q).max() > 1e-3  # the limit acts
 
 
 def test_sample_time_converges_to_the_continuous_loop_at_first_order():
@@ -40,8 +48,8 @@ def test_sample_time_converges_to_the_continuous_loop_at_first_order():
     err = [np.abs(reach(lambda c, h=h: Sampled(c, h), two_link=True).x - free.x).max() for h in (8e-3, 4e-3)]
     assert err[1] < err[0] and 1.6 < err[0] / err[1] < 2.4
     held = reach(lambda c: Sampled(c, 8e-3), two_link=True)
-    k = 4                                                        # 8 ms = 4 output samples
-    assert np.all(held.u[1:k] == held.u[0])                     # held between samples
+    k = 4  # 8 ms = 4 output samples
+    assert np.all(held.u[1:k] == held.u[0])  # held between samples
     assert not np.array_equal(held.u[k], held.u[0])
 
 
@@ -50,6 +58,7 @@ def test_the_thesis_arm_needs_a_fast_controller():
     # (eigenvalue of the ICMAR model at the start): a held damping torque is unstable
     # once T_s exceeds about 2 / 7.1e3 s ~ 0.3 ms, so at 125 Hz the reach diverges
     from arm.errors import DivergenceError
+
     with pytest.raises(DivergenceError):
         reach(lambda c: Sampled(c, 8e-3), t_end=0.2)
 
@@ -61,8 +70,7 @@ def test_sensor_noise_enters_the_law_with_its_stated_spread():
     pd = JointPD(np.radians([100, 60, 70, 80]), K, Cd)
     noisy = NoisySensors(pd, sq, sqd, 1e-3, seed=3)
     q, qd = Q0, np.full(4, 0.1)
-    diff = np.array([noisy.torque(k * 1e-3, q, qd, None) - pd.torque(0.0, q, qd, None)
-                     for k in range(500)])
+    diff = np.array([noisy.torque(k * 1e-3, q, qd, None) - pd.torque(0.0, q, qd, None) for k in range(500)])
     assert diff.std(axis=0) == pytest.approx(np.full(4, np.hypot(K * sq, Cd * sqd)), rel=0.12)
     assert abs(diff.mean()) < 4 * np.hypot(K * sq, Cd * sqd) / np.sqrt(2000)
     # held within a period, reproducible from the seed, different for another seed

@@ -11,8 +11,23 @@ import json
 
 import pytest
 
-ARM_FIGURES = ["2.3", "2.4", "2.5", "2.6", "2.7", "2.8", "2.9",
-               "3.3", "3.4", "3.5", "3.6", "4.1", "4.2", "4.3", "4.4"]
+ARM_FIGURES = [
+    "2.3",
+    "2.4",
+    "2.5",
+    "2.6",
+    "2.7",
+    "2.8",
+    "2.9",
+    "3.3",
+    "3.4",
+    "3.5",
+    "3.6",
+    "4.1",
+    "4.2",
+    "4.3",
+    "4.4",
+]
 
 
 def notes(fig, fast=True):
@@ -59,7 +74,7 @@ def test_ch2_damping_changes_the_final_posture():
 
 def test_ch3_passive_joint_recovers_and_active_path_is_straighter():
     n = notes("3.5")
-    assert abs(n["active_jt.passive_joint_change_deg"]) < 0.05     # of a 3.7 deg excursion
+    assert abs(n["active_jt.passive_joint_change_deg"]) < 0.05  # of a 3.7 deg excursion
     assert n["active_jt.passive_joint_peak_change_deg"] > 1
     assert n["active_jt.identity_3_15_residual"] < 1e-6
     assert n["active_straighter_than_simple"] is True
@@ -83,7 +98,7 @@ def test_ch4_icmar_bell_settles_in_about_1_1_s_and_beats_pd():
     # the main bell and a rebound of 5.7 % of the peak at 1.43 s (counted over the whole
     # record; the former distance-band window ended before it)
     assert n["icmar.n_peaks"] == 2
-    assert 1.0 < n["icmar.settling_time"] < 1.3             # thesis: about 1.1 s (2 % distance)
+    assert 1.0 < n["icmar.settling_time"] < 1.3  # thesis: about 1.1 s (2 % distance)
     assert n["icmar_more_symmetric_than_pd"] is True
     assert n["icmar_straighter_than_pd"] is True
     assert n["icmar.asymmetry"] < 0.5 * n["joint_pd.asymmetry"]

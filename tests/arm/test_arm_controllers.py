@@ -25,7 +25,7 @@ ARM3P = PlanarArm([0.3, 0.31, 0.2], [1.75, 1.25, 0.3], [0.01, 0.01, 0.0002], pas
 def appendix_c(P, P0, Pd):
     """Appendix C as printed in (C.1), (C.3), (C.5), (C.6)."""
     m = (Pd[1] - P0[1]) / (Pd[0] - P0[0])
-    x = -m / (1 + m ** 2) * (P0[1] - P[1] - m * P0[0] - P[0] / m)
+    x = -m / (1 + m**2) * (P0[1] - P[1] - m * P0[0] - P[0] / m)
     y = m * (x - P0[0]) + P0[1]
     return np.array([x - P[0], y - P[1]])
 
@@ -45,10 +45,11 @@ def test_line_offset_matches_appendix_c_formula():
 def test_modified_jt_torque_is_the_gradient_of_the_two_springs():
     x0 = ARM4.forward_kinematics(np.radians([80, 40, 50, 70]))
     c = ModifiedJacobianTranspose(ARM4, [0.0, 0.1], 100.0, 0.9, [1, 1, 1, 1], x0)
+
     def V(q):
         x = ARM4.forward_kinematics(q)
-        return 0.5 * c.k * (c.w1 * np.sum((x - c.x_d) ** 2)
-                            + c.w2 * np.sum(line_offset(x, x0, c.x_d) ** 2))
+        return 0.5 * c.k * (c.w1 * np.sum((x - c.x_d) ** 2) + c.w2 * np.sum(line_offset(x, x0, c.x_d) ** 2))
+
     q = np.radians([70, 50, 40, 60])
     h = 1e-6
     grad = np.array([(V(q + h * e) - V(q - h * e)) / (2 * h) for e in np.eye(4)])
@@ -82,7 +83,7 @@ def test_active_controller_leaves_the_passive_joint_alone_and_converges():
 
 
 def test_kleinman_iterations_reach_the_schur_solution():
-    c = ICMAR(ARM4, np.radians([100, 60, 70, 80]), [8, 7, 6, 5], [1, .9, .8, .7], [7, 6, 5, 4], 5, 5)
+    c = ICMAR(ARM4, np.radians([100, 60, 70, 80]), [8, 7, 6, 5], [1, 0.9, 0.8, 0.7], [7, 6, 5, 4], 5, 5)
     q0 = np.radians([80, 40, 50, 70])
     A, B = c.model(q0, np.zeros(4))
     Q, R = c.weights(0.0, q0)
@@ -98,18 +99,18 @@ def test_kleinman_iterations_reach_the_schur_solution():
 
 def test_icmar_starts_with_zero_torque_and_reaches_the_goal():
     q0, qd_ = np.radians([80, 40, 50, 70]), np.radians([100, 60, 70, 80])
-    c = ICMAR(ARM4, qd_, [8, 7, 6, 5], [1, .9, .8, .7], [7, 6, 5, 4], 5, 5, update_period=0.02)
+    c = ICMAR(ARM4, qd_, [8, 7, 6, 5], [1, 0.9, 0.8, 0.7], [7, 6, 5, 4], 5, 5, update_period=0.02)
     tr = simulate(ARM4, c, q0, 2.0, 2e-3, rtol=1e-6, atol=1e-8)
-    assert np.allclose(tr.u[0], 0.0)           # u is a state starting at rest: no torque step
+    assert np.allclose(tr.u[0], 0.0)  # u is a state starting at rest: no torque step
     assert np.degrees(np.abs(tr.q[-1] - qd_)).max() < 0.05
     # PD with the same gains jumps to K (q_d - q0) at t = 0
-    pd = JointPD(qd_, [8, 7, 6, 5], [1, .9, .8, .7])
+    pd = JointPD(qd_, [8, 7, 6, 5], [1, 0.9, 0.8, 0.7])
     assert np.allclose(pd.torque(0, q0, np.zeros(4), None), np.diag(pd.K) * (qd_ - q0))
 
 
 def test_idmar_approaches_icmar_as_the_sample_time_shrinks():
     q0, qd_ = np.radians([80, 40, 50, 70]), np.radians([100, 60, 70, 80])
-    args = (ARM4, qd_, [8, 7, 6, 5], [1, .9, .8, .7], [7, 6, 5, 4], 5, 5)
+    args = (ARM4, qd_, [8, 7, 6, 5], [1, 0.9, 0.8, 0.7], [7, 6, 5, 4], 5, 5)
     ref = simulate(ARM4, ICMAR(*args, update_period=0.01), q0, 1.5, 2e-3, rtol=1e-6, atol=1e-8)
     errs = []
     for Ts in (0.04, 0.01):
@@ -126,9 +127,9 @@ def test_recruiting_share_ramps_with_distance():
     c = RecruitingJacobianTranspose(a, [0.0, 0.46], [7, 6], [1.0, 0.9, 0.8], x0, 0.5, 0.1)
     assert c.share(q0) == 0.0
     u = c.torque(0, q0, np.array([0.2, 0, 0]), None)
-    assert u[0] == pytest.approx(-0.2)          # only the joint friction while not recruited
+    assert u[0] == pytest.approx(-0.2)  # only the joint friction while not recruited
     with pytest.raises(ArmParameterError, match="d_full < d_on"):
-        RecruitingJacobianTranspose(a, [0.0, 0.46], [7, 6], [1, .9, .8], x0, 0.1, 0.5)
+        RecruitingJacobianTranspose(a, [0.0, 0.46], [7, 6], [1, 0.9, 0.8], x0, 0.1, 0.5)
 
 
 def test_unreachable_target_is_a_clear_error():

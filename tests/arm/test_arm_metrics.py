@@ -34,8 +34,8 @@ L, T = 0.3, 0.8
 def minimum_jerk(n=4001):
     t = np.linspace(0, T, n)
     tau = t / T
-    s = L * (10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5)
-    v = L / T * (30 * tau ** 2 - 60 * tau ** 3 + 30 * tau ** 4)
+    s = L * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
+    v = L / T * (30 * tau**2 - 60 * tau**3 + 30 * tau**4)
     e = np.array([0.6, 0.8])
     return t, np.outer(s, e), np.outer(v, e)
 
@@ -53,7 +53,7 @@ def test_minimum_jerk_values():
     assert log_dimensionless_jerk(t, v) == pytest.approx(-np.log(204.8), abs=2e-5)
     # with the exact acceleration only one difference is taken
     tau = t / T
-    acc = np.outer(L / T ** 2 * (60 * tau - 180 * tau ** 2 + 120 * tau ** 3), [0.6, 0.8])
+    acc = np.outer(L / T**2 * (60 * tau - 180 * tau**2 + 120 * tau**3), [0.6, 0.8])
     assert log_dimensionless_jerk(t, v, acc) == pytest.approx(-np.log(204.8), abs=2e-5)
 
 
@@ -62,9 +62,9 @@ def padded_minimum_jerk(dt, t0=0.3137, t_end=2.0):
     grid of step dt (t0 not on the grid)."""
     t = np.arange(int(round(t_end / dt)) + 1) * dt
     tau = np.clip((t - t0) / T, 0, 1)
-    s = L * (10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5)
-    v = L / T * (30 * tau ** 2 - 60 * tau ** 3 + 30 * tau ** 4)
-    a = L / T ** 2 * (60 * tau - 180 * tau ** 2 + 120 * tau ** 3)
+    s = L * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
+    v = L / T * (30 * tau**2 - 60 * tau**3 + 30 * tau**4)
+    a = L / T**2 * (60 * tau - 180 * tau**2 + 120 * tau**3)
     e = np.array([0.6, 0.8])
     return t, np.outer(s, e), np.outer(v, e), np.outer(a, e)
 
@@ -83,9 +83,9 @@ def test_minimum_jerk_reach_reads_symmetric(dt):
     assert m["bell_peak_fraction"] == m["peak_fraction"]
     ref = minimum_jerk_reference()
     lo, hi = ref["window"]
-    assert m["movement_start"] == pytest.approx(0.3137 + lo * T, abs=dt ** 2 * 100)
-    assert m["movement_end"] == pytest.approx(0.3137 + hi * T, abs=dt ** 2 * 100)
-    assert m["t_peak"] == pytest.approx(0.3137 + T / 2, abs=dt ** 2 * 10)
+    assert m["movement_start"] == pytest.approx(0.3137 + lo * T, abs=dt**2 * 100)
+    assert m["movement_end"] == pytest.approx(0.3137 + hi * T, abs=dt**2 * 100)
+    assert m["t_peak"] == pytest.approx(0.3137 + T / 2, abs=dt**2 * 10)
     # the reference under the same window, computed analytically, against the sampled
     # measurement: trapezoid on dt-samples ~ (dt/T)^2 relative
     assert m["peak_to_mean"] == pytest.approx(ref["peak_to_mean"], rel=1e-4)
@@ -113,7 +113,7 @@ def test_a_rebound_after_the_main_movement_counts():
     # a main bell and a 10 % rebound well after it: two peaks over the whole record,
     # and the movement ends after the rebound
     t = np.linspace(0, 3, 3001)
-    s = np.exp(-((t - 0.5) / 0.1) ** 2) + 0.1 * np.exp(-((t - 1.8) / 0.1) ** 2)
+    s = np.exp(-(((t - 0.5) / 0.1) ** 2)) + 0.1 * np.exp(-(((t - 1.8) / 0.1) ** 2))
     t_on, t_off = movement_window(t, s)
     assert speed_peaks(s) == 2
     assert t_off == pytest.approx(1.8 + 0.1 * np.sqrt(np.log(5)), abs=1e-3)  # 0.1 e^-u^2 = 0.02
@@ -144,12 +144,12 @@ def test_dimensionless_jerk_converges_at_second_order():
         errs.append(abs(log_dimensionless_jerk(t, v) + np.log(204.8)))
         hs.append(t[1] - t[0])
     slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
-    assert 1.8 < slope < 2.2   # second-order differences (edge_order=2): rate 2
+    assert 1.8 < slope < 2.2  # second-order differences (edge_order=2): rate 2
 
 
 def test_two_peaks_and_settling():
     t = np.linspace(0, 2, 2001)
-    speed = np.exp(-((t - 0.4) / 0.1) ** 2) + 0.5 * np.exp(-((t - 1.2) / 0.1) ** 2)
+    speed = np.exp(-(((t - 0.4) / 0.1) ** 2)) + 0.5 * np.exp(-(((t - 1.2) / 0.1) ** 2))
     assert speed_peaks(speed) == 2
     assert speed_peaks(speed, prominence=0.6) == 1
     x = np.column_stack([1 - np.exp(-3 * t), np.zeros_like(t)])
@@ -161,7 +161,7 @@ def test_two_peaks_and_settling():
 def test_straightness_of_a_half_circle():
     th = np.linspace(np.pi, 0, 501)
     x = np.column_stack([np.cos(th), np.sin(th)])
-    assert straightness(x) == pytest.approx(0.5, abs=1e-12)   # radius over diameter
+    assert straightness(x) == pytest.approx(0.5, abs=1e-12)  # radius over diameter
 
 
 @pytest.mark.parametrize("module", [arm.dynamics, arm.metrics, arm.controllers, arm.actuators])
@@ -170,8 +170,9 @@ def test_docstring_examples(module):
     assert failures == 0
 
 
-ARM4 = dict(lengths=[0.3, 0.31, 0.1, 0.1], masses=[1.75, 1.25, 0.3, 0.05],
-            inertias=[0.01, 0.01, 0.0002, 0.00002])
+ARM4 = dict(
+    lengths=[0.3, 0.31, 0.1, 0.1], masses=[1.75, 1.25, 0.3, 0.05], inertias=[0.01, 0.01, 0.0002, 0.00002]
+)
 
 
 def jt_reach(C, t_end=1.0):
@@ -186,8 +187,11 @@ def test_condition_2_9_depends_on_damping_as_the_theorem_says():
     # b of (2.9) tends to 2 as the damping grows (K J C^-1 H C^-1 J^T -> 0) and turns
     # negative for weak damping: Table 2.2's set one violates it, set two satisfies it.
     results = {}
-    for name, C in (("one", [1.2, 0.5, 0.1, 0.1]), ("two", [1.0, 0.9, 0.8, 0.7]),
-                    ("stiff", [20.0, 20.0, 20.0, 20.0])):
+    for name, C in (
+        ("one", [1.2, 0.5, 0.1, 0.1]),
+        ("two", [1.0, 0.9, 0.8, 0.7]),
+        ("stiff", [20.0, 20.0, 20.0, 20.0]),
+    ):
         a, traj, x_d = jt_reach(C)
         results[name] = stability_conditions(a, traj, 10.0, C, x_d, gamma=0.5)
     assert results["one"]["b"] < 0 < results["two"]["b"] < results["stiff"]["b"] < 2
@@ -198,6 +202,7 @@ def test_condition_2_9_depends_on_damping_as_the_theorem_says():
 def test_condition_2_8_vanishes_at_rest_on_target():
     a = PlanarArm(**ARM4)
     from arm.simulate import Trajectory
+
     q = np.radians([[80, 40, 50, 70]])
     x = a.forward_kinematics(q[0])[None]
     tr = Trajectory(np.zeros(1), q, np.zeros((1, 4)), np.zeros((1, 4)), x, np.zeros((1, 2)), np.zeros((1, 0)))
@@ -211,8 +216,13 @@ def directional_w_rate(a, ctrl, traj, C, x_d, k=10.0, eps=1e-6):
     out = []
     for q, qd in zip(traj.q, traj.qd):
         qdd = a.acceleration(q, qd, ctrl.torque(0.0, q, qd, None))
-        out.append((lyapunov_w(a, q + eps * qd, qd + eps * qdd, k, C, x_d)
-                    - lyapunov_w(a, q - eps * qd, qd - eps * qdd, k, C, x_d)) / (2 * eps))
+        out.append(
+            (
+                lyapunov_w(a, q + eps * qd, qd + eps * qdd, k, C, x_d)
+                - lyapunov_w(a, q - eps * qd, qd - eps * qdd, k, C, x_d)
+            )
+            / (2 * eps)
+        )
     return np.array(out)
 
 
@@ -258,6 +268,17 @@ def test_integrated_closed_loop_2_13_and_damping_bound():
 def test_reach_metrics_keys():
     a, traj, x_d = jt_reach([1.0, 0.9, 0.8, 0.7])
     m = reach_metrics(traj.t, traj.x, traj.v, x_d)
-    assert set(m) >= {"straightness", "peak_to_mean", "accel_decel_ratio", "n_peaks",
-                      "settling_time", "log_dimensionless_jerk", "final_error", "t_peak",
-                      "peak_fraction", "movement_start", "movement_end", "movement_time"}
+    assert set(m) >= {
+        "straightness",
+        "peak_to_mean",
+        "accel_decel_ratio",
+        "n_peaks",
+        "settling_time",
+        "log_dimensionless_jerk",
+        "final_error",
+        "t_peak",
+        "peak_fraction",
+        "movement_start",
+        "movement_end",
+        "movement_time",
+    }

@@ -2,7 +2,6 @@
 matrix and forward dynamics against Pinocchio (Carpentier et al., spatial-vector
 algorithms: CRBA, RNEA, ABA), built as a chain of revolute joints about z."""
 
-
 import numpy as np
 import pytest
 
@@ -22,8 +21,11 @@ def pinocchio_model(arm):
     for i in range(arm.n):
         offset = np.array([arm.lengths[i - 1] if i else 0.0, 0.0, 0.0])
         jid = model.addJoint(parent, pin.JointModelRZ(), pin.SE3(np.eye(3), offset), f"q{i + 1}")
-        inertia = pin.Inertia(float(arm.masses[i]), np.array([arm.com[i], 0.0, 0.0]),
-                              np.diag([1e-3, 1e-3, float(arm.inertias[i])]))
+        inertia = pin.Inertia(
+            float(arm.masses[i]),
+            np.array([arm.com[i], 0.0, 0.0]),
+            np.diag([1e-3, 1e-3, float(arm.inertias[i])]),
+        )
         model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
         parent = jid
     model.gravity = pin.Motion(np.array([0.0, -arm.gravity, 0.0, 0.0, 0.0, 0.0]))
@@ -40,9 +42,17 @@ def variants(arm):
     """The shipped arm, and the same arm with gravity and off-centre masses (the
     shipped cases are horizontal and mid-link)."""
     from arm import PlanarArm
+
     yield arm
-    yield PlanarArm(arm.lengths, arm.masses, arm.inertias, com=arm.lengths * np.linspace(0.2, 0.8, arm.n),
-                    gravity=9.81, passive=arm.passive, friction=arm.friction)
+    yield PlanarArm(
+        arm.lengths,
+        arm.masses,
+        arm.inertias,
+        com=arm.lengths * np.linspace(0.2, 0.8, arm.n),
+        gravity=9.81,
+        passive=arm.passive,
+        friction=arm.friction,
+    )
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -53,7 +63,7 @@ def test_dynamics_agree_with_pinocchio(case):
         data = model.createData()
         for q, qd, u in states(arm.n):
             H = pin.crba(model, data, q)
-            H = np.triu(H) + np.triu(H, 1).T               # CRBA fills the upper triangle
+            H = np.triu(H) + np.triu(H, 1).T  # CRBA fills the upper triangle
             Hs = np.abs(H).max()
             # agreement to rounding: entries are sums of a few products of O(1) terms
             assert np.abs(arm.mass_matrix(q) - H).max() < 1e-10 * Hs
@@ -70,6 +80,7 @@ def test_dynamics_agree_with_pinocchio(case):
 def test_a_wrong_model_disagrees():
     # the comparison can fail: a 1 % heavier last link is seen by every quantity
     from arm import PlanarArm
+
     arm = build(load_case(DATA / "arm" / "ch2_reach.toml"))[0]
     heavy = PlanarArm(arm.lengths, arm.masses * np.r_[np.ones(arm.n - 1), 1.01], arm.inertias)
     model = pinocchio_model(heavy)

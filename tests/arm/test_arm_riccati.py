@@ -10,22 +10,34 @@ from arm.controllers import ICMAR, IDMAR, ActiveJacobianTranspose, riccati_backw
 from arm.errors import ArmParameterError
 from cosim.arm_case import DATA, build, load_case
 
-ARM4 = dict(lengths=[0.3, 0.31, 0.1, 0.1], masses=[1.75, 1.25, 0.3, 0.05],
-            inertias=[0.01, 0.01, 0.0002, 0.00002])
+ARM4 = dict(
+    lengths=[0.3, 0.31, 0.1, 0.1], masses=[1.75, 1.25, 0.3, 0.05], inertias=[0.01, 0.01, 0.0002, 0.00002]
+)
 Q0, QD = np.radians([80, 40, 50, 70]), np.radians([100, 60, 70, 80])
 
 
 def icmar(alpha, riccati, horizon=1.0, cls=ICMAR):
-    return cls(PlanarArm(**ARM4), QD, [8, 7, 6, 5], [1, 0.9, 0.8, 0.7], [7, 6, 5, 4],
-               alpha, 5.0, 0.01, riccati=riccati, horizon=horizon)
+    return cls(
+        PlanarArm(**ARM4),
+        QD,
+        [8, 7, 6, 5],
+        [1, 0.9, 0.8, 0.7],
+        [7, 6, 5, 4],
+        alpha,
+        5.0,
+        0.01,
+        riccati=riccati,
+        horizon=horizon,
+    )
 
 
 @pytest.mark.parametrize("alpha, T", [(0.0, 0.5), (2.0, 1.0), (5.0, 0.6)])
 def test_scalar_riccati_with_exponential_weights_has_a_closed_form(alpha, T):
     # dz/dt = v, Q = e^{alpha t}, R = e^{-alpha t}, P(T) = 0: with ds = e^{alpha t} dt the
     # equation is -dP/ds = 1 - P^2, so P(0) = tanh((e^{alpha T} - 1)/alpha)
-    P = riccati_backward([[0.0]], [[1.0]], lambda t: np.exp(alpha * t) * np.eye(1),
-                         lambda t: np.exp(-alpha * t) * np.eye(1), T)
+    P = riccati_backward(
+        [[0.0]], [[1.0]], lambda t: np.exp(alpha * t) * np.eye(1), lambda t: np.exp(-alpha * t) * np.eye(1), T
+    )
     s = T if alpha == 0 else np.expm1(alpha * T) / alpha
     assert P[0, 0] == pytest.approx(np.tanh(s), rel=1e-8)
 
@@ -87,9 +99,11 @@ def test_time_varying_riccati_matches_the_discrete_recursion():
     Q_of, R_of = c.scaled_weights(0.2, Q0)
     P_end = solve_continuous_are(A, B, Q_of(1.0), R_of(1.0))
     P = riccati_backward(A, B, Q_of, R_of, 1.0, P_end)
-    err = [np.abs(discrete_riccati(A, B, Q_of, R_of, 1.0, P_end, h) - P).max() / np.abs(P).max()
-           for h in (2e-3, 1e-3)]
-    assert err[1] < 2e-3                 # measured 1.0e-3 at h = 1 ms
+    err = [
+        np.abs(discrete_riccati(A, B, Q_of, R_of, 1.0, P_end, h) - P).max() / np.abs(P).max()
+        for h in (2e-3, 1e-3)
+    ]
+    assert err[1] < 2e-3  # measured 1.0e-3 at h = 1 ms
     assert 1.6 < err[0] / err[1] < 2.4
     # and the anticipation matters: the gain differs from the frozen one
     fr = icmar(5.0, "frozen")
@@ -103,10 +117,13 @@ def test_riccati_tolerance_of_the_controller_is_converged():
     A, B = c.model(Q0, np.zeros(4))
     Q_of, R_of = c.scaled_weights(0.5, Q0)
     P_end = solve_continuous_are(A, B, Q_of(1.0), R_of(1.0))
-    G = [np.linalg.solve(R_of(0.0),
-                         B.T @ riccati_backward(A, B, Q_of, R_of, 1.0, P_end, rtol=r, atol=r * 1e-2))
-         for r in (1e-8, 1e-11)]
-    assert np.abs(G[0] - G[1]).max() < 1e-7 * np.abs(G[1]).max()   # measured 2e-10
+    G = [
+        np.linalg.solve(
+            R_of(0.0), B.T @ riccati_backward(A, B, Q_of, R_of, 1.0, P_end, rtol=r, atol=r * 1e-2)
+        )
+        for r in (1e-8, 1e-11)
+    ]
+    assert np.abs(G[0] - G[1]).max() < 1e-7 * np.abs(G[1]).max()  # measured 2e-10
 
 
 def test_bad_riccati_options_are_rejected():
@@ -122,11 +139,14 @@ def test_case_keys_default_to_the_published_choices():
     # the unstated choices as explicit keys; their defaults keep the documented results
     arm, ctrl, *_ = build(load_case(DATA / "arm" / "ch4_icmar.toml"))
     assert ctrl.riccati == "frozen" and ctrl.attention == "signed" and ctrl.horizon == 1.0
-    assert np.allclose(arm.com, arm.lengths / 2)                   # mid-link centre of mass
+    assert np.allclose(arm.com, arm.lengths / 2)  # mid-link centre of mass
     _, act, *_ = build(load_case(DATA / "arm" / "ch3_active.toml"))
     assert act.stiffness_frame == "auxiliary"
-    _, tv, *_ = build(load_case(DATA / "arm" / "ch4_icmar.toml",
-                                ["controller.riccati=time-varying", "controller.horizon=0.5"]))
+    _, tv, *_ = build(
+        load_case(
+            DATA / "arm" / "ch4_icmar.toml", ["controller.riccati=time-varying", "controller.horizon=0.5"]
+        )
+    )
     assert tv.riccati == "time-varying" and tv.horizon == 0.5
 
 
@@ -136,15 +156,17 @@ def test_base_frame_stiffness_rotates_k_and_equals_auxiliary_for_a_scalar():
     x_d = [0.0, 0.46]
     ua = ActiveJacobianTranspose(arm, x_d, [7, 6], [0.9, 0.8]).torque(0, q, qd, None)
     ub = ActiveJacobianTranspose(arm, x_d, [7, 6], [0.9, 0.8], "base").torque(0, q, qd, None)
-    assert np.abs(ua - ub).max() > 1e-3                            # K = diag(7, 6): differs
+    assert np.abs(ua - ub).max() > 1e-3  # K = diag(7, 6): differs
     # base frame: the torque is J*^T of the base-frame force -K (x - x_d) rotated into
     # the auxiliary frame; with the Jacobian transpose of the actuated columns of the
     # full arm, J_a^T (-K dx), the same thing computed in the base frame
     full = PlanarArm([0.3, 0.3, 0.3], [1.0, 1.0, 0.5], [0.01, 0.01, 0.005])
     f = -np.diag([7.0, 6.0]) @ (full.forward_kinematics(q) - np.array(x_d))
     assert ub[1:] == pytest.approx(full.jacobian(q)[:, 1:].T @ f, abs=1e-12)
-    us = [ActiveJacobianTranspose(arm, x_d, 6.5, [0.9, 0.8], fr).torque(0, q, qd, None)
-          for fr in ("auxiliary", "base")]
+    us = [
+        ActiveJacobianTranspose(arm, x_d, 6.5, [0.9, 0.8], fr).torque(0, q, qd, None)
+        for fr in ("auxiliary", "base")
+    ]
     assert us[0] == pytest.approx(us[1], abs=1e-13)
     with pytest.raises(ArmParameterError, match="stiffness_frame"):
         ActiveJacobianTranspose(arm, x_d, 7, [0.9, 0.8], "tool")

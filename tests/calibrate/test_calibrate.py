@@ -21,10 +21,20 @@ def test_lowpass_is_exact_for_a_ramp():
 def test_recovers_known_cells(tmp_path):
     cal = tmp_path / "true.toml"
     cal.write_text("[eddy]\nR_e = [3e5, 1.5e6]\nG_e = [600.0, 300.0]\n")
-    sc = scenario("t", run={"stop_time": 0.05, "output_interval": 2e-5, "initial": "zero"},
-                  coil={"N": 870.0, "A_eq": 0.0016, "l": 6.11e-5, "x0": 1.26e-5, "R_c": 54.5,
-                        "eddy": "calibration", "calibration": str(cal)},
-                  circuit={"V_sup": 12.2, "Z_x": 189.5, "activation": "none"})
+    sc = scenario(
+        "t",
+        run={"stop_time": 0.05, "output_interval": 2e-5, "initial": "zero"},
+        coil={
+            "N": 870.0,
+            "A_eq": 0.0016,
+            "l": 6.11e-5,
+            "x0": 1.26e-5,
+            "R_c": 54.5,
+            "eddy": "calibration",
+            "calibration": str(cal),
+        },
+        circuit={"V_sup": 12.2, "Z_x": 189.5, "activation": "none"},
+    )
     r = simulate(sc)
     f = fit_cells(r.time, r.columns["i"], r.columns["psi"], 870.0, 2)
     # 10 samples per fastest time constant: the piecewise-linear flux between samples
@@ -42,14 +52,23 @@ def test_fem_solid_armature_reproduced_by_the_calibrated_reference(cli, tmp_path
     d = read_results(sol)
     gap = float(out.read_text().split("gap_length = ")[1].split()[0])
     # the same switch-on (12 V through 500 ohm from zero) on the lumped reference with the cells
-    sc = scenario("t", run={"stop_time": float(d["time"][-1]), "output_interval": float(d["time"][1]),
-                            "initial": "zero"},
-                  coil={"N": 870.0, "A_eq": 0.0016, "l": gap - 1.26e-5, "x0": 1.26e-5, "R_c": 54.5,
-                        "eddy": "calibration", "calibration": str(out)},
-                  circuit={"V_sup": 12.0, "Z_x": 500.0, "activation": "none"})
+    sc = scenario(
+        "t",
+        run={"stop_time": float(d["time"][-1]), "output_interval": float(d["time"][1]), "initial": "zero"},
+        coil={
+            "N": 870.0,
+            "A_eq": 0.0016,
+            "l": gap - 1.26e-5,
+            "x0": 1.26e-5,
+            "R_c": 54.5,
+            "eddy": "calibration",
+            "calibration": str(out),
+        },
+        circuit={"V_sup": 12.0, "Z_x": 500.0, "activation": "none"},
+    )
     r = simulate(sc)
     err = np.max(np.abs(r.columns["i"] - d["i"])) / np.ptp(d["i"])
-    assert err < 5e-3            # 4 cells fit the FEM current to 0.11 %; the ODE adds nothing visible
+    assert err < 5e-3  # 4 cells fit the FEM current to 0.11 %; the ODE adds nothing visible
     # without the cells (the laminated lumped coil) the same current is far off
     sc["coil"]["eddy"] = "none"
     assert np.max(np.abs(simulate(sc).columns["i"] - d["i"])) / np.ptp(d["i"]) > 0.1
@@ -83,16 +102,31 @@ def test_calibrate_from_a_fem_case_is_reproducible_and_states_its_cell_count(tmp
     from cosim.calibration import load_eddy
 
     case = str(Path(__file__).resolve().parents[2] / "data/fem/cases/default.toml")
-    over = ["mesh.h_core=2e-3", "mesh.h_air=1.6e-2", "mesh.h_skin=1.5e-4", "run.stop_time=0.02",
-            "solver.step=5e-4", "run.output_interval=5e-4"]
-    runs = [calibrate_case(case, str(tmp_path / f"c{k}.toml"), over, max_cells=3,
-                           openings=[0.0, 1e-4, 1e-3], currents=[0.0, 0.05, 0.2]) for k in (1, 2)]
+    over = [
+        "mesh.h_core=2e-3",
+        "mesh.h_air=1.6e-2",
+        "mesh.h_skin=1.5e-4",
+        "run.stop_time=0.02",
+        "solver.step=5e-4",
+        "run.output_interval=5e-4",
+    ]
+    runs = [
+        calibrate_case(
+            case,
+            str(tmp_path / f"c{k}.toml"),
+            over,
+            max_cells=3,
+            openings=[0.0, 1e-4, 1e-3],
+            currents=[0.0, 0.05, 0.2],
+        )
+        for k in (1, 2)
+    ]
     a, b = runs
     assert a.n_cells == b.n_cells and a.fit.R_e.size == a.n_cells
     assert np.allclose(a.fit.R_e, b.fit.R_e, rtol=1e-6) and np.allclose(a.fit.G_e, b.fit.G_e, rtol=1e-6)
     ok = [n for n, r in sorted(a.residuals.items()) if r <= 0.005]
     assert a.n_cells == (ok[0] if ok else min(a.residuals, key=a.residuals.get))
-    assert a.residuals[0] > a.residuals[a.n_cells]          # the cells earn their place
+    assert a.residuals[0] > a.residuals[a.n_cells]  # the cells earn their place
     doc = tomllib.loads(a.path.read_text())
     assert doc["provenance"]["cells"] == a.n_cells and doc["provenance"]["armature"] == "solid"
     assert (tmp_path / doc["table"]["path"]).is_file()

@@ -26,8 +26,11 @@ def _sampler(ex, obs, columns: dict):
     """A function returning the values of ``{"instance.variable": type}`` now."""
     index = {_text(s.name): s.index for s in ex.slave_infos()}
     refs = {n: {_text(v.name): v.reference for v in ex.slave_variables(i)} for n, i in index.items()}
-    get = {"Real": obs.last_real_values, "Integer": obs.last_integer_values,
-           "Boolean": obs.last_boolean_values}
+    get = {
+        "Real": obs.last_real_values,
+        "Integer": obs.last_integer_values,
+        "Boolean": obs.last_boolean_values,
+    }
     plan = []
     for col, typ in columns.items():
         inst, var = col.split(".", 1)

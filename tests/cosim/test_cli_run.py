@@ -19,7 +19,7 @@ def test_run_writes_results_summary_plot(cli, fmu_dir, tmp_path):
     assert code == 0, err
     cols = read_results(tmp_path / "r" / "results.csv")
     assert list(cols)[0] == "time"
-    assert all("." in k for k in list(cols)[1:])            # instance.variable
+    assert all("." in k for k in list(cols)[1:])  # instance.variable
     assert {"coil.i", "coil.x", "coil.V_sens", "circuit.mode", "detector.alarm", "load.F_ex"} <= set(cols)
     assert cols["time"][-1] == pytest.approx(0.1)
     s = json.loads((tmp_path / "r" / "summary.json").read_text())
@@ -44,8 +44,14 @@ def test_activation_energy_is_the_high_voltage_charge(fmu_dir):
     sc = load_scenario(DATA / "scenarios" / "lab_weights.toml", ["run.stop_time=0.16"])
     r = cosimulate(sc, fmu_dir)
     s = r.summary
-    e = energy_report(circuit_params(sc["circuit"]), sc["coil"]["R_c"], r.time, r.columns["circuit.E_supply"],
-                      s["t_activate"], s["t_safe"])
+    e = energy_report(
+        circuit_params(sc["circuit"]),
+        sc["coil"]["R_c"],
+        r.time,
+        r.columns["circuit.E_supply"],
+        s["t_activate"],
+        s["t_safe"],
+    )
     q = np.interp([s["t_activate"], s["t_safe"]], r.time, r.columns["coil.q"])
     assert e["E_activation"] == pytest.approx(95.0 * (q[1] - q[0]), rel=1e-6)
 
@@ -84,12 +90,15 @@ def test_ctrl_c_leaves_complete_files_of_the_reference(cli, tmp_path, monkeypatc
     assert not list(tmp_path.glob(".*.part"))
 
 
-@pytest.mark.parametrize("override, key", [
-    ("cosim.step=-1", "cosim.step"),
-    ("cosim.coupling=newton", "cosim.coupling"),
-    ("cosim.step=3e-4", "cosim.step"),          # does not divide the output interval
-    ("detector.M=9000", "detector.M"),          # beyond the detector FMU's window
-])
+@pytest.mark.parametrize(
+    "override, key",
+    [
+        ("cosim.step=-1", "cosim.step"),
+        ("cosim.coupling=newton", "cosim.coupling"),
+        ("cosim.step=3e-4", "cosim.step"),  # does not divide the output interval
+        ("detector.M=9000", "detector.M"),  # beyond the detector FMU's window
+    ],
+)
 def test_bad_input_is_one_line(cli, fmu_dir, tmp_path, override, key):
     code, out, err = cli("run", UL, "--out", tmp_path, "--fmus", fmu_dir, "--set", override)
     assert code == 2
@@ -116,15 +125,37 @@ def test_broken_fmu_names_it_and_how_to_rebuild(cli, fmu_dir, tmp_path):
 
 
 def test_build_flag_builds_into_an_empty_folder(cli, tmp_path):
-    code, out, err = cli("run", DATA / "scenarios" / "detection_table_5_3.toml", "--out", tmp_path / "o",
-                         "--fmus", tmp_path / "fmus", "--build", "--no-plot", "--set", "run.stop_time=0.12")
+    code, out, err = cli(
+        "run",
+        DATA / "scenarios" / "detection_table_5_3.toml",
+        "--out",
+        tmp_path / "o",
+        "--fmus",
+        tmp_path / "fmus",
+        "--build",
+        "--no-plot",
+        "--set",
+        "run.stop_time=0.12",
+    )
     assert code == 0, err
     assert (tmp_path / "fmus" / "coil.fmu").is_file()
 
 
 def test_run_exports_ssp(cli, fmu_dir, tmp_path):
-    code, out, err = cli("run", UL, "--out", tmp_path / "o", "--fmus", fmu_dir, "--no-plot", "--ssp",
-                         tmp_path / "lock.ssp", "--set", "circuit.restore=current", *SHORT)
+    code, out, err = cli(
+        "run",
+        UL,
+        "--out",
+        tmp_path / "o",
+        "--fmus",
+        fmu_dir,
+        "--no-plot",
+        "--ssp",
+        tmp_path / "lock.ssp",
+        "--set",
+        "circuit.restore=current",
+        *SHORT,
+    )
     assert code == 0, err
     from fmpy.ssp.ssd import read_ssd
 
@@ -133,8 +164,9 @@ def test_run_exports_ssp(cli, fmu_dir, tmp_path):
 
 def test_value_outside_an_fmu_range_is_refused_at_load(cli, fmu_dir, tmp_path):
     # coil.l takes the coil FMU's range (l > 0): refused before any FMU is loaded
-    code, out, err = cli("run", UL, "--out", tmp_path, "--fmus", fmu_dir, "--set", "coil.l=0",
-                         "--set", "coil.x0=1e-4")
+    code, out, err = cli(
+        "run", UL, "--out", tmp_path, "--fmus", fmu_dir, "--set", "coil.l=0", "--set", "coil.x0=1e-4"
+    )
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert "--set: coil.l = 0" in err and "a number > 0 (m)" in err and out == ""
 
@@ -145,16 +177,23 @@ def test_run_without_fmus_builds_once_into_the_user_cache_from_any_folder(cli, t
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     work = tmp_path / "elsewhere"
     work.mkdir()
-    monkeypatch.chdir(work)     # no build/fmus here
-    args = ("run", DATA / "scenarios" / "detection_table_5_3.toml", "--out", tmp_path / "o", "--no-plot",
-            "--set", "run.stop_time=0.02")
+    monkeypatch.chdir(work)  # no build/fmus here
+    args = (
+        "run",
+        DATA / "scenarios" / "detection_table_5_3.toml",
+        "--out",
+        tmp_path / "o",
+        "--no-plot",
+        "--set",
+        "run.stop_time=0.02",
+    )
     code, out, err = cli(*args)
     assert code == 0, err
     folder = tmp_path / "cache" / "selfsense" / "fmus" / sources_digest()
     fmus = sorted(p.name for p in folder.glob("*.fmu"))
     assert fmus == ["circuit.fmu", "coil.fmu", "detector.fmu", "load.fmu"]
     mtimes = {p: p.stat().st_mtime_ns for p in folder.glob("*.fmu")}
-    code, out, err = cli(*args)   # found, not rebuilt
+    code, out, err = cli(*args)  # found, not rebuilt
     assert code == 0, err
     assert {p: p.stat().st_mtime_ns for p in folder.glob("*.fmu")} == mtimes
     assert not (work / "build").exists()

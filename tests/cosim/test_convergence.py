@@ -19,8 +19,9 @@ def errors(fmu_dir, coupling):
     ref = simulate(load_scenario(path, BASE))
     e_i, e_t = [], []
     for H in HS:
-        co = cosimulate(load_scenario(path, BASE + [f"cosim.step={H}", f"cosim.coupling={coupling}"]),
-                        fmu_dir)
+        co = cosimulate(
+            load_scenario(path, BASE + [f"cosim.step={H}", f"cosim.coupling={coupling}"]), fmu_dir
+        )
         e_i.append(np.sqrt(np.mean((co.columns["coil.i"] - ref.columns["i"]) ** 2)))
         e_t.append(co.summary["t_safe"] - ref.summary["t_safe"])
     return np.array(e_i), np.array(e_t)
@@ -29,10 +30,10 @@ def errors(fmu_dir, coupling):
 def test_jacobi_is_first_order(fmu_dir):
     e_i, e_t = errors(fmu_dir, "jacobi")
     slope = np.polyfit(np.log(HS), np.log(e_i), 1)[0]
-    assert 0.8 < slope < 1.2, (e_i, slope)        # measured 0.98
+    assert 0.8 < slope < 1.2, (e_i, slope)  # measured 0.98
     # restoration: the 2 H activation delay shifts the whole ramp, plus H..2H at the end
     assert np.all(e_t >= HS - 1e-12)
-    assert 0.8 < np.polyfit(np.log(HS), np.log(e_t), 1)[0] < 1.2, e_t   # measured 0.97
+    assert 0.8 < np.polyfit(np.log(HS), np.log(e_t), 1)[0] < 1.2, e_t  # measured 0.97
 
 
 def test_gauss_seidel_is_at_least_first_order(fmu_dir):

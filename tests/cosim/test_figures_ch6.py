@@ -21,7 +21,7 @@ def test_written(num, figs, tmp_path):
 def test_lab_test_detects_within_two_samples_and_holds(figs):
     n = figs["6.7"].notes
     assert 0 < n["t_detect_after_step_s"] <= 2e-3 and n["held"]
-    assert n["i_sb_A"] == pytest.approx(0.015, rel=1e-3)          # Section 6.3.1.2
+    assert n["i_sb_A"] == pytest.approx(0.015, rel=1e-3)  # Section 6.3.1.2
     n8 = figs["6.8"].notes
     assert n8["t_detect_glr_after_step_s"] == pytest.approx(n["t_detect_after_step_s"])
     assert n8["learned_sigma_V"] == pytest.approx(0.005, rel=0.3)  # 50 samples of 5 mV noise

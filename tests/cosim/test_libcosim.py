@@ -88,8 +88,19 @@ def _masks(sc, fmus, ref):
 @pytest.mark.parametrize("name", SCENARIOS)  # about 1 s each
 def test_libcosim_ssp_loader_matches_selfsense_run(cli, fmu_dir, tmp_path, name):
     scenario = DATA / "scenarios" / f"{name}.toml"
-    code, _, err = cli("run", scenario, "--fmus", fmu_dir, "--ssp", tmp_path / "lock.ssp",
-                       "--out", tmp_path / "run", "--no-plot", "--set", "cosim.coupling=jacobi")
+    code, _, err = cli(
+        "run",
+        scenario,
+        "--fmus",
+        fmu_dir,
+        "--ssp",
+        tmp_path / "lock.ssp",
+        "--out",
+        tmp_path / "run",
+        "--no-plot",
+        "--set",
+        "cosim.coupling=jacobi",
+    )
     assert code == 0, err
     sc = load_scenario(scenario, ["cosim.coupling=jacobi"])
     fmus = fmu_paths(fmu_dir)
@@ -105,17 +116,28 @@ def test_libcosim_ssp_loader_matches_selfsense_run(cli, fmu_dir, tmp_path, name)
     masks = _masks(sc, fmus, ref)
     compared = []
     for k in types:
-        got, want = lc[k][every - 1::every], ref[k][1:]
+        got, want = lc[k][every - 1 :: every], ref[k][1:]
         keep = ~masks[k][1:]
         if not keep.any():
-            continue   # e.g. E_supply, P_supply: their inputs (q, i) change at every step
+            continue  # e.g. E_supply, P_supply: their inputs (q, i) change at every step
         scale = max(np.max(np.abs(want)), 1e-300)
         assert np.max(np.abs(got[keep] - want[keep])) <= RTOL * scale, k
         compared.append(k)
-    states = {"coil.x", "coil.v", "coil.q", "coil.psi", "coil.phi", "coil.i", "coil.E_eddy", "circuit.mode",
-              "detector.alarm", "detector.y", "load.F_ex"}
+    states = {
+        "coil.x",
+        "coil.v",
+        "coil.q",
+        "coil.psi",
+        "coil.phi",
+        "coil.i",
+        "coil.E_eddy",
+        "circuit.mode",
+        "detector.alarm",
+        "detector.y",
+        "load.F_ex",
+    }
     assert states <= set(compared)
     # event times: the same communication point (libcosim's is n * H in integer ns)
     for k in ("circuit.t_act", "circuit.t_restore", "detector.t_alarm"):
         assert lc[k][-1] == pytest.approx(ref[k][-1], rel=1e-12, abs=0), k
-    assert np.array_equal(lc["circuit.mode"][every - 1::every], ref["circuit.mode"][1:])
+    assert np.array_equal(lc["circuit.mode"][every - 1 :: every], ref["circuit.mode"][1:])

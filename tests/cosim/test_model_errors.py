@@ -10,12 +10,23 @@ UL = DATA / "scenarios" / "ul1034_35in.toml"
 
 
 def test_fmu_failure_names_the_fmu_and_its_reason(cli, fmu_dir, tmp_path):
-    code, out, err = cli("run", UL, "--out", tmp_path / "r", "--fmus", fmu_dir, "--no-plot",
-                         "--set", "load.kind=step", "--set", "load.F=1e9")
+    code, out, err = cli(
+        "run",
+        UL,
+        "--out",
+        tmp_path / "r",
+        "--fmus",
+        fmu_dir,
+        "--no-plot",
+        "--set",
+        "load.kind=step",
+        "--set",
+        "load.F=1e9",
+    )
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert code == 1 and len(lines) == 1, err
     assert "the coil FMU" in lines[0] and "stopped at t = " in lines[0] and "internal error" not in lines[0]
-    assert "solver" in lines[0]                       # the FMU's own reason, not only "doStep failed"
+    assert "solver" in lines[0]  # the FMU's own reason, not only "doStep failed"
     assert not (tmp_path / "r").exists()
 
 
@@ -26,8 +37,15 @@ def test_relative_table_file_from_the_scenario_folder(cli, fmu_dir, tmp_path, mo
     shutil.copy(DATA / "scenarios" / "lab_weights.toml", sc)
     (tmp_path / "ramp.csv").write_text("time,F_ex\n0,0\n0.01,0\n0.03,40\n0.1,40\n")
     monkeypatch.chdir(tmp_path)
-    over = ["--set", "load.kind=table", "--set", "load.file=ramp.csv", "--set", "run.stop_time=0.05",
-            "--no-plot"]
+    over = [
+        "--set",
+        "load.kind=table",
+        "--set",
+        "load.file=ramp.csv",
+        "--set",
+        "run.stop_time=0.05",
+        "--no-plot",
+    ]
     assert cli("run", "lab_weights.toml", "--out", "co", "--fmus", fmu_dir, *over)[0] == 0
     assert cli("reference", "lab_weights.toml", "--out", "ref", *over)[0] == 0
     assert os.path.isfile("co/results.csv") and os.path.isfile("ref/results.csv")

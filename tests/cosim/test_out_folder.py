@@ -29,7 +29,7 @@ def test_bad_out_is_a_user_error(cli, fmu_dir, tmp_path, command, bad):
     assert code == 2, (stdout, err)
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert len(lines) == 1 and "--out" in lines[0] and str(out) in lines[0]
-    assert f.read_text() == "mine"                       # nothing of the user's touched
+    assert f.read_text() == "mine"  # nothing of the user's touched
 
 
 @pytest.mark.parametrize("command", ["run", "reference"])
@@ -39,7 +39,7 @@ def test_a_rerun_replaces_the_folder_whole(cli, fmu_dir, tmp_path, command):
     (out / "signals.png").write_bytes(b"an earlier run's plot")
     assert cli(*COMMANDS[command](str(out), str(fmu_dir)))[0] == 0
     assert sorted(p.name for p in out.iterdir()) == ["results.csv", "summary.json"]
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]   # no temporary left
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary left
 
 
 def test_an_interrupted_write_keeps_the_earlier_run(cli, fmu_dir, tmp_path, monkeypatch):
@@ -53,8 +53,9 @@ def test_an_interrupted_write_keeps_the_earlier_run(cli, fmu_dir, tmp_path, monk
         raise KeyboardInterrupt
 
     monkeypatch.setattr(results, "write_summary", interrupted)
-    code, _, _ = cli("run", SC, "--out", str(out), "--fmus", str(fmu_dir), "--no-plot",
-                     "--set", "run.stop_time=0.02")
+    code, _, _ = cli(
+        "run", SC, "--out", str(out), "--fmus", str(fmu_dir), "--no-plot", "--set", "run.stop_time=0.02"
+    )
     assert code == 130
     assert (out / "summary.json").read_text() == before
     assert json.loads(before)["t_end"] == pytest.approx(0.01)

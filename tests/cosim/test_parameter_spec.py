@@ -29,7 +29,7 @@ def _defaults():
 
 def test_every_fmu_backed_key_has_the_fmu_range_and_default():
     mapped = fmu_variables()
-    assert len(mapped) >= 40                      # every one-to-one key of the four FMUs
+    assert len(mapped) >= 40  # every one-to-one key of the four FMUs
     for name, (_model, v) in mapped.items():
         sec, key = name.split(".")
         k = SCENARIO_SPEC[sec][key]
@@ -60,8 +60,8 @@ def test_default_scenario_gives_the_fmu_start_values():
 
 def test_every_fmu_parameter_is_reached_by_the_scenario():
     sc = _defaults()
-    sc["detector"].update(theta0=2.8, sigma=0.01)       # numbers instead of "learn"
-    sc["load"]["file"] = "table.csv"                    # a table file instead of none
+    sc["detector"].update(theta0=2.8, sigma=0.01)  # numbers instead of "learn"
+    sc["load"]["file"] = "table.csv"  # a table file instead of none
     sc["coil"].update(model="table", table=str(DATA / "fem" / "tables_linear.csv"))  # table coil
     n = max_eddy_cells()
     params = fmu_parameters(sc, R_e=[1e7] * n, G_e=[1.0] * n)
@@ -82,9 +82,14 @@ def test_lumped_ul1034_constants_are_the_load_fmu_defaults():
     # the lumped library's UL 1034 test set-up and the load FMU's start values agree
     # (the FMU keeps 7 significant digits of the buffer constants)
     spec = load_spec("load")
-    for name, value in [("pullback", loads.UL_PULLBACK), ("ram_mass", loads.UL_RAM_MASS),
-                        ("cable_length", loads.UL_CABLE), ("buffer_n", loads.UL_BUFFER_N),
-                        ("buffer_k", loads.UL_BUFFER_K), ("transfer", loads.UL_TRANSFER)]:
+    for name, value in [
+        ("pullback", loads.UL_PULLBACK),
+        ("ram_mass", loads.UL_RAM_MASS),
+        ("cable_length", loads.UL_CABLE),
+        ("buffer_n", loads.UL_BUFFER_N),
+        ("buffer_k", loads.UL_BUFFER_K),
+        ("transfer", loads.UL_TRANSFER),
+    ]:
         assert math.isclose(spec.by_name(name).start, value, rel_tol=1e-6), name
 
 
@@ -95,13 +100,24 @@ def _both(cli, fmu_dir, tmp_path, *sets):
     return ref, run
 
 
-@pytest.mark.parametrize("sets,key,allowed", [
-    (["detector.M=10000"], "detector.M = 10000", "an integer >= 1 and <= 8192"),
-    (["detector.n_learn=9000"], "detector.n_learn = 9000", "an integer >= 1 and <= 8192"),
-    (["detector.method=glr", "detector.sigma=learn", "detector.noise_sigma=0.01",
-      "detector.n_learn=1"], "detector.n_learn = 1", "an integer >= 2 when the GLR learns sigma"),
-    (["load.pullback=0"], "load.pullback = 0", "a number > 0 (m)"),
-])
+@pytest.mark.parametrize(
+    "sets,key,allowed",
+    [
+        (["detector.M=10000"], "detector.M = 10000", "an integer >= 1 and <= 8192"),
+        (["detector.n_learn=9000"], "detector.n_learn = 9000", "an integer >= 1 and <= 8192"),
+        (
+            [
+                "detector.method=glr",
+                "detector.sigma=learn",
+                "detector.noise_sigma=0.01",
+                "detector.n_learn=1",
+            ],
+            "detector.n_learn = 1",
+            "an integer >= 2 when the GLR learns sigma",
+        ),
+        (["load.pullback=0"], "load.pullback = 0", "a number > 0 (m)"),
+    ],
+)
 def test_reference_and_run_refuse_the_same_values(cli, fmu_dir, tmp_path, sets, key, allowed):
     (c1, o1, e1), (c2, o2, e2) = _both(cli, fmu_dir, tmp_path, *sets)
     assert c1 == c2 == 2 and o1 == o2 == ""
@@ -111,8 +127,9 @@ def test_reference_and_run_refuse_the_same_values(cli, fmu_dir, tmp_path, sets, 
 
 def test_reference_and_run_take_the_largest_window(cli, fmu_dir, tmp_path):
     # the limit itself is a value both engines run (the GLR of the whole buffer)
-    (c1, _, e1), (c2, _, e2) = _both(cli, fmu_dir, tmp_path, "detector.M=8192", "detector.n_learn=8192",
-                                     "run.stop_time=0.02")
+    (c1, _, e1), (c2, _, e2) = _both(
+        cli, fmu_dir, tmp_path, "detector.M=8192", "detector.n_learn=8192", "run.stop_time=0.02"
+    )
     assert c1 == 0 and c2 == 0, e1 + e2
 
 
@@ -120,7 +137,8 @@ def test_calibration_with_more_cells_than_the_coil_fmu_is_refused_by_both(cli, f
     n = max_eddy_cells() + 1
     cal = tmp_path / "cal.toml"
     cal.write_text(f"[eddy]\nR_e = {[1e7] * n}\nG_e = {[1.0] * n}\n")
-    (c1, _, e1), (c2, _, e2) = _both(cli, fmu_dir, tmp_path, "coil.eddy=calibration",
-                                     f"coil.calibration={cal}")
+    (c1, _, e1), (c2, _, e2) = _both(
+        cli, fmu_dir, tmp_path, "coil.eddy=calibration", f"coil.calibration={cal}"
+    )
     assert c1 == c2 == 2 and e1 == e2 and len(e1.strip().splitlines()) == 1
     assert "coil.calibration" in e1 and f"at most {n - 1} eddy cells" in e1 and f"it has {n}" in e1

@@ -3,7 +3,6 @@ every shipped scenario: i, x and V_sens within 0.5 % of their range (tolerance b
 two communication steps in time, where the mode changes fall), detection time within
 one detector sample, the same mode sequence and the same outcome."""
 
-
 import numpy as np
 import pytest
 
@@ -14,7 +13,7 @@ from cosim.scenario import load_scenario
 from cosim.thesis_data import DATA
 
 SCENARIOS = sorted(p.stem for p in (DATA / "scenarios").glob("*.toml"))
-TOL = 0.005        # 0.5 % of the signal's range (our acceptance figure)
+TOL = 0.005  # 0.5 % of the signal's range (our acceptance figure)
 
 
 def modes(m):
@@ -28,8 +27,10 @@ def test_cosim_agrees_with_reference(name, fmu_dir):
     ref, co = simulate(sc), cosimulate(sc, fmu_dir)
     H = sc["cosim"]["step"]
     assert np.allclose(co.time, ref.time, atol=1e-12)
-    errs = {q: relative_band_error(ref.time, ref.columns[q], co.columns[f"coil.{q}"], tau=2 * H)
-            for q in ("i", "x", "V_sens")}
+    errs = {
+        q: relative_band_error(ref.time, ref.columns[q], co.columns[f"coil.{q}"], tau=2 * H)
+        for q in ("i", "x", "V_sens")
+    }
     assert max(errs.values()) <= TOL, errs
     rs, cs = ref.summary, co.summary
     if rs["t_detect"] is None:
@@ -38,7 +39,7 @@ def test_cosim_agrees_with_reference(name, fmu_dir):
         assert abs(cs["t_detect"] - rs["t_detect"]) <= sc["detector"]["T_s"] + 1e-12
     assert modes(co.columns["circuit.mode"]) == modes(ref.columns["mode"])
     assert cs["held"] == rs["held"]
-    for k in ("t_activate", "t_safe"):   # mode changes fall on the grid, at most 2 H late
+    for k in ("t_activate", "t_safe"):  # mode changes fall on the grid, at most 2 H late
         if rs[k] is None:
             assert cs[k] is None
         else:
@@ -61,13 +62,18 @@ def test_cli_run_and_reference_files_agree(cli, fmu_dir, tmp_path):
 def test_cosim_with_the_table_coil_agrees_with_reference(table, fmu_dir):
     # the shipped UL 1034 scenario on the table coil (FEM statics with leakage; B-H:
     # saturation), both engines: the same acceptance as the analytic coil above
-    sc = load_scenario(DATA / "scenarios" / "ul1034_35in.toml",
-                       ["coil.model=table", f"coil.table={DATA / 'fem' / table}", "coil.x0=1.26e-5"])
+    sc = load_scenario(
+        DATA / "scenarios" / "ul1034_35in.toml",
+        ["coil.model=table", f"coil.table={DATA / 'fem' / table}", "coil.x0=1.26e-5"],
+    )
     ref, co = simulate(sc), cosimulate(sc, fmu_dir)
     H = sc["cosim"]["step"]
-    moved = np.ptp(ref.columns["x"]) > 1e-9         # B-H: 254 N of hold, the ram does not open it
-    errs = {q: relative_band_error(ref.time, ref.columns[q], co.columns[f"coil.{q}"], tau=2 * H)
-            for q in ("i", "x", "V_sens") if q != "x" or moved}
+    moved = np.ptp(ref.columns["x"]) > 1e-9  # B-H: 254 N of hold, the ram does not open it
+    errs = {
+        q: relative_band_error(ref.time, ref.columns[q], co.columns[f"coil.{q}"], tau=2 * H)
+        for q in ("i", "x", "V_sens")
+        if q != "x" or moved
+    }
     assert max(errs.values()) <= TOL, errs
     if not moved:
         assert np.max(np.abs(co.columns["coil.x"])) < 1e-9

@@ -15,7 +15,7 @@ from cosim.thesis_data import DATA
 OVER = ["run.stop_time=0.12", "cosim.coupling=jacobi"]
 
 
-@pytest.mark.parametrize("restore", ["current", "flux"])   # the flux rule lives in the circuit FMU
+@pytest.mark.parametrize("restore", ["current", "flux"])  # the flux rule lives in the circuit FMU
 def test_simulate_ssp_equals_jacobi_master(fmu_dir, tmp_path, restore):
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import read_ssd
@@ -23,7 +23,7 @@ def test_simulate_ssp_equals_jacobi_master(fmu_dir, tmp_path, restore):
     sc = load_scenario(DATA / "scenarios" / "ul1034_35in.toml", OVER + [f"circuit.restore={restore}"])
     fmus = fmu_paths(fmu_dir)
     ssp = export_ssp(sc, fmus, tmp_path / "lock.ssp")
-    ssd = read_ssd(str(ssp))            # validates against the SSP 1.0 schema
+    ssd = read_ssd(str(ssp))  # validates against the SSP 1.0 schema
     assert [c.name for c in ssd.system.elements] == ["load", "detector", "coil", "circuit"]
     params = fmpy_parameter_set(ssp)
     r = simulate_ssp(str(ssp), stop_time=0.12, step_size=1e-4, parameter_set=params)
@@ -31,9 +31,19 @@ def test_simulate_ssp_equals_jacobi_master(fmu_dir, tmp_path, restore):
     n = len(r)
     assert n >= 1199
     # simulate_ssp's row k holds the values at the end of step k
-    for k in ("coil.i", "coil.x", "coil.psi", "coil.q", "load.F_ex", "circuit.mode", "detector.alarm",
-              "detector.t_alarm", "circuit.t_act", "circuit.t_restore"):
-        a, b = np.asarray(r[k], dtype=float), co.columns[k][1:n + 1]
+    for k in (
+        "coil.i",
+        "coil.x",
+        "coil.psi",
+        "coil.q",
+        "load.F_ex",
+        "circuit.mode",
+        "detector.alarm",
+        "detector.t_alarm",
+        "circuit.t_act",
+        "circuit.t_restore",
+    ):
+        a, b = np.asarray(r[k], dtype=float), co.columns[k][1 : n + 1]
         assert np.array_equal(a, b), k
     assert co.summary["t_detect"] == pytest.approx(0.089)
 
@@ -50,8 +60,10 @@ def test_export_validates_against_the_ssp_1_0_schemas_with_component_bindings(fm
     ssp = export_ssp(sc, fmus, tmp_path / "lock.ssp")
     ssd_schema = etree.XMLSchema(file=str(SCHEMAS / "SystemStructureDescription.xsd"))
     ssv_schema = etree.XMLSchema(file=str(SCHEMAS / "SystemStructureParameterValues.xsd"))
-    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-          "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+    ns = {
+        "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+        "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    }
     with zipfile.ZipFile(ssp) as z:
         ssd = etree.fromstring(z.read("SystemStructure.ssd"))
         ssd_schema.assertValid(ssd)

@@ -12,8 +12,14 @@ from cosim.system import Connection, System
 from cosim.thesis_data import DATA
 
 #: no activation and no detector: the circuit's drive stays V_sup through Z_x
-QUIET = ["circuit.activation=none", "detector.method=none", "load.kind=step", "load.F=70",
-         "load.t_start=0.01", "run.stop_time=0.04"]
+QUIET = [
+    "circuit.activation=none",
+    "detector.method=none",
+    "load.kind=step",
+    "load.F=70",
+    "load.t_start=0.01",
+    "run.stop_time=0.04",
+]
 
 
 @pytest.mark.parametrize("coupling", ["jacobi", "gauss-seidel"])
@@ -25,16 +31,19 @@ def test_two_fmu_system_equals_the_lock_when_the_circuit_is_constant(fmu_dir, co
     full = cosimulate(sc, fmu_dir)
     lock = lock_system(sc)
     coil_params = dict(lock.params["coil"], V_th=sc["circuit"]["V_sup"], R_th=sc["circuit"]["Z_x"])
-    two = System(instances=("load", "coil"),
-                 params={"load": lock.params["load"], "coil": coil_params},
-                 connections=(Connection(("load", "F_ex"), ("coil", "F_ex"), derivatives=2),),
-                 record={"coil": ("i", "x", "V_sens", "psi")},
-                 propagation=("coil",), gauss_seidel=("coil", "load"),
-                 track_max=(("coil", "x"),))
+    two = System(
+        instances=("load", "coil"),
+        params={"load": lock.params["load"], "coil": coil_params},
+        connections=(Connection(("load", "F_ex"), ("coil", "F_ex"), derivatives=2),),
+        record={"coil": ("i", "x", "V_sens", "psi")},
+        propagation=("coil",),
+        gauss_seidel=("coil", "load"),
+        track_max=(("coil", "x"),),
+    )
     H, n, every = grid(sc)
     paths = fmu_paths(fmu_dir)
     r = run_system(two, {k: paths[k] for k in two.instances}, H, n, every, coupling)
-    assert full.summary["x_max"] > 1e-4            # the armature did move
+    assert full.summary["x_max"] > 1e-4  # the armature did move
     for q in ("i", "x", "V_sens", "psi"):
         np.testing.assert_array_equal(r.columns[f"coil.{q}"], full.columns[f"coil.{q}"])
     assert r.maxima[("coil", "x")] == full.summary["x_max"]
@@ -43,11 +52,20 @@ def test_two_fmu_system_equals_the_lock_when_the_circuit_is_constant(fmu_dir, co
 def test_connection_order_does_not_matter(fmu_dir):
     """Propagation follows the system's data: the same connections listed in reverse
     order give the same run (Jacobi), bit for bit."""
-    sc = load_scenario(DATA / "scenarios" / "ul1034_35in.toml",
-                       ["run.stop_time=0.03", "cosim.coupling=jacobi"])
+    sc = load_scenario(
+        DATA / "scenarios" / "ul1034_35in.toml", ["run.stop_time=0.03", "cosim.coupling=jacobi"]
+    )
     lock = lock_system(sc)
-    flipped = System(lock.instances, lock.params, lock.connections[::-1], lock.record,
-                     lock.propagation, lock.gauss_seidel, lock.retake, lock.track_max)
+    flipped = System(
+        lock.instances,
+        lock.params,
+        lock.connections[::-1],
+        lock.record,
+        lock.propagation,
+        lock.gauss_seidel,
+        lock.retake,
+        lock.track_max,
+    )
     H, n, every = grid(sc)
     a = run_system(lock, fmu_paths(fmu_dir), H, n, every, "jacobi")
     b = run_system(flipped, fmu_paths(fmu_dir), H, n, every, "jacobi")

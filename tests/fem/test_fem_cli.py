@@ -15,19 +15,33 @@ FAST = ["--set", "mesh.h_core=2e-3", "--set", "mesh.h_air=1.6e-2", "--set", "mes
 
 def test_run_writes_results_fields_and_figures(cli, tmp_path):
     out = tmp_path / "run"
-    code, text, err = cli("fem", "run", CASE, "--out", out, *FAST, "--set", "run.stop_time=0.02",
-                          "--set", "run.output_interval=1e-3", "--set", "solver.step=5e-4",
-                          "--set", "solver.snapshot_interval=5e-3")
+    code, text, err = cli(
+        "fem",
+        "run",
+        CASE,
+        "--out",
+        out,
+        *FAST,
+        "--set",
+        "run.stop_time=0.02",
+        "--set",
+        "run.output_interval=1e-3",
+        "--set",
+        "solver.step=5e-4",
+        "--set",
+        "solver.snapshot_interval=5e-3",
+    )
     assert code == 0, err
     res = read_results(out / "results.csv")
     for k in ("time", "i", "V_sens", "psi", "phi", "x", "v", "f_m", "P_eddy", "W_mag"):
         assert k in res
     assert res["time"][-1] == pytest.approx(0.02)
-    assert np.all(np.diff(res["i"]) > 0)                     # switch-on: the current rises
+    assert np.all(np.diff(res["i"]) > 0)  # switch-on: the current rises
     s = json.loads((out / "summary.json").read_text())
     assert s["energy_balance_ok"] and s["factorizations"] == 2
     import meshio
     from meshio.xdmf import TimeSeriesReader
+
     r = TimeSeriesReader(str(out / "fields.xdmf"))
     r.read_points_cells()
     assert r.num_steps == 5
@@ -39,8 +53,18 @@ def test_run_writes_results_fields_and_figures(cli, tmp_path):
 
 def test_static_tables(cli, tmp_path):
     out = tmp_path / "static"
-    code, text, err = cli("fem", "static", CASE, "--out", out, *FAST,
-                          "--set", "static.openings=[0.0, 1e-4]", "--set", "static.currents=[0.0216]")
+    code, text, err = cli(
+        "fem",
+        "static",
+        CASE,
+        "--out",
+        out,
+        *FAST,
+        "--set",
+        "static.openings=[0.0, 1e-4]",
+        "--set",
+        "static.currents=[0.0216]",
+    )
     assert code == 0, err
     data = np.loadtxt(out / "static.csv", delimiter=",", skiprows=1, ndmin=2)
     assert data.shape == (2, 10)
@@ -50,28 +74,43 @@ def test_static_tables(cli, tmp_path):
     assert "stand-by" in text
 
 
-@pytest.mark.parametrize("setting, words", [
-    ("geometry.w_outer=0.0", "geometry.w_outer"),
-    ("geometry.coil_clearance=-0.002", "overlap"),
-    ("coil.x0=0.0", "coil.x0"),
-    ("mesh.h_skin=6e-4", "too coarse for the armature skin depth"),
-    ("coil.A_eq=0.002", "coil.A_eq"),
-    ("materials.armature=woven", "materials.armature"),
-    ("solver.step=3e-3", "solver.step"),
-])
+@pytest.mark.parametrize(
+    "setting, words",
+    [
+        ("geometry.w_outer=0.0", "geometry.w_outer"),
+        ("geometry.coil_clearance=-0.002", "overlap"),
+        ("coil.x0=0.0", "coil.x0"),
+        ("mesh.h_skin=6e-4", "too coarse for the armature skin depth"),
+        ("coil.A_eq=0.002", "coil.A_eq"),
+        ("materials.armature=woven", "materials.armature"),
+        ("solver.step=3e-3", "solver.step"),
+    ],
+)
 def test_bad_input_refused_before_solving(cli, tmp_path, setting, words):
     out = tmp_path / "bad"
     code, text, err = cli("fem", "run", CASE, "--out", out, "--set", setting)
     assert code == 2 and words in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
-    assert not out.exists()                                 # nothing written
+    assert not out.exists()  # nothing written
 
 
 def test_laminated_coarse_mesh_is_fine(cli, tmp_path):
     # no eddy currents in a laminated armature: the skin-depth check does not apply
-    code, _, err = cli("fem", "run", CASE, "--out", tmp_path, "--set", "mesh.h_skin=6e-4",
-                       "--set", "materials.armature=laminated", "--set", "run.stop_time=0.005",
-                       "--set", "solver.step=5e-4")
+    code, _, err = cli(
+        "fem",
+        "run",
+        CASE,
+        "--out",
+        tmp_path,
+        "--set",
+        "mesh.h_skin=6e-4",
+        "--set",
+        "materials.armature=laminated",
+        "--set",
+        "run.stop_time=0.005",
+        "--set",
+        "solver.step=5e-4",
+    )
     assert code == 0, err
 
 
@@ -80,23 +119,54 @@ def test_run_eddy_extraction_columns(cli, tmp_path):
     # in the solid armature and only the small leakage/length offset when laminated
     x_e = {}
     for arm in ("laminated", "solid"):
-        code, _, err = cli("fem", "run", CASE, "--out", tmp_path / arm, *FAST,
-                           "--set", f"materials.armature={arm}", "--set", "run.stop_time=0.02",
-                           "--set", "solver.step=5e-4", "--set", "run.output_interval=5e-4")
+        code, _, err = cli(
+            "fem",
+            "run",
+            CASE,
+            "--out",
+            tmp_path / arm,
+            *FAST,
+            "--set",
+            f"materials.armature={arm}",
+            "--set",
+            "run.stop_time=0.02",
+            "--set",
+            "solver.step=5e-4",
+            "--set",
+            "run.output_interval=5e-4",
+        )
         assert code == 0, err
         r = read_results(tmp_path / arm / "results.csv")
         assert {"phi_fl", "i_eddy_aux", "x_eddy", "x_eddy_aux"} <= set(r)
         x_e[arm] = r["x_eddy"][1:]
-    assert np.all(abs(x_e["laminated"]) < 0.05 * 6.11e-5)     # FEM l_eff within 5 % of l
-    assert x_e["solid"][0] > 2 * 6.11e-5                       # eddy currents: x_eddy > l
-    assert np.all(np.diff(x_e["solid"]) < 0)                   # decays as the eddies die
+    assert np.all(abs(x_e["laminated"]) < 0.05 * 6.11e-5)  # FEM l_eff within 5 % of l
+    assert x_e["solid"][0] > 2 * 6.11e-5  # eddy currents: x_eddy > l
+    assert np.all(np.diff(x_e["solid"]) < 0)  # decays as the eddies die
 
 
 def test_run_with_motion_pulls_the_armature_off(cli, tmp_path):
-    code, _, err = cli("fem", "run", CASE, "--out", tmp_path, *FAST, "--set", "solver.motion=true",
-                       "--set", "load.F=100", "--set", "load.t_start=0.002",
-                       "--set", "run.initial=standby", "--set", "run.stop_time=0.02",
-                       "--set", "solver.step=2e-4", "--set", "run.output_interval=2e-4")
+    code, _, err = cli(
+        "fem",
+        "run",
+        CASE,
+        "--out",
+        tmp_path,
+        *FAST,
+        "--set",
+        "solver.motion=true",
+        "--set",
+        "load.F=100",
+        "--set",
+        "load.t_start=0.002",
+        "--set",
+        "run.initial=standby",
+        "--set",
+        "run.stop_time=0.02",
+        "--set",
+        "solver.step=2e-4",
+        "--set",
+        "run.output_interval=2e-4",
+    )
     assert code == 0, err
     r = read_results(tmp_path / "results.csv")
     assert r["x"][r["time"] < 0.002].max() == 0.0 and r["x"][-1] > 1e-3
@@ -107,22 +177,42 @@ def test_run_with_motion_pulls_the_armature_off(cli, tmp_path):
 
 def test_motion_refuses_an_unknown_material_model(cli, tmp_path):
     # B-H with motion runs (tests/fem/test_fem_moving_bh.py); an unknown model is refused
-    code, _, err = cli("fem", "run", CASE, "--out", tmp_path / "x", "--set", "solver.motion=true",
-                       "--set", "materials.core_model=hysteretic")
+    code, _, err = cli(
+        "fem",
+        "run",
+        CASE,
+        "--out",
+        tmp_path / "x",
+        "--set",
+        "solver.motion=true",
+        "--set",
+        "materials.core_model=hysteretic",
+    )
     assert code == 2 and "materials.core_model" in err and "'bh'" in err
 
 
 def test_high_voltage_activation_recovers_the_armature(cli, tmp_path):
     case = REPO / "data" / "fem" / "cases" / "separation.toml"
-    code, _, err = cli("fem", "run", case, "--out", tmp_path, *FAST,
-                       "--set", "circuit.activation=direct", "--set", "solver.t_activate=0.012",
-                       "--set", "run.stop_time=0.03")
+    code, _, err = cli(
+        "fem",
+        "run",
+        case,
+        "--out",
+        tmp_path,
+        *FAST,
+        "--set",
+        "circuit.activation=direct",
+        "--set",
+        "solver.t_activate=0.012",
+        "--set",
+        "run.stop_time=0.03",
+    )
     assert code == 0, err
     r = read_results(tmp_path / "results.csv")
     before = r["time"] <= 0.012
-    assert r["x"][before][-1] > 1.5e-4                      # separating under 16 N
-    assert r["x"][-1] == 0.0 and r["i"][-1] > 0.1           # 95 V: pulled back, held
-    assert np.all(r["V_sens"][~before] == 95.0)             # R_on = 0: terminals at V_up
+    assert r["x"][before][-1] > 1.5e-4  # separating under 16 N
+    assert r["x"][-1] == 0.0 and r["i"][-1] > 0.1  # 95 V: pulled back, held
+    assert np.all(r["V_sens"][~before] == 95.0)  # R_on = 0: terminals at V_up
     s = json.loads((tmp_path / "summary.json").read_text())
     # one sparse LU each: Euler start + BDF2 in stand-by, BDF2 after the switch
     assert s["energy_balance_ok"] and s["factorizations"] == 3

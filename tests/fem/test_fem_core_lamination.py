@@ -13,14 +13,26 @@ from fem.transient import run_transient
 
 REPO = Path(__file__).resolve().parents[2]
 COARSE = MeshSpec(h_core=3e-3, h_air=2e-2, h_skin=1.5e-4)
-FAST = ["mesh.h_core=2e-3", "mesh.h_air=1.6e-2", "mesh.h_skin=2.5e-4", "mesh.skin_time=4e-3",
-        "run.stop_time=0.012", "solver.step=4e-4", "run.output_interval=4e-4",
-        "materials.armature=solid"]
+FAST = [
+    "mesh.h_core=2e-3",
+    "mesh.h_air=1.6e-2",
+    "mesh.h_skin=2.5e-4",
+    "mesh.skin_time=4e-3",
+    "run.stop_time=0.012",
+    "solver.step=4e-4",
+    "run.output_interval=4e-4",
+    "materials.armature=solid",
+]
 
 
-@pytest.mark.parametrize("name, case, core", [
-    ("separation", "separation", ()), ("separation", "separation", ("materials.core=laminated",)),
-    ("switch_on", "default", ("materials.core=laminated",))])
+@pytest.mark.parametrize(
+    "name, case, core",
+    [
+        ("separation", "separation", ()),
+        ("separation", "separation", ("materials.core=laminated",)),
+        ("switch_on", "default", ("materials.core=laminated",)),
+    ],
+)
 def test_laminated_core_reproduces_the_code_before_core_lamination(name, case, core):
     # baseline written by the code at b01454d (core conductivity hard-coded to 0):
     # a laminated core must give the same mesh and bitwise the same results
@@ -48,8 +60,9 @@ def test_assembled_conductivity_is_the_core_area_times_sigma(core, factor):
 def _current_step_psi(core, h, n):
     # a current step (source resistance 1e9 ohm: the coil current falls short of I by
     # (dpsi/dt) / 1e9), laminated armature: only the core conducts
-    P = build_problem(EcoreGeometry(), 870, MaterialSpec(armature="laminated", core=core,
-                                                         partial_factor=0.1), COARSE)
+    P = build_problem(
+        EcoreGeometry(), 870, MaterialSpec(armature="laminated", core=core, partial_factor=0.1), COARSE
+    )
     R, I = 1e9, 0.02
     res = run_transient(P, lambda t: I * (R + 54.5), 54.5, R, h, n, force=False)
     return res.columns["psi"]
@@ -74,14 +87,13 @@ def test_conducting_core_grades_the_mesh_at_its_surfaces():
     sol = build_problem(g, 870, MaterialSpec(core="solid"), COARSE).tm
     # the element at each core surface: h_skin grown over its own length (at most
     # 1 + growth times h_skin), within the core's skin depth / per_skin at skin_time
-    lim = min((1 + COARSE.growth) * COARSE.h_skin,
-              skin_depth(680.0, 7e6, COARSE.skin_time) / COARSE.per_skin)
+    lim = min((1 + COARSE.growth) * COARSE.h_skin, skin_depth(680.0, 7e6, COARSE.skin_time) / COARSE.per_skin)
     for x in (g.w_centre_half, g.w_centre_half + g.w_window, g.x_outer):
         k = int(np.argmin(abs(sol.xs - x)))
         assert sol.xs[k] == pytest.approx(x)
         assert max(np.diff(sol.xs)[k - 1], np.diff(sol.xs)[k]) <= lim
         kl = int(np.argmin(abs(lam.xs - x)))
-        if x != g.x_outer:                  # the laminated core: coarse there (h_core / 2)
+        if x != g.x_outer:  # the laminated core: coarse there (h_core / 2)
             assert np.diff(lam.xs)[kl - 1] > 3 * lim
     for y in (g.h_window, g.y_top):
         k = int(np.argmin(abs(sol.ys - y)))
@@ -93,10 +105,9 @@ def test_core_skin_depth_refuses_a_coarse_mesh():
     from fem.errors import MeshError
 
     d = skin_depth(680.0, 7e6, 1e-3)
-    spec = MeshSpec(h_core=3e-3, h_air=2e-2, h_skin=0.9 * d)     # fine for neither part
+    spec = MeshSpec(h_core=3e-3, h_air=2e-2, h_skin=0.9 * d)  # fine for neither part
     with pytest.raises(MeshError, match="core skin depth"):
-        build_problem(EcoreGeometry(), 870, MaterialSpec(armature="laminated", core="solid"),
-                      spec)
+        build_problem(EcoreGeometry(), 870, MaterialSpec(armature="laminated", core="solid"), spec)
     with pytest.raises(MaterialError, match="core lamination"):
         MaterialSpec(core="woven")
 
@@ -104,18 +115,25 @@ def test_core_skin_depth_refuses_a_coarse_mesh():
 def test_solid_core_keeps_the_energy_books():
     from cosim.fem_case import load_case, simulate
 
-    fr = simulate(load_case(REPO / "data" / "fem" / "cases" / "default.toml",
-                            FAST + ["materials.core=solid", "solver.step=2e-4"]))
+    fr = simulate(
+        load_case(
+            REPO / "data" / "fem" / "cases" / "default.toml",
+            FAST + ["materials.core=solid", "solver.step=2e-4"],
+        )
+    )
     eb = fr.res.energy_balance()
     # 2 %: the same first-order time-step error as the laminated core at this step
     assert abs(eb["rel_mismatch"]) < 0.02 and fr.table["P_eddy"].max() > 0
 
 
-@pytest.mark.parametrize("setting, words", [
-    ("materials.core=woven", ["materials.core", "'woven'", "laminated"]),
-    ("materials.core_sigma=-1.0", ["materials.core_sigma", "-1.0", ">= 0"]),
-    ("materials.core_sigma=1e9", ["materials.core_sigma", "1000000000.0", "<= 6e+07"]),
-])
+@pytest.mark.parametrize(
+    "setting, words",
+    [
+        ("materials.core=woven", ["materials.core", "'woven'", "laminated"]),
+        ("materials.core_sigma=-1.0", ["materials.core_sigma", "-1.0", ">= 0"]),
+        ("materials.core_sigma=1e9", ["materials.core_sigma", "1000000000.0", "<= 6e+07"]),
+    ],
+)
 def test_bad_core_values_exit_2(cli, tmp_path, setting, words):
     case = REPO / "data" / "fem" / "cases" / "default.toml"
     code, text, err = cli("fem", "run", case, "--out", tmp_path / "bad", "--set", setting)

@@ -22,9 +22,11 @@ def test_fem_never_imports_cosim():
     import subprocess
     import sys
 
-    code = ("import sys, importlib, pkgutil, fem\n"
-            "for m in pkgutil.iter_modules(fem.__path__): importlib.import_module('fem.' + m.name)\n"
-            "print(any(k == 'cosim' or k.startswith('cosim.') for k in sys.modules))")
+    code = (
+        "import sys, importlib, pkgutil, fem\n"
+        "for m in pkgutil.iter_modules(fem.__path__): importlib.import_module('fem.' + m.name)\n"
+        "print(any(k == 'cosim' or k.startswith('cosim.') for k in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
@@ -43,6 +45,5 @@ def test_public_functions_document_their_arguments():
             if not doc:
                 missing.append(f"{name}.{attr}: no docstring")
             elif inspect.isfunction(obj):
-                missing += [f"{name}.{attr}({p})" for p in inspect.signature(obj).parameters
-                            if p not in doc]
+                missing += [f"{name}.{attr}({p})" for p in inspect.signature(obj).parameters if p not in doc]
     assert not missing, missing

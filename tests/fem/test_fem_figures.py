@@ -43,7 +43,7 @@ def test_dip_largest_for_laminated_smallest_for_solid(whole, lo, hi):
     # (the fast and full runs differ by < 0.2 % in the dip, 9.70 vs 9.71 V laminated)
     assert dips[0] > dips[1] * 1.01 and dips[1] > dips[2] * 1.03
     early = [f[a]["dip_5ms_V"] for a in ("laminated", "partial", "solid")]
-    assert early[0] > early[1] > early[2]          # smaller initial gradient when solid
+    assert early[0] > early[1] > early[2]  # smaller initial gradient when solid
     # measured: whole conductor 0.749, armature only 0.933 (thesis: "almost half";
     # docs/thesis-notes.md, "Laminated against solid")
     assert lo < dips[2] / dips[0] < hi
@@ -100,8 +100,10 @@ def test_fig_6_5_fem_below_lumped_without_eddy():
     fem = n["FEM (solid armature): dip_V"]
     assert n["lumped, no eddy current: dip_V"] > 1.05 * fem
     # the fitted eddy cells bring the lumped curve closer to the FEM
-    assert n["lumped, FEM-fitted eddy cells: rms_V_sens_minus_FEM_V"] < \
-        0.6 * n["lumped, no eddy current: rms_V_sens_minus_FEM_V"]
+    assert (
+        n["lumped, FEM-fitted eddy cells: rms_V_sens_minus_FEM_V"]
+        < 0.6 * n["lumped, no eddy current: rms_V_sens_minus_FEM_V"]
+    )
 
 
 @pytest.mark.slow
@@ -119,4 +121,4 @@ def test_fast_variant_gives_the_full_findings(whole):
         assert fa[a]["x_eddy_at_dip_m"] == pytest.approx(fu[a]["x_eddy_at_dip_m"], abs=2e-5)
     r = [f["solid"]["dip_V"] / f["laminated"]["dip_V"] for f in (fa, fu)]
     assert r[0] == pytest.approx(r[1], abs=0.01)
-    assert abs(fu["solid"]["energy_rel_mismatch"]) < 1e-3      # full: 3.2e-4 / 1.1e-4
+    assert abs(fu["solid"]["energy_rel_mismatch"]) < 1e-3  # full: 3.2e-4 / 1.1e-4

@@ -31,8 +31,7 @@ def _interrupt_after(monkeypatch, frac_stop):
 def test_ctrl_c_leaves_complete_files(cli, tmp_path, monkeypatch, moving):
     calls = _interrupt_after(monkeypatch, 0.5)
     case = REPO / "data" / "fem" / "cases" / ("separation.toml" if moving else "default.toml")
-    extra = ("--set", "run.stop_time=0.02", "--set", "solver.step=5e-4",
-             "--set", "run.output_interval=1e-3")
+    extra = ("--set", "run.stop_time=0.02", "--set", "solver.step=5e-4", "--set", "run.output_interval=1e-3")
     code, out, err = cli("fem", "run", case, "--out", tmp_path, *FAST, *extra)
     assert code == 130 and "interrupted" in err
     assert calls and calls[0] > 0 and calls[-1] >= 0.5 and np.all(np.diff(calls) > 0)
@@ -47,8 +46,18 @@ def test_ctrl_c_leaves_complete_files(cli, tmp_path, monkeypatch, moving):
     assert not list(tmp_path.glob("*.tmp*"))
     # the files hold exactly what a run stopped at 10 ms gives
     monkeypatch.undo()
-    code, _, err = cli("fem", "run", case, "--out", tmp_path / "short", *FAST, *extra[:-4],
-                       "--set", "run.stop_time=0.01", *extra[-4:])
+    code, _, err = cli(
+        "fem",
+        "run",
+        case,
+        "--out",
+        tmp_path / "short",
+        *FAST,
+        *extra[:-4],
+        "--set",
+        "run.stop_time=0.01",
+        *extra[-4:],
+    )
     assert code == 0, err
     r2 = read_results(tmp_path / "short" / "results.csv")
     s2 = json.loads((tmp_path / "short" / "summary.json").read_text())
@@ -67,10 +76,25 @@ def test_progress_bar_draws_on_a_terminal(cli, tmp_path, monkeypatch, capsys):
 
     stream = Tty()
     orig = progress.ProgressBar.__init__
-    monkeypatch.setattr(progress.ProgressBar, "__init__",
-                        lambda self, label, **kw: orig(self, label, stream=stream, every=0.0))
-    code, _, err = cli("fem", "run", CASE, "--out", tmp_path, *FAST, "--set", "run.stop_time=0.01",
-                       "--set", "solver.step=5e-4", "--set", "run.output_interval=1e-3")
+    monkeypatch.setattr(
+        progress.ProgressBar,
+        "__init__",
+        lambda self, label, **kw: orig(self, label, stream=stream, every=0.0),
+    )
+    code, _, err = cli(
+        "fem",
+        "run",
+        CASE,
+        "--out",
+        tmp_path,
+        *FAST,
+        "--set",
+        "run.stop_time=0.01",
+        "--set",
+        "solver.step=5e-4",
+        "--set",
+        "run.output_interval=1e-3",
+    )
     assert code == 0, err
     text = stream.getvalue()
     assert text.startswith("\rfem run [") and "100.0%" in text and text.endswith("\n")

@@ -18,8 +18,7 @@ def test_curated_starts_load_and_the_held_standby_is_static():
     # is static (1e-9 V: the solver's rounding), so V_sens(0) is the held curve
     from cosim.fem_case import simulate
 
-    c = fl.case("open_100um", "solid conductor", 0, ("run.stop_time=0.002",
-                                                    "solver.hold_until=0.002"))
+    c = fl.case("open_100um", "solid conductor", 0, ("run.stop_time=0.002", "solver.hold_until=0.002"))
     V = simulate(c).table["V_sens"]
     assert np.ptp(V) < 1e-9
 
@@ -38,8 +37,7 @@ def test_core_lamination_lowers_the_ratio_coarse_twin():
 def test_source_impedance_not_standby_current_sets_the_ratio_coarse_twin():
     i = 12.0 / (fl.R_C + 1100.0)
     pts = [(i / 2, 1100.0), (i, 1100.0), (i, 4561.0)]
-    rs = fl.source_study(pts, refine=0, extra=("run.stop_time=0.036",),
-                         variants=("armature only",))
+    rs = fl.source_study(pts, refine=0, extra=("run.stop_time=0.036",), variants=("armature only",))
     a = [r["ratio"]["armature only"] for r in rs]
     # same Z_x, current halved: ratio within 0.005; same current, Z_x x 4: ratio - 0.05
     assert abs(a[0] - a[1]) < 0.005 and a[2] < a[1] - 0.05
@@ -47,9 +45,9 @@ def test_source_impedance_not_standby_current_sets_the_ratio_coarse_twin():
 
 
 def test_observed_order_of_a_known_sequence():
-    o = fl.observed([2.0 + 0.5 * h for h in (1.0, 0.5, 0.25)])       # first order
+    o = fl.observed([2.0 + 0.5 * h for h in (1.0, 0.5, 0.25)])  # first order
     assert o["order"] == pytest.approx(1.0) and o["limit"] == pytest.approx(2.0)
-    assert np.isnan(fl.observed([1.0, 1.1, 1.0])["order"])            # not monotone
+    assert np.isnan(fl.observed([1.0, 1.1, 1.0])["order"])  # not monotone
 
 
 @pytest.mark.slow
@@ -61,5 +59,6 @@ def test_ratio_table_converges_on_three_meshes():
         assert abs(a["change"]) < 0.005 and abs(ac["change"]) < 0.005, s
         assert ac["ratio"][-1] < a["ratio"][-1] < 1.0, s
         for m in row["meshes"]:
-            assert all(not d["at_end"] and abs(d["energy_rel_mismatch"]) < 1e-3
-                       for d in m["dips"].values()), s
+            assert all(
+                not d["at_end"] and abs(d["energy_rel_mismatch"]) < 1e-3 for d in m["dips"].values()
+            ), s

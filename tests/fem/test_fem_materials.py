@@ -20,7 +20,7 @@ def test_bh_curve_consistency(name):
     dw = (m.energy_density((b + 1e-6) ** 2) - m.energy_density((b - 1e-6) ** 2)) / 2e-6
     assert np.allclose(dw, m.nu(b2) * b, rtol=1e-5)
     # saturation: the permeability falls towards mu0 at high B
-    assert m.nu(np.array([2.4 ** 2]))[0] * MU0 > 10 * m.nu(np.array([0.5 ** 2]))[0] * MU0
+    assert m.nu(np.array([2.4**2]))[0] * MU0 > 10 * m.nu(np.array([0.5**2]))[0] * MU0
 
 
 def test_library_values():

@@ -51,7 +51,7 @@ def test_band_solver_equals_sparse_solve():
         # predictor pass give the same numbers
         y = bs.prepare(rhs)
         assert np.allclose(bs.solve(s, rhs, y), ref, rtol=1e-10, atol=1e-12)
-        idx = np.array([0, 21, 25, 40, 59])          # inside and outside the band
+        idx = np.array([0, 21, 25, 40, 59])  # inside and outside the band
         assert np.allclose(bs.solve_at(s, rhs, y, idx), ref[idx], rtol=1e-10, atol=1e-12)
 
 
@@ -69,7 +69,7 @@ def test_free_flight_without_current():
     h, n, F = 1e-4, 100, 10.0
     r = run_moving(P, lambda t: 0.0, R_C, Z_X, lambda t: F, M, h, n, initial="zero")
     t = r.time
-    assert r.columns["x"] == pytest.approx(1e-4 + F / (2 * M) * t ** 2, rel=1e-9)
+    assert r.columns["x"] == pytest.approx(1e-4 + F / (2 * M) * t**2, rel=1e-9)
     # pushed into the pole face: contact, stays at x = 0
     r = run_moving(P, lambda t: 0.0, R_C, Z_X, lambda t: -F, M, h, n, initial="zero")
     assert r.columns["x"][-1] == 0.0 and r.columns["v"][-1] == 0.0
@@ -79,10 +79,11 @@ def test_free_flight_without_current():
 def test_pull_off_energy_balance(armature):
     # 100 N against the 65 N stand-by holding force: the armature leaves the pole face
     P = build_problem(EcoreGeometry(), N, MaterialSpec(armature=armature), COARSE)
-    r = run_moving(P, lambda t: V, R_C, Z_X, lambda t: 100.0 if t > 1e-3 else 0.0, M,
-                   2e-4, 100, initial="standby")
+    r = run_moving(
+        P, lambda t: V, R_C, Z_X, lambda t: 100.0 if t > 1e-3 else 0.0, M, 2e-4, 100, initial="standby"
+    )
     c, dt = r.columns, np.diff(r.time)
-    assert c["x"][5] == 0.0 and c["x"][-1] > 5e-3            # held, then pulled off
+    assert c["x"][5] == 0.0 and c["x"][-1] > 5e-3  # held, then pulled off
     E_in = np.sum(dt * (c["V_sens"] * c["i"])[1:])
     E_mech = np.sum(dt * c["P_mech"][1:])
     E_out = np.sum(dt * (c["P_ohm"] + c["P_eddy"])[1:]) + c["W_mag"][-1] - c["W_mag"][0] + E_mech
@@ -108,9 +109,9 @@ def test_laminated_motion_matches_lumped_ode_with_fem_inductance():
     lg = np.log(xs + x0)
     sL = CubicSpline(lg, np.log([r.L for r in tab]))
     sF = CubicSpline(lg, np.log([r.f_egg for r in tab]))
-    L = lambda x: np.exp(sL(np.log(x + x0)))              # noqa: E731
-    f_u = lambda x: np.exp(sF(np.log(x + x0)))            # noqa: E731
-    F_ex = lambda t: 100.0 if t > 1e-3 else 0.0           # noqa: E731
+    L = lambda x: np.exp(sL(np.log(x + x0)))  # noqa: E731
+    f_u = lambda x: np.exp(sF(np.log(x + x0)))  # noqa: E731
+    F_ex = lambda t: 100.0 if t > 1e-3 else 0.0  # noqa: E731
     R = R_C + Z_X
 
     def rhs(t, y):
@@ -123,24 +124,34 @@ def test_laminated_motion_matches_lumped_ode_with_fem_inductance():
         return [V - R * i, v, a]
 
     T = 0.01
-    sol = solve_ivp(rhs, (0, T), [L(0.0) * V / R, 0.0, 0.0], max_step=1e-5, rtol=1e-10,
-                    atol=1e-13, dense_output=True)
+    sol = solve_ivp(
+        rhs, (0, T), [L(0.0) * V / R, 0.0, 0.0], max_step=1e-5, rtol=1e-10, atol=1e-13, dense_output=True
+    )
     P = build_problem(EcoreGeometry(), N, ms, COARSE)
     hs = np.array([2e-4, 1e-4, 5e-5])
     err = []
     for h in hs:
-        r = run_moving(P, lambda t: V, R_C, Z_X, F_ex, M, float(h), int(round(T / h)),
-                       initial="standby")
+        r = run_moving(P, lambda t: V, R_C, Z_X, F_ex, M, float(h), int(round(T / h)), initial="standby")
         y = sol.sol(r.time)
         err.append(np.abs(r.columns["x"] - y[1]).max() / y[1].max())
-    assert err[1] < 1e-3                                   # 0.1 % of the travel at 0.1 ms
+    assert err[1] < 1e-3  # 0.1 % of the travel at 0.1 ms
     assert 1.7 < np.polyfit(np.log(hs), np.log(err), 1)[0] < 2.3
 
 
 def test_hold_until_keeps_the_opening_then_releases():
     P = build_problem(EcoreGeometry(x=1e-4), N, MaterialSpec(armature="laminated"), COARSE)
-    r = run_moving(P, lambda t: V, R_C, Z_X, lambda t: 16.0 if t > 2e-3 else 0.0, M, 2e-4, 50,
-                   initial="standby", hold_until=2e-3)
+    r = run_moving(
+        P,
+        lambda t: V,
+        R_C,
+        Z_X,
+        lambda t: 16.0 if t > 2e-3 else 0.0,
+        M,
+        2e-4,
+        50,
+        initial="standby",
+        hold_until=2e-3,
+    )
     held = r.time <= 2e-3
     assert np.all(r.columns["x"][held] == 1e-4)
     # 16 N exceeds f_m = 11.4 N at the 112.6 um gap: the armature separates
@@ -182,7 +193,7 @@ def test_band_solver_neumann_series_near_a_factorised_gap():
     bs = BandSolver(S, D1, D2, band, kmax=8)
     assert bs.symmetric
     rhs = rng.normal(size=S.shape[0])
-    bs.solve(2.0, rhs)                                   # factorises at s = 2
+    bs.solve(2.0, rhs)  # factorises at s = 2
     f0 = bs.factorizations
     for s in (2.0 * (1 + 1e-5), 2.0 * (1 - 3e-3)):
         ref = spsolve((S + s * D1 + D2 / s).tocsc(), rhs)
@@ -194,7 +205,7 @@ def test_band_solver_neumann_series_near_a_factorised_gap():
         ref2 = spsolve((S + s2 * D1 + D2 / s2).tocsc(), rhs)
         assert np.allclose(bs.solve(s2, rhs, y), ref2, rtol=1e-12, atol=1e-13)
     assert bs.factorizations == f0 and bs.neumann_terms > 0
-    bs.solve(3.0, rhs)                                   # far: factorised again
+    bs.solve(3.0, rhs)  # far: factorised again
     assert bs.factorizations == f0 + 1
 
 
@@ -205,9 +216,9 @@ def test_band_quadratic_form_equals_the_recovered_solution():
     S, D1, D2, rng = _spd_band_problem(band=band)
     n = S.shape[0]
     bs = BandSolver(S, D1, D2, band)
-    Q = sp.random(n, n, density=0.05, random_state=5).tocsr()      # not symmetric
+    Q = sp.random(n, n, density=0.05, random_state=5).tocsr()  # not symmetric
     Qb = sp.lil_matrix((n, n))
-    Qb[np.ix_(band[:4], band[2:6])] = rng.normal(size=(4, 4))        # band-only support
+    Qb[np.ix_(band[:4], band[2:6])] = rng.normal(size=(4, 4))  # band-only support
     rhs = rng.normal(size=n)
     y = bs.prepare(rhs)
     for Qm in (Q, Qb.tocsr()):
@@ -218,19 +229,20 @@ def test_band_quadratic_form_equals_the_recovered_solution():
             assert q(y, bs.band_solution(s, rhs, y)) == pytest.approx(val, rel=1e-11, abs=1e-12)
             w = rng.normal(size=n)
             assert bs.functional(w, y, bs.band_solution(s, rhs, y)) == pytest.approx(
-                float(w @ u), rel=1e-11, abs=1e-12)
+                float(w @ u), rel=1e-11, abs=1e-12
+            )
 
 
 def test_low_rank_rows_are_exact_to_rounding():
     from fem.motion import _LowRank
 
     rng = np.random.default_rng(7)
-    A = rng.normal(size=(300, 6)) @ rng.normal(size=(6, 80))          # rank 6
+    A = rng.normal(size=(300, 6)) @ rng.normal(size=(6, 80))  # rank 6
     lr = _LowRank(A)
     assert lr.L is not None and lr.L.shape[1] == 6
     v = rng.normal(size=80)
     assert np.allclose(lr @ v, A @ v, rtol=1e-13, atol=1e-12 * np.abs(A @ v).max())
-    full = _LowRank(rng.normal(size=(40, 30)))                       # full rank: kept dense
+    full = _LowRank(rng.normal(size=(40, 30)))  # full rank: kept dense
     assert full.A is not None
 
 
@@ -240,8 +252,18 @@ def test_moving_outputs_equal_the_direct_formulas_at_snapshots():
     stored: the direct formulas on it must give the same numbers."""
     P = build_problem(EcoreGeometry(), N, MaterialSpec(armature="solid"), COARSE)
     band = GapBand(P)
-    r = run_moving(P, lambda t: V, R_C, Z_X, lambda t: 100.0 if t > 1e-3 else 0.0, M,
-                   2e-4, 60, initial="standby", snapshot_every=7)
+    r = run_moving(
+        P,
+        lambda t: V,
+        R_C,
+        Z_X,
+        lambda t: 100.0 if t > 1e-3 else 0.0,
+        M,
+        2e-4,
+        60,
+        initial="standby",
+        snapshot_every=7,
+    )
     c = r.columns
     x0 = P.tm.geometry.x0
     assert sorted(r.snapshots) == [0] + list(range(7, 60, 7)) + [60]
@@ -265,7 +287,7 @@ def test_band_cholesky_in_place_equals_cho_factor_and_falls_back_to_lu_if_indefi
     S, D1, D2, rng = _spd_band_problem(band=band)
     bs = BandSolver(S, D1, D2, band)
     rhs = rng.normal(size=S.shape[0])
-    for s in (0.8, 2.5):                  # two factorisations into the same work array
+    for s in (0.8, 2.5):  # two factorisations into the same work array
         u = bs.solve(s, rhs)
         assert bs._cache[1] == "chol"
         C = bs._C0.copy()
@@ -273,16 +295,14 @@ def test_band_cholesky_in_place_equals_cho_factor_and_falls_back_to_lu_if_indefi
         # the same LAPACK call as cho_factor: the same factor, bit for bit
         ref = sl.cho_factor(C, lower=True)[0]
         assert np.array_equal(np.tril(bs._cache[2][0]), np.tril(ref))
-        assert np.allclose(u, spsolve((S + s * D1 + D2 / s).tocsc(), rhs),
-                           rtol=1e-12, atol=1e-13)
+        assert np.allclose(u, spsolve((S + s * D1 + D2 / s).tocsc(), rhs), rtol=1e-12, atol=1e-13)
     # symmetric but indefinite band terms: Cholesky fails, LU solves it
     bi = BandSolver(S, -40.0 * D1, D2, band)
     assert bi.symmetric
     s = 3.0
     u = bi.solve(s, rhs)
     assert bi._cache[1] == "lu"
-    assert np.allclose(u, spsolve((S - 40.0 * s * D1 + D2 / s).tocsc(), rhs),
-                       rtol=1e-10, atol=1e-11)
+    assert np.allclose(u, spsolve((S - 40.0 * s * D1 + D2 / s).tocsc(), rhs), rtol=1e-10, atol=1e-11)
 
 
 def test_matvec_is_bitwise_the_sparse_product():
@@ -293,5 +313,5 @@ def test_matvec_is_bitwise_the_sparse_product():
     A = sp.random(50, 70, density=0.1, random_state=4).tocsr()
     x = np.random.default_rng(4).normal(size=140)
     mv = _MatVec(A)
-    assert np.array_equal(mv @ x[::2], A @ x[::2])          # strided input too
+    assert np.array_equal(mv @ x[::2], A @ x[::2])  # strided input too
     assert np.array_equal(mv @ x[:70], A @ x[:70])

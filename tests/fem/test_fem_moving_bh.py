@@ -30,10 +30,9 @@ def test_newton_step_on_linear_materials_is_the_band_solver():
     V, R_c, R, F = _drive()
     a = run_moving(P, V, R_c, R, F, 1.6, 4e-4, 40, hold_until=0.002)
     b = run_moving_bh(P, V, R_c, R, F, 1.6, 4e-4, 40, hold_until=0.002)
-    assert a.columns["x"][-1] > 1e-5                           # it moved
+    assert a.columns["x"][-1] > 1e-5  # it moved
     for k in ("i", "V_sens", "psi", "f_m", "x", "P_eddy", "W_mag"):
-        assert np.allclose(b.columns[k], a.columns[k], rtol=1e-8,
-                           atol=1e-8 * np.abs(a.columns[k]).max()), k
+        assert np.allclose(b.columns[k], a.columns[k], rtol=1e-8, atol=1e-8 * np.abs(a.columns[k]).max()), k
     assert b.columns["newton_it"][1:].max() == 1
 
 
@@ -50,19 +49,32 @@ def test_newton_converges_quadratically(V):
     u, r = nw.solve(np.zeros(nw.nf + 1), 1e3, b, 1.0, 54.5)
     above = [x for x in r if x > 1e-12]
     assert len(r) <= 8 and len(above) >= 4
-    q = [math.log(above[k + 1] / above[k]) / math.log(above[k] / above[k - 1])
-         for k in range(1, len(above) - 1)]
+    q = [
+        math.log(above[k + 1] / above[k]) / math.log(above[k] / above[k - 1])
+        for k in range(1, len(above) - 1)
+    ]
     assert q[-1] >= 1.7 and q[-1] > q[0], (r, q)
     assert u[-1] > 0
 
 
 def test_moving_bh_energy_balance_and_newton_iterations():
-    fr = simulate(load_case(SEP, COARSE + BH + [
-        "run.stop_time=0.016", "solver.step=4e-4", "run.output_interval=4e-4",
-        "load.t_start=0.0016", "solver.hold_until=0.0016"]))
+    fr = simulate(
+        load_case(
+            SEP,
+            COARSE
+            + BH
+            + [
+                "run.stop_time=0.016",
+                "solver.step=4e-4",
+                "run.output_interval=4e-4",
+                "load.t_start=0.0016",
+                "solver.hold_until=0.0016",
+            ],
+        )
+    )
     res = fr.res
     c = res.columns
-    assert c["x"][-1] > 1e-4                                     # it separated
+    assert c["x"][-1] > 1e-4  # it separated
     eb = res.energy_balance()
     # E_supply = int V_sup i dt; the books close to 1 % of it (measured 0.63 % over 24
     # ms, 0.31 % at half the step: the first-order error of the power quadrature that
@@ -80,9 +92,19 @@ def test_cli_runs_moving_bh(cli, tmp_path):
     import json
 
     out = tmp_path / "bh"
-    args = [a for s in COARSE + BH + ["run.stop_time=0.0024", "solver.step=4e-4",
-                                      "run.output_interval=4e-4", "load.t_start=0.0",
-                                      "solver.hold_until=0.0"] for a in ("--set", s)]
+    args = [
+        a
+        for s in COARSE
+        + BH
+        + [
+            "run.stop_time=0.0024",
+            "solver.step=4e-4",
+            "run.output_interval=4e-4",
+            "load.t_start=0.0",
+            "solver.hold_until=0.0",
+        ]
+        for a in ("--set", s)
+    ]
     code, _, err = cli("fem", "run", SEP, "--out", out, *args)
     assert code == 0, err
     s = json.loads((out / "summary.json").read_text())

@@ -18,8 +18,13 @@ T_Q = np.arange(0.005, 0.02500001, 0.001)
 
 
 def run(*extra):
-    case = load_case(_fem.CASE, ("materials.armature=solid",) + _fem.FAST[:4]
-                     + ("run.stop_time=0.025", "run.output_interval=0.001") + extra)
+    case = load_case(
+        _fem.CASE,
+        ("materials.armature=solid",)
+        + _fem.FAST[:4]
+        + ("run.stop_time=0.025", "run.output_interval=0.001")
+        + extra,
+    )
     fr = simulate(case)
     t, c = fr.res.time, fr.res.columns
     return np.interp(T_Q, t, c["x"]), np.interp(T_Q, t, c["V_sens"])
@@ -39,7 +44,7 @@ def test_time_step_convergence_second_order():
     print(f"time-step slopes: x {sx:.2f}, V_sens {sV:.2f}; errors x {ex}, V {eV}")
     # theory 2; the window allows the reference's own error at the finest step
     assert 1.7 < sx < 2.4 and 1.7 < sV < 2.4
-    assert ex[0] < 1e-3 and eV[0] < 1e-2     # 0.5 ms is already accurate to 0.1 % / 10 mV
+    assert ex[0] < 1e-3 and eV[0] < 1e-2  # 0.5 ms is already accurate to 0.1 % / 10 mV
 
 
 @pytest.mark.slow

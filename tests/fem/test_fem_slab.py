@@ -5,7 +5,7 @@ import pytest
 
 from fem.slab import slab_B, slab_flux, solve_slab
 
-T = 0.1          # s, with a = mu = sigma = 1: tau_1 = 4/pi^2 = 0.405 s
+T = 0.1  # s, with a = mu = sigma = 1: tau_1 = 4/pi^2 = 0.405 s
 
 
 def _slope(h, e):
@@ -25,7 +25,7 @@ def test_error_below_one_percent_and_rates_in_h():
         _, _, flux, err = solve_slab(int(nx), 2e-5, T)
         eB.append(err)
         eF.append(abs(flux / slab_flux(T) - 1))
-    assert eB[-1] < 0.01 and eF[-1] < 0.01                 # 1 %, our acceptance bound
+    assert eB[-1] < 0.01 and eF[-1] < 0.01  # 1 %, our acceptance bound
     # bilinear elements: B (a gradient) converges as h, the flux (energy-like) as h^2
     assert 0.9 < _slope(1 / nxs, eB) < 1.15
     assert 1.8 < _slope(1 / nxs, eF) < 2.2

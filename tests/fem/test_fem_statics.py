@@ -9,12 +9,12 @@ from fem.materials import MU0
 from fem.mesh import MeshSpec
 from fem.statics import solve_static
 
-N, I_SB = 870, 0.0216        # Table 5.2 stand-by current, 12 V / 554.5 ohm
+N, I_SB = 870, 0.0216  # Table 5.2 stand-by current, 12 V / 554.5 ohm
 COARSE = MeshSpec(h_core=2e-3, h_air=1.6e-2, h_skin=1.5e-4)
 
 
 def _lumped_L(gap, l):
-    return MU0 * N ** 2 * 0.0016 / (l + gap)
+    return MU0 * N**2 * 0.0016 / (l + gap)
 
 
 def test_small_gap_inductance_approaches_magnetic_circuit():
@@ -23,7 +23,7 @@ def test_small_gap_inductance_approaches_magnetic_circuit():
     # the FEM must follow mu0 N^2 A_eq / (l_eff + g) within 2 %.
     gaps = np.array([5e-6, 12.6e-6, 25e-6])
     L = [solve_static(build_problem(EcoreGeometry(x0=g), N, spec=COARSE), I_SB).L for g in gaps]
-    l_eff = MU0 * N ** 2 * 0.0016 / np.array(L) - gaps
+    l_eff = MU0 * N**2 * 0.0016 / np.array(L) - gaps
     assert np.ptp(l_eff) / l_eff.mean() < 0.02
     # with the documented core (linear mu_r 680, M940-100A's initial permeability)
     # l_eff lies within 10 % of Table 6.1's measured l = 6.11e-5 m
@@ -44,19 +44,19 @@ def test_force_eggshell_equals_virtual_work(x):
     # two independent force evaluations agree to 1 % (discretisation of the stress)
     assert r.f_egg == pytest.approx(f_vw, rel=0.01)
     # linear materials: W = W_co = L i^2 / 2
-    assert r.W == pytest.approx(0.5 * r.L * I_SB ** 2, rel=1e-9)
+    assert r.W == pytest.approx(0.5 * r.L * I_SB**2, rel=1e-9)
 
 
 def test_nonlinear_static_newton_and_force():
     ms = MaterialSpec(core_model="bh", armature_model="bh")
     g = EcoreGeometry(x=5e-5)
-    r = solve_static(build_problem(g, N, ms, COARSE), 0.22)       # nominal current
+    r = solve_static(build_problem(g, N, ms, COARSE), 0.22)  # nominal current
     assert 1 <= r.newton_iterations < 15
     dg = 1e-6
     wp = solve_static(build_problem(g.with_(x=g.x + dg), N, ms, COARSE), 0.22).W_co
     wm = solve_static(build_problem(g.with_(x=g.x - dg), N, ms, COARSE), 0.22).W_co
     assert r.f_egg == pytest.approx(-(wp - wm) / (2 * dg), rel=0.01)
-    assert r.W_co > r.W          # saturating material: co-energy above energy
+    assert r.W_co > r.W  # saturating material: co-energy above energy
 
 
 def test_mesh_convergence_of_L_and_F():

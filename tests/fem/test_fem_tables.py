@@ -29,7 +29,7 @@ BH = MaterialSpec(core_model="bh", armature_model="bh")
 def test_graded_grids_span_contact_to_10mm_and_zero_to_v_up_over_r_c():
     x = graded_openings(1e-2)
     assert x[0] == 0 and x[-1] == 1e-2 and np.all(np.diff(x) > 0)
-    assert np.all(np.diff(np.log(x[1:])) < np.log(2.05))       # graded: at most x2 per step
+    assert np.all(np.diff(np.log(x[1:])) < np.log(2.05))  # graded: at most x2 per step
     i = graded_currents(1.05 * 95 / 54.5)
     assert i[0] == 0 and i[-1] >= 95 / 54.5 and np.all(np.diff(i) > 0)
 
@@ -55,8 +55,9 @@ def test_linear_table_matches_the_shipped_linear_statics():
     sel = ref[ref["i"] == 0.0216]
     x = np.array([0.0, 1e-5, 1e-4, 1e-3])
     ms = MaterialSpec()
-    tab = static_tables(EcoreGeometry(), N, core_material(ms), armature_material(ms), x,
-                        [0.0, 0.0216, 0.22], MeshSpec())
+    tab = static_tables(
+        EcoreGeometry(), N, core_material(ms), armature_material(ms), x, [0.0, 0.0216, 0.22], MeshSpec()
+    )
     L_ref = np.interp(x, sel["x"], sel["L"])
     assert tab.psi[:, 1] / 0.0216 == pytest.approx(L_ref, rel=1e-3)
     # linear materials: psi proportional to i, W' = psi i / 2
@@ -71,7 +72,7 @@ def test_coenergy_force_agrees_with_the_eggshell_force_saturated():
     # eggshell and virtual work agree to ~1 % on this coarse mesh (test_fem_statics),
     # plus the spline's truncation.
     core, arm = core_material(BH), armature_material(BH)
-    x = graded_openings(1e-4)          # the shipped grid's first 8 openings
+    x = graded_openings(1e-4)  # the shipped grid's first 8 openings
     tab = static_tables(EcoreGeometry(), N, core, arm, x, [0.0, 0.02, 0.2, 1.8], COARSE)
     F = coenergy_force(tab)
     assert F[1:-1, 1:] == pytest.approx(tab.f_m[1:-1, 1:], rel=0.03)
@@ -109,10 +110,27 @@ def test_shipped_tables_span_the_issue_range_and_close_their_checks(name):
 
 def test_cli_writes_table_and_provenance(tmp_path, capsys):
     out = tmp_path / "tab.csv"
-    code = main(["fem", "tables", str(ROOT / "data/fem/cases/default.toml"),
-                 "--set", "mesh.h_core=2e-3", "--set", "mesh.h_air=1.6e-2",
-                 "--set", "mesh.h_skin=1.5e-4", "--set", "materials.armature_model=bh",
-                 "--openings", "0,1e-4,1e-3", "--currents", "0,0.1,1", "--out", str(out)])
+    code = main(
+        [
+            "fem",
+            "tables",
+            str(ROOT / "data/fem/cases/default.toml"),
+            "--set",
+            "mesh.h_core=2e-3",
+            "--set",
+            "mesh.h_air=1.6e-2",
+            "--set",
+            "mesh.h_skin=1.5e-4",
+            "--set",
+            "materials.armature_model=bh",
+            "--openings",
+            "0,1e-4,1e-3",
+            "--currents",
+            "0,0.1,1",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     tab = read_tables(out)
     assert tab.psi.shape == (3, 3) and tab.meta["armature_model"] == "bh"
@@ -122,8 +140,17 @@ def test_cli_writes_table_and_provenance(tmp_path, capsys):
 
 
 def test_cli_rejects_a_bad_grid(tmp_path, capsys):
-    code = main(["fem", "tables", str(ROOT / "data/fem/cases/default.toml"),
-                 "--currents", "0.1,0.05", "--out", str(tmp_path / "t.csv")])
+    code = main(
+        [
+            "fem",
+            "tables",
+            str(ROOT / "data/fem/cases/default.toml"),
+            "--currents",
+            "0.1,0.05",
+            "--out",
+            str(tmp_path / "t.csv"),
+        ]
+    )
     assert code == 2
     err = capsys.readouterr().err
     assert "--currents" in err and "0.1,0.05" in err
@@ -137,7 +164,8 @@ def test_shipped_tables_regenerate(name, bh):
     tab = read_tables(ROOT / "data/fem" / name)
     ms = BH if bh else MaterialSpec()
     sel = [0, 7, tab.x.size - 1]
-    new = static_tables(EcoreGeometry(), N, core_material(ms), armature_material(ms),
-                        tab.x[sel], tab.i, MeshSpec())
+    new = static_tables(
+        EcoreGeometry(), N, core_material(ms), armature_material(ms), tab.x[sel], tab.i, MeshSpec()
+    )
     for k in ("psi", "W_co", "f_m"):
         assert getattr(new, k)[:, 1:] == pytest.approx(getattr(tab, k)[sel, 1:], rel=1e-6)

@@ -30,7 +30,7 @@ def test_laminated_current_rise_matches_static_L():
     t63 = np.interp(1 - np.exp(-1), i / i_inf, res.time)
     assert t63 == pytest.approx(tau, rel=0.02)
     assert np.max(abs(i - i_inf * (1 - np.exp(-res.time / tau)))) < 0.02 * i_inf
-    assert res.factorizations == 2        # one Euler start + one BDF2 matrix, reused
+    assert res.factorizations == 2  # one Euler start + one BDF2 matrix, reused
 
 
 @pytest.mark.parametrize("armature", ["laminated", "partial", "solid"])
@@ -58,5 +58,5 @@ def test_solid_armature_delays_the_flux():
 
 def test_nonlinear_transient_energy_balance_and_newton():
     P, L, tau, res = _switch_on("solid", n=60, per_tau=20, model="bh")
-    assert res.newton_iterations >= 60                     # Newton ran every step
+    assert res.newton_iterations >= 60  # Newton ran every step
     assert abs(res.energy_balance()["rel_mismatch"]) < 0.01

@@ -13,4 +13,5 @@ def fmu_paths(tmp_path_factory):
 def arm_fmu_paths(tmp_path_factory):
     """The two arm FMUs (arm_plant, arm_controller), built once per test session."""
     from fmus.build import ARM_MODELS
+
     return build_all(tmp_path_factory.mktemp("arm_fmus"), names=ARM_MODELS)

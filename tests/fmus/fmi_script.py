@@ -52,8 +52,12 @@ class _Runner:
         self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(lambda p: _libc.free(p))
 
     def new(self, k):
-        f = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
-                      modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="script")
+        f = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzip,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName="script",
+        )
         st = _status(f.instantiate, False, self._cb)
         self.inst[k] = f
         return f"{st}"
@@ -70,16 +74,23 @@ class _Runner:
         return "0 " + " ".join(vals)
 
     def status(self, f):
-        st, r, i, b, s = (ctypes.c_int(), ctypes.c_double(), ctypes.c_int(), ctypes.c_int(),
-                          ctypes.c_char_p())
+        st, r, i, b, s = (
+            ctypes.c_int(),
+            ctypes.c_double(),
+            ctypes.c_int(),
+            ctypes.c_int(),
+            ctypes.c_char_p(),
+        )
         c = f.component
-        codes = [_status(f.fmi2GetStatus, c, _DO_STEP, ctypes.byref(st)),
-                 _status(f.fmi2GetRealStatus, c, _LAST_TIME, ctypes.byref(r)),
-                 _status(f.fmi2GetRealStatus, c, _DO_STEP, ctypes.byref(r)),
-                 _status(f.fmi2GetIntegerStatus, c, _DO_STEP, ctypes.byref(i)),
-                 _status(f.fmi2GetBooleanStatus, c, _TERMINATED, ctypes.byref(b)),
-                 _status(f.fmi2GetBooleanStatus, c, _DO_STEP, ctypes.byref(b)),
-                 _status(f.fmi2GetStringStatus, c, _PENDING, ctypes.byref(s))]
+        codes = [
+            _status(f.fmi2GetStatus, c, _DO_STEP, ctypes.byref(st)),
+            _status(f.fmi2GetRealStatus, c, _LAST_TIME, ctypes.byref(r)),
+            _status(f.fmi2GetRealStatus, c, _DO_STEP, ctypes.byref(r)),
+            _status(f.fmi2GetIntegerStatus, c, _DO_STEP, ctypes.byref(i)),
+            _status(f.fmi2GetBooleanStatus, c, _TERMINATED, ctypes.byref(b)),
+            _status(f.fmi2GetBooleanStatus, c, _DO_STEP, ctypes.byref(b)),
+            _status(f.fmi2GetStringStatus, c, _PENDING, ctypes.byref(s)),
+        ]
         return "0 " + " ".join(map(str, codes))
 
     def serial(self, f, s):
@@ -98,8 +109,13 @@ class _Runner:
         if cmd == "new":
             return self.new(k)
         f = self.inst[k]
-        simple = {"setup": lambda: f.setupExperiment(startTime=0.0), "enter": f.enterInitializationMode,
-                  "exit": f.exitInitializationMode, "terminate": f.terminate, "reset": f.reset}
+        simple = {
+            "setup": lambda: f.setupExperiment(startTime=0.0),
+            "enter": f.enterInitializationMode,
+            "exit": f.exitInitializationMode,
+            "terminate": f.terminate,
+            "reset": f.reset,
+        }
         if cmd in simple:
             return f"{_status(simple[cmd])}"
         if cmd == "free":
@@ -108,8 +124,9 @@ class _Runner:
             return "0"
         if cmd in ("setr", "seti", "setb"):
             vr, x = int(w[2]), float(w[3])
-            fn = {"setr": (f.setReal, x), "seti": (f.setInteger, int(x)),
-                  "setb": (f.setBoolean, x != 0.0)}[cmd]
+            fn = {"setr": (f.setReal, x), "seti": (f.setInteger, int(x)), "setb": (f.setBoolean, x != 0.0)}[
+                cmd
+            ]
             return f"{_status(fn[0], [vr], [fn[1]])}"
         if cmd == "step":
             return f"{_status(f.doStep, float(w[2]), float(w[3]), True)}"
@@ -153,8 +170,13 @@ def run_fmpy(path, commands: list[str]) -> list[str]:
 
 def run_sanitized(exe: Path, commands: list[str], resources: str = "") -> list[str]:
     """Run ``commands`` through the sanitized C driver ``exe``; one result line a command."""
-    res = subprocess.run([str(exe), resources], input="\n".join(commands) + "\n", capture_output=True,
-                         text=True, timeout=300,
-                         env={"ASAN_OPTIONS": "detect_leaks=1", "UBSAN_OPTIONS": "print_stacktrace=1"})
+    res = subprocess.run(
+        [str(exe), resources],
+        input="\n".join(commands) + "\n",
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={"ASAN_OPTIONS": "detect_leaks=1", "UBSAN_OPTIONS": "print_stacktrace=1"},
+    )
     assert res.returncode == 0, res.stderr[-4000:]
     return res.stdout.splitlines()

@@ -38,8 +38,17 @@ class Slave:
     Every message the FMU logs is kept in ``messages`` as (status, category, text).
     """
 
-    def __init__(self, path, name="inst", params=None, inputs=None, start=0.0, stop=None, logging=False,
-                 initialize=True):
+    def __init__(
+        self,
+        path,
+        name="inst",
+        params=None,
+        inputs=None,
+        start=0.0,
+        stop=None,
+        logging=False,
+        initialize=True,
+    ):
         md, unzip = _unzipped(path)
         self.md = md
         self.vars = {v.name: v for v in md.modelVariables}
@@ -52,8 +61,12 @@ class Slave:
         self._cb.logger = fmi2CallbackLoggerTYPE(log)
         self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(lambda n, s: _libc.calloc(n, s))
         self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(lambda p: _libc.free(p))
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=unzip,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
         self.fmu.instantiate(callbacks=self._cb, loggingOn=logging)
         self.fmu.setupExperiment(startTime=start, stopTime=stop)
         self.t = start
@@ -91,8 +104,12 @@ class Slave:
         res = {}
         for typ, items in self._split(names).items():
             vrs = [vr for _, vr in items]
-            got = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
-                   "Boolean": self.fmu.getBoolean, "String": self.fmu.getString}[typ](vrs)
+            got = {
+                "Real": self.fmu.getReal,
+                "Integer": self.fmu.getInteger,
+                "Boolean": self.fmu.getBoolean,
+                "String": self.fmu.getString,
+            }[typ](vrs)
             res.update({n: g for (n, _), g in zip(items, got)})
         return [res[n] for n in names]
 
@@ -134,13 +151,17 @@ def run(path, stop, h, outputs, params=None, inputs=None, start=0.0):
 # connections of the EM lock: (from instance, output) -> (to instance, input)
 LOCK_CONNECTIONS = [
     (("load", "F_ex"), ("coil", "F_ex")),
-    (("circuit", "V_th"), ("coil", "V_th")), (("circuit", "R_th"), ("coil", "R_th")),
-    (("circuit", "L_th"), ("coil", "L_th")), (("circuit", "S_th"), ("coil", "S_th")),
+    (("circuit", "V_th"), ("coil", "V_th")),
+    (("circuit", "R_th"), ("coil", "R_th")),
+    (("circuit", "L_th"), ("coil", "L_th")),
+    (("circuit", "S_th"), ("coil", "S_th")),
     (("circuit", "i_join"), ("coil", "i_join")),
-    (("coil", "i"), ("circuit", "i")), (("coil", "q"), ("circuit", "q")),
+    (("coil", "i"), ("circuit", "i")),
+    (("coil", "q"), ("circuit", "q")),
     (("coil", "psi"), ("circuit", "psi")),
     (("coil", "V_sens"), ("detector", "V_sens")),
-    (("detector", "alarm"), ("circuit", "alarm")), (("detector", "t_alarm"), ("circuit", "t_alarm")),
+    (("detector", "alarm"), ("circuit", "alarm")),
+    (("detector", "t_alarm"), ("circuit", "t_alarm")),
 ]
 ORDER = ["load", "circuit", "coil", "detector"]  # propagation order at a communication point
 

@@ -101,7 +101,11 @@ def test_continuous_regulators_after_one_update(arm_fmu_paths, kind):
         assert np.allclose(_torque(s, arm.n), arm.actuated(c.torque(0.0, q, qd, a0)), rtol=0, atol=1e-12)
         s.step(h)
         sol = solve_ivp(
-            lambda t, a, q=q, qd=qd: c.aux_rate(t, q, qd, a), (0, h), a0, method="DOP853", rtol=1e-13,
+            lambda t, a, q=q, qd=qd: c.aux_rate(t, q, qd, a),
+            (0, h),
+            a0,
+            method="DOP853",
+            rtol=1e-13,
             atol=1e-14,
         )
         ref = arm.actuated(c.torque(h, q, qd, sol.y[:, -1]))

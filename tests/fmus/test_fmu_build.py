@@ -24,6 +24,7 @@ def test_cli_builds_then_caches(cli, tmp_path):
 
 def test_rebuild_only_when_sources_change(tmp_path, monkeypatch):
     import fmus.build as b
+
     p = build_fmu("load", tmp_path)
     mtime = p.stat().st_mtime_ns
     assert build_fmu("load", tmp_path).stat().st_mtime_ns == mtime  # cached
@@ -61,15 +62,18 @@ def test_spec_errors_name_the_variable(tmp_path):
     p.write_text('[model]\nname = "x"\n[[variables]]\nname = "a"\ncausality = "parameter"\n')
     with pytest.raises(SpecError, match="variable a: a parameter needs a start value"):
         load_spec(p)
-    p.write_text('[model]\nname = "x"\n[[variables]]\nname = "a"\ncausality = "parameter"\nstart = -1.0\n'
-                 'min = 0.0\n')
+    p.write_text(
+        '[model]\nname = "x"\n[[variables]]\nname = "a"\ncausality = "parameter"\nstart = -1.0\nmin = 0.0\n'
+    )
     with pytest.raises(SpecError, match="variable a: start -1.0 outside"):
         load_spec(p)
     p.write_text('[model]\nname = "x"\n[[variables]]\nname = "a"\ncausality = "output"\ndepends = ["b"]\n')
     with pytest.raises(SpecError, match="not an input"):
         load_spec(p)
-    for bad in ('causality = "output"\nscenario = "coil.a"',
-                'causality = "parameter"\nstart = 1.0\nscenario = "a"'):
+    for bad in (
+        'causality = "output"\nscenario = "coil.a"',
+        'causality = "parameter"\nstart = 1.0\nscenario = "a"',
+    ):
         p.write_text(f'[model]\nname = "x"\n[[variables]]\nname = "a"\n{bad}\n')
         with pytest.raises(SpecError, match="variable a: scenario = .* needs a scalar parameter"):
             load_spec(p)
@@ -86,14 +90,25 @@ def test_plain_c_master_runs_every_fmu(fmu_paths, tmp_path):
 
     exe = tmp_path / "master"
     src = Path(__file__).parents[2] / "benchmarks" / "fmus_master.c"
-    subprocess.run([compiler(), *CFLAGS, "-D_GNU_SOURCE", f"-I{RUNTIME_DIR}", str(src), "-o", str(exe),
-                    "-ldl"],
-                   check=True)
+    subprocess.run(
+        [compiler(), *CFLAGS, "-D_GNU_SOURCE", f"-I{RUNTIME_DIR}", str(src), "-o", str(exe), "-ldl"],
+        check=True,
+    )
     for name, path in fmu_paths.items():
         unzip = Path(extract(str(path)))
         md = read_model_description(str(path))
-        res = subprocess.run([str(exe), str(unzip / "binaries" / "linux64" / f"{name}.so"), md.guid,
-                              (unzip / "resources").as_uri(), "100", "1e-4"], capture_output=True, text=True)
+        res = subprocess.run(
+            [
+                str(exe),
+                str(unzip / "binaries" / "linux64" / f"{name}.so"),
+                md.guid,
+                (unzip / "resources").as_uri(),
+                "100",
+                "1e-4",
+            ],
+            capture_output=True,
+            text=True,
+        )
         assert res.returncode == 0, res.stderr
         ns_step, ns_state = map(float, res.stdout.split())
         assert ns_step > 0 and ns_state > 0
@@ -133,8 +148,11 @@ def test_sources_in_the_fmu_build_alone_with_a_plain_c_compiler(fmu_paths, tmp_p
     (root / "binaries" / plat).mkdir(parents=True)
     src = sorted(str(p) for p in (root / "sources").glob("*.c"))
     assert len(src) == 4  # runtime.c, noise.c, ode.c and the model's own
-    res = subprocess.run([cc, "-shared", "-fPIC", "-o", str(root / "binaries" / plat / f"{name}{ext}"), *src,
-                          "-lm"], capture_output=True, text=True)
+    res = subprocess.run(
+        [cc, "-shared", "-fPIC", "-o", str(root / "binaries" / plat / f"{name}{ext}"), *src, "-lm"],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 0, res.stderr
     rebuilt = tmp_path / f"{name}.fmu"
     with zipfile.ZipFile(rebuilt, "w") as zf:
@@ -144,5 +162,5 @@ def test_sources_in_the_fmu_build_alone_with_a_plain_c_compiler(fmu_paths, tmp_p
     assert validate_fmu(str(rebuilt)) == []
     a = simulate_fmu(str(rebuilt), stop_time=0.01)
     b = simulate_fmu(str(fmu_paths[name]), stop_time=0.01)
-    for col in b.dtype.names:   # same C, other flags: the same numbers (no -ffast-math either way)
+    for col in b.dtype.names:  # same C, other flags: the same numbers (no -ffast-math either way)
         assert np.allclose(a[col].astype(float), b[col].astype(float), rtol=1e-12, atol=0), col

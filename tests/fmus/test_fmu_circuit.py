@@ -9,17 +9,37 @@ OUT = ["V_th", "R_th", "L_th", "S_th", "i_join", "mode", "t_act", "t_restore", "
 
 def drive(t_alarm=0.005, i_of_t=lambda t: 0.02 + 10.0 * max(0.0, t - 0.008)):
     """Synthetic coil: current ramp after activation; q = integral of i (exact)."""
+
     def q(t):
         return 0.02 * t + 5.0 * max(0.0, t - 0.008) ** 2
-    return dict(i=i_of_t, q=q, alarm=lambda t: t >= t_alarm - 1e-12,
-                t_alarm=lambda t: t_alarm if t >= t_alarm - 1e-12 else -1.0)
+
+    return dict(
+        i=i_of_t,
+        q=q,
+        alarm=lambda t: t >= t_alarm - 1e-12,
+        t_alarm=lambda t: t_alarm if t >= t_alarm - 1e-12 else -1.0,
+    )
 
 
-@pytest.mark.parametrize("mech, V_th, R_th, L_th, S_th", [
-    (1, 95.0, 1.0, 0.0, 0.0), (2, 95.0 - 3.0, 1.0, 0.0, 1 / 1e-4), (3, 12.0, 1.0 + 2.0, 0.5, 0.0)])
+@pytest.mark.parametrize(
+    "mech, V_th, R_th, L_th, S_th",
+    [(1, 95.0, 1.0, 0.0, 0.0), (2, 95.0 - 3.0, 1.0, 0.0, 1 / 1e-4), (3, 12.0, 1.0 + 2.0, 0.5, 0.0)],
+)
 def test_modes_timing_and_drive(fmu_paths, mech, V_th, R_th, L_th, S_th):
-    params = dict(activation=mech, V_sup=12.0, Z_x=500.0, V_up=95.0, C=1e-4, V_C0=3.0, L_s=0.5, i_2=0.4,
-                  i_safe=0.05, t_switch=0.002, R_on=1.0, R_s=2.0)
+    params = dict(
+        activation=mech,
+        V_sup=12.0,
+        Z_x=500.0,
+        V_up=95.0,
+        C=1e-4,
+        V_C0=3.0,
+        L_s=0.5,
+        i_2=0.4,
+        i_safe=0.05,
+        t_switch=0.002,
+        R_on=1.0,
+        R_s=2.0,
+    )
     t, r = run(fmu_paths["circuit"], 0.02, 1e-4, OUT, params=params, inputs=drive())
     # alarm at 5 ms, t_switch 2 ms: activation exactly at 7 ms (on the grid)
     assert r["t_act"][-1] == pytest.approx(0.007, abs=1e-12)

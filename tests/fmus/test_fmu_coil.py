@@ -19,8 +19,9 @@ def rel(a, b):
 def test_rl_step_response_armature_held(fmu_paths):
     # i(t) = V/R (1 - exp(-R t / L)), L = mu0 N^2 A / l; the solver runs at rtol 1e-9,
     # so 1e-7 relative leaves two orders of margin.
-    t, r = run(fmu_paths["coil"], 0.2, 1e-3, OUT, params=dict(P, initial=1),
-               inputs=dict(V_th=12.0, R_th=500.0))
+    t, r = run(
+        fmu_paths["coil"], 0.2, 1e-3, OUT, params=dict(P, initial=1), inputs=dict(V_th=12.0, R_th=500.0)
+    )
     L = MU0 * P["N"] ** 2 * P["A_eq"] / P["l"]
     R = 554.5
     assert rel(r["i"], 12 / R * (1 - np.exp(-R * t / L))) < 1e-7
@@ -58,8 +59,9 @@ def test_eddy_cells_held_match_matrix_exponential(fmu_paths):
 
 def test_free_flight_without_current(fmu_paths):
     # no drive, F_ex = 50 N from x = 0: x = F t^2 / (2 m)
-    t, r = run(fmu_paths["coil"], 0.02, 1e-3, OUT, params=dict(P, initial=1),
-               inputs=dict(V_th=0.0, F_ex=50.0))
+    t, r = run(
+        fmu_paths["coil"], 0.02, 1e-3, OUT, params=dict(P, initial=1), inputs=dict(V_th=0.0, F_ex=50.0)
+    )
     assert rel(r["x"], 50.0 * t**2 / (2 * P["m"])) < 1e-9
     assert not r["contact"][-1]
 
@@ -71,14 +73,14 @@ def _oracle(params, Re, Ge, F_of_t, t_grid, V=12.0, R_th=500.0):
 
     def cur(y):
         Rm = (l + x0 + y[ne + 1]) / (MU0 * Aeq)
-        th = Re * (y[0] - y[1:ne + 1])
+        th = Re * (y[0] - y[1 : ne + 1])
         return (Rm * y[0] + th.sum()) / N, th
 
     def rhs(t, y, contact):
         i, th = cur(y)
         dy = np.zeros_like(y)
         dy[0] = (V - (R_th + Rc) * i) / N
-        dy[1:ne + 1] = th / Ge
+        dy[1 : ne + 1] = th / Ge
         if not contact:
             dy[ne + 1] = y[ne + 2]
             dy[ne + 2] = (F_of_t(t) - y[0] ** 2 / (2 * MU0 * Aeq)) / m
@@ -93,19 +95,32 @@ def _oracle(params, Re, Ge, F_of_t, t_grid, V=12.0, R_th=500.0):
     out[0] = y
     j = 1
     while j < len(t_grid):
+
         def impact(t, y, c=None):
             return y[ne + 1] + 0.0
+
         impact.terminal, impact.direction = True, -1
 
         def release(t, y, c=None):
             return F_of_t(t) - y[0] ** 2 / (2 * MU0 * Aeq)
+
         release.terminal, release.direction = True, 1
         ev = [release] if contact else [impact]
         tb = [tk for tk in t_grid[j:]]
-        sol = solve_ivp(rhs, (t0, t_grid[-1]), y, args=(contact,), method="DOP853", rtol=1e-11,
-                        atol=1e-14, events=ev, t_eval=tb, dense_output=False)
+        sol = solve_ivp(
+            rhs,
+            (t0, t_grid[-1]),
+            y,
+            args=(contact,),
+            method="DOP853",
+            rtol=1e-11,
+            atol=1e-14,
+            events=ev,
+            t_eval=tb,
+            dense_output=False,
+        )
         nn = len(sol.t)
-        out[j:j + nn] = sol.y.T
+        out[j : j + nn] = sol.y.T
         j += nn
         if sol.status == 1:
             t0, y = sol.t_events[0][0], sol.y_events[0][0].copy()
@@ -127,8 +142,12 @@ def test_release_flight_and_impact_match_scipy(fmu_paths, n_e):
     # armature flies out, is pulled back and hits the pole face (inelastic), then stays.
     # The load switches on the communication grid (h = 1e-4), so no coupling error enters.
     Re, Ge = np.array([2e7, 5e7])[:n_e], np.array([3e3, 1e4])[:n_e]
-    params = dict(P, n_e=n_e, **{f"R_e[{k + 1}]": Re[k] for k in range(n_e)},
-                  **{f"G_e[{k + 1}]": Ge[k] for k in range(n_e)})
+    params = dict(
+        P,
+        n_e=n_e,
+        **{f"R_e[{k + 1}]": Re[k] for k in range(n_e)},
+        **{f"G_e[{k + 1}]": Ge[k] for k in range(n_e)},
+    )
     F = lambda t: 120.0 if t < 3e-3 - 1e-12 else 0.0  # noqa: E731
     t, r = run(fmu_paths["coil"], 0.02, 1e-4, OUT, params=params, inputs=dict(V_th=12.0, R_th=500.0, F_ex=F))
     ys, i = _oracle(P | {"x0": 0.0}, Re, Ge, F, t)
@@ -145,8 +164,9 @@ def test_energy_balance_with_eddy_and_motion(fmu_paths):
     # integral of N i dphi/dt = dW_mag + E_eddy + dKE - F_ex dx (F_ex constant)
     Re, Ge = [2e7, 5e7], [3e3, 1e4]
     params = dict(P, n_e=2, **{"R_e[1]": Re[0], "R_e[2]": Re[1], "G_e[1]": Ge[0], "G_e[2]": Ge[1]})
-    t, r = run(fmu_paths["coil"], 0.01, 1e-5, OUT, params=params,
-               inputs=dict(V_th=12.0, R_th=500.0, F_ex=120.0))
+    t, r = run(
+        fmu_paths["coil"], 0.01, 1e-5, OUT, params=params, inputs=dict(V_th=12.0, R_th=500.0, F_ex=120.0)
+    )
     p_in = r["i"] * (r["V_sens"] - P["R_c"] * r["i"])
     E_in = np.trapz(p_in, t) if hasattr(np, "trapz") else np.trapezoid(p_in, t)
     dKE = 0.5 * P["m"] * r["v"][-1] ** 2
@@ -161,8 +181,12 @@ def test_inductor_junction_and_loop(fmu_paths, rule):
     N, Aeq, l, Rc = P["N"], P["A_eq"], P["l"], P["R_c"]
     Lc, Ls, i2 = N**2 * MU0 * Aeq / l, 2.0, 0.5
     t_j = 0.01
-    drive = dict(V_th=12.0, R_th=lambda t: 500.0 if t < t_j - 1e-12 else 0.0,
-                 L_th=lambda t: 0.0 if t < t_j - 1e-12 else Ls, i_join=i2)
+    drive = dict(
+        V_th=12.0,
+        R_th=lambda t: 500.0 if t < t_j - 1e-12 else 0.0,
+        L_th=lambda t: 0.0 if t < t_j - 1e-12 else Ls,
+        i_join=i2,
+    )
     params = dict(P, junction=0 if rule == "flux" else 1)
     t, r = run(fmu_paths["coil"], 0.05, 1e-3, OUT, params=params, inputs=drive)
     i1 = 12.0 / 554.5
@@ -180,9 +204,11 @@ def test_capacitor_in_the_loop(fmu_paths):
     # the coil integrates the capacitor charge itself (exact coupling).
     N, Aeq, l, Rc = P["N"], P["A_eq"], P["l"], P["R_c"]
     Lc, C, Vup, VC0, t_c = N**2 * MU0 * Aeq / l, 2e-4, 95.0, 5.0, 0.004
-    drive = dict(V_th=lambda t: 12.0 if t < t_c - 1e-12 else Vup - VC0,
-                 R_th=lambda t: 500.0 if t < t_c - 1e-12 else 0.0,
-                 S_th=lambda t: 0.0 if t < t_c - 1e-12 else 1 / C)
+    drive = dict(
+        V_th=lambda t: 12.0 if t < t_c - 1e-12 else Vup - VC0,
+        R_th=lambda t: 500.0 if t < t_c - 1e-12 else 0.0,
+        S_th=lambda t: 0.0 if t < t_c - 1e-12 else 1 / C,
+    )
     t, r = run(fmu_paths["coil"], 0.06, 1e-3, OUT, params=P, inputs=drive)
     i0 = 12.0 / 554.5
     # states [i, v_C, 1]: L i' = (Vup - VC0) - Rc i - (v_C - VC0)... v_C measured from V_C0

@@ -23,8 +23,18 @@ def rel(a, b):
 
 
 def _params(coil, law_path, x_ref, rtol=1e-12):
-    p = {"N": coil.N, "A_eq": coil.A_eq, "l": coil.l, "x0": coil.x0, "R_c": coil.R_c, "m": coil.m,
-         "n_e": coil.n_eddy, "table_file": str(law_path), "table_x_ref": x_ref, "rtol": rtol}
+    p = {
+        "N": coil.N,
+        "A_eq": coil.A_eq,
+        "l": coil.l,
+        "x0": coil.x0,
+        "R_c": coil.R_c,
+        "m": coil.m,
+        "n_e": coil.n_eddy,
+        "table_file": str(law_path),
+        "table_x_ref": x_ref,
+        "rtol": rtol,
+    }
     for k in range(coil.n_eddy):
         p[f"R_e[{k + 1}]"], p[f"G_e[{k + 1}]"] = float(coil.eddy.R_e[k]), float(coil.eddy.G_e[k])
     return p
@@ -38,22 +48,36 @@ def test_coil_fmu_table_law_matches_the_reference(fmu_paths, V, F):
     # FMU 1e-12): the only differences are the two integrators and rounding, so 1e-6
     # relative is the bound.
     Z = 500.0 if V == 12.0 else 0.0
-    sc = scenario("t", run={"stop_time": 0.03, "output_interval": H, "initial": "zero"},
-                  coil={"x0": 12.6e-6, "eddy": "calibration", "calibration": str(CELLS),
-                        "model": "table", "table": str(BH)},
-                  circuit={"V_sup": V, "Z_x": Z, "activation": "none"},
-                  detector={"method": "none"}, load={"kind": "step", "F": F, "t_start": 0.01})
+    sc = scenario(
+        "t",
+        run={"stop_time": 0.03, "output_interval": H, "initial": "zero"},
+        coil={
+            "x0": 12.6e-6,
+            "eddy": "calibration",
+            "calibration": str(CELLS),
+            "model": "table",
+            "table": str(BH),
+        },
+        circuit={"V_sup": V, "Z_x": Z, "activation": "none"},
+        detector={"method": "none"},
+        load={"kind": "step", "F": F, "t_start": 0.01},
+    )
     ref = simulate(sc)
     coil = coil_from_scenario(sc["coil"])
     col = ref.columns
-    tf, r = run(fmu_paths["coil"], 0.03, H, ["i", "V_sens", "x", "psi", "f_m", "W_mag", "x_eddy"],
-                params=dict(_params(coil, BH, coil.law.x_ref), initial=1),
-                inputs={"V_th": V, "R_th": Z, "F_ex": lambda t: F if t >= 0.01 - 1e-12 else 0.0})
+    tf, r = run(
+        fmu_paths["coil"],
+        0.03,
+        H,
+        ["i", "V_sens", "x", "psi", "f_m", "W_mag", "x_eddy"],
+        params=dict(_params(coil, BH, coil.law.x_ref), initial=1),
+        inputs={"V_th": V, "R_th": Z, "F_ex": lambda t: F if t >= 0.01 - 1e-12 else 0.0},
+    )
     assert np.allclose(tf, ref.time, rtol=0, atol=1e-12)
     if F:
-        assert col["x"].max() > 1e-3                    # the armature flies off
+        assert col["x"].max() > 1e-3  # the armature flies off
     for k in ("i", "V_sens", "x", "psi", "f_m", "W_mag"):
-        if np.max(np.abs(col[k])) > 1e-12:          # x stays 0 (to 1e-30) when held
+        if np.max(np.abs(col[k])) > 1e-12:  # x stays 0 (to 1e-30) when held
             assert rel(r[k], col[k]) < 1e-6, (k, rel(r[k], col[k]))
 
 
@@ -64,9 +88,11 @@ def test_coil_fmu_table_law_at_points(fmu_paths):
 
     law = load_table_law(BH)
     for x, i_sb in ((0.0, 0.0216), (3e-4, 0.5), (7e-3, 1.7), (2e-2, 2.5)):
-        s = Slave(fmu_paths["coil"], params={"table_file": str(BH), "table_x_ref": law.x_ref,
-                                             "x_start": x, "initial": 0},
-                  inputs={"V_th": i_sb * (54.5 + 100.0), "R_th": 100.0, "F_ex": 1e6})
+        s = Slave(
+            fmu_paths["coil"],
+            params={"table_file": str(BH), "table_x_ref": law.x_ref, "x_start": x, "initial": 0},
+            inputs={"V_th": i_sb * (54.5 + 100.0), "R_th": 100.0, "F_ex": 1e6},
+        )
         psi, f_m, i, W = s.get("psi", "f_m", "i", "W_mag")
         s.free()
         assert i == pytest.approx(i_sb, rel=1e-13)

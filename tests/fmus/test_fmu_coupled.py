@@ -12,8 +12,18 @@ PARAMS = {
     "detector": {"method": 2, "T_s": 1e-4, "threshold": 0.12, "n_learn": 20, "learn_sigma": False},
     "load": {"kind": 3, "t_start": 0.005},
 }
-REC = ["coil.x", "coil.i", "coil.q", "coil.V_sens", "circuit.mode", "circuit.E_supply", "circuit.t_act",
-       "circuit.t_restore", "detector.t_alarm", "load.F_ex"]
+REC = [
+    "coil.x",
+    "coil.i",
+    "coil.q",
+    "coil.V_sens",
+    "circuit.mode",
+    "circuit.E_supply",
+    "circuit.t_act",
+    "circuit.t_restore",
+    "detector.t_alarm",
+    "load.F_ex",
+]
 
 
 @pytest.fixture(scope="module")
@@ -53,9 +63,15 @@ def test_restoration_time_error_is_first_order(fmu_paths):
     # errors scatter between 1 and 3 H).
     Hs = np.array([1e-4, 5e-5, 2.5e-5, 1.25e-5])
     fine = cosimulate(fmu_paths, PARAMS, 0.02, 3.125e-6, ["circuit.t_restore"])[1]["circuit.t_restore"][-1]
-    err = np.array([abs(cosimulate(fmu_paths, PARAMS, 0.02, H,
-                                   ["circuit.t_restore"])[1]["circuit.t_restore"][-1]
-                        - fine) for H in Hs])
+    err = np.array(
+        [
+            abs(
+                cosimulate(fmu_paths, PARAMS, 0.02, H, ["circuit.t_restore"])[1]["circuit.t_restore"][-1]
+                - fine
+            )
+            for H in Hs
+        ]
+    )
     assert np.all(err <= 3 * Hs), err / Hs
     slope = np.polyfit(np.log(Hs), np.log(err), 1)[0]
     assert 0.7 < slope < 1.5, (err, slope)

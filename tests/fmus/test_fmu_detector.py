@@ -25,8 +25,21 @@ def rows():
 def c_noise(tmp_path_factory):
     """noise.c alone as a shared library (the FMUs hide its symbols)."""
     so = tmp_path_factory.mktemp("noise") / "libnoise.so"
-    subprocess.run([compiler(), "-std=c99", "-O2", "-ffp-contract=off", "-fPIC", "-shared",
-                    str(RUNTIME_DIR / "noise.c"), "-o", str(so), "-lm"], check=True)
+    subprocess.run(
+        [
+            compiler(),
+            "-std=c99",
+            "-O2",
+            "-ffp-contract=off",
+            "-fPIC",
+            "-shared",
+            str(RUNTIME_DIR / "noise.c"),
+            "-o",
+            str(so),
+            "-lm",
+        ],
+        check=True,
+    )
     lib = ctypes.CDLL(str(so))
     lib.noise_normal.restype = ctypes.c_double
     lib.noise_normal.argtypes = [ctypes.c_uint64, ctypes.c_uint64]
@@ -45,9 +58,11 @@ def test_fmu_samples_are_the_shared_vectors(fmu_paths):
 
     for seed, k, n in rows():
         lo, hi = split_seed(seed)  # 64-bit seed as two FMI Integers
-        s = Slave(fmu_paths["detector"], params=dict(method=0, T_s=1.0, noise_sigma=1.0, seed=lo,
-                                                     seed_high=hi),
-                  start=float(k))
+        s = Slave(
+            fmu_paths["detector"],
+            params=dict(method=0, T_s=1.0, noise_sigma=1.0, seed=lo, seed_high=hi),
+            start=float(k),
+        )
         s.step(1.0)
         assert s.get("y")[0] == n
         s.free()
@@ -59,7 +74,7 @@ def glr_numpy(y, theta0, sigma, M):
         best = 0.0
         for j in range(max(0, k - M + 1), k + 1):
             n = k - j + 1
-            best = max(best, n / 2 * (y[j:k + 1].mean() - theta0) ** 2 / sigma**2)
+            best = max(best, n / 2 * (y[j : k + 1].mean() - theta0) ** 2 / sigma**2)
         g[k] = best
     return g
 
@@ -76,8 +91,8 @@ def test_glr_with_learning_matches_numpy(fmu_paths):
     assert r["sigma_used"][-1] == pytest.approx(sd, rel=1e-12)
     g = glr_numpy(y[n_learn:], th, sd, M)
     # outputs at t = (k+1) T hold the decision of sample k; 1e-9: summation order differs
-    assert np.allclose(r["g"][1 + n_learn:], g, rtol=1e-9, atol=1e-12)
-    assert np.all(r["g"][1:1 + n_learn] == 0) and np.all(r["learning"][1:n_learn])
+    assert np.allclose(r["g"][1 + n_learn :], g, rtol=1e-9, atol=1e-12)
+    assert np.all(r["g"][1 : 1 + n_learn] == 0) and np.all(r["learning"][1:n_learn])
     k_alarm = n_learn + int(np.argmax(g >= h))
     assert g.max() >= h
     assert r["t_alarm"][-1] == pytest.approx(k_alarm * T, abs=1e-15)
@@ -87,8 +102,17 @@ def test_glr_with_learning_matches_numpy(fmu_paths):
 def test_threshold_and_adc_quantisation(fmu_paths):
     T, lsb, sig = 1e-3, 0.01, 0.004
     V = lambda t: 2.8 - 2.0 * max(0.0, t - 0.02)  # noqa: E731
-    params = dict(method=2, T_s=T, theta0=2.8, learn_theta0=False, learn_sigma=False, threshold=0.12,
-                  noise_sigma=sig, seed=3, adc_lsb=lsb)
+    params = dict(
+        method=2,
+        T_s=T,
+        theta0=2.8,
+        learn_theta0=False,
+        learn_sigma=False,
+        threshold=0.12,
+        noise_sigma=sig,
+        seed=3,
+        adc_lsb=lsb,
+    )
     t, r = run(fmu_paths["detector"], 0.15, T, OUT, params=params, inputs=dict(V_sens=V))
     y = np.array([lsb * np.round((V(k * T) + sig * normal(3, k)) / lsb) for k in range(150)])
     assert np.array_equal(r["y"][1:], y)
@@ -101,8 +125,14 @@ def test_sampling_grid_independent_of_the_step(fmu_paths, ratio):
     # samples stay at t_k = k T_s: with h = T_s/4 one sample every 4 steps, with h = 2 T_s
     # two per step (the input is held over the step)
     T = 1e-3
-    t, r = run(fmu_paths["detector"], 0.02, ratio * T, OUT,
-               params=dict(method=0, T_s=T, noise_sigma=1.0, seed=5), inputs=dict(V_sens=0.0))
+    t, r = run(
+        fmu_paths["detector"],
+        0.02,
+        ratio * T,
+        OUT,
+        params=dict(method=0, T_s=T, noise_sigma=1.0, seed=5),
+        inputs=dict(V_sens=0.0),
+    )
     assert r["samples"][-1] == 20
     assert r["y"][-1] == normal(5, 19)
 
@@ -110,6 +140,7 @@ def test_sampling_grid_independent_of_the_step(fmu_paths, ratio):
 def test_learned_sigma_zero_is_an_error(fmu_paths):
     s = Slave(fmu_paths["detector"], params=dict(method=1, n_learn=5, noise_sigma=0.0, learn_sigma=True))
     from fmu_master import FMICallException
+
     with pytest.raises(FMICallException):
         for _ in range(10):
             s.step(1e-3)

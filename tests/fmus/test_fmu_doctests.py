@@ -5,8 +5,15 @@ import importlib
 
 import pytest
 
-MODULES = ["fmus", "fmus.spec", "fmus.generate", "fmus.build", "fmus.errors", "fmus.references",
-           "fmus.parameters"]
+MODULES = [
+    "fmus",
+    "fmus.spec",
+    "fmus.generate",
+    "fmus.build",
+    "fmus.errors",
+    "fmus.references",
+    "fmus.parameters",
+]
 
 
 @pytest.mark.parametrize("name", MODULES)

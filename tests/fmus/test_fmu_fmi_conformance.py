@@ -12,10 +12,18 @@ from fmu_master import FMICallException, Slave, _unzipped
 
 MODELS = ["coil", "circuit", "detector", "load"]
 # inputs that exercise each model (constant in time)
-INPUTS = {"coil": dict(F_ex=120.0, V_th=12.0, R_th=500.0), "circuit": dict(i=0.1, q=1e-3, alarm=True),
-          "detector": dict(V_sens=2.8), "load": {}}
-PARAMS = {"coil": dict(n_e=2), "circuit": {}, "detector": dict(noise_sigma=0.01, n_learn=10),
-          "load": dict(kind=3, t_start=0.001)}
+INPUTS = {
+    "coil": dict(F_ex=120.0, V_th=12.0, R_th=500.0),
+    "circuit": dict(i=0.1, q=1e-3, alarm=True),
+    "detector": dict(V_sens=2.8),
+    "load": {},
+}
+PARAMS = {
+    "coil": dict(n_e=2),
+    "circuit": {},
+    "detector": dict(noise_sigma=0.01, n_learn=10),
+    "load": dict(kind=3, t_start=0.001),
+}
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -34,8 +42,9 @@ def test_simulate_fmu_runs_alone_with_inputs(fmu_paths, name):
         sig["time"] = [0.0, 0.01, 0.02]
         for v in ins:
             sig[v.name] = INPUTS[name].get(v.name, float(v.start))
-    res = simulate_fmu(str(fmu_paths[name]), stop_time=0.02, output_interval=1e-3, input=sig,
-                       start_values=PARAMS[name])
+    res = simulate_fmu(
+        str(fmu_paths[name]), stop_time=0.02, output_interval=1e-3, input=sig, start_values=PARAMS[name]
+    )
     assert len(res) == 21
     for col in res.dtype.names:
         assert np.all(np.isfinite(res[col].astype(float))), col
@@ -59,8 +68,11 @@ def test_two_instances_are_independent(fmu_paths, name):
     ref = _trace(solo, 60, 1e-4, outs)
     solo.free()
     a = Slave(fmu_paths[name], name="a", params=PARAMS[name], inputs=INPUTS[name])
-    b = Slave(fmu_paths[name], name="b", inputs={k: 0.5 * v for k, v in INPUTS[name].items()
-                                                if not isinstance(v, bool)})
+    b = Slave(
+        fmu_paths[name],
+        name="b",
+        inputs={k: 0.5 * v for k, v in INPUTS[name].items() if not isinstance(v, bool)},
+    )
     got = []
     for _ in range(60):  # interleaved calls
         b.step(1e-4)
@@ -106,9 +118,11 @@ def _raw(path, name="raw"):
         fmi2CallbackFunctions,
         fmi2CallbackLoggerTYPE,
     )
+
     s._cb = fmi2CallbackFunctions()
     s._cb.logger = fmi2CallbackLoggerTYPE(
-        lambda e, i, st, c, m: s.messages.append((st, c.decode(), m.decode())))
+        lambda e, i, st, c, m: s.messages.append((st, c.decode(), m.decode()))
+    )
     s._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(lambda n, z: _libc.calloc(n, z))
     s._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(lambda p: _libc.free(p))
     s.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=name_of(md), instanceName=name)
@@ -180,19 +194,44 @@ def test_invalid_value_references_and_nan_inputs(fmu_paths, name):
     s.free()
 
 
-INVALID = [("coil", "R_c", 0.0), ("coil", "R_c", -1.0), ("coil", "N", 0.0), ("coil", "N", -5.0),
-           ("coil", "A_eq", 0.0), ("coil", "m", 0.0), ("coil", "l", -1e-5), ("coil", "n_e", 9),
-           ("coil", "R_e[1]", 0.0), ("coil", "G_e[3]", -1.0), ("coil", "junction", 2), ("coil", "rtol", 0.0),
-           ("circuit", "Z_x", -1.0), ("circuit", "C", 0.0), ("circuit", "L_s", 0.0),
-           ("circuit", "i_safe", 0.0),
-           ("circuit", "t_switch", -1e-3), ("circuit", "activation", 4),
-           ("detector", "T_s", 0.0), ("detector", "T_s", -1e-3), ("detector", "M", 0), ("detector", "h", 0.0),
-           ("detector", "sigma", 0.0), ("detector", "noise_sigma", -1.0), ("detector", "n_learn", 0),
-           ("detector", "method", 3), ("detector", "method", -1),
-           ("load", "duration", 0.0), ("load", "ram_mass", 0.0), ("load", "kind", 4),
-           ("load", "transfer", 2.0),
-           ("load", "buffer_n", 0.5), ("circuit", "V_sup", 0.0), ("load", "pullback", 0.0),
-           ("detector", "M", 8193), ("detector", "n_learn", 8193)]
+INVALID = [
+    ("coil", "R_c", 0.0),
+    ("coil", "R_c", -1.0),
+    ("coil", "N", 0.0),
+    ("coil", "N", -5.0),
+    ("coil", "A_eq", 0.0),
+    ("coil", "m", 0.0),
+    ("coil", "l", -1e-5),
+    ("coil", "n_e", 9),
+    ("coil", "R_e[1]", 0.0),
+    ("coil", "G_e[3]", -1.0),
+    ("coil", "junction", 2),
+    ("coil", "rtol", 0.0),
+    ("circuit", "Z_x", -1.0),
+    ("circuit", "C", 0.0),
+    ("circuit", "L_s", 0.0),
+    ("circuit", "i_safe", 0.0),
+    ("circuit", "t_switch", -1e-3),
+    ("circuit", "activation", 4),
+    ("detector", "T_s", 0.0),
+    ("detector", "T_s", -1e-3),
+    ("detector", "M", 0),
+    ("detector", "h", 0.0),
+    ("detector", "sigma", 0.0),
+    ("detector", "noise_sigma", -1.0),
+    ("detector", "n_learn", 0),
+    ("detector", "method", 3),
+    ("detector", "method", -1),
+    ("load", "duration", 0.0),
+    ("load", "ram_mass", 0.0),
+    ("load", "kind", 4),
+    ("load", "transfer", 2.0),
+    ("load", "buffer_n", 0.5),
+    ("circuit", "V_sup", 0.0),
+    ("load", "pullback", 0.0),
+    ("detector", "M", 8193),
+    ("detector", "n_learn", 8193),
+]
 
 
 @pytest.mark.parametrize("name, key, value", INVALID)
@@ -210,7 +249,7 @@ def test_invalid_parameters_are_errors(fmu_paths, name, key, value):
 
 def test_cross_parameter_checks_at_initialization(fmu_paths):
     s = _raw(fmu_paths["detector"])
-    s.fmu.setInteger([s.vars["method"].valueReference], [1])       # glr, learning sigma
+    s.fmu.setInteger([s.vars["method"].valueReference], [1])  # glr, learning sigma
     s.fmu.setBoolean([s.vars["learn_sigma"].valueReference], [True])
     s.fmu.setInteger([s.vars["n_learn"].valueReference], [1])
     s.fmu.setupExperiment(startTime=0.0)

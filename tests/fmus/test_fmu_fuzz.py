@@ -21,9 +21,13 @@ def fuzzers(tmp_path_factory):
 
 
 def _run(exe, seed, calls):
-    res = subprocess.run([str(exe), str(seed), str(calls)], capture_output=True, text=True, timeout=120,
-                         env={"ASAN_OPTIONS": "detect_leaks=1:abort_on_error=0",
-                              "UBSAN_OPTIONS": "print_stacktrace=1"})
+    res = subprocess.run(
+        [str(exe), str(seed), str(calls)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={"ASAN_OPTIONS": "detect_leaks=1:abort_on_error=0", "UBSAN_OPTIONS": "print_stacktrace=1"},
+    )
     assert res.returncode == 0, res.stdout + res.stderr[-4000:]
     steps = int(res.stdout.split(",")[-1].split()[0])
     return res.stdout, steps

@@ -36,6 +36,7 @@ def scripts(tmp_path_factory):
         if name not in built:
             built[name] = build_fuzzer(name, out, sanitize=True, driver="script")
         return built[name]
+
     return get
 
 
@@ -60,6 +61,7 @@ def _set(md, k, name, value):
 
 # ------------------------------------------------------------------ defect 1: DefaultExperiment
 
+
 @pytest.mark.parametrize("name", MODELS)
 def test_default_experiment_runs_with_default_start_values(fmu_paths, name):
     md, _ = _unzipped(fmu_paths[name])
@@ -79,19 +81,32 @@ def test_default_experiment_runs_with_default_start_values(fmu_paths, name):
 # release (f_m about 98.7 N at stand-by, 94.9 N after a join of 0.5 H with i_join = 0), and a
 # charged series capacitor.
 EDDY = {"n_e": 2, "R_e[1]": 2e7, "R_e[2]": 5e7, "G_e[1]": 3e3, "G_e[2]": 1e4}
-PERTURB = {"coil": {"F_ex": [0.0, 1000.0], "V_th": [10.0], "R_th": [300.0], "L_th": [0.5], "S_th": [2e4],
-                    "i_join": [0.05, -0.05]},
-           "circuit": {"i": [0.3], "q": [0.02], "psi": [0.5], "alarm": [1.0], "t_alarm": [0.001]},
-           "detector": {"V_sens": [2.5]}, "load": {}}
+PERTURB = {
+    "coil": {
+        "F_ex": [0.0, 1000.0],
+        "V_th": [10.0],
+        "R_th": [300.0],
+        "L_th": [0.5],
+        "S_th": [2e4],
+        "i_join": [0.05, -0.05],
+    },
+    "circuit": {"i": [0.3], "q": [0.02], "psi": [0.5], "alarm": [1.0], "t_alarm": [0.001]},
+    "detector": {"V_sens": [2.5]},
+    "load": {},
+}
 CONTEXTS = {
-    "coil": [(EDDY, {"F_ex": 120.0, "V_th": 12.0, "R_th": 500.0}, 50, {}),
-             (EDDY, {"F_ex": 120.0, "V_th": 12.0, "R_th": 500.0}, 50, {"L_th": 0.5}),
-             ({}, {}, 5, {}),
-             ({}, {}, 5, {"F_ex": 96.0}),
-             ({}, {}, 5, {"F_ex": 96.0, "L_th": 0.5}),
-             ({}, {"S_th": 1e4}, 20, {})],
-    "circuit": [({"activation": a, "t_switch": 0.0}, {"alarm": True, "i": 0.1, "q": 1e-3}, 20, {})
-                for a in (0, 1, 2, 3)],
+    "coil": [
+        (EDDY, {"F_ex": 120.0, "V_th": 12.0, "R_th": 500.0}, 50, {}),
+        (EDDY, {"F_ex": 120.0, "V_th": 12.0, "R_th": 500.0}, 50, {"L_th": 0.5}),
+        ({}, {}, 5, {}),
+        ({}, {}, 5, {"F_ex": 96.0}),
+        ({}, {}, 5, {"F_ex": 96.0, "L_th": 0.5}),
+        ({}, {"S_th": 1e4}, 20, {}),
+    ],
+    "circuit": [
+        ({"activation": a, "t_switch": 0.0}, {"alarm": True, "i": 0.1, "q": 1e-3}, 20, {})
+        for a in (0, 1, 2, 3)
+    ],
     "detector": [({"noise_sigma": 0.01, "n_learn": 10}, {"V_sens": 2.8}, 30, {})],
     "load": [({"kind": 3, "t_start": 0.001}, {}, 30, {})],
 }
@@ -138,6 +153,7 @@ def test_declared_direct_feedthrough_is_exactly_what_changes(fmu_paths, scripts,
 
 # ------------------------------------------------------------------ defect 3: fmi2SetFMUstate
 
+
 @pytest.mark.parametrize("name", MODELS)
 def test_state_from_step_complete_restores_in_instantiated_and_initialization_mode(fmu_paths, scripts, name):
     md, _ = _unzipped(fmu_paths[name])
@@ -146,10 +162,20 @@ def test_state_from_step_complete_restores_in_instantiated_and_initialization_mo
     cmds += ["save 0 0", "serial 0 0"]  # stepComplete at t = 20 H, through serialization as fmusim does
     cmds += [f"step 0 {(20 + n) * H!r} {H!r}" for n in range(10)] + ["outs 0"]
     cmds += ["new 1", "load 1 0"] + [f"step 1 {(20 + n) * H!r} {H!r}" for n in range(10)] + ["outs 1"]
-    cmds += ["new 2", "setup 2", "enter 2", "load 2 0"] + [f"step 2 {(20 + n) * H!r} {H!r}"
-                                                           for n in range(10)]
-    cmds += ["outs 2", "new 3", "save 3 1", "load 0 1", "exit 0", "setup 0", "enter 0", "exit 0",
-             f"step 0 0.0 {H!r}"]  # and back: instance 0 takes the state of a fresh instance
+    cmds += ["new 2", "setup 2", "enter 2", "load 2 0"] + [
+        f"step 2 {(20 + n) * H!r} {H!r}" for n in range(10)
+    ]
+    cmds += [
+        "outs 2",
+        "new 3",
+        "save 3 1",
+        "load 0 1",
+        "exit 0",
+        "setup 0",
+        "enter 0",
+        "exit 0",
+        f"step 0 0.0 {H!r}",
+    ]  # and back: instance 0 takes the state of a fresh instance
     lines = _both(fmu_paths, scripts, name, cmds)
     head = len(cmds) - 5  # up to "load 0 1": every call OK
     assert {r.split()[0] for r in lines[:head]} == {"0"}, list(zip(cmds, lines))
@@ -160,10 +186,19 @@ def test_state_from_step_complete_restores_in_instantiated_and_initialization_mo
 
 # ------------------------------------------------------------------ defect 4: fmi2GetStatus
 
+
 @pytest.mark.parametrize("name", MODELS)
 def test_status_kinds_not_provided_are_discard(fmu_paths, scripts, name):
-    cmds = ["new 0", "setup 0", "enter 0", "exit 0", f"step 0 0.0 {H!r}", "status 0", "terminate 0",
-            "status 0"]
+    cmds = [
+        "new 0",
+        "setup 0",
+        "enter 0",
+        "exit 0",
+        f"step 0 0.0 {H!r}",
+        "status 0",
+        "terminate 0",
+        "status 0",
+    ]
     lines = _both(fmu_paths, scripts, name, cmds)
     # DoStepStatus 2 (discard), LastSuccessfulTime 0, Real DoStep 2, Integer 2, Terminated 0,
     # Boolean DoStep 2, String Pending 2
@@ -171,6 +206,7 @@ def test_status_kinds_not_provided_are_discard(fmu_paths, scripts, name):
 
 
 # ------------------------------------------------------------------ defect 5: inclusive minima
+
 
 def _xml(path):
     with zipfile.ZipFile(path) as zf:
@@ -212,6 +248,7 @@ def test_open_bounds_have_no_xml_bound_and_are_refused(fmu_paths, name):
 
 # ------------------------------------------------------------------ defects 6 and 8: units, metadata
 
+
 def test_load_stiffness_unit_has_no_base_unit_of_n_per_m(fmu_paths):
     # k_b of F = k_b delta^n is kg m^(1-n) s^-2: no integer base exponents for n = 1.5
     units = {u.get("name"): u for u in _xml(fmu_paths["load"]).iter("Unit")}
@@ -222,6 +259,7 @@ def test_load_stiffness_unit_has_no_base_unit_of_n_per_m(fmu_paths):
 @pytest.mark.parametrize("name", MODELS)
 def test_model_description_has_build_date_version_author_license(fmu_paths, name):
     from importlib.metadata import version
+
     root = _xml(fmu_paths[name])
     stamp = root.get("generationDateAndTime")
     assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ", stamp)
@@ -233,6 +271,7 @@ def test_model_description_has_build_date_version_author_license(fmu_paths, name
 
 def test_source_date_epoch_fixes_the_generation_date(monkeypatch):
     from fmus.generate import model_description
+
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
     assert 'generationDateAndTime="2023-11-14T22:13:20Z"' in model_description(load_spec("circuit"))
 

@@ -12,8 +12,9 @@ OUT = ["F_ex", "delta", "ddelta", "F_buffer", "E_ram"]
 def test_step_and_pulse(fmu_paths):
     t, r = run(fmu_paths["load"], 0.03, 1e-4, OUT, params=dict(kind=0, F=16.0, t_start=0.01))
     assert np.array_equal(r["F_ex"], np.where(t >= 0.01 - 1e-12, 16.0, 0.0))
-    t, r = run(fmu_paths["load"], 0.03, 1e-4, OUT,
-               params=dict(kind=1, F_peak=1400.0, t_start=0.005, duration=0.01))
+    t, r = run(
+        fmu_paths["load"], 0.03, 1e-4, OUT, params=dict(kind=1, F_peak=1400.0, t_start=0.005, duration=0.01)
+    )
     s = t - 0.005
     ex = np.where((s >= -1e-12) & (s <= 0.01), 1400.0 * np.sin(np.pi * s / 0.01) ** 2, 0.0)
     assert np.allclose(r["F_ex"], ex, rtol=0, atol=1e-9)
@@ -37,9 +38,14 @@ def test_table(fmu_paths, tmp_path, how):
     assert np.allclose(r["F_ex"], ex, rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize("bad, msg", [("time,F_ex\n0,1\n0,2", "greater than"),
-                                      ("0,1\nabc", "not 'time,F_ex'"),
-                                      ("", "needs the parameter table or file")])
+@pytest.mark.parametrize(
+    "bad, msg",
+    [
+        ("time,F_ex\n0,1\n0,2", "greater than"),
+        ("0,1\nabc", "not 'time,F_ex'"),
+        ("", "needs the parameter table or file"),
+    ],
+)
 def test_bad_table_is_an_error(fmu_paths, bad, msg):
     with pytest.raises(FMICallException):
         Slave(fmu_paths["load"], params=dict(kind=2, table=bad))
@@ -50,8 +56,17 @@ def test_ul1034_ram_conserves_energy_and_matches_hertz(fmu_paths):
     # delta_max = ((n + 1) E / k)^(1/(n+1)); contact time = 2 delta_max / v0 *
     # int_0^1 (1 - u^(n+1))^(-1/2) du (2.943 delta_max / v0 for n = 1.5).
     M, L, d, k, n = 45.4, 1.8, 0.889, 2.0e6, 1.5
-    params = dict(kind=3, t_start=0.002, pullback=d, ram_mass=M, cable_length=L, buffer_k=k, buffer_n=n,
-                  buffer_c=0.0, transfer=0.15)
+    params = dict(
+        kind=3,
+        t_start=0.002,
+        pullback=d,
+        ram_mass=M,
+        cable_length=L,
+        buffer_k=k,
+        buffer_n=n,
+        buffer_c=0.0,
+        transfer=0.15,
+    )
     t, r = run(fmu_paths["load"], 0.05, 1e-5, OUT, params=params)
     E = M * G * (L - np.sqrt(L**2 - d**2))
     v0 = np.sqrt(2 * E / M)
@@ -72,8 +87,10 @@ def test_ul1034_damping_dissipates(fmu_paths):
     assert np.all(np.diff(r["E_ram"][1:]) <= 1e-9) and r["E_ram"][-1] < 0.9 * r["E_ram"][0]
 
 
-@pytest.mark.parametrize("params", [dict(kind=1, F_peak=1000.0, t_start=0.0, duration=0.02),
-                                    dict(kind=3, t_start=0.0, buffer_c=0.5)])
+@pytest.mark.parametrize(
+    "params",
+    [dict(kind=1, F_peak=1000.0, t_start=0.0, duration=0.02), dict(kind=3, t_start=0.0, buffer_c=0.5)],
+)
 def test_output_derivatives_match_finite_differences(fmu_paths, params):
     # central differences of F_ex over +-h at h = 1e-5 s: O(h^2) error, 1e-4 relative
     h = 1e-5

@@ -72,8 +72,9 @@ def coil_drive(sc, mode):
     return V, R, L, S
 
 
-@pytest.mark.parametrize("act, junction", [("direct", "flux"), ("capacitor", "flux"), ("inductor", "flux"),
-                                           ("inductor", "energy")])
+@pytest.mark.parametrize(
+    "act, junction", [("direct", "flux"), ("capacitor", "flux"), ("inductor", "flux"), ("inductor", "energy")]
+)
 def test_coil_alone_reproduces_the_reference(fmu_paths, tmp_path, act, junction):
     cal = tmp_path / "cal.toml"
     cal.write_text("[eddy]\nR_e = [2e7, 5e7]\nG_e = [3e3, 1e4]\n")
@@ -86,14 +87,36 @@ def test_coil_alone_reproduces_the_reference(fmu_paths, tmp_path, act, junction)
     V, R, L, S = coil_drive(sc, col["mode"].astype(int))
     idx = lambda tt: int(round(tt / H))  # noqa: E731  (inputs at communication points)
     coil = coil_from_scenario(sc["coil"])
-    params = {"N": coil.N, "A_eq": coil.A_eq, "l": coil.l, "x0": coil.x0, "R_c": coil.R_c, "m": coil.m,
-              "n_e": 2, "R_e[1]": 2e7, "R_e[2]": 5e7, "G_e[1]": 3e3, "G_e[2]": 1e4,
-              "junction": 0 if junction == "flux" else 1}
-    inputs = {"F_ex": lambda tt: col["F_ex"][idx(tt)], "V_th": lambda tt: V[idx(tt)],
-              "R_th": lambda tt: R[idx(tt)], "L_th": lambda tt: L[idx(tt)], "S_th": lambda tt: S[idx(tt)],
-              "i_join": sc["circuit"]["i_2"]}
-    tf, r = run(fmu_paths["coil"], 0.06, H, ["i", "V_sens", "x", "phi", "x_eddy", "contact"], params=params,
-                inputs=inputs)
+    params = {
+        "N": coil.N,
+        "A_eq": coil.A_eq,
+        "l": coil.l,
+        "x0": coil.x0,
+        "R_c": coil.R_c,
+        "m": coil.m,
+        "n_e": 2,
+        "R_e[1]": 2e7,
+        "R_e[2]": 5e7,
+        "G_e[1]": 3e3,
+        "G_e[2]": 1e4,
+        "junction": 0 if junction == "flux" else 1,
+    }
+    inputs = {
+        "F_ex": lambda tt: col["F_ex"][idx(tt)],
+        "V_th": lambda tt: V[idx(tt)],
+        "R_th": lambda tt: R[idx(tt)],
+        "L_th": lambda tt: L[idx(tt)],
+        "S_th": lambda tt: S[idx(tt)],
+        "i_join": sc["circuit"]["i_2"],
+    }
+    tf, r = run(
+        fmu_paths["coil"],
+        0.06,
+        H,
+        ["i", "V_sens", "x", "phi", "x_eddy", "contact"],
+        params=params,
+        inputs=inputs,
+    )
     assert np.allclose(tf, t, rtol=0, atol=1e-12)
     assert col["x"].max() > 1e-4  # released, flies, pulled back by the activation
     for k in ("i", "V_sens", "x", "phi"):
@@ -104,22 +127,38 @@ def test_coil_alone_reproduces_the_reference(fmu_paths, tmp_path, act, junction)
 
 def test_circuit_alone_reproduces_the_reference(fmu_paths):
     # UL 1034 at 35 in with a 1 ms switching delay (on the grid), restore = flux
-    sc = load_scenario(DATA / "ul1034_35in.toml", ["circuit.t_switch=1e-3", "circuit.restore=current",
-                                                   "circuit.i_safe=0.18"])
+    sc = load_scenario(
+        DATA / "ul1034_35in.toml", ["circuit.t_switch=1e-3", "circuit.restore=current", "circuit.i_safe=0.18"]
+    )
     ref = simulate(sc)
     t, col, c = ref.time, ref.columns, sc["circuit"]
     t_det, t_act_ref, t_safe = ref.summary["t_detect"], ref.summary["t_activate"], ref.summary["t_safe"]
     assert t_det is not None and t_safe is not None
     q = np.concatenate([[0.0], cumulative_trapezoid(col["i"], t)])
     idx = lambda tt: int(round(tt / H))  # noqa: E731
-    params = {"V_sup": c["V_sup"], "Z_x": c["Z_x"], "activation": 1, "V_up": c["V_up"], "i_safe": c["i_safe"],
-              "t_switch": c["t_switch"], "R_on": c["R_on"]}
-    inputs = {"i": lambda tt: col["i"][idx(tt)], "q": lambda tt: q[idx(tt)],
-              "alarm": lambda tt: bool(col["alarm"][idx(tt)]),
-              "t_alarm": lambda tt: t_det if col["alarm"][idx(tt)] else -1.0}
-    tf, r = run(fmu_paths["circuit"], sc["run"]["stop_time"], H,
-                ["mode", "V_th", "R_th", "P_supply", "E_supply", "t_act", "t_restore"],
-                params=params, inputs=inputs)
+    params = {
+        "V_sup": c["V_sup"],
+        "Z_x": c["Z_x"],
+        "activation": 1,
+        "V_up": c["V_up"],
+        "i_safe": c["i_safe"],
+        "t_switch": c["t_switch"],
+        "R_on": c["R_on"],
+    }
+    inputs = {
+        "i": lambda tt: col["i"][idx(tt)],
+        "q": lambda tt: q[idx(tt)],
+        "alarm": lambda tt: bool(col["alarm"][idx(tt)]),
+        "t_alarm": lambda tt: t_det if col["alarm"][idx(tt)] else -1.0,
+    }
+    tf, r = run(
+        fmu_paths["circuit"],
+        sc["run"]["stop_time"],
+        H,
+        ["mode", "V_th", "R_th", "P_supply", "E_supply", "t_act", "t_restore"],
+        params=params,
+        inputs=inputs,
+    )
     # activation exactly at t_alarm + t_switch
     assert r["t_act"][-1] == pytest.approx(t_act_ref, abs=1e-12)
     # restoration at the communication point after the one that sees i >= i_safe
@@ -146,9 +185,19 @@ def test_detector_alone_reproduces_the_reference(fmu_paths):
     ref = simulate(sc)
     col, d = ref.columns, sc["detector"]
     idx = lambda tt: int(round(tt / H))  # noqa: E731
-    params = {"method": 1, "T_s": d["T_s"], "M": d["M"], "h": d["h"], "noise_sigma": d["noise_sigma"],
-              "n_learn": d["n_learn"], "seed": sc["run"]["seed"], "learn_theta0": d["theta0"] == "learn",
-              "learn_sigma": d["sigma"] == "learn", "threshold": d["threshold"], "adc_lsb": d["adc_lsb"]}
+    params = {
+        "method": 1,
+        "T_s": d["T_s"],
+        "M": d["M"],
+        "h": d["h"],
+        "noise_sigma": d["noise_sigma"],
+        "n_learn": d["n_learn"],
+        "seed": sc["run"]["seed"],
+        "learn_theta0": d["theta0"] == "learn",
+        "learn_sigma": d["sigma"] == "learn",
+        "threshold": d["threshold"],
+        "adc_lsb": d["adc_lsb"],
+    }
     # The reference samples V_sens at t_k before it switches the mode at t_k, but records
     # its columns after the switch: at the alarm sample (activation with t_switch = 0) the
     # sampled value is the stand-by one, V_sup - Z_x i.
@@ -156,16 +205,28 @@ def test_detector_alone_reproduces_the_reference(fmu_paths):
     j = int(np.argmax(col["mode"] == 1))
     assert sc["circuit"]["activation"] == "direct" and sc["circuit"]["t_switch"] == 0.0
     v[j] = sc["circuit"]["V_sup"] - sc["circuit"]["Z_x"] * col["i"][j]
-    tf, r = run(fmu_paths["detector"], sc["run"]["stop_time"], H, ["g", "t_alarm", "alarm"], params=params,
-                inputs={"V_sens": lambda tt: v[idx(tt)]})
+    tf, r = run(
+        fmu_paths["detector"],
+        sc["run"]["stop_time"],
+        H,
+        ["g", "t_alarm", "alarm"],
+        params=params,
+        inputs={"V_sens": lambda tt: v[idx(tt)]},
+    )
     assert r["t_alarm"][-1] == ref.summary["t_detect"]
     # the FMU's output after the step from t holds the decision of the sample at t
     assert np.allclose(r["g"][1:], col["g"][:-1], rtol=1e-9, atol=1e-12)
 
 
-@pytest.mark.parametrize("load", [
-    dict(kind="step", F=16.0, t_start=0.01), dict(kind="pulse", F_peak=1400.0, t_start=0.005, duration=0.02),
-    dict(kind="ul1034", t_start=0.005), dict(kind="ul1034", t_start=0.005, buffer_c=0.5, pullback=0.99)])
+@pytest.mark.parametrize(
+    "load",
+    [
+        dict(kind="step", F=16.0, t_start=0.01),
+        dict(kind="pulse", F_peak=1400.0, t_start=0.005, duration=0.02),
+        dict(kind="ul1034", t_start=0.005),
+        dict(kind="ul1034", t_start=0.005, buffer_c=0.5, pullback=0.99),
+    ],
+)
 def test_load_alone_reproduces_the_reference(fmu_paths, tmp_path, load):
     body = "\n".join(f"{k} = {v!r}".replace("'", '"') for k, v in load.items())
     path = tmp_path / "sc.toml"
@@ -174,8 +235,22 @@ def test_load_alone_reproduces_the_reference(fmu_paths, tmp_path, load):
     f, _ = load_function(load_params(sc["load"]))
     L = sc["load"]
     kinds = {"step": 0, "pulse": 1, "table": 2, "ul1034": 3}
-    params = {k: L[k] for k in ("F", "t_start", "F_peak", "duration", "pullback", "ram_mass", "cable_length",
-                                "buffer_k", "buffer_n", "buffer_c", "transfer")}
+    params = {
+        k: L[k]
+        for k in (
+            "F",
+            "t_start",
+            "F_peak",
+            "duration",
+            "pullback",
+            "ram_mass",
+            "cable_length",
+            "buffer_k",
+            "buffer_n",
+            "buffer_c",
+            "transfer",
+        )
+    }
     params["kind"] = kinds[L["kind"]]
     t, r = run(fmu_paths["load"], 0.06, H, ["F_ex"], params=params)
     ref = np.array([f(tt) for tt in t])
@@ -242,8 +317,9 @@ def test_cosimulation_converges_to_the_reference_first_order(fmu_paths):
     sc = load_scenario(DATA / "activation_direct.toml")
     x_ref = simulate(sc).summary["x_max"]
     Hs = np.array([1e-4, 5e-5, 2.5e-5])
-    err = [abs(cosimulate(fmu_paths, fmu_parameters(sc), 0.1, h,
-                          ["coil.x"])[1]["coil.x"].max() - x_ref) / x_ref
-           for h in Hs]
+    err = [
+        abs(cosimulate(fmu_paths, fmu_parameters(sc), 0.1, h, ["coil.x"])[1]["coil.x"].max() - x_ref) / x_ref
+        for h in Hs
+    ]
     slope = np.polyfit(np.log(Hs), np.log(err), 1)[0]
     assert 0.85 < slope < 1.15, (err, slope)

@@ -45,18 +45,23 @@ def test_one_energy_function(bh, x, i):
     # psi = dW'/di and f_m = -dW'/dx (central differences, step 1e-6 relative: error ~1e-10
     # from truncation and rounding, bound 1e-7), i(psi(x, i), x) = i, W = psi i - W'
     h, hx = 1e-6 * i, 1e-6 * (x + bh.x_ref)
-    assert bh.psi(x, i) == pytest.approx((bh.coenergy(x, i + h) - bh.coenergy(x, i - h)) / (2 * h),
-                                         rel=1e-7)
+    assert bh.psi(x, i) == pytest.approx((bh.coenergy(x, i + h) - bh.coenergy(x, i - h)) / (2 * h), rel=1e-7)
     W = lambda xx: bh.coenergy(xx, i)  # noqa: E731
     # at contact, one-sided (the law continues linearly in u below x = 0: C1, not C2)
-    f_fd = -((W(x + hx) - W(x - hx)) / (2 * hx) if x > 0
-             else (-3 * W(x) + 4 * W(x + hx) - W(x + 2 * hx)) / (2 * hx))
+    f_fd = -(
+        (W(x + hx) - W(x - hx)) / (2 * hx)
+        if x > 0
+        else (-3 * W(x) + 4 * W(x + hx) - W(x + 2 * hx)) / (2 * hx)
+    )
     assert bh.force(x, i) == pytest.approx(f_fd, rel=1e-7)
     dpsi_di, dpsi_dx = bh.derivatives(x, i)
     assert dpsi_di == pytest.approx((bh.psi(x, i + h) - bh.psi(x, i - h)) / (2 * h), rel=1e-6)
     P = lambda xx: bh.psi(xx, i)  # noqa: E731
-    dp_fd = ((P(x + hx) - P(x - hx)) / (2 * hx) if x > 0
-             else (-3 * P(x) + 4 * P(x + hx) - P(x + 2 * hx)) / (2 * hx))
+    dp_fd = (
+        (P(x + hx) - P(x - hx)) / (2 * hx)
+        if x > 0
+        else (-3 * P(x) + 4 * P(x + hx) - P(x + 2 * hx)) / (2 * hx)
+    )
     assert dpsi_dx == pytest.approx(dp_fd, rel=1e-6)
     p = bh.psi(x, i)
     assert bh.current(x, p) == pytest.approx(i, rel=1e-13)
@@ -98,21 +103,42 @@ def _analytic_table(tmp_path):
     x, cur = graded_openings(1e-2), graded_currents(2.0)
     L = MU0 * N**2 * A_EQ / (L_CORE + X0 + x)
     path = tmp_path / "analytic.csv"
-    rows = [[xj, i, Lj * i, 0.5 * Lj * i * i, 0.5 * Lj * i * i / (L_CORE + X0 + xj), 0]
-            for xj, Lj in zip(x, L) for i in cur]
-    np.savetxt(path, rows, delimiter=",", header="x,i,psi,W_co,f_m,newton_iterations",
-               comments="", fmt="%.17g")
+    rows = [
+        [xj, i, Lj * i, 0.5 * Lj * i * i, 0.5 * Lj * i * i / (L_CORE + X0 + xj), 0]
+        for xj, Lj in zip(x, L)
+        for i in cur
+    ]
+    np.savetxt(
+        path, rows, delimiter=",", header="x,i,psi,W_co,f_m,newton_iterations", comments="", fmt="%.17g"
+    )
     return path
 
 
 def _sc(coil, **circ):
-    return scenario("t", run={"stop_time": 0.03, "output_interval": 1e-4, "seed": 3},
-                    coil=dict({"x0": X0, "eddy": "calibration", "calibration": CELLS}, **coil),
-                    circuit=dict({"V_sup": 12.0, "Z_x": 500.0, "V_up": 95.0, "i_safe": 0.18,
-                                  "activation": "direct", "t_trigger": 0.013}, **circ),
-                    detector={"method": "threshold", "threshold": 0.12, "noise_sigma": 0.0,
-                              "theta0": 1.18, "sigma": 0.01},
-                    load={"kind": "step", "F": 75.0, "t_start": 0.01})
+    return scenario(
+        "t",
+        run={"stop_time": 0.03, "output_interval": 1e-4, "seed": 3},
+        coil=dict({"x0": X0, "eddy": "calibration", "calibration": CELLS}, **coil),
+        circuit=dict(
+            {
+                "V_sup": 12.0,
+                "Z_x": 500.0,
+                "V_up": 95.0,
+                "i_safe": 0.18,
+                "activation": "direct",
+                "t_trigger": 0.013,
+            },
+            **circ,
+        ),
+        detector={
+            "method": "threshold",
+            "threshold": 0.12,
+            "noise_sigma": 0.0,
+            "theta0": 1.18,
+            "sigma": 0.01,
+        },
+        load={"kind": "step", "F": 75.0, "t_start": 0.01},
+    )
 
 
 @pytest.mark.parametrize("activation, x_far", [("direct", 5e-5), ("none", 3e-3)])
@@ -123,9 +149,8 @@ def test_table_of_the_analytic_law_reproduces_the_analytic_coil(tmp_path, activa
     # ln(x + x0) gives 1/(l + x0 + x) to 3.2e-4 and its derivative (the force) to 0.74 %
     # (measured, worst between 50 and 75 um); the runs differ by <= 1.3e-3 (measured).
     ana = simulate(_sc({}, activation=activation))
-    tab = simulate(_sc({"model": "table", "table": str(_analytic_table(tmp_path))},
-                       activation=activation))
-    assert ana.summary["x_max"] > x_far                   # the armature moves
+    tab = simulate(_sc({"model": "table", "table": str(_analytic_table(tmp_path))}, activation=activation))
+    assert ana.summary["x_max"] > x_far  # the armature moves
     for k in ("i", "V_sens", "x", "f_m", "psi"):
         a, b = ana.columns[k], tab.columns[k]
         # x near balance (75 N against 65 N of hold) feels the force error 5x: 1e-2

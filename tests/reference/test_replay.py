@@ -21,9 +21,14 @@ def test_replay_of_the_references_own_motion_gives_its_electrics(model):
     coil = {"x0": 1.26e-5, "eddy": "calibration", "calibration": CELLS, "model": model}
     if model == "table":
         coil["table"] = str(ROOT / "data/fem/tables_linear.csv")
-    sc = scenario("t", run={"stop_time": 0.03, "output_interval": 1e-4},
-                  coil=coil, circuit={"V_sup": 12.0, "Z_x": 500.0, "activation": "none"},
-                  detector={"method": "none"}, load={"kind": "step", "F": 80.0, "t_start": 0.005})
+    sc = scenario(
+        "t",
+        run={"stop_time": 0.03, "output_interval": 1e-4},
+        coil=coil,
+        circuit={"V_sup": 12.0, "Z_x": 500.0, "activation": "none"},
+        detector={"method": "none"},
+        load={"kind": "step", "F": 80.0, "t_start": 0.005},
+    )
     ref = simulate(sc)
     c = ref.columns
     assert c["x"].max() > 1e-3

@@ -13,8 +13,10 @@ SCEN = DATA / "scenarios" / "activation_direct.toml"
 
 def _sweep(tmp_path, params, combine="grid", extra=""):
     p = tmp_path / "sw.toml"
-    p.write_text(f'[sweep]\nscenario = "{SCEN}"\ncombine = "{combine}"\n'
-                 f'outputs = ["t_detect", "x_max", "held"]\n{extra}\n[parameters]\n{params}')
+    p.write_text(
+        f'[sweep]\nscenario = "{SCEN}"\ncombine = "{combine}"\n'
+        f'outputs = ["t_detect", "x_max", "held"]\n{extra}\n[parameters]\n{params}'
+    )
     return p
 
 
@@ -30,12 +32,15 @@ def test_grid_and_zip_cases(tmp_path):
     assert sw.cases == [[10.0, 30.0], [20.0, 40.0]]
 
 
-@pytest.mark.parametrize("params,combine,key", [
-    ('"coil.bogus" = [1.0]\n', "grid", "parameters.coil.bogus"),
-    ('"coil.R_c" = [10.0, -1.0]\n', "grid", "parameters.coil.R_c"),
-    ('"load.F" = [1.0]\n"circuit.V_up" = [1.0, 2.0]\n', "zip", "sweep.combine"),
-    ('"load.F" = []\n', "grid", "parameters.load.F"),
-])
+@pytest.mark.parametrize(
+    "params,combine,key",
+    [
+        ('"coil.bogus" = [1.0]\n', "grid", "parameters.coil.bogus"),
+        ('"coil.R_c" = [10.0, -1.0]\n', "grid", "parameters.coil.R_c"),
+        ('"load.F" = [1.0]\n"circuit.V_up" = [1.0, 2.0]\n', "zip", "sweep.combine"),
+        ('"load.F" = []\n', "grid", "parameters.load.F"),
+    ],
+)
 def test_bad_sweeps_exit_2_naming_the_key(cli, tmp_path, params, combine, key):
     code, _, err = cli("sweep", _sweep(tmp_path, params, combine), "--local", "--out", tmp_path / "o")
     assert code == 2 and key in err and "sw.toml" in err
@@ -44,8 +49,9 @@ def test_bad_sweeps_exit_2_naming_the_key(cli, tmp_path, params, combine, key):
 
 def test_unknown_output_is_a_user_error(cli, tmp_path):
     p = tmp_path / "sw.toml"
-    p.write_text(f'[sweep]\nscenario = "{SCEN}"\noutputs = ["x_max", "x_maximum"]\n'
-                 '[parameters]\n"load.F" = [10.0]\n')
+    p.write_text(
+        f'[sweep]\nscenario = "{SCEN}"\noutputs = ["x_max", "x_maximum"]\n[parameters]\n"load.F" = [10.0]\n'
+    )
     code, _, err = cli("sweep", p, "--local", "--out", tmp_path / "o")
     assert code == 2 and "sweep.outputs" in err and "x_maximum" in err and "x_max" in err
 
@@ -54,9 +60,11 @@ def test_a_failing_case_is_tabulated_and_the_others_run(cli, tmp_path):
     """The second case's coil FMU fails (1e9 N): the sweep still writes every case, the
     failure with its reason in the ``error`` column, and exits 1."""
     p = tmp_path / "sw.toml"
-    p.write_text(f'[sweep]\nscenario = "{DATA / "scenarios" / "ul1034_35in.toml"}"\nengine = "cosim"\n'
-                 'outputs = ["x_max", "held"]\n[parameters]\n"load.kind" = ["step"]\n'
-                 '"load.F" = [16.0, 1e9]\n')
+    p.write_text(
+        f'[sweep]\nscenario = "{DATA / "scenarios" / "ul1034_35in.toml"}"\nengine = "cosim"\n'
+        'outputs = ["x_max", "held"]\n[parameters]\n"load.kind" = ["step"]\n'
+        '"load.F" = [16.0, 1e9]\n'
+    )
     code, out, err = cli("sweep", p, "--local", "--out", tmp_path / "o", "--fmus", tmp_path / "fmus")
     rows = _rows(tmp_path / "o" / "sweep.csv")
     assert code == 1 and "case 1 failed" in err and "coil FMU" in err
@@ -65,8 +73,9 @@ def test_a_failing_case_is_tabulated_and_the_others_run(cli, tmp_path):
 
 
 def test_dask_local_cluster_matches_in_process_loop(tmp_path):
-    sw = load_sweep(_sweep(tmp_path, '"load.F" = [10.0, 40.0]\n"circuit.V_up" = [40.0]\n',
-                           extra="write_runs = true"))
+    sw = load_sweep(
+        _sweep(tmp_path, '"load.F" = [10.0, 40.0]\n"circuit.V_up" = [40.0]\n', extra="write_runs = true")
+    )
     a = _rows(run_sweep(sw, tmp_path / "local", local=True))
     b = _rows(run_sweep(sw, tmp_path / "dask", workers=2))
     # same cases and outcomes; numbers agree to 1e-9 (another process may sum in another order)
@@ -74,7 +83,7 @@ def test_dask_local_cluster_matches_in_process_loop(tmp_path):
     for ra, rb in zip(a[1:], b[1:]):
         assert [float(v) for v in ra[:-2]] == pytest.approx([float(v) for v in rb[:-2]], rel=1e-9)
     assert a[0] == ["case", "load.F", "circuit.V_up", "t_detect", "x_max", "held", "error"]
-    assert [r[-2:] for r in a[1:]] == [["True", ""], ["False", ""]]   # 10 N held, 40 N not (fig 5.26)
+    assert [r[-2:] for r in a[1:]] == [["True", ""], ["False", ""]]  # 10 N held, 40 N not (fig 5.26)
     assert (tmp_path / "dask" / "case_0001" / "results.csv").is_file()
 
 
@@ -82,16 +91,23 @@ def test_external_scheduler(tmp_path, cli):
     from dask.distributed import LocalCluster
 
     sw = _sweep(tmp_path, '"load.F" = [10.0]\n')
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=40) as cluster:
+    with LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
+    ) as cluster:
         code, out, err = cli("sweep", sw, "--scheduler", cluster.scheduler_address, "--out", tmp_path / "ext")
     assert code == 0, err
     assert len(_rows(tmp_path / "ext" / "sweep.csv")) == 2
 
 
 def test_unreachable_scheduler_is_a_user_error(cli, tmp_path):
-    code, _, err = cli("sweep", _sweep(tmp_path, '"load.F" = [10.0]\n'), "--scheduler", "tcp://127.0.0.1:9",
-                       "--out", tmp_path / "o")
+    code, _, err = cli(
+        "sweep",
+        _sweep(tmp_path, '"load.F" = [10.0]\n'),
+        "--scheduler",
+        "tcp://127.0.0.1:9",
+        "--out",
+        tmp_path / "o",
+    )
     assert code == 2 and "tcp://127.0.0.1:9" in err
 
 

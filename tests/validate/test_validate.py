@@ -18,7 +18,7 @@ def test_laminated_table_coil_meets_the_bounds_and_the_analytic_coil_does_not():
         assert tab.calibrated and tab.passed(), tab.metrics
         assert not ana.calibrated and not ana.passed()
         assert tab.metrics["V_rms_over_dip"] < 0.1 * ana.metrics["V_rms_over_dip"]
-    assert math.isnan(rows["table", "replay"].metrics["x_over_xmax"])    # x imposed
+    assert math.isnan(rows["table", "replay"].metrics["x_over_xmax"])  # x imposed
     assert rows["table", "coupled"].metrics["held_same"]
 
 
