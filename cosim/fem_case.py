@@ -80,13 +80,15 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
     "circuit": dict(SCENARIO_SPEC["circuit"]),
     "load": dict(SCENARIO_SPEC["load"]),
     "geometry": {
-        "w_centre_half": Key("float", 0.008, lo=0, lo_open=True, unit="m", doc="half centre leg"),
-        "w_window": Key("float", 0.014, lo=0, lo_open=True, unit="m", doc="window width"),
-        "w_outer": Key("float", 0.008, lo=0, lo_open=True, unit="m", doc="outer leg width"),
-        "h_window": Key("float", 0.024, lo=0, lo_open=True, unit="m", doc="leg length"),
-        "t_back": Key("float", 0.008, lo=0, lo_open=True, unit="m", doc="back iron"),
+        "w_centre_half": Key("float", 0.008, lo=0, lo_open=True, hi=0.5, unit="m", doc="half centre leg"),
+        "w_window": Key("float", 0.014, lo=0, lo_open=True, hi=0.5, unit="m", doc="window width"),
+        "w_outer": Key("float", 0.008, lo=0, lo_open=True, hi=0.5, unit="m", doc="outer leg width"),
+        "h_window": Key("float", 0.024, lo=0, lo_open=True, hi=0.5, unit="m", doc="leg length"),
+        "t_back": Key("float", 0.008, lo=0, lo_open=True, hi=0.5, unit="m", doc="back iron"),
         "coil_clearance": Key("float", 0.001, unit="m", doc="coil to window walls"),
-        "armature_thickness": Key("float", 0.0167, lo=0, lo_open=True, unit="m"),
+        "armature_thickness": Key(
+            "float", 0.0167, lo=1e-4, hi=0.5, unit="m", doc="armature plate thickness (0.1 mm .. 0.5 m)"
+        ),
         "armature_overhang": Key("float", 0.0, lo=0, unit="m", doc="beyond the outer leg"),
         "x": Key("float", 0.0, lo=0, unit="m", doc="armature opening (initial, if solver.motion)"),
         "air_margin": Key("float", 0.04, lo=0, lo_open=True, unit="m", doc="air to the A_z = 0 boundary"),
@@ -148,6 +150,14 @@ FEM_SPEC: dict[str, dict[str, Key]] = {
         ),
         "per_skin": Key("float", 2.0, lo=0, lo_open=True, doc="elements per skin depth"),
         "refine": Key("int", 0, lo=0, hi=4, doc="halve every size this many times"),
+        "max_nodes": Key(
+            "int",
+            250_000,
+            lo=1,
+            hi=10**8,
+            doc="most mesh nodes a case may make (the default mesh has about 5,300); "
+            "raise it for a mesh you mean",
+        ),
     },
     "solver": {
         "step": Key("float", 2.5e-4, lo=0, lo_open=True, unit="s", doc="time step"),
@@ -335,6 +345,15 @@ def build(case: dict):
         tm = mesh_for(fi.geometry, fi.mesh, fi.core, fi.armature)
     except FemError as exc:
         raise fem_error(exc, case.get("_file", "case"), {k: "mesh" for k in FEM_SPEC["mesh"]}) from None
+    n_nodes, limit = tm.mesh.p.shape[1], case["mesh"]["max_nodes"]
+    if n_nodes > limit:
+        raise InputError(
+            case.get("_file", "case"),
+            "mesh.max_nodes",
+            limit,
+            f"a mesh of at most mesh.max_nodes nodes (this case makes {n_nodes}: smaller geometry, "
+            f"larger mesh sizes, a lower mesh.refine, or raise mesh.max_nodes)",
+        )
     return fi, make_problem(tm, fi.N, fi.core, fi.armature)
 
 

@@ -216,3 +216,16 @@ def test_high_voltage_activation_recovers_the_armature(cli, tmp_path):
     s = json.loads((tmp_path / "summary.json").read_text())
     # one sparse LU each: Euler start + BDF2 in stand-by, BDF2 after the switch
     assert s["energy_balance_ok"] and s["factorizations"] == 3
+
+
+@pytest.mark.parametrize(
+    "over, key",
+    [
+        ("geometry.armature_thickness=1e-9", "geometry.armature_thickness"),  # f_m = -0.00 N before
+        ("geometry.w_window=1", "geometry.w_window"),  # 97k DOFs, 132 s before
+        ("mesh.max_nodes=1000", "mesh.max_nodes"),  # the default mesh: 5,301
+    ],
+)
+def test_absurd_geometry_and_meshes_are_refused(cli, tmp_path, over, key):
+    code, _, err = cli("fem", "run", CASE, "--set", over, "--out", tmp_path / "o")
+    assert code == 2 and key in err and len([ln for ln in err.splitlines() if ln.strip()]) == 1
