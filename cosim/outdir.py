@@ -18,6 +18,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from .errors import UserError
+from .results import current_umask
 
 __all__ = ["check_out", "run_folder", "RUN_SUFFIXES"]
 
@@ -94,7 +95,7 @@ def run_folder(out: str | os.PathLike, key: str = "--out") -> Iterator[Path]:
         raise UserError(f"{key} {out}: cannot create it ({exc.strerror})") from None
     try:
         yield tmp
-        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700; give the usual mode
+        os.chmod(tmp, 0o777 & ~current_umask())  # mkdtemp makes 0700; give the usual mode
         if out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=parent))
             os.replace(out, old / out.name)
@@ -105,9 +106,3 @@ def run_folder(out: str | os.PathLike, key: str = "--out") -> Iterator[Path]:
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .output import SUMMARY_UNITS
 
-__all__ = ["print_summary", "format_value"]
+__all__ = ["print_summary", "format_value", "interrupted_exit"]
 
 
 def format_value(key: str, v) -> str:
@@ -27,3 +27,12 @@ def print_summary(summary: dict, events=()) -> None:
     for k, v in summary.items():
         if k in SUMMARY_UNITS:
             print(f"  {k:<20} {format_value(k, v)}")
+
+
+def interrupted_exit(summary: dict) -> int:
+    """Exit code of a finished run: 130 after saying where Ctrl-C stopped it (its files
+    hold the part done), else 0."""
+    if summary.get("interrupted"):
+        print(f"selfsense: interrupted at t = {summary['t_end']:.6g} s; the files hold the part done")
+        return 130
+    return 0

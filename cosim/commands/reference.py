@@ -32,7 +32,7 @@ def run(args) -> int:
     from ..provenance import provenance
     from ..reference import simulate
     from ..scenario import load_scenario
-    from ..summary_text import print_summary
+    from ..summary_text import interrupted_exit, print_summary
 
     sc = load_scenario(args.scenario, args.overrides)
     out = check_out(Path(args.out) if args.out else Path("build/reference") / Path(args.scenario).stem)
@@ -68,7 +68,4 @@ def run(args) -> int:
     print_summary(summary, res.events)
     print(format_energy(summary["energy"]))
     print(f"wrote {out}/results.csv, summary.json" + ("" if args.no_plot else ", signals.png"))
-    if summary.get("interrupted"):
-        print(f"selfsense: interrupted at t = {summary['t_end']:.6g} s; the files hold the part done")
-        return 130
-    return 0
+    return interrupted_exit(summary)

@@ -175,7 +175,7 @@ def run(args) -> int:
     from ..lumped.energy import format_energy
     from ..output import run_title
     from ..scenario import load_scenario
-    from ..summary_text import print_summary
+    from ..summary_text import interrupted_exit, print_summary
 
     if is_arm_case(args.scenario):
         return run_arm(args)
@@ -208,7 +208,4 @@ def run(args) -> int:
     print_summary(res.summary, res.events)
     print(format_energy(res.summary["energy"]))
     print(f"wrote {out}/results.csv, summary.json" + ("" if args.no_plot else ", signals.png"))
-    if res.summary["interrupted"]:
-        print(f"selfsense: interrupted at t = {res.summary['t_end']:.6g} s; the files hold the part done")
-        return 130
-    return 0
+    return interrupted_exit(res.summary)
