@@ -20,6 +20,7 @@ geometry, materials and circuit; :func:`run_getdp` runs it (implicit Euler,
 
 from __future__ import annotations
 
+import resource
 import shutil
 import subprocess
 import time
@@ -223,18 +224,28 @@ class GetDPRun:
         Flux linkage, Wb.
     wall : float
         Wall time of the ``-solve`` call (mesh reading, assembly, steps), s.
+    cpu : float
+        CPU time (user + system) of the ``-solve`` process, s: on a shared machine
+        the measure that preemption does not inflate.
     """
 
     time: np.ndarray
     i: np.ndarray
     psi: np.ndarray
     wall: float
+    cpu: float = float("nan")
 
 
 def _table(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """(time, value) columns of a GetDP ``Format Table`` file (the last column)."""
     rows = [ln.split() for ln in path.read_text().splitlines() if ln.strip()]
     return np.array([float(r[0]) for r in rows]), np.array([float(r[-1]) for r in rows])
+
+
+def _children_cpu() -> float:
+    """User + system CPU time of this process's finished children so far, s."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def run_getdp(pro: Path, msh: Path, dt: float, n_steps: int, reuse: bool = True) -> GetDPRun:
@@ -258,10 +269,12 @@ def run_getdp(pro: Path, msh: Path, dt: float, n_steps: int, reuse: bool = True)
         "-setnumber", "reuse", "1" if reuse else "0",
     ]  # fmt: skip
     base = ["getdp", str(pro), "-msh", str(msh), *setn, "-v", "1"]
+    c0 = _children_cpu()
     t0 = time.perf_counter()
     subprocess.run(base + ["-solve", "MagDyn"], cwd=cwd, check=True, capture_output=True)
     wall = time.perf_counter() - t0
+    cpu = _children_cpu() - c0
     subprocess.run(base + ["-pos", "Out"], cwd=cwd, check=True, capture_output=True)
     t, i = _table(cwd / "i.txt")
     _, psi = _table(cwd / "psi.txt")
-    return GetDPRun(t, i, psi, wall)
+    return GetDPRun(t, i, psi, wall, cpu)
