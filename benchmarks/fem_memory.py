@@ -49,6 +49,7 @@ def child(refine: int, steps: int) -> None:
     h = 5e-4
     over = [
         f"mesh.refine={refine}",
+        "mesh.h_skin=1e-4",  # the recorded sizes: the case's earlier skin grading
         "mesh.max_nodes=250000",
         f"run.stop_time={steps * h!r}",
         f"run.output_interval={h!r}",

@@ -41,6 +41,7 @@ def project(refine: int, n: int):
     """The project's run of ``n`` steps: (FemRun, case, CPU time of the stepping, s)."""
     over = [
         f"mesh.refine={refine}",
+        "mesh.h_skin=1e-4",  # the case's earlier skin grading: 14,168 nodes at refine 1
         "solver.scheme=euler",
         "solver.tolerance=0",  # fixed steps: the scheme GetDP runs
         f"run.stop_time={n * H!r}",
