@@ -242,14 +242,6 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, dict
             f"a whole multiple of solver.step = {s['step']} (s)",
         )
     _check_lumped_only(case, where)
-    if s["t_activate"] >= 0 and s["motion"] and case["circuit"]["activation"] not in ("direct", "none"):
-        raise InputError(
-            where,
-            "circuit.activation",
-            case["circuit"]["activation"],
-            "'direct' or 'none' with solver.motion = true (capacitor and "
-            "inductor activation: fixed armature only)",
-        )
     sup = case["circuit"]["suppression"]
     if sup != "none":
         if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
@@ -513,8 +505,9 @@ def simulate(case: dict, progress=None, P=None) -> FemRun:
 
 
 def _integrate(case: dict, fi, P, progress):
-    """The case's time loop: activation of a capacitor or inductor, the moving solver
-    (motion or a suppression element), or the fixed armature; its result."""
+    """The case's time loop: activation of a capacitor or inductor on the fixed armature,
+    the moving solver (motion, with any activation, or a suppression element), or the
+    fixed armature; its result."""
     from fem.transient import run_transient
 
     from .lock_params import load_params
@@ -526,10 +519,13 @@ def _integrate(case: dict, fi, P, progress):
     snap = s["snapshot_interval"] or r["stop_time"] / 10
     common = dict(scheme=s["scheme"], initial=r["initial"], snapshot_every=max(1, int(round(snap / h))))
     common["progress"] = progress
-    if s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
+    act = s["t_activate"] >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor")
+    if act and not s["motion"]:
         from fem.activation import run_activation
 
         return run_activation(P, coil["R_c"], circuit_of(case), h, n, **common)
+    if act:  # the moving armature with the circuit's own drive
+        common["circuit"] = circuit_of(case)
     V_th, R_th = drive(case)
     L_end = {} if coil["L_end"] == 0.0 else {"L_end": end_turn_L(case, fi)}
     if s["motion"] or case["circuit"]["suppression"] != "none":

@@ -71,6 +71,8 @@ GLR = {"h": 50.0, "M": 20, "sigma": 0.005, "T_s": 1e-4}
 THRESHOLD = 0.12  # V below V_sb (UL test)
 X_FAIL = 5e-3  # m
 I_NEVER = 100.0  # A: an i_safe the coil never reaches (the FEM keeps V_up to the end)
+#: activations of the FEM's moving armature (no restoration)
+ACTIVATIONS = ("direct", "capacitor", "inductor")
 
 
 @dataclass
@@ -114,12 +116,16 @@ def _coil(variant: str, name: str, x_s: float, case: dict):
 
 
 def _circuit(case: dict) -> dict:
-    """Scenario ``[circuit]`` of a FEM case: stand-by, and the FEM's direct activation at
-    ``solver.t_activate`` (``t_trigger``) kept to the end (``i_safe`` never reached)."""
+    """Scenario ``[circuit]`` of a FEM case: stand-by, and the FEM's activation (direct,
+    capacitor or inductor) at ``solver.t_activate`` (``t_trigger``) kept to the end
+    (``i_safe`` never reached)."""
     ci, t_act = case["circuit"], case["solver"]["t_activate"]
     out = {"V_sup": ci["V_sup"], "Z_x": ci["Z_x"], "activation": "none"}
-    if ci["activation"] == "direct" and t_act >= 0:
-        out.update(activation="direct", V_up=ci["V_up"], R_on=ci["R_on"], t_trigger=t_act, i_safe=I_NEVER)
+    if ci["activation"] in ACTIVATIONS and t_act >= 0:
+        out.update(activation=ci["activation"], V_up=ci["V_up"], R_on=ci["R_on"])
+        out.update(t_trigger=t_act, i_safe=I_NEVER)
+        if ci["activation"] != "direct":  # the capacitor's or the inductor's keys
+            out.update({k: ci[k] for k in ("C", "V_C0", "L_s", "i_2", "R_s", "junction")})
     return out
 
 
@@ -269,6 +275,22 @@ def _metrics(t, fem: dict, lum: dict, ws, coupled: bool) -> dict:
     return m
 
 
+def _replay(coil, t, x, v, case: dict, t_act: float, drive) -> dict:
+    """The replay of the FEM's ``x(t)`` (and its velocity ``v``): the Thevenin drive
+    (stand-by, a direct activation), or the capacitor or inductor circuit from the
+    FEM's activation time."""
+    from .lumped.replay import replay
+
+    if t_act >= 0 and case["circuit"]["activation"] in ("capacitor", "inductor"):
+        from .lumped.replay_activation import replay_activation
+
+        h = float(case["solver"]["step"])
+        t_grid = math.ceil(t_act / h - 1e-12) * h  # the FEM's first grid time >= t_act
+        return replay_activation(coil, t, x, case["circuit"], t_grid, v=v)
+    V_th, R_th = drive
+    return replay(coil, t, x, V_th, R_th, breaks=(t_act,) if t_act >= 0 else ())
+
+
 def is_calibrated(variant: str, coil: str) -> bool:
     """The variant's calibrated coil: the table law with its cells (laminated: none).
 
@@ -302,7 +324,6 @@ def validate_profile(
         e.g. from :mod:`cosim.validate_rerun`; default the profile's stored CSV.
     """
     from .fem_case import drive
-    from .lumped.replay import replay
     from .results import read_results
     from .validate_profiles import PROFILES, load_profile_case, stored_path
 
@@ -314,7 +335,7 @@ def validate_profile(
     t0 = float(case["solver"]["hold_until"]) or float(case["load"]["t_start"])
     V_th, R_th = drive(case)
     t_act = float(case["solver"]["t_activate"])
-    if not (t_act >= 0 and case["circuit"]["activation"] == "direct"):
+    if not (t_act >= 0 and case["circuit"]["activation"] in ACTIVATIONS):
         t_act = -1.0
     rows = []
     for name in coils:
@@ -324,7 +345,7 @@ def validate_profile(
         cal = is_calibrated(variant, name)
         for mode in modes:
             if mode == "replay":
-                lum = replay(c_rep, t, fem["x"], V_th, R_th, breaks=(t_act,) if t_act >= 0 else ())
+                lum = _replay(c_rep, t, fem["x"], fem.get("v"), case, t_act, (V_th, R_th))
             else:
                 lum = _coupled(_coil(variant, name, x_s, case), case, t)
                 lum["x"] = lum["x"] + x_s

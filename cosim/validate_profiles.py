@@ -62,6 +62,24 @@ class Profile:
 
 
 _LS = ("laminated", "partial", "solid")
+_LSOL = ("laminated", "solid")
+#: the recovery at 12 ms by the capacitor and the supplementary inductor (the lumped
+#: model's circuits, fem.moving_drive): name, overrides, title
+_CIRCUITS = (
+    (
+        "recovery_cap_12ms",
+        ("circuit.activation=capacitor", "circuit.C=5e-4", "circuit.V_C0=0.0"),
+        "16 N separation recovered at 12 ms by 95 V through 500 uF",
+    ),
+    *(
+        (
+            f"recovery_ind_{rule}_12ms",
+            ("circuit.activation=inductor", "circuit.L_s=0.1", "circuit.i_2=0.5", f"circuit.junction={rule}"),
+            f"16 N separation recovered at 12 ms by 0.1 H at 0.5 A ({rule} junction)",
+        )
+        for rule in ("flux", "energy")
+    ),
+)
 PROFILES: dict[str, Profile] = {
     p.name: p
     for p in (
@@ -86,6 +104,10 @@ PROFILES: dict[str, Profile] = {
             for ms in (8, 12, 16)
         ),
         Profile("ul_ramp_50mA", "ul_ramp_50mA.toml", (), _LS, "30 N/ms ramp from contact at 50 mA"),
+        *(
+            Profile(name, "recovery.toml", ("solver.t_activate=0.012", *sets), _LSOL, title)
+            for name, sets, title in _CIRCUITS
+        ),
     )
 }
 
@@ -133,7 +155,7 @@ def fem_curves(profile: Profile, variant: str, extra=()) -> dict:
     return {"time": fr.time, **{k: fr.table[k] for k in STORED_COLUMNS}}
 
 
-def regenerate(names=None, out: Path | None = None, log=print) -> list[Path]:
+def regenerate(names=None, out: Path | None = None, log=print, variants=None) -> list[Path]:
     """Rerun the FEM of the profiles ``names`` (default all but the shipped separation)
     and write their stored curves under ``out`` (default ``data/fem/validation``).
 
@@ -145,6 +167,8 @@ def regenerate(names=None, out: Path | None = None, log=print) -> list[Path]:
         Target folder.
     log : callable
         Called with one line per written file.
+    variants : sequence of str, optional
+        Only these armature variants (default each profile's all).
     """
     from .results import write_results
 
@@ -153,6 +177,8 @@ def regenerate(names=None, out: Path | None = None, log=print) -> list[Path]:
     for n in names:
         p = PROFILES[n]
         for v in p.variants:
+            if variants is not None and v not in variants:
+                continue
             c = fem_curves(p, v)
             target = stored_path(p, v) if out is None else Path(out) / stored_path(p, v).name
             target.parent.mkdir(parents=True, exist_ok=True)

@@ -156,7 +156,8 @@ class ActivationResult(TransientResult):
 
     def books(self) -> dict:
         """Energies (J) from the supply: ohmic (coil and external), eddy, change of
-        magnetic, capacitor and supplementary-inductor energy, the junction's loss, and
+        magnetic energy, work on a moving armature (``E_mech``), change of capacitor and
+        supplementary-inductor energy, the junction's loss, and
         ``rel_mismatch`` (supply minus the rest, over the supply)."""
         c, h = self.columns, np.diff(self.time)
         E = {
@@ -169,8 +170,10 @@ class ActivationResult(TransientResult):
             )
         }
         E["dW_mag"] = float(c["W_mag"][-1] - c["W_mag"][0])
+        # a moving armature (fem.dynamics.run_moving): the work of the magnetic force
+        E["E_mech"] = float(np.sum(h * c["P_mech"][1:])) if "P_mech" in c else 0.0
         cc = self.circuit
-        assert cc is not None  # run_activation always records its circuit
+        assert cc is not None  # run_activation and run_moving record their circuit
         act = np.isfinite(self.t_act)
         E["dE_C"] = (
             0.5 * cc.C * (c["v_C"][-1] ** 2 - cc.V_C0**2) if act and cc.activation == "capacitor" else 0.0
@@ -179,7 +182,7 @@ class ActivationResult(TransientResult):
             0.5 * cc.L_s * (c["i"][-1] ** 2 - cc.i_2**2) if act and cc.activation == "inductor" else 0.0
         )
         E["spark"] = self.spark
-        rest = sum(E[k] for k in ("E_ohm", "E_ext", "E_eddy", "dW_mag", "dE_C", "dE_Ls", "spark"))
+        rest = sum(E[k] for k in ("E_ohm", "E_ext", "E_eddy", "dW_mag", "E_mech", "dE_C", "dE_Ls", "spark"))
         E["rel_mismatch"] = (E["E_supply"] - rest) / abs(E["E_supply"])
         return E
 
@@ -189,7 +192,7 @@ class ActivationResult(TransientResult):
         return self.books()
 
 
-def junction(P: Problem, A: np.ndarray, L_s: float, i_2: float, rule: str):
+def junction(P: Problem, A: np.ndarray, L_s: float, i_2: float, rule: str, K=None):
     """Field ``A'`` and common current ``i_a`` (A) after joining ``L_s`` carrying ``i_2``.
 
     The nodal ``A`` of the conductors (and the Dirichlet nodes) is kept; the rest solves
@@ -204,6 +207,9 @@ def junction(P: Problem, A: np.ndarray, L_s: float, i_2: float, rule: str):
     L_s, i_2 : float
         Supplementary inductance (H) and its current (A).
     rule : {"flux", "energy"}
+    K : sparse matrix, optional
+        Stiffness of the present geometry (a moving armature's gap,
+        :meth:`fem.motion.GapBand.K`); default ``P.stiffness()``.
 
     Returns
     -------
@@ -214,7 +220,7 @@ def junction(P: Problem, A: np.ndarray, L_s: float, i_2: float, rule: str):
     """
     from scipy.sparse.linalg import splu
 
-    K = P.stiffness()
+    K = P.stiffness() if K is None else K.tocsr()
     cond = np.zeros(P.ndof, bool)
     cond[np.unique(P.M.tocoo().row)] = True
     nc = np.setdiff1d(P.free, np.nonzero(cond)[0])

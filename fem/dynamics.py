@@ -28,8 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .activation import ActivationResult
 from .assembly import Problem
 from .motion import BandSolver, GapBand, _MatVec, single_thread_blas
+from .moving_drive import ActivationDrive
 from .timeloop import StepLog, as_function, bdf_coefficients, circuit_mass
 from .transient import TransientResult, initial_unknowns
 
@@ -280,6 +282,35 @@ def _supply_columns(i: float, Vs: float, Rs: float, clamp, on: bool) -> dict:
     return {"P_supp": 0.0, "P_supply": Vs * i, "P_ext": Rs * i**2}
 
 
+def _circuit_drive(circuit, h: float, clamp, L_end: float):
+    """The :class:`~fem.moving_drive.ActivationDrive` of a capacitor or inductor
+    ``circuit`` (None for none or a direct activation, which ``V_th``/``R_th`` drive)."""
+    if circuit is None or circuit.activation in ("none", "direct") or circuit.t_activate < 0:
+        return None
+    if clamp is not None or L_end:
+        raise ValueError("capacitor or inductor activation with a clamp or L_end: not supported")
+    return ActivationDrive(circuit, h)
+
+
+def _activation_event(bs: _BandStep, drv, st: _State, n: int) -> tuple[_State, bool]:
+    """Enter the activation at the grid time ``t_n`` if due: the capacitor at ``V_C0``, or
+    the inductor's junction on the whole field there (the conductors' field kept, the
+    current ``i_a``). Returns the state to step from and whether the activation began
+    (the step then restarts by implicit Euler)."""
+    if not drv.due(n):
+        return st, False
+    P, x0 = bs.P, bs.P.tm.geometry.x0
+    assert st.uf is not None  # run_moving keeps the whole u_n before an activation
+    A = bs.full(st.uf)
+    got = drv.activate(n * drv.h, P, A, bs.band.K(x0 + st.x))
+    if got is None:
+        return st, True
+    A_new, i_a = got
+    uf = np.r_[A_new[bs.f], i_a]
+    uk, psi, fm = uf[bs.keep], P.psi(A_new), bs.band.force(A_new, x0 + st.x)
+    return _State(uk, uk, psi, psi, uf, uf, st.x, st.v, fm), True
+
+
 def run_moving(
     P: Problem,
     V_th: Callable,
@@ -298,6 +329,7 @@ def run_moving(
     progress: Callable[[float], None] | None = None,
     clamp: float | None = None,
     L_end: float = 0.0,
+    circuit=None,
 ) -> TransientResult:
     """Step the moving-armature problem from the opening of ``P``'s geometry.
 
@@ -334,6 +366,12 @@ def run_moving(
     L_end : float
         End-turn inductance in series with the coil (H; linear materials), its energy
         counted in ``W_mag``.
+    circuit : fem.activation.Circuit, optional
+        A capacitor or inductor activation at ``circuit.t_activate``
+        (:class:`fem.moving_drive.ActivationDrive`; linear materials, no clamp, no
+        ``L_end``): the drive is then the circuit's (stand-by ``V_sup`` through ``Z_x``,
+        the activation from the first grid time at or after ``t_activate``) and
+        ``V_th``, ``R_th`` are not used.
 
     Returns
     -------
@@ -342,17 +380,22 @@ def run_moving(
         ``P_supp`` (power into the suppression element, W), ``P_supply`` (``V_th`` times
         the source current, W) and ``P_ext`` (loss in ``R_th``, W);
         on ``KeyboardInterrupt`` the steps completed so far, ``interrupted = True``.
+        With ``circuit``: an :class:`fem.activation.ActivationResult` (a ``v_C`` column,
+        the books from the supply with ``E_mech``, the junction's ``spark``).
     """
     if P.nonlinear:
         from .dynamics_bh import run_moving_bh
 
-        if clamp is not None or L_end:
-            raise ValueError("a suppression clamp or L_end with B-H materials: not supported")
+        if clamp is not None or L_end or circuit is not None:
+            raise ValueError("a suppression clamp, L_end or a circuit with B-H materials: not supported")
         args = (scheme, initial, i0, coupling_passes, snapshot_every, hold_until, progress)
         return run_moving_bh(P, V_th, R_c, R_th, F_ex, mass, h, n_steps, *args)
+    drv = _circuit_drive(circuit, h, clamp, L_end)
+    if drv is not None:
+        V_th, R_th = drv.c.V_sup, drv.c.Z_x
+    V_th, Rth = as_function(V_th), as_function(R_th)
     bs = _BandStep(P, R_c, L_end)
-    Rth = as_function(R_th)
-    log = StepLog(MOVING_NAMES, n_steps, h, snapshot_every, progress)
+    log = StepLog(MOVING_NAMES + (("v_C",) if drv else ()), n_steps, h, snapshot_every, progress)
     u = initial_unknowns(P, initial, V_th, Rth, R_c, i0)
     x0, x = P.tm.geometry.x0, P.tm.geometry.x
     A = bs.full(u)
@@ -361,13 +404,21 @@ def run_moving(
     with log.guard(), single_thread_blas():
         row0 = bs.row(st.uk, np.zeros(bs.keep.size), st.psi, V_th(0.0), Rth(0.0), W=bs.band.energy(A, x0 + x))
         row0.update(f_m=st.fm, x=x, v=0.0, F_ex=F_ex(0.0), P_mech=0.0, P_supp=0.0, P_supply=0.0, P_ext=0.0)
+        row0.update(drv.columns(0.0) | {"P_supply": 0.0, "P_ext": 0.0} if drv else {})
         log.record(0, row0, lambda: (0.0, A, np.zeros(P.ndof), x))
         for n in range(n_steps):
             t = (n + 1) * h
             Fx, Vs, Rs = F_ex(t), V_th(t), Rth(t)
-            # a snapshot at n+1, n+2 or n+3 needs the whole u_{n+1} (BDF2 history)
-            full_now = any(log.snapshot_due(m) for m in (n + 1, n + 2, n + 3) if m <= n_steps)
+            # a snapshot at n+1, n+2 or n+3 needs the whole u_{n+1} (BDF2 history), and
+            # an inductor junction at t_{n+1} the whole field there
+            due = (n + 1, n + 2, n + 3)
+            full_now = any(log.snapshot_due(m) for m in due if m <= n_steps) or bool(drv and drv.due(n + 1))
             euler = scheme == "euler" or n == 0 or restart
+            if drv is not None:
+                st, act = _activation_event(bs, drv, st, n)
+                euler = euler or act
+                coeffs = bdf_coefficients(euler, h)
+                Vs, Rs = drv.thevenin(coeffs, st.uk[-1], st.uk_prev[-1])
             step_args = (t, Fx, h, mass, t <= hold_until, coupling_passes, full_now)
             got, Vt, Rt, restart = _suppressed_step(bs, st, (Vs, Rs), clamp, euler, step_args)
             kept, x_new, v_new, fm_new, f_use, (alpha, w1, w2, hist) = got
@@ -379,6 +430,13 @@ def run_moving(
             st = _State(kept["uk"], st.uk, kept["psi"], st.psi, kept["uf"], st.uf, x_new, v_new, fm_new)
             row = bs.row(st.uk, udk, st.psi, Vt, Rt)
             row.update(f_m=fm_new, x=x_new, v=v_new, F_ex=Fx, P_mech=p_mech)
-            row.update(_supply_columns(st.uk[-1], Vs, Rs, clamp, bs.clamp_on))
+            if drv is not None:
+                drv.advance(coeffs, st.uk[-1])
+                row.update(drv.columns(st.uk[-1]))
+            else:
+                row.update(_supply_columns(st.uk[-1], Vs, Rs, clamp, bs.clamp_on))
             log.record(n + 1, row, lambda: snap)  # noqa: B023  (called in this iteration)
-    return log.result(len(bs.solvers), 0)
+    if drv is None:
+        return log.result(len(bs.solvers), 0)
+    extra = {"spark": drv.spark, "t_act": drv.t_act, "circuit": drv.c}
+    return log.result(len(bs.solvers), 0, cls=ActivationResult, **extra)

@@ -118,8 +118,8 @@ def test_fem_run_cli_with_capacitor_activation(cli, tmp_path):
     "setting, words",
     [
         (
-            ["circuit.activation=capacitor", "solver.t_activate=0.01", "solver.motion=true"],
-            "circuit.activation",
+            ["circuit.activation=capacitor", "solver.t_activate=0.01", "circuit.suppression=diode"],
+            "circuit.suppression",
         ),
         (
             ["circuit.activation=inductor", "solver.t_activate=0.01", "materials.core_model=bh"],

@@ -20,6 +20,8 @@ from cosim.results import read_results
 from cosim.validate_profiles import PROFILES, STORED_COLUMNS, fem_curves, regenerate, stored_path
 
 NEW = [n for n in PROFILES if n != "separation"]
+#: the recoveries by the capacitor and the supplementary inductor (laminated and solid)
+CIRCUITS = [n for n in PROFILES if n.startswith(("recovery_cap", "recovery_ind"))]
 
 
 def test_replay_with_a_switched_drive_is_the_rl_exponential():
@@ -73,8 +75,12 @@ def test_laminated_table_coil_meets_the_bounds_in_replay(profile):
     assert m["i_nrmse"] < 0.0165 and m["psi_nrmse"] < 0.0085
 
 
-@pytest.mark.parametrize("variant", ["partial", "solid"])
-@pytest.mark.parametrize("profile", list(PROFILES))
+@pytest.mark.parametrize(
+    "profile, variant",
+    # the capacitor and inductor recoveries' V_sens windows end at the activation: the same
+    # window as recovery_12ms's (their post-activation i and psi: docs/validation.md)
+    [(p, v) for p in PROFILES if p not in CIRCUITS for v in ("partial", "solid")],
+)
 def test_tables_and_cells_each_earn_their_place_in_replay(profile, variant):
     # conducting armatures, FEM x(t) imposed. Measured V_rms / dip of the calibrated coil
     # (table + the cells of the held switch-on): solid 0.44 % (ramp) .. 2.15 % (recovery
@@ -107,6 +113,10 @@ def test_coupled_calibrated_coils_on_the_new_profiles(profile):
         ("partial", 0.011, 0.1),
         ("solid", 0.03, 0.126),
     ):
+        # the capacitor and inductor recoveries: laminated here (solid, with the energy
+        # junction the cells' frozen-eddy energy split differs: docs/validation.md)
+        if variant not in PROFILES[profile].variants or (profile in CIRCUITS and variant != "laminated"):
+            continue
         coil = "table" if variant == "laminated" else "table+cells"
         (row,) = val.validate_profile(profile, variant, (coil,), ("coupled",))
         m = row.metrics
@@ -118,9 +128,13 @@ def test_coupled_calibrated_coils_on_the_new_profiles(profile):
 
 @pytest.mark.slow
 def test_every_stored_fem_profile_regenerates(tmp_path):
-    # the 21 stored curves (7 profiles x laminated, partial, solid; about 20 s of FEM in
-    # all on the loaded 2-core machine) rerun into tmp_path and compared as above
-    for path in regenerate(NEW, tmp_path, log=lambda s: None):
+    # the stored curves (7 profiles x laminated, partial, solid, and 3 laminated capacitor
+    # and inductor recoveries; about 25 s of FEM in all on the loaded 2-core machine)
+    # rerun into tmp_path and compared as above
+    # the capacitor and inductor recoveries: laminated (the solid twins run the same code)
+    paths = regenerate([n for n in NEW if n not in CIRCUITS], tmp_path, log=lambda s: None)
+    paths += regenerate(CIRCUITS, tmp_path, log=lambda s: None, variants=("laminated",))
+    for path in paths:
         stem = path.stem.rsplit("_", 1)
         new, old = read_results(path), read_results(stored_path(PROFILES[stem[0]], stem[1]))
         for k in STORED_COLUMNS:
