@@ -47,7 +47,7 @@ def armature_rows(first: str = "laminated", second: str = "solid") -> list[dict]
         Armature variants (``laminated``, ``solid``: those with a calibrated coil).
     """
     from .results import read_results
-    from .validate import _coil, _coupled, is_calibrated
+    from .validate import ACTIVATIONS, _coil, _coupled, is_calibrated
     from .validate_profiles import PROFILES, load_profile_case, stored_path
 
     rows = []
@@ -59,7 +59,8 @@ def armature_rows(first: str = "laminated", second: str = "solid") -> list[dict]
             fem = read_results(stored_path(prof, v))
             t, x_s = fem["time"], float(case["geometry"]["x"])
             t0 = float(case["solver"]["hold_until"]) or float(case["load"]["t_start"])
-            t_act = float(case["solver"]["t_activate"]) if case["circuit"]["activation"] == "direct" else -1.0
+            act = case["circuit"]["activation"] in ACTIVATIONS
+            t_act = float(case["solver"]["t_activate"]) if act else -1.0
             coil = next(c for c in ("table", "table+cells") if is_calibrated(v, c))
             lum = _coupled(_coil(v, coil, x_s, case), case, t)
             runs = (("FEM", fem["V_sens"], fem["x"]), (f"lumped {coil}", lum["V_sens"], lum["x"] + x_s))

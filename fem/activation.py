@@ -157,7 +157,8 @@ class ActivationResult(TransientResult):
     def books(self) -> dict:
         """Energies (J) from the supply: ohmic (coil and external), eddy, change of
         magnetic energy, work on a moving armature (``E_mech``), change of capacitor and
-        supplementary-inductor energy, the junction's loss, and
+        supplementary-inductor energy, the junction's loss, the coil-terminal ``E_in``
+        (not booked), and
         ``rel_mismatch`` (supply minus the rest, over the supply)."""
         c, h = self.columns, np.diff(self.time)
         E = {
@@ -170,6 +171,8 @@ class ActivationResult(TransientResult):
             )
         }
         E["dW_mag"] = float(c["W_mag"][-1] - c["W_mag"][0])
+        # at the coil's terminals (not in the books: it misses the junction's jump)
+        E["E_in"] = float(np.sum(h * (c["V_sens"] * c["i"])[1:]))
         # a moving armature (fem.dynamics.run_moving): the work of the magnetic force
         E["E_mech"] = float(np.sum(h * c["P_mech"][1:])) if "P_mech" in c else 0.0
         cc = self.circuit

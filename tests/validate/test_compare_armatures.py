@@ -28,12 +28,18 @@ def test_holding_current_agrees_with_the_independent_static_solves():
 
 
 @pytest.mark.slow
-def test_compare_laminated_solid_side_by_side(capsys):
+def test_compare_laminated_solid_side_by_side(capsys, monkeypatch):
     # measured: FEM and calibrated coil agree on the held verdict everywhere, the dip to
     # 1 % (3.6 % on the recovery at 8 ms, solid: a 0.55 V dip), the threshold alarm to
     # 0.06 ms (bounds x 1.5), the GLR alarm to one 0.1 ms sample; the solid dip is below the laminated
     # one on every profile (the eddy currents slow the flux change)
-    rows = armature_rows()
+    # the command's own rows (one pass over the profiles: the coupled runs take ~40 s)
+    import cosim.compare_armatures as ca
+
+    rows: list = []
+    monkeypatch.setattr(ca, "armature_rows", lambda *a: rows.extend(armature_rows(*a)) or rows)
+    assert main(["compare", "laminated", "solid"]) == 0
+    assert "Smallest stand-by current" in capsys.readouterr().out
     by = {(r["profile"], r["armature"], r["engine"].split()[0]): r for r in rows}
     for (p, a, e), r in by.items():
         if e != "FEM":
@@ -45,5 +51,3 @@ def test_compare_laminated_solid_side_by_side(capsys):
         assert abs(lum["t_glr_ms"] - r["t_glr_ms"]) <= 0.1 + 1e-9, (p, a)
         if a == "solid":
             assert r["dip_V"] < by[p, "laminated", "FEM"]["dip_V"]
-    assert main(["compare", "laminated", "solid"]) == 0
-    assert "Smallest stand-by current" in capsys.readouterr().out

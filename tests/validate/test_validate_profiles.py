@@ -65,7 +65,7 @@ def test_a_stored_fem_profile_is_what_the_fem_case_computes():
 @pytest.mark.parametrize("profile", list(PROFILES))
 def test_laminated_table_coil_meets_the_bounds_in_replay(profile):
     # laminated (sigma = 0): the FEM's x(t) replayed on the table coil isolates the static
-    # law. Measured over the 8 profiles: V_rms <= 0.08 % of the dip, dip <= 0.10 %,
+    # law. Measured over the 11 profiles: V_rms <= 0.08 % of the dip, dip <= 0.10 %,
     # x_eddy <= 0.1 % of its peak, i NRMSE <= 1.1 % (the recoveries at 95 V: the FEM's own
     # 0.2 ms step moves i by 0.95 % RMS of its range when halved, docs/validation.md).
     (row,) = val.validate_profile(profile, "laminated", ("table",), ("replay",))
