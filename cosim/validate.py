@@ -3,14 +3,16 @@
 Profiles (:mod:`cosim.validate_profiles`): the shipped 16 N separation from a held 100 um
 opening (``data/fem/separation_<variant>.csv``, Figs 5.9-5.13), the 16 N separations from
 contact at Z_x = 1100 and 3000 ohm, the Table 5.3 60 N step, ``recovery.toml`` with the
-95 V activation at 8, 12 and 16 ms, and a 30 N/ms ramp at the UL stand-by 50 mA (stored
+95 V activation at 8, 12 and 16 ms and with the capacitor and the supplementary inductor
+(flux, energy junction) at 12 ms, and a 30 N/ms ramp at the UL stand-by 50 mA (stored
 under ``data/fem/validation``), all with linear materials. No fit saw them (the cells of
 ``data/calibration/fem_solid.toml`` were fitted on the held switch-on
 ``switch_on_solid.csv``). Lumped coils: the analytic law with and without the cells, the
 table law (``data/fem/tables_linear.csv``: the same linear materials as the FEM runs) with
 and without them. Modes: ``replay`` (the FEM's ``x(t)`` imposed,
-:func:`cosim.lumped.replay.replay`) and ``coupled`` (the monolithic reference with the
-same load, mass and activation).
+:func:`cosim.lumped.replay.replay`, with a capacitor or inductor
+:func:`cosim.lumped.replay_activation.replay_activation`) and ``coupled`` (the monolithic
+reference with the same load, mass and activation).
 
 Metrics (the required linear-regime bounds, :data:`BOUNDS`), over the window from the load
 onset to 5 ms after the FEM's largest drop of ``V_sens`` (coupled runs of a profile that

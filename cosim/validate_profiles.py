@@ -8,6 +8,10 @@ FEM and rewrites them (``selfsense validate --regenerate``), and a slow test che
 the stored curves are reproduced. The 16 N separation keeps its shipped
 ``data/fem/separation_<variant>.csv`` (the Figs 5.9-5.13 runs, all columns).
 
+The capacitor and inductor recoveries (``recovery_cap_12ms``, ``recovery_ind_*_12ms``)
+run the moving FEM with the lumped model's circuits (:mod:`fem.moving_drive`), for the
+laminated and the solid armature.
+
 No fit saw any of these runs: the solid armature's cells (``data/calibration/
 fem_solid.toml``) come from the held switch-on at contact, the static table from
 magnetostatic solves.
