@@ -404,7 +404,8 @@ def run_moving(
     with log.guard(), single_thread_blas():
         row0 = bs.row(st.uk, np.zeros(bs.keep.size), st.psi, V_th(0.0), Rth(0.0), W=bs.band.energy(A, x0 + x))
         row0.update(f_m=st.fm, x=x, v=0.0, F_ex=F_ex(0.0), P_mech=0.0, P_supp=0.0, P_supply=0.0, P_ext=0.0)
-        row0.update(drv.columns(0.0) | {"P_supply": 0.0, "P_ext": 0.0} if drv else {})
+        if drv is not None:
+            row0["v_C"] = drv.v_C
         log.record(0, row0, lambda: (0.0, A, np.zeros(P.ndof), x))
         for n in range(n_steps):
             t = (n + 1) * h
