@@ -32,8 +32,9 @@ CONNECTIONS = (
     (("circuit", "L_th"), ("coil", "L_th")),
     (("circuit", "S_th"), ("coil", "S_th")),
     (("circuit", "i_join"), ("coil", "i_join")),
+    (("circuit", "V_s"), ("coil", "V_s")),
     (("coil", "i"), ("circuit", "i")),
-    (("coil", "q"), ("circuit", "q")),
+    (("coil", "q_s"), ("circuit", "q")),
     (("coil", "psi"), ("circuit", "psi")),
     (("coil", "V_sens"), ("detector", "V_sens")),
     (("detector", "alarm"), ("circuit", "alarm")),
@@ -59,6 +60,12 @@ RECORD = {
         "E_eddy",
         "E_join",
         "contact",
+        "i_s",
+        "q_s",
+        "E_suppression",
+        "E_ohm",
+        "W_mech",
+        "clamp",
     ),
     "circuit": ("mode", "V_th", "R_th", "P_supply", "E_supply", "v_C", "t_act", "t_restore", "restore_cause"),
     "detector": ("alarm", "g", "t_alarm", "y"),
@@ -113,7 +120,7 @@ def lock_system(sc: dict, where: str = "scenario") -> System:
         params=params,
         connections=tuple(
             Connection(
-                src, dst, derivatives=2 if src == ("load", "F_ex") else 0, at_point=src == ("coil", "q")
+                src, dst, derivatives=2 if src == ("load", "F_ex") else 0, at_point=src == ("coil", "q_s")
             )
             for src, dst in CONNECTIONS
         ),
@@ -175,6 +182,10 @@ def lock_summary(sc: dict, c: dict, x_max: float, interrupted: bool, t_end: floa
         "E_eddy": float(c["coil.E_eddy"][-1]),
         "E_spark": float(c["coil.E_join"][-1]),
         "W_mag_change": float(c["coil.W_mag"][-1] - c["coil.W_mag"][0]),
+        "E_ohm": float(c["coil.E_ohm"][-1]),
+        "W_mech": float(c["coil.W_mech"][-1]),
+        "E_suppression": float(c["coil.E_suppression"][-1]),
+        "energy_residual": _energy_residual(circ, c),
         "seed": run["seed"],
         "interrupted": interrupted,
         "t_end": t_end,
@@ -183,6 +194,21 @@ def lock_summary(sc: dict, c: dict, x_max: float, interrupted: bool, t_end: floa
         if time is None
         else ramp_metrics(time, c["coil.i"], c["coil.f_m"], c["load.F_ex"], t_act, circ.get("i_n", 0.22))
     )
+
+
+def _energy_residual(circ: dict, c: dict) -> float | None:
+    """The co-simulation's energy books, J: supply less ohmic loss, eddy loss, change of
+    magnetic energy, work on the armature, junction loss and the suppression element's
+    energy (the reference's ``energy_residual``). ``None`` where the books hold terms the
+    FMUs do not report: the capacitor's and the supplementary inductor's stored energy,
+    the losses of a converter with a power limit or an efficiency below 1."""
+    if circ["activation"] not in ("none", "direct"):
+        return None
+    if circ["activation"] == "direct" and (circ.get("P_in_max", 0.0) > 0.0 or circ.get("eta_up", 1.0) != 1.0):
+        return None
+    books = ("coil.E_ohm", "coil.E_eddy", "coil.W_mech", "coil.E_join", "coil.E_suppression")
+    spent = sum(float(c[k][-1]) for k in books) + float(c["coil.W_mag"][-1] - c["coil.W_mag"][0])
+    return float(c["circuit.E_supply"][-1]) - spent
 
 
 def lock_events(c: dict) -> list:

@@ -31,6 +31,7 @@ SUMMARY_UNITS = {
     "E_spark": "J",
     "W_mag_change": "J",
     "E_capacitor_change": "J",
+    "E_suppression": "J",
     "energy_residual": "J",
     "seed": "-",
     "t_end": "s",

@@ -91,31 +91,6 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
             unit="s",
             doc="start activation at this time whatever the detector says",
         ),
-        "suppression": Key(
-            "str",
-            "none",
-            choices=("none", "diode", "clamp"),
-            doc="element across the coil: freewheel diode (V_f) or clamp "
-            "(V_clamp) holding V_sens >= -V_f / -V_clamp (reference, FEM)",
-        ),
-        "V_f": Key(
-            "float",
-            0.7,
-            lo=0,
-            lo_open=True,
-            hi=5.0,
-            unit="V",
-            doc="forward drop of the freewheel diode (silicon: 0.7 V)",
-        ),
-        "V_clamp": Key(
-            "float",
-            30.0,
-            lo=0,
-            lo_open=True,
-            hi=1000.0,
-            unit="V",
-            doc="clamp voltage of a TVS / MOV across the coil",
-        ),
         "i_n": Key(
             "float",
             0.22,

@@ -189,16 +189,6 @@ def run(args) -> int:
     if is_arm_case(args.scenario):
         return run_arm(args)
     sc = load_scenario(args.scenario, args.overrides)
-    if sc["circuit"]["suppression"] != "none":
-        from ..errors import InputError
-
-        raise InputError(
-            args.scenario,
-            "circuit.suppression",
-            sc["circuit"]["suppression"],
-            "'none' in selfsense run (the circuit FMU has no suppression "
-            "element yet; selfsense reference and fem run have it)",
-        )
     fmus = ensure_fmus(args.fmus, args.build)
     out = Path(args.out) if args.out else Path("build/run") / Path(args.scenario).stem
     if args.ssp:

@@ -305,6 +305,28 @@ class Reference:
             y[self.ix] = y[self.iv] = 0.0
         return y
 
+    def settle_clamp(self, y: np.ndarray) -> str | None:
+        """Make the suppression element's state consistent with the present mode's
+        source (a mode change moves ``V_th``, ``R_th`` at once, with no crossing for the
+        integrator's events to find): it conducts iff ``V_th - R_th i + V_s < 0`` with
+        ``R_th > 0``. Returns ``"clamp on"``/``"clamp off"`` when it switched, else None.
+
+        Parameters
+        ----------
+        y : ndarray
+            State (see :meth:`derivatives`).
+        """
+        if self.V_s is None:
+            return None
+        V, R, _, _ = self.source(y[self.ic])
+        i = self.coil.current(y[0], y[1 : 1 + self.ne], y[self.ix])
+        margin = V - R * i + self.V_s
+        on = R > 0.0 and (margin < 0.0 or (self.clamp_on and margin <= 0.0))
+        if on == self.clamp_on:
+            return None
+        self.clamp_on = on
+        return "clamp on" if on else "clamp off"
+
     def derivatives(self, t: float, y: np.ndarray) -> np.ndarray:
         """Right-hand side of the state equations in the present mode and contact.
 
@@ -652,6 +674,9 @@ class _Run:
             cands.append(self.t_timeout())
         t_next = min(cands)
         y = m.settle_contact(t, y)
+        switched = m.settle_clamp(y)
+        if switched:
+            self.events.append((t, switched))
         m._seg = (t, t_next)
         evs = m._events()
         sol = solve_ivp(

@@ -17,8 +17,8 @@ static const double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 
                     e6 = 22.0 / 525, e7 = -1.0 / 40;
 
 /* One step of size h from (t, y0): y1 and the scaled error norm. Returns 0 if non-finite. */
-static int dp_step(const OdeProblem *p, OdeDeriv f, void *ctx, double t, const double *y0, double h, double *y1,
-                   double *err) {
+static int dp_step(const OdeProblem *p, int n_err, OdeDeriv f, void *ctx, double t, const double *y0, double h,
+                   double *y1, double *err) {
     double k1[ODE_MAX], k2[ODE_MAX], k3[ODE_MAX], k4[ODE_MAX], k5[ODE_MAX], k6[ODE_MAX], k7[ODE_MAX];
     double yt[ODE_MAX];
     double s = 0.0;
@@ -41,18 +41,23 @@ static int dp_step(const OdeProblem *p, OdeDeriv f, void *ctx, double t, const d
         double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
         double sc = p->atol[i] + p->rtol * fmax(fabs(y0[i]), fabs(y1[i]));
         if (!isfinite(y1[i]) || !isfinite(e)) return 0;
-        s += (e / sc) * (e / sc);
+        if (i < n_err) s += (e / sc) * (e / sc);
     }
-    *err = sqrt(s / n);
+    *err = sqrt(s / n_err);
     return 1;
 }
 
 int ode_advance(const OdeProblem *p, OdeDeriv f, OdeEvent g, void *ctx, double *t, double t_end, double *y,
                 double *h) {
+    return ode_advance_quad(p, p->n, f, g, ctx, t, t_end, y, h);
+}
+
+int ode_advance_quad(const OdeProblem *p, int n_err, OdeDeriv f, OdeEvent g, void *ctx, double *t, double t_end,
+                     double *y, double *h) {
     double y1[ODE_MAX], ylo[ODE_MAX];
     double hh = *h, err, g0 = 0.0;
     int steps = 0;
-    if (p->n < 1 || p->n > ODE_MAX) return ODE_FAIL;
+    if (p->n < 1 || p->n > ODE_MAX || n_err < 1 || n_err > p->n) return ODE_FAIL;
     if (!(hh > 0.0) || !isfinite(hh)) hh = (t_end - *t) * 0.1;
     if (g) g0 = g(ctx, *t, y);
     while (*t < t_end) {
@@ -67,7 +72,7 @@ int ode_advance(const OdeProblem *p, OdeDeriv f, OdeEvent g, void *ctx, double *
             last = 1;
         }
         if (++steps > p->max_steps) return ODE_FAIL;
-        if (!dp_step(p, f, ctx, *t, y, hs, y1, &err)) err = 1e10; /* reject and shrink */
+        if (!dp_step(p, n_err, f, ctx, *t, y, hs, y1, &err)) err = 1e10; /* reject and shrink */
         if (err > 1.0) {
             hh = hs * fmax(0.1, 0.9 * pow(err, -0.2));
             if (hh < 1e-15 * fmax(fabs(*t), 1e-12)) return ODE_FAIL;
@@ -80,7 +85,7 @@ int ode_advance(const OdeProblem *p, OdeDeriv f, OdeEvent g, void *ctx, double *
             for (it = 0; it < 60 && shi - slo > 1e-13 * hs; it++) {
                 double s = (slo * ghi - shi * glo) / (ghi - glo), gs;
                 if (!(s > slo && s < shi)) s = 0.5 * (slo + shi);
-                if (!dp_step(p, f, ctx, *t, y, s, ylo, &e2)) return ODE_FAIL;
+                if (!dp_step(p, n_err, f, ctx, *t, y, s, ylo, &e2)) return ODE_FAIL;
                 gs = g(ctx, *t + s, ylo);
                 if (gs < 0.0) {
                     shi = s;
@@ -95,7 +100,7 @@ int ode_advance(const OdeProblem *p, OdeDeriv f, OdeEvent g, void *ctx, double *
                 }
             }
             if (shi < hs) {
-                if (!dp_step(p, f, ctx, *t, y, shi, y1, &e2)) return ODE_FAIL;
+                if (!dp_step(p, n_err, f, ctx, *t, y, shi, y1, &e2)) return ODE_FAIL;
             }
             memcpy(y, y1, sizeof(double) * (size_t)p->n);
             *t = (shi == hs && last) ? t_end : *t + shi;

@@ -25,4 +25,10 @@ enum { ODE_DONE = 0, ODE_EVENT = 1, ODE_FAIL = -1 };
 int ode_advance(const OdeProblem *p, OdeDeriv f, OdeEvent g, void *ctx, double *t, double t_end, double *y,
                 double *h);
 
+/* ode_advance with only the first n_err components in the error norm: the others are
+ * quadratures (integrals of the state that do not feed back, e.g. energy books), taken
+ * on the steps the state's accuracy sets. ode_advance is n_err = n. */
+int ode_advance_quad(const OdeProblem *p, int n_err, OdeDeriv f, OdeEvent g, void *ctx, double *t, double t_end,
+                     double *y, double *h);
+
 #endif

@@ -129,18 +129,6 @@ def test_lumped_reference_holds_the_clamp_and_books_it(sup, V_s):
     assert s["E_suppression"] > 0 and abs(s["energy_residual"]) < 1e-9 * s["E_supply"]
 
 
-def test_selfsense_run_refuses_suppression(cli, tmp_path):
-    code, _, err = cli(
-        "run",
-        REPO / "data" / "scenarios" / "lab_weights.toml",
-        "--set",
-        "circuit.suppression=diode",
-        "--out",
-        tmp_path / "r",
-    )
-    assert code == 2 and "circuit.suppression" in err
-
-
 @pytest.mark.slow
 def test_full_size_separation_held_at_the_diode():
     # the curated separation (default mesh, 60 ms) with the freewheel diode

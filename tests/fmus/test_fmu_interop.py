@@ -84,11 +84,12 @@ EDDY = {"n_e": 2, "R_e[1]": 2e7, "R_e[2]": 5e7, "G_e[1]": 3e3, "G_e[2]": 1e4}
 PERTURB = {
     "coil": {
         "F_ex": [0.0, 1000.0],
-        "V_th": [10.0],
+        "V_th": [10.0, 40.0],
         "R_th": [300.0],
         "L_th": [0.5],
         "S_th": [2e4],
         "i_join": [0.05, -0.05],
+        "V_s": [0.0, 50.0],
     },
     "circuit": {"i": [0.3], "q": [0.02], "psi": [0.5], "alarm": [1.0], "t_alarm": [0.001]},
     "detector": {"V_sens": [2.5]},
@@ -102,6 +103,8 @@ CONTEXTS = {
         ({}, {}, 5, {"F_ex": 96.0}),
         ({}, {}, 5, {"F_ex": 96.0, "L_th": 0.5}),
         ({}, {"S_th": 1e4}, 20, {}),
+        # the drive opened behind 2 kohm: the 30 V clamp conducts (V_sens, i_s, clamp)
+        ({}, {"V_th": 12.0, "R_th": 500.0}, 5, {"V_th": 0.0, "R_th": 2000.0, "V_s": 30.0}),
     ],
     "circuit": [
         ({"activation": a, "t_switch": 0.0}, {"alarm": True, "i": 0.1, "q": 1e-3}, 20, {})

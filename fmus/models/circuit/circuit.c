@@ -142,6 +142,25 @@ fmi2Status model_step(Instance *c, double t, double h) {
     return fmi2OK;
 }
 
+/* ---- the suppression element across the coil (README.md, "Suppression element") ---- */
+
+/* its voltage: the diode's forward drop, the clamp's voltage, or 0 (none) */
+static double supp_voltage(const Instance *c) {
+    if (IV(suppression) == VR_suppression_DIODE) return RV(V_f);
+    if (IV(suppression) == VR_suppression_CLAMP) return RV(V_clamp);
+    return 0.0;
+}
+
+/* current drawn from the drive for the coil current i with the outputs set: i, or
+   (V_th + V_s)/R_th when the element conducts (V_th - R_th i < -V_s) with a resistive
+   drive, the coil's rule (its output i_s) */
+static double drive_current(const Instance *c, double i) {
+    double Vs = supp_voltage(c), i_max;
+    if (!(Vs > 0.0 && RV(R_th) > 0.0 && RV(L_th) == 0.0 && RV(S_th) == 0.0)) return i;
+    i_max = (RV(V_th) + Vs) / RV(R_th);
+    return i > i_max ? i_max : i;
+}
+
 void model_outputs(Instance *c) {
     ModelState *s = &c->d.m;
     int mech = IV(activation), act = s->mode == 1;
@@ -170,7 +189,8 @@ void model_outputs(Instance *c) {
         RV(v_C) = RV(V_C0) + (RV(q) - s->q_act) / RV(C); /* charge since the capacitor entered */
     else
         RV(v_C) = s->v_C;
-    RV(P_supply) = supply_voltage(c, s->mode) * RV(i);
+    RV(V_s) = supp_voltage(c);
+    RV(P_supply) = supply_voltage(c, s->mode) * drive_current(c, RV(i));
     if (act && hv_used(c) && hv_limited(c)) RV(P_supply) = hv_power(c, RV(i));
     RV(E_supply) = s->E_mark + s->V_seg * (RV(q) - s->q_mark);
     if (s->E_hv != 0.0) RV(E_supply) += s->E_hv;

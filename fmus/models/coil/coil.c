@@ -449,13 +449,52 @@ static double static_energy(const Instance *c, double phi, double x) {
     return RV(N) * phi * i - W;
 }
 
+/* ---- suppression element across the coil (README.md, "Suppression element")
+ * A freewheel diode or clamp of voltage V_s (input) holds the terminal voltage at
+ * V_term = max(V_src - R_th i, -V_s); while it conducts the drive delivers
+ * i_s = (V_src + V_s) / R_th and the element carries i - i_s. It acts with a resistive
+ * drive only (V_s > 0, R_th > 0, L_th = 0, S_th = 0). */
+static int supp_active(const Instance *c) {
+    return RV(V_s) > 0.0 && RV(R_th) > 0.0 && RV(L_th) == 0.0 && RV(S_th) == 0.0;
+}
+
+/* drive source voltage V_th - S_th (q - q_ref) at tau after the communication point */
+static double source_voltage(const Instance *c, const double *y, double tau) {
+    return fmu_input(c, VR_V_th, tau) - RV(S_th) * (y[Y_Q] - c->d.m.q_ref);
+}
+
+/* V_src - R_th i + V_s: > 0 the element blocks; its current is -margin / R_th while on */
+static double supp_margin(const Instance *c, const double *y, double tau) {
+    return source_voltage(c, y, tau) - RV(R_th) * current(c, y, NULL) + RV(V_s);
+}
+
+/* the switching function of the element (>= 0 in the present state, falls through 0 at
+   the switch); 1 when it cannot conduct */
+static double supp_event(const Instance *c, const double *y, double tau) {
+    if (!supp_active(c)) return 1.0;
+    return c->d.m.clamp ? -supp_margin(c, y, tau) : supp_margin(c, y, tau);
+}
+
+/* the element's state consistent with the state at tau */
+static void supp_settle(Instance *c, double tau) {
+    ModelState *s = &c->d.m;
+    double g = supp_active(c) ? supp_margin(c, s->y, tau) : 1.0;
+    if (!s->clamp && g < 0.0) {
+        s->clamp = 1;
+        FMU_EVENT(c, "suppression element on at t = %.9g s: V_sens held at -%g V", c->d.time + tau, RV(V_s));
+    } else if (s->clamp && g > 0.0) {
+        s->clamp = 0;
+        FMU_EVENT(c, "suppression element off at t = %.9g s", c->d.time + tau);
+    }
+}
+
 static void deriv(void *ctx, double t, const double *y, double *dy) {
     const Ctx *x = (const Ctx *)ctx;
     const Instance *c = x->c;
     double tau = t - x->t0, N = RV(N);
     double i = current(c, y, NULL);
-    double V = fmu_input(c, VR_V_th, tau) - RV(S_th) * (y[Y_Q] - c->d.m.q_ref);
-    double R = RV(R_th) + RV(R_c), L = RV(L_th);
+    double V = source_voltage(c, y, tau);
+    double R = RV(R_th) + RV(R_c), L = RV(L_th), i_s = i, f = 0.0;
     double sum_R = 0.0, sum_Rd = 0.0, p_eddy = 0.0;
     int k;
     memset(dy, 0, sizeof(double) * NY);
@@ -466,7 +505,11 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
         sum_Rd += Rk * dy[Y_PK + k];
         p_eddy += theta * dy[Y_PK + k];
     }
-    if (L == 0.0) {
+    if (L == 0.0 && c->d.m.clamp) { /* the element holds V_term = -V_s */
+        i_s = (V + RV(V_s)) / RV(R_th);
+        dy[Y_PHI] = (-RV(V_s) - RV(R_c) * i) / N;
+        dy[Y_ES] = RV(V_s) * (i - i_s);
+    } else if (L == 0.0) {
         dy[Y_PHI] = (V - R * i) / N;
     } else { /* N dphi/dt + L di/dt = V - R i, with di/dt from the MMF balance */
         double vv = c->d.m.contact ? 0.0 : y[Y_V];
@@ -481,18 +524,23 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
     }
     if (!c->d.m.contact) {
         dy[Y_X] = y[Y_V];
-        dy[Y_V] = (fmu_input(c, VR_F_ex, tau) - force(c, y[Y_PHI], y[Y_X])) / RV(m);
+        f = force(c, y[Y_PHI], y[Y_X]);
+        dy[Y_V] = (fmu_input(c, VR_F_ex, tau) - f) / RV(m);
     }
     dy[Y_Q] = i;
     dy[Y_EE] = p_eddy;
+    dy[Y_QS] = i_s;
+    dy[Y_EO] = RV(R_c) * i * i + RV(R_th) * i_s * i_s;
+    dy[Y_WM] = c->d.m.contact ? 0.0 : -f * y[Y_V];
 }
 
-/* free: impact when x < 0; contact: release when F_ex > f_m */
+/* free: impact when x < 0; contact: release when F_ex > f_m; the suppression switch */
 static double event(void *ctx, double t, const double *y) {
     const Ctx *x = (const Ctx *)ctx;
     const Instance *c = x->c;
-    if (c->d.m.contact) return force(c, y[Y_PHI], y[Y_X]) - fmu_input(c, VR_F_ex, t - x->t0);
-    return y[Y_X];
+    double g = c->d.m.contact ? force(c, y[Y_PHI], y[Y_X]) - fmu_input(c, VR_F_ex, t - x->t0) : y[Y_X];
+    if (!supp_active(c)) return g;
+    return fmin(g, supp_event(c, y, t - x->t0)); /* either event stops the integration */
 }
 
 /* Contact logic at time tau after the communication point */
@@ -612,6 +660,7 @@ static void input_events(Instance *c) {
         s->L_prev = RV(L_th);
     }
     settle(c, 0.0);
+    supp_settle(c, 0.0);
 }
 
 fmi2Status model_check(Instance *c) {
@@ -642,7 +691,8 @@ fmi2Status model_init(Instance *c) {
 }
 
 fmi2Status model_step(Instance *c, double t, double h) {
-    static const double scale[NY] = {1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-4, 1e-3, 1e-4, 1e-3};
+    static const double scale[NY] = {1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-4, 1e-3, 1e-4, 1e-3,
+                                         1e-4, 1e-3, 1e-3, 1e-3};
     double atol[NY], tt = t, t_end = t + h;
     OdeProblem p;
     Ctx ctx;
@@ -658,7 +708,10 @@ fmi2Status model_step(Instance *c, double t, double h) {
     while (tt < t_end) {
         int r;
         settle(c, tt - t);
-        r = ode_advance(&p, deriv, event, &ctx, &tt, t_end, c->d.m.y, &c->d.m.h_try);
+        supp_settle(c, tt - t);
+        /* the suppression's books (Y_QS..) are quadratures: the error norm is the one of the
+           states before them */
+        r = ode_advance_quad(&p, Y_QS, deriv, event, &ctx, &tt, t_end, c->d.m.y, &c->d.m.h_try);
         if (r == ODE_FAIL)
             return FMU_ERROR(c, "coil: internal solver failed at t = %.9g s (too stiff or too many steps; check "
                                 "R_e/G_e, rtol)", tt);
@@ -667,6 +720,7 @@ fmi2Status model_step(Instance *c, double t, double h) {
     }
     ctx.t0 = t_end;
     settle(c, h);
+    supp_settle(c, h);
     return fmi2OK;
 }
 
@@ -700,6 +754,12 @@ void model_outputs(Instance *c) {
     RV(E_join) = s->E_join;
     IV(impacts) = s->impacts;
     BV(contact) = s->contact;
+    RV(i_s) = s->clamp ? (source_voltage(c, s->y, 0.0) + RV(V_s)) / RV(R_th) : i;
+    RV(q_s) = s->y[Y_QS];
+    RV(E_suppression) = s->y[Y_ES];
+    RV(E_ohm) = s->y[Y_EO];
+    RV(W_mech) = s->y[Y_WM];
+    BV(clamp) = s->clamp;
 }
 
 fmi2Status model_static(Instance *c) {

@@ -6,7 +6,9 @@
 
 #define COIL_CELLS 8
 /* layout of the ODE state */
-enum { Y_PHI = 0, Y_PK = 1, Y_X = 1 + COIL_CELLS, Y_V, Y_Q, Y_EE, NY };
+enum { Y_PHI = 0, Y_PK = 1, Y_X = 1 + COIL_CELLS, Y_V, Y_Q, Y_EE,
+       Y_QS, Y_ES, Y_EO, Y_WM, /* suppression: drive charge, element energy, ohmic loss, work on the armature */
+       NY };
 
 typedef struct {
     double y[NY];
@@ -18,6 +20,7 @@ typedef struct {
     double S_prev;
     double E_join;
     double dphi;    /* dphi/dt at the communication point */
+    int clamp;      /* the suppression element across the coil conducts (V_s input) */
 } ModelState;
 
 /* spline weights over the table rows at one opening (coil.c, weights) */
