@@ -18,7 +18,7 @@ def _drive(t):
     return dict(V_th=12.0, R_th=500.0) if t < T0 - 1e-12 else dict(V_th=0.0, R_th=R_TH)
 
 
-def _clamped_run(path):
+def _clamped_run(path, slave=None):
     return run(
         path,
         0.03,
@@ -26,6 +26,7 @@ def _clamped_run(path):
         OUT,
         params=dict(P),
         inputs=dict(V_th=lambda t: _drive(t)["V_th"], R_th=lambda t: _drive(t)["R_th"], V_s=V_S, F_ex=0.0),
+        slave=slave,
     )
 
 
@@ -99,3 +100,13 @@ def test_clamp_switches_off_when_the_drive_rises(fmu_paths):
     on, V, i = s.get("clamp", "V_sens", "i")
     assert not on and V == pytest.approx(12.0 - 500.0 * i, rel=1e-12)
     s.free()
+
+
+def test_fmi3_build_clamps_the_same(fmu_paths, fmu3_paths):
+    # the FMI 3.0 layer over the same model: the same run through fmpy's FMU3Slave
+    from fmu_master3 import Slave3
+
+    _, r2 = _clamped_run(fmu_paths["coil"])
+    _, r3 = _clamped_run(fmu3_paths["coil"], slave=Slave3)
+    for k in OUT:
+        assert np.array_equal(r2[k], r3[k]), k
