@@ -52,9 +52,9 @@ def test_cosim_holds_the_clamp_like_the_reference(fmu_dir, sup, V_s):
     # solver), and in this case the circuit's outputs (V_th, R_th, V_s) are constant, so
     # the communication step leaves only the load coupling: F_ex follows its Taylor
     # polynomial over each step of H = 1e-4 s. Measured: 7e-12 A (of 0.1 A) and 2e-9 V
-    # (diode), 1e-11 A and 1.1e-8 V (clamp), the same as without the element (1.6e-11 A,
-    # 1.8e-8 V); the bounds hold 100 times that. A clamp the circuit applied at the
-    # communication points only would miss V_sens by |dV/dt| H, volts here.
+    # (diode), 1e-11 A and 1.1e-8 V (clamp), the same as without the element (1.3e-11 A,
+    # 1.4e-8 V), and no larger at H = 2e-4 s (benchmarks/cosim_suppression.py); the
+    # bounds hold 100 times that.
     assert np.max(np.abs(c["coil.i"] - ref.columns["i"])) < 1e-9 * np.max(ref.columns["i"])
     assert np.max(np.abs(c["coil.V_sens"] - ref.columns["V_sens"])) < 1e-6
     E, E_ref = co.summary["E_suppression"], ref.summary["E_suppression"]
