@@ -716,7 +716,7 @@ fmi2Status model_step(Instance *c, double t, double h) {
             return FMU_ERROR(c, "coil: internal solver failed at t = %.9g s (too stiff or too many steps; check "
                                 "R_e/G_e, rtol)", tt);
         if (r == ODE_EVENT && ++events > 1000)
-            return FMU_ERROR(c, "coil: more than 1000 contact events in one step at t = %.9g s", tt);
+            return FMU_ERROR(c, "coil: more than 1000 contact or suppression events in one step at t = %.9g s", tt);
     }
     ctx.t0 = t_end;
     settle(c, h);
