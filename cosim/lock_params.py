@@ -32,6 +32,7 @@ __all__ = [
 FOLDED = {
     "coil.m_door": "coil.m",
     "coil.calibration": "coil.eddy",
+    "coil.eddy_curve": "coil.curve",
     "coil.model": "coil.law",
     "coil.table": "coil.law",
 }
@@ -67,7 +68,8 @@ def coil_from_scenario(coil: dict) -> CoilParams:
     ----------
     coil : dict
         The ``[coil]`` section (every key); ``eddy = "calibration"`` reads the cells of
-        ``calibration``, ``model = "table"`` the static law of ``table``.
+        ``calibration``, ``eddy = "curve"`` the eddy-displacement curve of ``eddy_curve``,
+        ``model = "table"`` the static law of ``table``.
 
     Returns
     -------
@@ -80,7 +82,12 @@ def coil_from_scenario(coil: dict) -> CoilParams:
         from .scenario import check_coil_table
 
         law = check_coil_table(coil["table"], "scenario")
-    return _build(CoilParams, coil, m=coil["m"] + coil.get("m_door", 0.0), eddy=eddy, law=law)
+    curve = None
+    if coil["eddy"] == "curve":
+        from .scenario import check_eddy_curve
+
+        curve = check_eddy_curve(coil["eddy_curve"], "scenario")
+    return _build(CoilParams, coil, m=coil["m"] + coil.get("m_door", 0.0), eddy=eddy, law=law, curve=curve)
 
 
 def run_params(run: dict) -> RunParams:

@@ -18,7 +18,15 @@ from .errors import InputError
 from .fmu_keys import fmu_keys, max_eddy_cells
 from .schema import Key, load
 
-__all__ = ["SCENARIO_SPEC", "load_scenario", "check_scenario", "check_table", "check_cells", "DEFAULTS_DOC"]
+__all__ = [
+    "SCENARIO_SPEC",
+    "load_scenario",
+    "check_scenario",
+    "check_table",
+    "check_cells",
+    "check_eddy_curve",
+    "DEFAULTS_DOC",
+]
 
 INF = math.inf
 
@@ -69,9 +77,19 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
             doc="effective mass of the door moving with the armature (moving mass m + m_door)",
         ),
         "eddy": Key(
-            "str", "none", choices=("none", "calibration"), doc="lumped eddy cells from a calibration file"
+            "str",
+            "none",
+            choices=("none", "calibration", "curve"),
+            doc="lumped eddy cells from a calibration file, or the eddy-displacement curve "
+            "x_eddy(t) of coil.eddy_curve replayed (5.44)",
         ),
         "calibration": Key("path", "", doc="calibration TOML with [eddy] R_e, G_e lists"),
+        "eddy_curve": Key(
+            "path",
+            "",
+            doc="CSV with the columns time, x_eddy (s from the run start, m; e.g. a FEM "
+            "results.csv) when coil.eddy = 'curve': linear, held at the ends",
+        ),
         "model": Key(
             "str",
             "analytic",
@@ -184,6 +202,8 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
         check_coil_table(coil["table"], where)
     if coil["eddy"] == "calibration":
         check_cells(coil["calibration"], where)
+    if coil["eddy"] == "curve":
+        check_eddy_curve(coil["eddy_curve"], where)
     if circ["suppression"] != "none" and circ["activation"] in ("capacitor", "inductor"):
         raise InputError(
             where,
@@ -241,6 +261,23 @@ def check_coil_table(path: str, where: str):
         return load_table_law(path)
     except (OSError, ValueError) as exc:
         raise InputError(where, "coil.table", path, f"a table CSV of selfsense fem tables ({exc})") from None
+
+
+def check_eddy_curve(path: str, where: str):
+    """Read the ``coil.eddy_curve`` of a ``coil.eddy = "curve"`` scenario; returns the
+    :class:`~cosim.lumped.eddy_curve.EddyCurve`."""
+    from .lumped.eddy_curve import load_eddy_curve
+
+    if not path:
+        raise InputError(
+            where, "coil.eddy_curve", "", "a CSV 'time,x_eddy' when coil.eddy = 'curve'", missing=True
+        )
+    try:
+        return load_eddy_curve(path)
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise InputError(
+            where, "coil.eddy_curve", path, f"a CSV with columns time, x_eddy (s, m), time increasing ({exc})"
+        ) from None
 
 
 def check_cells(path: str, where: str) -> None:

@@ -4,7 +4,8 @@ Which scenario key feeds which FMU parameter is data: the ``scenario = "section.
 entry of the parameter in its ``model.toml``. :func:`fmu_parameters` copies those values
 (word choices to the Integer codes of the specs) and does the few translations that are
 not one key to one variable: ``"learn"`` to the Booleans ``learn_theta0``/``learn_sigma``,
-``t_trigger = "none"`` to -1, the eddy cells to ``n_e``/``R_e[k]``/``G_e[k]``, the door
+``t_trigger = "none"`` to -1, the eddy cells to ``n_e``/``R_e[k]``/``G_e[k]``, ``coil.eddy = "curve"`` to
+``eddy_curve_file`` (absolute path), the door
 mass into the moving mass, the 64-bit seed into two Integers and ``L_0`` (restore by
 flux) from the coil. It takes plain values, so :mod:`fmus` stays independent of
 :mod:`cosim`.
@@ -126,6 +127,10 @@ def fmu_parameters(sc: dict, R_e=(), G_e=()) -> dict:
         c[f"R_e[{k + 1}]"], c[f"G_e[{k + 1}]"] = float(r), float(g)
     if coil.get("model", "analytic") == "table":  # a String only when used (FMPy's SSP sets no Strings)
         c["table_file"], c["table_x_ref"] = _coil_table(coil)
+    if coil.get("eddy", "none") == "curve":  # the eddy-displacement curve x_eddy(t), read by the FMU
+        from pathlib import Path
+
+        c["eddy_curve_file"] = str(Path(coil["eddy_curve"]).resolve())
     trig = circ.get("t_trigger", "none")
     ci["t_trigger"] = -1.0 if trig == "none" else float(trig)
     ci["L_0"] = c["N"] ** 2 * MU0 * c["A_eq"] / (c["l"] + c["x0"])

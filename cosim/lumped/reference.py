@@ -62,7 +62,14 @@ class RunResult:
 
 
 def junction_current(
-    coil: CoilParams, phi: float, phik: np.ndarray, x: float, L_s: float, i_2: float, rule: str
+    coil: CoilParams,
+    phi: float,
+    phik: np.ndarray,
+    x: float,
+    L_s: float,
+    i_2: float,
+    rule: str,
+    t: float = 0.0,
 ) -> tuple[float, float]:
     """Flux ``phi'`` and common current ``i_a`` after joining the supplementary inductor.
 
@@ -86,19 +93,21 @@ def junction_current(
     rule : {"flux", "energy"}
         ``"flux"``: ``N phi + L_s i_2 = N phi' + L_s i_a`` (physical);
         ``"energy"``: ``W(phi) + L_s i_2^2/2 = W(phi') + L_s i_a^2/2`` (thesis 5.65-5.68).
+    t : float
+        Time of the join from the start of the run, s (the eddy-displacement curve's).
     """
     if coil.law is not None:
-        return _junction_table(coil, phi, phik, x, L_s, i_2, rule)
+        return _junction_table(coil, phi, phik, x, L_s, i_2, rule, t)
     N, Re = coil.N, coil.eddy.R_e
-    a = coil.reluctance(x) + float(Re.sum())
+    a = coil.reluctance(x) + float(Re.sum()) + coil.eddy_reluctance(t)
     b = float(np.sum(Re * phik))
     cur = lambda p: (a * p - b) / N  # noqa: E731
     if rule == "flux":
         # N phi + L_s i_2 = N p + L_s (a p - b)/N
         p = (N * phi + L_s * i_2 + L_s * b / N) / (N + L_s * a / N)
         return p, cur(p)
-    e0 = coil.magnetic_energy(phi, phik, x) + 0.5 * L_s * i_2**2
-    g = lambda p: coil.magnetic_energy(p, phik, x) + 0.5 * L_s * cur(p) ** 2 - e0  # noqa: E731
+    e0 = coil.magnetic_energy(phi, phik, x, t) + 0.5 * L_s * i_2**2
+    g = lambda p: coil.magnetic_energy(p, phik, x, t) + 0.5 * L_s * cur(p) ** 2 - e0  # noqa: E731
     # g is a convex quadratic; the root with the larger flux carries the positive current
     lo = b / a  # zero current
     hi = max(abs(phi), lo) + 1e-12
@@ -108,16 +117,16 @@ def junction_current(
     return p, cur(p)
 
 
-def _junction_table(coil: CoilParams, phi, phik, x, L_s, i_2, rule):
+def _junction_table(coil: CoilParams, phi, phik, x, L_s, i_2, rule, t):
     """:func:`junction_current` for a table law: the coil current is monotone (not
     affine) in the flux, so both rules are solved by bracketing."""
-    cur = lambda p: coil.current(p, phik, x)  # noqa: E731
+    cur = lambda p: coil.current(p, phik, x, t)  # noqa: E731
     if rule == "flux":
         c0 = coil.N * phi + L_s * i_2
         g = lambda p: coil.N * p + L_s * cur(p) - c0  # noqa: E731
     else:
-        e0 = coil.magnetic_energy(phi, phik, x) + 0.5 * L_s * i_2**2
-        g = lambda p: coil.magnetic_energy(p, phik, x) + 0.5 * L_s * cur(p) ** 2 - e0  # noqa: E731
+        e0 = coil.magnetic_energy(phi, phik, x, t) + 0.5 * L_s * i_2**2
+        g = lambda p: coil.magnetic_energy(p, phik, x, t) + 0.5 * L_s * cur(p) ** 2 - e0  # noqa: E731
     # zero coil current at p0 (g < 0 there for both rules), then the root above it
     lo = brentq(cur, -abs(phi) - 1.0, abs(phi) + 1.0, xtol=1e-18, rtol=1e-15, maxiter=500)
     hi = max(abs(phi), abs(lo)) + 1e-9
@@ -319,7 +328,8 @@ class Reference:
         phi, phik = y[0], y[1 : 1 + ne]
         x, v, vC = y[self.ix], y[self.iv], y[self.ic]
         th = coil.eddy.R_e * (phi - phik)
-        i = (coil.static_mmf(phi, x) + th.sum()) / coil.N
+        R_ed, dR_ed = coil.eddy_reluctance(t), coil.eddy_slope(t)  # the curve's (5.44)
+        i = (coil.static_mmf(phi, x) + th.sum() + R_ed * phi) / coil.N
         f_m = coil.force(phi, x)
         vu = y[self.iu] if self.iu is not None else 0.0
         V, R, L, Vs = self.drive(vC, i, vu)
@@ -332,13 +342,13 @@ class Reference:
         if L == 0.0:
             dphi = (V - (R + coil.R_c) * i) / coil.N
         elif coil.law is None:  # N dphi + L di = V - R i, di = (a dphi + phi dx/(mu0 A) - sum R_e dphik)/N
-            a = (coil.reluctance(x) + coil.eddy.R_e.sum()) / coil.N
-            b = (phi * dx / (MU0 * coil.A_eq) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
+            a = (coil.reluctance(x) + coil.eddy.R_e.sum() + R_ed) / coil.N
+            b = (phi * (dx / (MU0 * coil.A_eq) + dR_ed) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
             dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
         else:  # the same with the table's static MMF gradient
             g_phi, g_x = coil.mmf_gradient(phi, x)
-            a = (g_phi + coil.eddy.R_e.sum()) / coil.N
-            b = (g_x * dx - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
+            a = (g_phi + coil.eddy.R_e.sum() + R_ed) / coil.N
+            b = (g_x * dx + phi * dR_ed - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
             dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
         dvC = (
             i / self.circuit.C
@@ -360,7 +370,10 @@ class Reference:
             out[self.imt + 1] = (self.force_ex(t) - self.arm_force(t, y)) / self.mount[2]
         out[q + 1] = coil.R_c * i * i + R_src * i_s * i_s  # ohmic loss
         out[q + 4] = self.V_s * (i - i_s) if self.clamp_on else 0.0  # suppression
-        out[q + 2] = float(np.sum(th * dphik)) if ne else 0.0  # eddy loss
+        # eddy loss; with a curve its MMF's power R_eddy phi dphi/dt (continuous where the
+        # curve's slope jumps): the summary's E_eddy takes off the energy 5.44's reluctance
+        # stores, R_eddy phi^2/2 (in W_mag), leaving the curve's work -int f_e dx_eddy
+        out[q + 2] = (float(np.sum(th * dphik)) if ne else 0.0) + R_ed * phi * dphi
         out[q + 3] = -f_m * v  # power to the armature
         return out
 
@@ -377,7 +390,7 @@ class Reference:
         """
         coil, ne = self.coil, self.ne
         phi, phik, x = y[0], y[1 : 1 + ne], y[self.ix]
-        i = coil.current(phi, phik, x)
+        i = coil.current(phi, phik, x, t)
         vu = y[self.iu] if self.iu is not None else 0.0
         V, R, L, Vs = self.drive(y[self.ic], i, vu)
         if L == 0.0:
@@ -393,11 +406,11 @@ class Reference:
             "f_m": coil.force(phi, x),
             "phi": phi,
             "psi": coil.N * phi,
-            "x_eddy": coil.x_eddy(phi, phik),
+            "x_eddy": coil.x_eddy(phi, phik, t),
             "F_ex": self.F_ex(t) if self.imt is None else self.arm_force(t, y),
             "v_C": y[self.ic],
             "P_supply": self.supply_power(Vs, self.source_current(y[self.ic], i), vu),
-            "W_mag": coil.magnetic_energy(phi, phik, x),
+            "W_mag": coil.magnetic_energy(phi, phik, x, t),
         }
 
     # -- events ----------------------------------------------------------------------
@@ -424,7 +437,7 @@ class Reference:
         if self.mode == ACTIVATION:
 
             def safe(t, y):
-                return self.restore_margin(y)
+                return self.restore_margin(y, t)
 
             safe.terminal, safe.direction = True, 1
             safe.kind = "safe"
@@ -436,26 +449,26 @@ class Reference:
         falls through 0) of the suppression element."""
         coil = self.coil
 
-        def cur(y):
-            return coil.current(y[0], y[1 : 1 + self.ne], y[self.ix])
+        def cur(t, y):
+            return coil.current(y[0], y[1 : 1 + self.ne], y[self.ix], t)
 
         if self.clamp_on:
 
             def clamp_off(t, y):
-                return cur(y) - self.source_current(y[self.ic], cur(y))
+                return cur(t, y) - self.source_current(y[self.ic], cur(t, y))
 
             ev = clamp_off
         else:
 
             def clamp_on(t, y):
                 V, R, _, _ = self.source(y[self.ic])
-                return V - R * cur(y) + self.V_s
+                return V - R * cur(t, y) + self.V_s
 
             ev = clamp_on
         ev.terminal, ev.direction, ev.kind = True, -1, ev.__name__
         return ev
 
-    def restore_margin(self, y: np.ndarray) -> float:
+    def restore_margin(self, y: np.ndarray, t: float = 0.0) -> float:
         """Positive once activation may end: ``i - i_safe`` (``restore = "current"``) or
         ``(psi - L(0) i_safe)/L(0)`` (``restore = "flux"``), A.
 
@@ -463,12 +476,14 @@ class Reference:
         ----------
         y : ndarray
             State (see :meth:`derivatives`).
+        t : float
+            Time, s (the eddy-displacement curve's).
         """
         i_safe = self.circuit.i_safe
         if self.circuit.restore == "flux":
             L0 = self.coil.inductance(0.0, i_safe)
             return (self.coil.N * y[0] - L0 * i_safe) / L0
-        return self.coil.current(y[0], y[1 : 1 + self.ne], y[self.ix]) - i_safe
+        return self.coil.current(y[0], y[1 : 1 + self.ne], y[self.ix], t) - i_safe
 
     def initial_state(self) -> np.ndarray:
         """State at t = 0 (stand-by steady state or zero, per ``run.initial``)."""
@@ -530,6 +545,7 @@ def simulate(
     """
     run = _Run(Reference(p), rtol, method, progress)
     y = run.m.initial_state()
+    run.curve_w0 = 0.5 * run.m.coil.eddy_reluctance(0.0) * y[0] ** 2
     t = 0.0
     with run.rec.guard():
         y = run.discrete_at(t, y)
@@ -561,6 +577,7 @@ class _Run:
         self.k_next = 0 if det.method != "none" else None
         self.breaks = sorted(b for b in m.breaks if 0 < b < self.T)
         self.x_max = 0.0
+        self.curve_w0 = 0.0  # energy of the curve's reluctance at the start, J
         if self.circuit.t_trigger is not None and self.circuit.activation != "none":
             self.t_act = float(self.circuit.t_trigger)
 
@@ -612,7 +629,7 @@ class _Run:
         m = self.m
         m.mode = RESTORATION
         self.t_safe, self.restore_cause = t, cause
-        self.i_restore = m.coil.current(y[0], y[1 : 1 + m.ne], y[m.ix])
+        self.i_restore = m.coil.current(y[0], y[1 : 1 + m.ne], y[m.ix], t)
         self.events.append((t, "restoration" if cause == "margin" else "restoration (t_act_max)"))
 
     def activate(self, t: float, y: np.ndarray) -> np.ndarray:
@@ -631,11 +648,12 @@ class _Run:
         elif circ.activation == "inductor":
             y = y.copy()
             phik, x = y[1 : 1 + m.ne], y[m.ix]
-            e_before = m.coil.magnetic_energy(y[0], phik, x) + 0.5 * circ.L_s * circ.i_2**2
-            p, ia = junction_current(m.coil, y[0], phik, x, circ.L_s, circ.i_2, circ.junction)
+            e_before = m.coil.magnetic_energy(y[0], phik, x, t) + 0.5 * circ.L_s * circ.i_2**2
+            p, ia = junction_current(m.coil, y[0], phik, x, circ.L_s, circ.i_2, circ.junction, t)
+            y[m.iq + 2] += 0.5 * m.coil.eddy_reluctance(t) * (p**2 - y[0] ** 2)  # int R_eddy phi dphi
             y[0] = p
-            self.spark += e_before - (m.coil.magnetic_energy(p, phik, x) + 0.5 * circ.L_s * ia**2)
-        if m.restore_margin(y) >= 0.0:
+            self.spark += e_before - (m.coil.magnetic_energy(p, phik, x, t) + 0.5 * circ.L_s * ia**2)
+        if m.restore_margin(y, t) >= 0.0:
             self.restore(t, y, "margin")
         return y
 
@@ -722,7 +740,7 @@ class _Run:
             "f_m_standby": m.coil.force(m.coil.flux_for_current(i_sb, 0.0), 0.0),
             "E_supply": float(y[q]),
             "E_ohm": float(y[q + 1]),
-            "E_eddy": float(y[q + 2]),
+            "E_eddy": float(y[q + 2]) - (0.5 * m.coil.eddy_reluctance(t) * y[0] ** 2 - self.curve_w0),
             "W_mech": float(y[q + 3]),
             "E_suppression": float(y[q + 4]),
             "E_spark": self.spark,
@@ -763,7 +781,7 @@ class _Run:
             i_end = (
                 self.i_restore
                 if self.i_restore is not None
-                else m.coil.current(y[0], y[1 : 1 + m.ne], y[m.ix])
+                else m.coil.current(y[0], y[1 : 1 + m.ne], y[m.ix], m.run.stop_time)
             )
             stored += 0.5 * circ.L_s * (i_end**2 - circ.i_2**2)
         return stored

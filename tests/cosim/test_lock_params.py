@@ -42,7 +42,7 @@ def test_params_are_frozen_and_keep_the_values():
     for name in SECTIONS:
         sec = getattr(p, name)
         for f in dataclasses.fields(sec):
-            if f.name not in ("m", "eddy", "law", "t_trigger", "theta0", "sigma"):
+            if f.name not in ("m", "eddy", "law", "curve", "t_trigger", "theta0", "sigma"):
                 assert getattr(sec, f.name) == sc[name][f.name], f"{name}.{f.name}"
 
 

@@ -415,6 +415,133 @@ static fmi2Status load_coil_table(Instance *c) {
     return st;
 }
 
+/* ------------------------------------------------------------------ eddy-displacement curve
+ * x_eddy(t) of eddy_curve_file (cosim/lumped/eddy_curve.py): CSV with a header naming the
+ * columns 'time' and 'x_eddy' (others ignored), linear between the samples, held at the
+ * ends; time from the start of the simulation. */
+
+/* column index of name in a comma-separated header line, -1 if absent */
+static int header_column(const char *line, const char *name) {
+    int col = 0;
+    size_t n = strlen(name);
+    const char *q = line;
+    for (;;) {
+        const char *e;
+        while (*q == ' ' || *q == '\t') q++;
+        e = q;
+        while (*e && *e != ',' && *e != ' ' && *e != '\t' && *e != '\r') e++;
+        if ((size_t)(e - q) == n && strncmp(q, name, n) == 0) return col;
+        while (*e && *e != ',') e++;
+        if (*e != ',') return -1;
+        q = e + 1;
+        col++;
+    }
+}
+
+/* field col of a comma-separated line as a number; 0 if absent or not a number */
+static int csv_field(const char *line, int col, double *v) {
+    const char *q = line;
+    char *e;
+    int k;
+    for (k = 0; k < col; k++) {
+        q = strchr(q, ',');
+        if (!q) return 0;
+        q++;
+    }
+    *v = strtod(q, &e);
+    if (e == q) return 0;
+    while (*e == ' ' || *e == '\t' || *e == '\r') e++;
+    return (*e == ',' || *e == '\0') && isfinite(*v);
+}
+
+static fmi2Status parse_eddy_curve(Instance *c, char *text, const char *path) {
+    char *line = text, *next;
+    int jt = -1, jx = -1, n = 0, row = 0, rows = 1;
+    double *buf;
+    for (next = text; (next = strchr(next, '\n')) != NULL; next++) rows++;
+    if (rows > MAX_TABLE_ROWS) rows = MAX_TABLE_ROWS;
+    buf = (double *)law_alloc(c, 2 * (size_t)rows, sizeof(double));
+    if (!buf) return FMU_ERROR(c, "coil: out of memory for the eddy curve");
+    c->ms.curve_t = buf, c->ms.curve_x = buf + rows;
+    for (; line && *line; line = next) {
+        char *q;
+        double t, xe;
+        next = strchr(line, '\n');
+        if (next) *next++ = '\0';
+        row++;
+        for (q = line; *q == ' ' || *q == '\t' || *q == '\r'; q++) {}
+        if (*q == '\0' || *q == '#') continue;
+        if (jt < 0) { /* the header */
+            jt = header_column(q, "time"), jx = header_column(q, "x_eddy");
+            if (jt < 0 || jx < 0)
+                return FMU_ERROR(c, "coil: eddy_curve_file %s: row %d is not a header with the columns 'time' and "
+                                    "'x_eddy'", path, row);
+            continue;
+        }
+        if (!csv_field(q, jt, &t) || !csv_field(q, jx, &xe))
+            return FMU_ERROR(c, "coil: eddy_curve_file %s: row %d has no finite numbers in the time and x_eddy "
+                                "columns", path, row);
+        if (n == rows) return FMU_ERROR(c, "coil: eddy_curve_file %s has more than %d rows", path, n);
+        if (n > 0 && !(t > c->ms.curve_t[n - 1]))
+            return FMU_ERROR(c, "coil: eddy_curve_file %s: row %d: time %g after %g (must increase)", path, row, t,
+                             c->ms.curve_t[n - 1]);
+        c->ms.curve_t[n] = t, c->ms.curve_x[n] = xe;
+        n++;
+    }
+    if (n < 2) return FMU_ERROR(c, "coil: eddy_curve_file %s: %d data rows (at least 2)", path, n);
+    c->ms.n_curve = n;
+    return fmi2OK;
+}
+
+static fmi2Status load_eddy_curve(Instance *c) {
+    const char *file = SV(eddy_curve_file);
+    char path[8192];
+    char *text;
+    fmi2Status st;
+    if (file[0] == '/' || (file[0] && file[1] == ':')) {
+        snprintf(path, sizeof path, "%s", file);
+    } else {
+        if (!c->resources[0])
+            return FMU_ERROR(c, "coil: eddy_curve_file \"%s\" is relative but the resources folder is unknown", file);
+        snprintf(path, sizeof path, "%s/%s", c->resources, file);
+    }
+    text = read_file(c, path);
+    if (!text) return FMU_ERROR(c, "coil: cannot read eddy_curve_file \"%s\" (or larger than 16 MB)", path);
+    st = parse_eddy_curve(c, text, path);
+    fmu_free(c, text);
+    return st;
+}
+
+/* the curve at simulation time t: value (m) and slope of the interval holding t (m/s, the
+ * right one at a sample, 0 outside), as EddyCurve.value and EddyCurve.slope */
+static void eddy_curve_at(const Instance *c, double t, double *xe, double *dxe) {
+    const double *T = c->ms.curve_t, *X = c->ms.curve_x;
+    int n = c->ms.n_curve, lo = 0, hi = n - 1;
+    double s = t - c->start_time;
+    *xe = *dxe = 0.0;
+    if (n == 0) return;
+    if (s <= T[0] || s >= T[n - 1]) {
+        *xe = s <= T[0] ? X[0] : X[n - 1];
+        if (s == T[0]) *dxe = (X[1] - X[0]) / (T[1] - T[0]);
+        return;
+    }
+    while (hi - lo > 1) { /* T[lo] <= s < T[hi] */
+        int m = (lo + hi) / 2;
+        if (T[m] <= s) lo = m;
+        else hi = m;
+    }
+    *dxe = (X[lo + 1] - X[lo]) / (T[lo + 1] - T[lo]);
+    *xe = X[lo] + *dxe * (s - T[lo]);
+}
+
+/* series reluctance x_eddy(t)/(mu0 A_eq) of the curve (A/Wb) and its rate (A/(Wb s)) */
+static double eddy_reluctance(const Instance *c, double t, double *rate) {
+    double xe, dxe;
+    eddy_curve_at(c, t, &xe, &dxe);
+    if (rate) *rate = dxe / (MU0 * RV(A_eq));
+    return xe / (MU0 * RV(A_eq));
+}
+
 /* ------------------------------------------------------------------ the coil */
 static double reluctance(const Instance *c, double x) { return (RV(l) + RV(x0) + x) / (MU0 * RV(A_eq)); }
 
@@ -424,13 +551,14 @@ static double static_mmf(const Instance *c, double phi, double x) {
     return RV(N) * table_law_current(&c->ms.law, x, RV(N) * phi);
 }
 
-/* MMF of the eddy cells and the coil current for state y */
-static double current(const Instance *c, const double *y, double *sum_theta) {
+/* MMF of the eddy cells and the coil current for state y at time t (the curve's MMF
+ * R_eddy(t) phi is in the current, not in sum_theta) */
+static double current(const Instance *c, double t, const double *y, double *sum_theta) {
     double s = 0.0;
     int k;
     for (k = 0; k < IV(n_e); k++) s += c->d.R[VR_R_e_1 + k] * (y[Y_PHI] - y[Y_PK + k]);
     if (sum_theta) *sum_theta = s;
-    return (static_mmf(c, y[Y_PHI], y[Y_X]) + s) / RV(N);
+    return (static_mmf(c, y[Y_PHI], y[Y_X]) + s + eddy_reluctance(c, t, NULL) * y[Y_PHI]) / RV(N);
 }
 
 static double force(const Instance *c, double phi, double x) {
@@ -453,10 +581,10 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
     const Ctx *x = (const Ctx *)ctx;
     const Instance *c = x->c;
     double tau = t - x->t0, N = RV(N);
-    double i = current(c, y, NULL);
+    double i = current(c, t, y, NULL);
     double V = fmu_input(c, VR_V_th, tau) - RV(S_th) * (y[Y_Q] - c->d.m.q_ref);
     double R = RV(R_th) + RV(R_c), L = RV(L_th);
-    double sum_R = 0.0, sum_Rd = 0.0, p_eddy = 0.0;
+    double sum_R = 0.0, sum_Rd = 0.0, p_eddy = 0.0, dR_ed, R_ed = eddy_reluctance(c, t, &dR_ed);
     int k;
     memset(dy, 0, sizeof(double) * NY);
     for (k = 0; k < IV(n_e); k++) {
@@ -472,11 +600,13 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
         double vv = c->d.m.contact ? 0.0 : y[Y_V];
         if (!c->ms.has_table) {
             double Rm = reluctance(c, y[Y_X]);
-            dy[Y_PHI] = (V - R * i - L / N * (y[Y_PHI] * vv / (MU0 * RV(A_eq)) - sum_Rd)) / (N + L * (Rm + sum_R) / N);
+            dy[Y_PHI] = (V - R * i - L / N * (y[Y_PHI] * (vv / (MU0 * RV(A_eq)) + dR_ed) - sum_Rd)) /
+                        (N + L * (Rm + sum_R + R_ed) / N);
         } else { /* the table's gradients: d(N i_s)/dphi = N^2/(dpsi/di), d(N i_s)/dx = -N (dpsi/dx)/(dpsi/di) */
             double is = table_law_current(&c->ms.law, y[Y_X], N * y[Y_PHI]), pi, px;
             table_law_eval(&c->ms.law, y[Y_X], is, NULL, &pi, &px, NULL, NULL);
-            dy[Y_PHI] = (V - R * i - L / N * (-N * px / pi * vv - sum_Rd)) / (N + L * (N * N / pi + sum_R) / N);
+            dy[Y_PHI] = (V - R * i - L / N * (-N * px / pi * vv + y[Y_PHI] * dR_ed - sum_Rd)) /
+                        (N + L * (N * N / pi + sum_R + R_ed) / N);
         }
     }
     if (!c->d.m.contact) {
@@ -484,7 +614,7 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
         dy[Y_V] = (fmu_input(c, VR_F_ex, tau) - force(c, y[Y_PHI], y[Y_X])) / RV(m);
     }
     dy[Y_Q] = i;
-    dy[Y_EE] = p_eddy;
+    dy[Y_EE] = p_eddy - 0.5 * y[Y_PHI] * y[Y_PHI] * dR_ed; /* the curve's work -f_e dx_eddy/dt */
 }
 
 /* free: impact when x < 0; contact: release when F_ex > f_m */
@@ -513,8 +643,8 @@ static void settle(Instance *c, double tau) {
     }
 }
 
-static double magnetic_energy(const Instance *c, const double *y, double phi) {
-    double W = static_energy(c, phi, y[Y_X]);
+static double magnetic_energy(const Instance *c, double t, const double *y, double phi) {
+    double W = static_energy(c, phi, y[Y_X]) + 0.5 * eddy_reluctance(c, t, NULL) * phi * phi;
     int k;
     for (k = 0; k < IV(n_e); k++) {
         double d = phi - y[Y_PK + k];
@@ -528,14 +658,14 @@ static double current_at(const Instance *c, const double *y, double p) {
     double yy[NY];
     memcpy(yy, y, sizeof yy);
     yy[Y_PHI] = p;
-    return current(c, yy, NULL);
+    return current(c, c->d.time, yy, NULL);
 }
 
 /* junction residual: flux rule N p + L i(p) - (N phi + L i2), or the energy rule */
 static double join_residual(const Instance *c, const double *y, double p, double target) {
     double L = RV(L_th), i = current_at(c, y, p);
     if (IV(junction) == VR_junction_FLUX) return RV(N) * p + L * i - target;
-    return magnetic_energy(c, y, p) + 0.5 * L * i * i - target;
+    return magnetic_energy(c, c->d.time, y, p) + 0.5 * L * i * i - target;
 }
 
 static double bisect_root(const Instance *c, const double *y, double lo, double hi, double target, int zero_current) {
@@ -552,15 +682,15 @@ static double bisect_root(const Instance *c, const double *y, double lo, double 
 /* the join for a table law: the current is monotone, not affine, in the flux */
 static void join_table(Instance *c) {
     ModelState *s = &c->d.m;
-    double N = RV(N), L = RV(L_th), i2 = RV(i_join), phi = s->y[Y_PHI], i1 = current(c, s->y, NULL);
-    double W0 = magnetic_energy(c, s->y, phi) + 0.5 * L * i2 * i2;
+    double N = RV(N), L = RV(L_th), i2 = RV(i_join), phi = s->y[Y_PHI], i1 = current(c, c->d.time, s->y, NULL);
+    double W0 = magnetic_energy(c, c->d.time, s->y, phi) + 0.5 * L * i2 * i2;
     double target = IV(junction) == VR_junction_FLUX ? N * phi + L * i2 : W0, lo, hi, p, i_a, W1;
     lo = bisect_root(c, s->y, -fabs(phi) - 1.0, fabs(phi) + 1.0, 0.0, 1); /* zero coil current */
     hi = fmax(fabs(phi), fabs(lo)) + 1e-9;
     while (join_residual(c, s->y, hi, target) < 0.0) hi *= 2.0;
     p = bisect_root(c, s->y, lo, hi, target, 0);
     i_a = current_at(c, s->y, p);
-    W1 = magnetic_energy(c, s->y, p) + 0.5 * L * i_a * i_a;
+    W1 = magnetic_energy(c, c->d.time, s->y, p) + 0.5 * L * i_a * i_a;
     s->y[Y_PHI] = p;
     s->E_join += W0 - W1;
     FMU_EVENT(c, "inductor joined at t = %.9g s: i %g -> %g A, energy lost %g J", c->d.time, i1, i_a, W0 - W1);
@@ -582,9 +712,10 @@ static void join(Instance *c) {
         sum_Rp += Rk * pk;
         sum_Rpp += Rk * pk * pk;
     }
-    a = (reluctance(c, s->y[Y_X]) + sum_R) / N; /* N i = (R_m + sum R_e) phi - sum R_e phi_k */
+    /* N i = (R_m + R_eddy(t) + sum R_e) phi - sum R_e phi_k */
+    a = (reluctance(c, s->y[Y_X]) + eddy_reluctance(c, c->d.time, NULL) + sum_R) / N;
     b = sum_Rp / N;
-    W0 = magnetic_energy(c, s->y, phi) + 0.5 * L * i2 * i2;
+    W0 = magnetic_energy(c, c->d.time, s->y, phi) + 0.5 * L * i2 * i2;
     if (IV(junction) == VR_junction_FLUX) {
         phi_new = (N * phi + L * i2 + L * b) / (N + L * a);
     } else { /* W_mag(phi') + L i_a^2/2 = W0, root with the larger i_a */
@@ -593,7 +724,7 @@ static void join(Instance *c) {
         phi_new = (-B + sqrt(disc > 0.0 ? disc : 0.0)) / (2.0 * A);
     }
     i_a = a * phi_new - b;
-    W1 = magnetic_energy(c, s->y, phi_new) + 0.5 * L * i_a * i_a;
+    W1 = magnetic_energy(c, c->d.time, s->y, phi_new) + 0.5 * L * i_a * i_a;
     s->y[Y_PHI] = phi_new;
     s->E_join += W0 - W1;
     FMU_EVENT(c, "inductor joined at t = %.9g s: i %g -> %g A, energy lost %g J", c->d.time, a * phi - b, i_a,
@@ -619,6 +750,20 @@ fmi2Status model_check(Instance *c) {
     return fmi2OK; /* every constraint is a single-variable range, checked by the runtime */
 }
 
+/* table law with a curve: the flux p with N i0 = N i_s(N p, x) + R_ed p (increasing in p),
+ * by bisection from the static flux p_st (between 0 and p_st for R_ed > 0, beyond else) */
+static double curve_flux(const Instance *c, double x, double i0, double R_ed, double p_st) {
+    double lo = R_ed > 0.0 ? 0.0 : p_st, hi = R_ed > 0.0 ? p_st : 2.0 * p_st, sg = i0 > 0.0 ? 1.0 : -1.0;
+    int it;
+    while (sg * (static_mmf(c, hi, x) + R_ed * hi - RV(N) * i0) < 0.0) hi *= 2.0;
+    for (it = 0; it < 400 && fabs(hi - lo) > 1e-18 + 1e-16 * fabs(hi); it++) {
+        double mid = 0.5 * (lo + hi);
+        if (sg * (static_mmf(c, mid, x) + R_ed * mid - RV(N) * i0) < 0.0) lo = mid;
+        else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
 fmi2Status model_init(Instance *c) {
     ModelState *s = &c->d.m;
     int k;
@@ -626,11 +771,13 @@ fmi2Status model_init(Instance *c) {
     s->y[Y_V] = RV(v_start);
     if (IV(initial) == VR_initial_STANDBY) {
         double i0 = RV(S_th) > 0.0 ? 0.0 : RV(V_th) / (RV(R_th) + RV(R_c));
+        double R_ed = eddy_reluctance(c, c->d.time, NULL);
         if (c->ms.has_table) {
             table_law_eval(&c->ms.law, s->y[Y_X], i0, &s->y[Y_PHI], NULL, NULL, NULL, NULL);
             s->y[Y_PHI] /= RV(N);
+            if (R_ed != 0.0 && i0 != 0.0) s->y[Y_PHI] = curve_flux(c, s->y[Y_X], i0, R_ed, s->y[Y_PHI]);
         } else {
-            s->y[Y_PHI] = RV(N) * i0 / reluctance(c, s->y[Y_X]);
+            s->y[Y_PHI] = RV(N) * i0 / (reluctance(c, s->y[Y_X]) + R_ed);
         }
     }
     for (k = 0; k < COIL_CELLS; k++) s->y[Y_PK + k] = s->y[Y_PHI]; /* relaxed eddy cells */
@@ -672,7 +819,7 @@ fmi2Status model_step(Instance *c, double t, double h) {
 
 void model_outputs(Instance *c) {
     ModelState *s = &c->d.m;
-    double dy[NY], st, i, phi, Rm;
+    double dy[NY], st, i, phi, Rm, dR_ed, R_ed;
     Ctx ctx;
     int k;
     input_events(c); /* may change the state (junction): read it afterwards */
@@ -680,8 +827,9 @@ void model_outputs(Instance *c) {
     ctx.c = c;
     ctx.t0 = c->d.time;
     deriv(&ctx, c->d.time, s->y, dy);
-    i = current(c, s->y, &st);
+    i = current(c, c->d.time, s->y, &st);
     Rm = reluctance(c, s->y[Y_X]);
+    R_ed = eddy_reluctance(c, c->d.time, &dR_ed);
     RV(i) = i;
     RV(V_sens) = RV(R_c) * i + RV(N) * dy[Y_PHI];
     RV(x) = s->y[Y_X];
@@ -691,9 +839,9 @@ void model_outputs(Instance *c) {
     RV(psi) = RV(N) * phi;
     if (c->ms.has_table) table_law_eval(&c->ms.law, s->y[Y_X], i, &RV(phi_fl), NULL, NULL, NULL, NULL);
     RV(phi_fl) = c->ms.has_table ? RV(phi_fl) / RV(N) : RV(N) * i / Rm;
-    RV(x_eddy) = phi != 0.0 ? MU0 * RV(A_eq) * st / phi : 0.0;
-    RV(W_mag) = magnetic_energy(c, s->y, phi);
-    RV(P_eddy) = 0.0;
+    RV(x_eddy) = (phi != 0.0 ? MU0 * RV(A_eq) * st / phi : 0.0) + MU0 * RV(A_eq) * R_ed;
+    RV(W_mag) = magnetic_energy(c, c->d.time, s->y, phi);
+    RV(P_eddy) = -0.5 * phi * phi * dR_ed;
     for (k = 0; k < IV(n_e); k++) RV(P_eddy) += c->d.R[VR_R_e_1 + k] * (phi - s->y[Y_PK + k]) * dy[Y_PK + k];
     RV(E_eddy) = s->y[Y_EE];
     RV(q) = s->y[Y_Q];
@@ -705,7 +853,8 @@ void model_outputs(Instance *c) {
 fmi2Status model_static(Instance *c) {
     /* the table law's data: built from the parameters at initialization and again when a
        state of other parameters is restored (fmi2SetFMUstate) */
-    if (SV(table_file)[0]) return load_coil_table(c);
+    if (SV(table_file)[0] && load_coil_table(c) != fmi2OK) return fmi2Error;
+    if (SV(eddy_curve_file)[0]) return load_eddy_curve(c);
     return fmi2OK;
 }
 

@@ -48,6 +48,9 @@ typedef struct {
     TableLaw law;
     double *mem[10]; /* allocations of the table, freed by model_free */
     int n_mem;
+    int n_curve;      /* eddy-displacement curve (eddy_curve_file): samples, 0 = none */
+    double *curve_t;  /* n_curve times from the start, s (increasing) */
+    double *curve_x;  /* n_curve eddy-displacements, m */
 } ModelStatic;
 
 #endif
