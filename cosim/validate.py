@@ -8,7 +8,10 @@ under ``data/fem/validation``), all with linear materials. No fit saw them (the 
 ``data/calibration/fem_solid.toml`` were fitted on the held switch-on
 ``switch_on_solid.csv``). Lumped coils: the analytic law with and without the cells, the
 table law (``data/fem/tables_linear.csv``: the same linear materials as the FEM runs) with
-and without them. Modes: ``replay`` (the FEM's ``x(t)`` imposed,
+and without them, and the baseline ``analytic+curve``: the thesis's own form 5.44, the
+analytic law with the FEM run's own ``x_eddy(t)`` (its extraction 5.43) replayed
+(``coil.eddy = "curve"``), which the calibrated cells must match or beat on V_sens.
+Modes: ``replay`` (the FEM's ``x(t)`` imposed,
 :func:`cosim.lumped.replay.replay`) and ``coupled`` (the monolithic reference with the
 same load, mass and activation).
 
@@ -22,7 +25,8 @@ contact is): RMS ``V_sens`` error / the FEM dip, the dip, ``x`` error / the FEM'
 of ``psi``, ``i`` and ``x`` over their FEM ranges (NRMSE). The calibrated coil of a
 variant is the table law with that variant's cells (laminated: none needed, sigma = 0;
 solid: ``fem_solid.toml``; partial: ``fem_partial.toml``, from ``selfsense calibrate``);
-only calibrated coils count for the exit code.
+only calibrated coils count for the exit code (not the baseline, which has seen the FEM
+run it is compared with).
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ __all__ = [
     "validate_variant",
     "validate_profile",
     "COILS",
+    "BASELINE",
     "glr_alarm",
     "is_calibrated",
     "window",
@@ -55,7 +60,9 @@ CELLS = {
     "laminated": None,
 }
 VARIANTS = ("laminated", "partial", "solid")
-COILS = ("analytic", "analytic+cells", "table", "table+cells")
+#: the thesis's 5.44 with the FEM run's own x_eddy(t): a baseline, never calibrated
+BASELINE = "analytic+curve"
+COILS = ("analytic", "analytic+cells", "table", "table+cells", BASELINE)
 #: metric -> bound (relative unless noted)
 BOUNDS = {
     "V_rms_over_dip": 0.01,
@@ -93,14 +100,20 @@ class Row:
         ) and self.metrics.get("held_same", True)
 
 
-def _coil(variant: str, name: str, x_s: float, case: dict):
-    """CoilParams of ``name`` for ``variant``; ``x_s`` the spacer opening (coupled mode)."""
+def _coil(variant: str, name: str, x_s: float, case: dict, fem: dict | None = None):
+    """CoilParams of ``name`` for ``variant``; ``x_s`` the spacer opening (coupled mode);
+    ``fem`` the FEM curves (the baseline replays their ``x_eddy``)."""
     from .calibration import load_eddy
     from .lumped.coil import CoilParams
     from .lumped.coil_table import load_table_law
     from .lumped.eddy_cells import NO_EDDY
+    from .lumped.eddy_curve import EddyCurve
 
     c = case["coil"]
+    if name == BASELINE:
+        assert fem is not None  # the baseline is the FEM run's own x_eddy(t)
+        curve = EddyCurve(np.asarray(fem["time"], float), np.asarray(fem["x_eddy"], float))
+        return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], NO_EDDY, None, curve)
     cells = name.endswith("+cells")
     path = CELLS.get(variant)
     if cells and variant != "laminated" and path is None:
@@ -318,7 +331,7 @@ def validate_profile(
         t_act = -1.0
     rows = []
     for name in coils:
-        c_rep = _coil(variant, name, 0.0, case)
+        c_rep = _coil(variant, name, 0.0, case, fem)
         if c_rep is None:
             continue
         cal = is_calibrated(variant, name)
@@ -326,7 +339,7 @@ def validate_profile(
             if mode == "replay":
                 lum = replay(c_rep, t, fem["x"], V_th, R_th, breaks=(t_act,) if t_act >= 0 else ())
             else:
-                lum = _coupled(_coil(variant, name, x_s, case), case, t)
+                lum = _coupled(_coil(variant, name, x_s, case, fem), case, t)
                 lum["x"] = lum["x"] + x_s
             coupled = mode == "coupled"
             lum["x_eddy"] = _x_eddy(lum, lum["x"] if coupled else fem["x"], case["coil"])

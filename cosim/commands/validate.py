@@ -5,8 +5,10 @@ Profiles (``--profiles``, :mod:`cosim.validate_profiles`): the 16 N separation f
 Table 5.3 60 N step, the recovery by 95 V at 8, 12 and 16 ms, a 30 N/ms ramp at 50 mA;
 stored FEM curves under ``data/fem`` that no fit saw (``--regenerate`` reruns the FEM,
 about 1 s a run, and rewrites them). Coils: analytic and table
-law, each with and without the variant's eddy cells; modes ``replay`` (the FEM's x(t)
-imposed) and ``coupled`` (the monolithic reference). Writes ``validate.csv``,
+law, each with and without the variant's eddy cells, and the baseline ``analytic+curve``
+(thesis 5.44 with the FEM run's own x_eddy(t) replayed; reported beside the calibrated
+coil, not counted in the exit code); modes ``replay`` (the FEM's x(t) imposed) and
+``coupled`` (the monolithic reference). Writes ``validate.csv``,
 ``validate.md`` (the metrics against the required bounds) and ``overlay_<variant>.png``
 (V_sens, x, x_eddy: FEM, the calibrated coil, the analytic coil with cells). Exit code 1
 when a calibrated coil misses a bound (:mod:`cosim.validate`).
@@ -67,7 +69,8 @@ def register(sub) -> None:
         nargs="+",
         default=None,
         metavar="COIL",
-        help="lumped coils to compare (analytic, analytic+cells, table, table+cells; default all)",
+        help="lumped coils to compare (analytic, analytic+cells, table, table+cells, and the "
+        "baseline analytic+curve: 5.44 with the FEM's x_eddy(t); default all)",
     )
     p.add_argument(
         "--profiles",
@@ -140,7 +143,35 @@ def _markdown(rows) -> str:
         "|" + "---|" * len(COLUMNS),
     ]
     lines += ["| " + " | ".join(_fmt(_value(r, k)) for k in COLUMNS) + " |" for r in rows]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + _baseline_lines(rows)) + "\n"
+
+
+def _baseline_lines(rows) -> list[str]:
+    """The baseline (5.44 with the FEM's own x_eddy(t)) beside the calibrated coil: V_sens
+    RMS / dip and the dip error of each, per profile, variant and mode."""
+    from ..validate import BASELINE
+
+    cal = {(r.profile, r.variant, r.mode): r for r in rows if r.calibrated}
+    pairs = [(b, cal.get((b.profile, b.variant, b.mode))) for b in rows if b.coil == BASELINE]
+    if not pairs:
+        return []
+    out = [
+        "",
+        f"## Baseline `{BASELINE}` (thesis 5.44, the FEM run's own x_eddy(t) replayed) "
+        "and the calibrated coil",
+        "",
+        "Not counted in the exit code: the baseline has seen the FEM run it is compared with.",
+        "",
+        "| profile | variant | mode | V_sens RMS / dip: baseline | calibrated | dip: baseline | calibrated |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for b, c in pairs:
+        cv = (f"{c.metrics['V_rms_over_dip']:.2%}", f"{c.metrics['dip_rel']:.2%}") if c else ("-", "-")
+        out.append(
+            f"| {b.profile} | {b.variant} | {b.mode} | {b.metrics['V_rms_over_dip']:.2%} | {cv[0]} "
+            f"| {b.metrics['dip_rel']:.2%} | {cv[1]} |"
+        )
+    return out
 
 
 def _overlay(profile, variant, rows, path):
@@ -229,7 +260,7 @@ def _saturation(args, out: Path) -> list:
 def run(args) -> int:
     from ..errors import UserError
     from ..results import atomic_path
-    from ..validate import COILS, VARIANTS
+    from ..validate import BASELINE, COILS, VARIANTS
 
     for v in args.variants:
         if v not in VARIANTS:
@@ -258,10 +289,10 @@ def run(args) -> int:
     failed = [r for r in rows if r.calibrated and not r.passed()]
     failed += _saturation(args, out)
     for r in rows:
-        if r.calibrated:
+        if r.calibrated or r.coil == BASELINE:
             print(
-                f"{r.profile:14s} {r.variant:10s} {r.coil:12s} {r.mode:8s} "
-                f"{'pass' if r.passed() else 'FAIL'}: "
+                f"{r.profile:14s} {r.variant:10s} {r.coil:14s} {r.mode:8s} "
+                f"{('pass' if r.passed() else 'FAIL') if r.calibrated else 'base'}: "
                 f"V_rms/dip {r.metrics['V_rms_over_dip']:.2%}, dip {r.metrics['dip_rel']:.2%}, "
                 f"x_eddy {r.metrics['x_eddy_over_peak']:.2%}"
             )

@@ -35,11 +35,26 @@ def test_cli_writes_the_table_and_exits_1_on_a_missed_bound(tmp_path, monkeypatc
         str(out),
         "--no-plot",
     ]
-    assert main(args) == 0
+    # with the baseline (5.44 with the FEM's own x_eddy(t)) listed beside the calibrated
+    # coil: it misses the bounds coupled (the analytic force) and the exit code stays 0
+    assert main([*args[:4], "analytic+curve", *args[4:]]) == 0
     md = (out / "validate.md").read_text()
     assert "| separation | laminated | table | coupled | yes | yes |" in md
-    head = (out / "validate.csv").read_text().splitlines()
-    assert head[0].startswith("profile,variant,coil,mode,calibrated,passed") and len(head) == 1 + 2
+    assert "| separation | laminated | analytic+curve | coupled | no | no |" in md
+    assert "## Baseline `analytic+curve`" in md and "| separation | laminated | replay |" in md
+    lines = (out / "validate.csv").read_text().splitlines()
+    head = lines[0].split(",")
+    assert lines[0].startswith("profile,variant,coil,mode,calibrated,passed") and len(lines) == 1 + 4
+    base = {
+        r["mode"]: r
+        for r in (dict(zip(head, ln.split(","))) for ln in lines[1:])
+        if r["coil"] == "analytic+curve"
+    }
+    # replay: 5.44 with the FEM's x_eddy inverts its extraction 5.43, so V_sens is the
+    # FEM's up to the FEM's time step and the curve's linear interpolation (measured
+    # 0.01 % of the dip); an oracle of the curve coil and of the extraction together
+    assert float(base["replay"]["V_rms_over_dip"]) < 1e-3
+    assert "base" in capsys.readouterr().out
     monkeypatch.setitem(val.BOUNDS, "V_rms_over_dip", 1e-6)
     assert main(args) == 1
     assert "FAIL" in capsys.readouterr().out
