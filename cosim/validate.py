@@ -10,7 +10,9 @@ under ``data/fem/validation``), all with linear materials. No fit saw them (the 
 table law (``data/fem/tables_linear.csv``: the same linear materials as the FEM runs) with
 and without them, and the baseline ``analytic+curve``: the thesis's own form 5.44, the
 analytic law with the FEM run's own ``x_eddy(t)`` (its extraction 5.43) replayed
-(``coil.eddy = "curve"``), which the calibrated cells must match or beat on V_sens.
+(``coil.eddy = "curve"``), which the calibrated cells must match or beat on V_sens; and
+``table+curve``, the table law with the part of the FEM's ``x_eddy`` its static law does
+not hold (:func:`table_curve`), the same comparison with the FEM's statics and force.
 Modes: ``replay`` (the FEM's ``x(t)`` imposed,
 :func:`cosim.lumped.replay.replay`) and ``coupled`` (the monolithic reference with the
 same load, mass and activation).
@@ -46,6 +48,8 @@ __all__ = [
     "validate_profile",
     "COILS",
     "BASELINE",
+    "BASELINES",
+    "table_curve",
     "glr_alarm",
     "is_calibrated",
     "window",
@@ -62,7 +66,9 @@ CELLS = {
 VARIANTS = ("laminated", "partial", "solid")
 #: the thesis's 5.44 with the FEM run's own x_eddy(t): a baseline, never calibrated
 BASELINE = "analytic+curve"
-COILS = ("analytic", "analytic+cells", "table", "table+cells", BASELINE)
+#: the baselines: 5.44 on the analytic law, and on the table law (:func:`table_curve`)
+BASELINES = (BASELINE, "table+curve")
+COILS = ("analytic", "analytic+cells", "table", "table+cells", *BASELINES)
 #: metric -> bound (relative unless noted)
 BOUNDS = {
     "V_rms_over_dip": 0.01,
@@ -110,10 +116,13 @@ def _coil(variant: str, name: str, x_s: float, case: dict, fem: dict | None = No
     from .lumped.eddy_curve import EddyCurve
 
     c = case["coil"]
-    if name == BASELINE:
-        assert fem is not None  # the baseline is the FEM run's own x_eddy(t)
-        curve = EddyCurve(np.asarray(fem["time"], float), np.asarray(fem["x_eddy"], float))
-        return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], NO_EDDY, None, curve)
+    if name in BASELINES:
+        assert fem is not None  # a baseline replays the FEM run's own x_eddy(t)
+        law = load_table_law(TABLE) if name == "table+curve" else None
+        xe = table_curve(fem, c, law) if law is not None else np.asarray(fem["x_eddy"], float)
+        curve = EddyCurve(np.asarray(fem["time"], float), xe)
+        law = law.shifted(x_s) if law is not None and x_s > 0 else law
+        return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], NO_EDDY, law, curve)
     cells = name.endswith("+cells")
     path = CELLS.get(variant)
     if cells and variant != "laminated" and path is None:
@@ -124,6 +133,35 @@ def _coil(variant: str, name: str, x_s: float, case: dict, fem: dict | None = No
         law = load_table_law(TABLE)
         law = law.shifted(x_s) if x_s > 0 else law
     return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], eddy, law)
+
+
+def table_curve(fem: dict, coil: dict, law) -> np.ndarray:
+    """The part of the FEM's eddy-displacement a table law does not hold, m.
+
+    5.43 measures ``x_eddy`` against the analytic law, so it holds the FEM's leakage and
+    fringing, which the table's ``psi(x, i)`` holds already. Both are reluctances in
+    series, ``R = (l + x0 + x + x_eddy)/(mu0 A_eq)`` with ``R = N^2 i / psi``; the table's
+    own (static) one at the FEM's ``(x, i)`` is taken off:
+    ``x_eddy - x_table = mu0 A_eq N^2 i (1/psi_FEM - 1/psi_table(x, i))``. With a linear
+    table (``psi`` proportional to ``i``) the table law plus this curve carries the FEM's
+    ``psi`` at the FEM's ``(x, i)`` exactly.
+
+    Parameters
+    ----------
+    fem : dict
+        FEM curves: ``i`` (A), ``psi`` (Wb), ``x`` (m, the opening from contact).
+    coil : dict
+        The case's ``[coil]`` (``N``, ``A_eq``).
+    law : TableLaw
+        The static table law (unshifted: openings from contact).
+    """
+    from .lumped.constants import MU0
+
+    i, psi, x = (np.asarray(fem[k], float) for k in ("i", "psi", "x"))
+    psi_t = np.array([law.psi(float(a), float(b)) for a, b in zip(x, i)])
+    k = MU0 * coil["A_eq"] * coil["N"] ** 2
+    ok = (psi != 0) & (psi_t != 0)
+    return np.where(ok, k * i * (1 / np.where(ok, psi, 1) - 1 / np.where(ok, psi_t, 1)), 0.0)
 
 
 def _circuit(case: dict) -> dict:

@@ -70,7 +70,8 @@ def register(sub) -> None:
         default=None,
         metavar="COIL",
         help="lumped coils to compare (analytic, analytic+cells, table, table+cells, and the "
-        "baseline analytic+curve: 5.44 with the FEM's x_eddy(t); default all)",
+        "baselines analytic+curve: 5.44 with the FEM's x_eddy(t), table+curve: its part the "
+        "table does not hold; default all)",
     )
     p.add_argument(
         "--profiles",
@@ -147,29 +148,31 @@ def _markdown(rows) -> str:
 
 
 def _baseline_lines(rows) -> list[str]:
-    """The baseline (5.44 with the FEM's own x_eddy(t)) beside the calibrated coil: V_sens
+    """The baselines (5.44 with the FEM's own x_eddy(t)) beside the calibrated coil: V_sens
     RMS / dip and the dip error of each, per profile, variant and mode."""
-    from ..validate import BASELINE
+    from ..validate import BASELINES
 
     cal = {(r.profile, r.variant, r.mode): r for r in rows if r.calibrated}
-    pairs = [(b, cal.get((b.profile, b.variant, b.mode))) for b in rows if b.coil == BASELINE]
+    pairs = [(b, cal.get((b.profile, b.variant, b.mode))) for b in rows if b.coil in BASELINES]
     if not pairs:
         return []
     out = [
         "",
-        f"## Baseline `{BASELINE}` (thesis 5.44, the FEM run's own x_eddy(t) replayed) "
-        "and the calibrated coil",
+        "## Baselines (thesis 5.44, the FEM run's own x_eddy(t) replayed) and the calibrated coil",
         "",
-        "Not counted in the exit code: the baseline has seen the FEM run it is compared with.",
+        "`analytic+curve`: the analytic law with the FEM's x_eddy; `table+curve`: the table law "
+        "with the part of it the table does not hold. Not counted in the exit code: a baseline "
+        "has seen the FEM run it is compared with.",
         "",
-        "| profile | variant | mode | V_sens RMS / dip: baseline | calibrated | dip: baseline | calibrated |",
-        "|---|---|---|---|---|---|---|",
+        "| profile | variant | baseline | mode | V_sens RMS / dip: baseline | calibrated "
+        "| dip: baseline | calibrated |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for b, c in pairs:
         cv = (f"{c.metrics['V_rms_over_dip']:.2%}", f"{c.metrics['dip_rel']:.2%}") if c else ("-", "-")
         out.append(
-            f"| {b.profile} | {b.variant} | {b.mode} | {b.metrics['V_rms_over_dip']:.2%} | {cv[0]} "
-            f"| {b.metrics['dip_rel']:.2%} | {cv[1]} |"
+            f"| {b.profile} | {b.variant} | {b.coil} | {b.mode} | {b.metrics['V_rms_over_dip']:.2%} "
+            f"| {cv[0]} | {b.metrics['dip_rel']:.2%} | {cv[1]} |"
         )
     return out
 
@@ -260,7 +263,7 @@ def _saturation(args, out: Path) -> list:
 def run(args) -> int:
     from ..errors import UserError
     from ..results import atomic_path
-    from ..validate import BASELINE, COILS, VARIANTS
+    from ..validate import BASELINES, COILS, VARIANTS
 
     for v in args.variants:
         if v not in VARIANTS:
@@ -289,7 +292,7 @@ def run(args) -> int:
     failed = [r for r in rows if r.calibrated and not r.passed()]
     failed += _saturation(args, out)
     for r in rows:
-        if r.calibrated or r.coil == BASELINE:
+        if r.calibrated or r.coil in BASELINES:
             print(
                 f"{r.profile:14s} {r.variant:10s} {r.coil:14s} {r.mode:8s} "
                 f"{('pass' if r.passed() else 'FAIL') if r.calibrated else 'base'}: "

@@ -63,6 +63,7 @@ def test_every_fmu_parameter_is_reached_by_the_scenario():
     sc["detector"].update(theta0=2.8, sigma=0.01)  # numbers instead of "learn"
     sc["load"]["file"] = "table.csv"  # a table file instead of none
     sc["coil"].update(model="table", table=str(DATA / "fem" / "tables_linear.csv"))  # table coil
+    sc["coil"].update(eddy="curve", eddy_curve="x_eddy.csv")  # an eddy-displacement curve
     n = max_eddy_cells()
     params = fmu_parameters(sc, R_e=[1e7] * n, G_e=[1.0] * n)
     for model in MODELS:

@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 import cosim.validate as val
@@ -41,7 +42,7 @@ def test_cli_writes_the_table_and_exits_1_on_a_missed_bound(tmp_path, monkeypatc
     md = (out / "validate.md").read_text()
     assert "| separation | laminated | table | coupled | yes | yes |" in md
     assert "| separation | laminated | analytic+curve | coupled | no | no |" in md
-    assert "## Baseline `analytic+curve`" in md and "| separation | laminated | replay |" in md
+    assert "## Baselines" in md and "| separation | laminated | analytic+curve | replay |" in md
     lines = (out / "validate.csv").read_text().splitlines()
     head = lines[0].split(",")
     assert lines[0].startswith("profile,variant,coil,mode,calibrated,passed") and len(lines) == 1 + 4
@@ -62,6 +63,24 @@ def test_cli_writes_the_table_and_exits_1_on_a_missed_bound(tmp_path, monkeypatc
     assert main(["validate", "solid", "--coils", "magic", "--out", str(out)]) == 2
 
 
+def test_the_table_curve_is_what_the_table_does_not_hold():
+    # a FEM flux linkage equal to the table's at the FEM's (x, i) leaves nothing to replay;
+    # one whose reluctance is larger by d x_eddy = 3 um leaves exactly that (both by
+    # R = N^2 i / psi = (l + x0 + x + x_eddy)/(mu0 A_eq), the series reading of 5.43)
+    from cosim.lumped.coil_table import load_table_law
+    from cosim.lumped.constants import MU0
+
+    law = load_table_law(val.TABLE)
+    coil = {"N": 870.0, "A_eq": 0.0016}
+    x, i = np.array([0.0, 1e-4, 2e-3]), np.array([0.02, 0.05, 0.3])
+    psi = np.array([law.psi(a, b) for a, b in zip(x, i)])
+    assert np.all(val.table_curve({"i": i, "psi": psi, "x": x}, coil, law) == 0.0)
+    k = MU0 * coil["A_eq"] * coil["N"] ** 2
+    psi2 = k * i / (k * i / psi + 3e-6)
+    got = val.table_curve({"i": i, "psi": psi2, "x": x}, coil, law)
+    assert np.allclose(got, 3e-6, rtol=1e-12, atol=0)
+
+
 @pytest.mark.slow
 def test_solid_calibrated_table_coil_meets_the_bounds(tmp_path):
     # measured: V_rms 0.87 % / 0.81 % of the 9.06 V dip, dip 0.90 % / 0.53 %, x_eddy
@@ -69,5 +88,6 @@ def test_solid_calibrated_table_coil_meets_the_bounds(tmp_path):
     rows = val.validate_variant("solid", ("analytic+cells", "table+cells"))
     for r in rows:
         assert r.passed() == (r.coil == "table+cells"), (r.coil, r.mode, r.metrics)
-    assert main(["validate", "solid", "--profiles", "separation", "--out", str(tmp_path)]) == 0
+    coils = ["--coils", "analytic", "analytic+cells", "table", "table+cells"]  # not the baselines
+    assert main(["validate", "solid", "--profiles", "separation", *coils, "--out", str(tmp_path)]) == 0
     assert (tmp_path / "overlay_separation_solid.png").stat().st_size > 0
