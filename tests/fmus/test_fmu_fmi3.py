@@ -374,7 +374,9 @@ def test_fmi3_layer_fuzzed_under_asan_ubsan(tmp_path_factory, name):
     )
     assert res.returncode == 0, res.stdout + res.stderr[-4000:]
     steps = int(res.stdout.split(",")[-1].split()[0])
-    assert steps > 200, res.stdout
+    # the coil's two String parameters (table_file, eddy_curve_file) are each set to a
+    # missing file half the time, so fewer of its sequences initialise (192 measured)
+    assert steps > 150, res.stdout
 
 
 ARM_CASES = sorted(p.stem for p in (DATA.parent / "arm").glob("*.toml"))
