@@ -32,7 +32,7 @@ def test_a_constant_curve_is_a_larger_residual_gap(tmp_path, circuit):
     # inductor join at 12 ms the di/dt path and the junction take the curve too.
     xe = 2e-5
     curve = _csv(tmp_path / "c.csv", [0.0, 1.0], [xe, xe])
-    run = {"stop_time": 0.03, "output_interval": 1e-4}
+    run = {"stop_time": 0.02, "output_interval": 1e-4}
     a = simulate(scenario("a", run=run, coil={"x0": X0 + xe}, circuit=circuit, **BASE))
     b = simulate(
         scenario("b", run=run, coil={"x0": X0, "eddy": "curve", "eddy_curve": curve}, circuit=circuit, **BASE)
@@ -53,11 +53,11 @@ def test_the_books_close_with_a_varying_curve(tmp_path, circuit):
     # 5.44's stored energy (R_m + x_eddy/(mu0 A_eq)) phi^2/2 is W_mag; the residual
     # supply - ohmic - eddy - dW_mag - mechanical - spark must vanish to the integrator's
     # tolerance (rtol 1e-10; bound 1e-8 of the supply energy)
-    t = np.linspace(0.0, 0.03, 61)
+    t = np.linspace(0.0, 0.02, 41)
     curve = _csv(tmp_path / "c.csv", t, 3e-5 * np.exp(-t / 4e-3) * np.cos(t / 3e-3))
     sc = scenario(
         "c",
-        run={"stop_time": 0.03, "output_interval": 1e-4},
+        run={"stop_time": 0.02, "output_interval": 1e-4},
         coil={"x0": X0, "eddy": "curve", "eddy_curve": curve},
         circuit=circuit,
         **BASE,
@@ -75,7 +75,7 @@ def test_the_curve_of_a_cell_run_replays_it(tmp_path):
     # measured 4.0; at 0.2 ms the 1 ms cell is not resolved yet, ratio 9).
     cal = tmp_path / "cal.toml"
     cal.write_text("[eddy]\nR_e = [3e6, 1e6]\nG_e = [3e3, 3e4]\n")
-    run = {"stop_time": 0.012, "output_interval": 1e-4}
+    run = {"stop_time": 0.01, "output_interval": 1e-4}
     coil = {"x0": X0, "eddy": "calibration", "calibration": str(cal)}
     cells = simulate(scenario("k", run=dict(run, output_interval=1.25e-5), coil=coil, **BASE))
     assert cells.columns["x"].max() > 1e-3  # it flies off

@@ -24,6 +24,7 @@ def test_laminated_table_coil_meets_the_bounds_and_the_analytic_coil_does_not():
 
 
 def test_cli_writes_the_table_and_exits_1_on_a_missed_bound(tmp_path, monkeypatch, capsys):
+    # the 60 N step (25 ms, the shortest stored profile), laminated: the table coil passes
     out = tmp_path / "v"
     args = [
         "validate",
@@ -31,30 +32,29 @@ def test_cli_writes_the_table_and_exits_1_on_a_missed_bound(tmp_path, monkeypatc
         "--coils",
         "table",
         "--profiles",
-        "separation",
+        "step_60N",
         "--out",
         str(out),
         "--no-plot",
     ]
-    # with the baseline (5.44 with the FEM's own x_eddy(t)) listed beside the calibrated
-    # coil: it misses the bounds coupled (the analytic force) and the exit code stays 0
-    assert main([*args[:4], "analytic+curve", *args[4:]]) == 0
+    # with the baselines (5.44 with the FEM's own x_eddy(t)) listed beside the calibrated
+    # coil: analytic+curve misses the bounds coupled (the analytic force, measured 4.2 %
+    # of the dip) and the exit code stays 0
+    assert main([*args[:4], "analytic+curve", "table+curve", *args[4:]]) == 0
     md = (out / "validate.md").read_text()
-    assert "| separation | laminated | table | coupled | yes | yes |" in md
-    assert "| separation | laminated | analytic+curve | coupled | no | no |" in md
-    assert "## Baselines" in md and "| separation | laminated | analytic+curve | replay |" in md
+    assert "| step_60N | laminated | table | coupled | yes | yes |" in md
+    assert "| step_60N | laminated | analytic+curve | coupled | no | no |" in md
+    assert "## Baselines" in md and "| step_60N | laminated | table+curve | replay |" in md
     lines = (out / "validate.csv").read_text().splitlines()
     head = lines[0].split(",")
-    assert lines[0].startswith("profile,variant,coil,mode,calibrated,passed") and len(lines) == 1 + 4
-    base = {
-        r["mode"]: r
-        for r in (dict(zip(head, ln.split(","))) for ln in lines[1:])
-        if r["coil"] == "analytic+curve"
-    }
+    assert lines[0].startswith("profile,variant,coil,mode,calibrated,passed") and len(lines) == 1 + 6
+    rows = [dict(zip(head, ln.split(","))) for ln in lines[1:]]
+    base = {(r["coil"], r["mode"]): float(r["V_rms_over_dip"]) for r in rows if r["calibrated"] == "no"}
     # replay: 5.44 with the FEM's x_eddy inverts its extraction 5.43, so V_sens is the
     # FEM's up to the FEM's time step and the curve's linear interpolation (measured
-    # 0.01 % of the dip); an oracle of the curve coil and of the extraction together
-    assert float(base["replay"]["V_rms_over_dip"]) < 1e-3
+    # 0.04-0.05 % of the dip): an oracle of the curve coil and of the extraction together
+    assert base["analytic+curve", "replay"] < 1e-3 and base["table+curve", "replay"] < 1e-3
+    assert base["analytic+curve", "coupled"] > 0.02  # the analytic force (measured 4.2 %)
     assert "base" in capsys.readouterr().out
     monkeypatch.setitem(val.BOUNDS, "V_rms_over_dip", 1e-6)
     assert main(args) == 1
