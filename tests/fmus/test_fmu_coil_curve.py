@@ -99,3 +99,35 @@ def test_coil_fmu_refuses_a_bad_curve(fmu_paths, tmp_path):
         bad.write_text(text)
         with pytest.raises(FMICallException):
             Slave(fmu_paths["coil"], params={"eddy_curve_file": str(bad)})
+
+
+def test_coil_fmu_constant_curve_is_a_larger_residual_gap_through_the_inductor_join(fmu_paths, tmp_path):
+    # the analytic law's exact oracle in the FMU alone: a constant x_eddy is x0 + x_eddy,
+    # here through the supplementary inductor's join at 5 ms (L_th 0 -> 2 H, i_join
+    # 0.5 A, flux rule) and its di/dt path afterwards, the armature pulled off at 3 ms.
+    # Only rounding differs (1e-9 relative: measured 1e-15)
+    xe = 2e-5
+    curve = tmp_path / "c.csv"
+    curve.write_text(f"time,x_eddy\n0,{xe!r}\n1,{xe!r}\n")
+    inputs = {
+        "V_th": 12.0,
+        "R_th": 500.0,
+        "L_th": lambda t: 2.0 if t >= 0.005 - 1e-12 else 0.0,
+        "i_join": 0.5,
+        "F_ex": lambda t: 300.0 if t >= 0.003 - 1e-12 else 0.0,
+    }
+    outs = ["i", "V_sens", "x", "psi", "W_mag", "E_join", "E_eddy"]
+    common = {"initial": 0, "rtol": 1e-10}
+    _, a = run(fmu_paths["coil"], 0.015, H, outs, params=dict(common, x0=1e-5 + xe), inputs=inputs)
+    _, b = run(
+        fmu_paths["coil"],
+        0.015,
+        H,
+        outs,
+        params=dict(common, x0=1e-5, eddy_curve_file=str(curve)),
+        inputs=inputs,
+    )
+    assert a["E_join"][-1] > 0 and a["x"].max() > 1e-4  # it joined and it moved
+    for k in ("i", "V_sens", "x", "psi", "W_mag", "E_join"):
+        assert rel(b[k], a[k]) < 1e-9, (k, rel(b[k], a[k]))
+    assert abs(b["E_eddy"][-1]) < 1e-15  # a constant curve does no work
