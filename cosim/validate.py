@@ -9,10 +9,14 @@ under ``data/fem/validation``), all with linear materials. No fit saw them (the 
 ``data/calibration/fem_solid.toml`` were fitted on the held switch-on
 ``switch_on_solid.csv``). Lumped coils: the analytic law with and without the cells, the
 table law (``data/fem/tables_linear.csv``: the same linear materials as the FEM runs) with
-and without them. Modes: ``replay`` (the FEM's ``x(t)`` imposed,
-:func:`cosim.lumped.replay.replay`, with a capacitor or inductor
-:func:`cosim.lumped.replay_activation.replay_activation`) and ``coupled`` (the monolithic
-reference with the same load, mass and activation).
+and without them, and the baseline ``analytic+curve``: the thesis's own form 5.44, the
+analytic law with the FEM run's own ``x_eddy(t)`` (its extraction 5.43) replayed
+(``coil.eddy = "curve"``), which the calibrated cells must match or beat on V_sens; and
+``table+curve``, the table law with the part of the FEM's ``x_eddy`` its static law does
+not hold (:func:`table_curve`), the same comparison with the FEM's statics and force.
+Modes: ``replay`` (the FEM's ``x(t)`` imposed, :func:`cosim.lumped.replay.replay`, with a
+capacitor or inductor :func:`cosim.lumped.replay_activation.replay_activation`) and
+``coupled`` (the monolithic reference with the same load, mass and activation).
 
 Metrics (the required linear-regime bounds, :data:`BOUNDS`), over the window from the load
 onset to 5 ms after the FEM's largest drop of ``V_sens`` (coupled runs of a profile that
@@ -24,7 +28,8 @@ contact is): RMS ``V_sens`` error / the FEM dip, the dip, ``x`` error / the FEM'
 of ``psi``, ``i`` and ``x`` over their FEM ranges (NRMSE). The calibrated coil of a
 variant is the table law with that variant's cells (laminated: none needed, sigma = 0;
 solid: ``fem_solid.toml``; partial: ``fem_partial.toml``, from ``selfsense calibrate``);
-only calibrated coils count for the exit code.
+only calibrated coils count for the exit code (not the baseline, which has seen the FEM
+run it is compared with).
 """
 
 from __future__ import annotations
@@ -43,6 +48,9 @@ __all__ = [
     "validate_variant",
     "validate_profile",
     "COILS",
+    "BASELINE",
+    "BASELINES",
+    "table_curve",
     "glr_alarm",
     "is_calibrated",
     "window",
@@ -57,7 +65,11 @@ CELLS = {
     "laminated": None,
 }
 VARIANTS = ("laminated", "partial", "solid")
-COILS = ("analytic", "analytic+cells", "table", "table+cells")
+#: the thesis's 5.44 with the FEM run's own x_eddy(t): a baseline, never calibrated
+BASELINE = "analytic+curve"
+#: the baselines: 5.44 on the analytic law, and on the table law (:func:`table_curve`)
+BASELINES = (BASELINE, "table+curve")
+COILS = ("analytic", "analytic+cells", "table", "table+cells", *BASELINES)
 #: metric -> bound (relative unless noted)
 BOUNDS = {
     "V_rms_over_dip": 0.01,
@@ -97,14 +109,23 @@ class Row:
         ) and self.metrics.get("held_same", True)
 
 
-def _coil(variant: str, name: str, x_s: float, case: dict):
-    """CoilParams of ``name`` for ``variant``; ``x_s`` the spacer opening (coupled mode)."""
+def _coil(variant: str, name: str, x_s: float, case: dict, fem: dict | None = None):
+    """CoilParams of ``name`` for ``variant``; ``x_s`` the spacer opening (coupled mode);
+    ``fem`` the FEM curves (the baseline replays their ``x_eddy``)."""
     from .calibration import load_eddy
     from .lumped.coil import CoilParams
     from .lumped.coil_table import load_table_law
     from .lumped.eddy_cells import NO_EDDY
+    from .lumped.eddy_curve import EddyCurve
 
     c = case["coil"]
+    if name in BASELINES:
+        assert fem is not None  # a baseline replays the FEM run's own x_eddy(t)
+        law = load_table_law(TABLE) if name == "table+curve" else None
+        xe = table_curve(fem, c, law) if law is not None else np.asarray(fem["x_eddy"], float)
+        curve = EddyCurve(np.asarray(fem["time"], float), xe)
+        law = law.shifted(x_s) if law is not None and x_s > 0 else law
+        return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], NO_EDDY, law, curve)
     cells = name.endswith("+cells")
     path = CELLS.get(variant)
     if cells and variant != "laminated" and path is None:
@@ -115,6 +136,35 @@ def _coil(variant: str, name: str, x_s: float, case: dict):
         law = load_table_law(TABLE)
         law = law.shifted(x_s) if x_s > 0 else law
     return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], eddy, law)
+
+
+def table_curve(fem: dict, coil: dict, law) -> np.ndarray:
+    """The part of the FEM's eddy-displacement a table law does not hold, m.
+
+    5.43 measures ``x_eddy`` against the analytic law, so it holds the FEM's leakage and
+    fringing, which the table's ``psi(x, i)`` holds already. Both are reluctances in
+    series, ``R = (l + x0 + x + x_eddy)/(mu0 A_eq)`` with ``R = N^2 i / psi``; the table's
+    own (static) one at the FEM's ``(x, i)`` is taken off:
+    ``x_eddy - x_table = mu0 A_eq N^2 i (1/psi_FEM - 1/psi_table(x, i))``. With a linear
+    table (``psi`` proportional to ``i``) the table law plus this curve carries the FEM's
+    ``psi`` at the FEM's ``(x, i)`` exactly.
+
+    Parameters
+    ----------
+    fem : dict
+        FEM curves: ``i`` (A), ``psi`` (Wb), ``x`` (m, the opening from contact).
+    coil : dict
+        The case's ``[coil]`` (``N``, ``A_eq``).
+    law : TableLaw
+        The static table law (unshifted: openings from contact).
+    """
+    from .lumped.constants import MU0
+
+    i, psi, x = (np.asarray(fem[k], float) for k in ("i", "psi", "x"))
+    psi_t = np.array([law.psi(float(a), float(b)) for a, b in zip(x, i)])
+    k = MU0 * coil["A_eq"] * coil["N"] ** 2
+    ok = (psi != 0) & (psi_t != 0)
+    return np.where(ok, k * i * (1 / np.where(ok, psi, 1) - 1 / np.where(ok, psi_t, 1)), 0.0)
 
 
 def _circuit(case: dict) -> dict:
@@ -341,7 +391,7 @@ def validate_profile(
         t_act = -1.0
     rows = []
     for name in coils:
-        c_rep = _coil(variant, name, 0.0, case)
+        c_rep = _coil(variant, name, 0.0, case, fem)
         if c_rep is None:
             continue
         cal = is_calibrated(variant, name)
@@ -349,7 +399,7 @@ def validate_profile(
             if mode == "replay":
                 lum = _replay(c_rep, t, fem["x"], fem.get("v"), case, t_act, (V_th, R_th))
             else:
-                lum = _coupled(_coil(variant, name, x_s, case), case, t)
+                lum = _coupled(_coil(variant, name, x_s, case, fem), case, t)
                 lum["x"] = lum["x"] + x_s
             coupled = mode == "coupled"
             lum["x_eddy"] = _x_eddy(lum, lum["x"] if coupled else fem["x"], case["coil"])
