@@ -26,6 +26,7 @@ __all__ = [
     "fem_curves",
     "regenerate",
     "load_profile_case",
+    "STEP",
 ]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -34,6 +35,10 @@ CASES = FEM_DIR / "cases"
 STORE = FEM_DIR / "validation"
 #: columns kept in the stored FEM curves (SI; results.csv of ``fem run``)
 STORED_COLUMNS = ("i", "V_sens", "psi", "x", "v", "f_m", "F_ex", "x_eddy")
+#: FEM time step of the held-out profiles (s), step-converged: halving it changes i, x and
+#: V_sens by at most 0.03 % of their ranges on every profile (the cases' own 2e-4 s: up to
+#: 0.37 %; benchmarks/validate_step_convergence.py, docs/validation.md)
+STEP = 5e-5
 
 
 @dataclass(frozen=True)
@@ -91,7 +96,8 @@ PROFILES: dict[str, Profile] = {
 
 
 def load_profile_case(profile: Profile, variant: str, extra=()) -> dict:
-    """The FEM case of ``profile`` for armature ``variant`` (plus ``extra`` overrides).
+    """The FEM case of ``profile`` for armature ``variant`` (plus ``extra`` overrides), at
+    the step :data:`STEP` (the separation: its case's).
 
     Parameters
     ----------
@@ -103,7 +109,11 @@ def load_profile_case(profile: Profile, variant: str, extra=()) -> dict:
     """
     from .fem_case import load_case
 
-    return load_case(CASES / profile.case, [*profile.overrides, f"materials.armature={variant}", *extra])
+    # the shipped separation keeps its case's step (its stored curve: the Figs 5.9-5.13
+    # run; halving the step changes it by 0.013 % of the range)
+    step = [] if profile.name == "separation" else [f"solver.step={STEP:g}"]
+    over = [*step, *profile.overrides, f"materials.armature={variant}", *extra]
+    return load_case(CASES / profile.case, over)
 
 
 def stored_path(profile: Profile, variant: str) -> Path:

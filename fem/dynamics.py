@@ -367,8 +367,15 @@ def run_moving(
             Fx, Vs, Rs = F_ex(t), V_th(t), Rth(t)
             # a snapshot at n+1, n+2 or n+3 needs the whole u_{n+1} (BDF2 history)
             full_now = any(log.snapshot_due(m) for m in (n + 1, n + 2, n + 3) if m <= n_steps)
-            euler = scheme == "euler" or n == 0 or restart
-            step_args = (t, Fx, h, mass, t <= hold_until, coupling_passes, full_now)
+            # BDF2's history assumes a smooth solution: across the kink of a jump of the
+            # drive (an activation) it is first order, so that step is implicit Euler; the
+            # mechanics take F_ex at the step's midpoint (F_ex(t_n+1): first order under a
+            # ramped load; a jump on the grid stays exact). docs/validation.md, "Step-converged
+            # profiles"
+            jump = n > 0 and (Vs != V_th(t - h) or Rs != Rth(t - h))
+            euler = scheme == "euler" or n == 0 or restart or jump
+            Fm = F_ex(t - 0.5 * h)
+            step_args = (t, Fm, h, mass, t <= hold_until, coupling_passes, full_now)
             got, Vt, Rt, restart = _suppressed_step(bs, st, (Vs, Rs), clamp, euler, step_args)
             kept, x_new, v_new, fm_new, f_use, (alpha, w1, w2, hist) = got
             p_mech = -f_use * (x_new - st.x) / h

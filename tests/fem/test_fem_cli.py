@@ -226,8 +226,9 @@ def test_high_voltage_activation_recovers_the_armature(cli, tmp_path):
     assert r["x"][-1] == 0.0 and r["i"][-1] > 0.1  # 95 V: pulled back, held
     assert np.all(r["V_sens"][~before] == 95.0)  # R_on = 0: terminals at V_up
     s = json.loads((tmp_path / "summary.json").read_text())
-    # one sparse LU each: Euler start + BDF2 in stand-by, BDF2 after the switch
-    assert s["energy_balance_ok"] and s["factorizations"] == 3
+    # one sparse LU each: Euler start + BDF2 in stand-by, Euler at the switch (BDF2
+    # across the drive's jump is first order) + BDF2 after it
+    assert s["energy_balance_ok"] and s["factorizations"] == 4
 
 
 @pytest.mark.parametrize(

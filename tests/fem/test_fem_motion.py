@@ -1,5 +1,7 @@
 """Armature motion: exact gap-band matrices, Schur solver, mechanics, energy with work."""
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -94,12 +96,10 @@ def test_pull_off_energy_balance(armature):
     assert c["V_sens"].min() < c["V_sens"][0] - 1.0
 
 
-def test_laminated_motion_matches_lumped_ode_with_fem_inductance():
-    """Laminated armature (no eddy currents): the FEM is exactly the ODE
-    psi = L(x) i, d psi/dt = V - R i, m x'' = F_ex - f_u(x) i^2, with L and the unit-current
-    force f_u tabulated from FEM statics. The moving solver must converge to it at second
-    order in the time step."""
-    from scipy.integrate import solve_ivp
+@functools.cache
+def _fem_inductance_tables():
+    """``L(x)`` (H) and the unit-current force ``f_u(x)`` (N/A^2) of the laminated armature
+    from FEM statics on the coarse mesh (cubic splines in log-log)."""
     from scipy.interpolate import CubicSpline
 
     ms = MaterialSpec(armature="laminated")
@@ -111,7 +111,16 @@ def test_laminated_motion_matches_lumped_ode_with_fem_inductance():
     sF = CubicSpline(lg, np.log([r.f_egg for r in tab]))
     L = lambda x: np.exp(sL(np.log(x + x0)))  # noqa: E731
     f_u = lambda x: np.exp(sF(np.log(x + x0)))  # noqa: E731
-    F_ex = lambda t: 100.0 if t > 1e-3 else 0.0  # noqa: E731
+    return L, f_u
+
+
+def _lumped_ode(F_ex, V_th, T, t_jump=None):
+    """The laminated FEM's exact lumped twin (dense solution of (psi, x, v)): psi = L(x) i,
+    d psi/dt = V_th(t) - R i, m x'' = F_ex - f_u(x) i^2, with contact at x = 0; integrated
+    piecewise across a jump of the drive at ``t_jump``."""
+    from scipy.integrate import solve_ivp
+
+    L, f_u = _fem_inductance_tables()
     R = R_C + Z_X
 
     def rhs(t, y):
@@ -121,21 +130,57 @@ def test_laminated_motion_matches_lumped_ode_with_fem_inductance():
         a = (F_ex(t) - f_u(x) * i * i) / M
         if x <= 0 and a <= 0 and v <= 0:
             a, v = 0.0, 0.0
-        return [V - R * i, v, a]
+        return [V_th(t) - R * i, v, a]
 
+    kw = dict(max_step=1e-5, rtol=1e-10, atol=1e-13, dense_output=True)
+    edges = [0.0, T] if t_jump is None else [0.0, t_jump, T]
+    y, parts = [L(0.0) * V_th(0.0) / R, 0.0, 0.0], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        parts.append(solve_ivp(rhs, (a, b), y, **kw))
+        y = parts[-1].y[:, -1]
+    return lambda t: np.where(t <= edges[1], parts[0].sol(t), parts[-1].sol(t)), L
+
+
+def test_laminated_motion_matches_lumped_ode_with_fem_inductance():
+    """Laminated armature (no eddy currents): the FEM is exactly the ODE
+    psi = L(x) i, d psi/dt = V - R i, m x'' = F_ex - f_u(x) i^2, with L and the unit-current
+    force f_u tabulated from FEM statics. The moving solver must converge to it at second
+    order in the time step."""
+    F_ex = lambda t: 100.0 if t > 1e-3 else 0.0  # noqa: E731
     T = 0.01
-    sol = solve_ivp(
-        rhs, (0, T), [L(0.0) * V / R, 0.0, 0.0], max_step=1e-5, rtol=1e-10, atol=1e-13, dense_output=True
-    )
-    P = build_problem(EcoreGeometry(), N, ms, COARSE)
+    sol, _ = _lumped_ode(F_ex, lambda t: V, T)
+    P = build_problem(EcoreGeometry(), N, MaterialSpec(armature="laminated"), COARSE)
     hs = np.array([2e-4, 1e-4, 5e-5])
     err = []
     for h in hs:
         r = run_moving(P, lambda t: V, R_C, Z_X, F_ex, M, float(h), int(round(T / h)), initial="standby")
-        y = sol.sol(r.time)
+        y = sol(r.time)
         err.append(np.abs(r.columns["x"] - y[1]).max() / y[1].max())
     assert err[1] < 1e-3  # 0.1 % of the travel at 0.1 ms
     assert 1.7 < np.polyfit(np.log(hs), np.log(err), 1)[0] < 2.3
+
+
+def test_motion_stays_second_order_across_a_drive_jump_under_a_ramped_load():
+    """The held-out profiles' two first-order traps (docs/validation.md, "Step-converged
+    profiles"): a ramped F_ex (the mechanics took F_ex at the step's end) and a jump of the
+    drive during the flight (BDF2 across the kink of the current). Before the fix the
+    errors of x and i halved with the step (order 1); now order 2 (measured 2.0, 2.0)."""
+    F_ex = lambda t: max(0.0, 5e4 * (t - 1e-3))  # noqa: E731  (50 N/ms, off contact near 2.3 ms)
+    V_th = lambda t: 24.0 if t > 4e-3 + 1e-12 else V  # noqa: E731  (the supply doubled at 4 ms)
+    T = 6e-3
+    sol, L = _lumped_ode(F_ex, V_th, T, t_jump=4e-3)
+    P = build_problem(EcoreGeometry(), N, MaterialSpec(armature="laminated"), COARSE)
+    hs = np.array([1e-4, 5e-5, 2.5e-5])  # (at 2e-4 the release, off the grid, blurs it)
+    ex, ei = [], []
+    for h in hs:
+        r = run_moving(P, V_th, R_C, Z_X, F_ex, M, float(h), int(round(T / h)), initial="standby")
+        y = sol(r.time)
+        i_ode = y[0] / np.array([L(max(x, 0.0)) for x in y[1]])
+        ex.append(np.abs(r.columns["x"] - y[1]).max() / y[1].max())
+        ei.append(np.abs(r.columns["i"] - i_ode).max() / np.ptp(i_ode))
+    # order from three steps (a first-order error gives 1.0 +- 0.2)
+    assert 1.7 < np.polyfit(np.log(hs), np.log(ex), 1)[0] < 2.3
+    assert 1.7 < np.polyfit(np.log(hs), np.log(ei), 1)[0] < 2.3
 
 
 def test_hold_until_keeps_the_opening_then_releases():

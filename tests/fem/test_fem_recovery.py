@@ -22,4 +22,5 @@ def test_recovery_case_returns_to_contact(cli, tmp_path):
     back = t[(t > 0.012) & (x == 0.0)]
     assert back.size and back[0] < 0.022 and np.all(x[t >= back[0]] == 0.0)
     s = json.loads((tmp_path / "summary.json").read_text())
-    assert s["energy_balance_ok"] and s["factorizations"] == 3  # Euler, BDF2, R_on
+    # Euler and BDF2 at Z_x, and at R_on (the step of the activation is implicit Euler)
+    assert s["energy_balance_ok"] and s["factorizations"] == 4
