@@ -11,6 +11,14 @@ Steps, each from the case file alone:
    carry only the eddy currents), for ``n = 0 .. max_cells``; **criterion**: the smallest
    ``n`` whose largest current error is at most ``tol`` (default 0.5 %) of the current's
    range, else the ``n`` with the smallest error; a laminated armature (sigma = 0) gets 0.
+4. with ``motion`` (``selfsense calibrate CASE --motion TRAIN.toml``): a second training run
+   with the armature moving (a FEM case of its own, the same ``--set`` overrides), and the
+   cells fitted to both runs at once (:func:`cosim.lumped.fit.fit_cells_runs`; the static
+   current of each from the table along its own ``x(t)``, each run's error over its own
+   range); the criterion then takes the larger of the two runs' errors, and when no ``n``
+   meets it the fewest cells within 1e-3 of the smallest fit objective (the squared
+   errors over each run's range, summed over all samples: the moving run's error does
+   not fall below a floor, so the largest error stops ranking the counts).
 
 The calibration TOML holds ``[eddy]``, ``[static]``, ``[table]`` (its path) and
 ``[provenance]`` (case, overrides, mesh, commands, the residual of every ``n``).
@@ -62,6 +70,51 @@ def _training(path: str, armature: str, overrides, progress=None):
     c = load_case(path, over)
     fr = simulate(c, progress=progress)
     return fr.time, fr.table["i"], fr.table["psi"], over
+
+
+def _moving_training(path: str, overrides, progress=None):
+    """The moving training run: (time, i, psi, x, its overrides)."""
+    from .fem_case import load_case, simulate
+
+    fr = simulate(load_case(path, list(overrides)), progress=progress)
+    if fr.interrupted:
+        raise KeyboardInterrupt
+    return fr.time, fr.table["i"], fr.table["psi"], fr.table["x"], list(overrides)
+
+
+def _static_current(table: Path, psi, x):
+    """The table law's current (A) at each flux linkage ``psi`` (Wb) and opening ``x`` (m)."""
+    from .lumped.coil_table import load_table_law
+
+    law = load_table_law(table)
+    return np.array([law.current(float(xx), float(pp)) for pp, xx in zip(psi, x)])
+
+
+def _fits(held, moving, table: Path, N: float, R_m: float, counts):
+    """The fit of every cell count: the held run alone (``R_m`` fixed), or with the moving
+    run (both over the table's static current); ``{n: (fit, max error / range)}``."""
+    from .lumped.fit import fit_cells, fit_cells_runs
+
+    t, i, psi = held
+    if moving is None:
+        return {n: (f, f.max_err / f.i_range) for n in counts for f in [fit_cells(t, i, psi, N, n, R_m)]}
+    tm, im, pm, xm = moving
+    runs = [
+        (t, i, psi, _static_current(table, psi, np.zeros(t.size))),
+        (tm, im, pm, _static_current(table, pm, xm)),
+    ]
+    return {n: (f, max(f.per_run)) for n in counts for f in [fit_cells_runs(runs, N, n)]}
+
+
+def _fallback(fits: dict, residuals: dict, joint: bool) -> int:
+    """The cell count when none meets the criterion: the smallest largest error, or for a
+    joint fit the fit's own objective (:attr:`cosim.lumped.fit.Fit.cost`): the fewest
+    cells within 1e-3 of its smallest value."""
+    if not joint:
+        return min(residuals, key=lambda k: residuals[k])
+    cost = {n: f.cost for n, f in fits.items()}
+    best = min(cost.values())
+    return min(n for n, c in cost.items() if c <= best * (1 + 1e-3))
 
 
 def _table_block(path: str, overrides, xs, cs, progress=None):
@@ -120,6 +173,7 @@ def calibrate_case(
     currents=None,
     dask: dict | None = None,
     progress=None,
+    motion: str | None = None,
 ) -> CaseCalibration:
     """Regenerate the lumped coil of a FEM case (see the module docstring).
 
@@ -143,11 +197,13 @@ def calibrate_case(
         (:mod:`cosim.cluster`); None: in this process.
     progress : callable, optional
         ``progress(fraction)`` of the FEM runs (the table and the training transient).
+    motion : str, optional
+        FEM case TOML of a training run with the armature moving (its ``solver.motion``
+        on), run with ``overrides``; the cells are then fitted to both training runs.
     """
     from fem.tables import graded_currents, graded_openings, write_tables
 
     from .fem_case import load_case, to_fem
-    from .lumped.fit import fit_cells
     from .results import atomic_path
 
     case = load_case(path, overrides)
@@ -170,20 +226,27 @@ def calibrate_case(
     )
     L0 = tab.psi[0, 1] / tab.i[1]
     R_m = coil["N"] ** 2 / L0
-    residuals, fits = {}, {}
-    for n in range(0, max_cells + 1 if fi.armature.sigma > 0 else 1):
-        f = fit_cells(t, i, psi, coil["N"], n, R_m)
-        fits[n], residuals[n] = f, f.max_err / f.i_range
+    moving = None if motion is None else _moving_training(str(motion), overrides)
+    counts = range(0, max_cells + 1 if fi.armature.sigma > 0 else 1)
+    got = _fits((t, i, psi), None if moving is None else moving[:4], table, coil["N"], R_m, counts)
+    fits, residuals = {n: f for n, (f, _) in got.items()}, {n: r for n, (_, r) in got.items()}
     ok = [n for n in sorted(residuals) if residuals[n] <= tol]
-    n = ok[0] if ok else min(residuals, key=residuals.get)
+    n = ok[0] if ok else _fallback(fits, residuals, moving is not None)
     fit = fits[n]
     fmt = lambda a: "[" + ", ".join(f"{v:.9g}" for v in a) + "]"  # noqa: E731
+    cmd = f"selfsense calibrate {path}" + ("" if motion is None else f" --motion {motion}")
+    rm_note = "fixed in the fit" if moving is None else "the table's static current in the fit"
+    crit_note = (
+        ""
+        if moving is None
+        else " in both runs, else the fewest cells within 1e-3 of the least fit objective"
+    )
     mesh = {k: case["mesh"][k] for k in ("h_core", "h_air", "h_skin", "n_gap", "refine")}
     text = (
-        f'source = "selfsense calibrate {path}"\n\n'
+        f'source = "{cmd}"\n\n'
         f"[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n"
         f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
-        f"[static]\nR_m = {R_m:.9g}   # A/Wb, N^2 / L(0) of the table (fixed in the fit)\n"
+        f"[static]\nR_m = {R_m:.9g}   # A/Wb, N^2 / L(0) of the table ({rm_note})\n"
         f"rms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\n"
         f"i_range_A = {fit.i_range:.6g}\n\n"
         f'[table]\npath = "{table.name}"   # coil.model = "table", coil.table (beside this file)\n\n'
@@ -191,10 +254,16 @@ def calibrate_case(
         f"overrides = {json.dumps(list(overrides))}\n"
         f"training_overrides = {json.dumps(over)}\n"
         f"mesh = {_inline(mesh)}\n"
-        f'criterion = "smallest n with max current error <= {tol:g} of its range"\n'
+        f'criterion = "smallest n with max current error <= {tol:g} of its range{crit_note}"\n'
         f"cells = {n}\n"
         f"max_error_over_range = {_inline({f'n{k}': float(f'{v:.6g}') for k, v in residuals.items()})}\n"
     )
+    if moving is not None:
+        per_run = [float(f"{v:.6g}") for v in fit.per_run]
+        text += (
+            f'motion_case = "{motion}"\nmotion_overrides = {json.dumps(moving[4])}\n'
+            f"max_error_over_range_per_run = {per_run}   # held switch-on, moving run (cells = {n})\n"
+        )
     with atomic_path(out) as tmp:
         tmp.write_text(text)
     return CaseCalibration(fit, n, residuals, table, out)

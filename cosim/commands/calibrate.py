@@ -47,6 +47,13 @@ def register(sub) -> None:
         help="a transient of the same coil without eddy currents (laminated armature) "
         "that fixes the static reluctance; fitted with the cells when omitted",
     )
+    p.add_argument(
+        "--motion",
+        default=None,
+        metavar="CASE",
+        help="with a case TOML: a FEM case of a training run with the armature moving (the same "
+        "--set overrides); the cells are fitted to it and the held switch-on at once",
+    )
     p.add_argument("--out", required=True, help="calibration TOML to write")
     add_options(p, "FEM runs of a case TOML (table blocks, training transient)", workers=1, local=False)
     p.set_defaults(func=run)
@@ -86,11 +93,21 @@ def _run_case(args) -> int:
 
     bar = ProgressBar("calibrate")
     try:
-        r = calibrate_case(args.results, args.out, args.set, max_cells=args.cells, dask=dask, progress=bar)
+        r = calibrate_case(
+            args.results,
+            args.out,
+            args.set,
+            max_cells=args.cells,
+            dask=dask,
+            progress=bar,
+            motion=args.motion,
+        )
     finally:
         bar.close()
     print(
-        f"{r.n_cells} cells (criterion: smallest n with max current error <= 0.5 % of its range); "
+        f"{r.n_cells} cells (criterion: smallest n with max current error <= 0.5 % of its range"
+        + (", of both training runs" if args.motion else "")
+        + "); "
         "max error / range by n: " + ", ".join(f"{k}: {v:.3%}" for k, v in r.residuals.items())
     )
     print(f"wrote {r.path} and the static table {r.table}")
@@ -103,6 +120,12 @@ def run(args) -> int:
     check_file(args.out)
     if str(args.results).endswith(".toml"):
         return _run_case(args)
+    if args.motion:
+        from ..errors import UserError
+
+        raise UserError(
+            f"--motion {args.motion}: needs a FEM case TOML to calibrate from, not {args.results}"
+        )
     from ..calibration import write_calibration
     from ..errors import UserError
     from ..lumped.fit import fit_cells

@@ -10,6 +10,12 @@ reluctances ``R_m`` and ``R_e[k]``. The fit is a variable projection: an outer s
 measured (FEM) ``i(t)`` and ``psi(t)``. The result is a calibration file for
 ``coil.eddy = "calibration"`` plus the fitted static reluctance, from which the
 equivalent length follows (``l + x0 + x = mu0 A_eq R_m``).
+
+:func:`fit_cells_runs` fits one cell set to several training runs at once, each with its
+static law's current ``i_static(psi, x)`` along its own ``x(t)`` (a run with the armature
+moving, or a high-voltage activation, besides the held switch-on); the objective is the
+sum of the squared errors over all samples, each run's over its own current range (so a
+run's weight is its number of samples, whatever its amplitude).
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares, nnls
 
-__all__ = ["Fit", "lowpass", "fit_cells"]
+__all__ = ["Fit", "lowpass", "fit_cells", "fit_cells_runs"]
 
 
 @dataclass(frozen=True)
@@ -42,6 +48,13 @@ class Fit:
         Largest residual of the current, A.
     i_range : float
         Range of the fitted current data, A.
+    per_run : tuple of float
+        Largest residual / current range of each training run (:func:`fit_cells_runs`;
+        one entry for :func:`fit_cells`).
+    per_run_rms : tuple of float
+        RMS residual / current range of each training run.
+    cost : float
+        The fit's objective: the sum over all samples of (error / its run's range)^2.
     """
 
     R_m: float
@@ -50,6 +63,9 @@ class Fit:
     rms: float
     max_err: float
     i_range: float
+    per_run: tuple = ()
+    per_run_rms: tuple = ()
+    cost: float = math.nan
 
     @property
     def tau(self) -> np.ndarray:
@@ -106,24 +122,142 @@ def _model(t, psi, taus, N, coef, i_static=None):
     return A @ coef
 
 
-def _solve(t, i, psi, taus, N, R_m=None, i_static=None):
-    """Reluctances (R_m, R_e...) >= 0 for the time constants ``taus``; ``R_m`` fixed if
-    given; with ``i_static`` (the static law's current at ``psi``, A) the static part is
-    that current and ``R_m`` is returned as NaN."""
-    A = _design(t, psi, taus, N)
-    if i_static is not None:
-        A = A.copy()
-        A[:, 0] = i_static  # coefficient 1: the static current itself
-        R_m = 1.0
-    rhs = i if R_m is None else i - R_m * A[:, 0]
-    B = A if R_m is None else A[:, 1:]
-    if B.shape[1] == 0:
-        return np.array([R_m]), float(np.linalg.norm(rhs))
-    scale = np.linalg.norm(B, axis=0)
+def _check(t, i, psi):
+    if not (t.size == i.size == psi.size) or t.size < 4 or np.any(np.diff(t) <= 0):
+        raise ValueError("calibration data: need >= 4 samples of time, i and psi with increasing time")
+
+
+def _scale(i) -> float:
+    """One over the current range of a run (1/A)."""
+    return 1.0 / max(float(np.ptp(i)), 1e-30)
+
+
+def _weight(i, n_runs: int) -> float:
+    """A run's weight in the least squares: one over its current range (1 for a single
+    run: unscaled)."""
+    return _scale(i) if n_runs > 1 else 1.0
+
+
+def _stacked(runs, taus, N, R_m):
+    """The weighted design and right-hand side of all runs: each run's rows over its own
+    current range; ``R_m`` None (fitted), a number (fixed) or NaN (the static currents)."""
+    As, bs = [], []
+    for t, i, psi, i_st in runs:
+        A = _design(t, psi, taus, N)
+        w = _weight(i, len(runs))
+        if i_st is not None:
+            As.append(w * A[:, 1:])
+            bs.append(w * (i - i_st))
+        elif R_m is not None:
+            As.append(w * A[:, 1:])
+            bs.append(w * (i - R_m * A[:, 0]))
+        else:
+            As.append(w * A)
+            bs.append(w * i)
+    return np.vstack(As), np.concatenate(bs)
+
+
+def _solve_runs(runs, taus, N, R_m):
+    """Non-negative reluctances of all runs for the time constants ``taus``: ``(R_m,
+    R_e...)`` (``R_m`` as given when fixed, NaN with static currents)."""
+    A, rhs = _stacked(runs, taus, N, R_m)
+    if A.shape[1] == 0:
+        return np.array([R_m])
+    scale = np.linalg.norm(A, axis=0)
     scale[scale == 0] = 1.0
-    coef, res = nnls(B / scale, rhs)
+    coef, _ = nnls(A / scale, rhs)
     coef = coef / scale
-    return (coef if R_m is None else np.concatenate([[R_m], coef])), res
+    return coef if R_m is None else np.concatenate([[R_m], coef])
+
+
+def _errors(runs, taus, N, coef):
+    """The current error (A) of each run."""
+    return [_model(t, psi, taus, N, coef, i_st) - i for t, i, psi, i_st in runs]
+
+
+def fit_cells_runs(runs, N: float, cells: int, R_m: float | None = None) -> Fit:
+    """Fit ``cells`` Foster eddy cells to several training transients at once.
+
+    Parameters
+    ----------
+    runs : sequence of tuple
+        ``(t, i, psi, i_static)`` per run: time (s), coil current (A), flux linkage (Wb)
+        and the static law's current at each ``(psi, x(t))`` (A; None for a held armature
+        whose static law is ``R_m``). With ``i_static`` given the cells carry
+        ``i - i_static``.
+    N : float
+        Turns.
+    cells : int
+        Number of eddy cells.
+    R_m : float, optional
+        Static reluctance (A/Wb) of the runs without ``i_static``; fitted when omitted.
+
+    Returns
+    -------
+    Fit
+        ``R_m`` NaN when every run has ``i_static``; ``rms`` and ``max_err`` over all
+        samples (A), ``i_range`` the largest range, ``per_run`` each run's max error / range.
+    """
+    runs = [
+        tuple(np.asarray(a, dtype=float) for a in r[:3])
+        + (None if r[3] is None else np.asarray(r[3], float),)
+        for r in runs
+    ]
+    for t, i, psi, _ in runs:
+        _check(t, i, psi)
+    if all(r[3] is not None for r in runs):
+        R_m = math.nan
+    elif any(r[3] is not None for r in runs) and R_m is None:
+        raise ValueError("fit_cells_runs: runs with and without i_static need a fixed R_m")
+    fixed = None if R_m is None else R_m
+    taus = np.zeros(0)
+    if cells > 0:
+        h_min = min(float(np.min(np.diff(r[0]))) for r in runs)
+        span = max(float(r[0][-1] - r[0][0]) for r in runs)
+        lo, hi = math.log(h_min) - 3.0, math.log(span) + 3.0
+
+        def residual(u):
+            tt = np.exp(u)
+            coef = _solve_runs(runs, tt, N, fixed)
+            return np.concatenate([e * _scale(r[1]) for e, r in zip(_errors(runs, tt, N, coef), runs)])
+
+        best = None
+        # a few log-spaced starts: the cost has local minima where cells swap
+        for shift in (-0.25, 0.0, 0.25):
+            u0 = np.linspace(lo + 4.0, hi - 4.0, cells) + shift * (hi - lo) / (cells + 1)
+            r = least_squares(
+                residual,
+                np.clip(u0, lo, hi),
+                bounds=(lo, hi),
+                x_scale=1.0,
+                xtol=1e-12,
+                ftol=1e-15,
+                gtol=1e-15,
+                max_nfev=400,
+            )
+            if best is None or r.cost < best.cost:
+                best = r
+        assert best is not None  # three starts ran
+        taus = np.exp(best.x)
+    coef = _solve_runs(runs, taus, N, fixed)
+    R_m_fit, R_e = float(coef[0]), coef[1:]
+    keep = R_e > 0
+    R_e, taus = R_e[keep], taus[keep]
+    order = np.argsort(taus)
+    R_e, taus = R_e[order], taus[order]
+    err = _errors(runs, taus, N, np.concatenate([[R_m_fit], R_e]))
+    allerr = np.concatenate(err)
+    return Fit(
+        R_m_fit,
+        R_e,
+        R_e * taus,
+        float(np.sqrt(np.mean(allerr**2))),
+        float(np.max(np.abs(allerr))),
+        max(float(np.ptp(r[1])) for r in runs),
+        tuple(float(np.max(np.abs(e)) * _scale(r[1])) for e, r in zip(err, runs)),
+        tuple(float(np.sqrt(np.mean(e**2)) * _scale(r[1])) for e, r in zip(err, runs)),
+        float(sum(np.sum((e * _scale(r[1])) ** 2) for e, r in zip(err, runs))),
+    )
 
 
 def fit_cells(t, i, psi, N: float, cells: int, R_m: float | None = None, i_static=None) -> Fit:
@@ -149,54 +283,4 @@ def fit_cells(t, i, psi, N: float, cells: int, R_m: float | None = None, i_stati
     -------
     Fit
     """
-    t, i, psi = (np.asarray(a, dtype=float) for a in (t, i, psi))
-    i_st = None if i_static is None else np.asarray(i_static, dtype=float)
-    if not (t.size == i.size == psi.size) or t.size < 4 or np.any(np.diff(t) <= 0):
-        raise ValueError("calibration data: need >= 4 samples of time, i and psi with increasing time")
-    span = t[-1] - t[0]
-    h_min = float(np.min(np.diff(t)))
-    if cells == 0:
-        coef, _ = _solve(t, i, psi, [], N, R_m, i_st)
-        taus = np.zeros(0)
-    else:
-        lo, hi = math.log(h_min) - 3.0, math.log(span) + 3.0
-
-        def residual(u):
-            taus = np.exp(u)
-            return (_model(t, psi, taus, N, *_solve(t, i, psi, taus, N, R_m, i_st)[:1], i_st) - i) / max(
-                float(np.ptp(i)), 1e-30
-            )
-
-        best = None
-        # a few log-spaced starts: the cost has local minima where cells swap
-        for shift in (-0.25, 0.0, 0.25):
-            u0 = np.linspace(lo + 4.0, hi - 4.0, cells) + shift * (hi - lo) / (cells + 1)
-            r = least_squares(
-                residual,
-                np.clip(u0, lo, hi),
-                bounds=(lo, hi),
-                x_scale=1.0,
-                xtol=1e-12,
-                ftol=1e-15,
-                gtol=1e-15,
-                max_nfev=400,
-            )
-            if best is None or r.cost < best.cost:
-                best = r
-        assert best is not None  # three starts ran
-        taus = np.exp(best.x)
-        coef, _ = _solve(t, i, psi, taus, N, R_m, i_st)
-    R_m, R_e = coef[0], coef[1:]
-    keep = R_e > 0
-    R_e, taus = R_e[keep], taus[keep]
-    order = np.argsort(taus)
-    R_e, taus = R_e[order], taus[order]
-    err = _model(t, psi, taus, N, np.concatenate([[R_m], R_e]), i_st) - i
-    return Fit(
-        math.nan if i_st is not None else float(R_m),
-        R_e,
-        R_e * taus,
-        float(np.sqrt(np.mean(err**2))),
-        float(np.max(np.abs(err))),
-        float(np.ptp(i)),
-    )
+    return fit_cells_runs([(t, i, psi, i_static)], N, cells, R_m)

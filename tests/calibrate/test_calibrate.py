@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from cosim.lumped.constants import MU0
-from cosim.lumped.fit import fit_cells, lowpass
+from cosim.lumped.fit import fit_cells, fit_cells_runs, lowpass
 from cosim.reference import simulate
 from cosim.results import read_results
 from cosim.thesis_data import DATA, scenario
@@ -42,6 +42,32 @@ def test_recovers_known_cells(tmp_path):
     assert f.tau == pytest.approx([2e-4, 2e-3], rel=1e-3)
     assert f.R_e == pytest.approx([1.5e6, 3e5], rel=1e-3)
     assert f.R_m == pytest.approx((6.11e-5 + 1.26e-5) / (MU0 * 0.0016), rel=1e-6)
+
+
+def test_joint_fit_recovers_known_cells_from_a_held_and_a_moving_run():
+    # oracle: two runs made by the cell law itself, i = i_static + sum R_e (psi - psi_k) / N^2
+    # with psi_k the exact low-pass of the piecewise-linear psi (cosim.lumped.fit.lowpass):
+    # a held run (i_static = R_m psi / N^2) and a "moving" one with another static law
+    # (i_static of a gap opening in time). The joint fit must return the cells (1e-6), a
+    # residual at rounding, and each run's errors.
+    N, R_m, R_e, tau = 870.0, 3.6e4, np.array([2e5, 2e4]), np.array([1e-3, 2e-2])
+    t = np.linspace(0.0, 0.1, 2001)
+    runs = []
+    for psi, st in (
+        (0.1 * (1 - np.exp(-t / 0.01)), lambda p: R_m * p / N**2),
+        (0.1 + 0.03 * np.sin(2 * np.pi * 30 * t), lambda p: R_m * (1 + 40 * t) * p / N**2),
+    ):
+        i = st(psi) + sum(r * (psi - lowpass(t, psi, k)) for r, k in zip(R_e, tau)) / N**2
+        runs.append((t, i, psi, st(psi)))
+    f = fit_cells_runs(runs, N, 2)
+    np.testing.assert_allclose(f.R_e, R_e, rtol=1e-6)
+    np.testing.assert_allclose(f.tau, tau, rtol=1e-6)
+    assert len(f.per_run) == len(f.per_run_rms) == 2 and max(f.per_run) < 1e-8 and f.cost < 1e-12
+    # one run alone is fit_cells with i_static, to rounding
+    g = fit_cells(t, runs[1][1], runs[1][2], N, 2, i_static=runs[1][3])
+    np.testing.assert_allclose(g.R_e, R_e, rtol=1e-6)
+    with pytest.raises(ValueError, match="fixed R_m"):
+        fit_cells_runs([(t, runs[0][1], runs[0][2], None), runs[1]], N, 2)
 
 
 def test_fem_solid_armature_reproduced_by_the_calibrated_reference(cli, tmp_path):
@@ -87,6 +113,11 @@ def test_cli_refuses_a_moving_armature_and_bad_files(cli, tmp_path):
     bad.write_text("time,i\n0,0\n1,1\n")
     code, _, err = cli("calibrate", bad, "--out", tmp_path / "c.toml")
     assert code == 2 and "'psi'" in err
+    # a moving training run needs a FEM case to calibrate from
+    code, _, err = cli(
+        "calibrate", DATA / "fem" / "switch_on_solid.csv", "--motion", "m.toml", "--out", tmp_path / "c.toml"
+    )
+    assert code == 2 and "--motion m.toml" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "c.toml").exists()
 
 
