@@ -204,8 +204,8 @@ def _nrmse(a, b) -> float:
 def window(t, fem: dict, t0: float, x_s: float, coupled: bool, t_act: float = -1.0) -> tuple:
     """The metrics' windows ``(w, w_V)`` (boolean masks over ``t``): from the load onset
     ``t0`` to 5 ms after the FEM's largest drop of ``V_sens``, or with an activation at
-    ``t_act >= 0`` to the end; coupled runs that start open (``x_s > 0``) end where the
-    FEM armature is back at ``x_s`` (the lumped armature's contact). ``w_V``, the window
+    ``t_act >= 0`` to the end; coupled runs that start open (``x_s > 0``) end at the
+    FEM's last row above ``x_s`` before its return (the lumped armature's contact). ``w_V``, the window
     of the ``V_sens`` metrics, ends before the activation (after it ``V_sens`` is the
     source's ``V_up - R_on i``, no sensing signal).
 
@@ -230,7 +230,9 @@ def window(t, fem: dict, t0: float, x_s: float, coupled: bool, t_act: float = -1
         j = int(np.argmax(x))
         back = np.nonzero((t > t[j]) & (x <= x_s))[0]
         if back.size:
-            t1 = min(t1, float(t[back[0]]))
+            # the last row above x_s: on the next one the FEM armature is already
+            # below it, where the lumped one sits on its contact at x_s
+            t1 = min(t1, float(t[back[0] - 1]))
     w = (t >= t0) & (t <= t1)
     return w, (w & (t < t_act - 1e-9)) if t_act >= 0 else w
 

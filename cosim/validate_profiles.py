@@ -143,7 +143,7 @@ def fem_curves(profile: Profile, variant: str, extra=()) -> dict:
     return {"time": fr.time, **{k: fr.table[k] for k in STORED_COLUMNS}}
 
 
-def regenerate(names=None, out: Path | None = None, log=print) -> list[Path]:
+def regenerate(names=None, out: Path | None = None, log=print, variants=None) -> list[Path]:
     """Rerun the FEM of the profiles ``names`` (default all but the shipped separation)
     and write their stored curves under ``out`` (default ``data/fem/validation``).
 
@@ -155,6 +155,8 @@ def regenerate(names=None, out: Path | None = None, log=print) -> list[Path]:
         Target folder.
     log : callable
         Called with one line per written file.
+    variants : sequence of str, optional
+        Only these armatures (default each profile's all).
     """
     from .results import write_results
 
@@ -162,7 +164,7 @@ def regenerate(names=None, out: Path | None = None, log=print) -> list[Path]:
     paths = []
     for n in names:
         p = PROFILES[n]
-        for v in p.variants:
+        for v in [v for v in p.variants if variants is None or v in variants]:
             c = fem_curves(p, v)
             target = stored_path(p, v) if out is None else Path(out) / stored_path(p, v).name
             target.parent.mkdir(parents=True, exist_ok=True)

@@ -49,10 +49,13 @@ def test_cli_writes_the_table_and_exits_1_on_a_missed_bound(tmp_path, monkeypatc
 
 @pytest.mark.slow
 def test_solid_calibrated_table_coil_meets_the_bounds(tmp_path):
-    # measured: V_rms 0.87 % / 0.81 % of the 9.06 V dip, dip 0.90 % / 0.53 %, x_eddy
-    # 1.8 % / 2.6 % of its peak; the analytic coil with the same cells: 6.9 % / 3.4 %
+    # measured (replay / coupled): V_rms 0.30 % / 0.29 % of the 9.06 V dip, dip 0.17 % /
+    # 0.09 %, x_eddy 0.3 % / 0.9 % of its peak; the analytic coil with the same cells:
+    # 7.0 % / 3.7 %
     rows = val.validate_variant("solid", ("analytic+cells", "table+cells"))
     for r in rows:
         assert r.passed() == (r.coil == "table+cells"), (r.coil, r.mode, r.metrics)
+        if r.coil == "table+cells":  # 1.5 x measured
+            assert r.metrics["V_rms_over_dip"] < 0.0045 and r.metrics["x_eddy_over_peak"] < 0.014
     assert main(["validate", "solid", "--profiles", "separation", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "overlay_separation_solid.png").stat().st_size > 0

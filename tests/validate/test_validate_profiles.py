@@ -48,46 +48,50 @@ def test_replay_with_a_switched_drive_is_the_rl_exponential():
 
 
 def test_a_stored_fem_profile_is_what_the_fem_case_computes():
-    # the fast twin of the slow regeneration: the 60 N step (laminated, 125 steps on the
-    # shipped mesh, about 2 s of FEM) rerun and compared with data/fem/validation. The run
+    # the fast twin of the slow regeneration: the first 10 ms of the 60 N step (laminated,
+    # 200 steps of 5e-5 s on the shipped mesh, 5 ms of them moving) rerun and compared with
+    # the stored curve's first rows (the same steps: a shorter run is a prefix). The run
     # is deterministic (direct solves); 1e-6 of each column's range allows for BLAS
     # rounding across machines, the CSV holds 10 digits.
     p = PROFILES["step_60N"]
-    new = fem_curves(p, "laminated")
+    new = fem_curves(p, "laminated", ["run.stop_time=0.01"])
     old = read_results(stored_path(p, "laminated"))
-    np.testing.assert_allclose(new["time"], old["time"], atol=1e-12)
+    n = new["time"].size
+    np.testing.assert_allclose(new["time"], old["time"][:n], atol=1e-12)
     for k in STORED_COLUMNS:
-        assert np.abs(new[k] - old[k]).max() <= 1e-6 * max(np.ptp(old[k]), 1e-30), k
+        assert np.abs(new[k] - old[k][:n]).max() <= 1e-6 * max(np.ptp(old[k]), 1e-30), k
 
 
 @pytest.mark.parametrize("profile", list(PROFILES))
 def test_laminated_table_coil_meets_the_bounds_in_replay(profile):
     # laminated (sigma = 0): the FEM's x(t) replayed on the table coil isolates the static
-    # law. Measured over the 8 profiles: V_rms <= 0.08 % of the dip, dip <= 0.10 %,
-    # x_eddy <= 0.1 % of its peak, i NRMSE <= 1.1 % (the recoveries at 95 V: the FEM's own
-    # 0.2 ms step moves i by 0.95 % RMS of its range when halved, docs/validation.md).
+    # law. Measured over the 8 step-converged profiles: V_rms <= 0.032 % of the dip, dip
+    # <= 0.046 %, x_eddy <= 0.05 % of its peak, i NRMSE <= 0.032 %, psi NRMSE <= 0.018 %
+    # (with the FEM's old 0.2 ms step the recoveries' i NRMSE was 1.1 %: the FEM's error,
+    # docs/validation.md, "Step-converged profiles").
     (row,) = val.validate_profile(profile, "laminated", ("table",), ("replay",))
     m = row.metrics
     assert row.calibrated and row.passed(), m
-    assert m["V_rms_over_dip"] < 1.5e-3 and m["dip_rel"] < 1.5e-3
-    assert m["i_nrmse"] < 0.0165 and m["psi_nrmse"] < 0.0085
+    assert m["V_rms_over_dip"] < 5e-4 and m["dip_rel"] < 7e-4 and m["x_eddy_over_peak"] < 8e-4
+    assert m["i_nrmse"] < 5e-4 and m["psi_nrmse"] < 3e-4
 
 
 @pytest.mark.parametrize("variant", ["partial", "solid"])
 @pytest.mark.parametrize("profile", list(PROFILES))
 def test_tables_and_cells_each_earn_their_place_in_replay(profile, variant):
     # conducting armatures, FEM x(t) imposed. Measured V_rms / dip of the calibrated coil
-    # (table + the cells of the held switch-on): solid 0.44 % (ramp) .. 2.15 % (recovery
-    # at 8 ms), partial 0.14 .. 0.73 %; the analytic coil with the same cells and the
-    # table without cells are 0.4 .. 14 %, and the calibrated coil at most 0.47 x the
-    # better of the two (recovery at 8 ms, both armatures). Bounds: 1.5 x the largest
-    # measured error, and at most 0.6 x the better of the two others.
+    # (table + cells; solid: fitted to the held switch-on and the moving training run,
+    # partial: the held switch-on): solid 0.30 % (16 N separation) .. 1.28 % (contact at
+    # 3000 ohm), partial 0.13 .. 0.62 %; the analytic coil with the same cells and the
+    # table without cells are 1.3 .. 19 %, and the calibrated coil at most 0.25 x (solid,
+    # contact at 3000 ohm) and 0.43 x (partial, recovery at 8 ms) the better of the two.
+    # Bounds: 1.5 x the largest measured error, and at most 0.6 x the better of the two.
     coils = ("analytic+cells", "table", "table+cells")
     rows = {r.coil: r.metrics for r in val.validate_profile(profile, variant, coils, ("replay",))}
     cal = rows["table+cells"]["V_rms_over_dip"]
-    assert cal < {"solid": 0.033, "partial": 0.011}[variant]
+    assert cal < {"solid": 0.0195, "partial": 0.0095}[variant]
     assert cal < 0.6 * min(rows["table"]["V_rms_over_dip"], rows["analytic+cells"]["V_rms_over_dip"])
-    # both alarms within one detector sample (0.1 ms) on every profile: measured <= 0.04 ms
+    # both alarms within one detector sample (0.1 ms) on every profile: measured <= 0.043 ms
     # (threshold), one sample (GLR)
     assert rows["table+cells"]["t_alarm_s"] <= val.BOUNDS["t_alarm_s"]
     assert rows["table+cells"]["t_glr_s"] <= val.BOUNDS["t_glr_s"] * (1 + 1e-9)
@@ -96,16 +100,15 @@ def test_tables_and_cells_each_earn_their_place_in_replay(profile, variant):
 @pytest.mark.slow
 @pytest.mark.parametrize("profile", NEW)
 def test_coupled_calibrated_coils_on_the_new_profiles(profile):
-    # coupled (the monolithic reference with the FEM case's load, mass and activation).
-    # Measured: V_rms / dip <= 2.0 % (solid, contact at 3000 ohm), 0.87 % laminated, 0.73 %
-    # partial; x NRMSE <= 8.4 % of x_max (solid recovery at 8 ms: the return to contact;
-    # the FEM's own x moves by 0.87 % RMS / 4.7 % max of its range when its step is
-    # halved), 5.9 % laminated, 6.6 % partial; the same held verdict everywhere. Bounds
-    # 1.5 x measured.
+    # coupled (the monolithic reference with the FEM case's load, mass and activation),
+    # step-converged FEM profiles. Measured: V_rms / dip <= 1.28 % (solid, contact at 3000
+    # ohm), 0.33 % laminated, 0.60 % partial; x NRMSE <= 2.7 % (solid recovery at 8 ms:
+    # the return to contact), 0.49 % laminated, 1.14 % partial; the same held verdict
+    # everywhere. Bounds 1.5 x measured.
     for variant, v_bound, x_bound in (
-        ("laminated", 0.013, 0.09),
-        ("partial", 0.011, 0.1),
-        ("solid", 0.03, 0.126),
+        ("laminated", 0.005, 0.0075),
+        ("partial", 0.009, 0.017),
+        ("solid", 0.0195, 0.041),
     ):
         coil = "table" if variant == "laminated" else "table+cells"
         (row,) = val.validate_profile(profile, variant, (coil,), ("coupled",))
@@ -118,9 +121,10 @@ def test_coupled_calibrated_coils_on_the_new_profiles(profile):
 
 @pytest.mark.slow
 def test_every_stored_fem_profile_regenerates(tmp_path):
-    # the 21 stored curves (7 profiles x laminated, partial, solid; about 20 s of FEM in
-    # all on the loaded 2-core machine) rerun into tmp_path and compared as above
-    for path in regenerate(NEW, tmp_path, log=lambda s: None):
+    # the solid armature's 7 stored curves (the variant with eddy currents: its curves use
+    # every term of the moving solver; the 21 at 5e-5 s take 87 s on the loaded 2-core
+    # machine, these about a third) rerun into tmp_path and compared as above
+    for path in regenerate(NEW, tmp_path, log=lambda s: None, variants=("solid",)):
         stem = path.stem.rsplit("_", 1)
         new, old = read_results(path), read_results(stored_path(PROFILES[stem[0]], stem[1]))
         for k in STORED_COLUMNS:
