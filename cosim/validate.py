@@ -5,10 +5,11 @@ opening (``data/fem/separation_<variant>.csv``, Figs 5.9-5.13), the 16 N separat
 contact at Z_x = 1100 and 3000 ohm, the Table 5.3 60 N step, ``recovery.toml`` with the
 95 V activation at 8, 12 and 16 ms, and a 30 N/ms ramp at the UL stand-by 50 mA (stored
 under ``data/fem/validation``), all with linear materials. No fit saw them (the cells of
-``data/calibration/fem_solid.toml`` were fitted on the held switch-on
-``switch_on_solid.csv``). Lumped coils: the analytic law with and without the cells, the
-table law (``data/fem/tables_linear.csv``: the same linear materials as the FEM runs) with
-and without them. Modes: ``replay`` (the FEM's ``x(t)`` imposed,
+``data/calibration/fem_solid.toml`` were fitted on the held switch-on and the moving
+training run ``data/fem/cases/training_motion.toml``, 45 N from 50 um). Lumped coils:
+the analytic law with and without the cells, the table law
+(``data/fem/tables_linear.csv``: the same linear materials as the FEM runs) with and
+without them. Modes: ``replay`` (the FEM's ``x(t)`` imposed,
 :func:`cosim.lumped.replay.replay`) and ``coupled`` (the monolithic reference with the
 same load, mass and activation).
 
@@ -205,8 +206,8 @@ def window(t, fem: dict, t0: float, x_s: float, coupled: bool, t_act: float = -1
     """The metrics' windows ``(w, w_V)`` (boolean masks over ``t``): from the load onset
     ``t0`` to 5 ms after the FEM's largest drop of ``V_sens``, or with an activation at
     ``t_act >= 0`` to the end; coupled runs that start open (``x_s > 0``) end at the
-    FEM's last row above ``x_s`` before its return (the lumped armature's contact). ``w_V``, the window
-    of the ``V_sens`` metrics, ends before the activation (after it ``V_sens`` is the
+    FEM's last row above ``x_s`` before its return (the lumped armature's contact).
+    ``w_V``, the window of the ``V_sens`` metrics, ends before the activation (after it ``V_sens`` is the
     source's ``V_up - R_on i``, no sensing signal).
 
     Parameters

@@ -9,7 +9,8 @@ the stored curves are reproduced. The 16 N separation keeps its shipped
 ``data/fem/separation_<variant>.csv`` (the Figs 5.9-5.13 runs, all columns).
 
 No fit saw any of these runs: the solid armature's cells (``data/calibration/
-fem_solid.toml``) come from the held switch-on at contact, the static table from
+fem_solid.toml``) come from the held switch-on at contact and a 45 N separation from a
+held 50 um opening (``data/fem/cases/training_motion.toml``), the static table from
 magnetostatic solves.
 """
 
