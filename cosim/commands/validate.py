@@ -4,7 +4,7 @@ Profiles (``--profiles``, :mod:`cosim.validate_profiles`): the 16 N separation f
 100 um opening, the 16 N separations from contact at Z_x = 1100 and 3000 ohm, the
 Table 5.3 60 N step, the recovery by 95 V at 8, 12 and 16 ms, a 30 N/ms ramp at 50 mA;
 stored FEM curves under ``data/fem`` that no fit saw (``--regenerate`` reruns the FEM,
-about 1 s a run, and rewrites them). Coils: analytic and table
+about 4 s a run at the step-converged 5e-5 s, and rewrites them). Coils: analytic and table
 law, each with and without the variant's eddy cells; modes ``replay`` (the FEM's x(t)
 imposed) and ``coupled`` (the monolithic reference). Writes ``validate.csv``,
 ``validate.md`` (the metrics against the required bounds) and ``overlay_<variant>.png``
