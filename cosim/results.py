@@ -48,7 +48,11 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
 
 
 def write_results(
-    path: str | os.PathLike, time, columns: Mapping[str, np.ndarray], export: Sequence[str] = ()
+    path: str | os.PathLike,
+    time,
+    columns: Mapping[str, np.ndarray],
+    export: Sequence[str] = (),
+    metadata: bool = True,
 ) -> Path:
     """Write ``results.csv``: first column ``time`` (s), then one column per variable;
     beside it ``results.csv-metadata.json``, the columns' units (:mod:`cosim.units`), and
@@ -65,6 +69,9 @@ def write_results(
     export : sequence of str
         Further formats: ``"h5"`` (``results.h5``, needs h5py) and ``"mat"``
         (``results.mat``, MATLAB 5).
+    metadata : bool
+        Write the units file beside the table (stored data curves: their units are
+        documented with the data).
     """
     time = np.asarray(time, dtype=float)
     names = list(columns)
@@ -79,7 +86,8 @@ def write_results(
     from .units import column_units, write_units
 
     units = column_units(["time"] + names)
-    write_units(path, units)
+    if metadata:
+        write_units(path, units)
     export_results(path, time, {k: d for k, d in zip(names, data[1:])}, units, export)
     return Path(path)
 

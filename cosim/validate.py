@@ -6,10 +6,11 @@ contact at Z_x = 1100 and 3000 ohm, the Table 5.3 60 N step, ``recovery.toml`` w
 95 V activation at 8, 12 and 16 ms and with the capacitor and the supplementary inductor
 (flux, energy junction) at 12 ms, and a 30 N/ms ramp at the UL stand-by 50 mA (stored
 under ``data/fem/validation``), all with linear materials. No fit saw them (the cells of
-``data/calibration/fem_solid.toml`` were fitted on the held switch-on
-``switch_on_solid.csv``). Lumped coils: the analytic law with and without the cells, the
-table law (``data/fem/tables_linear.csv``: the same linear materials as the FEM runs) with
-and without them, and the baseline ``analytic+curve``: the thesis's own form 5.44, the
+``data/calibration/fem_solid.toml`` were fitted on the held switch-on and the moving
+training run ``data/fem/cases/training_motion.toml``, 45 N from 50 um). Lumped coils:
+the analytic law with and without the cells, the table law
+(``data/fem/tables_linear.csv``: the same linear materials as the FEM runs) with and
+without them, and the baseline ``analytic+curve``: the thesis's own form 5.44, the
 analytic law with the FEM run's own ``x_eddy(t)`` (its extraction 5.43) replayed
 (``coil.eddy = "curve"``), which the calibrated cells must match or beat on V_sens; and
 ``table+curve``, the table law with the part of the FEM's ``x_eddy`` its static law does
@@ -262,9 +263,9 @@ def _nrmse(a, b) -> float:
 def window(t, fem: dict, t0: float, x_s: float, coupled: bool, t_act: float = -1.0) -> tuple:
     """The metrics' windows ``(w, w_V)`` (boolean masks over ``t``): from the load onset
     ``t0`` to 5 ms after the FEM's largest drop of ``V_sens``, or with an activation at
-    ``t_act >= 0`` to the end; coupled runs that start open (``x_s > 0``) end where the
-    FEM armature is back at ``x_s`` (the lumped armature's contact). ``w_V``, the window
-    of the ``V_sens`` metrics, ends before the activation (after it ``V_sens`` is the
+    ``t_act >= 0`` to the end; coupled runs that start open (``x_s > 0``) end at the
+    FEM's last row above ``x_s`` before its return (the lumped armature's contact).
+    ``w_V``, the window of the ``V_sens`` metrics, ends before the activation (after it ``V_sens`` is the
     source's ``V_up - R_on i``, no sensing signal).
 
     Parameters
@@ -288,7 +289,9 @@ def window(t, fem: dict, t0: float, x_s: float, coupled: bool, t_act: float = -1
         j = int(np.argmax(x))
         back = np.nonzero((t > t[j]) & (x <= x_s))[0]
         if back.size:
-            t1 = min(t1, float(t[back[0]]))
+            # the last row above x_s: on the next one the FEM armature is already
+            # below it, where the lumped one sits on its contact at x_s
+            t1 = min(t1, float(t[back[0] - 1]))
     w = (t >= t0) & (t <= t1)
     return w, (w & (t < t_act - 1e-9)) if t_act >= 0 else w
 

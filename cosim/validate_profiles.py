@@ -13,7 +13,8 @@ run the moving FEM with the lumped model's circuits (:mod:`fem.moving_drive`), f
 laminated and the solid armature.
 
 No fit saw any of these runs: the solid armature's cells (``data/calibration/
-fem_solid.toml``) come from the held switch-on at contact, the static table from
+fem_solid.toml``) come from the held switch-on at contact and a 45 N separation from a
+held 50 um opening (``data/fem/cases/training_motion.toml``), the static table from
 magnetostatic solves.
 """
 
@@ -30,6 +31,7 @@ __all__ = [
     "fem_curves",
     "regenerate",
     "load_profile_case",
+    "STEP",
 ]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,6 +40,10 @@ CASES = FEM_DIR / "cases"
 STORE = FEM_DIR / "validation"
 #: columns kept in the stored FEM curves (SI; results.csv of ``fem run``)
 STORED_COLUMNS = ("i", "V_sens", "psi", "x", "v", "f_m", "F_ex", "x_eddy")
+#: FEM time step of the held-out profiles (s), step-converged: halving it changes i, x and
+#: V_sens by at most 0.03 % of their ranges on every profile (the cases' own 2e-4 s: up to
+#: 0.37 %; benchmarks/validate_step_convergence.py, docs/validation.md)
+STEP = 5e-5
 
 
 @dataclass(frozen=True)
@@ -117,7 +123,8 @@ PROFILES: dict[str, Profile] = {
 
 
 def load_profile_case(profile: Profile, variant: str, extra=()) -> dict:
-    """The FEM case of ``profile`` for armature ``variant`` (plus ``extra`` overrides).
+    """The FEM case of ``profile`` for armature ``variant`` (plus ``extra`` overrides), at
+    the step :data:`STEP` (the separation: its case's).
 
     Parameters
     ----------
@@ -129,7 +136,11 @@ def load_profile_case(profile: Profile, variant: str, extra=()) -> dict:
     """
     from .fem_case import load_case
 
-    return load_case(CASES / profile.case, [*profile.overrides, f"materials.armature={variant}", *extra])
+    # the shipped separation keeps its case's step (its stored curve: the Figs 5.9-5.13
+    # run; halving the step changes it by 0.013 % of the range)
+    step = [] if profile.name == "separation" else [f"solver.step={STEP:g}"]
+    over = [*step, *profile.overrides, f"materials.armature={variant}", *extra]
+    return load_case(CASES / profile.case, over)
 
 
 def stored_path(profile: Profile, variant: str) -> Path:
@@ -172,7 +183,7 @@ def regenerate(names=None, out: Path | None = None, log=print, variants=None) ->
     log : callable
         Called with one line per written file.
     variants : sequence of str, optional
-        Only these armature variants (default each profile's all).
+        Only these armatures (default each profile's all).
     """
     from .results import write_results
 
@@ -180,13 +191,11 @@ def regenerate(names=None, out: Path | None = None, log=print, variants=None) ->
     paths = []
     for n in names:
         p = PROFILES[n]
-        for v in p.variants:
-            if variants is not None and v not in variants:
-                continue
+        for v in [v for v in p.variants if variants is None or v in variants]:
             c = fem_curves(p, v)
             target = stored_path(p, v) if out is None else Path(out) / stored_path(p, v).name
             target.parent.mkdir(parents=True, exist_ok=True)
-            write_results(target, c["time"], {k: c[k] for k in STORED_COLUMNS})
+            write_results(target, c["time"], {k: c[k] for k in STORED_COLUMNS}, metadata=False)
             paths.append(target)
             log(f"    {target}")
     return paths

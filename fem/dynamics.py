@@ -414,13 +414,19 @@ def run_moving(
             # an inductor junction at t_{n+1} the whole field there
             due = (n + 1, n + 2, n + 3)
             full_now = any(log.snapshot_due(m) for m in due if m <= n_steps) or bool(drv and drv.due(n + 1))
-            euler = scheme == "euler" or n == 0 or restart
+            # BDF2's history assumes a smooth solution: across the kink of a jump of the
+            # drive (an activation) it is first order, so that step is implicit Euler; the
+            # mechanics take F_ex at the step's midpoint (F_ex(t_n+1): first order under a
+            # ramped load; a jump on the grid stays exact). docs/validation.md, "Step-converged
+            # profiles"
+            jump = n > 0 and (Vs != V_th(t - h) or Rs != Rth(t - h))
+            euler = scheme == "euler" or n == 0 or restart or jump
             if drv is not None:
                 st, act = _activation_event(bs, drv, st, n)
                 euler = euler or act
                 coeffs = bdf_coefficients(euler, h)
                 Vs, Rs = drv.thevenin(coeffs, st.uk[-1], st.uk_prev[-1])
-            step_args = (t, Fx, h, mass, t <= hold_until, coupling_passes, full_now)
+            step_args = (t, F_ex(t - 0.5 * h), h, mass, t <= hold_until, coupling_passes, full_now)
             got, Vt, Rt, restart = _suppressed_step(bs, st, (Vs, Rs), clamp, euler, step_args)
             kept, x_new, v_new, fm_new, f_use, (alpha, w1, w2, hist) = got
             p_mech = -f_use * (x_new - st.x) / h

@@ -83,11 +83,14 @@ def test_the_table_curve_is_what_the_table_does_not_hold():
 
 @pytest.mark.slow
 def test_solid_calibrated_table_coil_meets_the_bounds(tmp_path):
-    # measured: V_rms 0.87 % / 0.81 % of the 9.06 V dip, dip 0.90 % / 0.53 %, x_eddy
-    # 1.8 % / 2.6 % of its peak; the analytic coil with the same cells: 6.9 % / 3.4 %
+    # measured (replay / coupled): V_rms 0.30 % / 0.29 % of the 9.06 V dip, dip 0.17 % /
+    # 0.09 %, x_eddy 0.3 % / 0.9 % of its peak; the analytic coil with the same cells:
+    # 7.0 % / 3.7 %
     rows = val.validate_variant("solid", ("analytic+cells", "table+cells"))
     for r in rows:
         assert r.passed() == (r.coil == "table+cells"), (r.coil, r.mode, r.metrics)
+        if r.coil == "table+cells":  # 1.5 x measured
+            assert r.metrics["V_rms_over_dip"] < 0.0045 and r.metrics["x_eddy_over_peak"] < 0.014
     coils = ["--coils", "analytic", "analytic+cells", "table", "table+cells"]  # not the baselines
     assert main(["validate", "solid", "--profiles", "separation", *coils, "--out", str(tmp_path)]) == 0
     assert (tmp_path / "overlay_separation_solid.png").stat().st_size > 0
