@@ -49,9 +49,9 @@ def _inline(d: dict) -> str:
     return "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
 
 
-def _training(path: str, armature: str, overrides, progress=None):
-    """The held switch-on: (time, i, psi, its overrides)."""
-    from .fem_case import load_case, simulate
+def _training_case(path: str, armature: str, overrides):
+    """The held switch-on's case and its overrides."""
+    from .fem_case import load_case
 
     over = list(overrides) + [
         f"materials.armature={armature}",
@@ -59,7 +59,14 @@ def _training(path: str, armature: str, overrides, progress=None):
         "solver.motion=false",
         "run.initial=zero",
     ]
-    c = load_case(path, over)
+    return load_case(path, over), over
+
+
+def _training(path: str, armature: str, overrides, progress=None):
+    """The held switch-on: (time, i, psi, its overrides)."""
+    from .fem_case import simulate
+
+    c, over = _training_case(path, armature, overrides)
     fr = simulate(c, progress=progress)
     return fr.time, fr.table["i"], fr.table["psi"], over
 
@@ -120,6 +127,7 @@ def calibrate_case(
     currents=None,
     dask: dict | None = None,
     progress=None,
+    log=None,
 ) -> CaseCalibration:
     """Regenerate the lumped coil of a FEM case (see the module docstring).
 
@@ -143,6 +151,9 @@ def calibrate_case(
         (:mod:`cosim.cluster`); None: in this process.
     progress : callable, optional
         ``progress(fraction)`` of the FEM runs (the table and the training transient).
+    log : callable, optional
+        Called with :func:`cosim.calibrate_estimate.estimate_line` before the FEM runs
+        start (None: no estimate).
     """
     from fem.tables import graded_currents, graded_openings, write_tables
 
@@ -160,6 +171,10 @@ def calibrate_case(
         else np.asarray(currents, float)
     )
     armature = case["materials"]["armature"]
+    if log is not None:
+        from .calibrate_estimate import estimate_line
+
+        log(estimate_line(str(path), overrides, xs, cs, max_cells, dask))
     tab, (t, i, psi, over) = _fem_runs(str(path), overrides, armature, xs, cs, dask, progress)
     out = Path(out)
     table = out.with_name(out.stem + ".table.csv")

@@ -5,13 +5,25 @@ The step costs are the ones measured by ``benchmarks/fem_step_cost.py`` (14k nod
 run): a fixed-armature step is about 1.3 triangular solves with the stored factors, a
 moving one 3-4.5, a B-H step a few Newton iterations each with an assembly and a
 factorisation. The estimate is meant to tell seconds from hours, not to be exact.
+
+The same timings estimate the FEM work of other commands before it starts: a whole run
+with its mesh and assembly (:func:`transient_seconds`; ``validate --rerun``), a static
+table from one opening's mesh and one static solve (:func:`static_table_seconds`;
+``calibrate FEM_CASE``).
 """
 
 from __future__ import annotations
 
 import time
 
-__all__ = ["estimate_seconds", "estimate_line"]
+__all__ = [
+    "estimate_seconds",
+    "estimate_line",
+    "timings",
+    "steps_seconds",
+    "transient_seconds",
+    "static_table_seconds",
+]
 
 #: triangular solves per step by kind of run (benchmarks/fem_step_cost.py)
 SOLVES_PER_STEP = {"fixed": 1.3, "moving": 4.5}
@@ -21,6 +33,44 @@ BH_FACTORISATIONS_PER_STEP = 4.0
 
 def _kind(case: dict) -> str:
     return "moving" if case["solver"]["motion"] or case["circuit"]["suppression"] != "none" else "fixed"
+
+
+def timings(P) -> tuple[float, float]:
+    """``(t_lu, t_solve)``: one factorisation and one triangular solve of ``P``'s free
+    stiffness, timed (s).
+
+    Parameters
+    ----------
+    P : fem.assembly.Problem
+        An assembled problem.
+    """
+    from scipy.sparse.linalg import splu
+
+    K = P.stiffness().tocsr()[P.free][:, P.free].tocsc()
+    t0 = time.perf_counter()
+    lu = splu(K)
+    t_lu = time.perf_counter() - t0
+    b = K @ (1.0 + 0.0 * K.diagonal())
+    t0 = time.perf_counter()
+    lu.solve(b)
+    return t_lu, time.perf_counter() - t0
+
+
+def steps_seconds(case: dict, t_lu: float, t_solve: float) -> tuple[float, int]:
+    """``(seconds, steps)`` of the case's time loop from the timed factorisation and solve
+    of its stiffness (:func:`timings`) and the measured step costs.
+
+    Parameters
+    ----------
+    case : dict
+        A checked FEM case (:func:`cosim.fem_case.load_case`).
+    t_lu, t_solve : float
+        One factorisation and one triangular solve (s).
+    """
+    steps = int(round(case["run"]["stop_time"] / case["solver"]["step"]))
+    bh = "bh" in (case["materials"]["core_model"], case["materials"]["armature_model"])
+    per_step = BH_FACTORISATIONS_PER_STEP * t_lu if bh else SOLVES_PER_STEP[_kind(case)] * t_solve
+    return 4 * t_lu + steps * per_step, steps
 
 
 def estimate_seconds(case: dict, P) -> tuple[float, int]:
@@ -33,20 +83,56 @@ def estimate_seconds(case: dict, P) -> tuple[float, int]:
     P : fem.assembly.Problem
         The case's assembled problem.
     """
-    from scipy.sparse.linalg import splu
+    return steps_seconds(case, *timings(P))
 
-    steps = int(round(case["run"]["stop_time"] / case["solver"]["step"]))
-    K = P.stiffness().tocsr()[P.free][:, P.free].tocsc()
+
+def transient_seconds(case: dict) -> tuple[float, int]:
+    """``(seconds, steps)`` of a whole FEM run of ``case``: its mesh and assembly timed
+    (done here once, as the run does) plus :func:`estimate_seconds`.
+
+    Parameters
+    ----------
+    case : dict
+        A checked FEM case.
+    """
+    from .fem_case import build
+
     t0 = time.perf_counter()
-    lu = splu(K)
-    t_lu = time.perf_counter() - t0
-    b = K @ (1.0 + 0.0 * K.diagonal())
+    _, P = build(case)
+    t_build = time.perf_counter() - t0
+    seconds, steps = estimate_seconds(case, P)
+    return t_build + seconds, steps
+
+
+def static_table_seconds(case: dict, openings, currents) -> float:
+    """Seconds of a static table (:func:`fem.tables.static_tables`) of ``case`` on the
+    grid: one mesh per opening and one static solve per nonzero current, from the first
+    opening's mesh and assembly and its solve at the largest current, timed.
+
+    Parameters
+    ----------
+    case : dict
+        A checked FEM case.
+    openings, currents : sequence of float
+        The grid (m, A; currents from 0).
+    """
+    from dataclasses import replace
+
+    from fem.assembly import make_problem
+    from fem.mesh import build_mesh
+    from fem.statics import solve_static
+
+    from .fem_case import to_fem
+
+    fi = to_fem(case)
     t0 = time.perf_counter()
-    lu.solve(b)
+    mesh = build_mesh(replace(fi.geometry, x=float(openings[0])), fi.mesh)
+    P = make_problem(mesh, fi.N, fi.core, fi.armature)
+    t_build = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    solve_static(P, float(currents[-1]))
     t_solve = time.perf_counter() - t0
-    bh = "bh" in (case["materials"]["core_model"], case["materials"]["armature_model"])
-    per_step = BH_FACTORISATIONS_PER_STEP * t_lu if bh else SOLVES_PER_STEP[_kind(case)] * t_solve
-    return 4 * t_lu + steps * per_step, steps
+    return len(openings) * (t_build + (len(currents) - 1) * t_solve)
 
 
 def estimate_line(case: dict, P) -> str:

@@ -7,6 +7,7 @@ provenance; :mod:`cosim.calibrate_case`)."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ..cluster import add_options
@@ -86,7 +87,15 @@ def _run_case(args) -> int:
 
     bar = ProgressBar("calibrate")
     try:
-        r = calibrate_case(args.results, args.out, args.set, max_cells=args.cells, dask=dask, progress=bar)
+        r = calibrate_case(
+            args.results,
+            args.out,
+            args.set,
+            max_cells=args.cells,
+            dask=dask,
+            progress=bar,
+            log=lambda line: print(line, file=sys.stderr, flush=True),
+        )
     finally:
         bar.close()
     print(

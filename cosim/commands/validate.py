@@ -15,6 +15,7 @@ when a calibrated coil misses a bound (:mod:`cosim.validate`).
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 from ..cluster import add_options
@@ -196,7 +197,14 @@ def _rows(args, coils):
 
         check_options(args)
         dask = None if in_process(args) else {"scheduler": args.scheduler, "workers": args.workers}
-        fem = rerun_profiles(pairs, dask=dask)
+        from ..progress import ProgressBar
+
+        bar = ProgressBar("validate --rerun")
+        try:
+            log = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
+            fem = rerun_profiles(pairs, dask=dask, progress=bar, log=log)
+        finally:
+            bar.close()
     return [r for n, v in pairs for r in validate_profile(n, v, coils, fem=fem.get((n, v)))]
 
 

@@ -1,6 +1,8 @@
 """``selfsense calibrate CASE.toml`` on Dask: the table in blocks of openings and the
 training transient as tasks give the in-process table and cells exactly."""
 
+import re
+import time
 from pathlib import Path
 
 import numpy as np
@@ -14,10 +16,27 @@ OVER = ["mesh.h_core=2e-3", "mesh.h_air=1.6e-2", "run.stop_time=0.01", "run.outp
 
 def test_calibrate_on_dask_equals_in_process(tmp_path):
     grid = dict(openings=[0.0, 1e-4, 5e-4, 1e-3], currents=[0.0, 0.05, 0.2], max_cells=2)
-    fa, fb = [], []
-    a = calibrate_case(CASE, str(tmp_path / "a.toml"), OVER, progress=fa.append, **grid)
+    fa, fb, lines = [], [], []
+
+    def log(line):  # the estimate, with the progress so far and the time it came
+        lines.append((line, len(fa), time.perf_counter()))
+
+    a = calibrate_case(CASE, str(tmp_path / "a.toml"), OVER, progress=fa.append, log=log, **grid)
+    end = time.perf_counter()
     dask = {"scheduler": None, "workers": 2}
     b = calibrate_case(CASE, str(tmp_path / "b.toml"), OVER, dask=dask, progress=fb.append, **grid)
+    # the estimate before any FEM work (no progress yet), with the job's size
+    m = re.match(
+        r"calibrate: 4 x 2 static solves, 20 training steps, fits of 0..2 cells; about ([\d.e+-]+) s",
+        lines[0][0],
+    )
+    assert m and lines[0][1] == 0, lines
+    # ... and within 3x of the wall time after it: each part's cost model (step costs,
+    # evaluations per cell: 95-430 counted against 130 assumed) is a measured mean whose
+    # spread, with the loaded machine's, stays within 2x; a part left out (the fits, the
+    # meshes of the table) takes it out of 3x
+    wall = end - lines[0][2]
+    assert wall / 3 <= float(m.group(1)) <= 3 * wall, (m.group(1), wall)
     # progress: rising fractions of the FEM work up to 1 in both (the table's openings and
     # the training steps in this process; the 3 finished tasks on Dask)
     for f in (fa, fb):
