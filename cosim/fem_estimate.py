@@ -14,6 +14,7 @@ table from one opening's mesh and one static solve (:func:`static_table_seconds`
 
 from __future__ import annotations
 
+import statistics
 import time
 
 __all__ = [
@@ -36,8 +37,8 @@ def _kind(case: dict) -> str:
 
 
 def timings(P) -> tuple[float, float]:
-    """``(t_lu, t_solve)``: one factorisation and one triangular solve of ``P``'s free
-    stiffness, timed (s).
+    """``(t_lu, t_solve)``: one factorisation and one triangular solve (the median of five)
+    of ``P``'s free stiffness, timed (s).
 
     Parameters
     ----------
@@ -51,9 +52,12 @@ def timings(P) -> tuple[float, float]:
     lu = splu(K)
     t_lu = time.perf_counter() - t0
     b = K @ (1.0 + 0.0 * K.diagonal())
-    t0 = time.perf_counter()
-    lu.solve(b)
-    return t_lu, time.perf_counter() - t0
+    laps = []
+    for _ in range(5):  # a solve takes milliseconds: one preemption on a loaded machine is 10x
+        t0 = time.perf_counter()
+        lu.solve(b)
+        laps.append(time.perf_counter() - t0)
+    return t_lu, statistics.median(laps)
 
 
 def steps_seconds(case: dict, t_lu: float, t_solve: float) -> tuple[float, int]:

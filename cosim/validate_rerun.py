@@ -110,7 +110,8 @@ def estimate_line(
     where = "" if dask is None else f" on {workers} workers"
     return (
         f"validate --rerun: {len(pairs)} FEM runs, {steps} steps{where}; about {total / workers:.2g} s "
-        f"({len(timed)} distinct meshes, each one factorisation and one solve timed)"
+        f"of FEM ({len(timed)} distinct meshes, each one factorisation and one solve timed; "
+        "the lumped comparisons after them not counted)"
     )
 
 

@@ -22,7 +22,7 @@ def test_rerun_on_dask_equals_in_process():
     b = rerun_separations(variants, COARSE, dask={"scheduler": None, "workers": 2}, log=stamp)
     # the estimate comes before the first run ends (the first progress), with the runs' size
     line = str(events[0][1])
-    m = re.fullmatch(r"validate --rerun: 2 FEM runs, (\d+) steps; about ([\d.e+-]+) s \(.*\)", line)
+    m = re.fullmatch(r"validate --rerun: 2 FEM runs, (\d+) steps; about ([\d.e+-]+) s of FEM \(.*\)", line)
     assert m and int(m.group(1)) == 2 * 40, events[0]
     assert [e for _, e in events[1:3]] == [0.5, 1.0]
     assert events[3][1].startswith("validate --rerun: 2 FEM runs, 80 steps on 2 workers; about ")
