@@ -49,11 +49,11 @@ def test_estimate_before_the_first_figure_and_within_3x_of_the_wall_time(tmp_pat
     assert 0 < sum(run["figures"].values()) <= wall
 
 
-def test_every_figure_has_a_stored_time():
+def test_every_figure_has_a_stored_time_in_both_modes():
     # `reproduce all`'s estimate counts a figure without one at the median; a new figure
     # needs `selfsense reproduce all [--fast]` and `python -m cosim.figure_times OUT`
     doc = json.loads(figure_times.STORED.read_text())
-    for mode in ("fast",):
+    for mode in ("fast", "full"):
         assert set(doc[mode]["figures"]) == set(figures.available()), mode
         assert doc[mode]["probe_s"] > 0
 
