@@ -7,6 +7,7 @@ provenance; :mod:`cosim.calibrate_case`)."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ..cluster import add_options
@@ -101,6 +102,7 @@ def _run_case(args) -> int:
             dask=dask,
             progress=bar,
             motion=args.motion,
+            log=lambda line: print(line, file=sys.stderr, flush=True),
         )
     finally:
         bar.close()

@@ -62,7 +62,7 @@ def test_moving_capacitor_against_the_lumped_replay_and_its_books():
     # oracle 1: the lumped table coil (tables_linear.csv, the same linear materials and
     # mesh) along the FEM's x(t) with the same circuit (cosim.lumped.replay_activation,
     # Radau at rtol 1e-9). Laminated, sigma = 0: the FEM is the table's psi(x, i), so the
-    # current agrees to 1 % of its range (the issue's bound); measured 9e-5 of the range
+    # current agrees to 1 % of its range (the required bound); measured 9e-5 of the range
     # (BDF2's 0.2 ms step and the table's interpolation in x; the inductor profiles 5e-5
     # flux, 1.3e-4 energy, docs/validation.md).
     case = load_profile_case(prof, "laminated")
