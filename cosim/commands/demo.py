@@ -1,21 +1,24 @@
 """``selfsense demo``: the UL 1034 dynamic test at 35 in, laminated against solid armature,
-as an FMI 2.0 co-simulation of the lock FMUs.
+as an FMI 2.0 co-simulation of the lock FMUs with the lumped coil from the FEM.
 
 Builds the FMUs if needed (``build/fmus``, cached by source hash), runs
-``data/scenarios/ul1034_35in.toml`` (laminated: no eddy cells) and
-``ul1034_35in_solid.toml`` (solid: four eddy cells fitted to the FEM transient of the
-solid armature, ``data/calibration/fem_solid.toml``), prints a comparison table with the
-energy report and writes each run's results, summary and plots plus a comparison plot
-under ``build/demo/``.
+``data/scenarios/ul1034_35in_table.toml`` (laminated: the FEM's static table
+``data/fem/tables_linear.csv``, no eddy cells) and ``ul1034_35in_solid_table.toml``
+(solid: the same table and four eddy cells fitted to the FEM transient of the solid
+armature, ``data/calibration/fem_solid.toml``), prints for each run the stand-by dip, the
+alarm, the activation, the restoration and the verdict, a comparison table with the
+energy report, and writes each run's results, summary and plots plus a comparison plot
+under ``build/demo/``. The analytic-law twins (``ul1034_35in.toml``,
+``ul1034_35in_solid.toml``) stay for the thesis's figures (``coil.model = "analytic"``).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["register", "run", "DEMO_SCENARIOS", "ramp_time", "compare_figure"]
+__all__ = ["register", "run", "DEMO_SCENARIOS", "ramp_time", "standby_dip", "verdict", "compare_figure"]
 
-DEMO_SCENARIOS = (("laminated", "ul1034_35in"), ("solid", "ul1034_35in_solid"))
+DEMO_SCENARIOS = (("laminated", "ul1034_35in_table"), ("solid", "ul1034_35in_solid_table"))
 I_N = 0.220  # nominal current of Table 6.1, A
 
 
@@ -38,6 +41,71 @@ def ramp_time(time, i, t_from, level=I_N):
     time, i = np.asarray(time), np.asarray(i)
     k = np.nonzero((time >= t_from - 1e-12) & (i >= level))[0]
     return None if t_from is None or k.size == 0 else float(time[k[0]] - t_from)
+
+
+def standby_dip(time, v_sens, mode, v_sb, t_until=None):
+    """Largest drop of V_sens below the stand-by level while the circuit is in stand-by.
+
+    Parameters
+    ----------
+    time, v_sens, mode : array_like
+        Time (s), sensing voltage (V) and circuit mode (0 = stand-by) of a run.
+    v_sb : float
+        Stand-by level of V_sens, V.
+    t_until : float, optional
+        Only samples up to this time, s (the alarm: the dip the detector saw).
+
+    Returns
+    -------
+    float
+        ``v_sb - min(V_sens)`` over the stand-by samples, V (0 if there are none).
+    """
+    import numpy as np
+
+    time, v, mode = (np.asarray(a, dtype=float) for a in (time, v_sens, mode))
+    keep = (mode == 0) & (time <= (np.inf if t_until is None else t_until + 1e-12))
+    return float(max(0.0, v_sb - v[keep].min())) if keep.any() else 0.0
+
+
+def verdict(label, s, dip, threshold=None, g_alarm=None):
+    """One line of what a demo run showed: the dip, the alarm, the activation, the
+    restoration and whether the lock held.
+
+    Parameters
+    ----------
+    label : str
+        Name of the run (armature).
+    s : dict
+        Run summary (``t_detect``, ``t_activate``, ``t_safe``, ``restore_cause``,
+        ``x_max``, ``held``; s and m).
+    dip : float
+        Stand-by dip of V_sens up to the alarm, V (:func:`standby_dip`).
+    threshold : float, optional
+        The threshold detector's alarm level below V_sb, V.
+    g_alarm : float, optional
+        The detector's statistic (drop below its learned level, noise included) at the
+        alarm sample, V.
+
+    Returns
+    -------
+    str
+    """
+
+    def ms(t):
+        return "never" if t is None else f"at {t * 1e3:.1f} ms"
+
+    seen = "" if g_alarm is None else f", the detector's sample {g_alarm * 1e3:.0f} mV"
+    level = "" if threshold is None else f" (alarm level {threshold * 1e3:g} mV)"
+    rest = ms(s["t_safe"]) + (" (fallback t_act_max)" if s.get("restore_cause") == "t_act_max" else "")
+    end = (
+        "HELD: the 35 in test passes"
+        if s["held"]
+        else "NOT HELD: the armature left the pole face, the 35 in test fails"
+    )
+    return (
+        f"{label}: V_sens dip {dip * 1e3:.0f} mV{seen}{level}, alarm {ms(s['t_detect'])}, "
+        f"activation {ms(s['t_activate'])}, restoration {rest}, x_max {s['x_max'] * 1e3:.3g} mm: {end}"
+    )
 
 
 def compare_figure(runs, threshold=None):
@@ -95,7 +163,7 @@ def compare_figure(runs, threshold=None):
     for ax in axes + [zoom]:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
-    axes[0].set_title("UL 1034 at 35 in: laminated vs solid armature (co-simulation, lumped)")
+    axes[0].set_title("UL 1034 at 35 in: laminated vs solid armature (co-simulation, FEM table coil)")
     _fit_y(zoom)
     return fig
 
@@ -121,6 +189,18 @@ def _fit_y(ax) -> None:
         ax.set_ylim(v.min() - pad, v.max() + pad)
 
 
+def _verdict_of(label, res, threshold):
+    """:func:`verdict` of a co-simulation result (columns of the lock FMUs)."""
+    import numpy as np
+
+    c, s = res.columns, res.summary
+    dip = standby_dip(res.time, c["coil.V_sens"], c["circuit.mode"], s["V_sb"], s["t_detect"])
+    g = None
+    if s["t_detect"] is not None:
+        g = float(np.asarray(c["detector.g"])[np.searchsorted(res.time, s["t_detect"] - 1e-12)])
+    return verdict(label, s, dip, threshold, g)
+
+
 def run(args) -> int:
     from ..lumped.energy import format_energy
     from ..outdir import check_out
@@ -133,8 +213,8 @@ def run(args) -> int:
     fmus = ensure_fmus(args.fmus, build=True)
     print(
         "selfsense demo: UL 1034 dynamic test at 35 in, FMI 2.0 co-simulation of the lock FMUs "
-        "(lumped coil; the solid armature's eddy cells are fitted to the FEM, "
-        "data/calibration/fem_solid.toml)"
+        "(lumped coil from the FEM: static table data/fem/tables_linear.csv; the solid "
+        "armature's eddy cells fitted to the FEM, data/calibration/fem_solid.toml)"
     )
     runs, rows = [], []
     for label, name in DEMO_SCENARIOS:
@@ -149,6 +229,10 @@ def run(args) -> int:
 
     det = sc["detector"]
     threshold = det["threshold"] if det["method"] == "threshold" else None
+    m_door = sc["coil"]["m_door"]
+    print(f"door mass at the lock {m_door:g} kg (calibrated on the table coil: docs/thesis-notes.md)")
+    for label, res in runs:
+        print(_verdict_of(label, res, threshold))
     save_figure(compare_figure(runs, threshold), out / "ul1034_laminated_vs_solid.png")
     keys = ("t_detect", "t_activate", "t_safe", "x_max", "held", "t_ramp_to_i_n", "E_supply")
     print(f"{'armature':<10}" + "".join(f"{k:>15}" for k in keys) + f"{'E_activation':>15}")

@@ -1,12 +1,12 @@
-"""`selfsense demo` (UL 1034 at 35 in, laminated vs solid, co-simulation) and the UL 1034
-outcomes we record: the 35 in test with i_sb = 50 mA holds and the
+"""`selfsense demo` (UL 1034 at 35 in, laminated vs solid, co-simulation on the FEM table
+coil) and the UL 1034 outcomes we record: the 35 in test with i_sb = 50 mA holds and the
 current reaches i_n within tens of milliseconds of activation."""
 
 import json
 
 import pytest
 
-from cosim.commands.demo import ramp_time
+from cosim.commands.demo import DEMO_SCENARIOS, ramp_time, verdict
 from cosim.master import cosimulate
 from cosim.scenario import load_scenario
 from cosim.thesis_data import DATA, values
@@ -16,14 +16,37 @@ def test_demo_table_and_plots(cli, fmu_dir, tmp_path):
     code, out, err = cli("demo", "--out", tmp_path, "--fmus", fmu_dir)
     assert code == 0, err
     assert "laminated" in out and "solid" in out and "E_activation" in out
-    lam = json.loads((tmp_path / "ul1034_35in" / "summary.json").read_text())
-    sol = json.loads((tmp_path / "ul1034_35in_solid" / "summary.json").read_text())
+    lam = json.loads((tmp_path / "ul1034_35in_table" / "summary.json").read_text())
+    sol = json.loads((tmp_path / "ul1034_35in_solid_table" / "summary.json").read_text())
     assert lam["held"] and lam["engine"] == "cosim"
+    # the calibrated table coil, not the analytic law; each run's dip, alarm, activation
+    # and verdict printed
+    for label, s in (("laminated", lam), ("solid", sol)):
+        sc = load_scenario(s["scenario"])
+        assert sc["coil"]["model"] == "table" and sc["coil"]["table"].endswith("tables_linear.csv")
+        line = next(ln for ln in out.splitlines() if ln.startswith(f"{label}: V_sens dip"))
+        assert f"alarm at {s['t_detect'] * 1e3:.1f} ms" in line
+        assert line.endswith("HELD: the 35 in test passes")
+        assert s["t_detect"] is not None and s["t_activate"] is not None
+    assert load_scenario(sol["scenario"])["coil"]["calibration"].endswith("fem_solid.toml")
     # the solid armature's eddy cells slow the flux: larger opening, later restoration
     assert sol["x_max"] > lam["x_max"] and sol["t_safe"] > lam["t_safe"]
     assert sol["E_eddy"] > 0 and lam["E_eddy"] == 0
     assert (tmp_path / "ul1034_laminated_vs_solid.png").stat().st_size > 1000
-    assert (tmp_path / "ul1034_35in" / "signals.png").is_file()
+    assert (tmp_path / "ul1034_35in_table" / "signals.png").is_file()
+
+
+def test_the_table_coil_needs_its_own_door_mass(fmu_dir):
+    # the demo's laminated scenario with the door mass the analytic coil was calibrated
+    # to (30 kg) breaks: the FEM table's force is 1-4 % below the analytic one and the
+    # ram wins (x_max 44.6 mm at 0.25 s, reference engine); the verdict line says so
+    path = DATA / "scenarios" / f"{DEMO_SCENARIOS[0][1]}.toml"
+    sc = load_scenario(path, ["coil.m_door=30", "run.stop_time=0.2"])
+    s = cosimulate(sc, fmu_dir).summary
+    assert not s["held"] and s["x_max"] > 2 * sc["run"]["x_fail"]  # 29 mm at 0.2 s
+    assert s["t_detect"] == pytest.approx(0.089, abs=1e-9)  # the alarm fires, too late to help
+    line = verdict("laminated", s, 0.1, 0.12)
+    assert line.endswith("NOT HELD: the armature left the pole face, the 35 in test fails")
 
 
 @pytest.mark.parametrize("name, thesis_key", [("ul1034_35in", "t_ramp_35"), ("ul1034_39in", "t_ramp_39")])

@@ -1,7 +1,8 @@
 """`selfsense run` (FMUs, default step and coupling) against `selfsense reference` on
 every shipped scenario: i, x and V_sens within 0.5 % of their range (tolerance band of
 two communication steps in time, where the mode changes fall), detection time within
-one detector sample, the same mode sequence and the same outcome."""
+one detector sample, the same mode sequence and the same outcome; and at half the
+step, i, x and V_sens up to the restoration within 1e-6 of their size (max norm)."""
 
 import numpy as np
 import pytest
@@ -14,6 +15,17 @@ from cosim.thesis_data import DATA
 
 SCENARIOS = sorted(p.stem for p in (DATA / "scenarios").glob("*.toml"))
 TOL = 0.005  # 0.5 % of the signal's range (our acceptance figure)
+# Up to the restoration both engines switch at the same instants (the alarm samples),
+# so what is left is the solvers' tolerances (1e-10 / 1e-9) and the third-order
+# coupling of F_ex (its Taylor polynomial over the step): measured up to 6.3e-6 at the
+# default 1e-4 s on the UL 1034 cases that return to contact, 8.5e-7 at 5e-5 s (the
+# factor 8 of H^3), <= 3e-8 elsewhere.
+TIGHT, H_TIGHT = 1e-6, 5e-5
+
+
+def rel(a, b):
+    """Max-norm error of ``a`` relative to the size of ``b``."""
+    return float(np.max(np.abs(np.asarray(a) - b)) / np.max(np.abs(b)))
 
 
 def modes(m):
@@ -44,6 +56,13 @@ def test_cosim_agrees_with_reference(name, fmu_dir):
             assert cs[k] is None
         else:
             assert -1e-12 <= cs[k] - rs[k] <= 2 * H + 1e-12, (k, cs[k], rs[k])
+    # the restoration lands on the grid (up to 2 H late), so compare up to it
+    fine = cosimulate(load_scenario(DATA / "scenarios" / f"{name}.toml", [f"cosim.step={H_TIGHT}"]), fmu_dir)
+    u = ref.time < (np.inf if rs["t_safe"] is None else rs["t_safe"] - 1e-12)
+    tight = {q: rel(fine.columns[f"coil.{q}"][u], ref.columns[q][u]) for q in ("i", "x", "V_sens")}
+    if np.max(np.abs(ref.columns["x"][u])) == 0.0:  # never left contact
+        tight.pop("x")
+    assert max(tight.values()) <= TIGHT, tight
 
 
 def test_cli_run_and_reference_files_agree(cli, fmu_dir, tmp_path):
@@ -58,10 +77,11 @@ def test_cli_run_and_reference_files_agree(cli, fmu_dir, tmp_path):
         assert relative_band_error(ref["time"], ref[q], co[f"coil.{q}"], tau=2e-4) <= TOL, q
 
 
-@pytest.mark.parametrize("table", ["tables_linear.csv", "tables_bh.csv"])
+@pytest.mark.parametrize("table", ["tables_bh.csv"])
 def test_cosim_with_the_table_coil_agrees_with_reference(table, fmu_dir):
-    # the shipped UL 1034 scenario on the table coil (FEM statics with leakage; B-H:
-    # saturation), both engines: the same acceptance as the analytic coil above
+    # the UL 1034 scenario on the B-H table coil (saturation), both engines: the same
+    # acceptance as the analytic coil above (the linear table is a shipped scenario,
+    # ul1034_35in_table, checked with the others)
     sc = load_scenario(
         DATA / "scenarios" / "ul1034_35in.toml",
         ["coil.model=table", f"coil.table={DATA / 'fem' / table}", "coil.x0=1.26e-5"],
