@@ -26,7 +26,10 @@ interpolated, end values held. A calibration file (`coil.calibration`) holds
 `[eddy] R_e = [...]` (A/Wb) and `G_e = [...]` (S), one entry per Foster eddy cell.
 A coil table (`coil.model = "table"`, `coil.table`) is a CSV of `selfsense fem tables`
 (`x, i, psi, ...` on a full grid; shipped: `data/fem/tables_linear.csv`,
-`data/fem/tables_bh.csv`); the table coil runs in `selfsense reference` only so far.
+`data/fem/tables_bh.csv`); both engines run it (the coil FMU reads the same CSV). The
+UL 1034 scenarios of `selfsense demo` are on the table coil (`ul1034_35in_table.toml`,
+`ul1034_35in_solid_table.toml`); `ul1034_35in.toml` and `ul1034_35in_solid.toml` are their
+analytic-law twins (`coil.model = "analytic"`, the default), kept for Fig 6.12 and the tests.
 
 One spec for both engines: a key that an FMU parameter takes (it names the key in
 `fmus/models/<name>/model.toml`, `scenario = "detector.M"`) has that parameter's type,

@@ -189,6 +189,17 @@ def _fit_y(ax) -> None:
         ax.set_ylim(v.min() - pad, v.max() + pad)
 
 
+def _design_line(sc) -> str:
+    """The lock's design values of a demo scenario: stand-by current, activation, door."""
+    c = sc["circuit"]
+    i_sb = c["V_sup"] / (sc["coil"]["R_c"] + c["Z_x"])
+    return (
+        f"i_sb {i_sb * 1e3:.0f} mA, {c['activation']} activation at V_up {c['V_up']:g} V, "
+        f"door mass at the lock {sc['coil']['m_door']:g} kg (choice measured: docs/thesis-notes.md, "
+        '"The demo on the table coil")'
+    )
+
+
 def _verdict_of(label, res, threshold):
     """:func:`verdict` of a co-simulation result (columns of the lock FMUs)."""
     import numpy as np
@@ -229,8 +240,7 @@ def run(args) -> int:
 
     det = sc["detector"]
     threshold = det["threshold"] if det["method"] == "threshold" else None
-    m_door = sc["coil"]["m_door"]
-    print(f"door mass at the lock {m_door:g} kg (calibrated on the table coil: docs/thesis-notes.md)")
+    print(_design_line(sc))
     for label, res in runs:
         print(_verdict_of(label, res, threshold))
     save_figure(compare_figure(runs, threshold), out / "ul1034_laminated_vs_solid.png")

@@ -36,15 +36,16 @@ def test_demo_table_and_plots(cli, fmu_dir, tmp_path):
     assert (tmp_path / "ul1034_35in_table" / "signals.png").is_file()
 
 
-def test_the_table_coil_needs_its_own_door_mass(fmu_dir):
-    # the demo's laminated scenario with the door mass the analytic coil was calibrated
-    # to (30 kg) breaks: the FEM table's force is 1-4 % below the analytic one and the
-    # ram wins (x_max 44.6 mm at 0.25 s, reference engine); the verdict line says so
+def test_the_table_coil_breaks_at_the_thesis_95_v(fmu_dir):
+    # the demo's laminated scenario at Table 6.2's 95 V instead of its 120 V breaks: the
+    # FEM table's force is 1-4 % below the analytic one and the ram wins (x_max 44.6 mm
+    # at 0.25 s, reference engine); the alarm fires at the same sample, too late to help,
+    # and the verdict line says so
     path = DATA / "scenarios" / f"{DEMO_SCENARIOS[0][1]}.toml"
-    sc = load_scenario(path, ["coil.m_door=30", "run.stop_time=0.2"])
+    sc = load_scenario(path, ["circuit.V_up=95", "run.stop_time=0.2"])
     s = cosimulate(sc, fmu_dir).summary
     assert not s["held"] and s["x_max"] > 2 * sc["run"]["x_fail"]  # 29 mm at 0.2 s
-    assert s["t_detect"] == pytest.approx(0.089, abs=1e-9)  # the alarm fires, too late to help
+    assert s["t_detect"] == pytest.approx(0.089, abs=1e-9)
     line = verdict("laminated", s, 0.1, 0.12)
     assert line.endswith("NOT HELD: the armature left the pole face, the 35 in test fails")
 
