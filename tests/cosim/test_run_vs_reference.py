@@ -17,9 +17,9 @@ SCENARIOS = sorted(p.stem for p in (DATA / "scenarios").glob("*.toml"))
 TOL = 0.005  # 0.5 % of the signal's range (our acceptance figure)
 # Up to the restoration both engines switch at the same instants (the alarm samples),
 # so what is left is the solvers' tolerances (1e-10 / 1e-9) and the third-order
-# coupling of F_ex (its Taylor polynomial over the step): measured up to 6.3e-6 at the
-# default 1e-4 s on the UL 1034 cases that return to contact, 8.5e-7 at 5e-5 s (the
-# factor 8 of H^3), <= 3e-8 elsewhere.
+# coupling of F_ex (its Taylor polynomial over the step): measured up to 5.9e-6 at the
+# default 1e-4 s on the UL 1034 cases that return to contact (ul1034_35in_solid), 7.4e-7
+# at 5e-5 s (the factor 8 of H^3; the table scenarios 3.0e-7), <= 3e-8 elsewhere.
 TIGHT, H_TIGHT = 1e-6, 5e-5
 
 
