@@ -258,21 +258,24 @@ def test_load_alone_reproduces_the_reference(fmu_paths, tmp_path, load):
     assert rel(r["F_ex"], ref) < 1e-4
 
 
-@pytest.mark.parametrize("scenario", ["ul1034_35in", "activation_direct"])
+@pytest.mark.parametrize("scenario", ["ul1034_35in", "activation_direct", "ul1034_35in_solid_table"])
 def test_cosimulation_against_the_reference(fmu_paths, scenario):
-    # The four FMUs coupled (parameters from fmus.parameters, the load's output
-    # derivatives passed to the coil) against the monolithic reference on a shipped
-    # scenario, with a switching delay of 1 ms (on the communication grid, >= 2 H): the
-    # alarm sample, the activation and the whole motion up to the restoration agree; the
-    # restoration itself lands one or two communication points after the crossing.
+    # The four FMUs coupled (parameters of the scenario as selfsense run maps them,
+    # cosim.fmu_system: eddy cells, the table file and the flux rule's L_0 of a table
+    # coil; the load's output derivatives passed to the coil) against the monolithic
+    # reference on a shipped scenario, with a switching delay of 1 ms (on the
+    # communication grid, >= 2 H): the alarm sample, the activation and the whole motion
+    # up to the restoration agree; the restoration itself lands one or two communication
+    # points after the crossing. ul1034_35in_solid_table: the demo's solid armature (FEM
+    # table, four cells), which holds with the delay (x_max 1.29 mm; i within 1.2e-5).
     from fmu_master import cosimulate
 
-    from fmus.parameters import fmu_parameters
+    from cosim.fmu_system import lock_system
 
     sc = load_scenario(DATA / f"{scenario}.toml", ["circuit.t_switch=1e-3"])
     ref = simulate(sc)
     rec = ["coil.x", "coil.i", "circuit.t_act", "circuit.t_restore", "detector.t_alarm"]
-    t, r = cosimulate(fmu_paths, fmu_parameters(sc), sc["run"]["stop_time"], H, rec)
+    t, r = cosimulate(fmu_paths, lock_system(sc).params, sc["run"]["stop_time"], H, rec)
     s = ref.summary
     assert r["detector.t_alarm"][-1] == pytest.approx(s["t_detect"], abs=1e-12)
     assert r["circuit.t_act"][-1] == pytest.approx(s["t_activate"], abs=1e-12)
