@@ -1,51 +1,73 @@
 """Cost of a moving-armature step with B-H materials against the linear moving step.
 
-Run: ``PYTHONPATH=. nice python benchmarks/fem_moving_bh_step.py [--refine 0]``. On the
-default mesh of the separation case (``data/fem/cases/separation.toml``, solid armature,
-the 16 N load from t = 0 so that every timed step moves) it runs the linear moving step
-(:func:`fem.dynamics.run_moving`: band/Schur solver) and the B-H moving step
-(:func:`fem.dynamics_bh.run_moving_bh`: Newton, one sparse LU per iteration, both
-materials on their B-H curves) and prints the steady time per step (from the end of
-step 5 to the end of step 40, stamped by the progress callback inside one run), the
-Newton iterations per step and the ratio B-H / linear, measured in one run.
+Run: ``PYTHONPATH=. nice python benchmarks/fem_moving_bh_step.py [--refine 0] [--repeat 3]
+[--full]``. On the default mesh of the separation case (``data/fem/cases/separation.toml``,
+solid armature, the 16 N load from t = 0 so that every timed step moves) it runs, in one
+process and alternating (``--repeat`` rounds, so that a change of the machine's load hits
+both alike):
+
+* the linear moving step (:func:`fem.dynamics.run_moving`: band/Schur solver);
+* the B-H moving step (:func:`fem.dynamics_bh.run_moving_bh`, both materials on their B-H
+  curves) with the frozen-tangent iteration on the band solver (``newton="chord"``,
+  :class:`fem.band_chord.BandChord`), and with ``--full`` also the exact-Jacobian Newton
+  with one sparse LU per iteration (``newton="full"``, the loop before).
+
+A step's time is its steady cost: the median of the step durations from step 5 to step 40,
+stamped by the progress callback inside one run (the static start and the first
+factorisations excluded) in CPU time of the process (``time.process_time``, BLAS on one
+thread: on a loaded machine wall time inflates a long step, preempted several times, far
+more than a short one); per variant the smallest median over the rounds. It prints
+those, the Newton iterations per step (last pass and all passes), the tangents taken
+(sparse LUs), the load average before and after, and the ratio B-H / linear.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
 
 from cosim.fem_case import build, load_case
+from cosim.lock_params import load_params
 from cosim.lumped.loads import load_function
 
 N_STEPS, FIRST = 40, 5
 
 
-def per_step(case, P):
+def per_step(case, P, **kw):
+    """``(median step time in s, result)`` of one moving run of ``N_STEPS`` steps."""
     from fem.dynamics import run_moving
+    from fem.dynamics_bh import run_moving_bh
 
-    stamps = []
+    stamps: list = []
     c, s = case["circuit"], case["solver"]
-    res = run_moving(
+    args = (
         P,
         lambda t: c["V_sup"],
         case["coil"]["R_c"],
         c["Z_x"],
-        load_function(case["load"])[0],
+        load_function(load_params(case["load"]))[0],
         case["coil"]["m"],
         s["step"],
         N_STEPS,
-        hold_until=0.0,
-        progress=lambda f: stamps.append(time.perf_counter()),
     )
-    return (stamps[-1] - stamps[FIRST - 1]) / (N_STEPS - FIRST), res
+
+    def stamp(frac):
+        if len(stamps) < N_STEPS:  # the loop's closing report repeats 1.0
+            stamps.append(time.process_time())
+
+    fn = run_moving_bh if kw else run_moving
+    res = fn(*args, hold_until=0.0, progress=stamp, **kw)
+    return float(np.median(np.diff(stamps[FIRST - 1 :]))), res
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--refine", type=int, default=0, help="mesh.refine of the default mesh")
+    ap.add_argument("--repeat", type=int, default=3, help="alternating rounds")
+    ap.add_argument("--full", action="store_true", help="also the exact-Jacobian Newton loop")
     a = ap.parse_args()
     common = [
         "materials.armature=solid",
@@ -53,25 +75,40 @@ def main():
         "solver.hold_until=0.0",
         f"mesh.refine={a.refine}",
     ]
-    out = {}
-    for label, extra in (("linear", []), ("B-H", ["materials.core_model=bh", "materials.armature_model=bh"])):
-        case = load_case("data/fem/cases/separation.toml", common + extra)
-        _, P = build(case)
-        dt, res = per_step(case, P)
+    bh = ["materials.core_model=bh", "materials.armature_model=bh"]
+    lin_case = load_case("data/fem/cases/separation.toml", common)
+    bh_case = load_case("data/fem/cases/separation.toml", common + bh)
+    P_lin, P_bh = build(lin_case)[1], build(bh_case)[1]
+    variants = {"linear": (lin_case, P_lin, {}), "B-H chord": (bh_case, P_bh, {"newton": "chord"})}
+    if a.full:
+        variants["B-H full Newton"] = (bh_case, P_bh, {"newton": "full"})
+    load0 = os.getloadavg()
+    best: dict = {}
+    for _ in range(a.repeat):
+        for label, (case, P, kw) in variants.items():
+            dt, res = per_step(case, P, **kw)
+            if label not in best or dt < best[label][0]:
+                best[label] = (dt, res)
+    print(f"load average before {load0[0]:.1f}, after {os.getloadavg()[0]:.1f} (2 cores)")
+    for label, (dt, res) in best.items():
         it = res.columns.get("newton_it")
-        out[label] = dt
-        print(
-            f"{label}: {P.ndof + 1} unknowns, {dt * 1e3:.2f} ms per step"
-            + (
-                f", Newton iterations per step (last pass) {np.mean(it[FIRST:]):.2f}, "
-                f"LU per step {res.factorizations / N_STEPS:.2f}"
-                if it is not None
-                else ""
+        extra = ""
+        if it is not None:
+            allp = np.asarray(res.step_iterations[FIRST:], float)
+            extra = (
+                f", Newton iterations per step {np.mean(it[FIRST + 1 :]):.2f} (last pass), "
+                f"{allp.mean():.2f} (all passes), tangents (sparse LUs) per step "
+                f"{res.factorizations / N_STEPS:.2f}"
             )
-            + f", x after {N_STEPS} steps {res.columns['x'][-1] * 1e6:.1f} um",
+        print(
+            f"{label}: {P_lin.ndof + 1} unknowns, {dt * 1e3:.2f} ms per step{extra}, "
+            f"x after {N_STEPS} steps {res.columns['x'][-1] * 1e6:.3f} um",
             flush=True,
         )
-    print(f"ratio B-H / linear: {out['B-H'] / out['linear']:.1f}")
+    lin = best["linear"][0]
+    for label in best:
+        if label != "linear":
+            print(f"ratio {label} / linear: {best[label][0] / lin:.2f}")
 
 
 if __name__ == "__main__":

@@ -37,12 +37,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .assembly import Problem
+from .band_chord import BandChord
 from .dynamics import MOVING_NAMES, coupled_passes
-from .motion import GapBand
+from .motion import GapBand, single_thread_blas
 from .timeloop import StepLog, TransientResult, as_function, bdf_coefficients
 from .transient import initial_unknowns
 
-__all__ = ["MovingBHResult", "BandNewton", "run_moving_bh"]
+__all__ = ["MovingBHResult", "BandNewton", "run_moving_bh", "EXTRAPOLATION_ORDER"]
+
+#: degree of the polynomial in time through the last steps' B-H defects that starts the
+#: first iteration of a step (:class:`~fem.band_chord.BandChord`)
+EXTRAPOLATION_ORDER = 3
 
 
 @dataclass
@@ -69,9 +74,16 @@ class MovingBHResult(TransientResult):
         True when the run stopped early (Ctrl-C) and the records end there.
     residuals : list
         Per step, the relative residual norms (-) of the last coupling pass.
+    kinds : list
+        Per step, per iteration of the last coupling pass: ``"N"`` (a Newton step: the
+        tangent taken at that iterate) or ``"c"`` (a chord step with an older tangent).
+    step_iterations : list
+        Per step, the Newton iterations of all its coupling passes.
     """
 
     residuals: list = field(default_factory=list)
+    kinds: list = field(default_factory=list)
+    step_iterations: list = field(default_factory=list)
 
 
 class BandNewton:
@@ -263,6 +275,7 @@ def run_moving_bh(
     hold_until: float = 0.0,
     progress: Callable[[float], None] | None = None,
     newton_tol: float = 1e-10,
+    newton: str = "chord",
 ) -> MovingBHResult:
     """Step the moving-armature problem with B-H materials.
 
@@ -290,6 +303,10 @@ def run_moving_bh(
         Called with the fraction of steps done after each step.
     newton_tol : float
         Relative residual at which Newton stops (-).
+    newton : {"chord", "full"}
+        ``"chord"``: :class:`fem.band_chord.BandChord` (frozen tangent on the band
+        solver, refactorised by its rule); ``"full"``: :class:`BandNewton` (exact
+        Jacobian, one sparse LU per iteration; the reference).
 
     Returns
     -------
@@ -297,16 +314,27 @@ def run_moving_bh(
         Columns as :func:`fem.dynamics.run_moving`, plus ``newton_it`` (Newton
         iterations of the last coupling pass per step).
     """
+    if newton not in ("chord", "full"):
+        raise ValueError(f"newton {newton!r}: expected 'chord' or 'full'")
+    args = (P, V_th, R_c, as_function(R_th), F_ex, mass, h, n_steps, scheme)
+    rest = (initial, i0, coupling_passes, snapshot_every, hold_until, progress, newton_tol)
+    return (_run_chord if newton == "chord" else _run_full)(*args, *rest)
+
+
+def _run_full(
+    P, V_th, R_c, Rth, F_ex, mass, h, n_steps, scheme, initial, i0, passes, snap, hold, progress, tol
+):
+    """The moving B-H loop with :class:`BandNewton` (exact Jacobian per iteration)."""
     band = GapBand(P, nonlinear=True)
-    nw = BandNewton(P, band, R_c, tol=newton_tol)
-    Rth = as_function(R_th)
+    nw = BandNewton(P, band, R_c, tol=tol)
     x0 = P.tm.geometry.x0
-    log = StepLog(MOVING_NAMES[:12] + ("newton_it",), n_steps, h, snapshot_every, progress)
+    log = StepLog(MOVING_NAMES[:12] + ("newton_it",), n_steps, h, snap, progress)
     u = initial_unknowns(P, initial, V_th, Rth, R_c, i0)
     x, v = P.tm.geometry.x, 0.0
     A = nw.full(u)
     fm = band.force(A, x0 + x)
     res_hist: list = []
+    its: list = []
 
     def row(u, ud, fm, p_mech, Fx, Vt, Rt, iterations):
         A, i = nw.full(u), u[-1]
@@ -332,13 +360,13 @@ def run_moving_bh(
 
             def field_at(x_new, last):
                 pas["u"], pas["rh"] = nw.solve(pas["u"], alpha, b, (x0 + x_new) / band.g_ref, R_c + Rt)  # noqa: B023
+                pas["its"] = pas.get("its", 0) + len(pas["rh"]) - 1  # noqa: B023
                 return band.force(nw.full(pas["u"]), x0 + x_new)  # noqa: B023
 
-            x_new, v_new, fm, f_use = coupled_passes(
-                x, v, fm, Fx, h, mass, t <= hold_until, coupling_passes, field_at
-            )
+            x_new, v_new, fm, f_use = coupled_passes(x, v, fm, Fx, h, mass, t <= hold, passes, field_at)
             p_mech = -f_use * (x_new - x) / h
             res_hist.append(pas["rh"])
+            its.append(pas["its"])
             u_prev, u, x, v = u, pas["u"], x_new, v_new
             ud = alpha * u - hist
             log.record(
@@ -346,6 +374,124 @@ def run_moving_bh(
                 row(u, ud, fm, p_mech, Fx, Vt, Rt, len(pas["rh"]) - 1),
                 lambda: (t, nw.full(u), nw.full(ud), x),  # noqa: B023  (called in this iteration)
             )
-    res = log.result(nw.factorizations, 0, MovingBHResult, residuals=res_hist)
+    res = log.result(
+        nw.factorizations,
+        0,
+        MovingBHResult,
+        residuals=res_hist,
+        kinds=[["N"] * (len(r) - 1) for r in res_hist],
+        step_iterations=its,
+    )
     res.newton_iterations = int(res.columns["newton_it"].sum())
     return res
+
+
+#: weights of the extrapolation in time of the B-H defect from the last 1..4 steps
+#: (newest first: exact for polynomials of degree 0..3 in t)
+_EXTRAPOLATION = {1: (1.0,), 2: (2.0, -1.0), 3: (3.0, -3.0, 1.0), 4: (4.0, -6.0, 4.0, -1.0)}
+
+
+def _extrapolated(ds: list, order: int):
+    """The defect of the next step extrapolated in time from those of the last steps
+    (``(tangent number, d)``, newest first) that share the current tangent, with at
+    most ``order + 1`` of them (``None`` without any)."""
+    same = []
+    for d in ds[: order + 1]:
+        if d is None or d[0] != ds[0][0]:
+            break
+        same.append(d)
+    if not same:
+        return None
+    w = _EXTRAPOLATION[len(same)]
+    return (same[0][0], sum(wk * dk[1] for wk, dk in zip(w, same)))
+
+
+def _chord_step(ch, st: dict, alpha, w1, w2, Vt, R, held, Fx, h, mass, passes, need_whole):
+    """One moving step with :class:`~fem.band_chord.BandChord`: the history and the
+    right-hand side on the kept unknowns, the predictor passes (one chord iteration
+    each, for the force), the last pass (iterated to the tolerance), the kept solution."""
+    hist = w1 * st["uk"] + (w2 * st["uk_prev"] if w2 else 0.0)
+    b = ch.Mx_k @ hist
+    b[-1] += Vt
+    g_ref, x0 = ch.band.g_ref, ch.P.tm.geometry.x0
+    # every pass's first iteration starts from the B-H defect extrapolated in time: the
+    # passes share one sparse solve (their right-hand side), as in the linear step
+    d_start = _extrapolated(st["d"], EXTRAPOLATION_ORDER) if w2 else None
+    out: dict = {"its": 0}
+
+    def field_at(x_new, last):
+        s = (x0 + x_new) / g_ref
+        if not last:
+            out["its"] += 1
+            return ch.predict(alpha, b, s, R, d_start)
+        out["uk"], out["rh"], out["kinds"] = ch.solve(alpha, b, s, R, d_start)
+        out["its"] += len(out["kinds"])
+        return ch.force(out["uk"], s)
+
+    x_new, v_new, fm, f_use = coupled_passes(st["x"], st["v"], st["fm"], Fx, h, mass, held, passes, field_at)
+    out.update(x=x_new, v=v_new, fm=fm, p_mech=-f_use * (x_new - st["x"]) / h, udk=alpha * out["uk"] - hist)
+    out["whole"] = ch.whole() if need_whole else None
+    return out
+
+
+def _run_chord(
+    P, V_th, R_c, Rth, F_ex, mass, h, n_steps, scheme, initial, i0, passes, snap, hold, progress, tol
+):
+    """The moving B-H loop with :class:`~fem.band_chord.BandChord` (frozen tangent)."""
+    band = GapBand(P, nonlinear=True)
+    ch = BandChord(P, band, R_c, tol=tol)
+    x0, g_ref = P.tm.geometry.x0, band.g_ref
+    log = StepLog(MOVING_NAMES[:12] + ("newton_it",), n_steps, h, snap, progress)
+    u = initial_unknowns(P, initial, V_th, Rth, R_c, i0)
+    x = P.tm.geometry.x
+    uk = ch.start(u, 0.0, np.zeros(u.size), (x0 + x) / g_ref, R_c + Rth(0.0))
+    st = dict(uk=uk, uk_prev=uk, x=x, v=0.0, fm=ch.force(uk, (x0 + x) / g_ref), whole=u, whole_prev=u, d=[])
+    res_hist: list = []
+    kinds: list = []
+    its: list = []
+    with log.guard(), single_thread_blas():
+        A0 = _full(P, u)
+        W0 = BandNewton(P, band, R_c).energy(A0, (x0 + x) / g_ref)
+        psi = ch.psi(uk)
+        row0 = [uk[-1], V_th(0.0) - Rth(0.0) * uk[-1], psi, psi / P.N, st["fm"], 0.0, W0]
+        log.record(0, row0 + [R_c * uk[-1] ** 2, x, 0.0, F_ex(0.0), 0.0, 0], lambda: (0.0, A0, 0 * A0, x))
+        for n in range(n_steps):
+            t = (n + 1) * h
+            alpha, w1, w2 = bdf_coefficients(scheme == "euler" or n == 0, h)
+            Vt, Rt, Fx = V_th(t), Rth(t), F_ex(t)
+            # a snapshot at n+1, n+2 or n+3 needs the whole u_{n+1} (BDF2 history)
+            need = any(log.snapshot_due(m) for m in (n + 1, n + 2, n + 3) if m <= n_steps)
+            o = _chord_step(ch, st, alpha, w1, w2, Vt, R_c + Rt, t <= hold, Fx, h, mass, passes, need)
+            res_hist.append(o["rh"])
+            kinds.append(o["kinds"])
+            its.append(o["its"])
+            if log.snapshot_due(n + 1):
+                hf = w1 * st["whole"] + (w2 * st["whole_prev"] if w2 else 0.0)
+                snapshot = (t, _full(P, o["whole"]), _full(P, alpha * o["whole"] - hf), o["x"])
+            st = dict(
+                uk=o["uk"],
+                uk_prev=st["uk"],
+                x=o["x"],
+                v=o["v"],
+                fm=o["fm"],
+                whole=o["whole"],
+                whole_prev=st["whole"],
+                d=[ch.last_defect()] + st["d"][:EXTRAPOLATION_ORDER],
+            )
+            uk, i = o["uk"], o["uk"][-1]
+            psi = ch.psi(uk)
+            W = ch.energy(uk, o["udk"], psi)
+            row = [i, Vt - Rt * i, psi, psi / P.N, o["fm"], ch.eddy(o["udk"]), W, R_c * i * i]
+            log.record(n + 1, row + [o["x"], o["v"], Fx, o["p_mech"], len(o["kinds"])], lambda: snapshot)  # noqa: B023
+    res = log.result(
+        ch.factorizations, 0, MovingBHResult, residuals=res_hist, kinds=kinds, step_iterations=its
+    )
+    res.newton_iterations = int(res.columns["newton_it"].sum())
+    return res
+
+
+def _full(P: Problem, u: np.ndarray) -> np.ndarray:
+    """Nodal ``A`` (Wb/m) of the unknowns ``u`` (Dirichlet nodes 0)."""
+    A = np.zeros(P.ndof)
+    A[P.free] = u[: P.free.size]
+    return A

@@ -174,10 +174,15 @@ class BHMaterial:
         b2 : array_like
             ``|B|^2``, T^2.
         """
+        spl, dspl, _, bmax, hmax = self._spl
         b = np.sqrt(np.maximum(np.asarray(b2, float), 0.0))
-        h, dh = self._H(b)
+        inside = b <= bmax
+        h = np.where(inside, spl(np.minimum(b, bmax)), hmax + (b - bmax) / MU0)
         small = b < 1e-6
-        return np.where(small, dh, h / np.where(small, 1.0, b))
+        out = h / np.where(small, 1.0, b)
+        if np.any(small):  # dH/dB there (only where needed: a spline evaluation costs)
+            out[small] = dspl(b[small])
+        return out
 
     def dnu_db2(self, b2):
         """d nu / d(b2) = (dH/dB - nu) / (2 b2) (m/(H T^2)).

@@ -109,7 +109,8 @@ def test_cli_runs_moving_bh(cli, tmp_path):
     assert code == 0, err
     s = json.loads((out / "summary.json").read_text())
     assert s["motion"] and s["x_max_m"] > 1.0e-4 and s["newton_iterations"] >= 6
-    assert s["core"] == "laminated" and s["factorizations"] >= s["newton_iterations"]  # all passes
+    # the frozen tangent: taken at the first step and for BDF2's coefficient, then reused
+    assert s["core"] == "laminated" and 1 <= s["factorizations"] <= 3
 
 
 @pytest.mark.slow
