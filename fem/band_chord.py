@@ -20,10 +20,14 @@ regions, the conductors, the coil, the force shell and the current), never the w
 field.
 
 Refactorisation rule: ``T0`` is re-taken at the current iterate (a new
-:class:`~fem.motion.BandSolver`) when an iteration shrinks the residual by less than
-``ratio`` (default 0.3: a chord rate worse than that, and the next iteration is a true
-Newton step), when the scheme coefficient or the source resistance changes, and at the
-first solve; an iteration that grows the residual is undone before refactorising.
+:class:`~fem.motion.BandSolver`: one sparse LU) when an iteration shrinks the residual
+by less than the factor ``ratio`` (:data:`CHORD_RATIO` = 0.3; the next iteration is then
+a true Newton step, and Newton steps follow while they contract less than that), when
+the scheme coefficient or the source resistance changes, and at the first solve; a
+chord iterate that grows the residual is undone first. ``ratio = 0`` is Newton's method
+(a tangent per iteration); near the solution a chord iteration contracts linearly, at
+the rate ``|J0^-1 (J - J0)|`` (measured 1e-6 - 0.2 on the lock, growing with the age
+of the tangent).
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ import numpy as np
 
 from .assembly import Problem
 from .iron import IronPart
-from .motion import BandSolver, GapBand, _MatVec
+from .motion import BandSolver, GapBand, _MatVec, single_thread_blas
 
 __all__ = ["BandChord", "CHORD_RATIO"]
 
@@ -179,9 +183,14 @@ class BandChord:
         T0 = sp.csr_matrix(self.iron.tangent(self.field(uk))[f][:, f])
         T0.resize((n, n))
         Rm = sp.csr_matrix(([R], ([self.nf], [self.nf])), shape=(n, n))
-        S = BandSolver((alpha * self.Mx + self.Klin + T0 + self.coup + Rm).tocsr(), self.K1, self.K2, self.bu)
-        S.rows(self.keep)  # set-up work of the recoveries, not per iteration
-        S.rows(self.qidx)
+        # one BLAS thread: the dense set-up (S_OO^-1 S_OB, the SVDs of the recovery rows)
+        # is small, and threads on a loaded machine make it 10-50 times slower
+        with single_thread_blas():
+            S = BandSolver(
+                (alpha * self.Mx + self.Klin + T0 + self.coup + Rm).tocsr(), self.K1, self.K2, self.bu
+            )
+            S.rows(self.keep)  # set-up work of the recoveries, not per iteration
+            S.rows(self.qidx)
         self._S = (key, S, _MatVec(T0[self.keep][:, self.keep]))
         self._t_at = uk  # the iterate of the tangent (an iteration from it is Newton's)
         self.factorizations += 1
@@ -242,10 +251,11 @@ class BandChord:
         assert self._last is not None
         return self._last["d"]
 
-    def predict(self, alpha: float, b: np.ndarray, s: float, R: float, d_start=None) -> float:
-        """The force (N) after one chord iteration at ``(alpha, b, s, R)`` (no residual
-        check: the predictor pass of a step, whose force only estimates the mean force of
-        the step); the last solution's force if its residual is already below ``tol``.
+    def predict(self, alpha: float, b: np.ndarray, s: float, R: float, d_start=None) -> tuple[float, int]:
+        """``(force (N), iterations)`` after one chord iteration at ``(alpha, b, s, R)``
+        (no residual check: the predictor pass of a step, whose force only estimates the
+        mean force of the step); the last solution's force and no iteration if its
+        residual is already below ``tol``.
 
         Parameters
         ----------
@@ -265,11 +275,11 @@ class BandChord:
         assert L is not None
         r = self._initial_residual(alpha, b, s, R)
         if np.linalg.norm(r) <= self.tol * (np.linalg.norm(b) + 1e-300):
-            return self.force(L["uk"], s)
+            return self.force(L["uk"], s), 0
         d, _ = self._start_defect((round(alpha, 12), R), d_start)
         S = self._S[1]
         y, rhs = self._prepared(S, b, d[1])
-        return self.force_q(S.recover(y, S.band_solution(s, rhs, y), self.qidx), s)
+        return self.force_q(S.recover(y, S.band_solution(s, rhs, y), self.qidx), s), 1
 
     def solve(self, alpha: float, b: np.ndarray, s: float, R: float, d_start=None):
         """Iterate to ``F(u) = 0`` at ``(alpha, b, s, R)`` from the last solution.
@@ -333,13 +343,11 @@ class BandChord:
                 dk = (self.factorizations, d_new)
                 hist.append(rn / scale)
             d_use = None
-            if slow and not fresh and hist[-1] > self.tol:
-                # the frozen tangent contracts too little: take it at the current
+            fresh = slow and hist[-1] > self.tol
+            if fresh:
+                # the iteration contracted too little: take the tangent at the current
                 # iterate, the next iteration is a Newton step
                 self._tangent(key, uk)
-                fresh = True
-            else:
-                fresh = False
         self._last = dict(uk=uk, uB=uB, r=r, alpha=alpha, b=b, s=s, R=R, whole=band, d=dk)
         return uk, hist, kinds
 

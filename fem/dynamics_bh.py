@@ -276,6 +276,7 @@ def run_moving_bh(
     progress: Callable[[float], None] | None = None,
     newton_tol: float = 1e-10,
     newton: str = "chord",
+    predictor: str = "chord",
 ) -> MovingBHResult:
     """Step the moving-armature problem with B-H materials.
 
@@ -307,6 +308,11 @@ def run_moving_bh(
         ``"chord"``: :class:`fem.band_chord.BandChord` (frozen tangent on the band
         solver, refactorised by its rule); ``"full"``: :class:`BandNewton` (exact
         Jacobian, one sparse LU per iteration; the reference).
+    predictor : {"chord", "solve"}
+        ``newton="chord"``: the passes before the last (predictors of the step's mean
+        force) take one chord iteration (``"chord"``; the last pass is iterated to
+        ``newton_tol``) or are iterated to ``newton_tol`` too (``"solve"``, as
+        ``newton="full"`` does).
 
     Returns
     -------
@@ -316,13 +322,15 @@ def run_moving_bh(
     """
     if newton not in ("chord", "full"):
         raise ValueError(f"newton {newton!r}: expected 'chord' or 'full'")
+    if predictor not in ("chord", "solve"):
+        raise ValueError(f"predictor {predictor!r}: expected 'chord' or 'solve'")
     args = (P, V_th, R_c, as_function(R_th), F_ex, mass, h, n_steps, scheme)
-    rest = (initial, i0, coupling_passes, snapshot_every, hold_until, progress, newton_tol)
+    rest = (initial, i0, coupling_passes, snapshot_every, hold_until, progress, newton_tol, predictor)
     return (_run_chord if newton == "chord" else _run_full)(*args, *rest)
 
 
 def _run_full(
-    P, V_th, R_c, Rth, F_ex, mass, h, n_steps, scheme, initial, i0, passes, snap, hold, progress, tol
+    P, V_th, R_c, Rth, F_ex, mass, h, n_steps, scheme, initial, i0, passes, snap, hold, progress, tol, pred
 ):
     """The moving B-H loop with :class:`BandNewton` (exact Jacobian per iteration)."""
     band = GapBand(P, nonlinear=True)
@@ -406,10 +414,11 @@ def _extrapolated(ds: list, order: int):
     return (same[0][0], sum(wk * dk[1] for wk, dk in zip(w, same)))
 
 
-def _chord_step(ch, st: dict, alpha, w1, w2, Vt, R, held, Fx, h, mass, passes, need_whole):
+def _chord_step(ch, st: dict, alpha, w1, w2, Vt, R, held, Fx, h, mass, passes, need_whole, converge_all):
     """One moving step with :class:`~fem.band_chord.BandChord`: the history and the
     right-hand side on the kept unknowns, the predictor passes (one chord iteration
-    each, for the force), the last pass (iterated to the tolerance), the kept solution."""
+    each, for the force; iterated to the tolerance with ``converge_all``), the last
+    pass (iterated to the tolerance), the kept solution."""
     hist = w1 * st["uk"] + (w2 * st["uk_prev"] if w2 else 0.0)
     b = ch.Mx_k @ hist
     b[-1] += Vt
@@ -421,9 +430,10 @@ def _chord_step(ch, st: dict, alpha, w1, w2, Vt, R, held, Fx, h, mass, passes, n
 
     def field_at(x_new, last):
         s = (x0 + x_new) / g_ref
-        if not last:
-            out["its"] += 1
-            return ch.predict(alpha, b, s, R, d_start)
+        if not last and not converge_all:
+            f, k = ch.predict(alpha, b, s, R, d_start)
+            out["its"] += k
+            return f
         out["uk"], out["rh"], out["kinds"] = ch.solve(alpha, b, s, R, d_start)
         out["its"] += len(out["kinds"])
         return ch.force(out["uk"], s)
@@ -435,7 +445,7 @@ def _chord_step(ch, st: dict, alpha, w1, w2, Vt, R, held, Fx, h, mass, passes, n
 
 
 def _run_chord(
-    P, V_th, R_c, Rth, F_ex, mass, h, n_steps, scheme, initial, i0, passes, snap, hold, progress, tol
+    P, V_th, R_c, Rth, F_ex, mass, h, n_steps, scheme, initial, i0, passes, snap, hold, progress, tol, pred
 ):
     """The moving B-H loop with :class:`~fem.band_chord.BandChord` (frozen tangent)."""
     band = GapBand(P, nonlinear=True)
@@ -461,7 +471,9 @@ def _run_chord(
             Vt, Rt, Fx = V_th(t), Rth(t), F_ex(t)
             # a snapshot at n+1, n+2 or n+3 needs the whole u_{n+1} (BDF2 history)
             need = any(log.snapshot_due(m) for m in (n + 1, n + 2, n + 3) if m <= n_steps)
-            o = _chord_step(ch, st, alpha, w1, w2, Vt, R_c + Rt, t <= hold, Fx, h, mass, passes, need)
+            o = _chord_step(
+                ch, st, alpha, w1, w2, Vt, R_c + Rt, t <= hold, Fx, h, mass, passes, need, pred == "solve"
+            )
             res_hist.append(o["rh"])
             kinds.append(o["kinds"])
             its.append(o["its"])

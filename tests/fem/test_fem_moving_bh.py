@@ -125,3 +125,93 @@ def test_moving_bh_full_size_energy_and_newton():
     assert abs(mismatch) < 0.01 * E_supply
     assert c["x"][-1] > 1e-4 and c["newton_it"][-20:].min() >= 1
     assert max(h[-1] for h in res.residuals) <= 1e-10
+
+
+def _zero_start(V, ratio):
+    """A BandChord and a BandNewton from A = 0 into a 1 ms Euler step at V (gap ratio 1)."""
+    from fem.band_chord import BandChord
+
+    _, P = build(load_case(SEP, COARSE + BH + ["geometry.x=0.0"]))
+    band = GapBand(P, nonlinear=True)
+    ch = BandChord(P, band, 54.5, tol=1e-12, ratio=ratio)
+    nw = BandNewton(P, band, 54.5, tol=1e-12)
+    b = np.zeros(nw.nf + 1)
+    b[-1] = V
+    ch.start(np.zeros(nw.nf + 1), 1e3, b, 1.0, 54.5)
+    return ch, nw, b
+
+
+def test_chord_solver_refactorised_every_iteration_is_newton():
+    # ratio 0: the tangent re-taken at every iterate, so BandChord's iteration (band
+    # solver, numpy B-H assembly, residual d(u_k+1) - d(u_k)) is Newton's method: its
+    # residuals are those of BandNewton (exact Jacobian, one sparse LU per iteration:
+    # an independent implementation) to 1e-3 of each (rounding of residuals down to
+    # 1e-12), quadratic, and its solution's whole residual, evaluated from scratch, is
+    # below the tolerance
+    ch, nw, b = _zero_start(95.0, ratio=0.0)
+    uk, hist, kinds = ch.solve(1e3, b, 1.0, 54.5)
+    u_ref, r_ref = nw.solve(np.zeros(nw.nf + 1), 1e3, b, 1.0, 54.5)
+    assert set(kinds) == {"N"} and ch.factorizations == len(kinds)
+    above = [k for k, r in enumerate(r_ref) if r > 1e-11]
+    assert len(above) >= 4
+    assert np.allclose(np.array(hist)[above], np.array(r_ref)[above], rtol=1e-3, atol=0)
+    # observed order of the last iterate above the rounding floor (1e-12, as the
+    # BandNewton test above): >= 1.7 (a frozen tangent gives about 1)
+    top = [r for r in hist if r > 1e-12]
+    q = [math.log(top[k + 1] / top[k]) / math.log(top[k] / top[k - 1]) for k in range(1, len(top) - 1)]
+    assert q[-1] >= 1.7, (hist, q)
+    u = ch.whole()
+    assert np.linalg.norm(ch.residual(u, 1e3, b, 1.0, 54.5)) <= 1e-12 * np.linalg.norm(b)
+    assert np.abs(u - u_ref).max() <= 1e-9 * np.abs(u_ref).max()
+
+
+@pytest.mark.parametrize("V", [12.0, 95.0])
+def test_chord_iterations_contract_linearly_by_the_rule(V):
+    # the default rule (ratio 0.3) from A = 0: the tangent is re-taken only after an
+    # iteration that contracted less than 0.3 (the next one is then a Newton step); the
+    # chord steps converge linearly: a constant rate (measured 0.077 at 12 V with the
+    # tangent of A = 0, 0.040 at 95 V with the one re-taken in saturation: the last four
+    # within 10 % of each other), so fewer tangents than iterations; the same solution
+    # as Newton's (1e-9: both stop at a residual of 1e-12 of |b|)
+    ch, nw, b = _zero_start(V, ratio=0.3)
+    uk, hist, kinds = ch.solve(1e3, b, 1.0, 54.5)
+    rates = [hist[k + 1] / hist[k] for k in range(len(kinds))]
+    for k in range(len(kinds) - 1):
+        assert (kinds[k + 1] == "N") == (rates[k] > 0.3), (kinds, rates)
+    tail = rates[-4:]
+    assert kinds[-4:] == ["c"] * 4 and max(tail) <= 0.3 and max(tail) <= 1.1 * min(tail), rates
+    assert ch.factorizations < len(kinds) // 2
+    u_ref, _ = nw.solve(np.zeros(nw.nf + 1), 1e3, b, 1.0, 54.5)
+    u = ch.whole()
+    assert np.linalg.norm(ch.residual(u, 1e3, b, 1.0, 54.5)) <= 1e-12 * np.linalg.norm(b)
+    assert np.abs(u - u_ref).max() <= 1e-9 * np.abs(u_ref).max()
+
+
+@pytest.fixture(scope="module")
+def exact_loop():
+    """The coarse B-H problem and its 20 steps by the exact-Jacobian loop."""
+    _, P = build(load_case(SEP, COARSE + BH + ["materials.armature=solid"]))
+    V, R_c, R, F = _drive()
+    return P, run_moving_bh(P, V, R_c, R, F, 1.6, 4e-4, 20, hold_until=0.002, newton="full", newton_tol=1e-13)
+
+
+@pytest.mark.parametrize("predictor, bound", [("solve", 1e-7), ("chord", 2e-7)])
+def test_chord_loop_matches_the_exact_newton_loop(exact_loop, predictor, bound):
+    # the coarse 16 N separation, both materials on their B-H curves, 15 moving steps:
+    # the frozen-tangent loop against the exact-Jacobian loop (newton_tol 1e-13, its
+    # quadratic last step lands far below). Every pass iterated to 1e-10 ("solve"):
+    # measured 3e-9 (i), 2.5e-8 (V_sens = 12 - 500 i), 1.3e-8 (P_eddy, a derivative),
+    # 2.4e-10 (x) of each column's largest value, the chord's stopping error; with the
+    # predictor pass a single chord iteration ("chord", the default) x moves by 1.3e-8,
+    # V_sens 5e-8 (the predictor's force error enters the step's mean force). Bounds:
+    # 4x the measured
+    P, ref = exact_loop
+    V, R_c, R, F = _drive()
+    new = run_moving_bh(P, V, R_c, R, F, 1.6, 4e-4, 20, hold_until=0.002, predictor=predictor)
+    assert ref.columns["x"][-1] > 2e-5  # it moved
+    for k in ("i", "V_sens", "psi", "f_m", "x", "v", "P_eddy", "W_mag", "P_mech"):
+        a, b = new.columns[k], ref.columns[k]
+        assert np.abs(a - b).max() <= bound * np.abs(b).max(), (k, np.abs(a - b).max() / np.abs(b).max())
+    assert new.factorizations <= 2 < ref.factorizations  # tangents: the Euler and BDF2 steps'
+    assert max(h[-1] for h in new.residuals) <= 1e-10
+    assert len(new.kinds) == len(new.step_iterations) == 20
