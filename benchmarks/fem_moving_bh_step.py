@@ -1,7 +1,7 @@
 """Cost of a moving-armature step with B-H materials against the linear moving step.
 
 Run: ``PYTHONPATH=. nice python benchmarks/fem_moving_bh_step.py [--refine 0] [--repeat 3]
-[--full]``. On the default mesh of the separation case (``data/fem/cases/separation.toml``,
+[--full] [--long 300]``. On the default mesh of the separation case (``data/fem/cases/separation.toml``,
 solid armature, the 16 N load from t = 0 so that every timed step moves) it runs, in one
 process and alternating (``--repeat`` rounds, so that a change of the machine's load hits
 both alike):
@@ -18,7 +18,10 @@ factorisations excluded) in CPU time of the process (``time.process_time``, BLAS
 thread: on a loaded machine wall time inflates a long step, preempted several times, far
 more than a short one); per variant the smallest median over the rounds. It prints
 those, the Newton iterations per step (last pass and all passes), the tangents taken
-(sparse LUs), the load average before and after, and the ratio B-H / linear.
+(sparse LUs), the load average before and after, and the ratio B-H / linear. With
+``--long N`` it also runs both for ``N`` steps (the armature moving millimetres, the
+tangent re-taken as the field changes) and prints the mean CPU time per step from the end
+of step 1, re-taken tangents included.
 """
 
 from __future__ import annotations
@@ -36,8 +39,9 @@ from cosim.lumped.loads import load_function
 N_STEPS, FIRST = 40, 5
 
 
-def per_step(case, P, **kw):
-    """``(median step time in s, result)`` of one moving run of ``N_STEPS`` steps."""
+def per_step(case, P, n_steps=N_STEPS, mean=False, **kw):
+    """``(median step time in s, result)`` of one moving run of ``n_steps`` steps (with
+    ``mean``: the mean from the end of step 1, re-taken tangents included)."""
     from fem.dynamics import run_moving
     from fem.dynamics_bh import run_moving_bh
 
@@ -51,16 +55,20 @@ def per_step(case, P, **kw):
         load_function(load_params(case["load"]))[0],
         case["coil"]["m"],
         s["step"],
-        N_STEPS,
+        n_steps,
     )
 
     def stamp(frac):
-        if len(stamps) < N_STEPS:  # the loop's closing report repeats 1.0
-            stamps.append(time.process_time())
+        if not stamps or frac > stamps[-1][0]:  # the loop's closing report repeats 1.0
+            stamps.append((frac, time.process_time()))
 
     fn = run_moving_bh if kw else run_moving
     res = fn(*args, hold_until=0.0, progress=stamp, **kw)
-    return float(np.median(np.diff(stamps[FIRST - 1 :]))), res
+    f, t = np.array(stamps).T
+    if mean:  # progress reports are throttled (at most 200 a run): steps from fractions
+        return (t[-1] - t[0]) / ((f[-1] - f[0]) * n_steps), res
+    assert np.allclose(np.diff(f), 1.0 / n_steps)  # a report per step
+    return float(np.median(np.diff(t[FIRST - 1 :]))), res
 
 
 def main():
@@ -68,6 +76,7 @@ def main():
     ap.add_argument("--refine", type=int, default=0, help="mesh.refine of the default mesh")
     ap.add_argument("--repeat", type=int, default=3, help="alternating rounds")
     ap.add_argument("--full", action="store_true", help="also the exact-Jacobian Newton loop")
+    ap.add_argument("--long", type=int, default=0, help="also a run of this many steps (mean cost)")
     a = ap.parse_args()
     common = [
         "materials.armature=solid",
@@ -109,6 +118,24 @@ def main():
     for label in best:
         if label != "linear":
             print(f"ratio {label} / linear: {best[label][0] / lin:.2f}")
+    if a.long:
+        _long(a.long, variants)
+
+
+def _long(n: int, variants: dict) -> None:
+    """Mean step cost of an ``n``-step separation (the tangent re-taken as the field
+    changes: its factorisations included), linear and B-H chord, one run each."""
+    out = {}
+    for label in ("linear", "B-H chord"):
+        case, P, kw = variants[label]
+        out[label] = per_step(case, P, n_steps=n, mean=True, **kw)
+    res = out["B-H chord"][1]
+    print(
+        f"{n} steps (x from {res.columns['x'][0] * 1e6:.0f} to {res.columns['x'][-1] * 1e6:.0f} um): "
+        f"linear {out['linear'][0] * 1e3:.2f} ms, B-H chord {out['B-H chord'][0] * 1e3:.2f} ms per step "
+        f"(mean from step 1: {res.factorizations} tangents, {np.mean(res.step_iterations):.2f} iterations "
+        f"per step), ratio {out['B-H chord'][0] / out['linear'][0]:.2f}"
+    )
 
 
 if __name__ == "__main__":

@@ -14,19 +14,30 @@ the band's energy are :class:`~fem.motion.GapBand`'s; the iron's energy is
 
 Per step the mechanics (trapezoidal, contact, ``coupling_passes`` predictor-corrector
 passes) are those of :func:`fem.dynamics.run_moving`; the field-circuit step at the new
-gap is Newton's method on
+gap solves
 
     alpha Mx u + G(u, s) = Mx hist + (0, V_th),   G = (K(A, g) A - c i, (R_c + R_th) i)
 
-with the exact Jacobian ``alpha Mx + (K_iron'(A) + s K_xx + K_yy / s, -c; 0, R)``
-(``K_iron'`` the tangent of :meth:`fem.assembly.Problem.tangent`), one sparse LU per
-iteration, started from the previous pass (or step). The band's matrices are
-:class:`~fem.motion.GapBand`'s; its Schur solver (:class:`~fem.motion.BandSolver`)
-is not used, because the iron's tangent changes every iteration, so there is no fixed
-part to factorise once (``benchmarks/fem_moving_bh_step.py`` measures the cost). The
-iterations of the last pass of every step are in the column ``newton_it``, the relative
-residuals of every iteration in :attr:`MovingBHResult.residuals` (quadratic convergence:
-each residual about the square of the one before, in units of the first).
+with the Jacobian ``alpha Mx + (K_iron'(A) + s K_xx + K_yy / s, -c; 0, R)`` (``K_iron'``
+the tangent of :meth:`fem.assembly.Problem.tangent`) in one of two ways:
+
+* ``newton="chord"`` (default): :class:`fem.band_chord.BandChord`, the tangent frozen
+  at an earlier iterate so that :class:`~fem.motion.BandSolver` (one sparse LU for any
+  gap) solves every iteration, re-taken by its rule (an iteration contracting less than
+  0.3, a new scheme coefficient or resistance), the B-H regions assembled with numpy
+  (:class:`fem.iron.IronPart`). The last pass is iterated to ``newton_tol``; the
+  passes before it (predictors of the step's mean force) take one iteration. Every
+  pass starts from the B-H defect extrapolated in time (cubic through the last four
+  steps with the same tangent), so they share one sparse solve;
+* ``newton="full"``: :class:`BandNewton`, the exact Jacobian and one sparse LU per
+  iteration, every pass iterated from the previous one (the loop before, kept as the
+  reference: ``tests/fem/test_fem_moving_bh.py`` checks the chord loop against it).
+
+The iterations of the last pass of every step are in the column ``newton_it``, the
+relative residuals of every iteration in :attr:`MovingBHResult.residuals`, their kind
+(Newton step or chord step) in :attr:`MovingBHResult.kinds`: a Newton step's residual is
+about the square of the one before (in units of the first), a chord step's a constant
+fraction of it. ``benchmarks/fem_moving_bh_step.py`` measures the cost.
 """
 
 from __future__ import annotations

@@ -76,9 +76,9 @@ def test_moving_bh_energy_balance_and_newton_iterations():
     c = res.columns
     assert c["x"][-1] > 1e-4  # it separated
     eb = res.energy_balance()
-    # E_supply = int V_sup i dt; the books close to 1 % of it (measured 0.63 % over 24
-    # ms, 0.31 % at half the step: the first-order error of the power quadrature that
-    # the linear moving step shows too)
+    # E_supply = int V_sup i dt; the books close to 1 % of it (measured 0.42 % over these
+    # 16 ms, 0.89 % over 24 ms, the same to four digits with newton="full": the
+    # first-order error of the power quadrature that the linear moving step shows too)
     E_supply = float(np.sum(np.diff(res.time) * 12.0 * c["i"][1:]))
     mismatch = eb["rel_mismatch"] * max(abs(eb["E_in"]), abs(eb["E_mech"]))
     assert abs(mismatch) < 0.01 * E_supply
@@ -192,7 +192,8 @@ def exact_loop():
     """The coarse B-H problem and its 20 steps by the exact-Jacobian loop."""
     _, P = build(load_case(SEP, COARSE + BH + ["materials.armature=solid"]))
     V, R_c, R, F = _drive()
-    return P, run_moving_bh(P, V, R_c, R, F, 1.6, 4e-4, 20, hold_until=0.002, newton="full", newton_tol=1e-13)
+    kw = dict(hold_until=0.002, snapshot_every=5, newton="full", newton_tol=1e-13)
+    return P, run_moving_bh(P, V, R_c, R, F, 1.6, 4e-4, 20, **kw)
 
 
 @pytest.mark.parametrize("predictor, bound", [("solve", 1e-7), ("chord", 2e-7)])
@@ -207,11 +208,23 @@ def test_chord_loop_matches_the_exact_newton_loop(exact_loop, predictor, bound):
     # 4x the measured
     P, ref = exact_loop
     V, R_c, R, F = _drive()
-    new = run_moving_bh(P, V, R_c, R, F, 1.6, 4e-4, 20, hold_until=0.002, predictor=predictor)
+    new = run_moving_bh(
+        P, V, R_c, R, F, 1.6, 4e-4, 20, hold_until=0.002, snapshot_every=5, predictor=predictor
+    )
     assert ref.columns["x"][-1] > 2e-5  # it moved
     for k in ("i", "V_sens", "psi", "f_m", "x", "v", "P_eddy", "W_mag", "P_mech"):
         a, b = new.columns[k], ref.columns[k]
         assert np.abs(a - b).max() <= bound * np.abs(b).max(), (k, np.abs(a - b).max() / np.abs(b).max())
     assert new.factorizations <= 2 < ref.factorizations  # tangents: the Euler and BDF2 steps'
+    # the kept fields (recovered from the band solution at snapshot steps)
+    assert sorted(new.snapshots) == sorted(ref.snapshots) == [0, 5, 10, 15, 20]
+    for n, (t, A, dA, x) in new.snapshots.items():
+        t0, A0, dA0, x0 = ref.snapshots[n]
+        assert t == t0 and abs(x - x0) <= bound * abs(x0)
+        assert np.abs(A - A0).max() <= bound * np.abs(A0).max()
+        # dA/dt = alpha A - history takes differences of A's stopping error at 1/h:
+        # measured 1e-6 of its largest value
+        err = np.abs(dA - dA0).max() / max(np.abs(dA0).max(), 1e-300)
+        assert err <= 50 * bound or n == 0, (n, err)
     assert max(h[-1] for h in new.residuals) <= 1e-10
     assert len(new.kinds) == len(new.step_iterations) == 20
