@@ -281,7 +281,7 @@ class BandChord:
         y, rhs = self._prepared(S, b, d[1])
         return self.force_q(S.recover(y, S.band_solution(s, rhs, y), self.qidx), s), 1
 
-    def solve(self, alpha: float, b: np.ndarray, s: float, R: float, d_start=None):
+    def solve(self, alpha: float, b: np.ndarray, s: float, R: float, d_start=None, min_iterations: int = 0):
         """Iterate to ``F(u) = 0`` at ``(alpha, b, s, R)`` from the last solution.
 
         Returns ``(uk, hist, kinds)``: the kept unknowns, the relative residuals
@@ -304,6 +304,10 @@ class BandChord:
             (extrapolated in time; used while that tangent is the current one): the
             first iterate is then ``J0^-1 (b - d_start)`` instead of a chord step from the
             last solution, and its residual is still ``d(u_1) - d_start``.
+        min_iterations : int
+            Iterate at least this often even from a start below the tolerance (a start
+            from a nearby solution, e.g. the predictor's, would otherwise be kept with
+            its residual just below the tolerance, a bias that accumulates over steps).
 
         Raises
         ------
@@ -319,10 +323,10 @@ class BandChord:
         uk, uB, hist, band = L["uk"], L["uB"], [rn / scale], L["whole"]
         kinds: list[str] = []
         key, dk = (round(alpha, 12), R), L["d"]
-        if hist[-1] > self.tol:
+        if hist[-1] > self.tol or min_iterations > 0:
             d_use, fresh = self._start_defect(key, d_start)
             dk = L["d"]  # the last solution's defect (taken by _start_defect if needed)
-        while hist[-1] > self.tol:
+        while hist[-1] > self.tol or len(kinds) < min_iterations:
             if len(kinds) >= self.maxit:
                 raise ArithmeticError(f"Newton did not converge at gap ratio {s:g} (residuals {hist[-3:]})")
             if d_use is None:
@@ -336,14 +340,20 @@ class BandChord:
             d_new = self._defect(uk_new)
             r_new = d_new - d_use[1]  # F(u_new) = J0 u_new + d(u_new) - b
             rn_new = float(np.linalg.norm(r_new))
-            slow = rn_new > self.ratio * rn
-            if fresh or rn_new < rn:  # a chord iterate that grew the residual is undone
-                kinds.append("N" if self._t_at is uk and d_use is dk else "c")
-                uk, uB, r, rn, band = uk_new, uB_new, r_new, rn_new, (S, y, uB_new)
+            guess = d_use is not dk  # from the extrapolated defect, not from uk
+            # a chord iterate that grew the residual is undone (but at the tolerance)
+            if fresh or rn_new < rn or hist[-1] <= self.tol:
+                kinds.append("N" if self._t_at is uk and not guess else "c")
+                uk, uB, r, band = uk_new, uB_new, r_new, (S, y, uB_new)
                 dk = (self.factorizations, d_new)
+                slow, rn = rn_new > self.ratio * rn, rn_new
                 hist.append(rn / scale)
+            else:
+                slow = not guess
             d_use = None
-            fresh = slow and hist[-1] > self.tol
+            # the rule judges iterations from the last iterate only (a start from the
+            # extrapolated defect that did worse is just undone)
+            fresh = slow and not guess and hist[-1] > self.tol
             if fresh:
                 # the iteration contracted too little: take the tangent at the current
                 # iterate, the next iteration is a Newton step

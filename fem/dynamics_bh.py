@@ -287,7 +287,7 @@ def run_moving_bh(
     progress: Callable[[float], None] | None = None,
     newton_tol: float = 1e-10,
     newton: str = "chord",
-    predictor: str = "chord",
+    predictor: str = "auto",
 ) -> MovingBHResult:
     """Step the moving-armature problem with B-H materials.
 
@@ -319,11 +319,13 @@ def run_moving_bh(
         ``"chord"``: :class:`fem.band_chord.BandChord` (frozen tangent on the band
         solver, refactorised by its rule); ``"full"``: :class:`BandNewton` (exact
         Jacobian, one sparse LU per iteration; the reference).
-    predictor : {"chord", "solve"}
+    predictor : {"auto", "chord", "solve"}
         ``newton="chord"``: the passes before the last (predictors of the step's mean
         force) take one chord iteration (``"chord"``; the last pass is iterated to
-        ``newton_tol``) or are iterated to ``newton_tol`` too (``"solve"``, as
-        ``newton="full"`` does).
+        ``newton_tol``), are iterated to ``newton_tol`` too (``"solve"``, as
+        ``newton="full"`` does), or take one iteration and the step's passes are redone
+        iterated when the last pass's first iteration, which shares the predictor's
+        right-hand side, did not reach ``newton_tol`` (``"auto"``).
 
     Returns
     -------
@@ -333,8 +335,8 @@ def run_moving_bh(
     """
     if newton not in ("chord", "full"):
         raise ValueError(f"newton {newton!r}: expected 'chord' or 'full'")
-    if predictor not in ("chord", "solve"):
-        raise ValueError(f"predictor {predictor!r}: expected 'chord' or 'solve'")
+    if predictor not in ("auto", "chord", "solve"):
+        raise ValueError(f"predictor {predictor!r}: expected 'auto', 'chord' or 'solve'")
     args = (P, V_th, R_c, as_function(R_th), F_ex, mass, h, n_steps, scheme)
     rest = (initial, i0, coupling_passes, snapshot_every, hold_until, progress, newton_tol, predictor)
     return (_run_chord if newton == "chord" else _run_full)(*args, *rest)
@@ -425,11 +427,16 @@ def _extrapolated(ds: list, order: int):
     return (same[0][0], sum(wk * dk[1] for wk, dk in zip(w, same)))
 
 
-def _chord_step(ch, st: dict, alpha, w1, w2, Vt, R, held, Fx, h, mass, passes, need_whole, converge_all):
+def _chord_step(ch, st: dict, alpha, w1, w2, Vt, R, held, Fx, h, mass, passes, need_whole, predictor):
     """One moving step with :class:`~fem.band_chord.BandChord`: the history and the
-    right-hand side on the kept unknowns, the predictor passes (one chord iteration
-    each, for the force; iterated to the tolerance with ``converge_all``), the last
-    pass (iterated to the tolerance), the kept solution."""
+    right-hand side on the kept unknowns, the predictor passes, the last pass (iterated
+    to the tolerance), the kept solution.
+
+    ``predictor``: ``"chord"`` one chord iteration per predictor pass (for its force);
+    ``"solve"`` iterated to the tolerance; ``"auto"`` one iteration, and the passes
+    redone iterated to the tolerance (from the solution just found) when the last
+    pass's first iteration, which shares the predictor's right-hand side, was not
+    converged (so neither was the predictor's force)."""
     hist = w1 * st["uk"] + (w2 * st["uk_prev"] if w2 else 0.0)
     b = ch.Mx_k @ hist
     b[-1] += Vt
@@ -437,19 +444,32 @@ def _chord_step(ch, st: dict, alpha, w1, w2, Vt, R, held, Fx, h, mass, passes, n
     # every pass's first iteration starts from the B-H defect extrapolated in time: the
     # passes share one sparse solve (their right-hand side), as in the linear step
     d_start = _extrapolated(st["d"], EXTRAPOLATION_ORDER) if w2 else None
-    out: dict = {"its": 0}
+    out: dict = {"its": 0, "redone": False, "pred": 0}
 
     def field_at(x_new, last):
         s = (x0 + x_new) / g_ref
-        if not last and not converge_all:
+        if not last and mode == "chord":
             f, k = ch.predict(alpha, b, s, R, d_start)
             out["its"] += k
             return f
-        out["uk"], out["rh"], out["kinds"] = ch.solve(alpha, b, s, R, d_start)
+        tangents = ch.factorizations
+        # after a predictor iterated to the tolerance the last pass starts from its
+        # solution and takes at least one iteration (kept as it is, a start just below
+        # the tolerance would bias the step, and the bias accumulates over the steps)
+        after = last and mode == "solve" and out["pred"] > 0
+        out["uk"], out["rh"], out["kinds"] = ch.solve(alpha, b, s, R, None if after else d_start, int(after))
         out["its"] += len(out["kinds"])
+        out["pred"] = 0 if last else out["pred"] + len(out["kinds"])
+        out["one"] = len(out["kinds"]) <= 1 and ch.factorizations == tangents
         return ch.force(out["uk"], s)
 
+    mode = "solve" if predictor == "solve" else "chord"
     x_new, v_new, fm, f_use = coupled_passes(st["x"], st["v"], st["fm"], Fx, h, mass, held, passes, field_at)
+    if predictor == "auto" and passes > 1 and not out["one"]:
+        mode, out["redone"] = "solve", True
+        x_new, v_new, fm, f_use = coupled_passes(
+            st["x"], st["v"], st["fm"], Fx, h, mass, held, passes, field_at
+        )
     out.update(x=x_new, v=v_new, fm=fm, p_mech=-f_use * (x_new - st["x"]) / h, udk=alpha * out["uk"] - hist)
     out["whole"] = ch.whole() if need_whole else None
     return out
@@ -482,9 +502,7 @@ def _run_chord(
             Vt, Rt, Fx = V_th(t), Rth(t), F_ex(t)
             # a snapshot at n+1, n+2 or n+3 needs the whole u_{n+1} (BDF2 history)
             need = any(log.snapshot_due(m) for m in (n + 1, n + 2, n + 3) if m <= n_steps)
-            o = _chord_step(
-                ch, st, alpha, w1, w2, Vt, R_c + Rt, t <= hold, Fx, h, mass, passes, need, pred == "solve"
-            )
+            o = _chord_step(ch, st, alpha, w1, w2, Vt, R_c + Rt, t <= hold, Fx, h, mass, passes, need, pred)
             res_hist.append(o["rh"])
             kinds.append(o["kinds"])
             its.append(o["its"])

@@ -196,35 +196,59 @@ def exact_loop():
     return P, run_moving_bh(P, V, R_c, R, F, 1.6, 4e-4, 20, **kw)
 
 
-@pytest.mark.parametrize("predictor, bound", [("solve", 1e-7), ("chord", 2e-7)])
-def test_chord_loop_matches_the_exact_newton_loop(exact_loop, predictor, bound):
+@pytest.mark.parametrize(
+    "predictor, tol, bound", [("auto", 1e-13, 5e-9), ("solve", 1e-13, 5e-9), ("chord", 1e-10, 2e-7)]
+)
+def test_chord_loop_matches_the_exact_newton_loop(exact_loop, predictor, tol, bound):
     # the coarse 16 N separation, both materials on their B-H curves, 15 moving steps:
-    # the frozen-tangent loop against the exact-Jacobian loop (newton_tol 1e-13, its
-    # quadratic last step lands far below). Every pass iterated to 1e-10 ("solve"):
-    # measured 3e-9 (i), 2.5e-8 (V_sens = 12 - 500 i), 1.3e-8 (P_eddy, a derivative),
-    # 2.4e-10 (x) of each column's largest value, the chord's stopping error; with the
-    # predictor pass a single chord iteration ("chord", the default) x moves by 1.3e-8,
-    # V_sens 5e-8 (the predictor's force error enters the step's mean force). Bounds:
+    # the frozen-tangent loop against the exact-Jacobian loop (newton_tol 1e-13). Every
+    # pass iterated to 1e-13 ("auto", the default, and "solve"): the same solution,
+    # measured 3e-12 (i), 2e-13 (x), 3e-11 (V_sens = 12 - 500 i), 9e-10 (P_eddy, from
+    # dA/dt) of each column's largest value; the predictor pass always one chord
+    # iteration and the last pass stopped at 1e-10 ("chord"): 1.4e-9 (x), 3.5e-8
+    # (V_sens), 5.5e-8 (P_eddy) (the exact loop stopped at 1e-10 is off by 2e-9 in
+    # P_eddy: the separation amplifies the stopping errors over the steps). Bounds: about
     # 4x the measured
     P, ref = exact_loop
     V, R_c, R, F = _drive()
-    new = run_moving_bh(
-        P, V, R_c, R, F, 1.6, 4e-4, 20, hold_until=0.002, snapshot_every=5, predictor=predictor
-    )
+    kw = dict(hold_until=0.002, snapshot_every=5, predictor=predictor, newton_tol=tol)
+    new = run_moving_bh(P, V, R_c, R, F, 1.6, 4e-4, 20, **kw)
     assert ref.columns["x"][-1] > 2e-5  # it moved
     for k in ("i", "V_sens", "psi", "f_m", "x", "v", "P_eddy", "W_mag", "P_mech"):
         a, b = new.columns[k], ref.columns[k]
         assert np.abs(a - b).max() <= bound * np.abs(b).max(), (k, np.abs(a - b).max() / np.abs(b).max())
-    assert new.factorizations <= 2 < ref.factorizations  # tangents: the Euler and BDF2 steps'
+    assert new.factorizations <= 2 < ref.factorizations  # tangents: BDF2's (and Euler's)
     # the kept fields (recovered from the band solution at snapshot steps)
     assert sorted(new.snapshots) == sorted(ref.snapshots) == [0, 5, 10, 15, 20]
+    dA_max = max(np.abs(snap[2]).max() for snap in ref.snapshots.values())
     for n, (t, A, dA, x) in new.snapshots.items():
         t0, A0, dA0, x0 = ref.snapshots[n]
         assert t == t0 and abs(x - x0) <= bound * abs(x0)
         assert np.abs(A - A0).max() <= bound * np.abs(A0).max()
         # dA/dt = alpha A - history takes differences of A's stopping error at 1/h:
-        # measured 1e-6 of its largest value
-        err = np.abs(dA - dA0).max() / max(np.abs(dA0).max(), 1e-300)
-        assert err <= 50 * bound or n == 0, (n, err)
-    assert max(h[-1] for h in new.residuals) <= 1e-10
+        # measured 1.6e-9 (1e-13) and 1.1e-6 (1e-10) of the largest |dA/dt|
+        err = np.abs(dA - dA0).max() / dA_max
+        assert err <= 20 * bound, (n, err)
+    assert max(h[-1] for h in new.residuals) <= tol
     assert len(new.kinds) == len(new.step_iterations) == 20
+
+
+def test_auto_predictor_keeps_the_exact_loop_through_a_switch_on():
+    # a harder run for the predictor: switch-on from A = 0 (core on its B-H curve), the
+    # 16 N load at 2 ms, the drive switched from 12 V / 500 ohm to 95 V / 5 ohm at 4 ms.
+    # With one chord iteration per predictor ("chord") the outputs move by up to 5e-6
+    # (x, i; measured); "auto" redoes the steps whose predictor was not converged and
+    # keeps the exact loop's results to the tolerance: measured 8e-10 of each column's
+    # largest value (bound 1e-8; the exact loop at 1e-10 against 1e-13: 1.4e-10)
+    _, P = build(load_case(SEP, COARSE + ["materials.core_model=bh"]))
+    V = lambda t: 95.0 if t > 0.004 else 12.0  # noqa: E731
+    R = lambda t: 5.0 if t > 0.004 else 500.0  # noqa: E731
+    F = lambda t: 16.0 if t > 0.002 else 0.0  # noqa: E731
+    kw = dict(initial="zero", hold_until=0.002)
+    ref = run_moving_bh(P, V, 54.5, R, F, 1.6, 4e-4, 30, newton="full", newton_tol=1e-13, **kw)
+    new = run_moving_bh(P, V, 54.5, R, F, 1.6, 4e-4, 30, **kw)
+    assert ref.columns["x"][-1] > 1e-5
+    for k in ("i", "V_sens", "psi", "f_m", "x", "v", "P_eddy", "W_mag"):
+        a, b = new.columns[k], ref.columns[k]
+        assert np.abs(a - b).max() <= 1e-8 * np.abs(b).max(), (k, np.abs(a - b).max() / np.abs(b).max())
+    assert new.factorizations < ref.factorizations / 5
