@@ -281,7 +281,16 @@ class BandChord:
         y, rhs = self._prepared(S, b, d[1])
         return self.force_q(S.recover(y, S.band_solution(s, rhs, y), self.qidx), s), 1
 
-    def solve(self, alpha: float, b: np.ndarray, s: float, R: float, d_start=None, min_iterations: int = 0):
+    def solve(
+        self,
+        alpha: float,
+        b: np.ndarray,
+        s: float,
+        R: float,
+        d_start=None,
+        min_iterations=0,
+        max_iterations=None,
+    ):
         """Iterate to ``F(u) = 0`` at ``(alpha, b, s, R)`` from the last solution.
 
         Returns ``(uk, hist, kinds)``: the kept unknowns, the relative residuals
@@ -308,6 +317,9 @@ class BandChord:
             Iterate at least this often even from a start below the tolerance (a start
             from a nearby solution, e.g. the predictor's, would otherwise be kept with
             its residual just below the tolerance, a bias that accumulates over steps).
+        max_iterations : int, optional
+            Stop after this many iterations, converged or not (a probe: the last
+            residual tells).
 
         Raises
         ------
@@ -327,6 +339,8 @@ class BandChord:
             d_use, fresh = self._start_defect(key, d_start)
             dk = L["d"]  # the last solution's defect (taken by _start_defect if needed)
         while hist[-1] > self.tol or len(kinds) < min_iterations:
+            if max_iterations is not None and len(kinds) >= max_iterations:
+                break
             if len(kinds) >= self.maxit:
                 raise ArithmeticError(f"Newton did not converge at gap ratio {s:g} (residuals {hist[-3:]})")
             if d_use is None:

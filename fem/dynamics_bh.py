@@ -434,9 +434,9 @@ def _chord_step(ch, st: dict, alpha, w1, w2, Vt, R, held, Fx, h, mass, passes, n
 
     ``predictor``: ``"chord"`` one chord iteration per predictor pass (for its force);
     ``"solve"`` iterated to the tolerance; ``"auto"`` one iteration, and the passes
-    redone iterated to the tolerance (from the solution just found) when the last
-    pass's first iteration, which shares the predictor's right-hand side, was not
-    converged (so neither was the predictor's force)."""
+    redone iterated to the tolerance (from the iterate just found) when the last pass's
+    first iteration, which shares the predictor's right-hand side, was not converged
+    (so neither was the predictor's force)."""
     hist = w1 * st["uk"] + (w2 * st["uk_prev"] if w2 else 0.0)
     b = ch.Mx_k @ hist
     b[-1] += Vt
@@ -457,10 +457,13 @@ def _chord_step(ch, st: dict, alpha, w1, w2, Vt, R, held, Fx, h, mass, passes, n
         # solution and takes at least one iteration (kept as it is, a start just below
         # the tolerance would bias the step, and the bias accumulates over the steps)
         after = last and mode == "solve" and out["pred"] > 0
-        out["uk"], out["rh"], out["kinds"] = ch.solve(alpha, b, s, R, None if after else d_start, int(after))
+        # "auto": the last pass probes one iteration first (converged, or the step redone)
+        probe = 1 if predictor == "auto" and not out["redone"] and passes > 1 else None
+        d0 = None if after or out["redone"] else d_start  # a redo starts from the probe
+        out["uk"], out["rh"], out["kinds"] = ch.solve(alpha, b, s, R, d0, int(after), probe)
         out["its"] += len(out["kinds"])
         out["pred"] = 0 if last else out["pred"] + len(out["kinds"])
-        out["one"] = len(out["kinds"]) <= 1 and ch.factorizations == tangents
+        out["one"] = out["rh"][-1] <= ch.tol and len(out["kinds"]) <= 1 and ch.factorizations == tangents
         return ch.force(out["uk"], s)
 
     mode = "solve" if predictor == "solve" else "chord"
