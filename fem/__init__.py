@@ -9,6 +9,8 @@ Newton), :mod:`~fem.timeloop` (the time loops' records, progress and Ctrl-C),
 :mod:`~fem.transient` (field-circuit coupling, armature fixed), :mod:`~fem.adaptive`
 (error-controlled steps), :mod:`~fem.motion` (gap band and Schur solver),
 :mod:`~fem.dynamics` (moving armature), :mod:`~fem.dynamics_bh` (moving, B-H),
+:mod:`~fem.band_chord` (its frozen-tangent Newton), :mod:`~fem.iron` (numpy assembly
+of the B-H regions),
 :mod:`~fem.extraction` (eddy variables of eqs 5.36-5.45), :mod:`~fem.tables` (static
 tables psi(x, i), W'(x, i), f_m(x, i) as data), :mod:`~fem.slab` (1-D
 diffusion oracle), :mod:`~fem.fields` (XDMF/VTU and flux-line plots).
@@ -31,6 +33,8 @@ __all__ = [
     "motion",
     "dynamics",
     "dynamics_bh",
+    "band_chord",
+    "iron",
     "extraction",
     "tables",
     "slab",

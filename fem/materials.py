@@ -179,7 +179,7 @@ class BHMaterial:
         inside = b <= bmax
         h = np.where(inside, spl(np.minimum(b, bmax)), hmax + (b - bmax) / MU0)
         small = b < 1e-6
-        out = h / np.where(small, 1.0, b)
+        out = np.asarray(h / np.where(small, 1.0, b))
         if np.any(small):  # dH/dB there (only where needed: a spline evaluation costs)
             out[small] = dspl(b[small])
         return out
