@@ -11,6 +11,8 @@ Newton), :mod:`~fem.timeloop` (the time loops' records, progress and Ctrl-C),
 :mod:`~fem.dynamics` (moving armature), :mod:`~fem.dynamics_bh` (moving, B-H),
 :mod:`~fem.activation` (capacitor and inductor activation, armature fixed),
 :mod:`~fem.moving_drive` (the same circuits in the moving step),
+:mod:`~fem.band_chord` (the moving B-H step's frozen-tangent Newton), :mod:`~fem.iron` (numpy assembly
+of the B-H regions),
 :mod:`~fem.extraction` (eddy variables of eqs 5.36-5.45), :mod:`~fem.tables` (static
 tables psi(x, i), W'(x, i), f_m(x, i) as data), :mod:`~fem.slab` (1-D
 diffusion oracle), :mod:`~fem.fields` (XDMF/VTU and flux-line plots).
@@ -35,6 +37,8 @@ __all__ = [
     "dynamics_bh",
     "activation",
     "moving_drive",
+    "band_chord",
+    "iron",
     "extraction",
     "tables",
     "slab",
