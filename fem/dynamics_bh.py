@@ -61,6 +61,12 @@ __all__ = ["MovingBHResult", "BandNewton", "run_moving_bh", "EXTRAPOLATION_ORDER
 EXTRAPOLATION_ORDER = 3
 
 
+def _jump(n: int, t: float, h: float, V_th, Rth) -> bool:
+    """Whether the drive jumps between ``t - h`` and ``t`` (s): BDF2's history is first
+    order across the kink, so that step is implicit Euler (as :func:`fem.dynamics.run_moving`)."""
+    return n > 0 and (V_th(t) != V_th(t - h) or Rth(t) != Rth(t - h))
+
+
 @dataclass
 class MovingBHResult(TransientResult):
     """:class:`~fem.transient.TransientResult` plus the Newton residual history.
@@ -372,9 +378,9 @@ def _run_full(
         )
         for n in range(n_steps):
             t = (n + 1) * h
-            alpha, w1, w2 = bdf_coefficients(scheme == "euler" or n == 0, h)
-            hist = w1 * u + (w2 * u_prev) if w2 else w1 * u + 0.0
             Vt, Rt, Fx = V_th(t), Rth(t), F_ex(t)
+            alpha, w1, w2 = bdf_coefficients(scheme == "euler" or n == 0 or _jump(n, t, h, V_th, Rth), h)
+            hist = w1 * u + (w2 * u_prev) if w2 else w1 * u + 0.0
             b = nw.Mx @ hist
             b[-1] += Vt
             pas: dict = {"u": u}
@@ -384,7 +390,8 @@ def _run_full(
                 pas["its"] = pas.get("its", 0) + len(pas["rh"]) - 1  # noqa: B023
                 return band.force(nw.full(pas["u"]), x0 + x_new)  # noqa: B023
 
-            x_new, v_new, fm, f_use = coupled_passes(x, v, fm, Fx, h, mass, t <= hold, passes, field_at)
+            Fm = F_ex(t - 0.5 * h)  # the mechanics' load at the step's midpoint (as fem.dynamics)
+            x_new, v_new, fm, f_use = coupled_passes(x, v, fm, Fm, h, mass, t <= hold, passes, field_at)
             p_mech = -f_use * (x_new - x) / h
             res_hist.append(pas["rh"])
             its.append(pas["its"])
@@ -501,11 +508,12 @@ def _run_chord(
         log.record(0, row0 + [R_c * uk[-1] ** 2, x, 0.0, F_ex(0.0), 0.0, 0], lambda: (0.0, A0, 0 * A0, x))
         for n in range(n_steps):
             t = (n + 1) * h
-            alpha, w1, w2 = bdf_coefficients(scheme == "euler" or n == 0, h)
             Vt, Rt, Fx = V_th(t), Rth(t), F_ex(t)
+            alpha, w1, w2 = bdf_coefficients(scheme == "euler" or n == 0 or _jump(n, t, h, V_th, Rth), h)
             # a snapshot at n+1, n+2 or n+3 needs the whole u_{n+1} (BDF2 history)
             need = any(log.snapshot_due(m) for m in (n + 1, n + 2, n + 3) if m <= n_steps)
-            o = _chord_step(ch, st, alpha, w1, w2, Vt, R_c + Rt, t <= hold, Fx, h, mass, passes, need, pred)
+            Fm = F_ex(t - 0.5 * h)  # the mechanics' load at the step's midpoint (as fem.dynamics)
+            o = _chord_step(ch, st, alpha, w1, w2, Vt, R_c + Rt, t <= hold, Fm, h, mass, passes, need, pred)
             res_hist.append(o["rh"])
             kinds.append(o["kinds"])
             its.append(o["its"])
