@@ -14,10 +14,11 @@ mesh of the separation case (solid armature) it measures, in one run:
   (two coupling passes: two new gaps, force and post-processing), with the Schur update
   and with the solver replaced by refactor-every-solve;
 
-and prints the times and the ratios to ``solve``. A step's time is its steady cost:
-from the end of step 2 to the end of step 60, stamped by the progress callback inside
-one run (the one-off set-up, including the factorisations of the Euler start step and
-of BDF2, excluded).
+and prints the times and the ratios to ``solve``. A step's time is its steady cost: each
+of the steps 3 to 60 stamped by the progress callback, its minimum over repeated runs,
+averaged over the steps (the one-off set-up, including the factorisations of the Euler
+start step and of BDF2, excluded); the baseline solve is re-timed between the runs and
+its minimum taken, so that on a shared machine both minima see the same load.
 """
 
 from __future__ import annotations
@@ -118,37 +119,43 @@ def main(argv=None):
     V_th, R_th = drive(case)
     F = lambda t: 100.0  # noqa: E731  (pull-off)
     n = 60
+    t_solve_min = [t_solve]
 
     def per_step(fn, repeat):
-        """Steady cost of a step: the time from the end of step 2 to the end of step n,
-        taken from the progress callback inside one run (so that the one-off work, the
-        static start and the factorisations of the Euler start step and of BDF2, is not
-        counted), per step, best of ``repeat`` runs."""
-        best = float("inf")
+        """Steady cost of a step: each step's time (from one progress stamp to the next,
+        steps 3 to n, so that the one-off work, the static start and the factorisations
+        of the Euler start step and of BDF2, is not counted), its minimum over ``repeat``
+        runs (the least disturbed: the machine may be shared), averaged over the steps.
+        Between runs the baseline solve is timed again (``t_solve_min``): both minima are
+        taken over the same stretch of machine load."""
+        best = np.full(n + 1, np.inf)
         for _ in range(repeat):
-            stamps, fracs = [], []
+            last = [0.0]
 
-            def stamp(frac, stamps=stamps, fracs=fracs):
-                if not fracs or frac != fracs[-1]:  # the loop's closing report repeats 1.0
-                    fracs.append(frac)
-                    stamps.append(time.perf_counter())
+            def stamp(frac, last=last):
+                j, now = round(frac * n), time.perf_counter()
+                if j >= 3:  # the closing report repeats step n: min keeps the real one
+                    best[j] = min(best[j], now - last[0])
+                last[0] = time.perf_counter()
 
             fn(stamp)
-            best = min(best, (stamps[-1] - stamps[1]) / (len(stamps) - 2))
-        return best
+            with single_thread_blas():
+                t_solve_min[0] = min(t_solve_min[0], _best(lambda: lu_m.solve(b), 10))
+        return float(best[3:].mean())
 
     def run(progress):
         return dyn.run_moving(P, V_th, 54.5, R_th, F, 1.6, h, n, initial="standby", progress=progress)
 
     from fem.transient import run_transient
 
-    t_mov = per_step(run, 5)
-    t_fix = per_step(lambda pr: run_transient(P, V_th, 54.5, R_th, h, n, initial="standby", progress=pr), 5)
+    t_mov = per_step(run, 12)
+    t_fix = per_step(lambda pr: run_transient(P, V_th, 54.5, R_th, h, n, initial="standby", progress=pr), 12)
     dyn.BandSolver = Refactor
     try:
         t_movr = per_step(run, 2)
     finally:
         dyn.BandSolver = BandSolver
+    t_solve = t_solve_min[0]  # the least disturbed baseline, over the whole run
     ms = lambda x: f"{x * 1e3:.3f} ms"  # noqa: E731
     print(
         f"mesh refine {a.refine}: {nf + 1} unknowns, {bu.size} band unknowns; "

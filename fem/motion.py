@@ -215,6 +215,20 @@ class _MatVec:
         return out
 
 
+class _DataMatVec:
+    """``A @ x`` for the CSR matrix of the pattern ``(n, m, indptr, indices)`` and the
+    values ``data`` (scipy's kernel, no matrix object built)."""
+
+    def __init__(self, pattern: tuple, data: np.ndarray):
+        self._args = (*pattern, data)
+        self._n = pattern[0]
+
+    def __matmul__(self, x: np.ndarray) -> np.ndarray:
+        out = np.zeros(self._n)
+        _csr_matvec(*self._args, np.ascontiguousarray(x), out)
+        return out
+
+
 class _LowRank:
     """A dense matrix as ``L @ R`` truncated where its singular values fall below ``rtol``
     of the largest (rounding level), when that is cheaper to apply; else itself.
@@ -290,14 +304,21 @@ class BandSolver:
         S1B = self.S1.tocsr()[B][:, B]
         S2B = self.S2.tocsr()[B][:, B]
         self._S1B, self._S2B = _MatVec(S1B), _MatVec(S2B)
-        pat = (abs(S1B) + abs(S2B)).tocoo()
+        patc = (abs(S1B) + abs(S2B)).tocsr()
+        patc.sort_indices()
+        pat = patc.tocoo()  # in the CSR order of patc
         nb = B.size
         self._flat = pat.row * nb + pat.col  # band-block entries
+        self._flatF = pat.col * nb + pat.row  # the same in Fortran order
         self._pr, self._pc = pat.row, pat.col
         self._C0F = np.asfortranarray(self._C0)
         self._Cbuf = np.empty_like(self._C0F, order="F")  # Cholesky work array
+        self._CbufF = self._Cbuf.reshape(-1, order="F")  # a flat view of it
         self._v1 = np.asarray(S1B[pat.row, pat.col]).ravel()
         self._v2 = np.asarray(S2B[pat.row, pat.col]).ravel()
+        # dC = d1 S1_BB + d2 S2_BB of a Neumann series as one CSR matrix on the pattern
+        # of both (its values set once per series): one product per term, not two
+        self._dC_args = (nb, nb, patc.indptr, patc.indices)
 
         def sym(a):
             a = a.toarray() if hasattr(a, "toarray") else a
@@ -337,7 +358,7 @@ class BandSolver:
             # cho_factor(lower=True) computes, without its checks, copies and allocation)
             C = self._Cbuf
             C[...] = self._C0F
-            C[self._pr, self._pc] += s * self._v1 + self._v2 / s
+            self._CbufF[self._flatF] += s * self._v1 + self._v2 / s  # (pr, pc): no repeats
             c, info = _potrf(C, lower=1, clean=0, overwrite_a=1)
             if info == 0:
                 fac = ("chol", (c, True))
@@ -346,6 +367,15 @@ class BandSolver:
             fac = ("lu", sl.lu_factor(form(), overwrite_a=True, check_finite=False))
         self._cache = (s, fac[0], fac[1])
         self.factorizations += 1
+
+    def _dC(self, d1: float, d2: float):
+        """``d1 S1_BB + d2 S2_BB`` as a matrix-vector product on their joint pattern."""
+        data = d1 * self._v1 + d2 * self._v2
+        if _csr_matvec is None:  # pragma: no cover - private scipy module moved
+            import scipy.sparse as sp
+
+            return sp.csr_matrix((data, self._dC_args[3], self._dC_args[2]), shape=self._dC_args[:2])
+        return _DataMatVec(self._dC_args, data)
 
     def _csolve(self, r: np.ndarray) -> np.ndarray:
         import scipy.linalg as sl
@@ -388,8 +418,9 @@ class BandSolver:
                     self._last = (y, r, z0, s_ref)
                 z = d = z0
                 size = np.abs(d).max()
+                dC = self._dC(d1, d2)
                 for _ in range(self._kmax + 2):
-                    d = -self._csolve(d1 * (self._S1B @ d) + d2 * (self._S2B @ d))
+                    d = -self._csolve(dC @ d)
                     z = z + d
                     self.neumann_terms += 1
                     new = np.abs(d).max()
