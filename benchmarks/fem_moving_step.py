@@ -1,6 +1,6 @@
 """Cost of a moving-armature step: Schur update on the gap band vs refactor every step.
 
-Run: ``PYTHONPATH=. python benchmarks/fem_moving_step.py [--refine 1]``. On the default
+Run: ``PYTHONPATH=. python benchmarks/fem_moving_step.py [--refine 1] [--profile]``. On the default
 mesh of the separation case (solid armature) it measures, in one run:
 
 * ``solve``: one solve with an existing sparse LU of the whole field-circuit system
@@ -19,6 +19,7 @@ of the steps 3 to 60 stamped by the progress callback, its minimum over repeated
 averaged over the steps (the one-off set-up, including the factorisations of the Euler
 start step and of BDF2, excluded); the baseline solve is re-timed between the runs and
 its minimum taken, so that on a shared machine both minima see the same load.
+``--profile`` adds the time of each part of a moving step inside the loop (:func:`profile`).
 """
 
 from __future__ import annotations
@@ -71,6 +72,64 @@ class Refactor:
         return self.band_solution(s, b, y)[idx]
 
 
+#: the parts of a moving step timed by ``--profile`` (class, method, label)
+PARTS = (
+    ("fem.motion:BandSolver", "prepare", "sparse solve S_OO^-1 b_O (prepare)"),
+    ("fem.motion:BandSolver", "_factor", "dense Cholesky of the band Schur complement"),
+    ("fem.motion:BandSolver", "_csolve", "dense triangular solves on the band"),
+    ("fem.motion:BandSolver", "band_solution", "band solution (factor + solves + Neumann)"),
+    ("fem.motion:BandQuadratic", "__call__", "force: quadratic forms of the band solution"),
+    ("fem.motion:BandSolver", "recover", "recovery of the conductors' unknowns"),
+    ("fem.motion:BandSolver", "functional", "flux linkage functional"),
+    ("fem.dynamics:_BandStep", "rhs", "history and right-hand side"),
+    ("fem.dynamics:_BandStep", "attempt", "whole field-circuit step (both passes)"),
+    ("fem.dynamics:_BandStep", "row", "outputs of the step"),
+    ("fem.timeloop:StepLog", "record", "recording the row"),
+)
+
+
+def profile(run, n: int, repeat: int) -> dict:
+    """Time of each of :data:`PARTS` inside the steps of ``run(progress)`` (s per step):
+    per step its minimum over ``repeat`` runs, averaged over the steps 3 to ``n`` (as the
+    step times of ``main``). The wrappers add about 1 us per call."""
+    import importlib
+    from collections import defaultdict
+
+    acc: dict = defaultdict(float)
+    saved = []
+    for where, name, label in PARTS:
+        mod, cls = where.split(":")
+        owner = getattr(importlib.import_module(mod), cls)
+        f = owner.__dict__[name]
+
+        def timed(*args, _f=f, _label=label, **kw):
+            t = time.perf_counter()
+            out = _f(*args, **kw)
+            acc[_label] += time.perf_counter() - t
+            return out
+
+        saved.append((owner, name, f))
+        setattr(owner, name, timed)
+    best: dict = defaultdict(lambda: np.full(n + 1, np.inf))
+    try:
+        for _ in range(repeat):
+            last = [time.perf_counter(), {}]
+
+            def stamp(frac, last=last):
+                j, now, a = round(frac * n), time.perf_counter(), dict(acc)
+                if j >= 3:
+                    best["step"][j] = min(best["step"][j], now - last[0])
+                    for k, v in a.items():
+                        best[k][j] = min(best[k][j], v - last[1].get(k, 0.0))
+                last[0], last[1] = time.perf_counter(), dict(acc)
+
+            run(stamp)
+    finally:
+        for owner, name, f in saved:
+            setattr(owner, name, f)
+    return {k: float(v[3:].mean()) for k, v in best.items()}
+
+
 def main(argv=None):
     import scipy.sparse as sp
     from scipy.sparse.linalg import splu
@@ -82,6 +141,7 @@ def main(argv=None):
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--refine", type=int, default=0)
+    ap.add_argument("--profile", action="store_true", help="also time the parts of a moving step")
     a = ap.parse_args(argv)
     case = load_case(_fem.CASE, ("materials.armature=solid", f"mesh.refine={a.refine}"))
     fi, P = build(case)
@@ -171,6 +231,11 @@ def main(argv=None):
         f"  refactor / Schur: per solve {t_ref / t_schur:.1f}, per step {t_movr / t_mov:.1f}; "
         f"moving / fixed step {t_mov / t_fix:.2f}"
     )
+    if a.profile:
+        parts = profile(run, n, 12)
+        print("  moving step by part (inside the loop, per step; the wrappers add ~1 us per call):")
+        for label, t in parts.items():
+            print(f"    {label:45s} {ms(t)} = {t / t_solve:.2f} x solve")
 
 
 if __name__ == "__main__":
