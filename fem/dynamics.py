@@ -191,7 +191,11 @@ class _BandStep:
             nf = self.nf
             Rm = sp.csr_matrix(([R], ([nf], [nf])), shape=(nf + 1, nf + 1))
             S = BandSolver(
-                (alpha * self.Mx + self.Kfix + self.coup + Rm).tocsr(), self.K1, self.K2, self.band_u
+                (alpha * self.Mx + self.Kfix + self.coup + Rm).tocsr(),
+                self.K1,
+                self.K2,
+                self.band_u,
+                grid=self.band.grid(self.P),
             )
             S.rows(self.keep)  # set-up work, not per step
             self.solvers[key] = (S, S.quadratic(self.Qf_u), S.quadratic(self.Qy_u))

@@ -34,6 +34,7 @@ except ImportError:  # pragma: no cover - private scipy module moved: use the pu
     _csr_matvec = None
 
 from .assembly import Problem
+from .band_modes import BandModes
 from .materials import MU0
 from .statics import shell_function
 
@@ -101,6 +102,22 @@ class GapBand:
         pos[P.free] = np.arange(P.free.size)
         u = pos[self.band_nodes]
         return u[u >= 0]
+
+    def grid(self, P: Problem) -> tuple[np.ndarray, np.ndarray]:
+        """Column and row (0 at ``Y = 0``) of the band's free nodes on the band's node
+        grid, in the order of :meth:`unknowns` (for :class:`BandSolver`'s ``grid``).
+
+        Parameters
+        ----------
+        P : Problem
+            The assembled problem the band belongs to.
+        """
+        pos = -np.ones(P.ndof, dtype=int)
+        pos[P.free] = np.arange(P.free.size)
+        nodes = self.band_nodes[pos[self.band_nodes] >= 0]
+        x, y = P.tm.mesh.p[0, nodes], P.tm.mesh.p[1, nodes]
+        ys = np.unique(y)
+        return np.searchsorted(np.unique(x), x), ys.size - 1 - np.searchsorted(ys, y)
 
     def __init__(self, P: Problem, nonlinear: bool = False):
         from skfem import Basis, BilinearForm, ElementQuad1, asm
@@ -229,6 +246,35 @@ class _DataMatVec:
         return out
 
 
+class _ModalProduct:
+    """``(d1 S1 + d2 S2) v`` in the band's modal unknowns (:meth:`BandModes.product`)."""
+
+    def __init__(self, modes: BandModes, d1: float, d2: float):
+        self.modes, self.d1, self.d2 = modes, d1, d2
+
+    def __matmul__(self, vh: np.ndarray) -> np.ndarray:
+        return self.modes.product(self.d1, self.d2, vh)
+
+
+def _drop_interior_residues(S, band: np.ndarray, grid: tuple | None, rtol: float = 1e-12):
+    """``S`` without its entries in the rows and columns of the band's interior nodes
+    (grid rows other than the first and last) when those are rounding residues (below
+    ``rtol`` of the largest entry: ``K - K_xx - K_yy`` leaves 4e-16 there); else ``S``."""
+    if grid is None:
+        return S
+    iy = np.asarray(grid[1])
+    inner = np.asarray(band)[(iy > 0) & (iy < iy.max())]
+    if inner.size == 0:
+        return S
+    drop = np.zeros(S.shape[0], dtype=bool)
+    drop[inner] = True
+    c = S.tocoo()
+    k = drop[c.row] | drop[c.col]
+    if k.any() and np.abs(c.data[k]).max() > rtol * np.abs(c.data).max():
+        return S  # real entries there: not the band's interior
+    return type(S)((c.data[~k], (c.row[~k], c.col[~k])), shape=S.shape).tocsr()
+
+
 class _LowRank:
     """A dense matrix as ``L @ R`` truncated where its singular values fall below ``rtol``
     of the largest (rounding level), when that is cheaper to apply; else itself.
@@ -278,6 +324,12 @@ class BandSolver:
     kmax : int, optional
         Most Neumann terms before a factorisation is cheaper (default ``max(2, |B| // 40)``,
         from the measured cost ratio of a Cholesky factorisation to a solve).
+    grid : tuple of two ndarrays of int, optional
+        ``(ix, iy)`` of the band positions on the band's node grid
+        (:meth:`GapBand.grid`): the band is then factorised in its modes along X on its
+        two boundary rows (:class:`fem.band_modes.BandModes`) when ``S1, S2`` have that
+        tensor structure and that is cheaper (the rounding residues of ``S_fixed`` in the
+        interior rows, below 1e-12 of its largest entry, dropped).
     """
 
     S_fixed: Any  # scipy.sparse matrices
@@ -286,6 +338,7 @@ class BandSolver:
     band: np.ndarray
     tol: float = 1e-14
     kmax: int | None = None
+    grid: tuple | None = None
 
     def __post_init__(self):
         from scipy.sparse.linalg import splu
@@ -293,7 +346,7 @@ class BandSolver:
         n = self.S_fixed.shape[0]
         B = np.asarray(self.band)
         O = np.setdiff1d(np.arange(n), B)
-        S = self.S_fixed.tocsr()
+        S = _drop_interior_residues(self.S_fixed.tocsr(), B, self.grid)
         self._O, self._B = O, B
         # minimum degree on A^T + A: 35 % less fill than COLAMD on the lock (faster solves)
         self._lu = splu(S[O][:, O].tocsc(), permc_spec="MMD_AT_PLUS_A")
@@ -326,6 +379,11 @@ class BandSolver:
             return m == 0 or np.abs(a - a.T).max() <= 1e-12 * m
 
         self.symmetric = bool(sym(self._C0) and sym(S1B) and sym(S2B))
+        self._modes = None  # the band in its modes along X (BandModes), when cheaper
+        if self.symmetric and self.grid is not None:
+            modes = BandModes.build(self._C0, S1B, S2B, self.grid)
+            if modes is not None and modes.flops < 0.7 * nb**3 / 3:
+                self._modes = modes
         self.kmax = self._kmax = max(2, nb // 40) if self.kmax is None else self.kmax
         self._rows = {}
         self._cache: tuple = (None, None, None)  # (s, kind, factorisation)
@@ -353,7 +411,13 @@ class BandSolver:
             return C
 
         fac = None
-        if self.symmetric:
+        if self._modes is not None:
+            got = self._modes.factor(s)
+            if got is not None:
+                fac = ("modes", got)
+            else:  # not positive definite: the whole band from now on
+                self._modes, self._last = None, None
+        if fac is None and self.symmetric:
             # LAPACK's Cholesky in place in a preallocated Fortran-order buffer (what
             # cho_factor(lower=True) computes, without its checks, copies and allocation)
             C = self._Cbuf
@@ -369,7 +433,10 @@ class BandSolver:
         self.factorizations += 1
 
     def _dC(self, d1: float, d2: float):
-        """``d1 S1_BB + d2 S2_BB`` as a matrix-vector product on their joint pattern."""
+        """``d1 S1_BB + d2 S2_BB`` as a matrix-vector product on their joint pattern
+        (in modal unknowns when the band is factorised in its modes)."""
+        if self._modes is not None:
+            return _ModalProduct(self._modes, d1, d2)
         data = d1 * self._v1 + d2 * self._v2
         if _csr_matvec is None:  # pragma: no cover - private scipy module moved
             import scipy.sparse as sp
@@ -381,6 +448,8 @@ class BandSolver:
         import scipy.linalg as sl
 
         _, kind, fac = self._cache
+        if kind == "modes":
+            return self._modes.solve(fac, r)
         if kind == "chol":
             return _potrs(fac[0], r, lower=1)[0]  # cho_solve without its checks
         return sl.lu_solve(fac, r, check_finite=False)
@@ -403,11 +472,15 @@ class BandSolver:
         y : ndarray
             ``S_OO^-1 b_O`` from :meth:`prepare`.
         """
+        modes = self._modes  # None: band unknowns; else r, z in modal unknowns
+        out = modes.from_modes if modes is not None else (lambda z: z)
         last = self._last
         if last is not None and last[0] is y:
             r, z0 = last[1], last[2] if last[3] == self._cache[0] else None
         else:
             r, z0 = b[self._B] - self._S_BO @ y, None
+            if modes is not None:
+                r = modes.to_modes(r)
         s_ref = self._cache[0]
         if s_ref is not None and s != s_ref:
             eps = max(abs(s / s_ref - 1.0), abs(s_ref / s - 1.0))
@@ -428,15 +501,17 @@ class BandSolver:
                     size = new
                     # the rest of the series, q/(1-q) of the last term, below tol of z
                     if q < 0.5 and new * q / (1.0 - q) <= self.tol * np.abs(z).max():
-                        return z
+                        return out(z)
                 # not converged (matrices not semidefinite): factorise below
         if self._cache[0] != s:
             self._factor(s)
             z0 = None
+            if self._modes is not modes:  # fell back to the whole band: start again
+                return self.band_solution(s, b, y)
         if z0 is None:
             z0 = self._csolve(r)
             self._last = (y, r, z0, s)
-        return z0
+        return out(z0)
 
     def recover(self, y: np.ndarray, uB: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
         """The solution (or its entries ``idx``, reusing the rows of ``S_OO^-1 S_OB`` stored

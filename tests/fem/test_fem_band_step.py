@@ -54,13 +54,14 @@ def test_band_solve_equals_a_sparse_solve_of_the_reassembled_moved_system(lock):
         # times the double precision, relative to the largest entry
         assert np.abs(u - ref).max() <= 1e-10 * np.abs(ref).max()
     assert S.neumann_terms > 0 and S.factorizations == 2
+    assert S._modes is not None  # factorised in the band's modes along X
 
 
 class _Direct:
     """The band solver's interface with a sparse LU of the whole system per gap: the
     moving loop run with it is the oracle of the Schur complement's loop."""
 
-    def __init__(self, S_fixed, S1, S2, band):
+    def __init__(self, S_fixed, S1, S2, band, grid=None):
         self.S0, self.S1, self.S2 = S_fixed.tocsc(), S1.tocsc(), S2.tocsc()
         self._cache: tuple = (None, None)
 
@@ -102,12 +103,72 @@ def test_moving_loop_equals_the_loop_with_a_direct_solve_per_gap(monkeypatch):
         assert np.abs(snap[1] - b.snapshots[j][1]).max() <= 1e-9 * np.abs(b.snapshots[j][1]).max()
 
 
-def test_neumann_product_is_the_two_band_products(lock):
-    """One product on the joint pattern per term equals ``d1 S1_BB @ v + d2 S2_BB @ v``."""
+def test_band_products_in_band_and_in_modal_unknowns(lock):
+    """The Neumann series' product ``d1 S1_BB + d2 S2_BB``: on the joint pattern (one
+    product per term) and, in the band's modes along X, per mode; both the products
+    ``d1 S1_BB @ v + d2 S2_BB @ v`` of the band matrices."""
     S = lock[1].solver(1.5 / 2e-4, R_C + Z_X)[0]
-    v = np.random.default_rng(7).normal(size=S._B.size)
+    M = S._modes
+    assert M is not None  # the lock's band is a tensor grid: factorised in its modes
+    rng = np.random.default_rng(7)
+    v, vh = rng.normal(size=S._B.size), rng.normal(size=(M.ny, M.nx))
+    w = M.from_modes(vh)  # (Phi (x) I) vh in band positions
     for s in (0.9, 2.7):
         d1, d2 = s - 1.0, 1.0 / s - 1.0
         ref = d1 * (S._S1B @ v) + d2 * (S._S2B @ v)
+        ref_h = M.to_modes(d1 * (S._S1B @ w) + d2 * (S._S2B @ w))
         # the same sums in another order: rounding of the largest entry
-        assert np.allclose(S._dC(d1, d2) @ v, ref, rtol=1e-14, atol=1e-14 * np.abs(ref).max())
+        assert np.allclose(S._dC(d1, d2) @ vh, ref_h, rtol=1e-13, atol=1e-13 * np.abs(ref_h).max())
+        S._modes = None
+        try:
+            assert np.allclose(S._dC(d1, d2) @ v, ref, rtol=1e-14, atol=1e-14 * np.abs(ref).max())
+        finally:
+            S._modes = M
+
+
+def _tensor_band(nx=12, ny=5, seed=2):
+    """A band grid (nonuniform columns, ``ny`` rows) with bilinear-element matrices
+    ``S1 = Kx (x) My``, ``S2 = Mx (x) Ky`` and a fixed part ``C0`` (SPD) on its two
+    boundary rows only; positions shuffled (as a mesh numbers its nodes)."""
+    rng = np.random.default_rng(seed)
+    dx = rng.uniform(0.5, 2.0, nx - 1)
+    Kx, Mx = np.zeros((nx, nx)), np.zeros((nx, nx))
+    for i, d in enumerate(dx):
+        Kx[i : i + 2, i : i + 2] += np.array([[1, -1], [-1, 1]]) / d
+        Mx[i : i + 2, i : i + 2] += d / 6 * np.array([[2, 1], [1, 2]])
+    My = np.diag(np.r_[1.0, np.full(ny - 2, 2.0), 1.0]) + 0.5 * (np.eye(ny, k=1) + np.eye(ny, k=-1))
+    Ky = np.diag(np.r_[1.0, np.full(ny - 2, 2.0), 1.0]) - (np.eye(ny, k=1) + np.eye(ny, k=-1))
+    order = rng.permutation(nx * ny)  # band position of Kronecker index (ix, iy)
+    P = sp.csr_matrix((np.ones(nx * ny), (order, np.arange(nx * ny))))
+    S1, S2 = P @ sp.csr_matrix(np.kron(Kx, My)) @ P.T, P @ sp.csr_matrix(np.kron(Mx, Ky)) @ P.T
+    ix, iy = np.divmod(np.arange(nx * ny), ny)
+    grid = (np.empty(nx * ny, int), np.empty(nx * ny, int))
+    grid[0][order], grid[1][order] = ix, iy
+    J = np.flatnonzero((grid[1] == 0) | (grid[1] == ny - 1))
+    G = rng.normal(size=(J.size, J.size))
+    C0 = np.zeros((nx * ny, nx * ny))
+    C0[np.ix_(J, J)] = G @ G.T + J.size * np.eye(J.size)
+    return C0, S1.tocsr(), S2.tocsr(), grid
+
+
+def test_band_modes_solve_equals_the_dense_solve_with_interior_rows():
+    from fem.band_modes import BandModes
+
+    C0, S1, S2, grid = _tensor_band()
+    M = BandModes.build(C0, S1, S2, grid)
+    assert M is not None and M.n_in == 3
+    r = np.random.default_rng(5).normal(size=C0.shape[0])
+    for s in (0.3, 1.0, 4.0):
+        C = C0 + s * S1.toarray() + S2.toarray() / s
+        ref = np.linalg.solve(C, r)
+        z = M.from_modes(M.solve(M.factor(s), M.to_modes(r)))
+        # rounding: condition number of C (~1e3) times the double precision
+        assert np.abs(z - ref).max() <= 1e-12 * np.abs(ref).max()
+    # not a tensor grid (one entry off), or a fixed part inside the band: not used
+    S1b = S1.tolil()
+    S1b[0, 0] *= 1.001
+    assert BandModes.build(C0, S1b.tocsr(), S2, grid) is None
+    inner = np.flatnonzero(grid[1] == 2)[0]
+    C0b = C0.copy()
+    C0b[inner, inner] = 1.0
+    assert BandModes.build(C0b, S1, S2, grid) is None
