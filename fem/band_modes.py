@@ -174,7 +174,11 @@ class BandModes:
             Gap ratio ``g / g_ref`` (-).
         """
         dII, dIJ, dJJ = self._chains(s)
-        if self.n_in:
+        if self.n_in == 1:  # one interior row (n_gap = 2): scalars per mode
+            inv = 1.0 / dII
+            Y = inv * dIJ
+            e = dJJ - np.swapaxes(dIJ, 1, 2) * Y
+        elif self.n_in:
             inv = np.linalg.inv(dII)  # (nx, m, m): small, diagonally dominant chains
             Y = inv @ dIJ  # (nx, m, 2): d_II^-1 d_IJ per mode
             e = dJJ - np.swapaxes(dIJ, 1, 2) @ Y
