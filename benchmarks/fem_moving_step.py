@@ -5,8 +5,10 @@ mesh of the separation case (solid armature) it measures, in one run:
 
 * ``solve``: one solve with an existing sparse LU of the whole field-circuit system
   (the cost of a fixed-armature step's linear algebra);
-* ``schur``: one solve at a new gap with :class:`fem.motion.BandSolver` (dense LU of the
-  Schur complement on the band + two sparse triangular solves);
+* ``schur``: one solve at a new gap with :class:`fem.motion.BandSolver` as
+  :func:`fem.dynamics.run_moving` sets it up (the band's Schur complement factorised in
+  its modes along X on its two boundary rows, :mod:`fem.band_modes`; one sparse solve and
+  the recovery of the whole field);
 * ``refactor``: ``splu`` of the whole system at the new gap + its solve (the baseline);
 * ``fixed step``: a fixed-armature step of :func:`fem.transient.run_transient` (one
   solve with the stored LU + force + post-processing);
@@ -169,7 +171,7 @@ def main(argv=None):
         lu_m = splu(S13, permc_spec="MMD_AT_PLUS_A")  # as BandSolver's LU
         t_mmd = _best(lambda: lu_m.solve(b), 20)
         t_solve = min(t_colamd, t_mmd)  # the faster: a strict baseline
-        bs = BandSolver(S0, K1, K2, bu)
+        bs = BandSolver(S0, K1, K2, bu, grid=band.grid(P))  # as run_moving
         t_schur = _best(lambda: bs.solve(next(s_vals), b), 20)
         t_ref = _best(lambda: splu((S0 + (s := next(s_vals)) * K1 + K2 / s).tocsc()).solve(b), 5)
         u1 = bs.solve(2.0, b)

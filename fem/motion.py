@@ -322,9 +322,9 @@ class BandSolver:
     tol : float
         Relative size (max norm) of the last Neumann term at which the series stops (-).
     kmax : int, optional
-        Most Neumann terms before a factorisation is cheaper (default ``max(2, n // 40)``
-        for ``n`` unknowns factorised, ``|B|`` or the ``2 nx`` of the band's modes, from
-        the measured cost ratio of a Cholesky factorisation to a solve).
+        Most Neumann terms before a factorisation is cheaper (default ``max(2, |B| // 40)``,
+        in the band's modes ``max(3, 2 nx // 30)``, from the measured cost ratio of a
+        Cholesky factorisation to a dense solve).
     grid : tuple of two ndarrays of int, optional
         ``(ix, iy)`` of the band positions on the band's node grid
         (:meth:`GapBand.grid`): the band is then factorised in its modes along X on its
@@ -385,9 +385,10 @@ class BandSolver:
             modes = BandModes.build(self._C0, S1B, S2B, self.grid)
             if modes is not None and modes.flops < 0.7 * nb**3 / 3:
                 self._modes = modes
-        # a factorisation costs about (unknowns factorised) / 40 dense solves (measured)
-        nfac = nb if self._modes is None else 2 * self._modes.nx
-        self.kmax = self._kmax = max(2, nfac // 40) if self.kmax is None else self.kmax
+        # a factorisation costs about |B| / 40 dense solves; in the band's modes about
+        # 2 nx / 30 and at least 3 (measured: 3.5 and 5.6 for 2 nx = 110 and 180)
+        k0 = max(2, nb // 40) if self._modes is None else max(3, 2 * self._modes.nx // 30)
+        self.kmax = self._kmax = k0 if self.kmax is None else self.kmax
         self._rows = {}
         self._cache: tuple = (None, None, None)  # (s, kind, factorisation)
         self._last = None  # (y, band rhs, its solve, s of that factorisation)
