@@ -36,21 +36,19 @@ FAST = [
 )
 def test_laminated_core_reproduces_the_code_before_core_lamination(name, case, core):
     # baseline written by the code at b01454d (core conductivity hard-coded to 0):
-    # a laminated core must give the same mesh and bitwise the same results. The moving
-    # solver is unchanged since; the fixed-armature step (the switch-on case) now solves
-    # with another fill-reducing ordering and evaluates its outputs on their supports,
-    # which moves the results by rounding amplified by the system's conditioning
-    # (measured 1.3e-11 relative): 1e-10 there, bitwise for the moving armature.
+    # a laminated core must give the same mesh and the same results. The fixed-armature
+    # step (the switch-on case) now solves with another fill-reducing ordering and
+    # evaluates its outputs on their supports, and the moving step factorises the gap
+    # band in its modes along X (fem.band_modes), which moves the results by rounding
+    # amplified by the system's conditioning (measured 1.3e-11 and 1.8e-11 relative):
+    # 1e-10 of each column's largest value.
     from cosim.fem_case import load_case, simulate
 
     base = np.load(REPO / "tests" / "fem" / "data" / "laminated_core_baseline.npz")
     fr = simulate(load_case(REPO / "data" / "fem" / "cases" / f"{case}.toml", FAST + list(core)))
     for k in ("i", "V_sens", "psi", "P_eddy"):
         ref = base[f"{name}_{k}"]
-        if name == "separation":
-            assert np.array_equal(fr.table[k], ref), k
-        else:
-            assert np.allclose(fr.table[k], ref, rtol=0, atol=1e-10 * np.abs(ref).max()), k
+        assert np.allclose(fr.table[k], ref, rtol=0, atol=1e-10 * np.abs(ref).max()), k
 
 
 @pytest.mark.parametrize("core, factor", [("laminated", 0.0), ("partial", 0.25), ("solid", 1.0)])
