@@ -12,8 +12,10 @@ with the unknowns split into band nodes ``B`` and the rest ``O`` (field and curr
 ``S_OO`` is factorised once, ``X = S_OO^-1 S_OB`` stored, and every step only forms and
 factorises (Cholesky: it is symmetric positive definite for the lock) the small dense
 Schur complement ``S_BB(g) - S_BO X`` (|B| ~ 3 x 60), or solves it by a Neumann series
-from the factorisation at a nearby gap. :class:`BandQuadratic` evaluates a quadratic form
-of the solution (the eggshell force) from the band unknowns without recovering the field.
+from the factorisation at a nearby gap; given the band's node grid it factorises it in
+the band's modes along X on the band's two boundary rows (:mod:`fem.band_modes`).
+:class:`BandQuadratic` evaluates a quadratic form of the solution (the eggshell force)
+from the band unknowns without recovering the field.
 
 Nodal values move with the mesh, so in the rigidly moving armature ``dA/dt`` is the
 material derivative and the motional EMF is included; the band is air (sigma = 0).
