@@ -172,3 +172,31 @@ def test_band_modes_solve_equals_the_dense_solve_with_interior_rows():
     C0b = C0.copy()
     C0b[inner, inner] = 1.0
     assert BandModes.build(C0b, S1, S2, grid) is None
+
+
+def test_band_solver_falls_back_to_the_whole_band_when_the_modes_fail():
+    """An indefinite fixed part on the band's boundary: the modal Cholesky fails, the
+    solver continues on the whole band (LU) and still solves the system exactly."""
+    from fem.motion import BandSolver
+
+    C0, S1, S2, grid = _tensor_band(nx=12, ny=4)
+    nb, no = C0.shape[0], 30
+    rng = np.random.default_rng(9)
+    J = np.flatnonzero((grid[1] == 0) | (grid[1] == grid[1].max()))
+    A = rng.normal(size=(no, no))
+    S = np.zeros((no + nb, no + nb))
+    S[:no, :no] = A @ A.T + no * np.eye(no)
+    S[no + J, no + J] = -50.0  # fixed part on the boundary rows: indefinite
+    cpl = rng.normal(size=(no, J.size))
+    S[:no, no + J], S[no + J, :no] = cpl, cpl.T
+    band = no + np.arange(nb)
+    Z = sp.csr_matrix((no, no))
+    S1f, S2f = sp.block_diag([Z, S1]).tocsr(), sp.block_diag([Z, S2]).tocsr()
+    bs = BandSolver(sp.csr_matrix(S), S1f, S2f, band, grid=grid)
+    assert bs._modes is not None
+    rhs = rng.normal(size=no + nb)
+    s = 1.3
+    u = bs.solve(s, rhs)
+    assert bs._modes is None and bs._cache[1] == "lu"
+    ref = spsolve((sp.csr_matrix(S) + s * S1f + S2f / s).tocsc(), rhs)
+    assert np.abs(u - ref).max() <= 1e-10 * np.abs(ref).max()
