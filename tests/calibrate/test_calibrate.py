@@ -168,7 +168,8 @@ def test_calibrate_from_a_fem_case_is_reproducible_and_states_its_cell_count(tmp
 def test_shipped_partial_calibration_and_linear_table_regenerate(tmp_path):
     # the shipped data/calibration/fem_partial.toml and data/fem/tables_linear.csv are
     # what `selfsense calibrate data/fem/cases/default.toml --set materials.armature=partial
-    # --set mesh.h_skin=1e-4 --cells 6` writes (the case's mesh before its finer skin grading) (45 s on the loaded machine): the same FEM inputs give the same
+    # --set mesh.h_skin=1e-4 --cells 6` writes (the case's mesh before its finer skin
+    # grading; 45 s on the loaded machine): the same FEM inputs give the same
     # parameters to 1e-6 (the required band; the runs are deterministic) and the same table
     # to 1e-6 of each column's range
     from pathlib import Path
@@ -178,7 +179,8 @@ def test_shipped_partial_calibration_and_linear_table_regenerate(tmp_path):
 
     root = Path(__file__).resolve().parents[2]
     case = str(root / "data/fem/cases/default.toml")
-    new = calibrate_case(case, str(tmp_path / "p.toml"), ["materials.armature=partial", "mesh.h_skin=1e-4"], max_cells=6)
+    over = ["materials.armature=partial", "mesh.h_skin=1e-4"]
+    new = calibrate_case(case, str(tmp_path / "p.toml"), over, max_cells=6)
     shipped = load_eddy(root / "data/calibration/fem_partial.toml")
     assert new.n_cells == shipped.R_e.size
     np.testing.assert_allclose(new.fit.R_e, shipped.R_e, rtol=1e-6)

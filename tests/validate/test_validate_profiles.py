@@ -135,7 +135,8 @@ def test_every_stored_fem_profile_regenerates(tmp_path):
     # (the variant with eddy currents: its curves use every term of the moving solver; the
     # 21 at 5e-5 s take 87 s on the loaded 2-core machine, these about a third) and the
     # laminated capacitor and inductor recoveries, rerun into tmp_path and compared as above
-    paths = regenerate([n for n in NEW if n not in CIRCUITS], tmp_path, log=lambda s: None, variants=("solid",))
+    plain = [n for n in NEW if n not in CIRCUITS]
+    paths = regenerate(plain, tmp_path, log=lambda s: None, variants=("solid",))
     paths += regenerate(CIRCUITS, tmp_path, log=lambda s: None, variants=("laminated",))
     for path in paths:
         stem = path.stem.rsplit("_", 1)
