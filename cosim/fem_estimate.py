@@ -22,6 +22,7 @@ __all__ = [
     "estimate_line",
     "timings",
     "steps_seconds",
+    "band_unknowns",
     "transient_seconds",
     "static_table_seconds",
 ]
@@ -60,7 +61,25 @@ def timings(P) -> tuple[float, float]:
     return t_lu, statistics.median(laps)
 
 
-def steps_seconds(case: dict, t_lu: float, t_solve: float) -> tuple[float, int]:
+def band_unknowns(case: dict, P) -> int:
+    """Unknowns of the moving armature's gap band (0 for a fixed armature): the set-up of
+    each band solver costs one solve per band unknown (:class:`fem.motion.BandSolver`).
+
+    Parameters
+    ----------
+    case : dict
+        A checked FEM case.
+    P : fem.assembly.Problem
+        The case's assembled problem.
+    """
+    if _kind(case) != "moving":
+        return 0
+    from fem.motion import GapBand
+
+    return int(GapBand(P).unknowns(P).size)
+
+
+def steps_seconds(case: dict, t_lu: float, t_solve: float, n_band: int = 0) -> tuple[float, int]:
     """``(seconds, steps)`` of the case's time loop from the timed factorisation and solve
     of its stiffness (:func:`timings`) and the measured step costs.
 
@@ -70,11 +89,17 @@ def steps_seconds(case: dict, t_lu: float, t_solve: float) -> tuple[float, int]:
         A checked FEM case (:func:`cosim.fem_case.load_case`).
     t_lu, t_solve : float
         One factorisation and one triangular solve (s).
+    n_band : int
+        Gap-band unknowns (:func:`band_unknowns`): a moving run sets up a band solver per
+        scheme coefficient (the implicit-Euler start, BDF2, one more after an activation),
+        each a factorisation and one solve per band unknown.
     """
     steps = int(round(case["run"]["stop_time"] / case["solver"]["step"]))
     bh = "bh" in (case["materials"]["core_model"], case["materials"]["armature_model"])
     per_step = BH_FACTORISATIONS_PER_STEP * t_lu if bh else SOLVES_PER_STEP[_kind(case)] * t_solve
-    return 4 * t_lu + steps * per_step, steps
+    solvers = 2 + (case["solver"]["t_activate"] >= 0)
+    setup = solvers * (t_lu + n_band * t_solve) if n_band else 0.0
+    return 4 * t_lu + setup + steps * per_step, steps
 
 
 def estimate_seconds(case: dict, P) -> tuple[float, int]:
@@ -87,7 +112,7 @@ def estimate_seconds(case: dict, P) -> tuple[float, int]:
     P : fem.assembly.Problem
         The case's assembled problem.
     """
-    return steps_seconds(case, *timings(P))
+    return steps_seconds(case, *timings(P), band_unknowns(case, P))
 
 
 def transient_seconds(case: dict) -> tuple[float, int]:

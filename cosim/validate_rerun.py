@@ -90,10 +90,10 @@ def estimate_line(
     import time
 
     from .fem_case import build
-    from .fem_estimate import steps_seconds, timings
+    from .fem_estimate import band_unknowns, steps_seconds, timings
     from .validate_profiles import PROFILES, load_profile_case
 
-    timed: dict[str, tuple[float, float, float]] = {}
+    timed: dict[str, tuple[float, float, float, int]] = {}
     total, steps = 0.0, 0
     for p, v in pairs:
         case = load_profile_case(PROFILES[p], v, list(overrides))
@@ -102,9 +102,9 @@ def estimate_line(
         if key not in timed:
             t0 = time.perf_counter()
             _, P = build(case)
-            timed[key] = (time.perf_counter() - t0, *timings(P))
-        t_build, t_lu, t_solve = timed[key]
-        s, n = steps_seconds(case, t_lu, t_solve)
+            timed[key] = (time.perf_counter() - t0, *timings(P), band_unknowns(case, P))
+        t_build, t_lu, t_solve, n_band = timed[key]
+        s, n = steps_seconds(case, t_lu, t_solve, n_band)
         total, steps = total + t_build + s, steps + n
     workers = 1 if dask is None else min(len(pairs), dask.get("workers", 2))
     where = "" if dask is None else f" on {workers} workers"

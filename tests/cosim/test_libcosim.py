@@ -43,6 +43,14 @@ DRIVE = {"V_th", "R_th", "L_th", "S_th", "i_join"}  # circuit outputs, constant 
 # with the same inputs; what differs is libcosim's clock (integer ns, passed as
 # n * 1e5 ns * 1e-9) against ours (n H), which moves the coil's events by rounding only
 RTOL = 1e-9
+# with the solid armature's calibrated cells (one of them 8 us, far below the 100 us
+# communication step) the coil's Dormand-Prince solver runs at its stability limit, and
+# that rounding also changes its accepted steps: the two runs then differ by its own
+# tolerance (rtol 1e-9 per step) accumulated over the run; measured on the current 2.9e-9
+# (ul1034_35in_solid) and 2.7e-8 (ul1034_35in_solid_table) of its largest value, on
+# x_eddy (a ratio of the cells' MMF to the flux) 2.4e-7 and 1.6e-7; a wiring or
+# parameter difference between the two masters is O(1)
+RTOL_CELLS = 1e-6
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -121,7 +129,8 @@ def test_libcosim_ssp_loader_matches_selfsense_run(cli, fmu_dir, tmp_path, name)
         if not keep.any():
             continue  # e.g. E_supply, P_supply: their inputs (q, i) change at every step
         scale = max(np.max(np.abs(want)), 1e-300)
-        assert np.max(np.abs(got[keep] - want[keep])) <= RTOL * scale, k
+        rtol = RTOL_CELLS if sc["coil"]["eddy"] == "calibration" else RTOL
+        assert np.max(np.abs(got[keep] - want[keep])) <= rtol * scale, k
         compared.append(k)
     states = {
         "coil.x",
