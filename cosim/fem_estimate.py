@@ -62,8 +62,9 @@ def timings(P) -> tuple[float, float]:
 
 
 def band_unknowns(case: dict, P) -> int:
-    """Unknowns of the moving armature's gap band (0 for a fixed armature): the set-up of
-    each band solver costs one solve per band unknown (:class:`fem.motion.BandSolver`).
+    """Unknowns of the moving armature's gap band (0 for a fixed armature or B-H
+    materials): the set-up of each band solver costs one solve per band unknown
+    (:class:`fem.motion.BandSolver`).
 
     Parameters
     ----------
@@ -72,7 +73,7 @@ def band_unknowns(case: dict, P) -> int:
     P : fem.assembly.Problem
         The case's assembled problem.
     """
-    if _kind(case) != "moving":
+    if _kind(case) != "moving" or P.nonlinear:  # B-H: its estimate counts factorisations
         return 0
     from fem.motion import GapBand
 
