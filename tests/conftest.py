@@ -72,3 +72,28 @@ def written_figure(tmp_path):
 
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@pytest.fixture
+def separation_1100():
+    """``--set`` overrides of ``data/scenarios/activation_capacitor.toml`` for the lumped
+    16 N separation from contact through 1100 ohm (the coil with the FEM's stand-by
+    inductance, no detector, no activation): without a suppression element V_sens falls
+    to -13.8 V; with one (``circuit.suppression``) a 3 V clamp."""
+    return [
+        "coil.N=870",
+        "coil.A_eq=0.0016",
+        "coil.l=6.08e-5",
+        "coil.x0=1.26e-5",
+        "coil.R_c=54.5",
+        "coil.m=1.6",
+        "detector.method=none",
+        "load.F=16.0",
+        "load.t_start=0.005",
+        "run.stop_time=0.06",
+        "run.output_interval=2e-4",
+        "circuit.activation=none",
+        "circuit.Z_x=1100.0",
+        "circuit.V_sup=12.0",
+        "circuit.V_clamp=3.0",
+    ]

@@ -12,25 +12,8 @@ from cosim.reference import simulate
 from cosim.scenario import load_scenario
 
 DATA = Path(__file__).parents[2] / "data" / "scenarios"
-# the 16 N separation from contact through 1100 ohm (tests/fem/test_fem_suppression.py):
-# without an element V_sens falls to -13.8 V
-SEPARATION = [
-    "coil.N=870",
-    "coil.A_eq=0.0016",
-    "coil.l=6.08e-5",
-    "coil.x0=1.26e-5",
-    "coil.R_c=54.5",
-    "coil.m=1.6",
-    "detector.method=none",
-    "load.F=16.0",
-    "load.t_start=0.005",
-    "run.stop_time=0.06",
-    "run.output_interval=2e-4",
-    "circuit.activation=none",
-    "circuit.Z_x=1100.0",
-    "circuit.V_sup=12.0",
-    "circuit.V_clamp=3.0",
-]
+# the 16 N separation from contact through 1100 ohm: the fixture separation_1100
+# (tests/conftest.py)
 
 
 @cache
@@ -40,8 +23,8 @@ def _pair(fmu_dir, sets):
 
 
 @pytest.mark.parametrize("sup, V_s", [("diode", 0.7), ("clamp", 3.0)])
-def test_cosim_holds_the_clamp_like_the_reference(fmu_dir, sup, V_s):
-    ref, co = _pair(fmu_dir, tuple(SEPARATION + [f"circuit.suppression={sup}"]))
+def test_cosim_holds_the_clamp_like_the_reference(fmu_dir, separation_1100, sup, V_s):
+    ref, co = _pair(fmu_dir, tuple(separation_1100 + [f"circuit.suppression={sup}"]))
     c = co.columns
     assert np.allclose(co.time, ref.time, rtol=0, atol=1e-12)
     on = c["coil.clamp"] > 0.5
@@ -66,8 +49,8 @@ def test_cosim_holds_the_clamp_like_the_reference(fmu_dir, sup, V_s):
 
 
 @pytest.mark.parametrize("sup", ["diode", "clamp"])
-def test_cosim_energy_books_close_with_the_element(fmu_dir, sup):
-    ref, co = _pair(fmu_dir, tuple(SEPARATION + [f"circuit.suppression={sup}"]))
+def test_cosim_energy_books_close_with_the_element(fmu_dir, separation_1100, sup):
+    ref, co = _pair(fmu_dir, tuple(separation_1100 + [f"circuit.suppression={sup}"]))
     s = co.summary
     # supply = ohmic + eddy + magnetic + work on the armature + junction + element: the
     # coil integrates each with its state (rtol 1e-9), the circuit books V_sup q_s
@@ -77,11 +60,11 @@ def test_cosim_energy_books_close_with_the_element(fmu_dir, sup):
         assert s[k] == pytest.approx(ref.summary[k], rel=1e-8), k
 
 
-def test_activation_turns_the_conducting_diode_off(fmu_dir):
+def test_activation_turns_the_conducting_diode_off(fmu_dir, separation_1100):
     # the diode conducts from 11.1 ms; activation (95 V) at 12 ms lifts V_th - R_th i above
     # -V_f at once: both engines open the element at that instant (the reference at its
     # mode change, the coil FMU at the communication point), and the lock is held
-    sets = [s for s in SEPARATION if not s.startswith(("circuit.activation", "run.output"))]
+    sets = [s for s in separation_1100 if not s.startswith(("circuit.activation", "run.output"))]
     sets += [
         "circuit.activation=direct",
         "circuit.t_trigger=0.012",
@@ -102,15 +85,15 @@ def test_activation_turns_the_conducting_diode_off(fmu_dir):
     assert abs(s["energy_residual"]) < 1e-9 * s["E_supply"]
 
 
-def test_selfsense_run_takes_the_diode(cli, fmu_dir, tmp_path):
+def test_selfsense_run_takes_the_diode(cli, fmu_dir, separation_1100, tmp_path):
     # the command takes circuit.suppression now (it refused it before the coil FMU had V_s)
     import json
 
-    sets = [a for s in SEPARATION + ["circuit.suppression=diode"] for a in ("--set", s)]
+    sets = [a for s in separation_1100 + ["circuit.suppression=diode"] for a in ("--set", s)]
     out_dir = tmp_path / "r"
     sc = DATA / "activation_capacitor.toml"
     code, out, err = cli("run", sc, *sets, "--fmus", fmu_dir, "--out", out_dir, "--no-plot")
     assert code == 0, err
     s = json.loads((out_dir / "summary.json").read_text())
-    _, co = _pair(fmu_dir, tuple(SEPARATION + ["circuit.suppression=diode"]))
+    _, co = _pair(fmu_dir, tuple(separation_1100 + ["circuit.suppression=diode"]))
     assert s["E_suppression"] == co.summary["E_suppression"] > 0 and "E_suppression" in out

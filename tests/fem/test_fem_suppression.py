@@ -96,28 +96,13 @@ def test_bad_suppression_exits_2(cli, tmp_path, setting, key):
 
 
 @pytest.mark.parametrize("sup, V_s", [("diode", 0.7), ("clamp", 3.0)])
-def test_lumped_reference_holds_the_clamp_and_books_it(sup, V_s):
+def test_lumped_reference_holds_the_clamp_and_books_it(sup, V_s, separation_1100):
     # the lumped engine: the 16 N separation from contact through 1100 ohm, coil with
     # the FEM's stand-by inductance; the element turns on when V_sens reaches -V_s
     from cosim.reference import simulate as lumped
     from cosim.scenario import load_scenario
 
-    sets = [
-        "coil.N=870",
-        "coil.A_eq=0.0016",
-        "coil.l=6.08e-5",
-        "coil.x0=1.26e-5",
-        "coil.R_c=54.5",
-        "coil.m=1.6",
-        "detector.method=none",
-        "load.F=16.0",
-        "load.t_start=0.005",
-        "run.stop_time=0.06",
-        "run.output_interval=2e-4",
-        "circuit.activation=none",
-        "circuit.Z_x=1100.0",
-        "circuit.V_sup=12.0",
-    ]
+    sets = separation_1100  # tests/conftest.py; the clamp voltage set below
     sc = REPO / "data" / "scenarios" / "activation_capacitor.toml"
     free = lumped(load_scenario(sc, sets))
     r = lumped(load_scenario(sc, sets + [f"circuit.suppression={sup}", f"circuit.V_clamp={V_s}"]))
