@@ -24,6 +24,7 @@ __all__ = [
     "steps_seconds",
     "band_unknowns",
     "transient_seconds",
+    "case_timings",
     "static_table_seconds",
 ]
 
@@ -116,9 +117,10 @@ def estimate_seconds(case: dict, P) -> tuple[float, int]:
     return steps_seconds(case, *timings(P), band_unknowns(case, P))
 
 
-def transient_seconds(case: dict) -> tuple[float, int]:
-    """``(seconds, steps)`` of a whole FEM run of ``case``: its mesh and assembly timed
-    (done here once, as the run does) plus :func:`estimate_seconds`.
+def case_timings(case: dict) -> tuple[float, float, float, int]:
+    """``(t_build, t_lu, t_solve, n_band)`` of ``case``: its mesh and assembly, one
+    factorisation and one solve of its stiffness timed (s), and its gap-band unknowns;
+    ``t_build + steps_seconds(case, t_lu, t_solve, n_band)`` is a whole run.
 
     Parameters
     ----------
@@ -130,7 +132,20 @@ def transient_seconds(case: dict) -> tuple[float, int]:
     t0 = time.perf_counter()
     _, P = build(case)
     t_build = time.perf_counter() - t0
-    seconds, steps = estimate_seconds(case, P)
+    return (t_build, *timings(P), band_unknowns(case, P))
+
+
+def transient_seconds(case: dict) -> tuple[float, int]:
+    """``(seconds, steps)`` of a whole FEM run of ``case``: its mesh and assembly timed
+    (done here once, as the run does) plus its time loop (:func:`steps_seconds`).
+
+    Parameters
+    ----------
+    case : dict
+        A checked FEM case.
+    """
+    t_build, *rest = case_timings(case)
+    seconds, steps = steps_seconds(case, *rest)
     return t_build + seconds, steps
 
 

@@ -87,10 +87,8 @@ def estimate_line(
         ``{"workers": n, ...}``: the runs shared by ``n`` workers (their start not counted).
     """
     import json
-    import time
 
-    from .fem_case import build
-    from .fem_estimate import band_unknowns, steps_seconds, timings
+    from .fem_estimate import case_timings, steps_seconds
     from .validate_profiles import PROFILES, load_profile_case
 
     timed: dict[str, tuple[float, float, float, int]] = {}
@@ -100,9 +98,7 @@ def estimate_line(
         m = case["materials"]
         key = json.dumps([case["mesh"], case["geometry"], m["core_model"], m["armature_model"]], default=str)
         if key not in timed:
-            t0 = time.perf_counter()
-            _, P = build(case)
-            timed[key] = (time.perf_counter() - t0, *timings(P), band_unknowns(case, P))
+            timed[key] = case_timings(case)
         t_build, t_lu, t_solve, n_band = timed[key]
         s, n = steps_seconds(case, t_lu, t_solve, n_band)
         total, steps = total + t_build + s, steps + n
