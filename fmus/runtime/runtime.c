@@ -41,6 +41,16 @@ fmi2Status fmu_error(Instance *c, const char *fmt, ...) {
     return fmi2Error;
 }
 
+fmi2Status fmu_resource_path(Instance *c, const char *what, const char *file, char *path, size_t size) {
+    if (file[0] == '/' || (file[0] && file[1] == ':')) {
+        snprintf(path, size, "%s", file);
+    } else {
+        if (!c->resources[0]) return FMU_ERROR(c, "%s \"%s\" is relative but the resources folder is unknown", what, file);
+        snprintf(path, size, "%s/%s", c->resources, file);
+    }
+    return fmi2OK;
+}
+
 void *fmu_calloc(Instance *c, size_t n, size_t size) {
     void *p;
     if (n == 0 || size == 0) n = size = 1;

@@ -108,6 +108,11 @@ fmi2Status fmu_error(Instance *c, const char *fmt, ...)
 void *fmu_calloc(Instance *c, size_t n, size_t size);
 void fmu_free(Instance *c, void *p);
 
+/* The file-system path of a model's data file: `file` itself when absolute, else inside
+ * the FMU's resources/ folder; fmi2Error (logged, "<what> \"file\" is relative but the
+ * resources folder is unknown") when it is relative and that folder is unknown. */
+fmi2Status fmu_resource_path(Instance *c, const char *what, const char *file, char *path, size_t size);
+
 /* Value of Real input vr at time tau after the current communication point
  * (polynomial of the input derivatives, if the master gave any). */
 double fmu_input(const Instance *c, int vr, double tau);

@@ -402,12 +402,7 @@ static fmi2Status load_coil_table(Instance *c) {
     char path[8192];
     char *text;
     fmi2Status st;
-    if (file[0] == '/' || (file[0] && file[1] == ':')) {
-        snprintf(path, sizeof path, "%s", file);
-    } else {
-        if (!c->resources[0]) return FMU_ERROR(c, "coil: table_file \"%s\" is relative but the resources folder is unknown", file);
-        snprintf(path, sizeof path, "%s/%s", c->resources, file);
-    }
+    if (fmu_resource_path(c, "coil: table_file", file, path, sizeof path) != fmi2OK) return fmi2Error;
     text = read_file(c, path);
     if (!text) return FMU_ERROR(c, "coil: cannot read table_file \"%s\" (or larger than 16 MB)", path);
     st = parse_coil_table(c, text, path);
@@ -498,13 +493,7 @@ static fmi2Status load_eddy_curve(Instance *c) {
     char path[8192];
     char *text;
     fmi2Status st;
-    if (file[0] == '/' || (file[0] && file[1] == ':')) {
-        snprintf(path, sizeof path, "%s", file);
-    } else {
-        if (!c->resources[0])
-            return FMU_ERROR(c, "coil: eddy_curve_file \"%s\" is relative but the resources folder is unknown", file);
-        snprintf(path, sizeof path, "%s/%s", c->resources, file);
-    }
+    if (fmu_resource_path(c, "coil: eddy_curve_file", file, path, sizeof path) != fmi2OK) return fmi2Error;
     text = read_file(c, path);
     if (!text) return FMU_ERROR(c, "coil: cannot read eddy_curve_file \"%s\" (or larger than 16 MB)", path);
     st = parse_eddy_curve(c, text, path);

@@ -86,12 +86,7 @@ static fmi2Status load_table(Instance *c) {
     fmi2Status st;
     if (SV(table)[0]) return parse_table(c, SV(table), "parameter table");
     if (!file[0]) return FMU_ERROR(c, "load: kind = table needs the parameter table or file");
-    if (file[0] == '/' || (file[0] && file[1] == ':')) {
-        snprintf(path, sizeof path, "%s", file);
-    } else {
-        if (!c->resources[0]) return FMU_ERROR(c, "load: file \"%s\" is relative but the resources folder is unknown", file);
-        snprintf(path, sizeof path, "%s/%s", c->resources, file);
-    }
+    if (fmu_resource_path(c, "load: file", file, path, sizeof path) != fmi2OK) return fmi2Error;
     fh = fopen(path, "rb");
     if (!fh) return FMU_ERROR(c, "load: cannot open table file \"%s\"", path);
     if (fseek(fh, 0, SEEK_END) != 0 || (size = ftell(fh)) < 0 || size > MAX_TABLE_BYTES || fseek(fh, 0, SEEK_SET) != 0) {
