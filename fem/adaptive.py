@@ -187,7 +187,10 @@ def _back(hist: _History, m_back: int) -> np.ndarray:
         return hist.u[hist.m.index(m_back)]
     ts = [float(mm - m_back) for mm in hist.m]
     c = [np.prod([(0.0 - tb) / (ta - tb) for tb in ts if tb != ta]) for ta in ts]
-    return sum(cj * uj for cj, uj in zip(c, hist.u))
+    u = np.zeros_like(hist.u[0])
+    for cj, uj in zip(c, hist.u):
+        u += cj * uj
+    return u
 
 
 def _bdf2_step(V_th, solve, out, hist: _History, m: int, k: int, tol: float):
