@@ -198,6 +198,7 @@ class _BandStep:
                 self.K2,
                 self.band_u,
                 grid=self.band.grid(self.P),
+                rhs_rows=self.keep,  # b = Mb @ hist and the circuit row: zero elsewhere
             )
             S.rows(self.keep)  # set-up work, not per step
             self.solvers[key] = (S, S.quadratic(self.Qf_u), S.quadratic(self.Qy_u))

@@ -301,6 +301,71 @@ class _LowRank:
         return self.A @ v if self.A is not None else self.L @ (self.R @ v)
 
 
+class _PartsSolve:
+    """``S_OO^-1 b_O`` for right-hand sides that vanish outside the rows ``src`` (positions
+    in ``O``), by the uncoupled parts of ``S_OO`` (its connected components).
+
+    Removing the gap band splits the lock's mesh in two: the core side (the coil, whose
+    unknowns couple to the rest only through the circuit row) and the armature side. A
+    part whose right-hand side has at most ``max_dense`` entries (the core side: the
+    circuit row alone when the core does not conduct) is solved by its stored responses
+    ``S_OO^-1 e_j`` (``max_dense`` scaled columns instead of a sparse solve), a part with
+    none is zero, and every other part by its own sparse LU. Equal to one solve with the
+    LU of the whole ``S_OO`` to rounding.
+
+    Parameters
+    ----------
+    S_OO : sparse matrix (m, m)
+        The matrix without the band.
+    lu : SuperLU
+        Its factorisation (for the stored responses).
+    src : ndarray of int
+        Positions (in ``0..m-1``) where right-hand sides can be nonzero.
+    max_dense : int
+        Most right-hand side entries of a part solved by stored responses.
+    """
+
+    def __init__(self, S_OO, lu, src: np.ndarray, max_dense: int = 4):
+        from scipy.sparse.csgraph import connected_components
+        from scipy.sparse.linalg import splu
+
+        m = S_OO.shape[0]
+        pat = abs(S_OO.tocsr())
+        self.n_parts, lab = connected_components(pat + pat.T, directed=False)
+        src = np.unique(np.asarray(src))
+        self.parts: list = []  # (rows, kind, data)
+        for c in range(self.n_parts):
+            rows = np.flatnonzero(lab == c)
+            sc = src[lab[src] == c]
+            if sc.size == 0:
+                continue  # no right-hand side there: that part of y is zero
+            if sc.size <= max_dense:
+                E = np.zeros((m, sc.size))
+                E[sc, np.arange(sc.size)] = 1.0
+                self.parts.append((rows, "dense", (sc, np.ascontiguousarray(lu.solve(E)[rows]))))
+            else:
+                sub = S_OO.tocsr()[rows][:, rows].tocsc()
+                self.parts.append((rows, "lu", splu(sub, permc_spec="MMD_AT_PLUS_A")))
+        self.m = m
+
+    def solve(self, bO: np.ndarray) -> np.ndarray:
+        """``S_OO^-1 bO`` (``bO`` zero outside ``src``).
+
+        Parameters
+        ----------
+        bO : ndarray (m,)
+            Right-hand side on ``O``.
+        """
+        y = np.zeros(self.m)
+        for rows, kind, data in self.parts:
+            if kind == "lu":
+                y[rows] = data.solve(bO[rows])
+            else:
+                sc, W = data
+                y[rows] = W @ bO[sc]
+        return y
+
+
 @dataclass
 class BandSolver:
     """Solve ``(S_fixed + s S1 + S2 / s) u = b`` for many ``s`` with one sparse LU.
@@ -333,6 +398,12 @@ class BandSolver:
         two boundary rows (:class:`fem.band_modes.BandModes`) when ``S1, S2`` have that
         tensor structure and that is cheaper (the rounding residues of ``S_fixed`` in the
         interior rows, below 1e-12 of its largest entry, dropped).
+    rhs_rows : ndarray of int, optional
+        Indices (into ``u``) outside which every right-hand side given to
+        :meth:`prepare` vanishes: ``S_OO``'s uncoupled parts are then solved apart, a
+        part with at most four of those rows by its stored responses
+        (:class:`_PartsSolve`; for the lock the core side, whose right-hand side is the
+        circuit row alone, so that a step's sparse solve covers the armature side only).
     """
 
     S_fixed: Any  # scipy.sparse matrices
@@ -342,6 +413,7 @@ class BandSolver:
     tol: float = 1e-14
     kmax: int | None = None
     grid: tuple | None = None
+    rhs_rows: np.ndarray | None = None
 
     def __post_init__(self):
         from scipy.sparse.linalg import splu
@@ -355,6 +427,12 @@ class BandSolver:
         self._lu = splu(S[O][:, O].tocsc(), permc_spec="MMD_AT_PLUS_A")
         S_OB = S[O][:, B].toarray()
         self._X = _flush(self._lu.solve(S_OB))  # S_OO^-1 S_OB
+        self._parts = None
+        if self.rhs_rows is not None:
+            where = -np.ones(n, dtype=int)
+            where[O] = np.arange(O.size)
+            src = where[np.asarray(self.rhs_rows)]
+            self._parts = _PartsSolve(S[O][:, O], self._lu, src[src >= 0])
         self._C0 = _flush(S[B][:, B].toarray() - S[B][:, O] @ self._X)  # fixed Schur part
         self._S_BO = _MatVec(S[B][:, O])
         S1B = self.S1.tocsr()[B][:, B]
@@ -406,6 +484,8 @@ class BandSolver:
         b : ndarray
             Right-hand side.
         """
+        if self._parts is not None:
+            return self._parts.solve(b[self._O])
         return self._lu.solve(b[self._O])
 
     def _factor(self, s: float):
