@@ -41,7 +41,7 @@ class Refactor:
     """Drop-in for BandSolver that factorises the whole system for every gap: its "band
     solution" is the whole solution."""
 
-    def __init__(self, S_fixed, S1, S2, band, grid=None):
+    def __init__(self, S_fixed, S1, S2, band, grid=None, rhs_rows=None):
         self.S0, self.S1, self.S2 = S_fixed.tocsc(), S1.tocsc(), S2.tocsc()
         self._cache = (None, None)
 

@@ -43,7 +43,9 @@ def test_band_solve_equals_a_sparse_solve_of_the_reassembled_moved_system(lock):
     alpha, R = 1.5 / 2e-4, R_C + Z_X
     S, qf, qy = bs.solver(alpha, R)
     g_ref, x0 = bs.band.g_ref, P.tm.geometry.x0
-    b = np.random.default_rng(3).normal(size=bs.nf + 1)
+    # a step's right-hand side: the conductors' rows and the circuit row (rhs_rows)
+    b = np.zeros(bs.nf + 1)
+    b[bs.keep] = np.random.default_rng(3).normal(size=bs.keep.size)
     y = S.prepare(b)
     # a factorised gap, a gap next to it (Neumann series from that factorisation, as the
     # corrector pass of a step) and one far apart (a new factorisation)
@@ -55,13 +57,30 @@ def test_band_solve_equals_a_sparse_solve_of_the_reassembled_moved_system(lock):
         assert np.abs(u - ref).max() <= 1e-10 * np.abs(ref).max()
     assert S.neumann_terms > 0 and S.factorizations == 2
     assert S._modes is not None  # factorised in the band's modes along X
+    # without the band the mesh falls apart in the core side, whose right-hand side is
+    # the circuit row alone (stored response), and the armature side (its own LU)
+    assert sorted(kind for _, kind, _ in S._parts.parts) == ["dense", "lu"]
+
+
+def test_parts_solve_equals_one_solve_of_the_whole_system_without_the_band(lock):
+    P, bs = lock
+    S = bs.solver(1.5 / 2e-4, R_C + Z_X)[0]
+    whole = dyn.BandSolver(S.S_fixed, S.S1, S.S2, S.band, grid=S.grid)  # no rhs_rows
+    rng = np.random.default_rng(5)
+    for rows in (bs.keep, np.array([bs.nf])):  # a step's rows; the circuit row alone
+        b = np.zeros(bs.nf + 1)
+        b[rows] = rng.normal(size=rows.size)
+        y, ref = S.prepare(b), whole.prepare(b)
+        # two factorisations of the same matrix: rounding times its condition number
+        # (~1e9 with the circuit row), relative to the largest entry
+        assert np.abs(y - ref).max() <= 1e-10 * np.abs(ref).max()
 
 
 class _Direct:
     """The band solver's interface with a sparse LU of the whole system per gap: the
     moving loop run with it is the oracle of the Schur complement's loop."""
 
-    def __init__(self, S_fixed, S1, S2, band, grid=None):
+    def __init__(self, S_fixed, S1, S2, band, grid=None, rhs_rows=None):
         self.S0, self.S1, self.S2 = S_fixed.tocsc(), S1.tocsc(), S2.tocsc()
         self._cache: tuple = (None, None)
 

@@ -27,7 +27,7 @@ def test_rerun_on_dask_equals_in_process():
     assert [e for _, e in events[1:3]] == [0.5, 1.0]
     assert events[3][1].startswith("validate --rerun: 2 FEM runs, 80 steps on 2 workers; about ")
     # ... and within 3x of the wall time of the runs after it (in this process): the
-    # estimate's step cost (4.5 solves a moving step) is a measured mean whose spread over
+    # estimate's step cost (1.4 solves a moving step) is a measured mean whose spread over
     # meshes and the 2-core machine's changing load is within 2x; a missing part (the
     # mesh and assembly of each run, a wrong step count) takes it out of 3x
     wall = end - events[0][0]
