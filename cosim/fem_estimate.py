@@ -3,8 +3,8 @@ triangular solve of the case's own stiffness matrix, timed on this machine.
 
 The step costs are the ones measured by ``benchmarks/fem_step_cost.py`` (14k nodes, one
 run): a fixed-armature step is about 1.3 triangular solves with the stored factors, a
-moving one about 1.4 (its sparse solve covers the armature side only: 1.1-1.3 solves at
-14k nodes, 1.3-1.4 at 5k), a B-H step a few Newton iterations each with an assembly and
+moving one about 1.4 (its sparse solve covers the armature side only: 1.1-1.5 solves at
+14k nodes, 1.3-1.6 at 5k), a B-H step a few Newton iterations each with an assembly and
 a factorisation. The estimate is meant to tell seconds from hours, not to be exact.
 
 The same timings estimate the FEM work of other commands before it starts: a whole run

@@ -14,6 +14,9 @@ factorises (Cholesky: it is symmetric positive definite for the lock) the small 
 Schur complement ``S_BB(g) - S_BO X`` (|B| ~ 3 x 60), or solves it by a Neumann series
 from the factorisation at a nearby gap; given the band's node grid it factorises it in
 the band's modes along X on the band's two boundary rows (:mod:`fem.band_modes`).
+Without the band ``S_OO`` falls apart in the core side and the armature side; given the
+rows where right-hand sides can be nonzero, :class:`BandSolver` solves each part apart
+(a part with a few such rows, the core side with its circuit row, by stored responses).
 :class:`BandQuadratic` evaluates a quadratic form of the solution (the eggshell force)
 from the band unknowns without recovering the field.
 
