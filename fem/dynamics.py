@@ -10,9 +10,10 @@ Per step ``t_n -> t_{n+1} = t0 + (n+1) h``:
    per scheme coefficient and source resistance, a small dense Schur complement per gap,
    factorised or solved by a Neumann series from a nearby gap); per step one sparse
    solve (of the armature side only: the right-hand side's rows are declared, and the
-   core side's right-hand side is the circuit row alone), the force as a quadratic form of the band solution
-   (:class:`fem.motion.BandQuadratic`), only the conductors' unknowns recovered (the
-   whole field at snapshot steps), ``W_mag`` from the field equation;
+   core side's right-hand side is the circuit row alone), the force as a quadratic form
+   of the band solution (:class:`fem.motion.BandQuadratic`), only the conductors'
+   unknowns recovered (the whole field at snapshot steps), ``W_mag`` from the field
+   equation;
 3. the force ``f_m(A_{n+1}, x_{n+1})`` (eggshell), and a corrector pass of 1.-2. with
    the trapezoidal mean force (``coupling_passes`` passes in all). With two passes and
    BDF2 the scheme is second order (against the lumped ODE with the FEM's own L(x):

@@ -308,12 +308,12 @@ class _PartsSolve:
     """``S_OO^-1 b_O`` for right-hand sides that vanish outside the rows ``src`` (positions
     in ``O``), by the uncoupled parts of ``S_OO`` (its connected components).
 
-    Removing the gap band splits the lock's mesh in two: the core side (the coil, whose
-    unknowns couple to the rest only through the circuit row) and the armature side. A
-    part whose right-hand side has at most ``max_dense`` entries (the core side: the
-    circuit row alone when the core does not conduct) is solved by its stored responses
-    ``S_OO^-1 e_j`` (``max_dense`` scaled columns instead of a sparse solve), a part with
-    none is zero, and every other part by its own sparse LU. Equal to one solve with the
+    Removing the gap band splits the lock's mesh in two: the core side (core, coil and
+    the circuit row) and the armature side. A part whose right-hand side has at most
+    ``max_dense`` entries (the core side: the circuit row alone when the core does not
+    conduct) is solved by its stored responses ``S_OO^-1 e_j`` (``max_dense`` scaled
+    columns instead of a sparse solve), a part with none is zero, and every other part
+    by its own sparse LU (the whole LU when ``S_OO`` does not fall apart). Equal to one solve with the
     LU of the whole ``S_OO`` to rounding.
 
     Parameters
@@ -346,6 +346,8 @@ class _PartsSolve:
                 E = np.zeros((m, sc.size))
                 E[sc, np.arange(sc.size)] = 1.0
                 self.parts.append((rows, "dense", (sc, np.ascontiguousarray(lu.solve(E)[rows]))))
+            elif rows.size == m:  # one part: the whole LU
+                self.parts.append((rows, "lu", lu))
             else:
                 sub = S_OO.tocsr()[rows][:, rows].tocsc()
                 self.parts.append((rows, "lu", splu(sub, permc_spec="MMD_AT_PLUS_A")))
