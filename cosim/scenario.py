@@ -16,7 +16,7 @@ from typing import Any
 
 from .errors import InputError
 from .fmu_keys import fmu_keys, max_eddy_cells
-from .schema import Key, load
+from .schema import Key, load, load_file, parse_override
 
 __all__ = [
     "SCENARIO_SPEC",
@@ -25,6 +25,7 @@ __all__ = [
     "check_table",
     "check_cells",
     "check_eddy_curve",
+    "check_armature",
     "DEFAULTS_DOC",
 ]
 
@@ -143,6 +144,19 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
     },
 }
 
+# coil.cell_flux: the coil FMU's parameter cell_flux names it (fmu_keys gives it then);
+# by hand for a coil FMU without it (selfsense run then refuses "armature": cosim.fmu_system)
+SCENARIO_SPEC["coil"].setdefault(
+    "cell_flux",
+    Key(
+        "str",
+        "coil",
+        choices=("coil", "armature"),
+        doc="the flux the eddy cells follow: the coil's (leakage included) or the armature's "
+        "(a coil.table with the psi_a column); default: the calibration's [eddy] cell_flux",
+    ),
+)
+
 DEFAULTS_DOC = "Defaults are Table 6.1's standard EM unit with Section 6.3's activation settings."
 
 
@@ -173,8 +187,9 @@ def check_scenario(sc: dict[str, dict[str, Any]], where: str) -> dict[str, dict[
         raise InputError(
             where, "coil.calibration", "", "a calibration file when coil.eddy = 'calibration'", missing=True
         )
-    if coil["model"] == "table":
-        check_coil_table(coil["table"], where)
+    law = check_coil_table(coil["table"], where) if coil["model"] == "table" else None
+    if coil["cell_flux"] == "armature":
+        check_armature(coil, law, where)
     if coil["eddy"] == "calibration":
         check_cells(coil["calibration"], where)
     if coil["eddy"] == "curve":
@@ -236,6 +251,40 @@ def check_coil_table(path: str, where: str):
         return load_table_law(path)
     except (OSError, ValueError) as exc:
         raise InputError(where, "coil.table", path, f"a table CSV of selfsense fem tables ({exc})") from None
+
+
+def check_armature(coil: dict, law, where: str) -> None:
+    """``coil.cell_flux = "armature"`` (set, or the calibration's ``[eddy] cell_flux``)
+    needs a table law with the ``psi_a`` column and no eddy-displacement curve; raises
+    :class:`InputError` otherwise."""
+    if law is None:
+        raise InputError(
+            where,
+            "coil.cell_flux",
+            "armature",
+            "'coil' with coil.model = 'analytic' (the armature's flux needs coil.model = 'table')",
+        )
+    if law.arm is None:
+        raise InputError(
+            where,
+            "coil.table",
+            coil["table"],
+            "a table with the column psi_a (selfsense fem tables) when coil.cell_flux = 'armature'",
+        )
+    if coil["eddy"] == "curve":
+        raise InputError(
+            where, "coil.cell_flux", "armature", "'coil' with coil.eddy = 'curve' (the curve holds no cells)"
+        )
+
+
+def cell_flux_default(coil: dict) -> str:
+    """``coil.cell_flux`` of a scenario that does not set it: the calibration's ``[eddy]
+    cell_flux`` with ``coil.eddy = "calibration"``, else ``"coil"``."""
+    if coil["eddy"] != "calibration" or not coil["calibration"]:
+        return "coil"
+    from .calibration import load_cell_flux
+
+    return load_cell_flux(coil["calibration"])
 
 
 def check_eddy_curve(path: str, where: str):
@@ -315,4 +364,9 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> dict[str, 
         Every section of :data:`SCENARIO_SPEC` with every key, defaults filled in.
     """
     sc = load(path, SCENARIO_SPEC, overrides)
+    given = "cell_flux" in load_file(path).get("coil", {}) or any(
+        parse_override(o)[:2] == ("coil", "cell_flux") for o in overrides
+    )
+    if not given:  # the calibration's [eddy] cell_flux
+        sc["coil"]["cell_flux"] = cell_flux_default(sc["coil"])
     return check_scenario(sc, str(path))

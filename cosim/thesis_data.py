@@ -9,7 +9,7 @@ from __future__ import annotations
 from functools import cache
 from pathlib import Path
 
-from .scenario import SCENARIO_SPEC, check_scenario
+from .scenario import SCENARIO_SPEC, cell_flux_default, check_scenario
 from .schema import check, load_file
 
 __all__ = ["DATA", "table", "values", "scenario"]
@@ -31,4 +31,7 @@ def values(name: str) -> dict[str, object]:
 def scenario(where: str, **sections: dict) -> dict:
     """A checked scenario from section dicts, e.g. ``scenario("Fig 5.6", coil={...})``;
     unspecified keys take the :data:`~cosim.scenario.SCENARIO_SPEC` defaults."""
-    return check_scenario(check(sections, SCENARIO_SPEC, where), where)
+    sc = check(sections, SCENARIO_SPEC, where)
+    if "cell_flux" not in sections.get("coil", {}):  # the calibration's [eddy] cell_flux
+        sc["coil"]["cell_flux"] = cell_flux_default(sc["coil"])
+    return check_scenario(sc, where)

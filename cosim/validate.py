@@ -113,7 +113,7 @@ class Row:
 def _coil(variant: str, name: str, x_s: float, case: dict, fem: dict | None = None):
     """CoilParams of ``name`` for ``variant``; ``x_s`` the spacer opening (coupled mode);
     ``fem`` the FEM curves (the baseline replays their ``x_eddy``)."""
-    from .calibration import load_eddy
+    from .calibration import load_cell_flux, load_eddy
     from .lumped.coil import CoilParams
     from .lumped.coil_table import load_table_law
     from .lumped.eddy_cells import NO_EDDY
@@ -132,11 +132,16 @@ def _coil(variant: str, name: str, x_s: float, case: dict, fem: dict | None = No
     if cells and variant != "laminated" and path is None:
         return None  # no cells shipped for this variant
     eddy = load_eddy(path) if cells and path is not None else NO_EDDY
+    # cells fitted on the armature's flux (the calibration's [eddy] cell_flux) need the table
+    flux = load_cell_flux(path) if cells and path is not None else "coil"
     law = None
     if name.startswith("table"):
         law = load_table_law(TABLE)
         law = law.shifted(x_s) if x_s > 0 else law
-    return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], eddy, law)
+    elif flux == "armature":
+        return None  # the analytic law has no armature flux of its own
+    m = c["m"]
+    return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], m, eddy, law, cell_flux=flux)
 
 
 def table_curve(fem: dict, coil: dict, law) -> np.ndarray:

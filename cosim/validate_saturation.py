@@ -94,15 +94,16 @@ def fem_activation(run: str, write: bool = False) -> dict:
 
 
 def _coil(table, cells):
-    from .calibration import load_eddy
+    from .calibration import load_cell_flux, load_eddy
     from .lumped.coil import CoilParams
     from .lumped.coil_table import load_table_law
     from .lumped.eddy_cells import NO_EDDY
 
     c = _case(TRAIN)["coil"]
     eddy = NO_EDDY if cells is None else load_eddy(cells)
+    flux = "coil" if cells is None else load_cell_flux(cells)
     law = None if table is None else load_table_law(table)
-    return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"], c["R_c"], c["m"], eddy, law)
+    return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"], c["R_c"], c["m"], eddy, law, cell_flux=flux)
 
 
 def fit_saturated(cells: int = 3):

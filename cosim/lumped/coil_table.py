@@ -19,6 +19,10 @@ Interpolant (the same formulas in C, ``fmus/models/coil/``):
 
 The current of a flux linkage, ``i(psi, x)``, inverts the monotone cubic at fixed ``x``
 (Newton safeguarded by bisection, to 1e-15 relative).
+
+A table with the column ``psi_a`` (the coil's linkage of the armature's flux) carries a
+second law of the same kind on the same grid, :attr:`TableLaw.arm`, for the eddy cells
+on the armature's flux (``coil.cell_flux = "armature"``, :mod:`cosim.lumped.coil_armature`).
 """
 
 from __future__ import annotations
@@ -110,6 +114,10 @@ class TableLaw:
     x_ref : float
         Offset of the spline coordinate ``u = ln(x + x_ref)`` (m), > 0 (the table's
         residual gap ``x0``).
+    psi_a : array_like, shape (J, K), optional
+        The coil's linkage of the armature's flux (Wb), ``psi_a[:, 0] = 0``, increasing
+        along ``i``: kept as :attr:`arm`, a law of its own on the same grid (``None``
+        without the column).
 
     Examples
     --------
@@ -122,7 +130,7 @@ class TableLaw:
     True
     """
 
-    def __init__(self, x, i, psi, x_ref: float):
+    def __init__(self, x, i, psi, x_ref: float, psi_a=None):
         x, cur, psi = (np.asarray(a, float) for a in (x, i, psi))
         if x.ndim != 1 or cur.ndim != 1 or psi.shape != (x.size, cur.size):
             raise ValueError(f"table shapes x {x.shape}, i {cur.shape}, psi {psi.shape}")
@@ -141,6 +149,12 @@ class TableLaw:
         seg = h * (psi[:, :-1] + psi[:, 1:]) / 2 + h**2 * (self.d[:, :-1] - self.d[:, 1:]) / 12
         self.w = np.concatenate([np.zeros((x.size, 1)), np.cumsum(seg, axis=1)], axis=1)
         self.S = spline_operator(self.u)
+        self.arm: TableLaw | None = None
+        if psi_a is not None:
+            try:
+                self.arm = TableLaw(x, cur, psi_a, x_ref)
+            except ValueError as exc:
+                raise ValueError(str(exc).replace("psi", "psi_a")) from None
 
     def shifted(self, x_s: float) -> TableLaw:
         """The same law seen from a spacer at opening ``x_s`` (m, a tabulated opening):
@@ -157,7 +171,8 @@ class TableLaw:
         j = int(np.searchsorted(self.x, x_s))
         if j >= self.x.size - 1 or not math.isclose(self.x[j], x_s, rel_tol=1e-12, abs_tol=1e-15):
             raise ValueError(f"x_s = {x_s!r} is not one of the table's openings (but the last)")
-        return TableLaw(self.x[j:] - self.x[j], self.i, self.p[j:], self.x_ref + self.x[j])
+        psi_a = None if self.arm is None else self.arm.p[j:]
+        return TableLaw(self.x[j:] - self.x[j], self.i, self.p[j:], self.x_ref + self.x[j], psi_a)
 
     # -- weights along u ---------------------------------------------------------------
     def weights(self, x: float) -> tuple[np.ndarray, np.ndarray]:
@@ -348,7 +363,8 @@ def load_table_law(path: str | Path) -> TableLaw:
     """Read a table CSV of ``selfsense fem tables`` (columns ``x, i, psi, ...``).
 
     The spline offset ``x_ref`` is the table's residual gap (``x0_m`` of its ``.json``),
-    else 12.6 um.
+    else 12.6 um. A column ``psi_a`` (the armature's flux linkage, Wb), if present,
+    becomes the law's :attr:`TableLaw.arm`.
 
     Parameters
     ----------
@@ -368,4 +384,8 @@ def load_table_law(path: str | Path) -> TableLaw:
     d = d[np.lexsort((d[:, 1], d[:, 0]))]
     js = path.with_suffix(".json")
     x_ref = json.loads(js.read_text()).get("x0_m", 12.6e-6) if js.exists() else 12.6e-6
-    return TableLaw(x, cur, d[:, 2].reshape(x.size, cur.size), x_ref)
+    psi_a = d[:, head.index("psi_a")].reshape(x.size, cur.size) if "psi_a" in head else None
+    try:
+        return TableLaw(x, cur, d[:, 2].reshape(x.size, cur.size), x_ref, psi_a)
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None

@@ -23,6 +23,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from . import coil_armature
 from .coil import CoilParams
 from .constants import MU0
 from .detector import Detector
@@ -299,7 +300,8 @@ class Reference:
         y : ndarray
             State: ``phi``, ``phi_k``, ``x``, ``v``, ``v_C`` and the energy integrals (SI).
         """
-        f_ex, f_m = self.arm_force(t, y, right=True), self.coil.force(y[0], y[self.ix])
+        f_m = self.coil.force(y[0], y[self.ix], y[1 : 1 + self.ne])
+        f_ex = self.arm_force(t, y, right=True)
         if self.contact and f_ex > f_m:
             self.contact = False
         elif (
@@ -349,10 +351,8 @@ class Reference:
         coil, ne = self.coil, self.ne
         phi, phik = y[0], y[1 : 1 + ne]
         x, v, vC = y[self.ix], y[self.iv], y[self.ic]
-        th = coil.eddy.R_e * (phi - phik)
-        R_ed, dR_ed = coil.eddy_reluctance(t), coil.eddy_slope(t)  # the curve's (5.44)
-        i = (coil.static_mmf(phi, x) + th.sum() + R_ed * phi) / coil.N
-        f_m = coil.force(phi, x)
+        i, th, f_m = self.coil_terms(t, phi, phik, x)
+        R_ed = coil.eddy_reluctance(t)  # the curve's (5.44)
         vu = y[self.iu] if self.iu is not None else 0.0
         V, R, L, Vs = self.drive(vC, i, vu)
         dphik = th / coil.eddy.G_e if ne else th
@@ -363,15 +363,8 @@ class Reference:
             dv = (self.arm_force(t, y) - f_m) / coil.m
         if L == 0.0:
             dphi = (V - (R + coil.R_c) * i) / coil.N
-        elif coil.law is None:  # N dphi + L di = V - R i, di = (a dphi + phi dx/(mu0 A) - sum R_e dphik)/N
-            a = (coil.reluctance(x) + coil.eddy.R_e.sum() + R_ed) / coil.N
-            b = (phi * (dx / (MU0 * coil.A_eq) + dR_ed) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
-            dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
-        else:  # the same with the table's static MMF gradient
-            g_phi, g_x = coil.mmf_gradient(phi, x)
-            a = (g_phi + coil.eddy.R_e.sum() + R_ed) / coil.N
-            b = (g_x * dx + phi * dR_ed - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
-            dphi = (V - (R + coil.R_c) * i - L * b) / (coil.N + L * a)
+        else:
+            dphi = self.flux_rate(t, phi, phik, x, dphik, dx, V - (R + coil.R_c) * i, L)
         dvC = (
             i / self.circuit.C
             if (self.mode == ACTIVATION and self.circuit.activation == "capacitor")
@@ -399,6 +392,72 @@ class Reference:
         out[q + 3] = -f_m * v  # power to the armature
         return out
 
+    def coil_terms(self, t: float, phi: float, phik: np.ndarray, x: float) -> tuple[float, np.ndarray, float]:
+        """``(i, theta_k, f_m)`` of the coil: current (A), cell MMFs (A) and attraction (N).
+
+        Parameters
+        ----------
+        t : float
+            Time, s (the eddy-displacement curve's).
+        phi : float
+            Main flux, Wb.
+        phik : ndarray
+            Eddy-cell fluxes, Wb.
+        x : float
+            Gap, m.
+        """
+        coil = self.coil
+        if coil.armature:  # the cells on the armature's flux: one solve for all three
+            assert coil.law is not None
+            st = coil.state(phi, phik, x)
+            return st.i, coil.eddy.R_e * (st.phi_a - phik), coil_armature.force(coil.law, st, x)
+        th = coil.eddy.R_e * (phi - phik)
+        i = (coil.static_mmf(phi, x) + th.sum() + coil.eddy_reluctance(t) * phi) / coil.N
+        return i, th, coil.force(phi, x)
+
+    def flux_rate(
+        self,
+        t: float,
+        phi: float,
+        phik: np.ndarray,
+        x: float,
+        dphik: np.ndarray,
+        dx: float,
+        e: float,
+        L: float,
+    ) -> float:
+        """``dphi/dt`` (Wb/s) of ``N dphi + L di = e dt`` with a series inductance ``L`` (H):
+        ``di = a dphi + b`` through the coil law's gradient.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        phi : float
+            Main flux, Wb.
+        phik, dphik : ndarray
+            Eddy-cell fluxes (Wb) and their rates (Wb/s).
+        x, dx : float
+            Gap (m) and its rate (m/s).
+        e : float
+            ``V - (R + R_c) i``, V.
+        L : float
+            Series inductance, H.
+        """
+        coil = self.coil
+        R_ed, dR_ed = coil.eddy_reluctance(t), coil.eddy_slope(t)
+        if coil.armature:
+            d_phi, d_phik, d_x = coil.current_gradient(phi, phik, x)
+            a, b = d_phi, d_x * dx + float(d_phik @ dphik)
+        elif coil.law is None:  # N dphi + L di = V - R i, di = (a dphi + phi dx/(mu0 A) - sum R_e dphik)/N
+            a = (coil.reluctance(x) + coil.eddy.R_e.sum() + R_ed) / coil.N
+            b = (phi * (dx / (MU0 * coil.A_eq) + dR_ed) - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
+        else:  # the same with the table's static MMF gradient
+            g_phi, g_x = coil.mmf_gradient(phi, x)
+            a = (g_phi + coil.eddy.R_e.sum() + R_ed) / coil.N
+            b = (g_x * dx + phi * dR_ed - float(np.sum(coil.eddy.R_e * dphik))) / coil.N
+        return (e - L * b) / (coil.N + L * a)
+
     def algebraic(self, t: float, y: np.ndarray) -> dict:
         """Output variables of one state (names as in results.csv).
 
@@ -425,10 +484,10 @@ class Reference:
             "V_sens": v_sens,
             "x": x,
             "v": y[self.iv],
-            "f_m": coil.force(phi, x),
+            "f_m": coil.force(phi, x, phik),
             "phi": phi,
             "psi": coil.N * phi,
-            "x_eddy": coil.x_eddy(phi, phik, t),
+            "x_eddy": coil.x_eddy(phi, phik, t, x),
             "F_ex": self.F_ex(t) if self.imt is None else self.arm_force(t, y),
             "v_C": y[self.ic],
             "P_supply": self.supply_power(Vs, self.source_current(y[self.ic], i), vu),
@@ -441,7 +500,7 @@ class Reference:
         if self.contact:
 
             def release(t, y):
-                return self.arm_force(t, y) - self.coil.force(y[0], y[self.ix])
+                return self.arm_force(t, y) - self.coil.force(y[0], y[self.ix], y[1 : 1 + self.ne])
 
             release.terminal, release.direction = True, 1
             release.kind = "release"
@@ -513,7 +572,7 @@ class Reference:
         if self.run.initial == "standby":
             i_sb = self.circuit.V_sup / (self.coil.R_c + self.circuit.Z_x)
             y[0] = self.coil.flux_for_current(i_sb, 0.0)
-            y[1 : 1 + self.ne] = y[0]
+            y[1 : 1 + self.ne] = self.coil.relaxed_cells(y[0], 0.0)
         if self.iu is not None:
             y[self.iu] = self.circuit.V_up
         f0 = self.F_ex(0.0) if self.imt is None else self.arm_force(0.0, y)
@@ -728,7 +787,7 @@ class _Run:
         m = self.m
         if kind == "impact":
             y[m.ix], y[m.iv] = 0.0, 0.0
-            m.contact = m.arm_force(t, y, right=True) <= m.coil.force(y[0], 0.0)
+            m.contact = m.arm_force(t, y, right=True) <= m.coil.force(y[0], 0.0, y[1 : 1 + m.ne])
             self.events.append((t, "impact" + (", contact" if m.contact else "")))
         elif kind == "release":
             m.contact = False

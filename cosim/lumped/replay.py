@@ -7,7 +7,9 @@ flux ``phi`` and eddy fluxes ``phi_k``; drive a Thevenin source ``(V_th(t), R_th
     N dphi/dt = V_th - (R_th + R_c) i,   dphi_k/dt = R_e[k] (phi - phi_k) / G_e[k]
 
 with ``i`` from :meth:`cosim.lumped.coil.CoilParams.current` (analytic or table law; an
-eddy-displacement curve, ``coil.curve``, on the same time axis as ``t``).
+eddy-displacement curve, ``coil.curve``, on the same time axis as ``t``; with
+``coil.cell_flux = "armature"`` the cells follow the armature's flux ``phi_a`` instead of
+``phi``).
 """
 
 from __future__ import annotations
@@ -56,14 +58,19 @@ def replay(coil: CoilParams, t, x, V_th, R_th, rtol: float = 1e-9, breaks=()) ->
 
     def rhs(tt, y):
         phi, phik = y[0], y[1:]
-        i = coil.current(phi, phik, xt(tt), tt)
+        if coil.armature:
+            st = coil.state(phi, phik, xt(tt))
+            i, drive = st.i, st.phi_a
+        else:
+            i, drive = coil.current(phi, phik, xt(tt), tt), phi
         out = np.empty_like(y)
         out[0] = (Vf(tt) - (Rf(tt) + coil.R_c) * i) / N
-        out[1:] = Re * (phi - phik) / Ge if ne else 0.0
+        out[1:] = Re * (drive - phik) / Ge if ne else 0.0
         return out
 
     i_sb = Vf(t[0]) / (Rf(t[0]) + coil.R_c)
     y0 = np.full(1 + ne, coil.flux_for_current(i_sb, float(x[0]), float(t[0])))
+    y0[1:] = coil.relaxed_cells(y0[0], float(x[0]))
     scale = abs(y0[0]) or coil.flux_for_current(1.0, float(x[0]))
     edges = [t[0], *sorted(b for b in breaks if t[0] < b < t[-1]), t[-1]]
     Y = np.empty((1 + ne, t.size))
@@ -92,6 +99,6 @@ def replay(coil: CoilParams, t, x, V_th, R_th, rtol: float = 1e-9, breaks=()) ->
         # a sample at a jump takes the drive before it, like the FEM's t > t_act + 1e-12
         out["V_sens"][j] = Vf(t[j]) - Rf(t[j]) * i
         out["psi"][j] = N * phi
-        out["x_eddy"][j] = coil.x_eddy(phi, phik, t[j])
-        out["f_m"][j] = coil.force(phi, x[j])
+        out["x_eddy"][j] = coil.x_eddy(phi, phik, t[j], x[j])
+        out["f_m"][j] = coil.force(phi, x[j], phik)
     return out

@@ -33,6 +33,9 @@ def _flux_rate(coil: CoilParams, phi, phik, dphik, x, dx, V, R, L, i) -> float:
     if L == 0.0:
         return (V - (R + coil.R_c) * i) / coil.N
     Re = coil.eddy.R_e
+    if coil.armature:
+        d_phi, d_phik, d_x = coil.current_gradient(phi, phik, x)
+        return (V - (R + coil.R_c) * i - L * (d_x * dx + float(d_phik @ dphik))) / (coil.N + L * d_phi)
     if coil.law is None:
         g_phi, g_x = coil.reluctance(x), phi / (MU0 * coil.A_eq)
     else:
@@ -99,17 +102,22 @@ def replay_activation(
     def rhs(tt, y, active):
         phi, phik, vC = y[0], y[1 : 1 + ne], y[-1]
         xx = float(np.interp(tt, t, x))
-        i = coil.current(phi, phik, xx)
+        if coil.armature:
+            st = coil.state(phi, phik, xx)
+            i, drive = st.i, st.phi_a
+        else:
+            i, drive = coil.current(phi, phik, xx), phi
         V, R, L = modes[active]
         V = V - vC if (active and cap) else V
         out = np.empty_like(y)
-        out[1 : 1 + ne] = Re * (phi - phik) / Ge if ne else 0.0
+        out[1 : 1 + ne] = Re * (drive - phik) / Ge if ne else 0.0
         out[0] = _flux_rate(coil, phi, phik, out[1 : 1 + ne], xx, rate(tt), V, R, L, i)
         out[-1] = i / c["C"] if (active and cap) else 0.0
         return out
 
     i_sb = c["V_sup"] / (c["Z_x"] + coil.R_c)
     y0 = np.r_[np.full(1 + ne, coil.flux_for_current(i_sb, float(x[0]))), c["V_C0"]]
+    y0[1 : 1 + ne] = coil.relaxed_cells(y0[0], float(x[0]))
     scale = abs(y0[0]) or coil.flux_for_current(1.0, float(x[0]))
     Y = np.empty((y0.size, t.size))
     segs = ((t[0], t_act, t <= t_act + 1e-12, False), (t_act, t[-1], t > t_act + 1e-12, True))
@@ -156,5 +164,9 @@ def _outputs(coil: CoilParams, t, x, Y, rhs, modes, cap, t_act) -> dict:
         else:  # the coil's terminal voltage R_c i + N dphi/dt
             V_sens = coil.R_c * i + N * rhs(t[j], Y[:, j], active)[0]
         out["i"][j], out["V_sens"][j], out["psi"][j] = i, V_sens, N * phi
-        out["x_eddy"][j], out["f_m"][j], out["v_C"][j] = coil.x_eddy(phi, phik), coil.force(phi, x[j]), vC
+        out["x_eddy"][j], out["f_m"][j], out["v_C"][j] = (
+            coil.x_eddy(phi, phik, 0.0, x[j]),
+            coil.force(phi, x[j], phik),
+            vC,
+        )
     return out
