@@ -29,6 +29,7 @@ table law alone.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -64,10 +65,24 @@ def _arm(law: TableLaw) -> TableLaw:
     return law.arm
 
 
-def _at(law: TableLaw, c: np.ndarray, i: float) -> tuple[float, float]:
-    """``(psi, dpsi/di)`` of ``law`` at current ``i`` (A), spline weights ``c``."""
-    p, dp, _ = law.rows(i)
-    return (math.copysign(float(c @ p), i) if i else 0.0), float(c @ dp)
+def _hermite(I: list, P: list, D: list, i: float) -> tuple[float, float]:
+    """``(psi, dpsi/di)`` at current ``i`` (A) of the odd monotone cubic with node values
+    ``P`` and slopes ``D`` on the currents ``I`` (linear beyond the last), as
+    :meth:`~cosim.lumped.coil_table.TableLaw.rows` row by row."""
+    a = abs(i)
+    if a >= I[-1]:
+        p, d = P[-1] + D[-1] * (a - I[-1]), D[-1]
+    else:
+        k = min(bisect.bisect_right(I, a) - 1, len(I) - 2)
+        h = I[k + 1] - I[k]
+        t = (a - I[k]) / h
+        t2, t3 = t * t, t * t * t
+        p0, p1, d0, d1 = P[k], P[k + 1], h * D[k], h * D[k + 1]
+        p = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * d1
+        d = (
+            (6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1
+        ) / h
+    return (math.copysign(p, i) if i else 0.0), d
 
 
 def solve(law: TableLaw, N: float, R_e: np.ndarray, psi: float, phik: np.ndarray, x: float) -> ArmatureState:
@@ -96,13 +111,17 @@ def solve(law: TableLaw, N: float, R_e: np.ndarray, psi: float, phik: np.ndarray
     arm = _arm(law)
     c, _ = law.weights(x)
     S, b = float(np.sum(R_e)), float(np.sum(R_e * phik))
+    # both laws along i at this opening (the spline is linear in the rows): the armature's
+    # and the leakage's (the difference of the two) node values and slopes
+    I = law.i.tolist()
+    Pa, Da = (c @ arm.p).tolist(), (c @ arm.d).tolist()
+    Pl, Dl = (c @ law.p - c @ arm.p).tolist(), (c @ law.d - c @ arm.d).tolist()
 
     def g(ia: float) -> tuple[float, float, float, float]:
-        pa, da = _at(arm, c, ia)
+        pa, da = _hermite(I, Pa, Da, ia)
         i = ia + (S * pa / N - b) / N
-        pt, dt = _at(law, c, i)
-        pl, dl = _at(arm, c, i)
-        return (pt - pl) + pa - psi, (dt - dl) * (1.0 + S * da / N**2) + da, i, pa
+        pl, dl = _hermite(I, Pl, Dl, i)
+        return pl + pa - psi, dl * (1.0 + S * da / N**2) + da, i, pa
 
     ia = law.current(x, psi)  # the root without cells
     lo, hi, step = -math.inf, math.inf, max(abs(ia), 1e-6)
@@ -184,8 +203,9 @@ def energy(law: TableLaw, N: float, R_e: np.ndarray, st: ArmatureState, phik: np
     """
     arm = _arm(law)
     c, _ = law.weights(x)
-    psi_l = _at(law, c, st.i)[0] - _at(arm, c, st.i)[0]
-    w_l = float(c @ (law.rows(st.i)[2] - arm.rows(st.i)[2]))
+    (p_t, _, w_t), (p_a, _, w_at) = law.rows(st.i), arm.rows(st.i)
+    psi_l = math.copysign(float(c @ (p_t - p_a)), st.i) if st.i else 0.0
+    w_l = float(c @ (w_t - w_at))
     w_a = float(c @ arm.rows(st.i_a)[2])
     cells = 0.5 * float(np.sum(R_e * (st.phi_a - phik) ** 2))
     return st.i * psi_l - w_l + st.i_a * N * st.phi_a - w_a + cells

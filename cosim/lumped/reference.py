@@ -320,7 +320,10 @@ class Reference:
         """Make the suppression element's state consistent with the present mode's
         source (a mode change moves ``V_th``, ``R_th`` at once, with no crossing for the
         integrator's events to find): it conducts iff ``V_th - R_th i + V_s < 0`` with
-        ``R_th > 0``. Returns ``"clamp on"``/``"clamp off"`` when it switched, else None.
+        ``R_th > 0``, in a band of 1e-9 of ``|V_th| + V_s`` kept as it is (at the state of
+        a turn-on or turn-off event the margin is 0 to the root's rounding, of either
+        sign: the event decides). Returns ``"clamp on"``/``"clamp off"`` when it
+        switched, else None.
 
         Parameters
         ----------
@@ -332,7 +335,8 @@ class Reference:
         V, R, _, _ = self.source(y[self.ic])
         i = self.coil.current(y[0], y[1 : 1 + self.ne], y[self.ix])
         margin = V - R * i + self.V_s
-        on = R > 0.0 and (margin < 0.0 or (self.clamp_on and margin <= 0.0))
+        band = 1e-9 * (abs(V) + self.V_s)
+        on = R > 0.0 and (margin < -band or (self.clamp_on and margin <= band))
         if on == self.clamp_on:
             return None
         self.clamp_on = on

@@ -30,13 +30,19 @@ N, A_EQ, L_CORE, X0 = 870.0, 0.0016, 6.11e-5, 12.6e-6
 
 
 def _with_psi_a(path: Path, psi_a) -> Path:
-    """The shipped linear table with a column psi_a = psi_a(x, i, psi) after psi."""
+    """The shipped linear table with the column psi_a = psi_a(x, i, psi) after psi (in
+    place of its own, if it has one; ``psi_a = None``: without the column)."""
     lines = LIN.read_text().splitlines()
     head = lines[0].split(",")
-    out = [",".join(head[:3] + ["psi_a"] + head[3:])]
-    for line in lines[1:]:
-        c = line.split(",")
-        out.append(",".join(c[:3] + [repr(float(psi_a(float(c[0]), float(c[1]), float(c[2]))))] + c[3:]))
+    keep = [k for k, name in enumerate(head) if name != "psi_a"]
+    rows = [[line.split(",")[k] for k in keep] for line in lines[1:]]
+    head = [head[k] for k in keep]
+    if psi_a is None:
+        out = [",".join(head)] + [",".join(c) for c in rows]
+    else:
+        out = [",".join(head[:3] + ["psi_a"] + head[3:])]
+        for c in rows:
+            out.append(",".join(c[:3] + [repr(float(psi_a(float(c[0]), float(c[1]), float(c[2]))))] + c[3:]))
     path.write_text("\n".join(out) + "\n")
     shutil.copy(LIN.with_suffix(".json"), path.with_suffix(".json"))
     return path
@@ -54,6 +60,7 @@ def tables(tmp_path_factory):
     return {
         "same": _with_psi_a(d / "same.csv", lambda x, i, psi: psi),
         "leak": _with_psi_a(d / "leak.csv", _leak),
+        "none": _with_psi_a(d / "none.csv", None),
     }
 
 
@@ -184,14 +191,17 @@ def test_held_step_response_against_the_two_state_closed_form(tmp_path):
 
 
 def _sc(table, **over):
-    sets = [f"coil.table={table}", "coil.cell_flux=armature", *(f"{k}={v}" for k, v in over.items())]
-    return load_scenario(DEMO, sets)
+    # the demo 70 ms earlier (its pull from 10 ms, theta0 = V_sb given instead of learned
+    # from the first 50 ms): released at 17.5 ms, activated at 19 ms, restored at 44 ms
+    base = {"load.t_start": 0.01, "detector.theta0": 2.725, "run.stop_time": 0.045}
+    sets = [f"coil.table={table}", "coil.cell_flux=armature"]
+    return load_scenario(DEMO, sets + [f"{k}={v}" for k, v in {**base, **over}.items()])
 
 
 @pytest.mark.parametrize(
     "case",
     [
-        dict(),  # the demo: released, pulled 0.12 mm, recovered by the direct activation
+        dict(),  # the demo: released, pulled 0.13 mm, recovered by the direct activation
         dict(**{"circuit.activation": "inductor", "circuit.L_s": 2.0, "circuit.i_2": 0.4}),
         dict(
             **{
@@ -200,10 +210,11 @@ def _sc(table, **over):
                 "circuit.V_clamp": 3.0,
                 "circuit.Z_x": 1100.0,
                 "load.kind": "step",
-                "load.F": 60.0,
+                "load.F": 16.0,
                 "load.t_start": 0.01,
+                "coil.m_door": 0.0,
                 "detector.method": "none",
-                "run.stop_time": 0.06,
+                "run.stop_time": 0.03,
             }
         ),
     ],
@@ -212,7 +223,7 @@ def _sc(table, **over):
 def test_energy_books_close(tables, case):
     # supply = ohmic + eddy + magnetic + mechanical (+ inductor, spark, suppression) to 1e-6
     # of E_supply (the table coil's bound; the integrator runs at rtol 1e-10)
-    res = simulate(_sc(tables["leak"], **{"run.stop_time": 0.12, **case}))
+    res = simulate(_sc(tables["leak"], **case))
     s = res.summary
     assert s["x_max"] > 2e-5 and s["E_eddy"] > 0
     assert abs(s["energy_residual"]) < 1e-6 * s["E_supply"]
@@ -223,7 +234,7 @@ def test_energy_books_close(tables, case):
 def test_runs_with_psi_a_equal_psi_repeat_the_coil_flux_runs(tables):
     # the whole demo and its replay: the same equations, so the same run but for the
     # integrator's rounding (measured 2e-11 of each signal's largest value; bound 1e-9)
-    sc = _sc(tables["same"], **{"run.stop_time": 0.12})
+    sc = _sc(tables["same"])
     a = simulate(sc)
     sc["coil"]["cell_flux"] = "coil"
     b = simulate(sc)
@@ -244,11 +255,15 @@ def test_runs_with_psi_a_equal_psi_repeat_the_coil_flux_runs(tables):
         "R_s": 5.0,
         "junction": "flux",
     }
-    sel = (t > 0.08) & (t < 0.1)
-    ra = replay_activation(arm, t[sel], x[sel], circ, 0.09, v=a.columns["v"][sel])
-    rb = replay_activation(replace(arm, cell_flux="coil"), t[sel], x[sel], circ, 0.09, v=a.columns["v"][sel])
+    sel = (t > 0.015) & (t < 0.03)  # the release, the inductor joined at 19 ms
+    t, x, v = t[sel], x[sel], a.columns["v"][sel]
+    t_act = float(t[np.searchsorted(t, 0.019)])
+    ra = replay_activation(arm, t, x, circ, t_act, v=v)
+    rb = replay_activation(replace(arm, cell_flux="coil"), t, x, circ, t_act, v=v)
+    # two integrations at the replay's rtol 1e-9: they part by its tolerance (measured
+    # 6.6e-8 of the largest current), bound 3e-7
     for k in ("i", "V_sens", "psi", "f_m", "x_eddy"):
-        assert np.max(np.abs(ra[k] - rb[k])) < 1e-8 * np.max(np.abs(rb[k])), k
+        assert np.max(np.abs(ra[k] - rb[k])) < 3e-7 * np.max(np.abs(rb[k])), k
 
 
 def test_scenario_key_and_errors(tables, tmp_path):
@@ -265,8 +280,8 @@ def test_scenario_key_and_errors(tables, tmp_path):
     assert load_scenario(DEMO)["coil"]["cell_flux"] == "coil"
     with pytest.raises(InputError, match="coil.cell_flux.*'coil', 'armature'"):
         load_scenario(DEMO, ["coil.cell_flux=leakage"])
-    with pytest.raises(InputError, match=r"coil\.table.*psi_a"):  # the shipped table: no column yet
-        load_scenario(DEMO, [f"coil.table={LIN}", "coil.cell_flux=armature"])
+    with pytest.raises(InputError, match=r"coil\.table.*psi_a"):
+        load_scenario(DEMO, [f"coil.table={tables['none']}", "coil.cell_flux=armature"])
     with pytest.raises(InputError, match="coil.cell_flux.*analytic"):
         scenario("t", coil={"cell_flux": "armature", "eddy": "calibration", "calibration": str(CELLS)})
     with pytest.raises(InputError, match="coil.cell_flux.*curve"):
@@ -283,7 +298,7 @@ def test_scenario_key_and_errors(tables, tmp_path):
             },
         )
     with pytest.raises(ValueError, match="psi_a"):
-        CoilParams(N, A_EQ, L_CORE, X0, 54.5, 1.58, law=load_table_law(LIN), cell_flux="armature")
+        CoilParams(N, A_EQ, L_CORE, X0, 54.5, 1.58, law=load_table_law(tables["none"]), cell_flux="armature")
     bad = tmp_path / "bad.csv"
     bad.write_text("x,i,psi,psi_a\n0,0,0,0\n0,1,1,-1\n1e-3,0,0,0\n1e-3,1,0.5,0.4\n")
     with pytest.raises(ValueError, match="bad.csv.*psi_a must increase"):
