@@ -388,7 +388,7 @@ class Reference:
             out[self.imt] = y[self.imt + 1]
             out[self.imt + 1] = (self.force_ex(t) - self.arm_force(t, y)) / self.mount[2]
         out[q + 1] = coil.R_c * i * i + R_src * i_s * i_s  # ohmic loss
-        out[q + 4] = self.V_s * (i - i_s) if self.clamp_on else 0.0  # suppression
+        out[q + 4] = self.V_s * (i - i_s) if self.clamp_on and self.V_s is not None else 0.0  # suppression
         # eddy loss; with a curve its MMF's power R_eddy phi dphi/dt (continuous where the
         # curve's slope jumps): the summary's E_eddy takes off the energy 5.44's reluctance
         # stores, R_eddy phi^2/2 (in W_mag), leaving the curve's work -int f_e dx_eddy
