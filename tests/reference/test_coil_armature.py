@@ -303,3 +303,19 @@ def test_scenario_key_and_errors(tables, tmp_path):
     bad.write_text("x,i,psi,psi_a\n0,0,0,0\n0,1,1,-1\n1e-3,0,0,0\n1e-3,1,0.5,0.4\n")
     with pytest.raises(ValueError, match="bad.csv.*psi_a must increase"):
         load_table_law(bad)
+
+
+def test_the_fmu_engine_takes_the_key_or_refuses_it(tables):
+    # selfsense run: a coil FMU with the parameter cell_flux gets its code (armature = 1);
+    # one without it refuses "armature" rather than run the cells on the coil's flux
+    from cosim.fmu_keys import fmu_variables
+    from cosim.fmu_system import lock_system
+
+    sc = _sc(tables["leak"])
+    if "coil.cell_flux" in fmu_variables():
+        assert lock_system(sc).params["coil"]["cell_flux"] == 1
+    else:
+        with pytest.raises(InputError, match="coil.cell_flux"):
+            lock_system(sc)
+    sc["coil"]["cell_flux"] = "coil"
+    assert lock_system(sc).params["coil"].get("cell_flux", 0) == 0
