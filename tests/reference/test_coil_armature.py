@@ -319,3 +319,22 @@ def test_the_fmu_engine_takes_the_key_or_refuses_it(tables):
             lock_system(sc)
     sc["coil"]["cell_flux"] = "coil"
     assert lock_system(sc).params["coil"].get("cell_flux", 0) == 0
+
+
+def test_validate_takes_the_calibrations_cell_flux(tables, tmp_path, monkeypatch):
+    # selfsense validate: cells fitted on the armature's flux run so on the table coil
+    # (also from a spacer opening: the shifted law keeps psi_a); the analytic coil has no
+    # armature flux, so its row is left out
+    import cosim.validate as val
+
+    cal = tmp_path / "arm.toml"
+    cal.write_text(CELLS.read_text().replace("[eddy]", '[eddy]\ncell_flux = "armature"'))
+    monkeypatch.setattr(val, "TABLE", tables["leak"])
+    monkeypatch.setitem(val.CELLS, "solid", cal)
+    case = {"coil": {"N": N, "A_eq": A_EQ, "l": L_CORE, "x0": X0, "R_c": 54.5, "m": 1.58}}
+    x_s = float(load_table_law(tables["leak"]).x[3])
+    for spacer in (0.0, x_s):
+        c = val._coil("solid", "table+cells", spacer, case)
+        assert c.cell_flux == "armature" and c.law.arm is not None
+    assert val._coil("solid", "analytic+cells", 0.0, case) is None
+    assert val._coil("solid", "table", 0.0, case).cell_flux == "coil"  # no cells
