@@ -313,7 +313,7 @@ static double table_law_invert(const TableLaw *law, double x, double psi) {
 
 static void *law_alloc(void *ctx, size_t n, size_t size) {
     Instance *c = (Instance *)ctx;
-    double *p = c->ms.n_mem < 10 ? (double *)fmu_calloc(c, n, size) : NULL;
+    double *p = c->ms.n_mem < 20 ? (double *)fmu_calloc(c, n, size) : NULL;
     if (p) c->ms.mem[c->ms.n_mem++] = p;
     return p;
 }
@@ -337,15 +337,20 @@ static char *read_file(Instance *c, const char *path) {
     return text;
 }
 
-/* rows "x,i,psi[,...]" (header skipped) in x-major order on a full grid */
-static fmi2Status parse_coil_table(Instance *c, char *text, const char *path) {
+static int header_column(const char *line, const char *name);
+static int csv_field(const char *line, int col, double *v);
+
+/* rows "x,i,psi[,...]" (header skipped) in x-major order on a full grid; with arm, also
+ * the column psi_a the header names (the linkage of the armature's flux) */
+static fmi2Status parse_coil_table(Instance *c, char *text, const char *path, int arm) {
     double *x = (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double));
     double *i = (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double));
     double *p = (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double));
+    double *pa = arm ? (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double)) : NULL;
     char *line = text, *next;
-    int n = 0, K = 0, J, r, row = 0, st;
+    int n = 0, K = 0, J, r, row = 0, st, col_a = -1;
     fmi2Status out = fmi2OK;
-    if (!x || !i || !p) {
+    if (!x || !i || !p || (arm && !pa)) {
         out = FMU_ERROR(c, "coil: out of memory for the table");
         goto done;
     }
@@ -364,7 +369,10 @@ static fmi2Status parse_coil_table(Instance *c, char *text, const char *path) {
             for (q = e; *q == ' ' || *q == '\t' || *q == ','; q++) {}
         }
         if (f < 3) {
-            if (row == 1) continue; /* header */
+            if (row == 1) { /* header */
+                col_a = header_column(line, "psi_a");
+                continue;
+            }
             out = FMU_ERROR(c, "coil: %s row %d is not 'x,i,psi,...'", path, row);
             goto done;
         }
@@ -372,8 +380,21 @@ static fmi2Status parse_coil_table(Instance *c, char *text, const char *path) {
             out = FMU_ERROR(c, "coil: %s has more than %d rows", path, MAX_TABLE_ROWS);
             goto done;
         }
+        if (arm && col_a < 0) {
+            out = FMU_ERROR(c, "coil: cell_flux = armature needs the column 'psi_a' in table_file %s (its header "
+                               "names no such column; selfsense fem tables writes it)", path);
+            goto done;
+        }
+        if (arm && !csv_field(line, col_a, &pa[n])) {
+            out = FMU_ERROR(c, "coil: %s row %d has no finite number in the column 'psi_a'", path, row);
+            goto done;
+        }
         x[n] = v[0], i[n] = v[1], p[n] = v[2];
         n++;
+    }
+    if (arm && col_a < 0) {
+        out = FMU_ERROR(c, "coil: cell_flux = armature needs the column 'psi_a' in table_file %s", path);
+        goto done;
     }
     while (K < n && x[K] == x[0]) K++;
     J = K > 0 ? n / K : 0;
@@ -390,10 +411,18 @@ static fmi2Status parse_coil_table(Instance *c, char *text, const char *path) {
         out = FMU_ERROR(c, "coil: %s: openings and currents must increase from 0, psi = 0 at i = 0 and increase "
                            "with i", path);
     else c->ms.has_table = 1;
+    if (out == fmi2OK && arm) {
+        st = table_law_init(&c->ms.arm, J, K, x, i, pa, RV(table_x_ref), law_alloc, c);
+        if (st == -1) out = FMU_ERROR(c, "coil: out of memory for the table");
+        else if (st != 0)
+            out = FMU_ERROR(c, "coil: %s: psi_a must be 0 at i = 0 and increase with i (cell_flux = armature)", path);
+        else c->ms.has_arm = 1;
+    }
 done:
     fmu_free(c, x);
     fmu_free(c, i);
     fmu_free(c, p);
+    if (pa) fmu_free(c, pa);
     return out;
 }
 
@@ -405,7 +434,7 @@ static fmi2Status load_coil_table(Instance *c) {
     if (fmu_resource_path(c, "coil: table_file", file, path, sizeof path) != fmi2OK) return fmi2Error;
     text = read_file(c, path);
     if (!text) return FMU_ERROR(c, "coil: cannot read table_file \"%s\" (or larger than 16 MB)", path);
-    st = parse_coil_table(c, text, path);
+    st = parse_coil_table(c, text, path, IV(cell_flux) == VR_cell_flux_ARMATURE);
     fmu_free(c, text);
     return st;
 }
@@ -540,18 +569,150 @@ static double static_mmf(const Instance *c, double phi, double x) {
     return RV(N) * table_law_current(&c->ms.law, x, RV(N) * phi);
 }
 
+/* ---- eddy cells on the armature's flux (cell_flux = armature; README.md "Armature cells")
+ * psi = psi_l(x, i) + N phi_a, with psi_l = psi - psi_a of the two tables' interpolants, and
+ * N i = N i_a(N phi_a, x) + sum_k R_e[k] (phi_a - phi_k): a scalar root in phi_a. */
+static int armature(const Instance *c) { return c->ms.has_arm; }
+
+/* psi_l(x, i) and its derivatives along i and x */
+static void leakage(const Instance *c, double x, double i, double *pl, double *dl_di, double *dl_dx) {
+    double p, d, px, pa, da, pax;
+    table_law_eval(&c->ms.law, x, i, &p, &d, &px, NULL, NULL);
+    table_law_eval(&c->ms.arm, x, i, &pa, &da, &pax, NULL, NULL);
+    *pl = p - pa, *dl_di = d - da, *dl_dx = px - pax;
+}
+
+/* g(p) = psi_l(x, i(p)) + N p - N phi (increasing in p), dg/dp, and i_a(p), i(p) */
+static double arm_residual(const Instance *c, const double *y, double p, double *dg, double *i_a, double *i) {
+    double N = RV(N), x = y[Y_X], s = 0.0, sR = 0.0, a, pl, dl, dlx;
+    int k;
+    for (k = 0; k < IV(n_e); k++) {
+        double Rk = c->d.R[VR_R_e_1 + k];
+        s += Rk * (p - y[Y_PK + k]);
+        sR += Rk;
+    }
+    *i_a = table_law_invert(&c->ms.arm, x, N * p);
+    *i = *i_a + s / N;
+    table_law_eval(&c->ms.arm, x, *i_a, NULL, &a, NULL, NULL, NULL);
+    leakage(c, x, *i, &pl, &dl, &dlx);
+    *dg = dl * (N / a + sR / N) + N;
+    return pl + N * p - N * y[Y_PHI];
+}
+
+/* phi_a by Newton from phi, kept in the bracket the signs of g give (bisection where the
+ * step leaves it; the bracket is grown by doubling steps until g changes sign) */
+static double arm_root(const Instance *c, const double *y, double *i_a, double *i) {
+    double p = y[Y_PHI], lo = -HUGE_VAL, hi = HUGE_VAL, step = 0.0;
+    int it;
+    for (it = 0; it < 400; it++) {
+        double dg, g = arm_residual(c, y, p, &dg, i_a, i), pn;
+        if (g == 0.0) break;
+        if (g > 0.0) hi = p;
+        else lo = p;
+        pn = dg > 0.0 && isfinite(dg) ? p - g / dg : NAN;
+        if (!(pn > lo && pn < hi)) {
+            if (isfinite(lo) && isfinite(hi)) pn = 0.5 * (lo + hi);
+            else { /* no bracket yet and no usable slope: step against the sign of g */
+                step = step > 0.0 ? 2.0 * step : fmax(fabs(g) / RV(N), 1e-12 * fabs(p) + 1e-300);
+                pn = g > 0.0 ? p - step : p + step;
+            }
+        }
+        if (fabs(pn - p) <= 4e-16 * fabs(p) || (isfinite(lo) && isfinite(hi) && hi - lo <= 4e-16 * fabs(hi)))
+            break; /* p is the root to rounding */
+        p = pn;
+    }
+    return p;
+}
+
+/* phi_a, i_a and i of the state y, remembered for the last state */
+static void arm_solve(const Instance *c, const double *y, double *phi_a, double *i_a, double *i) {
+    ArmatureMemo *m = (ArmatureMemo *)&c->ms.am; /* a cache of a pure function, not model state */
+    int n = IV(n_e), k, same = m->has;
+    double key[COIL_CELLS + 2];
+    key[0] = y[Y_X], key[1] = y[Y_PHI];
+    for (k = 0; k < n; k++) key[2 + k] = y[Y_PK + k];
+    for (k = 0; k < n + 2 && same; k++) same = m->key[k] == key[k];
+    if (!same) {
+        m->phi_a = arm_root(c, y, &m->i_a, &m->i);
+        memcpy(m->key, key, sizeof(double) * (size_t)(n + 2));
+        m->has = 1;
+    }
+    if (phi_a) *phi_a = m->phi_a;
+    if (i_a) *i_a = m->i_a;
+    if (i) *i = m->i;
+}
+
+/* the flux that drives the cells: phi_a (cell_flux = armature) or phi */
+static double cell_drive(const Instance *c, const double *y) {
+    double pa;
+    if (!armature(c)) return y[Y_PHI];
+    arm_solve(c, y, &pa, NULL, NULL);
+    return pa;
+}
+
+/* f_m = -dW'_l/dx (x, i) - dW'_a/dx (x, i_a) */
+static double arm_force(const Instance *c, const double *y) {
+    double i, ia, f, fa_i, fa;
+    arm_solve(c, y, NULL, &ia, &i);
+    table_law_eval(&c->ms.law, y[Y_X], i, NULL, NULL, NULL, NULL, &f);
+    table_law_eval(&c->ms.arm, y[Y_X], i, NULL, NULL, NULL, NULL, &fa_i);
+    table_law_eval(&c->ms.arm, y[Y_X], ia, NULL, NULL, NULL, NULL, &fa);
+    return f - fa_i + fa;
+}
+
+/* W_mag = [i psi_l - W'_l](x, i) + [i_a N phi_a - W'_a(x, i_a)] + sum R_e (phi_a - phi_k)^2 / 2
+ * for the main flux phi, other states as in y */
+static double arm_energy(const Instance *c, const double *y, double phi) {
+    double yy[NY], pa, ia, i, p, W, Wa_i, Wa, E;
+    int k;
+    memcpy(yy, y, sizeof yy);
+    yy[Y_PHI] = phi;
+    arm_solve(c, yy, &pa, &ia, &i);
+    table_law_eval(&c->ms.law, y[Y_X], i, &p, NULL, NULL, &W, NULL);
+    table_law_eval(&c->ms.arm, y[Y_X], i, &E, NULL, NULL, &Wa_i, NULL);
+    table_law_eval(&c->ms.arm, y[Y_X], ia, NULL, NULL, NULL, &Wa, NULL);
+    E = i * (p - E) - (W - Wa_i) + ia * RV(N) * pa - Wa;
+    for (k = 0; k < IV(n_e); k++) {
+        double d = pa - y[Y_PK + k];
+        E += 0.5 * c->d.R[VR_R_e_1 + k] * d * d;
+    }
+    return E;
+}
+
+/* dphi/dt with the series inductor L: N dphi/dt + L di/dt = V - R i, di/dt from the
+ * derivatives of the root (m = N^2/(dpsi_a/di) + sum R_e, the MMF's stiffness in phi_a) */
+static double arm_dphi_inductor(const Instance *c, const double *y, double V, double R, double vv, double sum_Rd) {
+    double N = RV(N), L = RV(L_th), x = y[Y_X], sR = 0.0, ia, i, a, ax, pl, li, lx, m, den;
+    int k;
+    for (k = 0; k < IV(n_e); k++) sR += c->d.R[VR_R_e_1 + k];
+    arm_solve(c, y, NULL, &ia, &i);
+    table_law_eval(&c->ms.arm, x, ia, NULL, &a, &ax, NULL, NULL);
+    leakage(c, x, i, &pl, &li, &lx);
+    m = N * N / a + sR;
+    den = N + m * li / N;
+    return (V - R * i + L * ((m * lx / N + N * ax / a) * vv + sum_Rd) / den) / (N + L * m / den);
+}
+
 /* MMF of the eddy cells and the coil current for state y at time t (the curve's MMF
  * R_eddy(t) phi is in the current, not in sum_theta) */
 static double current(const Instance *c, double t, const double *y, double *sum_theta) {
     double s = 0.0;
     int k;
+    if (armature(c)) { /* no curve with these cells */
+        double pa, i;
+        arm_solve(c, y, &pa, NULL, &i);
+        for (k = 0; k < IV(n_e); k++) s += c->d.R[VR_R_e_1 + k] * (pa - y[Y_PK + k]);
+        if (sum_theta) *sum_theta = s;
+        return i;
+    }
     for (k = 0; k < IV(n_e); k++) s += c->d.R[VR_R_e_1 + k] * (y[Y_PHI] - y[Y_PK + k]);
     if (sum_theta) *sum_theta = s;
     return (static_mmf(c, y[Y_PHI], y[Y_X]) + s + eddy_reluctance(c, t, NULL) * y[Y_PHI]) / RV(N);
 }
 
-static double force(const Instance *c, double phi, double x) {
-    double f;
+static double force(const Instance *c, const double *y) {
+    double f, phi = y[Y_PHI], x = y[Y_X];
+    if (armature(c)) return arm_force(c, y);
     if (!c->ms.has_table) return phi * phi / (2.0 * MU0 * RV(A_eq));
     table_law_eval(&c->ms.law, x, table_law_current(&c->ms.law, x, RV(N) * phi), NULL, NULL, NULL, NULL, &f);
     return f;
@@ -613,10 +774,11 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
     double V = source_voltage(c, y, tau);
     double R = RV(R_th) + RV(R_c), L = RV(L_th), i_s = i, f = 0.0;
     double sum_R = 0.0, sum_Rd = 0.0, p_eddy = 0.0, dR_ed, R_ed = eddy_reluctance(c, t, &dR_ed);
+    double drive = cell_drive(c, y);
     int k;
     memset(dy, 0, sizeof(double) * NY);
     for (k = 0; k < IV(n_e); k++) {
-        double Rk = c->d.R[VR_R_e_1 + k], theta = Rk * (y[Y_PHI] - y[Y_PK + k]);
+        double Rk = c->d.R[VR_R_e_1 + k], theta = Rk * (drive - y[Y_PK + k]);
         dy[Y_PK + k] = theta / c->d.R[VR_G_e_1 + k];
         sum_R += Rk;
         sum_Rd += Rk * dy[Y_PK + k];
@@ -634,6 +796,8 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
             double Rm = reluctance(c, y[Y_X]);
             dy[Y_PHI] = (V - R * i - L / N * (y[Y_PHI] * (vv / (MU0 * RV(A_eq)) + dR_ed) - sum_Rd)) /
                         (N + L * (Rm + sum_R + R_ed) / N);
+        } else if (armature(c)) {
+            dy[Y_PHI] = arm_dphi_inductor(c, y, V, R, vv, sum_Rd);
         } else { /* the table's gradients: d(N i_s)/dphi = N^2/(dpsi/di), d(N i_s)/dx = -N (dpsi/dx)/(dpsi/di) */
             double is = table_law_current(&c->ms.law, y[Y_X], N * y[Y_PHI]), pi, px;
             table_law_eval(&c->ms.law, y[Y_X], is, NULL, &pi, &px, NULL, NULL);
@@ -643,7 +807,7 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
     }
     if (!c->d.m.contact) {
         dy[Y_X] = y[Y_V];
-        f = force(c, y[Y_PHI], y[Y_X]);
+        f = force(c, y);
         dy[Y_V] = (fmu_input(c, VR_F_ex, tau) - f) / RV(m);
     }
     dy[Y_Q] = i;
@@ -657,7 +821,7 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
 static double event(void *ctx, double t, const double *y) {
     const Ctx *x = (const Ctx *)ctx;
     const Instance *c = x->c;
-    double g = c->d.m.contact ? force(c, y[Y_PHI], y[Y_X]) - fmu_input(c, VR_F_ex, t - x->t0) : y[Y_X];
+    double g = c->d.m.contact ? force(c, y) - fmu_input(c, VR_F_ex, t - x->t0) : y[Y_X];
     if (!supp_active(c)) return g;
     return fmin(g, supp_event(c, y, t - x->t0)); /* either event stops the integration */
 }
@@ -665,7 +829,7 @@ static double event(void *ctx, double t, const double *y) {
 /* Contact logic at time tau after the communication point */
 static void settle(Instance *c, double tau) {
     ModelState *s = &c->d.m;
-    double F = fmu_input(c, VR_F_ex, tau), fm = force(c, s->y[Y_PHI], s->y[Y_X]);
+    double F = fmu_input(c, VR_F_ex, tau), fm = force(c, s->y);
     if (s->contact && F > fm) {
         s->contact = 0;
         FMU_EVENT(c, "release at t = %.9g s: F_ex = %g N > f_m = %g N", c->d.time + tau, F, fm);
@@ -681,7 +845,9 @@ static void settle(Instance *c, double tau) {
 }
 
 static double magnetic_energy(const Instance *c, double t, const double *y, double phi) {
-    double W = static_energy(c, phi, y[Y_X]) + 0.5 * eddy_reluctance(c, t, NULL) * phi * phi;
+    double W;
+    if (armature(c)) return arm_energy(c, y, phi);
+    W = static_energy(c, phi, y[Y_X]) + 0.5 * eddy_reluctance(c, t, NULL) * phi * phi;
     int k;
     for (k = 0; k < IV(n_e); k++) {
         double d = phi - y[Y_PK + k];
@@ -819,6 +985,11 @@ fmi2Status model_init(Instance *c) {
         }
     }
     for (k = 0; k < COIL_CELLS; k++) s->y[Y_PK + k] = s->y[Y_PHI]; /* relaxed eddy cells */
+    if (armature(c) && IV(initial) == VR_initial_STANDBY) { /* relaxed on phi_a = psi_a(x, i0) / N */
+        double pa, i0 = RV(S_th) > 0.0 ? 0.0 : RV(V_th) / (RV(R_th) + RV(R_c));
+        table_law_eval(&c->ms.arm, s->y[Y_X], i0, &pa, NULL, NULL, NULL, NULL);
+        for (k = 0; k < COIL_CELLS; k++) s->y[Y_PK + k] = pa / RV(N);
+    }
     s->L_prev = RV(L_th);
     s->S_prev = RV(S_th);
     s->q_ref = 0.0;
@@ -862,11 +1033,12 @@ fmi2Status model_step(Instance *c, double t, double h) {
 
 void model_outputs(Instance *c) {
     ModelState *s = &c->d.m;
-    double dy[NY], st, i, phi, Rm, dR_ed, R_ed;
+    double dy[NY], st, i, phi, Rm, dR_ed, R_ed, drive;
     Ctx ctx;
     int k;
     input_events(c); /* may change the state (junction): read it afterwards */
     phi = s->y[Y_PHI];
+    drive = cell_drive(c, s->y);
     ctx.c = c;
     ctx.t0 = c->d.time;
     deriv(&ctx, c->d.time, s->y, dy);
@@ -877,15 +1049,15 @@ void model_outputs(Instance *c) {
     RV(V_sens) = RV(R_c) * i + RV(N) * dy[Y_PHI];
     RV(x) = s->y[Y_X];
     RV(v) = s->contact ? 0.0 : s->y[Y_V];
-    RV(f_m) = force(c, phi, s->y[Y_X]);
+    RV(f_m) = force(c, s->y);
     RV(phi) = phi;
     RV(psi) = RV(N) * phi;
     if (c->ms.has_table) table_law_eval(&c->ms.law, s->y[Y_X], i, &RV(phi_fl), NULL, NULL, NULL, NULL);
     RV(phi_fl) = c->ms.has_table ? RV(phi_fl) / RV(N) : RV(N) * i / Rm;
-    RV(x_eddy) = (phi != 0.0 ? MU0 * RV(A_eq) * st / phi : 0.0) + MU0 * RV(A_eq) * R_ed;
+    RV(x_eddy) = (drive != 0.0 ? MU0 * RV(A_eq) * st / drive : 0.0) + MU0 * RV(A_eq) * R_ed;
     RV(W_mag) = magnetic_energy(c, c->d.time, s->y, phi);
     RV(P_eddy) = -0.5 * phi * phi * dR_ed;
-    for (k = 0; k < IV(n_e); k++) RV(P_eddy) += c->d.R[VR_R_e_1 + k] * (phi - s->y[Y_PK + k]) * dy[Y_PK + k];
+    for (k = 0; k < IV(n_e); k++) RV(P_eddy) += c->d.R[VR_R_e_1 + k] * (drive - s->y[Y_PK + k]) * dy[Y_PK + k];
     RV(E_eddy) = s->y[Y_EE];
     RV(q) = s->y[Y_Q];
     RV(E_join) = s->E_join;
@@ -902,6 +1074,12 @@ void model_outputs(Instance *c) {
 fmi2Status model_static(Instance *c) {
     /* the table law's data: built from the parameters at initialization and again when a
        state of other parameters is restored (fmi2SetFMUstate) */
+    if (IV(cell_flux) == VR_cell_flux_ARMATURE && !SV(table_file)[0])
+        return FMU_ERROR(c, "coil: cell_flux = armature needs a table_file with the column 'psi_a' (the analytic "
+                            "law has no armature flux)");
+    if (IV(cell_flux) == VR_cell_flux_ARMATURE && SV(eddy_curve_file)[0])
+        return FMU_ERROR(c, "coil: cell_flux = armature puts eddy cells on the armature's flux: not with an "
+                            "eddy_curve_file");
     if (SV(table_file)[0] && load_coil_table(c) != fmi2OK) return fmi2Error;
     if (SV(eddy_curve_file)[0]) return load_eddy_curve(c);
     return fmi2OK;

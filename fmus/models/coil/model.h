@@ -46,10 +46,22 @@ typedef struct {
     Weights w_last;
 } TableLaw;
 
+/* Cells on the armature's flux (cell_flux = armature): the solution phi_a, i_a, i of the
+ * scalar root for the state (x, phi, phi_k), remembered for the last state (a pure
+ * function of it, not model state). */
+typedef struct {
+    int has;
+    double key[COIL_CELLS + 2]; /* x, phi, phi_1..phi_n_e */
+    double phi_a, i_a, i;
+} ArmatureMemo;
+
 typedef struct {
     int has_table;   /* 1: static law from table_file; 0: analytic reluctance */
     TableLaw law;
-    double *mem[10]; /* allocations of the table, freed by model_free */
+    int has_arm;     /* 1: the table's psi_a column (cell_flux = armature) */
+    TableLaw arm;    /* psi_a(x, i), the same interpolant as law */
+    ArmatureMemo am;
+    double *mem[20]; /* allocations of the tables and the curve, freed by model_free */
     int n_mem;
     int n_curve;      /* eddy-displacement curve (eddy_curve_file): samples, 0 = none */
     double *curve_t;  /* n_curve times from the start, s (increasing) */

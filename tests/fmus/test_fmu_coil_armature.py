@@ -1,0 +1,168 @@
+"""The coil FMU's eddy cells on the armature's flux (``cell_flux = armature``), driven
+through raw FMI calls (FMPy's low-level API, tests/fmus/fmu_master.py) with synthetic
+``psi_a`` columns added to data/fem/tables_linear.csv.
+
+Oracles: with ``psi_a = psi`` (no leakage) the law is the ``cell_flux = coil`` law with
+the same cells; with no cells it is the plain table law of ``psi``; on any table the
+energy books close (``i dpsi/dt = dW_mag/dt + P_eddy + f_m v``)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmu_master import Slave, run
+from fmu_master3 import Slave3
+
+ROOT = Path(__file__).resolve().parents[2]
+LINEAR = ROOT / "data/fem/tables_linear.csv"
+H = 1e-4
+OUT = ["i", "V_sens", "x", "v", "psi", "f_m", "W_mag", "x_eddy", "P_eddy", "E_eddy", "E_ohm", "W_mech", "q"]
+# the four cells of data/calibration/fem_solid.toml (A/Wb, S)
+R_E = [5611133.34, 116834.926, 13643.1378, 2972.89917]
+G_E = [45.0688528, 134.153853, 473.690285, 823.296948]
+
+
+def rel(a, b):
+    """Max-norm error relative to the signal's size."""
+    return float(np.max(np.abs(np.asarray(a) - b)) / max(np.max(np.abs(b)), 1e-300))
+
+
+def table(tmp_path, name, psi_a):
+    """tables_linear.csv's x, i, psi with the column psi_a = psi_a(x, i, psi)."""
+    d = np.genfromtxt(LINEAR, delimiter=",", names=True)
+    path = tmp_path / f"{name}.csv"
+    cols = np.column_stack([d["x"], d["i"], d["psi"], psi_a(d["x"], d["i"], d["psi"])])
+    np.savetxt(path, cols, delimiter=",", header="x,i,psi,psi_a", comments="", fmt="%.17g")
+    return path
+
+
+@pytest.fixture(scope="module")
+def tables(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("armature_tables")
+    return {
+        "same": table(tmp, "same", lambda x, i, psi: psi),
+        "scaled": table(tmp, "scaled", lambda x, i, psi: 0.8 * psi),
+        # a constant leakage inductance 20 mH (the table's L(x) is 0.2 H and more)
+        "leak": table(tmp, "leak", lambda x, i, psi: psi - 0.02 * i),
+    }
+
+
+def params(path, cells=4, cell_flux=0, rtol=1e-10):
+    p = {"table_file": str(path), "n_e": cells, "x0": 12.6e-6, "rtol": rtol, "initial": 1, "cell_flux": cell_flux}
+    for k in range(cells):
+        p[f"R_e[{k + 1}]"], p[f"G_e[{k + 1}]"] = R_E[k], G_E[k]
+    return p
+
+
+def drive(V=12.0, R=500.0, F=300.0, L=0.0, V_s=0.0):
+    """Switch-on from zero current, the armature pulled off at 10 ms, the source off at
+    20 ms; with L > 0 a 10 mA inductor joins at 15 ms."""
+    inputs = {
+        "V_th": lambda t: V if t < 0.02 - 1e-12 else 0.0,
+        "R_th": R,
+        "F_ex": lambda t: F if t >= 0.01 - 1e-12 else 0.0,
+        "V_s": V_s,
+    }
+    if L:
+        inputs.update(L_th=lambda t: L if t >= 0.015 - 1e-12 else 0.0, i_join=0.01)
+    return inputs
+
+
+@pytest.mark.parametrize("L", [0.0, 0.2])
+def test_no_leakage_is_the_coil_flux_law(fmu_paths, tables, L):
+    # psi_a = psi: psi_l = 0 of the two (equal) interpolants, so the root is phi_a = phi at
+    # once and i = i_a + sum theta / N is today's (N i_s + sum theta) / N up to the order
+    # of the rounding; a moving run (and an inductor junction) integrated at rtol 1e-10
+    # keeps that at 1e-12 (measured 3e-13 on P_eddy, a difference of cell fluxes)
+    coil = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["same"]), inputs=drive(L=L))[1]
+    arm = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["same"], cell_flux=1), inputs=drive(L=L))[1]
+    assert coil["x"].max() > 1e-2  # the armature flies off
+    for k in OUT:
+        assert rel(arm[k], coil[k]) < 1e-12, (k, rel(arm[k], coil[k]))
+
+
+@pytest.mark.parametrize("L", [0.0, 0.2])
+def test_no_cells_is_the_plain_table_law(fmu_paths, tables, L):
+    # without cells i = i_a(N phi_a) and psi_l(x, i) + psi_a(x, i) = psi(x, i) of the
+    # interpolants: the current is the inverse of the psi table, whatever the leakage; the
+    # root is solved to rounding (measured 2e-15)
+    plain = run(fmu_paths["coil"], 0.03, H, OUT, params=params(LINEAR, cells=0), inputs=drive(L=L))[1]
+    arm = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["leak"], 0, 1), inputs=drive(L=L))[1]
+    for k in OUT:
+        if np.max(np.abs(plain[k])) > 0.0:
+            assert rel(arm[k], plain[k]) < 1e-12, (k, rel(arm[k], plain[k]))
+
+
+@pytest.mark.parametrize("name", ["scaled", "leak"])
+@pytest.mark.parametrize("V, R, F, V_s", [(12.0, 500.0, 300.0, 0.0), (24.0, 100.0, 100.0, 0.7)])
+def test_energy_books_close(fmu_paths, tables, name, V, R, F, V_s):
+    # V_th q_s = E_ohm + E_eddy + W_mag change + W_mech + E_suppression on every row: the
+    # magnetic energy, force and cell loss are consistent with the current of the root.
+    # The books are quadratures of the integrated state: they close to the integrator's
+    # tolerance (measured 3e-9 of the supply energy at rtol 1e-10); 1e-6 is the bound
+    names = ["q_s", "E_ohm", "E_eddy", "W_mag", "W_mech", "E_suppression", "x"]
+    p = params(tables[name], cell_flux=1)
+    t, r = run(fmu_paths["coil"], 0.03, H, names, params=p, inputs=drive(V, R, F, V_s=V_s))
+    V_th = np.where(t < 0.02 - 1e-12, V, 0.0)
+    E_supply = np.concatenate([[0.0], np.cumsum(V_th[:-1] * np.diff(r["q_s"]))])
+    books = E_supply - r["E_ohm"] - r["E_eddy"] - (r["W_mag"] - r["W_mag"][0]) - r["W_mech"] - r["E_suppression"]
+    assert r["x"].max() > 5e-3 and r["E_eddy"][-1] > 1e-3 * E_supply[-1]  # it moves, the cells work
+    assert np.max(np.abs(books)) < 1e-6 * E_supply[-1]
+    if V_s:
+        assert r["E_suppression"][-1] > 0.0  # the diode conducted after the switch-off
+
+
+def test_the_cells_see_the_armature_flux(fmu_paths, tables):
+    # the same table and cells: with 20 % of the flux as leakage (psi_a = 0.8 psi) the
+    # cells see a smaller flux; the stand-by state relaxes them on phi_a (no eddy MMF at t = 0)
+    p = dict(params(tables["scaled"], cell_flux=1), initial=0, x_start=1e-3)
+    s = Slave(fmu_paths["coil"], params=p, inputs={"V_th": 12.0, "R_th": 500.0, "F_ex": 1e6})
+    i, x_eddy, P_eddy = s.get("i", "x_eddy", "P_eddy")
+    s.free()
+    assert i == pytest.approx(12.0 / 554.5, rel=1e-13)
+    assert abs(x_eddy) < 1e-15 and abs(P_eddy) < 1e-15
+    a = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["scaled"], cell_flux=1), inputs=drive())[1]
+    c = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["scaled"], cell_flux=0), inputs=drive())[1]
+    assert rel(a["i"], c["i"]) > 1e-2  # a different law, not a rounding
+
+
+def test_psi_a_column_is_ignored_by_the_coil_flux_law(fmu_paths, tables):
+    # an old table (no psi_a) and the same table with the column: bit for bit the same
+    a = run(fmu_paths["coil"], 0.03, H, OUT, params=params(LINEAR), inputs=drive())[1]
+    b = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["scaled"]), inputs=drive())[1]
+    for k in OUT:
+        assert np.array_equal(a[k], b[k]), k
+
+
+def _init_error(path, p):
+    s = Slave(path, params=p, initialize=False)
+    with pytest.raises(FMICallException):
+        s.fmu.exitInitializationMode()
+    return " ".join(m[2] for m in s.messages)
+
+
+def test_missing_psi_a_column_fails_at_initialisation(fmu_paths):
+    text = _init_error(fmu_paths["coil"], params(LINEAR, cell_flux=1))
+    assert "cell_flux = armature needs the column 'psi_a'" in text and str(LINEAR) in text
+
+
+def test_bad_armature_settings_are_refused(fmu_paths, tmp_path):
+    bad = table(tmp_path, "bad", lambda x, i, psi: psi * (1.0 - 0.99 * (i > 0.5)))  # falls with i
+    assert "psi_a must be 0 at i = 0 and increase with i" in _init_error(fmu_paths["coil"], params(bad, cell_flux=1))
+    analytic = {"cell_flux": 1, "n_e": 1}
+    assert "needs a table_file" in _init_error(fmu_paths["coil"], analytic)
+    curve = tmp_path / "curve.csv"
+    curve.write_text("time,x_eddy\n0,0\n1,1e-5\n")
+    p = dict(params(table(tmp_path, "ok", lambda x, i, psi: psi), cells=0, cell_flux=1), eddy_curve_file=str(curve))
+    assert "not with an eddy_curve_file" in _init_error(fmu_paths["coil"], p)
+
+
+def test_fmi3_build_bitwise_as_fmi2(fmu3_paths, fmu_paths, tables):
+    # the same object code behind both layers: the same doubles at every point
+    p, inputs = params(tables["leak"], cell_flux=1), drive(L=0.2)
+    t2, r2 = run(fmu_paths["coil"], 0.03, H, OUT, params=p, inputs=inputs)
+    t3, r3 = run(fmu3_paths["coil"], 0.03, H, OUT, params=p, inputs=inputs, slave=Slave3)
+    assert np.array_equal(t2, t3)
+    for k in OUT:
+        assert np.array_equal(r2[k], r3[k]), k
