@@ -2,7 +2,7 @@
  *
  *   fmus_master LIB.so GUID RESOURCE_URI N_STEPS H [R:vr=value | I:vr=value | S:vr=text ...]
  *
- * Prints: ns per doStep, ns per get+set FMU state pair. */
+ * Prints: ns per doStep, ns per get+set FMU state pair (wall), CPU ns per doStep (process). */
 #define _POSIX_C_SOURCE 199309L
 #include <dlfcn.h>
 #include <stdio.h>
@@ -17,11 +17,13 @@ static void logger(fmi2ComponentEnvironment e, fmi2String n, fmi2Status s, fmi2S
     fprintf(stderr, "[%s %d] %s\n", n, (int)s, m);
 }
 
-static double now(void) {
+static double clock_s(clockid_t id) {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(id, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
+
+static double now(void) { return clock_s(CLOCK_MONOTONIC); }
 
 #define LOAD(name) name##_t name = (name##_t)dlsym(lib, #name); if (!name) { fprintf(stderr, "missing " #name "\n"); return 1; }
 typedef fmi2Component (*fmi2Instantiate_t)(fmi2String, fmi2Type, fmi2String, fmi2String, const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
@@ -42,7 +44,7 @@ int main(int argc, char **argv) {
     fmi2Component c;
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
     long n, k;
-    double h, t0, t1, t2;
+    double h, t0, t1, t2, c0, c1;
     fmi2FMUstate st = NULL;
     int a;
     if (argc < 6) return 2;
@@ -78,8 +80,10 @@ int main(int argc, char **argv) {
         }
         if (fmi2ExitInitializationMode(c) != fmi2OK) return 1;
         t0 = now();
+        c0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
         for (k = 0; k < n; k++)
             if (fmi2DoStep(c, k * h, h, fmi2True) != fmi2OK) return 1;
+        c1 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
         t1 = now();
         for (k = 0; k < 10000; k++) {
             if (fmi2GetFMUstate(c, &st) != fmi2OK || fmi2SetFMUstate(c, st) != fmi2OK) return 1;
@@ -87,7 +91,7 @@ int main(int argc, char **argv) {
         t2 = now();
         fmi2FreeFMUstate(c, &st);
         fmi2FreeInstance(c);
-        printf("%.1f %.1f\n", 1e9 * (t1 - t0) / n, 1e9 * (t2 - t1) / 10000);
+        printf("%.1f %.1f %.1f\n", 1e9 * (t1 - t0) / n, 1e9 * (t2 - t1) / 10000, 1e9 * (c1 - c0) / n);
     }
     return 0;
 }

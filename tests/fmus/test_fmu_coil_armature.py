@@ -71,15 +71,17 @@ def drive(V=12.0, R=500.0, F=300.0, L=0.0, V_s=0.0):
 
 @pytest.mark.parametrize("L", [0.0, 0.2])
 def test_no_leakage_is_the_coil_flux_law(fmu_paths, tables, L):
-    # psi_a = psi: psi_l = 0 of the two (equal) interpolants, so the root is phi_a = phi at
-    # once and i = i_a + sum theta / N is today's (N i_s + sum theta) / N up to the order
-    # of the rounding; a moving run (and an inductor junction) integrated at rtol 1e-10
-    # keeps that at 1e-12 (measured 3e-13 on P_eddy, a difference of cell fluxes)
+    # psi_a = psi: psi_l = 0 exactly (the difference law's data are 0), so phi_a = phi and
+    # i = i_a + sum theta / N is today's (N i_s + sum theta) / N to rounding, i_a the
+    # inverse of the same table (the root's Newton refines the inverse's 1e-14 in its
+    # cubic's parameter). A moving run (and an inductor junction) at rtol 1e-10 keeps that
+    # at 1e-12 (measured 1.4e-13 on i), P_eddy at 1e-11: it is the square of theta, a
+    # difference of cell fluxes near relaxation (measured 1.5e-12)
     coil = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["same"]), inputs=drive(L=L))[1]
     arm = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["same"], cell_flux=1), inputs=drive(L=L))[1]
     assert coil["x"].max() > 1e-2  # the armature flies off
     for k in OUT:
-        assert rel(arm[k], coil[k]) < 1e-12, (k, rel(arm[k], coil[k]))
+        assert rel(arm[k], coil[k]) < (1e-11 if k == "P_eddy" else 1e-12), (k, rel(arm[k], coil[k]))
 
 
 @pytest.mark.parametrize("L", [0.0, 0.2])

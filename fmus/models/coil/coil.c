@@ -1,4 +1,5 @@
 /* coil FMU callbacks: equations in README.md (docs/lumped-model.md). */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -151,6 +152,29 @@ static int table_law_init(TableLaw *law, int J, int K, const double *x, const do
     return 0;
 }
 
+/* The law of the difference of two laws on the same grid (psi_l = psi - psi_a): the
+ * interpolant is a Hermite cubic in i with the rows' values and pchip slopes, splined in u,
+ * linear in (values, slopes), so the difference of the data (values, slopes, co-energies
+ * and their spline second derivatives) is the difference of the interpolants, in one
+ * evaluation. The knots and the spline operator are shared with a. */
+static int table_law_difference(TableLaw *out, const TableLaw *a, const TableLaw *b,
+                                void *(*alloc)(void *ctx, size_t n, size_t size), void *ctx) {
+    int n = a->J * a->K, r;
+    *out = *a;
+    out->has_w = out->has_i = 0;
+    out->p = (double *)alloc(ctx, (size_t)n, sizeof(double));
+    out->d = (double *)alloc(ctx, (size_t)n, sizeof(double));
+    out->w = (double *)alloc(ctx, (size_t)n, sizeof(double));
+    out->Sp = (double *)alloc(ctx, (size_t)(3 * n), sizeof(double));
+    if (!out->p || !out->d || !out->w || !out->Sp) return -1;
+    out->Sd = out->Sp + n, out->Sw = out->Sp + 2 * n;
+    for (r = 0; r < n; r++) {
+        out->p[r] = a->p[r] - b->p[r], out->d[r] = a->d[r] - b->d[r], out->w[r] = a->w[r] - b->w[r];
+        out->Sp[r] = a->Sp[r] - b->Sp[r], out->Sd[r] = a->Sd[r] - b->Sd[r], out->Sw[r] = a->Sw[r] - b->Sw[r];
+    }
+    return 0;
+}
+
 /* The spline weights over the rows at opening x, in local form: for any tabulated
  * quantity X (J*K) with SX = S X, c . X[:, k] = a0 X[j,k] + a1 X[j+1,k] + b0 SX[j,k] + b1 SX[j+1,k]
  * and dc/du . X[:, k] the same with (g0, g1, e0, e1): O(1) per evaluation. */
@@ -206,7 +230,8 @@ static double comb(const TableLaw *law, const Weights *w, const double *X, const
     return w->a0 * X[r0] + w->a1 * X[r1] + w->b0 * SX[r0] + w->b1 * SX[r1];
 }
 
-/* value, d/di and integral of the combined rows (deriv: with dc/du) at |i| */
+/* value, d/di and integral of the combined rows (deriv: with dc/du) at |i|; D and W may be
+ * NULL (not computed) */
 static void combined(const TableLaw *law, const Weights *w, double i, int deriv, double *P, double *D, double *W) {
     int K = law->K, k, lo = 0, hi = K - 1;
     const double *I = law->cur;
@@ -215,8 +240,9 @@ static void combined(const TableLaw *law, const Weights *w, double i, int deriv,
         double s = a - I[K - 1];
         p0 = comb(law, w, law->p, law->Sp, K - 1, deriv);
         d0 = comb(law, w, law->d, law->Sd, K - 1, deriv);
-        *P = p0 + d0 * s, *D = d0;
-        *W = comb(law, w, law->w, law->Sw, K - 1, deriv) + p0 * s + d0 * s * s / 2.0;
+        *P = p0 + d0 * s;
+        if (D) *D = d0;
+        if (W) *W = comb(law, w, law->w, law->Sw, K - 1, deriv) + p0 * s + d0 * s * s / 2.0;
         return;
     }
     while (hi - lo > 1) { /* I[lo] <= a < I[hi] */
@@ -230,29 +256,33 @@ static void combined(const TableLaw *law, const Weights *w, double i, int deriv,
     p0 = comb(law, w, law->p, law->Sp, k, deriv), p1 = comb(law, w, law->p, law->Sp, k + 1, deriv);
     d0 = h * comb(law, w, law->d, law->Sd, k, deriv), d1 = h * comb(law, w, law->d, law->Sd, k + 1, deriv);
     *P = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * d1;
-    *D = ((6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1) / h;
-    *W = comb(law, w, law->w, law->Sw, k, deriv) +
-         h * ((t - t3 + t4 / 2) * p0 + (t2 / 2 - 2 * t3 / 3 + t4 / 4) * d0 + (t3 - t4 / 2) * p1 + (-t3 / 3 + t4 / 4) * d1);
+    if (D) *D = ((6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1) / h;
+    if (W)
+        *W = comb(law, w, law->w, law->Sw, k, deriv) +
+             h * ((t - t3 + t4 / 2) * p0 + (t2 / 2 - 2 * t3 / 3 + t4 / 4) * d0 + (t3 - t4 / 2) * p1 + (-t3 / 3 + t4 / 4) * d1);
 }
 
 static void table_law_eval(const TableLaw *law, double x, double i, double *psi, double *dpsi_di, double *dpsi_dx,
                            double *W, double *f_m) {
     Weights w = weights(law, x);
-    double sign = i > 0.0 ? 1.0 : -1.0, r = x + law->x_ref, P, D, Wc, Px, Dx, Wx;
+    double sign = i > 0.0 ? 1.0 : -1.0, r = x + law->x_ref, P, D, Wc, Px, Wx;
     if (psi || dpsi_di || W) {
-        combined(law, &w, i, 0, &P, &D, &Wc);
+        combined(law, &w, i, 0, &P, dpsi_di ? &D : NULL, W ? &Wc : NULL);
         if (psi) *psi = i != 0.0 ? sign * P : 0.0;
         if (dpsi_di) *dpsi_di = D;
         if (W) *W = Wc;
     }
     if (dpsi_dx || f_m) {
-        combined(law, &w, i, 1, &Px, &Dx, &Wx);
+        combined(law, &w, i, 1, &Px, NULL, f_m ? &Wx : NULL);
         if (dpsi_dx) *dpsi_dx = i != 0.0 ? sign * Px / r : 0.0;
         if (f_m) *f_m = -Wx / r;
     }
 }
 
-static double table_law_invert(const TableLaw *law, double x, double psi);
+static double table_law_invert_slope(const TableLaw *law, double x, double psi, double *slope);
+static double table_law_invert(const TableLaw *law, double x, double psi) {
+    return table_law_invert_slope(law, x, psi, NULL);
+}
 
 /* i(psi, x), remembered for the last (x, psi): the derivatives, the contact event and
  * the outputs ask for the same state several times */
@@ -265,16 +295,22 @@ static double table_law_current(const TableLaw *law, double x, double psi) {
     return memo->i_last;
 }
 
-static double table_law_invert(const TableLaw *law, double x, double psi) {
+/* i(psi, x) of the table law; slope (if not NULL): dpsi/di there, from the last Newton
+ * iterate (to the iteration's accuracy) */
+static double table_law_invert_slope(const TableLaw *law, double x, double psi, double *slope) {
     int K = law->K, k, it;
     const double *I = law->cur;
     Weights w;
     double target = fabs(psi), sign = psi > 0.0 ? 1.0 : -1.0, PK, DK, p0, p1, d0, d1, h, lo = 0.0, hi = 1.0, t;
-    if (psi == 0.0) return 0.0;
     w = weights(law, x);
+    if (psi == 0.0) {
+        if (slope) *slope = comb(law, &w, law->d, law->Sd, 0, 0);
+        return 0.0;
+    }
     PK = comb(law, &w, law->p, law->Sp, K - 1, 0);
     if (target >= PK) {
         DK = comb(law, &w, law->d, law->Sd, K - 1, 0);
+        if (slope) *slope = DK;
         return sign * (I[K - 1] + (target - PK) / DK);
     }
     { /* bisect the knots: c . p[:, k] increases with k */
@@ -296,6 +332,7 @@ static double table_law_invert(const TableLaw *law, double x, double psi) {
         double df = (6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1;
         if (f > 0.0) hi = t;
         else lo = t;
+        if (slope) *slope = df / h;
         tn = df > 0.0 ? t - f / df : 0.5 * (lo + hi);
         if (!(lo <= tn && tn <= hi)) tn = 0.5 * (lo + hi);
         if (fabs(tn - t) <= 1e-14 || hi - lo <= 1e-16) { /* quadratic: t is exact to rounding */
@@ -313,7 +350,7 @@ static double table_law_invert(const TableLaw *law, double x, double psi) {
 
 static void *law_alloc(void *ctx, size_t n, size_t size) {
     Instance *c = (Instance *)ctx;
-    double *p = c->ms.n_mem < 20 ? (double *)fmu_calloc(c, n, size) : NULL;
+    double *p = c->ms.n_mem < 24 ? (double *)fmu_calloc(c, n, size) : NULL;
     if (p) c->ms.mem[c->ms.n_mem++] = p;
     return p;
 }
@@ -416,6 +453,8 @@ static fmi2Status parse_coil_table(Instance *c, char *text, const char *path, in
         if (st == -1) out = FMU_ERROR(c, "coil: out of memory for the table");
         else if (st != 0)
             out = FMU_ERROR(c, "coil: %s: psi_a must be 0 at i = 0 and increase with i (cell_flux = armature)", path);
+        else if (table_law_difference(&c->ms.leak, &c->ms.law, &c->ms.arm, law_alloc, c) != 0)
+            out = FMU_ERROR(c, "coil: out of memory for the table");
         else c->ms.has_arm = 1;
     }
 done:
@@ -571,57 +610,109 @@ static double static_mmf(const Instance *c, double phi, double x) {
 
 /* ---- eddy cells on the armature's flux (cell_flux = armature; README.md "Armature cells")
  * psi = psi_l(x, i) + N phi_a, with psi_l = psi - psi_a of the two tables' interpolants, and
- * N i = N i_a(N phi_a, x) + sum_k R_e[k] (phi_a - phi_k): a scalar root in phi_a. */
+ * N i = N i_a(N phi_a, x) + sum_k R_e[k] (phi_a - phi_k): a scalar root (in i). */
 static int armature(const Instance *c) { return c->ms.has_arm; }
 
-/* psi_l(x, i) and its derivatives along i and x */
+/* psi_l(x, i) and its derivatives along i and (if dl_dx) x */
 static void leakage(const Instance *c, double x, double i, double *pl, double *dl_di, double *dl_dx) {
-    double p, d, px, pa, da, pax;
-    table_law_eval(&c->ms.law, x, i, &p, &d, &px, NULL, NULL);
-    table_law_eval(&c->ms.arm, x, i, &pa, &da, &pax, NULL, NULL);
-    *pl = p - pa, *dl_di = d - da, *dl_dx = px - pax;
+    table_law_eval(&c->ms.leak, x, i, pl, dl_di, dl_dx, NULL, NULL);
 }
 
-/* g(p) = psi_l(x, i(p)) + N p - N phi (increasing in p), dg/dp, and i_a(p), i(p) */
-static double arm_residual(const Instance *c, const double *y, double p, double *dg, double *i_a, double *i) {
-    double N = RV(N), x = y[Y_X], s = 0.0, sR = 0.0, a, pl, dl, dlx;
+/* h(i) = i_a + sum_k R_e[k] (phi_a - phi_k) / N - i for the coil current i, with
+ * N phi_a = psi - psi_l(x, i) and i_a its inverse of psi_a (decreasing in i while
+ * dpsi_l/di >= 0); dh/di and the slopes di_a/di, dphi_a/di */
+static double arm_residual(const Instance *c, const double *y, double i, double *dh, double *ia, double *pa,
+                           double *dia, double *dpa) {
+    double N = RV(N), x = y[Y_X], s = 0.0, sR = 0.0, pl, dl, a;
     int k;
+    leakage(c, x, i, &pl, &dl, NULL);
+    *pa = y[Y_PHI] - pl / N; /* (not (psi - psi_l) / N: exact where psi_l = 0) */
+    *ia = table_law_invert_slope(&c->ms.arm, x, N * *pa, &a);
     for (k = 0; k < IV(n_e); k++) {
         double Rk = c->d.R[VR_R_e_1 + k];
-        s += Rk * (p - y[Y_PK + k]);
+        s += Rk * (*pa - y[Y_PK + k]);
         sR += Rk;
     }
-    *i_a = table_law_invert(&c->ms.arm, x, N * p);
-    *i = *i_a + s / N;
-    table_law_eval(&c->ms.arm, x, *i_a, NULL, &a, NULL, NULL, NULL);
-    leakage(c, x, *i, &pl, &dl, &dlx);
-    *dg = dl * (N / a + sR / N) + N;
-    return pl + N * p - N * y[Y_PHI];
+    *dia = -dl / a, *dpa = -dl / N;
+    *dh = *dia + sR * *dpa / N - 1.0;
+    return *ia + s / N - i;
 }
 
-/* phi_a by Newton from phi, kept in the bracket the signs of g give (bisection where the
- * step leaves it; the bracket is grown by doubling steps until g changes sign) */
-static double arm_root(const Instance *c, const double *y, double *i_a, double *i) {
-    double p = y[Y_PHI], lo = -HUGE_VAL, hi = HUGE_VAL, step = 0.0;
+/* The fallback of arm_newton: a root of h by bracketing, whatever the sign of dh/di (h
+ * decreases while dpsi_l/di >= 0): from the current of the total flux alone, steps
+ * doubled both ways until h changes sign, then Newton kept inside the bracket (bisection
+ * where it leaves it) down to a step below 1e-9 of i (then exact to rounding: quadratic;
+ * i_a and phi_a follow it to first order) or a bracket of rounding width. */
+static double arm_root(const Instance *c, const double *y, double *ia, double *pa) {
+    double i = table_law_current(&c->ms.law, y[Y_X], RV(N) * y[Y_PHI]), step = fmax(fabs(i), 1e-9);
+    double a, b, ha, hb, h, dh, dia, dpa;
     int it;
-    for (it = 0; it < 400; it++) {
-        double dg, g = arm_residual(c, y, p, &dg, i_a, i), pn;
-        if (g == 0.0) break;
-        if (g > 0.0) hi = p;
-        else lo = p;
-        pn = dg > 0.0 && isfinite(dg) ? p - g / dg : NAN;
-        if (!(pn > lo && pn < hi)) {
-            if (isfinite(lo) && isfinite(hi)) pn = 0.5 * (lo + hi);
-            else { /* no bracket yet and no usable slope: step against the sign of g */
-                step = step > 0.0 ? 2.0 * step : fmax(fabs(g) / RV(N), 1e-12 * fabs(p) + 1e-300);
-                pn = g > 0.0 ? p - step : p + step;
-            }
-        }
-        if (fabs(pn - p) <= 4e-16 * fabs(p) || (isfinite(lo) && isfinite(hi) && hi - lo <= 4e-16 * fabs(hi)))
-            break; /* p is the root to rounding */
-        p = pn;
+    ha = hb = h = arm_residual(c, y, i, &dh, ia, pa, &dia, &dpa);
+    a = b = i;
+    for (it = 0; it < 200 && h != 0.0 && (ha > 0.0) == (hb > 0.0); it++, step *= 2.0) {
+        a = i - step, b = i + step;
+        ha = arm_residual(c, y, a, &dh, ia, pa, &dia, &dpa);
+        hb = arm_residual(c, y, b, &dh, ia, pa, &dia, &dpa);
+        if ((ha > 0.0) != (h > 0.0)) b = i, hb = h; /* [a, i] */
+        else if ((hb > 0.0) != (h > 0.0)) a = i, ha = h; /* [i, b] */
     }
-    return p;
+    if (h == 0.0) { /* i_a, phi_a of i */
+        arm_residual(c, y, i, &dh, ia, pa, &dia, &dpa);
+        return i;
+    }
+    for (it = 0; it < 400; it++) {
+        double in;
+        h = arm_residual(c, y, i, &dh, ia, pa, &dia, &dpa);
+        if (h == 0.0) break;
+        if ((h > 0.0) == (ha > 0.0)) a = i, ha = h;
+        else b = i, hb = h;
+        in = dh != 0.0 && isfinite(dh) ? i - h / dh : NAN;
+        if (fabs(in - i) <= 1e-9 * fabs(in) + 1e-300 && in >= fmin(a, b) && in <= fmax(a, b)) {
+            *ia += dia * (in - i), *pa += dpa * (in - i);
+            return in;
+        }
+        if (fabs(b - a) <= 4e-16 * fmax(fabs(a), fabs(b))) break; /* i is the root to rounding */
+        if (!(in > fmin(a, b) && in < fmax(a, b))) in = 0.5 * (a + b);
+        i = in;
+    }
+    return i;
+}
+
+/* (i, i_a) by Newton on the two equations, from the current i_s of the total flux alone
+ * (the root without cells, i = i_a = i_s):
+ *     F1 = psi_l(x, i) + psi_a(x, i_a) - psi = 0
+ *     F2 = i - i_a - sum_k R_e[k] (phi_a - phi_k) / N = 0,   phi_a = phi - psi_l(x, i) / N
+ * forward evaluations of the tables only (no inverse per iterate). 0 when it converged
+ * (both steps below 1e-9 of their iterates, then exact to rounding: quadratic), -1 when
+ * the Jacobian is not regular (det >= 0) or it did not converge in 30 iterates. */
+static int arm_newton(const Instance *c, const double *y, double *i, double *ia, double *pa) {
+    double N = RV(N), x = y[Y_X], sR = 0.0;
+    int k, it;
+    for (k = 0; k < IV(n_e); k++) sR += c->d.R[VR_R_e_1 + k];
+    *i = *ia = table_law_current(&c->ms.law, x, N * y[Y_PHI]);
+    for (it = 0; it < 30; it++) {
+        double pl, l, psa, a, F1, F2, J21, det, di, dia, th = 0.0;
+        table_law_eval(&c->ms.leak, x, *i, &pl, &l, NULL, NULL, NULL);
+        table_law_eval(&c->ms.arm, x, *ia, &psa, &a, NULL, NULL, NULL);
+        *pa = y[Y_PHI] - pl / N; /* (not (psi - psi_l) / N: exact where psi_l = 0) */
+        for (k = 0; k < IV(n_e); k++) th += c->d.R[VR_R_e_1 + k] * (*pa - y[Y_PK + k]); /* (no cancellation) */
+        F1 = pl + psa - N * y[Y_PHI];
+        F2 = *i - *ia - th / N;
+        /* a residual within its own rounding: a step on it would be noise */
+        if (fabs(F1) <= 4.0 * DBL_EPSILON * fabs(N * y[Y_PHI])) F1 = 0.0;
+        if (fabs(F2) <= 4.0 * DBL_EPSILON * (fabs(*i) + fabs(*ia) + fabs(th / N))) F2 = 0.0;
+        J21 = 1.0 + sR * l / (N * N);
+        det = -l - a * J21; /* J = [[l, a], [J21, -1]] */
+        if (!(det < 0.0) || !isfinite(det)) return -1;
+        di = -(-F1 - a * F2) / det;
+        dia = -(-J21 * F1 + l * F2) / det;
+        *i += di, *ia += dia;
+        if (fabs(di) <= 1e-9 * fabs(*i) + 1e-300 && fabs(dia) <= 1e-9 * fabs(*ia) + 1e-300) {
+            *pa -= l * di / N; /* to first order, the second is below rounding */
+            return 0;
+        }
+    }
+    return -1;
 }
 
 /* phi_a, i_a and i of the state y, remembered for the last state */
@@ -633,7 +724,7 @@ static void arm_solve(const Instance *c, const double *y, double *phi_a, double 
     for (k = 0; k < n; k++) key[2 + k] = y[Y_PK + k];
     for (k = 0; k < n + 2 && same; k++) same = m->key[k] == key[k];
     if (!same) {
-        m->phi_a = arm_root(c, y, &m->i_a, &m->i);
+        if (arm_newton(c, y, &m->i, &m->i_a, &m->phi_a) != 0) m->i = arm_root(c, y, &m->i_a, &m->phi_a);
         memcpy(m->key, key, sizeof(double) * (size_t)(n + 2));
         m->has = 1;
     }
@@ -652,26 +743,24 @@ static double cell_drive(const Instance *c, const double *y) {
 
 /* f_m = -dW'_l/dx (x, i) - dW'_a/dx (x, i_a) */
 static double arm_force(const Instance *c, const double *y) {
-    double i, ia, f, fa_i, fa;
+    double i, ia, fl, fa;
     arm_solve(c, y, NULL, &ia, &i);
-    table_law_eval(&c->ms.law, y[Y_X], i, NULL, NULL, NULL, NULL, &f);
-    table_law_eval(&c->ms.arm, y[Y_X], i, NULL, NULL, NULL, NULL, &fa_i);
+    table_law_eval(&c->ms.leak, y[Y_X], i, NULL, NULL, NULL, NULL, &fl);
     table_law_eval(&c->ms.arm, y[Y_X], ia, NULL, NULL, NULL, NULL, &fa);
-    return f - fa_i + fa;
+    return fl + fa;
 }
 
 /* W_mag = [i psi_l - W'_l](x, i) + [i_a N phi_a - W'_a(x, i_a)] + sum R_e (phi_a - phi_k)^2 / 2
  * for the main flux phi, other states as in y */
 static double arm_energy(const Instance *c, const double *y, double phi) {
-    double yy[NY], pa, ia, i, p, W, Wa_i, Wa, E;
+    double yy[NY], pa, ia, i, pl, Wl, Wa, E;
     int k;
     memcpy(yy, y, sizeof yy);
     yy[Y_PHI] = phi;
     arm_solve(c, yy, &pa, &ia, &i);
-    table_law_eval(&c->ms.law, y[Y_X], i, &p, NULL, NULL, &W, NULL);
-    table_law_eval(&c->ms.arm, y[Y_X], i, &E, NULL, NULL, &Wa_i, NULL);
+    table_law_eval(&c->ms.leak, y[Y_X], i, &pl, NULL, NULL, &Wl, NULL);
     table_law_eval(&c->ms.arm, y[Y_X], ia, NULL, NULL, NULL, &Wa, NULL);
-    E = i * (p - E) - (W - Wa_i) + ia * RV(N) * pa - Wa;
+    E = i * pl - Wl + ia * RV(N) * pa - Wa;
     for (k = 0; k < IV(n_e); k++) {
         double d = pa - y[Y_PK + k];
         E += 0.5 * c->d.R[VR_R_e_1 + k] * d * d;

@@ -60,8 +60,9 @@ typedef struct {
     TableLaw law;
     int has_arm;     /* 1: the table's psi_a column (cell_flux = armature) */
     TableLaw arm;    /* psi_a(x, i), the same interpolant as law */
+    TableLaw leak;   /* psi_l = psi - psi_a: law minus arm (knots and spline operator of law) */
     ArmatureMemo am;
-    double *mem[20]; /* allocations of the tables and the curve, freed by model_free */
+    double *mem[24]; /* allocations of the tables and the curve, freed by model_free */
     int n_mem;
     int n_curve;      /* eddy-displacement curve (eddy_curve_file): samples, 0 = none */
     double *curve_t;  /* n_curve times from the start, s (increasing) */
