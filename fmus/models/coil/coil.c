@@ -610,7 +610,8 @@ static double static_mmf(const Instance *c, double phi, double x) {
 
 /* ---- eddy cells on the armature's flux (cell_flux = armature; README.md "Armature cells")
  * psi = psi_l(x, i) + N phi_a, with psi_l = psi - psi_a of the two tables' interpolants, and
- * N i = N i_a(N phi_a, x) + sum_k R_e[k] (phi_a - phi_k): a scalar root (in i). */
+ * N i = N i_a(N phi_a, x) + sum_k R_e[k] (phi_a - phi_k): a root in (i, i_a) (arm_newton;
+ * arm_root, a bracketed scalar root in i, the fallback). */
 static int armature(const Instance *c) { return c->ms.has_arm; }
 
 /* psi_l(x, i) and its derivatives along i and (if dl_dx) x */
