@@ -168,3 +168,32 @@ def test_fmi3_build_bitwise_as_fmi2(fmu3_paths, fmu_paths, tables):
     assert np.array_equal(t2, t3)
     for k in OUT:
         assert np.array_equal(r2[k], r3[k]), k
+
+
+def test_restored_state_steps_bit_for_bit(fmu_paths, tables):
+    # the last root (the start of the next one) is part of the FMU state: a run restored
+    # from fmi2GetFMUstate re-steps to the same bits, after other steps in between
+    names = ["i", "x", "psi", "f_m", "W_mag", "x_eddy"]
+    s = Slave(fmu_paths["coil"], params=params(tables["leak"], cell_flux=1), inputs={"V_th": 12.0, "R_th": 500.0})
+    for _ in range(50):
+        s.step(H)
+    s.set(F_ex=300.0)
+    state = s.fmu.getFMUstate()
+    first = []
+    for _ in range(40):
+        s.step(H)
+        first.append(s.get(*names))
+    s.set(F_ex=50.0)  # elsewhere, then back
+    for _ in range(7):
+        s.step(H)
+    s.fmu.setFMUstate(state)
+    s.t -= 47 * H
+    s.set(F_ex=300.0)
+    again = []
+    for _ in range(40):
+        s.step(H)
+        again.append(s.get(*names))
+    s.fmu.freeFMUstate(state)
+    s.free()
+    assert np.ptp(np.array(first)[:, 1]) > 1e-4  # it moves
+    assert np.array_equal(np.array(first), np.array(again))

@@ -679,18 +679,17 @@ static double arm_root(const Instance *c, const double *y, double *ia, double *p
     return i;
 }
 
-/* (i, i_a) by Newton on the two equations, from the current i_s of the total flux alone
- * (the root without cells, i = i_a = i_s):
+/* (i, i_a) by Newton on the two equations from (i0, ia0):
  *     F1 = psi_l(x, i) + psi_a(x, i_a) - psi = 0
  *     F2 = i - i_a - sum_k R_e[k] (phi_a - phi_k) / N = 0,   phi_a = phi - psi_l(x, i) / N
  * forward evaluations of the tables only (no inverse per iterate). 0 when it converged
  * (both steps below 1e-9 of their iterates, then exact to rounding: quadratic), -1 when
  * the Jacobian is not regular (det >= 0) or it did not converge in 30 iterates. */
-static int arm_newton(const Instance *c, const double *y, double *i, double *ia, double *pa) {
+static int arm_newton(const Instance *c, const double *y, double i0, double ia0, double *i, double *ia, double *pa) {
     double N = RV(N), x = y[Y_X], sR = 0.0;
     int k, it;
     for (k = 0; k < IV(n_e); k++) sR += c->d.R[VR_R_e_1 + k];
-    *i = *ia = table_law_current(&c->ms.law, x, N * y[Y_PHI]);
+    *i = i0, *ia = ia0;
     for (it = 0; it < 30; it++) {
         double pl, l, psa, a, F1, F2, J21, det, di, dia, th = 0.0;
         table_law_eval(&c->ms.leak, x, *i, &pl, &l, NULL, NULL, NULL);
@@ -716,16 +715,26 @@ static int arm_newton(const Instance *c, const double *y, double *i, double *ia,
     return -1;
 }
 
-/* phi_a, i_a and i of the state y, remembered for the last state */
+/* phi_a, i_a and i of the state y, remembered for the last state. The root starts from the
+ * last one (the states asked for in turn are close: 2 Newton iterates, none of them an
+ * inverse), else, or if that fails, from the current i_s of the total flux alone (the
+ * root without cells, i = i_a = i_s); the bracketed root in i is the last resort. The
+ * last root is model state (ModelState.am, copied with the FMU state): the roots, equal
+ * to rounding whatever their start, are then the same bits again after a restored state. */
 static void arm_solve(const Instance *c, const double *y, double *phi_a, double *i_a, double *i) {
-    ArmatureMemo *m = (ArmatureMemo *)&c->ms.am; /* a cache of a pure function, not model state */
+    ArmatureMemo *m = (ArmatureMemo *)&c->d.m.am; /* the start of the next root, not an input of the law */
     int n = IV(n_e), k, same = m->has;
     double key[COIL_CELLS + 2];
     key[0] = y[Y_X], key[1] = y[Y_PHI];
     for (k = 0; k < n; k++) key[2 + k] = y[Y_PK + k];
     for (k = 0; k < n + 2 && same; k++) same = m->key[k] == key[k];
     if (!same) {
-        if (arm_newton(c, y, &m->i, &m->i_a, &m->phi_a) != 0) m->i = arm_root(c, y, &m->i_a, &m->phi_a);
+        int st = m->has ? arm_newton(c, y, m->i, m->i_a, &m->i, &m->i_a, &m->phi_a) : -1;
+        if (st != 0) {
+            double i_s = table_law_current(&c->ms.law, y[Y_X], RV(N) * y[Y_PHI]);
+            st = arm_newton(c, y, i_s, i_s, &m->i, &m->i_a, &m->phi_a);
+        }
+        if (st != 0) m->i = arm_root(c, y, &m->i_a, &m->phi_a);
         memcpy(m->key, key, sizeof(double) * (size_t)(n + 2));
         m->has = 1;
     }

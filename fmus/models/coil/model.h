@@ -10,6 +10,14 @@ enum { Y_PHI = 0, Y_PK = 1, Y_X = 1 + COIL_CELLS, Y_V, Y_Q, Y_EE,
        Y_QS, Y_ES, Y_EO, Y_WM, /* suppression: drive charge, element energy, ohmic loss, work on the armature */
        NY };
 
+/* Cells on the armature's flux (cell_flux = armature): the root phi_a, i_a, i of the last
+ * state (x, phi, phi_k) asked for, the start of the next root (coil.c, arm_solve). */
+typedef struct {
+    int has;
+    double key[COIL_CELLS + 2]; /* x, phi, phi_1..phi_n_e */
+    double phi_a, i_a, i;
+} ArmatureMemo;
+
 typedef struct {
     double y[NY];
     int contact;
@@ -21,6 +29,7 @@ typedef struct {
     double E_join;
     double dphi;    /* dphi/dt at the communication point */
     int clamp;      /* the suppression element across the coil conducts (V_s input) */
+    ArmatureMemo am; /* cell_flux = armature: the last root */
 } ModelState;
 
 /* spline weights over the table rows at one opening (coil.c, weights) */
@@ -46,22 +55,12 @@ typedef struct {
     Weights w_last;
 } TableLaw;
 
-/* Cells on the armature's flux (cell_flux = armature): the solution phi_a, i_a, i of the
- * scalar root for the state (x, phi, phi_k), remembered for the last state (a pure
- * function of it, not model state). */
-typedef struct {
-    int has;
-    double key[COIL_CELLS + 2]; /* x, phi, phi_1..phi_n_e */
-    double phi_a, i_a, i;
-} ArmatureMemo;
-
 typedef struct {
     int has_table;   /* 1: static law from table_file; 0: analytic reluctance */
     TableLaw law;
     int has_arm;     /* 1: the table's psi_a column (cell_flux = armature) */
     TableLaw arm;    /* psi_a(x, i), the same interpolant as law */
     TableLaw leak;   /* psi_l = psi - psi_a: law minus arm (knots and spline operator of law) */
-    ArmatureMemo am;
     double *mem[24]; /* allocations of the tables and the curve, freed by model_free */
     int n_mem;
     int n_curve;      /* eddy-displacement curve (eddy_curve_file): samples, 0 = none */
