@@ -112,8 +112,8 @@ def test_plain_c_master_runs_every_fmu(fmu_paths, tmp_path):
             text=True,
         )
         assert res.returncode == 0, res.stderr
-        ns_step, ns_state = map(float, res.stdout.split())
-        assert ns_step > 0 and ns_state > 0
+        ns_step, ns_state, cpu_step = map(float, res.stdout.split())  # wall, wall, CPU
+        assert ns_step > 0 and ns_state > 0 and cpu_step > 0
 
 
 @pytest.mark.skipif(__import__("shutil").which("cmake") is None, reason="needs cmake")

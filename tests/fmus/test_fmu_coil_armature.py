@@ -49,7 +49,14 @@ def tables(tmp_path_factory):
 
 
 def params(path, cells=4, cell_flux=0, rtol=1e-10):
-    p = {"table_file": str(path), "n_e": cells, "x0": 12.6e-6, "rtol": rtol, "initial": 1, "cell_flux": cell_flux}
+    p = {
+        "table_file": str(path),
+        "n_e": cells,
+        "x0": 12.6e-6,
+        "rtol": rtol,
+        "initial": 1,
+        "cell_flux": cell_flux,
+    }
     for k in range(cells):
         p[f"R_e[{k + 1}]"], p[f"G_e[{k + 1}]"] = R_E[k], G_E[k]
     return p
@@ -78,7 +85,9 @@ def test_no_leakage_is_the_coil_flux_law(fmu_paths, tables, L):
     # at 1e-12 (measured 1.4e-13 on i), P_eddy at 1e-11: it is the square of theta, a
     # difference of cell fluxes near relaxation (measured 1.5e-12)
     coil = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["same"]), inputs=drive(L=L))[1]
-    arm = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["same"], cell_flux=1), inputs=drive(L=L))[1]
+    arm = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["same"], cell_flux=1), inputs=drive(L=L))[
+        1
+    ]
     assert coil["x"].max() > 1e-2  # the armature flies off
     for k in OUT:
         assert rel(arm[k], coil[k]) < (1e-11 if k == "P_eddy" else 1e-12), (k, rel(arm[k], coil[k]))
@@ -108,7 +117,9 @@ def test_energy_books_close(fmu_paths, tables, name, V, R, F, V_s):
     t, r = run(fmu_paths["coil"], 0.03, H, names, params=p, inputs=drive(V, R, F, V_s=V_s))
     V_th = np.where(t < 0.02 - 1e-12, V, 0.0)
     E_supply = np.concatenate([[0.0], np.cumsum(V_th[:-1] * np.diff(r["q_s"]))])
-    books = E_supply - r["E_ohm"] - r["E_eddy"] - (r["W_mag"] - r["W_mag"][0]) - r["W_mech"] - r["E_suppression"]
+    books = (
+        E_supply - r["E_ohm"] - r["E_eddy"] - (r["W_mag"] - r["W_mag"][0]) - r["W_mech"] - r["E_suppression"]
+    )
     assert r["x"].max() > 5e-3 and r["E_eddy"][-1] > 1e-3 * E_supply[-1]  # it moves, the cells work
     assert np.max(np.abs(books)) < 1e-6 * E_supply[-1]
     if V_s:
@@ -151,12 +162,16 @@ def test_missing_psi_a_column_fails_at_initialisation(fmu_paths):
 
 def test_bad_armature_settings_are_refused(fmu_paths, tmp_path):
     bad = table(tmp_path, "bad", lambda x, i, psi: psi * (1.0 - 0.99 * (i > 0.5)))  # falls with i
-    assert "psi_a must be 0 at i = 0 and increase with i" in _init_error(fmu_paths["coil"], params(bad, cell_flux=1))
+    assert "psi_a must be 0 at i = 0 and increase with i" in _init_error(
+        fmu_paths["coil"], params(bad, cell_flux=1)
+    )
     analytic = {"cell_flux": 1, "n_e": 1}
     assert "needs a table_file" in _init_error(fmu_paths["coil"], analytic)
     curve = tmp_path / "curve.csv"
     curve.write_text("time,x_eddy\n0,0\n1,1e-5\n")
-    p = dict(params(table(tmp_path, "ok", lambda x, i, psi: psi), cells=0, cell_flux=1), eddy_curve_file=str(curve))
+    p = dict(
+        params(table(tmp_path, "ok", lambda x, i, psi: psi), cells=0, cell_flux=1), eddy_curve_file=str(curve)
+    )
     assert "not with an eddy_curve_file" in _init_error(fmu_paths["coil"], p)
 
 
@@ -174,7 +189,9 @@ def test_restored_state_steps_bit_for_bit(fmu_paths, tables):
     # the last root (the start of the next one) is part of the FMU state: a run restored
     # from fmi2GetFMUstate re-steps to the same bits, after other steps in between
     names = ["i", "x", "psi", "f_m", "W_mag", "x_eddy"]
-    s = Slave(fmu_paths["coil"], params=params(tables["leak"], cell_flux=1), inputs={"V_th": 12.0, "R_th": 500.0})
+    s = Slave(
+        fmu_paths["coil"], params=params(tables["leak"], cell_flux=1), inputs={"V_th": 12.0, "R_th": 500.0}
+    )
     for _ in range(50):
         s.step(H)
     s.set(F_ex=300.0)
