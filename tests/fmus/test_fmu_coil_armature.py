@@ -214,3 +214,24 @@ def test_restored_state_steps_bit_for_bit(fmu_paths, tables):
     s.free()
     assert np.ptp(np.array(first)[:, 1]) > 1e-4  # it moves
     assert np.array_equal(np.array(first), np.array(again))
+
+
+@pytest.mark.parametrize("junction", [0, 1])
+def test_inductor_junction_rules_hold(fmu_paths, tables, junction):
+    # the supplementary inductor (L 0.2 H, 50 mA) joins a 12 V stand-by at 15 ms: the flux
+    # rule keeps psi + L i, the energy rule W_mag + L i^2 / 2 (E_join = 0), to rounding
+    p = dict(params(tables["leak"], cell_flux=1), junction=junction)
+    s = Slave(fmu_paths["coil"], params=p, inputs={"V_th": 12.0, "R_th": 500.0})
+    for _ in range(150):
+        s.step(H)
+    psi0, i0, W0 = s.get("psi", "i", "W_mag")
+    s.set(L_th=0.2, i_join=0.05)
+    psi1, i1, W1, E_join = s.get("psi", "i", "W_mag", "E_join")
+    s.free()
+    assert i1 > 2 * i0  # the inductor's current joined
+    if junction == 0:
+        assert psi1 + 0.2 * i1 == pytest.approx(psi0 + 0.2 * 0.05, rel=1e-14)
+        assert E_join > 0.0
+    else:
+        assert W1 + 0.1 * i1**2 == pytest.approx(W0 + 0.1 * 0.05**2, rel=1e-12)
+        assert abs(E_join) < 1e-12 * W0
