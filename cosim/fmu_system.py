@@ -102,18 +102,6 @@ def lock_system(sc: dict, where: str = "scenario") -> System:
     from .calibration import load_eddy
 
     coil = sc["coil"]
-    if coil.get("cell_flux", "coil") != "coil":
-        from .errors import InputError
-        from .fmu_keys import fmu_variables
-
-        if "coil.cell_flux" not in fmu_variables():  # a coil FMU without the parameter
-            raise InputError(
-                where,
-                "coil.cell_flux",
-                coil["cell_flux"],
-                "'coil' with the FMUs of this build (their coil has no cell_flux; "
-                "selfsense reference runs 'armature')",
-            )
     R_e = G_e = ()
     if coil["eddy"] == "calibration":
         cells = load_eddy(coil["calibration"])

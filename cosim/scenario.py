@@ -69,7 +69,14 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         ),
     },
     "coil": {
-        **fmu_keys("coil", m=dict(doc="armature mass (the coil FMU's moving mass is m + m_door)")),
+        **fmu_keys(
+            "coil",
+            m=dict(doc="armature mass (the coil FMU's moving mass is m + m_door)"),
+            cell_flux=dict(
+                doc="the flux the eddy cells follow: the coil's (leakage included) or the armature's "
+                "(a coil.table with the psi_a column); default: the calibration's [eddy] cell_flux"
+            ),
+        ),
         "m_door": Key(
             "float",
             0.0,
@@ -143,19 +150,6 @@ SCENARIO_SPEC: dict[str, dict[str, Key]] = {
         "coupling": Key("str", "gauss-seidel", choices=("jacobi", "gauss-seidel")),
     },
 }
-
-# coil.cell_flux: the coil FMU's parameter cell_flux names it (fmu_keys gives it then);
-# by hand for a coil FMU without it (selfsense run then refuses "armature": cosim.fmu_system)
-SCENARIO_SPEC["coil"].setdefault(
-    "cell_flux",
-    Key(
-        "str",
-        "coil",
-        choices=("coil", "armature"),
-        doc="the flux the eddy cells follow: the coil's (leakage included) or the armature's "
-        "(a coil.table with the psi_a column); default: the calibration's [eddy] cell_flux",
-    ),
-)
 
 DEFAULTS_DOC = "Defaults are Table 6.1's standard EM unit with Section 6.3's activation settings."
 

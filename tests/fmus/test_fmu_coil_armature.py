@@ -235,3 +235,68 @@ def test_inductor_junction_rules_hold(fmu_paths, tables, junction):
     else:
         assert W1 + 0.1 * i1**2 == pytest.approx(W0 + 0.1 * 0.05**2, rel=1e-12)
         assert abs(E_join) < 1e-12 * W0
+
+
+@pytest.mark.parametrize("name", ["scaled", "leak"])
+@pytest.mark.parametrize("V, F", [(12.0, 300.0), (95.0, 0.0)])
+def test_matches_the_reference(fmu_paths, tables, name, V, F):
+    # the FMU alone with a constant drive (no coupling error) against the monolithic
+    # reference's armature law (cosim.lumped.coil_armature, its own root in i_a): a
+    # switch-on from zero current pulled off by 300 N at 10 ms, and a 95 V activation.
+    # Both integrate tightly (reference rtol 1e-10, FMU 1e-12): 1e-6 relative is the
+    # required bound (measured <= 3e-10)
+    from cosim.reference import coil_from_scenario, simulate
+    from cosim.thesis_data import scenario
+
+    Z = 500.0 if V == 12.0 else 0.0
+    coil_sc = {
+        "x0": 12.6e-6,
+        "eddy": "calibration",
+        "calibration": str(ROOT / "data/calibration/fem_solid.toml"),
+        "model": "table",
+        "table": str(tables[name]),
+        "cell_flux": "armature",
+    }
+    sc = scenario(
+        "t",
+        run={"stop_time": 0.03, "output_interval": H, "initial": "zero"},
+        coil=coil_sc,
+        circuit={"V_sup": V, "Z_x": Z, "activation": "none"},
+        detector={"method": "none"},
+        load={"kind": "step", "F": F, "t_start": 0.01},
+    )
+    ref = simulate(sc)
+    coil = coil_from_scenario(sc["coil"])
+    p = dict(params(tables[name], cells=coil.n_eddy, cell_flux=1, rtol=1e-12), initial=1)
+    p.update(
+        N=coil.N, A_eq=coil.A_eq, l=coil.l, x0=coil.x0, R_c=coil.R_c, m=coil.m, table_x_ref=coil.law.x_ref
+    )
+    for k in range(coil.n_eddy):
+        p[f"R_e[{k + 1}]"], p[f"G_e[{k + 1}]"] = float(coil.eddy.R_e[k]), float(coil.eddy.G_e[k])
+    keys = ["i", "V_sens", "x", "psi", "f_m", "W_mag", "x_eddy"]
+    inputs = {"V_th": V, "R_th": Z, "F_ex": lambda t: F if t >= 0.01 - 1e-12 else 0.0}
+    tf, r = run(fmu_paths["coil"], 0.03, H, keys, params=p, inputs=inputs)
+    col = ref.columns
+    assert np.allclose(tf, ref.time, rtol=0, atol=1e-12)
+    if F:
+        assert col["x"].max() > 1e-2  # the armature flies off
+    for k in keys:
+        if np.max(np.abs(col[k])) > 1e-12 and np.ptp(col[k]) > 0.0:  # x held at 0; V_sens = V_th
+            assert rel(r[k], col[k]) < 1e-6, (k, rel(r[k], col[k]))
+
+
+def test_scenario_key_sets_the_fmu_parameter(tables, tmp_path):
+    # selfsense run's parameters (cosim.fmu_system.lock_system): coil.cell_flux as the
+    # code of the FMU spec, set in the scenario or taken from the calibration's [eddy]
+    from cosim.fmu_system import lock_system
+    from cosim.thesis_data import scenario
+
+    cal = tmp_path / "cal.toml"
+    cal.write_text('[eddy]\nR_e = [2e7]\nG_e = [3e3]\ncell_flux = "armature"\n')
+    coil = {"model": "table", "table": str(tables["leak"]), "eddy": "calibration", "calibration": str(cal)}
+    assert lock_system(scenario("t", coil=coil)).params["coil"]["cell_flux"] == 1
+    assert lock_system(scenario("t", coil=dict(coil, cell_flux="coil"))).params["coil"]["cell_flux"] == 0
+    assert (
+        lock_system(scenario("t", coil={"model": "table", "table": str(LINEAR)})).params["coil"]["cell_flux"]
+        == 0
+    )
