@@ -320,7 +320,10 @@ class Reference:
         """Make the suppression element's state consistent with the present mode's
         source (a mode change moves ``V_th``, ``R_th`` at once, with no crossing for the
         integrator's events to find): it conducts iff ``V_th - R_th i + V_s < 0`` with
-        ``R_th > 0``. Returns ``"clamp on"``/``"clamp off"`` when it switched, else None.
+        ``R_th > 0``, in a band of 1e-9 of ``|V_th| + V_s`` kept as it is (at the state of
+        a turn-on or turn-off event the margin is 0 to the root's rounding, of either
+        sign: the event decides). Returns ``"clamp on"``/``"clamp off"`` when it
+        switched, else None.
 
         Parameters
         ----------
@@ -332,7 +335,8 @@ class Reference:
         V, R, _, _ = self.source(y[self.ic])
         i = self.coil.current(y[0], y[1 : 1 + self.ne], y[self.ix])
         margin = V - R * i + self.V_s
-        on = R > 0.0 and (margin < 0.0 or (self.clamp_on and margin <= 0.0))
+        band = 1e-9 * (abs(V) + self.V_s)
+        on = R > 0.0 and (margin < -band or (self.clamp_on and margin <= band))
         if on == self.clamp_on:
             return None
         self.clamp_on = on
@@ -384,7 +388,7 @@ class Reference:
             out[self.imt] = y[self.imt + 1]
             out[self.imt + 1] = (self.force_ex(t) - self.arm_force(t, y)) / self.mount[2]
         out[q + 1] = coil.R_c * i * i + R_src * i_s * i_s  # ohmic loss
-        out[q + 4] = self.V_s * (i - i_s) if self.clamp_on else 0.0  # suppression
+        out[q + 4] = self.V_s * (i - i_s) if self.clamp_on and self.V_s is not None else 0.0  # suppression
         # eddy loss; with a curve its MMF's power R_eddy phi dphi/dt (continuous where the
         # curve's slope jumps): the summary's E_eddy takes off the energy 5.44's reluctance
         # stores, R_eddy phi^2/2 (in W_mag), leaving the curve's work -int f_e dx_eddy
