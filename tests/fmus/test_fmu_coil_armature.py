@@ -82,8 +82,8 @@ def test_no_leakage_is_the_coil_flux_law(fmu_paths, tables, L):
     # i = i_a + sum theta / N is today's (N i_s + sum theta) / N to rounding, i_a the
     # inverse of the same table (the root's Newton refines the inverse's 1e-14 in its
     # cubic's parameter). A moving run (and an inductor junction) at rtol 1e-10 keeps that
-    # at 1e-12 (measured 1.4e-13 on i), P_eddy at 1e-11: it is the square of theta, a
-    # difference of cell fluxes near relaxation (measured 1.5e-12)
+    # at 1e-12 (measured 2.7e-13 on i), P_eddy at 1e-11: it is the square of theta, a
+    # difference of cell fluxes near relaxation (measured 2.9e-12)
     coil = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["same"]), inputs=drive(L=L))[1]
     arm = run(fmu_paths["coil"], 0.03, H, OUT, params=params(tables["same"], cell_flux=1), inputs=drive(L=L))[
         1
