@@ -111,7 +111,8 @@ def test_energy_books_close(fmu_paths, tables, name, V, R, F, V_s):
     # V_th q_s = E_ohm + E_eddy + W_mag change + W_mech + E_suppression on every row: the
     # magnetic energy, force and cell loss are consistent with the current of the root.
     # The books are quadratures of the integrated state: they close to the integrator's
-    # tolerance (measured 3e-9 of the supply energy at rtol 1e-10); 1e-6 is the bound
+    # tolerance (measured 7e-10 to 2.6e-8 of the supply energy at rtol 1e-10, the largest
+    # with the diode conducting); 1e-6 is the bound
     names = ["q_s", "E_ohm", "E_eddy", "W_mag", "W_mech", "E_suppression", "x"]
     p = params(tables[name], cell_flux=1)
     t, r = run(fmu_paths["coil"], 0.03, H, names, params=p, inputs=drive(V, R, F, V_s=V_s))
