@@ -1,4 +1,5 @@
 /* coil FMU callbacks: equations in README.md (docs/lumped-model.md). */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -151,6 +152,29 @@ static int table_law_init(TableLaw *law, int J, int K, const double *x, const do
     return 0;
 }
 
+/* The law of the difference of two laws on the same grid (psi_l = psi - psi_a): the
+ * interpolant is a Hermite cubic in i with the rows' values and pchip slopes, splined in u,
+ * linear in (values, slopes), so the difference of the data (values, slopes, co-energies
+ * and their spline second derivatives) is the difference of the interpolants, in one
+ * evaluation. The knots and the spline operator are shared with a. */
+static int table_law_difference(TableLaw *out, const TableLaw *a, const TableLaw *b,
+                                void *(*alloc)(void *ctx, size_t n, size_t size), void *ctx) {
+    int n = a->J * a->K, r;
+    *out = *a;
+    out->has_w = out->has_i = 0;
+    out->p = (double *)alloc(ctx, (size_t)n, sizeof(double));
+    out->d = (double *)alloc(ctx, (size_t)n, sizeof(double));
+    out->w = (double *)alloc(ctx, (size_t)n, sizeof(double));
+    out->Sp = (double *)alloc(ctx, (size_t)(3 * n), sizeof(double));
+    if (!out->p || !out->d || !out->w || !out->Sp) return -1;
+    out->Sd = out->Sp + n, out->Sw = out->Sp + 2 * n;
+    for (r = 0; r < n; r++) {
+        out->p[r] = a->p[r] - b->p[r], out->d[r] = a->d[r] - b->d[r], out->w[r] = a->w[r] - b->w[r];
+        out->Sp[r] = a->Sp[r] - b->Sp[r], out->Sd[r] = a->Sd[r] - b->Sd[r], out->Sw[r] = a->Sw[r] - b->Sw[r];
+    }
+    return 0;
+}
+
 /* The spline weights over the rows at opening x, in local form: for any tabulated
  * quantity X (J*K) with SX = S X, c . X[:, k] = a0 X[j,k] + a1 X[j+1,k] + b0 SX[j,k] + b1 SX[j+1,k]
  * and dc/du . X[:, k] the same with (g0, g1, e0, e1): O(1) per evaluation. */
@@ -206,7 +230,8 @@ static double comb(const TableLaw *law, const Weights *w, const double *X, const
     return w->a0 * X[r0] + w->a1 * X[r1] + w->b0 * SX[r0] + w->b1 * SX[r1];
 }
 
-/* value, d/di and integral of the combined rows (deriv: with dc/du) at |i| */
+/* value, d/di and integral of the combined rows (deriv: with dc/du) at |i|; D and W may be
+ * NULL (not computed) */
 static void combined(const TableLaw *law, const Weights *w, double i, int deriv, double *P, double *D, double *W) {
     int K = law->K, k, lo = 0, hi = K - 1;
     const double *I = law->cur;
@@ -215,8 +240,9 @@ static void combined(const TableLaw *law, const Weights *w, double i, int deriv,
         double s = a - I[K - 1];
         p0 = comb(law, w, law->p, law->Sp, K - 1, deriv);
         d0 = comb(law, w, law->d, law->Sd, K - 1, deriv);
-        *P = p0 + d0 * s, *D = d0;
-        *W = comb(law, w, law->w, law->Sw, K - 1, deriv) + p0 * s + d0 * s * s / 2.0;
+        *P = p0 + d0 * s;
+        if (D) *D = d0;
+        if (W) *W = comb(law, w, law->w, law->Sw, K - 1, deriv) + p0 * s + d0 * s * s / 2.0;
         return;
     }
     while (hi - lo > 1) { /* I[lo] <= a < I[hi] */
@@ -230,29 +256,33 @@ static void combined(const TableLaw *law, const Weights *w, double i, int deriv,
     p0 = comb(law, w, law->p, law->Sp, k, deriv), p1 = comb(law, w, law->p, law->Sp, k + 1, deriv);
     d0 = h * comb(law, w, law->d, law->Sd, k, deriv), d1 = h * comb(law, w, law->d, law->Sd, k + 1, deriv);
     *P = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * d1;
-    *D = ((6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1) / h;
-    *W = comb(law, w, law->w, law->Sw, k, deriv) +
-         h * ((t - t3 + t4 / 2) * p0 + (t2 / 2 - 2 * t3 / 3 + t4 / 4) * d0 + (t3 - t4 / 2) * p1 + (-t3 / 3 + t4 / 4) * d1);
+    if (D) *D = ((6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1) / h;
+    if (W)
+        *W = comb(law, w, law->w, law->Sw, k, deriv) +
+             h * ((t - t3 + t4 / 2) * p0 + (t2 / 2 - 2 * t3 / 3 + t4 / 4) * d0 + (t3 - t4 / 2) * p1 + (-t3 / 3 + t4 / 4) * d1);
 }
 
 static void table_law_eval(const TableLaw *law, double x, double i, double *psi, double *dpsi_di, double *dpsi_dx,
                            double *W, double *f_m) {
     Weights w = weights(law, x);
-    double sign = i > 0.0 ? 1.0 : -1.0, r = x + law->x_ref, P, D, Wc, Px, Dx, Wx;
+    double sign = i > 0.0 ? 1.0 : -1.0, r = x + law->x_ref, P, D, Wc, Px, Wx;
     if (psi || dpsi_di || W) {
-        combined(law, &w, i, 0, &P, &D, &Wc);
+        combined(law, &w, i, 0, &P, dpsi_di ? &D : NULL, W ? &Wc : NULL);
         if (psi) *psi = i != 0.0 ? sign * P : 0.0;
         if (dpsi_di) *dpsi_di = D;
         if (W) *W = Wc;
     }
     if (dpsi_dx || f_m) {
-        combined(law, &w, i, 1, &Px, &Dx, &Wx);
+        combined(law, &w, i, 1, &Px, NULL, f_m ? &Wx : NULL);
         if (dpsi_dx) *dpsi_dx = i != 0.0 ? sign * Px / r : 0.0;
         if (f_m) *f_m = -Wx / r;
     }
 }
 
-static double table_law_invert(const TableLaw *law, double x, double psi);
+static double table_law_invert_slope(const TableLaw *law, double x, double psi, double *slope);
+static double table_law_invert(const TableLaw *law, double x, double psi) {
+    return table_law_invert_slope(law, x, psi, NULL);
+}
 
 /* i(psi, x), remembered for the last (x, psi): the derivatives, the contact event and
  * the outputs ask for the same state several times */
@@ -265,16 +295,22 @@ static double table_law_current(const TableLaw *law, double x, double psi) {
     return memo->i_last;
 }
 
-static double table_law_invert(const TableLaw *law, double x, double psi) {
+/* i(psi, x) of the table law; slope (if not NULL): dpsi/di there, from the last Newton
+ * iterate (to the iteration's accuracy) */
+static double table_law_invert_slope(const TableLaw *law, double x, double psi, double *slope) {
     int K = law->K, k, it;
     const double *I = law->cur;
     Weights w;
     double target = fabs(psi), sign = psi > 0.0 ? 1.0 : -1.0, PK, DK, p0, p1, d0, d1, h, lo = 0.0, hi = 1.0, t;
-    if (psi == 0.0) return 0.0;
     w = weights(law, x);
+    if (psi == 0.0) {
+        if (slope) *slope = comb(law, &w, law->d, law->Sd, 0, 0);
+        return 0.0;
+    }
     PK = comb(law, &w, law->p, law->Sp, K - 1, 0);
     if (target >= PK) {
         DK = comb(law, &w, law->d, law->Sd, K - 1, 0);
+        if (slope) *slope = DK;
         return sign * (I[K - 1] + (target - PK) / DK);
     }
     { /* bisect the knots: c . p[:, k] increases with k */
@@ -296,6 +332,7 @@ static double table_law_invert(const TableLaw *law, double x, double psi) {
         double df = (6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * d1;
         if (f > 0.0) hi = t;
         else lo = t;
+        if (slope) *slope = df / h;
         tn = df > 0.0 ? t - f / df : 0.5 * (lo + hi);
         if (!(lo <= tn && tn <= hi)) tn = 0.5 * (lo + hi);
         if (fabs(tn - t) <= 1e-14 || hi - lo <= 1e-16) { /* quadratic: t is exact to rounding */
@@ -313,7 +350,7 @@ static double table_law_invert(const TableLaw *law, double x, double psi) {
 
 static void *law_alloc(void *ctx, size_t n, size_t size) {
     Instance *c = (Instance *)ctx;
-    double *p = c->ms.n_mem < 10 ? (double *)fmu_calloc(c, n, size) : NULL;
+    double *p = c->ms.n_mem < 24 ? (double *)fmu_calloc(c, n, size) : NULL;
     if (p) c->ms.mem[c->ms.n_mem++] = p;
     return p;
 }
@@ -337,15 +374,20 @@ static char *read_file(Instance *c, const char *path) {
     return text;
 }
 
-/* rows "x,i,psi[,...]" (header skipped) in x-major order on a full grid */
-static fmi2Status parse_coil_table(Instance *c, char *text, const char *path) {
+static int header_column(const char *line, const char *name);
+static int csv_field(const char *line, int col, double *v);
+
+/* rows "x,i,psi[,...]" (header skipped) in x-major order on a full grid; with arm, also
+ * the column psi_a the header names (the linkage of the armature's flux) */
+static fmi2Status parse_coil_table(Instance *c, char *text, const char *path, int arm) {
     double *x = (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double));
     double *i = (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double));
     double *p = (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double));
+    double *pa = arm ? (double *)fmu_calloc(c, MAX_TABLE_ROWS, sizeof(double)) : NULL;
     char *line = text, *next;
-    int n = 0, K = 0, J, r, row = 0, st;
+    int n = 0, K = 0, J, r, row = 0, st, col_a = -1;
     fmi2Status out = fmi2OK;
-    if (!x || !i || !p) {
+    if (!x || !i || !p || (arm && !pa)) {
         out = FMU_ERROR(c, "coil: out of memory for the table");
         goto done;
     }
@@ -364,7 +406,10 @@ static fmi2Status parse_coil_table(Instance *c, char *text, const char *path) {
             for (q = e; *q == ' ' || *q == '\t' || *q == ','; q++) {}
         }
         if (f < 3) {
-            if (row == 1) continue; /* header */
+            if (row == 1) { /* header */
+                col_a = header_column(line, "psi_a");
+                continue;
+            }
             out = FMU_ERROR(c, "coil: %s row %d is not 'x,i,psi,...'", path, row);
             goto done;
         }
@@ -372,8 +417,21 @@ static fmi2Status parse_coil_table(Instance *c, char *text, const char *path) {
             out = FMU_ERROR(c, "coil: %s has more than %d rows", path, MAX_TABLE_ROWS);
             goto done;
         }
+        if (arm && col_a < 0) {
+            out = FMU_ERROR(c, "coil: cell_flux = armature needs the column 'psi_a' in table_file %s (its header "
+                               "names no such column; selfsense fem tables writes it)", path);
+            goto done;
+        }
+        if (arm && !csv_field(line, col_a, &pa[n])) {
+            out = FMU_ERROR(c, "coil: %s row %d has no finite number in the column 'psi_a'", path, row);
+            goto done;
+        }
         x[n] = v[0], i[n] = v[1], p[n] = v[2];
         n++;
+    }
+    if (arm && col_a < 0) {
+        out = FMU_ERROR(c, "coil: cell_flux = armature needs the column 'psi_a' in table_file %s", path);
+        goto done;
     }
     while (K < n && x[K] == x[0]) K++;
     J = K > 0 ? n / K : 0;
@@ -390,10 +448,20 @@ static fmi2Status parse_coil_table(Instance *c, char *text, const char *path) {
         out = FMU_ERROR(c, "coil: %s: openings and currents must increase from 0, psi = 0 at i = 0 and increase "
                            "with i", path);
     else c->ms.has_table = 1;
+    if (out == fmi2OK && arm) {
+        st = table_law_init(&c->ms.arm, J, K, x, i, pa, RV(table_x_ref), law_alloc, c);
+        if (st == -1) out = FMU_ERROR(c, "coil: out of memory for the table");
+        else if (st != 0)
+            out = FMU_ERROR(c, "coil: %s: psi_a must be 0 at i = 0 and increase with i (cell_flux = armature)", path);
+        else if (table_law_difference(&c->ms.leak, &c->ms.law, &c->ms.arm, law_alloc, c) != 0)
+            out = FMU_ERROR(c, "coil: out of memory for the table");
+        else c->ms.has_arm = 1;
+    }
 done:
     fmu_free(c, x);
     fmu_free(c, i);
     fmu_free(c, p);
+    if (pa) fmu_free(c, pa);
     return out;
 }
 
@@ -405,7 +473,7 @@ static fmi2Status load_coil_table(Instance *c) {
     if (fmu_resource_path(c, "coil: table_file", file, path, sizeof path) != fmi2OK) return fmi2Error;
     text = read_file(c, path);
     if (!text) return FMU_ERROR(c, "coil: cannot read table_file \"%s\" (or larger than 16 MB)", path);
-    st = parse_coil_table(c, text, path);
+    st = parse_coil_table(c, text, path, IV(cell_flux) == VR_cell_flux_ARMATURE);
     fmu_free(c, text);
     return st;
 }
@@ -540,18 +608,210 @@ static double static_mmf(const Instance *c, double phi, double x) {
     return RV(N) * table_law_current(&c->ms.law, x, RV(N) * phi);
 }
 
+/* ---- eddy cells on the armature's flux (cell_flux = armature; README.md "Armature cells")
+ * psi = psi_l(x, i) + N phi_a, with psi_l = psi - psi_a of the two tables' interpolants, and
+ * N i = N i_a(N phi_a, x) + sum_k R_e[k] (phi_a - phi_k): a root in (i, i_a) (arm_newton;
+ * arm_root, a bracketed scalar root in i, the fallback). */
+static int armature(const Instance *c) { return c->ms.has_arm; }
+
+/* psi_l(x, i) and its derivatives along i and (if dl_dx) x */
+static void leakage(const Instance *c, double x, double i, double *pl, double *dl_di, double *dl_dx) {
+    table_law_eval(&c->ms.leak, x, i, pl, dl_di, dl_dx, NULL, NULL);
+}
+
+/* h(i) = i_a + sum_k R_e[k] (phi_a - phi_k) / N - i for the coil current i, with
+ * N phi_a = psi - psi_l(x, i) and i_a its inverse of psi_a (decreasing in i while
+ * dpsi_l/di >= 0); dh/di and the slopes di_a/di, dphi_a/di */
+static double arm_residual(const Instance *c, const double *y, double i, double *dh, double *ia, double *pa,
+                           double *dia, double *dpa) {
+    double N = RV(N), x = y[Y_X], s = 0.0, sR = 0.0, pl, dl, a;
+    int k;
+    leakage(c, x, i, &pl, &dl, NULL);
+    *pa = y[Y_PHI] - pl / N; /* (not (psi - psi_l) / N: exact where psi_l = 0) */
+    *ia = table_law_invert_slope(&c->ms.arm, x, N * *pa, &a);
+    for (k = 0; k < IV(n_e); k++) {
+        double Rk = c->d.R[VR_R_e_1 + k];
+        s += Rk * (*pa - y[Y_PK + k]);
+        sR += Rk;
+    }
+    *dia = -dl / a, *dpa = -dl / N;
+    *dh = *dia + sR * *dpa / N - 1.0;
+    return *ia + s / N - i;
+}
+
+/* The fallback of arm_newton: a root of h by bracketing, whatever the sign of dh/di (h
+ * decreases while dpsi_l/di >= 0): from the current of the total flux alone, steps
+ * doubled both ways until h changes sign, then Newton kept inside the bracket (bisection
+ * where it leaves it) down to a step below 1e-9 of i (then exact to rounding: quadratic;
+ * i_a and phi_a follow it to first order) or a bracket of rounding width. */
+static double arm_root(const Instance *c, const double *y, double *ia, double *pa) {
+    double i = table_law_current(&c->ms.law, y[Y_X], RV(N) * y[Y_PHI]), step = fmax(fabs(i), 1e-9);
+    double a, b, ha, hb, h, dh, dia, dpa;
+    int it;
+    ha = hb = h = arm_residual(c, y, i, &dh, ia, pa, &dia, &dpa);
+    a = b = i;
+    for (it = 0; it < 200 && h != 0.0 && (ha > 0.0) == (hb > 0.0); it++, step *= 2.0) {
+        a = i - step, b = i + step;
+        ha = arm_residual(c, y, a, &dh, ia, pa, &dia, &dpa);
+        hb = arm_residual(c, y, b, &dh, ia, pa, &dia, &dpa);
+        if ((ha > 0.0) != (h > 0.0)) b = i, hb = h; /* [a, i] */
+        else if ((hb > 0.0) != (h > 0.0)) a = i, ha = h; /* [i, b] */
+    }
+    if (h == 0.0) { /* i_a, phi_a of i */
+        arm_residual(c, y, i, &dh, ia, pa, &dia, &dpa);
+        return i;
+    }
+    for (it = 0; it < 400; it++) {
+        double in;
+        h = arm_residual(c, y, i, &dh, ia, pa, &dia, &dpa);
+        if (h == 0.0) break;
+        if ((h > 0.0) == (ha > 0.0)) a = i, ha = h;
+        else b = i, hb = h;
+        in = dh != 0.0 && isfinite(dh) ? i - h / dh : NAN;
+        if (fabs(in - i) <= 1e-9 * fabs(in) + 1e-300 && in >= fmin(a, b) && in <= fmax(a, b)) {
+            *ia += dia * (in - i), *pa += dpa * (in - i);
+            return in;
+        }
+        if (fabs(b - a) <= 4e-16 * fmax(fabs(a), fabs(b))) break; /* i is the root to rounding */
+        if (!(in > fmin(a, b) && in < fmax(a, b))) in = 0.5 * (a + b);
+        i = in;
+    }
+    return i;
+}
+
+/* (i, i_a) by Newton on the two equations from (i0, ia0):
+ *     F1 = psi_l(x, i) + psi_a(x, i_a) - psi = 0
+ *     F2 = i - i_a - sum_k R_e[k] (phi_a - phi_k) / N = 0,   phi_a = phi - psi_l(x, i) / N
+ * forward evaluations of the tables only (no inverse per iterate). 0 when it converged
+ * (both steps below 1e-9 of their iterates, then exact to rounding: quadratic), -1 when
+ * the Jacobian is not regular (det >= 0) or it did not converge in 30 iterates. */
+static int arm_newton(const Instance *c, const double *y, double i0, double ia0, double *i, double *ia, double *pa) {
+    double N = RV(N), x = y[Y_X], sR = 0.0;
+    int k, it;
+    for (k = 0; k < IV(n_e); k++) sR += c->d.R[VR_R_e_1 + k];
+    *i = i0, *ia = ia0;
+    for (it = 0; it < 30; it++) {
+        double pl, l, psa, a, F1, F2, J21, det, di, dia, th = 0.0;
+        table_law_eval(&c->ms.leak, x, *i, &pl, &l, NULL, NULL, NULL);
+        table_law_eval(&c->ms.arm, x, *ia, &psa, &a, NULL, NULL, NULL);
+        *pa = y[Y_PHI] - pl / N; /* (not (psi - psi_l) / N: exact where psi_l = 0) */
+        for (k = 0; k < IV(n_e); k++) th += c->d.R[VR_R_e_1 + k] * (*pa - y[Y_PK + k]); /* (no cancellation) */
+        F1 = pl + psa - N * y[Y_PHI];
+        F2 = *i - *ia - th / N;
+        /* a residual within its own rounding: a step on it would be noise */
+        if (fabs(F1) <= 4.0 * DBL_EPSILON * fabs(N * y[Y_PHI])) F1 = 0.0;
+        if (fabs(F2) <= 4.0 * DBL_EPSILON * (fabs(*i) + fabs(*ia) + fabs(th / N))) F2 = 0.0;
+        J21 = 1.0 + sR * l / (N * N);
+        det = -l - a * J21; /* J = [[l, a], [J21, -1]] */
+        if (!(det < 0.0) || !isfinite(det)) return -1;
+        di = -(-F1 - a * F2) / det;
+        dia = -(-J21 * F1 + l * F2) / det;
+        *i += di, *ia += dia;
+        if (fabs(di) <= 1e-9 * fabs(*i) + 1e-300 && fabs(dia) <= 1e-9 * fabs(*ia) + 1e-300) {
+            *pa -= l * di / N; /* to first order, the second is below rounding */
+            return 0;
+        }
+    }
+    return -1;
+}
+
+/* phi_a, i_a and i of the state y, remembered for the last state. The root starts from the
+ * last one (the states asked for in turn are close: 2 Newton iterates, none of them an
+ * inverse), else, or if that fails, from the current i_s of the total flux alone (the
+ * root without cells, i = i_a = i_s); the bracketed root in i is the last resort. The
+ * last root is model state (ModelState.am, copied with the FMU state): the roots, equal
+ * to rounding whatever their start, are then the same bits again after a restored state. */
+static void arm_solve(const Instance *c, const double *y, double *phi_a, double *i_a, double *i) {
+    ArmatureMemo *m = (ArmatureMemo *)&c->d.m.am; /* the start of the next root, not an input of the law */
+    int n = IV(n_e), k, same = m->has;
+    double key[COIL_CELLS + 2];
+    key[0] = y[Y_X], key[1] = y[Y_PHI];
+    for (k = 0; k < n; k++) key[2 + k] = y[Y_PK + k];
+    for (k = 0; k < n + 2 && same; k++) same = m->key[k] == key[k];
+    if (!same) {
+        int st = m->has ? arm_newton(c, y, m->i, m->i_a, &m->i, &m->i_a, &m->phi_a) : -1;
+        if (st != 0) {
+            double i_s = table_law_current(&c->ms.law, y[Y_X], RV(N) * y[Y_PHI]);
+            st = arm_newton(c, y, i_s, i_s, &m->i, &m->i_a, &m->phi_a);
+        }
+        if (st != 0) m->i = arm_root(c, y, &m->i_a, &m->phi_a);
+        memcpy(m->key, key, sizeof(double) * (size_t)(n + 2));
+        m->has = 1;
+    }
+    if (phi_a) *phi_a = m->phi_a;
+    if (i_a) *i_a = m->i_a;
+    if (i) *i = m->i;
+}
+
+/* the flux that drives the cells: phi_a (cell_flux = armature) or phi */
+static double cell_drive(const Instance *c, const double *y) {
+    double pa;
+    if (!armature(c)) return y[Y_PHI];
+    arm_solve(c, y, &pa, NULL, NULL);
+    return pa;
+}
+
+/* f_m = -dW'_l/dx (x, i) - dW'_a/dx (x, i_a) */
+static double arm_force(const Instance *c, const double *y) {
+    double i, ia, fl, fa;
+    arm_solve(c, y, NULL, &ia, &i);
+    table_law_eval(&c->ms.leak, y[Y_X], i, NULL, NULL, NULL, NULL, &fl);
+    table_law_eval(&c->ms.arm, y[Y_X], ia, NULL, NULL, NULL, NULL, &fa);
+    return fl + fa;
+}
+
+/* W_mag = [i psi_l - W'_l](x, i) + [i_a N phi_a - W'_a(x, i_a)] + sum R_e (phi_a - phi_k)^2 / 2
+ * for the main flux phi, other states as in y */
+static double arm_energy(const Instance *c, const double *y, double phi) {
+    double yy[NY], pa, ia, i, pl, Wl, Wa, E;
+    int k;
+    memcpy(yy, y, sizeof yy);
+    yy[Y_PHI] = phi;
+    arm_solve(c, yy, &pa, &ia, &i);
+    table_law_eval(&c->ms.leak, y[Y_X], i, &pl, NULL, NULL, &Wl, NULL);
+    table_law_eval(&c->ms.arm, y[Y_X], ia, NULL, NULL, NULL, &Wa, NULL);
+    E = i * pl - Wl + ia * RV(N) * pa - Wa;
+    for (k = 0; k < IV(n_e); k++) {
+        double d = pa - y[Y_PK + k];
+        E += 0.5 * c->d.R[VR_R_e_1 + k] * d * d;
+    }
+    return E;
+}
+
+/* dphi/dt with the series inductor L: N dphi/dt + L di/dt = V - R i, di/dt from the
+ * derivatives of the root (m = N^2/(dpsi_a/di) + sum R_e, the MMF's stiffness in phi_a) */
+static double arm_dphi_inductor(const Instance *c, const double *y, double V, double R, double vv, double sum_Rd) {
+    double N = RV(N), L = RV(L_th), x = y[Y_X], sR = 0.0, ia, i, a, ax, pl, li, lx, m, den;
+    int k;
+    for (k = 0; k < IV(n_e); k++) sR += c->d.R[VR_R_e_1 + k];
+    arm_solve(c, y, NULL, &ia, &i);
+    table_law_eval(&c->ms.arm, x, ia, NULL, &a, &ax, NULL, NULL);
+    leakage(c, x, i, &pl, &li, &lx);
+    m = N * N / a + sR;
+    den = N + m * li / N;
+    return (V - R * i + L * ((m * lx / N + N * ax / a) * vv + sum_Rd) / den) / (N + L * m / den);
+}
+
 /* MMF of the eddy cells and the coil current for state y at time t (the curve's MMF
  * R_eddy(t) phi is in the current, not in sum_theta) */
 static double current(const Instance *c, double t, const double *y, double *sum_theta) {
     double s = 0.0;
     int k;
+    if (armature(c)) { /* no curve with these cells */
+        double pa, i;
+        arm_solve(c, y, &pa, NULL, &i);
+        for (k = 0; k < IV(n_e); k++) s += c->d.R[VR_R_e_1 + k] * (pa - y[Y_PK + k]);
+        if (sum_theta) *sum_theta = s;
+        return i;
+    }
     for (k = 0; k < IV(n_e); k++) s += c->d.R[VR_R_e_1 + k] * (y[Y_PHI] - y[Y_PK + k]);
     if (sum_theta) *sum_theta = s;
     return (static_mmf(c, y[Y_PHI], y[Y_X]) + s + eddy_reluctance(c, t, NULL) * y[Y_PHI]) / RV(N);
 }
 
-static double force(const Instance *c, double phi, double x) {
-    double f;
+static double force(const Instance *c, const double *y) {
+    double f, phi = y[Y_PHI], x = y[Y_X];
+    if (armature(c)) return arm_force(c, y);
     if (!c->ms.has_table) return phi * phi / (2.0 * MU0 * RV(A_eq));
     table_law_eval(&c->ms.law, x, table_law_current(&c->ms.law, x, RV(N) * phi), NULL, NULL, NULL, NULL, &f);
     return f;
@@ -613,10 +873,11 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
     double V = source_voltage(c, y, tau);
     double R = RV(R_th) + RV(R_c), L = RV(L_th), i_s = i, f = 0.0;
     double sum_R = 0.0, sum_Rd = 0.0, p_eddy = 0.0, dR_ed, R_ed = eddy_reluctance(c, t, &dR_ed);
+    double drive = cell_drive(c, y);
     int k;
     memset(dy, 0, sizeof(double) * NY);
     for (k = 0; k < IV(n_e); k++) {
-        double Rk = c->d.R[VR_R_e_1 + k], theta = Rk * (y[Y_PHI] - y[Y_PK + k]);
+        double Rk = c->d.R[VR_R_e_1 + k], theta = Rk * (drive - y[Y_PK + k]);
         dy[Y_PK + k] = theta / c->d.R[VR_G_e_1 + k];
         sum_R += Rk;
         sum_Rd += Rk * dy[Y_PK + k];
@@ -634,6 +895,8 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
             double Rm = reluctance(c, y[Y_X]);
             dy[Y_PHI] = (V - R * i - L / N * (y[Y_PHI] * (vv / (MU0 * RV(A_eq)) + dR_ed) - sum_Rd)) /
                         (N + L * (Rm + sum_R + R_ed) / N);
+        } else if (armature(c)) {
+            dy[Y_PHI] = arm_dphi_inductor(c, y, V, R, vv, sum_Rd);
         } else { /* the table's gradients: d(N i_s)/dphi = N^2/(dpsi/di), d(N i_s)/dx = -N (dpsi/dx)/(dpsi/di) */
             double is = table_law_current(&c->ms.law, y[Y_X], N * y[Y_PHI]), pi, px;
             table_law_eval(&c->ms.law, y[Y_X], is, NULL, &pi, &px, NULL, NULL);
@@ -643,7 +906,7 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
     }
     if (!c->d.m.contact) {
         dy[Y_X] = y[Y_V];
-        f = force(c, y[Y_PHI], y[Y_X]);
+        f = force(c, y);
         dy[Y_V] = (fmu_input(c, VR_F_ex, tau) - f) / RV(m);
     }
     dy[Y_Q] = i;
@@ -657,7 +920,7 @@ static void deriv(void *ctx, double t, const double *y, double *dy) {
 static double event(void *ctx, double t, const double *y) {
     const Ctx *x = (const Ctx *)ctx;
     const Instance *c = x->c;
-    double g = c->d.m.contact ? force(c, y[Y_PHI], y[Y_X]) - fmu_input(c, VR_F_ex, t - x->t0) : y[Y_X];
+    double g = c->d.m.contact ? force(c, y) - fmu_input(c, VR_F_ex, t - x->t0) : y[Y_X];
     if (!supp_active(c)) return g;
     return fmin(g, supp_event(c, y, t - x->t0)); /* either event stops the integration */
 }
@@ -665,7 +928,7 @@ static double event(void *ctx, double t, const double *y) {
 /* Contact logic at time tau after the communication point */
 static void settle(Instance *c, double tau) {
     ModelState *s = &c->d.m;
-    double F = fmu_input(c, VR_F_ex, tau), fm = force(c, s->y[Y_PHI], s->y[Y_X]);
+    double F = fmu_input(c, VR_F_ex, tau), fm = force(c, s->y);
     if (s->contact && F > fm) {
         s->contact = 0;
         FMU_EVENT(c, "release at t = %.9g s: F_ex = %g N > f_m = %g N", c->d.time + tau, F, fm);
@@ -681,7 +944,9 @@ static void settle(Instance *c, double tau) {
 }
 
 static double magnetic_energy(const Instance *c, double t, const double *y, double phi) {
-    double W = static_energy(c, phi, y[Y_X]) + 0.5 * eddy_reluctance(c, t, NULL) * phi * phi;
+    double W;
+    if (armature(c)) return arm_energy(c, y, phi);
+    W = static_energy(c, phi, y[Y_X]) + 0.5 * eddy_reluctance(c, t, NULL) * phi * phi;
     int k;
     for (k = 0; k < IV(n_e); k++) {
         double d = phi - y[Y_PK + k];
@@ -819,6 +1084,11 @@ fmi2Status model_init(Instance *c) {
         }
     }
     for (k = 0; k < COIL_CELLS; k++) s->y[Y_PK + k] = s->y[Y_PHI]; /* relaxed eddy cells */
+    if (armature(c) && IV(initial) == VR_initial_STANDBY) { /* relaxed on phi_a = psi_a(x, i0) / N */
+        double pa, i0 = RV(S_th) > 0.0 ? 0.0 : RV(V_th) / (RV(R_th) + RV(R_c));
+        table_law_eval(&c->ms.arm, s->y[Y_X], i0, &pa, NULL, NULL, NULL, NULL);
+        for (k = 0; k < COIL_CELLS; k++) s->y[Y_PK + k] = pa / RV(N);
+    }
     s->L_prev = RV(L_th);
     s->S_prev = RV(S_th);
     s->q_ref = 0.0;
@@ -862,11 +1132,12 @@ fmi2Status model_step(Instance *c, double t, double h) {
 
 void model_outputs(Instance *c) {
     ModelState *s = &c->d.m;
-    double dy[NY], st, i, phi, Rm, dR_ed, R_ed;
+    double dy[NY], st, i, phi, Rm, dR_ed, R_ed, drive;
     Ctx ctx;
     int k;
     input_events(c); /* may change the state (junction): read it afterwards */
     phi = s->y[Y_PHI];
+    drive = cell_drive(c, s->y);
     ctx.c = c;
     ctx.t0 = c->d.time;
     deriv(&ctx, c->d.time, s->y, dy);
@@ -877,15 +1148,15 @@ void model_outputs(Instance *c) {
     RV(V_sens) = RV(R_c) * i + RV(N) * dy[Y_PHI];
     RV(x) = s->y[Y_X];
     RV(v) = s->contact ? 0.0 : s->y[Y_V];
-    RV(f_m) = force(c, phi, s->y[Y_X]);
+    RV(f_m) = force(c, s->y);
     RV(phi) = phi;
     RV(psi) = RV(N) * phi;
     if (c->ms.has_table) table_law_eval(&c->ms.law, s->y[Y_X], i, &RV(phi_fl), NULL, NULL, NULL, NULL);
     RV(phi_fl) = c->ms.has_table ? RV(phi_fl) / RV(N) : RV(N) * i / Rm;
-    RV(x_eddy) = (phi != 0.0 ? MU0 * RV(A_eq) * st / phi : 0.0) + MU0 * RV(A_eq) * R_ed;
+    RV(x_eddy) = (drive != 0.0 ? MU0 * RV(A_eq) * st / drive : 0.0) + MU0 * RV(A_eq) * R_ed;
     RV(W_mag) = magnetic_energy(c, c->d.time, s->y, phi);
     RV(P_eddy) = -0.5 * phi * phi * dR_ed;
-    for (k = 0; k < IV(n_e); k++) RV(P_eddy) += c->d.R[VR_R_e_1 + k] * (phi - s->y[Y_PK + k]) * dy[Y_PK + k];
+    for (k = 0; k < IV(n_e); k++) RV(P_eddy) += c->d.R[VR_R_e_1 + k] * (drive - s->y[Y_PK + k]) * dy[Y_PK + k];
     RV(E_eddy) = s->y[Y_EE];
     RV(q) = s->y[Y_Q];
     RV(E_join) = s->E_join;
@@ -902,6 +1173,12 @@ void model_outputs(Instance *c) {
 fmi2Status model_static(Instance *c) {
     /* the table law's data: built from the parameters at initialization and again when a
        state of other parameters is restored (fmi2SetFMUstate) */
+    if (IV(cell_flux) == VR_cell_flux_ARMATURE && !SV(table_file)[0])
+        return FMU_ERROR(c, "coil: cell_flux = armature needs a table_file with the column 'psi_a' (the analytic "
+                            "law has no armature flux)");
+    if (IV(cell_flux) == VR_cell_flux_ARMATURE && SV(eddy_curve_file)[0])
+        return FMU_ERROR(c, "coil: cell_flux = armature puts eddy cells on the armature's flux: not with an "
+                            "eddy_curve_file");
     if (SV(table_file)[0] && load_coil_table(c) != fmi2OK) return fmi2Error;
     if (SV(eddy_curve_file)[0]) return load_eddy_curve(c);
     return fmi2OK;
