@@ -10,6 +10,15 @@ Force two ways:
   beside and below it (:func:`shell_function`), ``T = nu0 (B B - |B|^2 I / 2)``.
 
 ``f_m > 0`` is the attraction (the armature pulled towards the pole face).
+
+Armature flux linkage ``psi_a = N phi_a`` (:func:`armature_flux_linkage`): ``phi_a`` is
+the flux along the armature through its cross-section at the window's mid-line
+``X_m = w_centre_half + w_window / 2``, ``k (A_z(X_m, top) - A_z(X_m, bottom))`` (the
+flux between two points of a 2-D field is the difference of ``A_z``; ``k = 2 depth``
+counts both halves, so with no leakage ``psi_a = psi``). It is the flux that has
+crossed the gap under the centre pole and returns through the outer leg, the flux the
+armature's eddy currents (along z, in the plate) encircle; the coil's leakage through
+the window and around the outside is ``psi - psi_a``.
 """
 
 from __future__ import annotations
@@ -27,6 +36,8 @@ __all__ = [
     "eggshell_force",
     "eggshell_matrix",
     "shell_function",
+    "armature_flux_linkage",
+    "armature_cut",
     "NewtonError",
 ]
 
@@ -56,6 +67,8 @@ class StaticResult:
     f_egg : float
         Eggshell force on the armature (N, > 0 attraction).
     newton_iterations : int
+    psi_a : float
+        Armature flux linkage ``N phi_a`` (Wb), :func:`armature_flux_linkage`.
     """
 
     i: float
@@ -66,6 +79,7 @@ class StaticResult:
     W_co: float
     f_egg: float
     newton_iterations: int
+    psi_a: float = float("nan")
 
 
 def _solve_free(P: Problem, mat, rhs):
@@ -115,7 +129,48 @@ def solve_static(P: Problem, i: float, tol: float = 1e-8, maxit: int = 40, A0=No
             raise NewtonError(f"static Newton did not converge in {maxit} iterations at i = {i} A")
     psi = P.psi(A)
     W = P.energy(A)
-    return StaticResult(i, A, psi, psi / i if i else float("nan"), W, i * psi - W, eggshell_force(P, A), it)
+    L = psi / i if i else float("nan")
+    return StaticResult(i, A, psi, L, W, i * psi - W, eggshell_force(P, A), it, armature_flux_linkage(P, A))
+
+
+def armature_cut(P: Problem) -> tuple[float, float, float]:
+    """The cut of :func:`armature_flux_linkage`: ``(X_m, y_bottom, y_top)`` (m).
+
+    ``X_m`` is the window's mid-line, ``y_bottom``, ``y_top`` the armature's faces.
+
+    Parameters
+    ----------
+    P : Problem
+    """
+    g = P.tm.geometry
+    arm = g.armature
+    return g.w_centre_half + g.w_window / 2, arm.y0, arm.y1
+
+
+def armature_flux_linkage(P: Problem, A) -> float:
+    """Coil's linkage of the armature flux, ``N phi_a`` (Wb).
+
+    ``phi_a = k (A_z(X_m, y_top) - A_z(X_m, y_bottom))`` at the cut of
+    :func:`armature_cut`: the flux along the armature at the window's mid-line. The
+    tensor mesh has grid lines on both armature faces, so ``A_z`` there is the
+    interpolant's own (linear between the nodes of the face).
+
+    Parameters
+    ----------
+    P : Problem
+    A : ndarray
+        Nodal A_z (Wb/m).
+    """
+    X, Y = P.tm.mesh.p
+    xm, y0, y1 = armature_cut(P)
+    tol = 1e-9 * max(float(np.ptp(Y)), 1e-300)
+
+    def face(y):
+        on = np.flatnonzero(np.abs(Y - y) <= tol)
+        order = on[np.argsort(X[on])]
+        return float(np.interp(xm, X[order], np.asarray(A)[order]))
+
+    return float(P.N * P.k * (face(y1) - face(y0)))
 
 
 def shell_function(P: Problem, width: float | None = None) -> np.ndarray:

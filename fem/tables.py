@@ -6,7 +6,10 @@ the materials of the case (B-H curves included), Newton warm-started along the c
 axis. The conductivity of the armature does not enter magnetostatics, so the laminated,
 partial and solid armatures share one table for a given core/armature B-H pair.
 
-Per point the table holds the FEM's flux linkage ``psi`` (Wb), its co-energy
+Per point the table holds the FEM's flux linkage ``psi`` (Wb), the coil's linkage of the
+armature flux ``psi_a = N phi_a`` (Wb; ``phi_a`` the flux along the armature at the
+window's mid-line, :func:`fem.statics.armature_flux_linkage`; the leakage linkage is
+``psi - psi_a``), its co-energy
 ``W_co = i psi - W`` (J; ``W = int w(B) dV``, exact for a nonlinear material) and the
 eggshell (Maxwell-stress) force ``f_m`` (N, > 0 attraction). :func:`coenergy_force`
 gives the force a lumped model derives from the same table, ``f_m = -dW'/dx`` at fixed
@@ -36,10 +39,14 @@ __all__ = [
     "write_tables",
     "read_tables",
     "COLUMNS",
+    "COLUMNS_V1",
 ]
 
 #: Columns of the long-format CSV, one row per (x, i).
-COLUMNS = ("x", "i", "psi", "W_co", "f_m", "newton_iterations")
+COLUMNS = ("x", "i", "psi", "psi_a", "W_co", "f_m", "newton_iterations")
+
+#: The columns of a table written before ``psi_a`` (still readable).
+COLUMNS_V1 = ("x", "i", "psi", "W_co", "f_m", "newton_iterations")
 
 
 def graded_openings(x_max: float = 1.0e-2) -> np.ndarray:
@@ -109,6 +116,9 @@ class StaticTables:
         Currents (A), increasing, ``i[0] = 0``.
     psi : ndarray
         Flux linkage (Wb).
+    psi_a : ndarray
+        Armature flux linkage ``N phi_a`` (Wb); NaN in a table read from a file without
+        the column.
     W_co : ndarray
         Co-energy ``i psi - W`` (J).
     f_m : ndarray
@@ -122,17 +132,17 @@ class StaticTables:
     x: np.ndarray
     i: np.ndarray
     psi: np.ndarray
+    psi_a: np.ndarray
     W_co: np.ndarray
     f_m: np.ndarray
     newton_iterations: np.ndarray
     meta: dict
 
     def rows(self) -> np.ndarray:
-        """Long format ``(x.size * i.size, 6)`` with the :data:`COLUMNS`, x slowest."""
+        """Long format ``(x.size * i.size, 7)`` with the :data:`COLUMNS`, x slowest."""
         X, I = np.meshgrid(self.x, self.i, indexing="ij")
-        return np.column_stack(
-            [a.ravel() for a in (X, I, self.psi, self.W_co, self.f_m, self.newton_iterations)]
-        )
+        cols = (X, I, self.psi, self.psi_a, self.W_co, self.f_m, self.newton_iterations)
+        return np.column_stack([a.ravel() for a in cols])
 
 
 def static_tables(
@@ -169,7 +179,7 @@ def static_tables(
     if cur.size < 2 or np.any(np.diff(cur) <= 0) or cur[0] != 0:
         raise ValueError("currents must increase strictly from 0")
     shape = (x.size, cur.size)
-    psi, wco, f = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    psi, psi_a, wco, f = np.zeros(shape), np.zeros(shape), np.zeros(shape), np.zeros(shape)
     nit = np.zeros(shape, int)
     t0, ndof = time.perf_counter(), 0
     for j, xj in enumerate(x):
@@ -179,7 +189,8 @@ def static_tables(
         for k in range(1, cur.size):
             r = solve_static(P, float(cur[k]), A0=A)
             A = r.A
-            psi[j, k], wco[j, k], f[j, k], nit[j, k] = r.psi, r.W_co, r.f_egg, r.newton_iterations
+            psi[j, k], psi_a[j, k], wco[j, k] = r.psi, r.psi_a, r.W_co
+            f[j, k], nit[j, k] = r.f_egg, r.newton_iterations
         if progress is not None:
             progress((j + 1) / x.size)
     meta = {
@@ -193,7 +204,7 @@ def static_tables(
         "solves": int(x.size * (cur.size - 1)),
         "wall_time_s": time.perf_counter() - t0,
     }
-    return StaticTables(x, cur, psi, wco, f, nit, meta)
+    return StaticTables(x, cur, psi, psi_a, wco, f, nit, meta)
 
 
 def coenergy_integral(tab: StaticTables) -> np.ndarray:
@@ -257,7 +268,7 @@ def write_tables(tab: StaticTables, path: str | Path, extra_meta: dict | None = 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     np.savetxt(
-        path, tab.rows(), delimiter=",", header=",".join(COLUMNS), comments="", fmt=["%.10g"] * 5 + ["%d"]
+        path, tab.rows(), delimiter=",", header=",".join(COLUMNS), comments="", fmt=["%.10g"] * 6 + ["%d"]
     )
     meta = dict(
         tab.meta,
@@ -268,6 +279,7 @@ def write_tables(tab: StaticTables, path: str | Path, extra_meta: dict | None = 
             "x": "m",
             "i": "A",
             "psi": "Wb",
+            "psi_a": "Wb (armature flux linkage N phi_a at the window's mid-line)",
             "W_co": "J",
             "f_m": "N (attraction)",
             "newton_iterations": "-",
@@ -281,6 +293,9 @@ def write_tables(tab: StaticTables, path: str | Path, extra_meta: dict | None = 
 def read_tables(path: str | Path) -> StaticTables:
     """Read a table CSV written by :func:`write_tables` (and its JSON, if present).
 
+    A table written before the ``psi_a`` column (:data:`COLUMNS_V1`) reads with
+    ``psi_a`` all NaN.
+
     Parameters
     ----------
     path : str or Path
@@ -288,19 +303,21 @@ def read_tables(path: str | Path) -> StaticTables:
     Raises
     ------
     ValueError
-        If the rows do not form a full ``x`` x ``i`` grid.
+        If the header is neither layout or the rows do not form a full ``x`` x ``i`` grid.
     """
     path = Path(path)
     with open(path) as fh:
-        head = fh.readline().strip().split(",")
-    if tuple(head) != COLUMNS:
+        head = tuple(fh.readline().strip().split(","))
+    if head not in (COLUMNS, COLUMNS_V1):
         raise ValueError(f"{path}: header {','.join(head)!r}, expected {','.join(COLUMNS)!r}")
     d = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     x, cur = np.unique(d[:, 0]), np.unique(d[:, 1])
     if d.shape[0] != x.size * cur.size:
         raise ValueError(f"{path}: {d.shape[0]} rows do not form a {x.size} x {cur.size} grid")
     d = d[np.lexsort((d[:, 1], d[:, 0]))]
-    grid = [d[:, k].reshape(x.size, cur.size) for k in range(2, 6)]
+    grid = {k: d[:, n].reshape(x.size, cur.size) for n, k in enumerate(head) if n >= 2}
+    psi_a = grid.get("psi_a", np.full((x.size, cur.size), math.nan))
     js = path.with_suffix(".json")
     meta = json.loads(js.read_text()) if js.exists() else {"x0_m": math.nan}
-    return StaticTables(x, cur, grid[0], grid[1], grid[2], grid[3].astype(int), meta)
+    nit = grid["newton_iterations"].astype(int)
+    return StaticTables(x, cur, grid["psi"], psi_a, grid["W_co"], grid["f_m"], nit, meta)

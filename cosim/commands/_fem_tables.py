@@ -3,8 +3,9 @@
 One magnetostatic solve per (opening, current) with the case's materials (set
 ``materials.core_model = "bh"`` and ``materials.armature_model = "bh"`` for the
 saturating tables), openings graded from contact to ``--x-max`` and currents from 0 to
-``--i-max`` (default ``1.05 V_up / R_c``). Writes the CSV (columns ``x, i, psi, W_co,
-f_m, newton_iterations``; SI units) and its provenance beside it (``.json``: case file,
+``--i-max`` (default ``1.05 V_up / R_c``). Writes the CSV (columns ``x, i, psi, psi_a,
+W_co, f_m, newton_iterations``; SI units; ``psi_a`` the armature flux linkage, docs/fem.md)
+and its provenance beside it (``.json``: case file,
 overrides, materials, mesh, DOFs, wall time, and the two checks: the force ``-dW'/dx``
 of the table against the eggshell force, and ``int psi di`` against the FEM's
 co-energy). The armature conductivity does not enter the statics: one table serves the
@@ -80,7 +81,16 @@ def _checks(tab) -> dict:
         "max_rel_diff_int_psi_di_vs_W_co": float(rel_w.max()),
         "psi_increasing_in_i": bool(np.all(np.diff(tab.psi, axis=1) > 0)),
         "psi_decreasing_in_x": bool(np.all(np.diff(tab.psi[:, k], axis=0) < 0)),
+        "psi_a_increasing_in_i": bool(np.all(np.diff(tab.psi_a, axis=1) > 0)),
+        "psi_l_increasing_in_i": bool(np.all(np.diff(tab.psi - tab.psi_a, axis=1) > 0)),
+        "leakage_share_at_contact": float(np.max(1 - tab.psi_a[0, k] / tab.psi[0, k])),
+        "leakage_share_at_x_max": float(np.max(1 - tab.psi_a[-1, k] / tab.psi[-1, k])),
     }
+
+
+def _i_max_arg(i_max) -> list:
+    """``--i-max`` as given (exact, so the command reproduces the grid), none if defaulted."""
+    return [] if i_max is None else [f"--i-max {i_max!r}"]
 
 
 def tables(args) -> int:
@@ -128,7 +138,7 @@ def tables(args) -> int:
                     args.case,
                     *(f"--set {o}" for o in args.set),
                     *(["--openings " + args.openings] if args.openings else [f"--x-max {args.x_max:g}"]),
-                    *(["--currents " + args.currents] if args.currents else [f"--i-max {i_max:g}"]),
+                    *(["--currents " + args.currents] if args.currents else _i_max_arg(args.i_max)),
                     f"--out {args.out}",
                 ]
             ),

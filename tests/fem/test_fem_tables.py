@@ -167,5 +167,66 @@ def test_shipped_tables_regenerate(name, bh):
     new = static_tables(
         EcoreGeometry(), N, core_material(ms), armature_material(ms), tab.x[sel], tab.i, MeshSpec()
     )
-    for k in ("psi", "W_co", "f_m"):
+    for k in ("psi", "psi_a", "W_co", "f_m"):
         assert getattr(new, k)[:, 1:] == pytest.approx(getattr(tab, k)[sel, 1:], rel=1e-6)
+
+
+def _line_integral_linkage(P, A):
+    """N times the flux through the cut of armature_flux_linkage by a line integral of
+    B.n, B averaged over each element the cut crosses (independent of the nodal A_z)."""
+    from fem.statics import armature_cut
+
+    X, Y = P.tm.mesh.p
+    xm, _, _ = armature_cut(P)
+    ex, ey = X[P.tm.mesh.t], Y[P.tm.mesh.t]
+    arm = P.tm.elements("armature")
+    sel = arm[(ex[:, arm].min(0) <= xm) & (ex[:, arm].max(0) > xm)]
+    dy = ey[:, sel].max(0) - ey[:, sel].min(0)
+    return P.N * P.k * float(np.sum(P.element_B(A)[0, sel] * dy))
+
+
+@pytest.mark.parametrize("x, rel", [(0.0, 2e-4), (1.6e-3, 2e-3)])
+def test_armature_flux_linkage_matches_a_line_integral_of_b(x, rel):
+    # psi_a (A_z difference across the armature at the window's mid-line) against the
+    # line integral of B.n over the same cut with each element's mean B: they differ by
+    # the mean's offset from the cut, O(h) (measured 4e-5 at contact, 4e-4 at 1.6 mm on
+    # the shipped mesh); the bound is 5x that
+    from dataclasses import replace
+
+    from fem.assembly import make_problem
+    from fem.mesh import build_mesh
+    from fem.statics import solve_static
+
+    ms = MaterialSpec()
+    g = replace(EcoreGeometry(), x=x)
+    P = make_problem(build_mesh(g, MeshSpec(h_skin=1e-4)), N, core_material(ms), armature_material(ms))
+    r = solve_static(P, 0.0216)
+    assert r.psi_a == pytest.approx(_line_integral_linkage(P, r.A), rel=rel)
+
+
+@pytest.mark.parametrize("name", ["tables_linear.csv", "tables_bh.csv"])
+def test_shipped_tables_carry_the_armature_flux_and_a_leakage_that_grows_with_the_gap(name):
+    # psi_a after psi; the leakage share 1 - psi_a/psi is small at contact (measured
+    # 0.19 % linear, -0.09..0.37 % B-H), grows with the opening (12 % at 1.5 mm, 59 % at
+    # 10 mm) and psi_a increases with i (its inverse i_a is the coil's current function)
+    with open(ROOT / "data/fem" / name) as fh:
+        assert fh.readline().strip().split(",")[:4] == ["x", "i", "psi", "psi_a"]
+    tab = read_tables(ROOT / "data/fem" / name)
+    share = 1 - tab.psi_a[:, 1:] / tab.psi[:, 1:]
+    assert np.all(np.abs(share[0]) < 0.005)
+    assert np.all(np.diff(share.mean(axis=1)) > 0)
+    assert 0.5 < share[-1].min() < 0.65
+    assert np.all(np.diff(tab.psi_a, axis=1) > 0)
+
+
+def test_a_table_without_the_armature_column_still_reads(tmp_path):
+    # a table written before psi_a: read with psi_a NaN, the other columns as written
+    from fem.tables import COLUMNS_V1
+
+    tab = read_tables(ROOT / "data/fem/tables_linear.csv")
+    X, I = np.meshgrid(tab.x, tab.i, indexing="ij")
+    rows = np.column_stack([a.ravel() for a in (X, I, tab.psi, tab.W_co, tab.f_m, tab.newton_iterations)])
+    np.savetxt(tmp_path / "old.csv", rows, delimiter=",", header=",".join(COLUMNS_V1), comments="")
+    old = read_tables(tmp_path / "old.csv")
+    assert np.all(np.isnan(old.psi_a)) and np.array_equal(old.psi, tab.psi)
+    assert np.array_equal(old.f_m, tab.f_m)
