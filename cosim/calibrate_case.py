@@ -20,6 +20,17 @@ Steps, each from the case file alone:
    errors over each run's range, summed over all samples: the moving run's error does
    not fall below a floor, so the largest error stops ranking the counts).
 
+``--motion`` may be given more than once (e.g. a separation and a 95 V activation): every
+run joins the fit, each over its own range.
+
+5. with ``cell_flux = "armature"`` (``--cell-flux armature``) the cells follow the
+   armature's flux, leakage apart (docs/lumped-model.md): each run's coil flux linkage
+   ``psi(t)`` is split with the table's leakage column, ``psi_a(t) = psi(t) -
+   psi_l(x(t), i(t))`` (``psi_l = psi - psi_a`` of the table, the same interpolant as the
+   coil's), and the cells carry ``i - i_a(psi_a(t), x(t))`` driven by ``psi_a(t)`` (the
+   held switch-on too: its static current is then the table's ``i_a`` at contact, not
+   ``R_m``). The file gets ``cell_flux = "armature"`` in ``[eddy]``.
+
 The calibration TOML holds ``[eddy]``, ``[static]``, ``[table]`` (its path) and
 ``[provenance]`` (case, overrides, mesh, commands, the residual of every ``n``).
 
@@ -37,7 +48,10 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["CaseCalibration", "calibrate_case"]
+__all__ = ["CaseCalibration", "calibrate_case", "CELL_FLUX_CHOICES", "armature_drive"]
+
+#: The fluxes the cells can follow (``[eddy] cell_flux``).
+CELL_FLUX_CHOICES = ("coil", "armature")
 
 
 @dataclass
@@ -97,19 +111,56 @@ def _static_current(table: Path, psi, x):
     return np.array([law.current(float(xx), float(pp)) for pp, xx in zip(psi, x)])
 
 
-def _fits(held, moving, table: Path, N: float, R_m: float, counts):
-    """The fit of every cell count: the held run alone (``R_m`` fixed), or with the moving
-    run (both over the table's static current); ``{n: (fit, max error / range)}``."""
+def armature_drive(table: Path, i, psi, x):
+    """The armature-flux drive of a run: ``(psi_a(t), i_a(t))`` (Wb, A).
+
+    ``psi_a = psi - psi_l(x, i)`` with ``psi_l`` the table's leakage linkage ``psi -
+    psi_a`` and ``i_a = i_a(psi_a, x)`` the inverse of the table's ``psi_a(x, .)``, both
+    with the coil's interpolant (:class:`cosim.lumped.coil_table.TableLaw`).
+
+    Parameters
+    ----------
+    table : Path
+        Table CSV with the ``psi_a`` column.
+    i, psi, x : array_like
+        Current (A), flux linkage (Wb) and opening (m) of the run.
+
+    Raises
+    ------
+    ValueError
+        If the table has no ``psi_a`` column.
+    """
+    from fem.tables import read_tables
+
+    from .lumped.coil_table import TableLaw
+
+    tab = read_tables(table)
+    if not np.all(np.isfinite(tab.psi_a)):
+        raise ValueError(f"{table}: no column 'psi_a' (needed for cell_flux = \"armature\")")
+    x_ref = tab.meta.get("x0_m", 12.6e-6)
+    law_a = TableLaw(tab.x, tab.i, tab.psi_a, x_ref)
+    law_l = TableLaw(tab.x, tab.i, tab.psi - tab.psi_a, x_ref)
+    psi_a = np.array([p - law_l.psi(float(xx), float(c)) for p, xx, c in zip(psi, x, i)])
+    i_a = np.array([law_a.current(float(xx), float(p)) for p, xx in zip(psi_a, x)])
+    return psi_a, i_a
+
+
+def _fits(held, moving, table: Path, N: float, R_m: float, counts, cell_flux: str = "coil"):
+    """The fit of every cell count: the held run alone (``R_m`` fixed, or for the armature's
+    flux its static current), or with the moving runs (all over the table's static
+    current); ``{n: (fit, max error / range)}``."""
     from .lumped.fit import fit_cells, fit_cells_runs
 
     t, i, psi = held
-    if moving is None:
+    runs = [(t, i, psi, np.zeros(t.size))] + list(moving or [])
+    if cell_flux == "armature":
+        runs = [(r[0], r[1], *armature_drive(table, r[1], r[2], r[3])) for r in runs]
+    elif moving is None:
         return {n: (f, f.max_err / f.i_range) for n in counts for f in [fit_cells(t, i, psi, N, n, R_m)]}
-    tm, im, pm, xm = moving
-    runs = [
-        (t, i, psi, _static_current(table, psi, np.zeros(t.size))),
-        (tm, im, pm, _static_current(table, pm, xm)),
-    ]
+    else:
+        runs = [(r[0], r[1], r[2], _static_current(table, r[2], r[3])) for r in runs]
+    if len(runs) == 1:
+        return {n: (f, f.max_err / f.i_range) for n in counts for f in [fit_cells_runs(runs, N, n)]}
     return {n: (f, max(f.per_run)) for n in counts for f in [fit_cells_runs(runs, N, n)]}
 
 
@@ -143,7 +194,7 @@ def _join(blocks):
     meta["ndof_max"] = max(b.meta["ndof_max"] for b in blocks)
     meta["solves"] = sum(b.meta["solves"] for b in blocks)
     meta["wall_time_s"] = sum(b.meta["wall_time_s"] for b in blocks)  # summed over the workers
-    cols = [cat(k) for k in ("psi", "W_co", "f_m", "newton_iterations")]
+    cols = [cat(k) for k in ("psi", "psi_a", "W_co", "f_m", "newton_iterations")]
     return StaticTables(cat("x"), blocks[0].i, *cols, meta)
 
 
@@ -170,6 +221,60 @@ def _call(fn, args):
     return fn(*args)
 
 
+def _toml_text(src: dict, how: dict, fit, n: int, residuals: dict) -> str:
+    """The calibration TOML of the chosen fit (``src``: case, table, overrides, mesh;
+    ``how``: the motion runs, the cell flux, the criterion's tolerance, ``R_m``)."""
+    motions, moving, cell_flux, tol = how["motions"], how["moving"], how["cell_flux"], how["tol"]
+    fmt = lambda a: "[" + ", ".join(f"{v:.9g}" for v in a) + "]"  # noqa: E731
+    cmd = f"selfsense calibrate {src['path']}" + "".join(f" --motion {m}" for m in motions)
+    if cell_flux != "coil":  # the full command (the older files carry it written by hand)
+        cmd += "".join(f" --set {o}" for o in src["overrides"])
+        cmd += f" --cells {how['max_cells']} --cell-flux {cell_flux}"
+    if not moving and cell_flux == "coil":
+        rm_note = "fixed in the fit"
+    else:
+        rm_note = "the table's static current in the fit"
+    crit_note = (
+        ""
+        if not moving
+        else f" in {'both' if len(moving) == 1 else 'all'} runs, else the fewest cells within 1e-3 "
+        "of the least fit objective"
+    )
+    flux_line = (
+        ""
+        if cell_flux == "coil"
+        else (f'cell_flux = "{cell_flux}"   # driven by psi_a(t) = psi(t) - psi_l(x(t), i(t)) of the table\n')
+    )
+    text = (
+        f'source = "{cmd}"\n\n'
+        f"[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n{flux_line}"
+        f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
+        f"[static]\nR_m = {how['R_m']:.9g}   # A/Wb, N^2 / L(0) of the table ({rm_note})\n"
+        f"rms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\n"
+        f"i_range_A = {fit.i_range:.6g}\n\n"
+        f'[table]\npath = "{src["table"].name}"   # coil.model = "table", coil.table (beside this file)\n\n'
+        f'[provenance]\ncase = "{src["path"]}"\narmature = "{src["armature"]}"\n'
+        f"overrides = {json.dumps(src['overrides'])}\n"
+        f"training_overrides = {json.dumps(src['over'])}\n"
+        f"mesh = {_inline(src['mesh'])}\n"
+        f'criterion = "smallest n with max current error <= {tol:g} of its range{crit_note}"\n'
+        f"cells = {n}\n"
+        f"max_error_over_range = {_inline({f'n{k}': float(f'{v:.6g}') for k, v in residuals.items()})}\n"
+    )
+    if moving:
+        per_run = [float(f"{v:.6g}") for v in fit.per_run]
+        rms_run = [float(f"{v:.6g}") for v in fit.per_run_rms]
+        case = f'"{motions[0]}"' if len(motions) == 1 else json.dumps(motions)
+        names = "held switch-on, moving run" if len(motions) == 1 else "held switch-on, then the motion cases"
+        text += (
+            f"motion_case = {case}\nmotion_overrides = {json.dumps(moving[0][4])}\n"
+            f"max_error_over_range_per_run = {per_run}   # {names} (cells = {n})\n"
+        )
+        if cell_flux != "coil":
+            text += f"rms_error_over_range_per_run = {rms_run}\n"
+    return text
+
+
 def calibrate_case(
     path: str,
     out: str,
@@ -180,8 +285,9 @@ def calibrate_case(
     currents=None,
     dask: dict | None = None,
     progress=None,
-    motion: str | None = None,
+    motion=None,
     log=None,
+    cell_flux: str = "coil",
 ) -> CaseCalibration:
     """Regenerate the lumped coil of a FEM case (see the module docstring).
 
@@ -205,13 +311,19 @@ def calibrate_case(
         (:mod:`cosim.cluster`); None: in this process.
     progress : callable, optional
         ``progress(fraction)`` of the FEM runs (the table and the training transient).
-    motion : str, optional
-        FEM case TOML of a training run with the armature moving (its ``solver.motion``
-        on), run with ``overrides``; the cells are then fitted to both training runs.
+    motion : str or sequence of str, optional
+        FEM case TOML(s) of training runs with the armature moving (their
+        ``solver.motion`` on), run with ``overrides``; the cells are then fitted to the
+        held switch-on and these runs at once.
     log : callable, optional
         Called with :func:`cosim.calibrate_estimate.estimate_line` before the FEM runs
         start (None: no estimate).
+    cell_flux : {"coil", "armature"}
+        The flux the cells follow (module docstring, step 5).
     """
+    if cell_flux not in CELL_FLUX_CHOICES:
+        raise ValueError(f"cell_flux {cell_flux!r}: expected one of {', '.join(CELL_FLUX_CHOICES)}")
+    motions = [] if motion is None else [motion] if isinstance(motion, str) else list(motion)
     from fem.tables import graded_currents, graded_openings, write_tables
 
     from .fem_case import load_case, to_fem
@@ -241,44 +353,20 @@ def calibrate_case(
     )
     L0 = tab.psi[0, 1] / tab.i[1]
     R_m = coil["N"] ** 2 / L0
-    moving = None if motion is None else _moving_training(str(motion), overrides)
+    moving = [_moving_training(str(m), overrides) for m in motions]
     counts = range(0, max_cells + 1 if fi.armature.sigma > 0 else 1)
-    got = _fits((t, i, psi), None if moving is None else moving[:4], table, coil["N"], R_m, counts)
+    got = _fits((t, i, psi), [m[:4] for m in moving] or None, table, coil["N"], R_m, counts, cell_flux)
     fits, residuals = {n: f for n, (f, _) in got.items()}, {n: r for n, (_, r) in got.items()}
     ok = [n for n in sorted(residuals) if residuals[n] <= tol]
-    n = ok[0] if ok else _fallback(fits, residuals, moving is not None)
-    fit = fits[n]
-    fmt = lambda a: "[" + ", ".join(f"{v:.9g}" for v in a) + "]"  # noqa: E731
-    cmd = f"selfsense calibrate {path}" + ("" if motion is None else f" --motion {motion}")
-    rm_note = "fixed in the fit" if moving is None else "the table's static current in the fit"
-    crit_note = (
-        ""
-        if moving is None
-        else " in both runs, else the fewest cells within 1e-3 of the least fit objective"
-    )
+    n = ok[0] if ok else _fallback(fits, residuals, bool(moving))
     mesh = {k: case["mesh"][k] for k in ("h_core", "h_air", "h_skin", "n_gap", "refine")}
-    text = (
-        f'source = "{cmd}"\n\n'
-        f"[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n"
-        f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
-        f"[static]\nR_m = {R_m:.9g}   # A/Wb, N^2 / L(0) of the table ({rm_note})\n"
-        f"rms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\n"
-        f"i_range_A = {fit.i_range:.6g}\n\n"
-        f'[table]\npath = "{table.name}"   # coil.model = "table", coil.table (beside this file)\n\n'
-        f'[provenance]\ncase = "{path}"\narmature = "{armature}"\n'
-        f"overrides = {json.dumps(list(overrides))}\n"
-        f"training_overrides = {json.dumps(over)}\n"
-        f"mesh = {_inline(mesh)}\n"
-        f'criterion = "smallest n with max current error <= {tol:g} of its range{crit_note}"\n'
-        f"cells = {n}\n"
-        f"max_error_over_range = {_inline({f'n{k}': float(f'{v:.6g}') for k, v in residuals.items()})}\n"
+    text = _toml_text(
+        dict(path=path, table=table, armature=armature, overrides=list(overrides), over=over, mesh=mesh),
+        dict(motions=motions, moving=moving, cell_flux=cell_flux, tol=tol, R_m=R_m, max_cells=max_cells),
+        fits[n],
+        n,
+        residuals,
     )
-    if moving is not None:
-        per_run = [float(f"{v:.6g}") for v in fit.per_run]
-        text += (
-            f'motion_case = "{motion}"\nmotion_overrides = {json.dumps(moving[4])}\n'
-            f"max_error_over_range_per_run = {per_run}   # held switch-on, moving run (cells = {n})\n"
-        )
     with atomic_path(out) as tmp:
         tmp.write_text(text)
-    return CaseCalibration(fit, n, residuals, table, out)
+    return CaseCalibration(fits[n], n, residuals, table, out)

@@ -50,10 +50,19 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--motion",
-        default=None,
+        action="append",
+        default=[],
         metavar="CASE",
         help="with a case TOML: a FEM case of a training run with the armature moving (the same "
-        "--set overrides); the cells are fitted to it and the held switch-on at once",
+        "--set overrides); the cells are fitted to it and the held switch-on at once (repeatable)",
+    )
+    p.add_argument(
+        "--cell-flux",
+        dest="cell_flux",
+        choices=("coil", "armature"),
+        default="coil",
+        help="with a case TOML: the flux the cells follow, the coil's (default) or the armature's "
+        "(leakage apart, from the table's psi_a; writes [eddy] cell_flux)",
     )
     p.add_argument("--out", required=True, help="calibration TOML to write")
     add_options(p, "FEM runs of a case TOML (table blocks, training transient)", workers=1, local=False)
@@ -103,12 +112,13 @@ def _run_case(args) -> int:
             progress=bar,
             motion=args.motion,
             log=lambda line: print(line, file=sys.stderr, flush=True),
+            cell_flux=args.cell_flux,
         )
     finally:
         bar.close()
     print(
         f"{r.n_cells} cells (criterion: smallest n with max current error <= 0.5 % of its range"
-        + (", of both training runs" if args.motion else "")
+        + (", of every training run" if args.motion else "")
         + "); "
         "max error / range by n: " + ", ".join(f"{k}: {v:.3%}" for k, v in r.residuals.items())
     )
@@ -122,12 +132,11 @@ def run(args) -> int:
     check_file(args.out)
     if str(args.results).endswith(".toml"):
         return _run_case(args)
-    if args.motion:
+    if args.motion or args.cell_flux != "coil":
         from ..errors import UserError
 
-        raise UserError(
-            f"--motion {args.motion}: needs a FEM case TOML to calibrate from, not {args.results}"
-        )
+        opt = f"--motion {args.motion[0]}" if args.motion else f"--cell-flux {args.cell_flux}"
+        raise UserError(f"{opt}: needs a FEM case TOML to calibrate from, not {args.results}")
     from ..calibration import write_calibration
     from ..errors import UserError
     from ..lumped.fit import fit_cells

@@ -119,6 +119,17 @@ def test_cli_refuses_a_moving_armature_and_bad_files(cli, tmp_path):
     )
     assert code == 2 and "--motion m.toml" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "c.toml").exists()
+    # so does the armature-flux structure (it needs the table's psi_a column)
+    code, _, err = cli(
+        "calibrate",
+        DATA / "fem" / "switch_on_solid.csv",
+        "--cell-flux",
+        "armature",
+        "--out",
+        tmp_path / "c.toml",
+    )
+    assert code == 2 and "--cell-flux armature" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "c.toml").exists()
 
 
 def test_calibrate_from_a_fem_case_is_reproducible_and_states_its_cell_count(tmp_path):
@@ -162,6 +173,51 @@ def test_calibrate_from_a_fem_case_is_reproducible_and_states_its_cell_count(tmp
     assert doc["provenance"]["cells"] == a.n_cells and doc["provenance"]["armature"] == "solid"
     assert (tmp_path / doc["table"]["path"]).is_file()
     assert load_eddy(a.path).R_e.size == a.n_cells
+
+
+def test_calibrate_on_the_armature_flux_is_reproducible_and_says_so(tmp_path):
+    # `--cell-flux armature` (coarse mesh, 20 ms switch-on, small table grid): the same FEM
+    # inputs give the same cells to 1e-6 (the required bound), the file says which flux
+    # the cells follow, and the cells differ from the coil-flux fit of the same run (the
+    # drive psi_a(t) and current i_a differ from psi(t), i_s by the leakage)
+    import tomllib
+    from pathlib import Path
+
+    from cosim.calibrate_case import calibrate_case
+
+    case = str(Path(__file__).resolve().parents[2] / "data/fem/cases/default.toml")
+    over = [
+        "mesh.h_core=2e-3",
+        "mesh.h_air=1.6e-2",
+        "mesh.h_skin=1.5e-4",
+        "run.stop_time=0.02",
+        "solver.step=5e-4",
+        "run.output_interval=5e-4",
+    ]
+    kw = dict(max_cells=2, openings=[0.0, 1e-4, 1e-3], currents=[0.0, 0.05, 0.2])
+    a, b = (
+        calibrate_case(case, str(tmp_path / f"a{k}.toml"), over, cell_flux="armature", **kw) for k in (1, 2)
+    )
+    c = calibrate_case(case, str(tmp_path / "c.toml"), over, **kw)
+    assert a.n_cells == b.n_cells and a.fit.R_e.size == a.n_cells > 0
+    assert np.allclose(a.fit.R_e, b.fit.R_e, rtol=1e-6) and np.allclose(a.fit.G_e, b.fit.G_e, rtol=1e-6)
+    doc = tomllib.loads(a.path.read_text())
+    assert doc["eddy"]["cell_flux"] == "armature" and "--cell-flux armature" in doc["source"]
+    assert "cell_flux" not in tomllib.loads(c.path.read_text())["eddy"]
+    assert a.n_cells != c.n_cells or not np.allclose(a.fit.R_e, c.fit.R_e, rtol=1e-3)
+    with pytest.raises(ValueError, match="cell_flux"):
+        calibrate_case(case, str(tmp_path / "d.toml"), over, cell_flux="leakage", **kw)
+
+
+def test_armature_drive_needs_the_psi_a_column(tmp_path):
+    # a table without psi_a cannot split the flux: a clear error naming the file and column
+    from cosim.calibrate_case import armature_drive
+
+    head = "x,i,psi,W_co,f_m,newton_iterations\n"
+    rows = "".join(f"{x},{i},{(2 - x * 1e3) * i},0,0,0\n" for x in (0.0, 1e-3) for i in (0.0, 1.0))
+    (tmp_path / "old.csv").write_text(head + rows)
+    with pytest.raises(ValueError, match=r"old\.csv.*psi_a"):
+        armature_drive(tmp_path / "old.csv", [0.1], [0.2], [0.0])
 
 
 @pytest.mark.slow
