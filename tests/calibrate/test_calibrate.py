@@ -221,26 +221,39 @@ def test_armature_drive_needs_the_psi_a_column(tmp_path):
 
 
 @pytest.mark.slow
-def test_shipped_partial_calibration_and_linear_table_regenerate(tmp_path):
-    # the shipped data/calibration/fem_partial.toml and data/fem/tables_linear.csv are
-    # what `selfsense calibrate data/fem/cases/default.toml --set materials.armature=partial
-    # --set mesh.h_skin=1e-4 --cells 6` writes (the case's mesh before its finer skin
-    # grading; 45 s on the loaded machine): the same FEM inputs give the same
-    # parameters to 1e-6 (the required band; the runs are deterministic) and the same table
-    # to 1e-6 of each column's range
+@pytest.mark.parametrize("armature", ["partial", "solid"])
+def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
+    # the shipped data/calibration/fem_<armature>.toml and data/fem/tables_linear.csv are
+    # what the file's `source` command writes (`selfsense calibrate
+    # data/fem/cases/default.toml --motion training_motion.toml --motion
+    # training_activation.toml --set materials.armature=<armature> --set mesh.h_skin=1e-4
+    # --set solver.step=5e-5 --set run.output_interval=1e-4 --cells 6 --cell-flux
+    # armature`; the case's mesh before its finer skin grading; 25-30 s each on the loaded
+    # machine): the same FEM inputs give the same parameters to 1e-6 (the required band;
+    # the runs are deterministic) and the same table to 1e-6 of each column's range
+    import tomllib
     from pathlib import Path
 
     from cosim.calibrate_case import calibrate_case
-    from cosim.calibration import load_eddy
 
     root = Path(__file__).resolve().parents[2]
     case = str(root / "data/fem/cases/default.toml")
-    over = ["materials.armature=partial", "mesh.h_skin=1e-4"]
-    new = calibrate_case(case, str(tmp_path / "p.toml"), over, max_cells=6)
-    shipped = load_eddy(root / "data/calibration/fem_partial.toml")
-    assert new.n_cells == shipped.R_e.size
-    np.testing.assert_allclose(new.fit.R_e, shipped.R_e, rtol=1e-6)
-    np.testing.assert_allclose(new.fit.G_e, shipped.G_e, rtol=1e-6)
+    path = root / f"data/calibration/fem_{armature}.toml"
+    doc = tomllib.loads(path.read_text())
+    over = [
+        f"materials.armature={armature}",
+        "mesh.h_skin=1e-4",
+        "solver.step=5e-5",
+        "run.output_interval=1e-4",
+    ]
+    assert doc["provenance"]["overrides"] == over and doc["eddy"]["cell_flux"] == "armature"
+    motion = [str(root / m) for m in doc["provenance"]["motion_case"]]
+    new = calibrate_case(
+        case, str(tmp_path / "p.toml"), over, max_cells=6, motion=motion, cell_flux="armature"
+    )
+    assert new.n_cells == len(doc["eddy"]["R_e"]) == doc["provenance"]["cells"]
+    np.testing.assert_allclose(new.fit.R_e, doc["eddy"]["R_e"], rtol=1e-6)
+    np.testing.assert_allclose(new.fit.G_e, doc["eddy"]["G_e"], rtol=1e-6)
     a, b = read_results(new.table), read_results(root / "data/fem/tables_linear.csv")
-    for k in ("x", "i", "psi", "W_co", "f_m"):
+    for k in ("x", "i", "psi", "psi_a", "W_co", "f_m"):
         assert np.abs(a[k] - b[k]).max() <= 1e-6 * np.ptp(b[k]), k
