@@ -114,9 +114,11 @@ def _static_current(table: Path, psi, x):
 def armature_drive(table: Path, i, psi, x):
     """The armature-flux drive of a run: ``(psi_a(t), i_a(t))`` (Wb, A).
 
-    ``psi_a = psi - psi_l(x, i)`` with ``psi_l`` the table's leakage linkage ``psi -
-    psi_a`` and ``i_a = i_a(psi_a, x)`` the inverse of the table's ``psi_a(x, .)``, both
-    with the coil's interpolant (:class:`cosim.lumped.coil_table.TableLaw`).
+    ``psi_a = psi - psi_l(x, i)`` with ``psi_l`` the table's leakage linkage, the
+    difference of the ``psi`` and ``psi_a`` interpolants (as the coil's law: the monotone
+    cubic in ``i`` is not linear in the data, so an interpolant of the ``psi - psi_a``
+    column would differ), and ``i_a = i_a(psi_a, x)`` the inverse of the table's
+    ``psi_a(x, .)`` (:class:`cosim.lumped.coil_table.TableLaw`).
 
     Parameters
     ----------
@@ -138,9 +140,9 @@ def armature_drive(table: Path, i, psi, x):
     if not np.all(np.isfinite(tab.psi_a)):
         raise ValueError(f"{table}: no column 'psi_a' (needed for cell_flux = \"armature\")")
     x_ref = tab.meta.get("x0_m", 12.6e-6)
-    law_a = TableLaw(tab.x, tab.i, tab.psi_a, x_ref)
-    law_l = TableLaw(tab.x, tab.i, tab.psi - tab.psi_a, x_ref)
-    psi_a = np.array([p - law_l.psi(float(xx), float(c)) for p, xx, c in zip(psi, x, i)])
+    law, law_a = TableLaw(tab.x, tab.i, tab.psi, x_ref), TableLaw(tab.x, tab.i, tab.psi_a, x_ref)
+    psi_l = [law.psi(float(xx), float(c)) - law_a.psi(float(xx), float(c)) for xx, c in zip(x, i)]
+    psi_a = np.asarray(psi, float) - np.array(psi_l)
     i_a = np.array([law_a.current(float(xx), float(p)) for p, xx in zip(psi_a, x)])
     return psi_a, i_a
 
