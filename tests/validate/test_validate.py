@@ -83,9 +83,9 @@ def test_the_table_curve_is_what_the_table_does_not_hold():
 
 @pytest.mark.slow
 def test_solid_calibrated_table_coil_meets_the_bounds(tmp_path):
-    # measured (replay / coupled): V_rms 0.30 % / 0.29 % of the 9.06 V dip, dip 0.17 % /
-    # 0.09 %, x_eddy 0.3 % / 0.9 % of its peak; the analytic coil with the same cells:
-    # 7.0 % / 3.7 %
+    # measured (replay / coupled): V_rms 0.25 % / 0.21 % of the 9.06 V dip, dip 0.13 % /
+    # 0.02 %, x_eddy 0.26 % / 0.25 % of its peak (cells on the armature flux; the analytic
+    # coil takes no such cells, so "analytic+cells" gives no row)
     rows = val.validate_variant("solid", ("analytic+cells", "table+cells"))
     for r in rows:
         assert r.passed() == (r.coil == "table+cells"), (r.coil, r.mode, r.metrics)

@@ -86,17 +86,18 @@ def test_laminated_table_coil_meets_the_bounds_in_replay(profile):
 )
 def test_tables_and_cells_each_earn_their_place_in_replay(profile, variant):
     # conducting armatures, FEM x(t) imposed. Measured V_rms / dip of the calibrated coil
-    # (table + cells; solid: fitted to the held switch-on and the moving training run,
-    # partial: the held switch-on): solid 0.30 % (16 N separation) .. 1.28 % (contact at
-    # 3000 ohm), partial 0.13 .. 0.62 %; the analytic coil with the same cells and the
-    # table without cells are 1.3 .. 19 %, and the calibrated coil at most 0.25 x (solid,
-    # contact at 3000 ohm) and 0.43 x (partial, recovery at 8 ms) the better of the two.
-    # Bounds: 1.5 x the largest measured error, and at most 0.6 x the better of the two.
-    coils = ("analytic+cells", "table", "table+cells")
+    # (table + cells on the armature flux, fitted to the held switch-on, the moving
+    # training run and the 95 V training activation at once): solid 0.12 % (ramp) ..
+    # 0.61 % (recovery at 8 ms), partial 0.05 .. 0.26 %; the analytic coil and the table
+    # without cells are 0.38 .. 23 %, and the calibrated coil at most 0.12 x (solid,
+    # recovery at 8 ms) and 0.18 x (partial, recovery at 8 ms) the better of the two (the
+    # analytic law takes no cells on the armature flux: it has no psi_a).
+    # Bounds: 1.5 x the largest measured error, and at most 0.3 x the better of the two.
+    coils = ("analytic", "table", "table+cells")
     rows = {r.coil: r.metrics for r in val.validate_profile(profile, variant, coils, ("replay",))}
     cal = rows["table+cells"]["V_rms_over_dip"]
-    assert cal < {"solid": 0.0195, "partial": 0.0095}[variant]
-    assert cal < 0.6 * min(rows["table"]["V_rms_over_dip"], rows["analytic+cells"]["V_rms_over_dip"])
+    assert cal < {"solid": 0.0095, "partial": 0.004}[variant]
+    assert cal < 0.3 * min(rows["table"]["V_rms_over_dip"], rows["analytic"]["V_rms_over_dip"])
     # both alarms within one detector sample (0.1 ms) on every profile: measured <= 0.043 ms
     # (threshold), one sample (GLR)
     assert rows["table+cells"]["t_alarm_s"] <= val.BOUNDS["t_alarm_s"]
@@ -107,14 +108,14 @@ def test_tables_and_cells_each_earn_their_place_in_replay(profile, variant):
 @pytest.mark.parametrize("profile", NEW)
 def test_coupled_calibrated_coils_on_the_new_profiles(profile):
     # coupled (the monolithic reference with the FEM case's load, mass and activation),
-    # step-converged FEM profiles. Measured: V_rms / dip <= 1.28 % (solid, contact at 3000
-    # ohm), 0.33 % laminated, 0.60 % partial; x NRMSE <= 2.7 % (solid recovery at 8 ms:
-    # the return to contact), 0.49 % laminated, 1.14 % partial; the same held verdict
+    # step-converged FEM profiles. Measured: V_rms / dip <= 0.70 % (solid, contact at 1100
+    # ohm), 0.33 % laminated, 0.39 % partial; x NRMSE <= 1.03 % (solid recovery at 8 ms:
+    # the return to contact), 0.49 % laminated, 0.73 % partial; the same held verdict
     # everywhere. Bounds 1.5 x measured.
     for variant, v_bound, x_bound in (
         ("laminated", 0.005, 0.0075),
-        ("partial", 0.009, 0.017),
-        ("solid", 0.0195, 0.041),
+        ("partial", 0.006, 0.011),
+        ("solid", 0.0105, 0.0155),
     ):
         # the capacitor and inductor recoveries: laminated here (solid, with the energy
         # junction the cells' frozen-eddy energy split differs: docs/validation.md)
