@@ -16,7 +16,9 @@ from fem.tables import graded_currents, graded_openings, read_tables
 
 ROOT = Path(__file__).resolve().parents[2]
 BH, LIN = ROOT / "data/fem/tables_bh.csv", ROOT / "data/fem/tables_linear.csv"
-CELLS = str(ROOT / "data/calibration/fem_solid.toml")
+#: cells on the coil flux (the shipped fem_solid.toml puts its cells on the armature flux,
+#: which the analytic law and a table without psi_a cannot take)
+CELLS = str(ROOT / "data/calibration/fem_solid_coilflux.toml")
 N, A_EQ, L_CORE, X0 = 870.0, 0.0016, 6.11e-5, 12.6e-6
 
 

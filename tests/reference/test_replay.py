@@ -10,7 +10,9 @@ from cosim.reference import coil_from_scenario, simulate
 from cosim.thesis_data import scenario
 
 ROOT = Path(__file__).resolve().parents[2]
-CELLS = str(ROOT / "data/calibration/fem_solid.toml")
+CELLS = str(ROOT / "data/calibration/fem_solid.toml")  # cells on the armature flux (table law)
+#: cells on the coil flux for the analytic law (it has no psi_a)
+CELLS_COIL = str(ROOT / "data/calibration/fem_solid_coilflux.toml")
 
 
 @pytest.mark.parametrize("model", ["analytic", "table"])
@@ -18,7 +20,8 @@ def test_replay_of_the_references_own_motion_gives_its_electrics(model):
     # oracle: the monolithic reference (coupled mechanics). Its x(t), sampled every 0.1 ms
     # and replayed (linear between samples), must give back its i and V_sens; bound 1e-3
     # of their range (the linear interpolation of x over 0.1 ms, measured 1e-5 .. 1e-4)
-    coil = {"x0": 1.26e-5, "eddy": "calibration", "calibration": CELLS, "model": model}
+    cells = CELLS if model == "table" else CELLS_COIL
+    coil = {"x0": 1.26e-5, "eddy": "calibration", "calibration": cells, "model": model}
     if model == "table":
         coil["table"] = str(ROOT / "data/fem/tables_linear.csv")
     sc = scenario(
