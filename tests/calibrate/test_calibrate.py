@@ -119,6 +119,17 @@ def test_cli_refuses_a_moving_armature_and_bad_files(cli, tmp_path):
     )
     assert code == 2 and "--motion m.toml" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "c.toml").exists()
+    # so does the armature-flux structure (it needs the table's psi_a column)
+    code, _, err = cli(
+        "calibrate",
+        DATA / "fem" / "switch_on_solid.csv",
+        "--cell-flux",
+        "armature",
+        "--out",
+        tmp_path / "c.toml",
+    )
+    assert code == 2 and "--cell-flux armature" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "c.toml").exists()
 
 
 def test_calibrate_from_a_fem_case_is_reproducible_and_states_its_cell_count(tmp_path):
@@ -164,27 +175,85 @@ def test_calibrate_from_a_fem_case_is_reproducible_and_states_its_cell_count(tmp
     assert load_eddy(a.path).R_e.size == a.n_cells
 
 
-@pytest.mark.slow
-def test_shipped_partial_calibration_and_linear_table_regenerate(tmp_path):
-    # the shipped data/calibration/fem_partial.toml and data/fem/tables_linear.csv are
-    # what `selfsense calibrate data/fem/cases/default.toml --set materials.armature=partial
-    # --set mesh.h_skin=1e-4 --cells 6` writes (the case's mesh before its finer skin
-    # grading; 45 s on the loaded machine): the same FEM inputs give the same
-    # parameters to 1e-6 (the required band; the runs are deterministic) and the same table
-    # to 1e-6 of each column's range
+def test_calibrate_on_the_armature_flux_is_reproducible_and_says_so(tmp_path):
+    # `--cell-flux armature` (coarse mesh, 20 ms switch-on, small table grid): the same FEM
+    # inputs give the same cells to 1e-6 (the required bound), the file says which flux
+    # the cells follow, and the cells differ from the coil-flux fit of the same run (the
+    # drive psi_a(t) and current i_a differ from psi(t), i_s by the leakage)
+    import tomllib
     from pathlib import Path
 
     from cosim.calibrate_case import calibrate_case
-    from cosim.calibration import load_eddy
+
+    case = str(Path(__file__).resolve().parents[2] / "data/fem/cases/default.toml")
+    over = [
+        "mesh.h_core=2e-3",
+        "mesh.h_air=1.6e-2",
+        "mesh.h_skin=1.5e-4",
+        "run.stop_time=0.02",
+        "solver.step=5e-4",
+        "run.output_interval=5e-4",
+    ]
+    kw = dict(max_cells=2, openings=[0.0, 1e-4, 1e-3], currents=[0.0, 0.05, 0.2])
+    a, b = (
+        calibrate_case(case, str(tmp_path / f"a{k}.toml"), over, cell_flux="armature", **kw) for k in (1, 2)
+    )
+    c = calibrate_case(case, str(tmp_path / "c.toml"), over, **kw)
+    assert a.n_cells == b.n_cells and a.fit.R_e.size == a.n_cells > 0
+    assert np.allclose(a.fit.R_e, b.fit.R_e, rtol=1e-6) and np.allclose(a.fit.G_e, b.fit.G_e, rtol=1e-6)
+    doc = tomllib.loads(a.path.read_text())
+    assert doc["eddy"]["cell_flux"] == "armature" and "--cell-flux armature" in doc["source"]
+    assert "cell_flux" not in tomllib.loads(c.path.read_text())["eddy"]
+    assert a.n_cells != c.n_cells or not np.allclose(a.fit.R_e, c.fit.R_e, rtol=1e-3)
+    with pytest.raises(ValueError, match="cell_flux"):
+        calibrate_case(case, str(tmp_path / "d.toml"), over, cell_flux="leakage", **kw)
+
+
+def test_armature_drive_needs_the_psi_a_column(tmp_path):
+    # a table without psi_a cannot split the flux: a clear error naming the file and column
+    from cosim.calibrate_case import armature_drive
+
+    head = "x,i,psi,W_co,f_m,newton_iterations\n"
+    rows = "".join(f"{x},{i},{(2 - x * 1e3) * i},0,0,0\n" for x in (0.0, 1e-3) for i in (0.0, 1.0))
+    (tmp_path / "old.csv").write_text(head + rows)
+    with pytest.raises(ValueError, match=r"old\.csv.*psi_a"):
+        armature_drive(tmp_path / "old.csv", [0.1], [0.2], [0.0])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("armature", ["partial", "solid"])
+def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
+    # the shipped data/calibration/fem_<armature>.toml and data/fem/tables_linear.csv are
+    # what the file's `source` command writes (`selfsense calibrate
+    # data/fem/cases/default.toml --motion training_motion.toml --motion
+    # training_activation.toml --set materials.armature=<armature> --set mesh.h_skin=1e-4
+    # --set solver.step=5e-5 --set run.output_interval=1e-4 --cells 6 --cell-flux
+    # armature`; the case's mesh before its finer skin grading; 25-30 s each on the loaded
+    # machine): the same FEM inputs give the same parameters to 1e-6 (the required band;
+    # the runs are deterministic) and the same table to 1e-6 of each column's range
+    import tomllib
+    from pathlib import Path
+
+    from cosim.calibrate_case import calibrate_case
 
     root = Path(__file__).resolve().parents[2]
     case = str(root / "data/fem/cases/default.toml")
-    over = ["materials.armature=partial", "mesh.h_skin=1e-4"]
-    new = calibrate_case(case, str(tmp_path / "p.toml"), over, max_cells=6)
-    shipped = load_eddy(root / "data/calibration/fem_partial.toml")
-    assert new.n_cells == shipped.R_e.size
-    np.testing.assert_allclose(new.fit.R_e, shipped.R_e, rtol=1e-6)
-    np.testing.assert_allclose(new.fit.G_e, shipped.G_e, rtol=1e-6)
+    path = root / f"data/calibration/fem_{armature}.toml"
+    doc = tomllib.loads(path.read_text())
+    over = [
+        f"materials.armature={armature}",
+        "mesh.h_skin=1e-4",
+        "solver.step=5e-5",
+        "run.output_interval=1e-4",
+    ]
+    assert doc["provenance"]["overrides"] == over and doc["eddy"]["cell_flux"] == "armature"
+    motion = [str(root / m) for m in doc["provenance"]["motion_case"]]
+    new = calibrate_case(
+        case, str(tmp_path / "p.toml"), over, max_cells=6, motion=motion, cell_flux="armature"
+    )
+    assert new.n_cells == len(doc["eddy"]["R_e"]) == doc["provenance"]["cells"]
+    np.testing.assert_allclose(new.fit.R_e, doc["eddy"]["R_e"], rtol=1e-6)
+    np.testing.assert_allclose(new.fit.G_e, doc["eddy"]["G_e"], rtol=1e-6)
     a, b = read_results(new.table), read_results(root / "data/fem/tables_linear.csv")
-    for k in ("x", "i", "psi", "W_co", "f_m"):
+    for k in ("x", "i", "psi", "psi_a", "W_co", "f_m"):
         assert np.abs(a[k] - b[k]).max() <= 1e-6 * np.ptp(b[k]), k
