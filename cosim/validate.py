@@ -201,7 +201,7 @@ def _coupled(coil, case: dict, t) -> dict:
         load=load,
     )
     res = simulate(replace(lock_params(sc), coil=coil))
-    return {k: np.interp(t, res.time, res.columns[k]) for k in ("i", "V_sens", "psi", "x", "x_eddy")}
+    return {k: np.interp(t, res.time, res.columns[k]) for k in ("i", "V_sens", "psi", "x", "x_eddy", "f_m")}
 
 
 def _alarm(t, V, V_sb) -> float:

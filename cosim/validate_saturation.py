@@ -9,6 +9,17 @@ contact (``data/fem/cases/activation_bh.toml``), written as
 ``data/calibration/fem_solid_bh.toml``; and its validation on a held-out FEM run, the
 same activation from the UL stand-by 50 mA (12.2 V through 189.5 ohm).
 
+The moving B-H FEM is compared too (:func:`validate_recovery`): the recovery of
+``recovery.toml`` (16 N from a held 100 um opening, 95 V through R_on = 0 at 12 ms) with
+the B-H core and armature (``data/fem/cases/recovery_bh.toml``, run by
+:func:`fem.dynamics_bh.run_moving_bh`), for the solid and the laminated armature
+(:data:`RECOVERY_COILS`), in replay (the FEM's ``x(t)`` imposed) and coupled (the
+monolithic reference with the same load, mass and activation) mode, stored as
+``data/fem/validation/recovery_bh_12ms_<armature>.csv``. Its metrics are the same two,
+from the activation on (coupled: up to the FEM's return to the start opening, where the
+lumped armature's contact is, as :func:`cosim.validate.window`), plus ``x`` error over
+the FEM's ``x_max`` and the held verdict (coupled).
+
 Metrics, from the activation on: current RMS error over its range, and the time from the
 activation to ``f_m = F_ex`` relative to the FEM's (the required bounds: 5 % each,
 :data:`BOUNDS`), with ``F_ex`` twice the FEM's stand-by holding force of the run (506 N
@@ -29,9 +40,14 @@ __all__ = [
     "BOUNDS",
     "F_EX",
     "RUNS",
+    "RECOVERY",
+    "RECOVERY_COILS",
     "SatRow",
     "fem_activation",
+    "fem_recovery",
     "fit_saturated",
+    "recovery_stored",
+    "validate_recovery",
     "validate_saturation",
     "write_saturated",
     "write_tables",
@@ -39,6 +55,7 @@ __all__ = [
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "data" / "fem" / "cases" / "activation_bh.toml"
+RECOVERY_CASE = ROOT / "data" / "fem" / "cases" / "recovery_bh.toml"
 STORE = ROOT / "data" / "fem" / "validation"
 TABLE_BH = ROOT / "data" / "fem" / "tables_bh.csv"
 TABLE_LIN = ROOT / "data" / "fem" / "tables_linear.csv"
@@ -59,6 +76,34 @@ COILS = {
     "table_linear+cells_12V": (TABLE_LIN, CELLS_12V),
     "analytic+cells_12V": (None, CELLS_12V),
 }
+#: the moving B-H recovery (run name of :func:`recovery_stored`)
+RECOVERY = "recovery_bh_12ms"
+#: armature -> lumped coils compared on the recovery, name -> (table, cells); the first
+#: is the armature's calibrated coil (laminated: no cells, sigma = 0)
+RECOVERY_COILS = {
+    "solid": {
+        "table_bh+cells_bh": (TABLE_BH, CELLS_BH),
+        "table_bh+cells_12V": (TABLE_BH, CELLS_12V),
+        "table_bh": (TABLE_BH, None),
+        "table_linear+cells_12V": (TABLE_LIN, CELLS_12V),
+    },
+    "laminated": {"table_bh": (TABLE_BH, None), "table_linear": (TABLE_LIN, None)},
+}
+#: FEM columns stored for the recovery (results.csv of ``fem run``, SI)
+RECOVERY_COLUMNS = ("i", "V_sens", "psi", "x", "v", "f_m", "F_ex", "x_eddy")
+#: metric keys of every row (NaN where not applicable)
+METRICS = (
+    "i_nrmse",
+    "i_max_over_range",
+    "t_force_fem_s",
+    "t_force_lumped_s",
+    "t_force_rel",
+    "F_ex_N",
+    "t_1400N_rel",
+    "psi0_rel",
+    "x_over_xmax",
+    "held_same",
+)
 
 
 def _case(run: str) -> dict:
@@ -93,7 +138,10 @@ def fem_activation(run: str, write: bool = False) -> dict:
     return {"time": fr.time, **cols}
 
 
-def _coil(table, cells):
+def _coil(table, cells, x_s: float = 0.0):
+    """CoilParams of the case's coil with ``table`` (None: the analytic law) and the cells
+    of the calibration file ``cells`` (None: none); ``x_s`` the spacer opening (m) where
+    the lumped armature's contact is (coupled mode from an opening)."""
     from .calibration import load_eddy
     from .lumped.coil import CoilParams
     from .lumped.coil_table import load_table_law
@@ -102,7 +150,8 @@ def _coil(table, cells):
     c = _case(TRAIN)["coil"]
     eddy = NO_EDDY if cells is None else load_eddy(cells)
     law = None if table is None else load_table_law(table)
-    return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"], c["R_c"], c["m"], eddy, law)
+    law = law.shifted(x_s) if law is not None and x_s > 0 else law
+    return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], eddy, law)
 
 
 def fit_saturated(cells: int = 3):
@@ -155,16 +204,19 @@ def write_saturated(cells: int = 3, path: Path = CELLS_BH) -> Path:
 
 @dataclass
 class SatRow:
-    """One (run, coil) comparison on a saturating activation."""
+    """One (run, coil, mode) comparison on a saturating activation."""
 
     run: str
     coil: str
     calibrated: bool
     metrics: dict
+    armature: str = "solid"
+    mode: str = "replay"
 
     def passed(self) -> bool:
-        """Both bounds of :data:`BOUNDS` met."""
-        return all(self.metrics[k] <= b for k, b in BOUNDS.items())
+        """Both bounds of :data:`BOUNDS` met, and the same held verdict (coupled)."""
+        held = bool(self.metrics.get("held_same", True))
+        return held and all(self.metrics[k] <= b for k, b in BOUNDS.items())
 
 
 def _t_force(t, f, F: float) -> float:
@@ -173,6 +225,38 @@ def _t_force(t, f, F: float) -> float:
         return math.nan
     k = j[0]
     return float(t[k - 1] + (t[k] - t[k - 1]) * (F - f[k - 1]) / (f[k] - f[k - 1]))
+
+
+def _metrics(t, fem: dict, lum: dict, w, t_act: float) -> dict:
+    """The metrics of one comparison over the window ``w`` (from the activation on):
+    current RMS and largest error over the FEM's range, the time from ``t_act`` to
+    ``f_m = F_ex`` (twice the FEM's stand-by force) and to 1400 N relative to the FEM's,
+    the stand-by flux's error; ``x`` over the FEM's ``x_max`` and the held verdict when
+    ``lum`` has its own ``x`` (coupled), else NaN."""
+    from .validate import X_FAIL
+
+    F = 2.0 * float(fem["f_m"][0])
+    tw = t[w]
+    fem_f, lum_f = fem["f_m"][w], lum["f_m"][w]
+    tf, tf14 = _t_force(tw, fem_f, F), _t_force(tw, fem_f, F_EX)
+    tl, tl14 = _t_force(tw, lum_f, F), _t_force(tw, lum_f, F_EX)
+    di, span = lum["i"][w] - fem["i"][w], float(np.ptp(fem["i"][w]))
+    m = {
+        "i_nrmse": float(np.sqrt(np.mean(di**2)) / span),
+        "i_max_over_range": float(np.abs(di).max() / span),
+        "t_force_fem_s": tf - t_act,
+        "t_force_lumped_s": tl - t_act,
+        "t_force_rel": abs(tl - tf) / (tf - t_act) if math.isfinite(tl) else math.inf,
+        "F_ex_N": F,
+        "t_1400N_rel": abs(tl14 - tf14) / (tf14 - t_act) if math.isfinite(tf14) else math.nan,
+        "psi0_rel": float(abs(lum["psi"][0] / fem["psi"][0] - 1)),
+        "x_over_xmax": math.nan,
+        "held_same": True,
+    }
+    if "x" in lum:
+        m["x_over_xmax"] = float(np.abs(lum["x"][w] - fem["x"][w]).max() / fem["x"].max())
+        m["held_same"] = bool((fem["x"].max() < X_FAIL) == (lum["x"].max() < X_FAIL))
+    return m
 
 
 def validate_saturation(runs=(TRAIN, HELD_OUT), coils=tuple(COILS)) -> list[SatRow]:
@@ -196,25 +280,87 @@ def validate_saturation(runs=(TRAIN, HELD_OUT), coils=tuple(COILS)) -> list[SatR
         t = fem["time"]
         t_act = float(case["solver"]["t_activate"])
         V, R = drive(case)
-        w = t >= t_act
-        F = 2.0 * float(fem["f_m"][0])
-        tf, tf14 = _t_force(t, fem["f_m"], F), _t_force(t, fem["f_m"], F_EX)
         for name in coils:
             lum = replay(_coil(*COILS[name]), t, fem["x"], V, R, breaks=(t_act,))
-            tl, tl14 = _t_force(t, lum["f_m"], F), _t_force(t, lum["f_m"], F_EX)
-            m = {
-                "i_nrmse": float(np.sqrt(np.mean((lum["i"][w] - fem["i"][w]) ** 2)) / np.ptp(fem["i"][w])),
-                "i_max_over_range": float(np.abs(lum["i"][w] - fem["i"][w]).max() / np.ptp(fem["i"][w])),
-                "t_force_fem_s": tf - t_act,
-                "t_force_lumped_s": tl - t_act,
-                "t_force_rel": abs(tl - tf) / (tf - t_act) if math.isfinite(tl) else math.inf,
-                "F_ex_N": F,
-                "t_1400N_rel": abs(tl14 - tf14) / (tf14 - t_act) if math.isfinite(tf14) else math.nan,
-                "psi0_rel": float(abs(lum["psi"][0] / fem["psi"][0] - 1)),
-            }
+            m = _metrics(t, fem, lum, t >= t_act, t_act)
             # only the held-out run of the saturated-regime coil counts for the exit code
             rows.append(SatRow(run, name, name == "table_bh+cells_bh" and run == HELD_OUT, m))
     return rows
+
+
+def recovery_stored(armature: str) -> Path:
+    """Stored FEM curve of the B-H recovery for ``armature`` (``solid``, ``laminated``)."""
+    return STORE / f"{RECOVERY}_{armature}.csv"
+
+
+def fem_recovery(armature: str, write: bool = False) -> dict:
+    """Run the moving B-H FEM of the recovery (``recovery_bh.toml``) for ``armature``
+    (about 10 s on the loaded 2-core machine); with ``write`` also store it
+    (:func:`recovery_stored`).
+
+    Parameters
+    ----------
+    armature : str
+        A key of :data:`RECOVERY_COILS`.
+    write : bool
+        Rewrite the stored curve.
+    """
+    from .fem_case import load_case, simulate
+    from .results import write_results
+
+    fr = simulate(load_case(RECOVERY_CASE, [f"materials.armature={armature}"]))
+    if fr.interrupted:
+        raise KeyboardInterrupt
+    cols = {k: fr.table[k] for k in RECOVERY_COLUMNS}
+    if write:
+        write_results(recovery_stored(armature), fr.time, cols, metadata=False)
+    return {"time": fr.time, **cols}
+
+
+def validate_recovery(armatures=tuple(RECOVERY_COILS), modes=("replay", "coupled")) -> list[SatRow]:
+    """The lumped coils of :data:`RECOVERY_COILS` on the stored moving B-H recoveries.
+
+    Replay: the FEM's ``x(t)`` imposed, the window from the activation to the end;
+    coupled: the monolithic reference (the coil's contact at the 100 um start opening),
+    from the activation to the FEM's return to that opening. The first coil of each
+    armature is its calibrated one (it counts for the exit code).
+
+    Parameters
+    ----------
+    armatures : sequence of str
+        Keys of :data:`RECOVERY_COILS`.
+    modes : sequence of str
+        ``replay`` and/or ``coupled``.
+    """
+    from .fem_case import drive, load_case
+    from .lumped.replay import replay
+    from .results import read_results
+    from .validate import _coupled, window
+
+    rows = []
+    for arm in armatures:
+        case = load_case(RECOVERY_CASE, [f"materials.armature={arm}"])
+        fem = read_results(recovery_stored(arm))
+        t = fem["time"]
+        t_act, x_s = float(case["solver"]["t_activate"]), float(case["geometry"]["x"])
+        t0 = float(case["solver"]["hold_until"])
+        V, R = drive(case)
+        for k, (name, (table, cells)) in enumerate(RECOVERY_COILS[arm].items()):
+            for mode in modes:
+                if mode == "replay":
+                    lum = replay(_coil(table, cells), t, fem["x"], V, R, breaks=(t_act,))
+                else:
+                    lum = _coupled(_coil(table, cells, x_s), case, t)
+                    lum["x"] = lum["x"] + x_s
+                w = window(t, fem, t0, x_s, mode == "coupled", t_act)[0] & (t >= t_act)
+                rows.append(SatRow(RECOVERY, name, k == 0, _metrics(t, fem, lum, w, t_act), arm, mode))
+    return rows
+
+
+def _cell(v) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    return "" if math.isnan(v) else f"{v:.4g}"
 
 
 def write_tables(rows, out: Path) -> tuple[Path, Path]:
@@ -228,22 +374,23 @@ def write_tables(rows, out: Path) -> tuple[Path, Path]:
     """
     from .results import atomic_path
 
-    keys = list(rows[0].metrics)
-    head = ["run", "coil", "calibrated", "passed", *keys]
+    head = ["run", "armature", "mode", "coil", "calibrated", "passed", *METRICS]
 
     def cells(r):
-        return [r.run, r.coil, "yes" if r.calibrated else "no", "yes" if r.passed() else "no"] + [
-            f"{r.metrics[k]:.4g}" for k in keys
+        return [r.run, r.armature, r.mode, r.coil, _cell(r.calibrated), _cell(r.passed())] + [
+            _cell(r.metrics[k]) for k in METRICS
         ]
 
     csv, md = out / "saturation.csv", out / "saturation.md"
     with atomic_path(csv) as tmp:
         tmp.write_text(",".join(head) + "\n" + "".join(",".join(cells(r)) + "\n" for r in rows))
     lines = [
-        "# selfsense validate --saturation: 95 V activation, B-H materials, armature held",
+        "# selfsense validate --saturation: 95 V activation with B-H materials",
         "",
-        "Bounds: " + ", ".join(f"`{k}` <= {v:g}" for k, v in BOUNDS.items()) + f"; training run {TRAIN}, "
-        f"held out {HELD_OUT} (only its saturated-regime coil counts for the exit code).",
+        "Bounds: " + ", ".join(f"`{k}` <= {v:g}" for k, v in BOUNDS.items()) + f" (and the same held "
+        f"verdict); training run {TRAIN}, held out {HELD_OUT} (armature held, replay) and {RECOVERY} "
+        "(the moving recovery, replay and coupled); only the calibrated coils of the held-out runs "
+        "count for the exit code.",
         "",
         "| " + " | ".join(head) + " |",
         "|" + "---|" * len(head),

@@ -90,8 +90,9 @@ def register(sub) -> None:
     p.add_argument(
         "--saturation",
         action="store_true",
-        help="also the 95 V B-H activation (armature held): the saturated-regime cells "
-        "(data/calibration/fem_solid_bh.toml) on a held-out run; writes saturation.csv/.md",
+        help="also the 95 V B-H activation: the saturated-regime cells "
+        "(data/calibration/fem_solid_bh.toml) on a held-out held-armature run and on the "
+        "moving B-H recovery (solid and laminated); writes saturation.csv/.md",
     )
     p.add_argument(
         "--refit",
@@ -252,17 +253,21 @@ def _saturation(args, out: Path) -> list:
     if args.regenerate:
         for name in sat.RUNS:
             sat.fem_activation(name, write=True)
+        for arm in sat.RECOVERY_COILS:
+            sat.fem_recovery(arm, write=True)
     if args.refit is not None:
         if not 0 <= args.refit <= 8:
             raise UserError(f"validate: --refit {args.refit}: expected 0 .. 8 cells")
         sat.write_saturated(args.refit)
-    rows = sat.validate_saturation()
+    rows = sat.validate_saturation() + sat.validate_recovery()
     sat.write_tables(rows, out)
     for r in rows:
         if r.calibrated:
+            x = r.metrics["x_over_xmax"]
             print(
-                f"{r.run:20s} {r.coil:18s} {'pass' if r.passed() else 'FAIL'}: "
+                f"{r.run:18s} {r.armature:9s} {r.mode:7s} {r.coil:17s} {'pass' if r.passed() else 'FAIL'}: "
                 f"i NRMSE {r.metrics['i_nrmse']:.2%}, t(f_m = F_ex) {r.metrics['t_force_rel']:.2%}"
+                + ("" if math.isnan(x) else f", x/x_max {x:.2%}")
             )
     print(f"    table: {out / 'saturation.md'}")
     return [r for r in rows if r.calibrated and not r.passed()]
