@@ -43,6 +43,7 @@ __all__ = [
     "RECOVERY",
     "RECOVERY_COILS",
     "SatRow",
+    "armature_drive",
     "fem_activation",
     "fem_recovery",
     "fit_saturated",
@@ -59,7 +60,7 @@ RECOVERY_CASE = ROOT / "data" / "fem" / "cases" / "recovery_bh.toml"
 STORE = ROOT / "data" / "fem" / "validation"
 TABLE_BH = ROOT / "data" / "fem" / "tables_bh.csv"
 TABLE_LIN = ROOT / "data" / "fem" / "tables_linear.csv"
-CELLS_12V = ROOT / "data" / "calibration" / "fem_solid.toml"
+CELLS_12V = ROOT / "data" / "calibration" / "fem_solid_coilflux.toml"
 CELLS_BH = ROOT / "data" / "calibration" / "fem_solid_bh.toml"
 F_EX = 1400.0  # N, Section 6.3.2 (reported besides)
 BOUNDS = {"i_nrmse": 0.05, "t_force_rel": 0.05}
@@ -154,25 +155,59 @@ def _coil(table, cells, x_s: float = 0.0):
     return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], eddy, law)
 
 
-def fit_saturated(cells: int = 3):
+def armature_drive(law, i, psi, x):
+    """The armature-flux drive of a run over the table law ``law`` (with its armature law
+    ``law.arm``): ``psi_a(t) = psi(t) - psi_l(x(t), i(t))`` with ``psi_l = psi - psi_a``
+    of the two interpolants (as the coil's law takes it), and ``i_a(psi_a(t), x(t))``,
+    the inverse of ``psi_a(x, .)``; ``(psi_a, i_a)`` in Wb and A.
+
+    Parameters
+    ----------
+    law : TableLaw
+        Table law with :attr:`~cosim.lumped.coil_table.TableLaw.arm`.
+    i, psi, x : array_like
+        Current (A), flux linkage (Wb) and opening (m) of the run.
+    """
+    arm = law.arm
+    if arm is None:
+        raise ValueError("the armature-flux cells need a table with the psi_a column")
+    i, psi, x = (np.asarray(a, float) for a in (i, psi, x))
+    psi_l = np.array([law.psi(float(a), float(b)) - arm.psi(float(a), float(b)) for a, b in zip(x, i)])
+    psi_a = psi - psi_l
+    i_a = np.array([arm.current(float(a), float(p)) for a, p in zip(x, psi_a)])
+    return psi_a, i_a
+
+
+def fit_saturated(cells: int = 3, cell_flux: str = "coil"):
     """Fit ``cells`` cells on the training run over the B-H table; returns the Fit.
+
+    ``cell_flux = "coil"``: the cells carry ``i - i_s(psi)`` driven by the coil's flux;
+    ``"armature"``: ``i - i_a(psi_a(t), x(t))`` driven by the armature's flux
+    (:func:`armature_drive`).
 
     Parameters
     ----------
     cells : int
         Number of Foster cells.
+    cell_flux : {"coil", "armature"}
+        The flux the cells follow.
     """
+    from .lumped.coil_table import load_table_law
     from .lumped.fit import fit_cells
     from .results import read_results
 
     fem = read_results(stored(TRAIN))
-    static = _coil(TABLE_BH, None)
-    N = static.N
-    i_st = np.array([static.current(p / N, np.zeros(0), 0.0) for p in fem["psi"]])
-    return fit_cells(fem["time"], fem["i"], fem["psi"], N, cells, i_static=i_st)
+    N = float(_case(TRAIN)["coil"]["N"])
+    if cell_flux == "armature":
+        psi, i_st = armature_drive(load_table_law(TABLE_BH), fem["i"], fem["psi"], fem["x"])
+    else:
+        static = _coil(TABLE_BH, None)
+        psi = fem["psi"]
+        i_st = np.array([static.current(p / N, np.zeros(0), 0.0) for p in psi])
+    return fit_cells(fem["time"], fem["i"], psi, N, cells, i_static=i_st)
 
 
-def write_saturated(cells: int = 3, path: Path = CELLS_BH) -> Path:
+def write_saturated(cells: int = 3, path: Path = CELLS_BH, cell_flux: str = "coil") -> Path:
     """Fit (:func:`fit_saturated`) and write the saturated-regime calibration TOML.
 
     Parameters
@@ -181,18 +216,25 @@ def write_saturated(cells: int = 3, path: Path = CELLS_BH) -> Path:
         Number of Foster cells.
     path : Path
         Target file.
+    cell_flux : {"coil", "armature"}
+        The flux the cells follow (written as ``[eddy] cell_flux`` unless ``"coil"``).
     """
     from .results import atomic_path
 
-    fit = fit_saturated(cells)
+    fit = fit_saturated(cells, cell_flux)
     fmt = lambda a: "[" + ", ".join(f"{v:.9g}" for v in a) + "]"  # noqa: E731
+    cmd = f"selfsense validate --saturation --refit {cells}"
+    flux = ""
+    if cell_flux != "coil":
+        cmd += f" --cell-flux {cell_flux}"
+        flux = f'cell_flux = "{cell_flux}"   # driven by psi_a(t) = psi(t) - psi_l(x(t), i(t)) of the table\n'
     text = (
-        f'source = "selfsense validate --saturation --refit {cells}"\n\n'
+        f'source = "{cmd}"\n\n'
         "# Saturated-regime eddy cells of the solid armature: fitted on top of the\n"
         "# B-H static table data/fem/tables_bh.csv (coil.model = 'table') to the FEM 95 V\n"
         "# activation at contact from 21.6 mA (data/fem/cases/activation_bh.toml,\n"
         f"# {stored(TRAIN).relative_to(ROOT)}). For the B-H table coil during activation.\n\n"
-        f"[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n"
+        f"[eddy]\nR_e = {fmt(fit.R_e)}   # A/Wb\nG_e = {fmt(fit.G_e)}   # S\n{flux}"
         f"# time constants G_e/R_e (s): {fmt(fit.tau)}\n\n"
         f"[fit]\nrms_error_A = {fit.rms:.3g}\nmax_error_A = {fit.max_err:.3g}\n"
         f"i_range_A = {fit.i_range:.6g}\n"

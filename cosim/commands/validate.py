@@ -102,6 +102,13 @@ def register(sub) -> None:
         help="with --saturation: refit N saturated-regime cells on the training run and "
         "rewrite data/calibration/fem_solid_bh.toml first",
     )
+    p.add_argument(
+        "--cell-flux",
+        choices=("coil", "armature"),
+        default="coil",
+        help="with --refit: the flux the refitted cells follow, the coil's (default) or the "
+        "armature's (psi_a of the B-H table, leakage apart)",
+    )
     p.add_argument("--no-plot", action="store_true", help="skip the overlay plots")
     p.add_argument(
         "--rerun",
@@ -258,7 +265,7 @@ def _saturation(args, out: Path) -> list:
     if args.refit is not None:
         if not 0 <= args.refit <= 8:
             raise UserError(f"validate: --refit {args.refit}: expected 0 .. 8 cells")
-        sat.write_saturated(args.refit)
+        sat.write_saturated(args.refit, cell_flux=args.cell_flux)
     rows = sat.validate_saturation() + sat.validate_recovery()
     sat.write_tables(rows, out)
     for r in rows:

@@ -71,3 +71,32 @@ def test_stored_bh_activations_regenerate():
         new, old = sat.fem_activation(run), read_results(sat.stored(run))
         for k in ("i", "psi", "f_m"):
             assert np.abs(new[k] - old[k]).max() <= 1e-6 * np.ptp(old[k]), (run, k)
+
+
+@pytest.mark.parametrize("armature", ["laminated", "solid"])
+def test_stored_bh_recoveries_regenerate(armature):
+    # the moving B-H FEM of recovery_bh.toml (5-8 s a run on the loaded machine) rerun and
+    # compared with the stored curve to 1e-6 of each column's range (the CSV keeps 10
+    # significant digits; the run is deterministic)
+    new, old = sat.fem_recovery(armature), read_results(sat.recovery_stored(armature))
+    np.testing.assert_allclose(new["time"], old["time"], atol=1e-12)
+    for k in sat.RECOVERY_COLUMNS:
+        assert np.abs(new[k] - old[k]).max() <= 1e-6 * np.ptp(old[k]), (armature, k)
+
+
+def test_the_bh_table_alone_carries_the_laminated_bh_recovery():
+    # laminated: no eddy currents, so the B-H table law alone is the calibrated coil.
+    # Measured (replay / coupled): i NRMSE 0.17 / 0.42 %, time to F_ex 0.19 / 0.30 %,
+    # x / x_max 0.40 % coupled. Bounds: the required 5 %; 1 % on the current and the
+    # timing (2.4 x the measured coupled NRMSE) says the B-H statics, not luck, carry it;
+    # the linear table (its stand-by flux 13 % off) must miss both bounds.
+    rows = {(r.coil, r.mode): r for r in sat.validate_recovery(["laminated"])}
+    for mode in ("replay", "coupled"):
+        r = rows["table_bh", mode]
+        assert r.calibrated and r.passed(), (mode, r.metrics)
+        assert r.metrics["i_nrmse"] < 0.01 and r.metrics["t_force_rel"] < 0.01, (mode, r.metrics)
+        lin = rows["table_linear", mode]
+        assert not lin.calibrated and lin.metrics["i_nrmse"] > 0.5 and lin.metrics["t_force_rel"] > 0.2
+    cpl = rows["table_bh", "coupled"].metrics
+    assert cpl["held_same"] and cpl["x_over_xmax"] < 0.01
+    assert math.isnan(rows["table_bh", "replay"].metrics["x_over_xmax"])
