@@ -56,10 +56,19 @@ def test_saturated_cells_meet_the_bounds_on_the_held_out_activation():
 
 
 def test_cli_writes_the_saturation_table(tmp_path):
+    # exit 1: the solid recovery's replay misses the current bound (the cells after the
+    # armature's return to contact, docs/validation.md); the rest of the table passes
     args = ["validate", "laminated", "--profiles", "step_60N", "--coils", "table", "--no-plot"]
-    assert main([*args, "--saturation", "--out", str(tmp_path)]) == 0
+    assert main([*args, "--saturation", "--out", str(tmp_path)]) == 1
     md = (tmp_path / "saturation.md").read_text()
-    assert f"| {sat.HELD_OUT} | table_bh+cells_bh | yes | yes |" in md
+    assert f"| {sat.HELD_OUT} | solid | replay | table_bh+cells_bh | yes | yes |" in md
+    for mode in ("replay", "coupled"):
+        assert f"| {sat.RECOVERY} | laminated | {mode} | table_bh | yes | yes |" in md
+    assert f"| {sat.RECOVERY} | solid | coupled | table_bh+cells_bh | yes | yes |" in md
+    assert f"| {sat.RECOVERY} | solid | replay | table_bh+cells_bh | yes | no |" in md
+    csv = (tmp_path / "saturation.csv").read_text().splitlines()
+    assert csv[0].startswith("run,armature,mode,coil,calibrated,passed,i_nrmse,")
+    assert len(csv) == 1 + 2 * len(sat.COILS) + 2 * sum(len(c) for c in sat.RECOVERY_COILS.values())
     assert main([*args, "--saturation", "--refit", "99", "--out", str(tmp_path)]) == 2
 
 
@@ -100,3 +109,21 @@ def test_the_bh_table_alone_carries_the_laminated_bh_recovery():
     cpl = rows["table_bh", "coupled"].metrics
     assert cpl["held_same"] and cpl["x_over_xmax"] < 0.01
     assert math.isnan(rows["table_bh", "replay"].metrics["x_over_xmax"])
+
+
+def test_saturated_cells_on_the_moving_bh_recovery():
+    # solid: the shipped saturated cells on the moving B-H recovery. Measured: coupled (up
+    # to the return to the 100 um start, 2.4 ms after the activation) i NRMSE 2.0-2.3 %,
+    # time to F_ex 0.5-2.7 %, x / x_max 0.37 %: both bounds met; replay (to 30 ms) the
+    # time to F_ex 0.6-2.8 % but the current 8.6 % of its range: after the armature's
+    # return to contact (17 ms) the cells carry 10 % too much (a known miss,
+    # docs/validation.md; the 12 V cells 22 %, no cells 52 %). 5 %: the required bound.
+    rows = {(r.coil, r.mode): r for r in sat.validate_recovery(["solid"])}
+    cal = rows["table_bh+cells_bh", "coupled"]
+    assert cal.calibrated and cal.passed(), cal.metrics
+    assert cal.metrics["held_same"] and cal.metrics["x_over_xmax"] < 0.01
+    rep = rows["table_bh+cells_bh", "replay"]
+    assert rep.calibrated and rep.metrics["t_force_rel"] < 0.05
+    assert 0.05 < rep.metrics["i_nrmse"] < 0.1, rep.metrics  # the miss, as documented
+    for coil in ("table_bh+cells_12V", "table_bh"):
+        assert rows[coil, "replay"].metrics["i_nrmse"] > 2 * rep.metrics["i_nrmse"], coil
