@@ -43,7 +43,6 @@ __all__ = [
     "RECOVERY",
     "RECOVERY_COILS",
     "SatRow",
-    "armature_drive",
     "fem_activation",
     "fem_recovery",
     "fit_saturated",
@@ -143,39 +142,17 @@ def _coil(table, cells, x_s: float = 0.0):
     """CoilParams of the case's coil with ``table`` (None: the analytic law) and the cells
     of the calibration file ``cells`` (None: none); ``x_s`` the spacer opening (m) where
     the lumped armature's contact is (coupled mode from an opening)."""
-    from .calibration import load_eddy
+    from .calibration import load_cell_flux, load_eddy
     from .lumped.coil import CoilParams
     from .lumped.coil_table import load_table_law
     from .lumped.eddy_cells import NO_EDDY
 
     c = _case(TRAIN)["coil"]
     eddy = NO_EDDY if cells is None else load_eddy(cells)
+    flux = "coil" if cells is None else load_cell_flux(cells)
     law = None if table is None else load_table_law(table)
     law = law.shifted(x_s) if law is not None and x_s > 0 else law
-    return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], eddy, law)
-
-
-def armature_drive(law, i, psi, x):
-    """The armature-flux drive of a run over the table law ``law`` (with its armature law
-    ``law.arm``): ``psi_a(t) = psi(t) - psi_l(x(t), i(t))`` with ``psi_l = psi - psi_a``
-    of the two interpolants (as the coil's law takes it), and ``i_a(psi_a(t), x(t))``,
-    the inverse of ``psi_a(x, .)``; ``(psi_a, i_a)`` in Wb and A.
-
-    Parameters
-    ----------
-    law : TableLaw
-        Table law with :attr:`~cosim.lumped.coil_table.TableLaw.arm`.
-    i, psi, x : array_like
-        Current (A), flux linkage (Wb) and opening (m) of the run.
-    """
-    arm = law.arm
-    if arm is None:
-        raise ValueError("the armature-flux cells need a table with the psi_a column")
-    i, psi, x = (np.asarray(a, float) for a in (i, psi, x))
-    psi_l = np.array([law.psi(float(a), float(b)) - arm.psi(float(a), float(b)) for a, b in zip(x, i)])
-    psi_a = psi - psi_l
-    i_a = np.array([arm.current(float(a), float(p)) for a, p in zip(x, psi_a)])
-    return psi_a, i_a
+    return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], eddy, law, cell_flux=flux)
 
 
 def fit_saturated(cells: int = 3, cell_flux: str = "coil"):
@@ -183,7 +160,7 @@ def fit_saturated(cells: int = 3, cell_flux: str = "coil"):
 
     ``cell_flux = "coil"``: the cells carry ``i - i_s(psi)`` driven by the coil's flux;
     ``"armature"``: ``i - i_a(psi_a(t), x(t))`` driven by the armature's flux
-    (:func:`armature_drive`).
+    (:func:`cosim.calibrate_case.armature_drive`, the table's leakage taken off).
 
     Parameters
     ----------
@@ -192,14 +169,14 @@ def fit_saturated(cells: int = 3, cell_flux: str = "coil"):
     cell_flux : {"coil", "armature"}
         The flux the cells follow.
     """
-    from .lumped.coil_table import load_table_law
+    from .calibrate_case import armature_drive
     from .lumped.fit import fit_cells
     from .results import read_results
 
     fem = read_results(stored(TRAIN))
     N = float(_case(TRAIN)["coil"]["N"])
     if cell_flux == "armature":
-        psi, i_st = armature_drive(load_table_law(TABLE_BH), fem["i"], fem["psi"], fem["x"])
+        psi, i_st = armature_drive(TABLE_BH, fem["i"], fem["psi"], fem["x"])
     else:
         static = _coil(TABLE_BH, None)
         psi = fem["psi"]
