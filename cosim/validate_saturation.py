@@ -1,13 +1,16 @@
 """The saturated regime of the table coil: the 95 V activation with B-H materials.
 
-During the 95 V activation the armature skin saturates, and eddy cells fitted on the 12 V
-switch-on (B < 0.4 T, ``data/calibration/fem_solid.toml``) are wrong there. This module
-holds the saturated-regime cell set: Foster cells fitted (:func:`cosim.lumped.fit.fit_cells`
-with ``i_static``) on top of the B-H static table (``data/fem/tables_bh.csv``) to a
-training FEM run, the activation from the 21.6 mA stand-by with the armature held at
-contact (``data/fem/cases/activation_bh.toml``), written as
-``data/calibration/fem_solid_bh.toml``; and its validation on a held-out FEM run, the
-same activation from the UL stand-by 50 mA (12.2 V through 189.5 ohm).
+During the 95 V activation the armature skin saturates, and eddy cells fitted with the
+linear materials (the 12 V switch-on and separation, B < 0.4 T,
+``data/calibration/fem_solid_coilflux.toml``; the linear-regime set on the armature's
+flux, ``fem_solid.toml``) are wrong there. This module holds the saturated-regime cell
+set: Foster cells fitted (:func:`cosim.lumped.fit.fit_cells` with ``i_static``) on top of
+the B-H static table (``data/fem/tables_bh.csv``) to a training FEM run, the activation
+from the 21.6 mA stand-by with the armature held at contact
+(``data/fem/cases/activation_bh.toml``), written as ``data/calibration/fem_solid_bh.toml``
+(the cells on the coil's flux or, ``cell_flux = "armature"``, on the armature's, leakage
+apart); and its validation on a held-out FEM run, the same activation from the UL
+stand-by 50 mA (12.2 V through 189.5 ohm).
 
 The moving B-H FEM is compared too (:func:`validate_recovery`): the recovery of
 ``recovery.toml`` (16 N from a held 100 um opening, 95 V through R_on = 0 at 12 ms) with
@@ -59,8 +62,11 @@ RECOVERY_CASE = ROOT / "data" / "fem" / "cases" / "recovery_bh.toml"
 STORE = ROOT / "data" / "fem" / "validation"
 TABLE_BH = ROOT / "data" / "fem" / "tables_bh.csv"
 TABLE_LIN = ROOT / "data" / "fem" / "tables_linear.csv"
+#: the 12 V switch-on and separation cells of the solid armature (on the coil's flux)
 CELLS_12V = ROOT / "data" / "calibration" / "fem_solid_coilflux.toml"
 CELLS_BH = ROOT / "data" / "calibration" / "fem_solid_bh.toml"
+#: the linear-regime cells of the solid armature (on the armature's flux)
+CELLS_LIN = ROOT / "data" / "calibration" / "fem_solid.toml"
 F_EX = 1400.0  # N, Section 6.3.2 (reported besides)
 BOUNDS = {"i_nrmse": 0.05, "t_force_rel": 0.05}
 #: run name -> overrides of activation_bh.toml (training first)
@@ -73,6 +79,7 @@ TRAIN, HELD_OUT = "activation_bh_21mA", "activation_bh_50mA"
 COILS = {
     "table_bh+cells_bh": (TABLE_BH, CELLS_BH),
     "table_bh+cells_12V": (TABLE_BH, CELLS_12V),
+    "table_bh+cells_lin": (TABLE_BH, CELLS_LIN),
     "table_linear+cells_12V": (TABLE_LIN, CELLS_12V),
     "analytic+cells_12V": (None, CELLS_12V),
 }
@@ -84,6 +91,7 @@ RECOVERY_COILS = {
     "solid": {
         "table_bh+cells_bh": (TABLE_BH, CELLS_BH),
         "table_bh+cells_12V": (TABLE_BH, CELLS_12V),
+        "table_bh+cells_lin": (TABLE_BH, CELLS_LIN),
         "table_bh": (TABLE_BH, None),
         "table_linear+cells_12V": (TABLE_LIN, CELLS_12V),
     },
@@ -336,7 +344,9 @@ def fem_recovery(armature: str, write: bool = False) -> dict:
     return {"time": fr.time, **cols}
 
 
-def validate_recovery(armatures=tuple(RECOVERY_COILS), modes=("replay", "coupled")) -> list[SatRow]:
+def validate_recovery(
+    armatures=tuple(RECOVERY_COILS), modes=("replay", "coupled"), coils=None
+) -> list[SatRow]:
     """The lumped coils of :data:`RECOVERY_COILS` on the stored moving B-H recoveries.
 
     Replay: the FEM's ``x(t)`` imposed, the window from the activation to the end;
@@ -350,6 +360,8 @@ def validate_recovery(armatures=tuple(RECOVERY_COILS), modes=("replay", "coupled
         Keys of :data:`RECOVERY_COILS`.
     modes : sequence of str
         ``replay`` and/or ``coupled``.
+    coils : sequence of str, optional
+        Only these coils of :data:`RECOVERY_COILS` (default all).
     """
     from .fem_case import drive, load_case
     from .lumped.replay import replay
@@ -365,6 +377,8 @@ def validate_recovery(armatures=tuple(RECOVERY_COILS), modes=("replay", "coupled
         t0 = float(case["solver"]["hold_until"])
         V, R = drive(case)
         for k, (name, (table, cells)) in enumerate(RECOVERY_COILS[arm].items()):
+            if coils is not None and name not in coils:
+                continue
             for mode in modes:
                 if mode == "replay":
                     lum = replay(_coil(table, cells), t, fem["x"], V, R, breaks=(t_act,))
