@@ -65,6 +65,9 @@ CELLS = {
     "partial": ROOT / "data" / "calibration" / "fem_partial.toml",
     "laminated": None,
 }
+#: cells for the analytic law, which has no armature flux (``psi_a``) of its own: the
+#: variant's cells fitted on the coil's flux, where shipped
+CELLS_COIL_FLUX = {"solid": ROOT / "data" / "calibration" / "fem_solid_coilflux.toml"}
 VARIANTS = ("laminated", "partial", "solid")
 #: the thesis's 5.44 with the FEM run's own x_eddy(t): a baseline, never calibrated
 BASELINE = "analytic+curve"
@@ -128,7 +131,9 @@ def _coil(variant: str, name: str, x_s: float, case: dict, fem: dict | None = No
         law = law.shifted(x_s) if law is not None and x_s > 0 else law
         return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], NO_EDDY, law, curve)
     cells = name.endswith("+cells")
-    path = CELLS.get(variant)
+    path = (
+        CELLS.get(variant) if name.startswith("table") else CELLS_COIL_FLUX.get(variant, CELLS.get(variant))
+    )
     if cells and variant != "laminated" and path is None:
         return None  # no cells shipped for this variant
     eddy = load_eddy(path) if cells and path is not None else NO_EDDY

@@ -90,18 +90,22 @@ def test_tables_and_cells_each_earn_their_place_in_replay(profile, variant):
     # training run and the 95 V training activation at once): solid 0.12 % (ramp) ..
     # 0.61 % (recovery at 8 ms), partial 0.05 .. 0.26 %; the analytic coil and the table
     # without cells are 0.38 .. 23 %, and the calibrated coil at most 0.12 x (solid,
-    # recovery at 8 ms) and 0.18 x (partial, recovery at 8 ms) the better of the two (the
-    # analytic law takes no cells on the armature flux: it has no psi_a).
-    # Bounds: 1.5 x the largest measured error, and at most 0.3 x the better of the two.
-    coils = ("analytic", "table", "table+cells")
+    # recovery at 8 ms) and 0.18 x (partial, recovery at 8 ms) the better of the two. The
+    # analytic law has no psi_a: for solid it takes the cells fitted on the coil's flux
+    # (fem_solid_coilflux.toml), 4.8 .. 13.7 %, so the calibrated coil is at most 0.13 x
+    # the best of the three; partial ships no such cells (no analytic+cells row).
+    # Bounds: 1.5 x the largest measured error, and at most 0.3 x the best of the others.
+    coils = ("analytic", "analytic+cells", "table", "table+cells")
     rows = {r.coil: r.metrics for r in val.validate_profile(profile, variant, coils, ("replay",))}
-    cal = rows["table+cells"]["V_rms_over_dip"]
+    assert ("analytic+cells" in rows) == (variant == "solid")
+    calm = rows.pop("table+cells")
+    cal = calm["V_rms_over_dip"]
     assert cal < {"solid": 0.0095, "partial": 0.004}[variant]
-    assert cal < 0.3 * min(rows["table"]["V_rms_over_dip"], rows["analytic"]["V_rms_over_dip"])
+    assert cal < 0.3 * min(m["V_rms_over_dip"] for m in rows.values())
     # both alarms within one detector sample (0.1 ms) on every profile: measured <= 0.043 ms
     # (threshold), one sample (GLR)
-    assert rows["table+cells"]["t_alarm_s"] <= val.BOUNDS["t_alarm_s"]
-    assert rows["table+cells"]["t_glr_s"] <= val.BOUNDS["t_glr_s"] * (1 + 1e-9)
+    assert calm["t_alarm_s"] <= val.BOUNDS["t_alarm_s"]
+    assert calm["t_glr_s"] <= val.BOUNDS["t_glr_s"] * (1 + 1e-9)
 
 
 @pytest.mark.slow
