@@ -397,6 +397,12 @@ def validate_profile(
     t_act = float(case["solver"]["t_activate"])
     if not (t_act >= 0 and case["circuit"]["activation"] in ACTIVATIONS):
         t_act = -1.0
+    # the inductor junction jumps i and psi at t_act: the FEM's row there is the state
+    # before it (the next step applies the junction), the coupled reference's the state
+    # after it (its recorder fills that row once the activation is applied), so that one
+    # row compares the two sides of the jump; it is left out of the metrics in both modes
+    # (docs/validation.md, "Capacitor and inductor recoveries")
+    jump = t_act >= 0 and case["circuit"]["activation"] == "inductor"
     rows = []
     for name in coils:
         c_rep = _coil(variant, name, 0.0, case, fem)
@@ -412,6 +418,8 @@ def validate_profile(
             coupled = mode == "coupled"
             lum["x_eddy"] = _x_eddy(lum, lum["x"] if coupled else fem["x"], case["coil"])
             w = window(t, fem, t0, x_s, coupled, t_act)
+            if jump:
+                w = (w[0] & ~np.isclose(t, t_act, rtol=0.0, atol=1e-9), w[1])
             cur = {"t": t, "fem": fem, "lumped": lum}
             rows.append(Row(variant, name, mode, cal, _metrics(t, fem, lum, w, coupled), cur, profile))
     return rows
