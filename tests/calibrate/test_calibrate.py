@@ -10,6 +10,17 @@ from cosim.reference import simulate
 from cosim.results import read_results
 from cosim.thesis_data import DATA, scenario
 
+#: the default FEM case on a coarse mesh, a 20 ms switch-on: the calibrate tests' input
+COARSE_CASE = str(DATA / "fem" / "cases" / "default.toml")
+COARSE_OVERRIDES = (
+    "mesh.h_core=2e-3",
+    "mesh.h_air=1.6e-2",
+    "mesh.h_skin=1.5e-4",
+    "run.stop_time=0.02",
+    "solver.step=5e-4",
+    "run.output_interval=5e-4",
+)
+
 
 def test_lowpass_is_exact_for_a_ramp():
     # tau z' = y - z with y = t, z(0) = 0: z = t - tau (1 - exp(-t/tau)); uniform and not
@@ -138,20 +149,11 @@ def test_calibrate_from_a_fem_case_is_reproducible_and_states_its_cell_count(tmp
     # are deterministic, so they agree to rounding), the cell count follows the stated
     # criterion, and the file carries its provenance and loads as a calibration
     import tomllib
-    from pathlib import Path
 
     from cosim.calibrate_case import calibrate_case
     from cosim.calibration import load_eddy
 
-    case = str(Path(__file__).resolve().parents[2] / "data/fem/cases/default.toml")
-    over = [
-        "mesh.h_core=2e-3",
-        "mesh.h_air=1.6e-2",
-        "mesh.h_skin=1.5e-4",
-        "run.stop_time=0.02",
-        "solver.step=5e-4",
-        "run.output_interval=5e-4",
-    ]
+    case, over = COARSE_CASE, list(COARSE_OVERRIDES)
     runs = [
         calibrate_case(
             case,
@@ -181,19 +183,10 @@ def test_calibrate_on_the_armature_flux_is_reproducible_and_says_so(tmp_path):
     # the cells follow, and the cells differ from the coil-flux fit of the same run (the
     # drive psi_a(t) and current i_a differ from psi(t), i_s by the leakage)
     import tomllib
-    from pathlib import Path
 
     from cosim.calibrate_case import calibrate_case
 
-    case = str(Path(__file__).resolve().parents[2] / "data/fem/cases/default.toml")
-    over = [
-        "mesh.h_core=2e-3",
-        "mesh.h_air=1.6e-2",
-        "mesh.h_skin=1.5e-4",
-        "run.stop_time=0.02",
-        "solver.step=5e-4",
-        "run.output_interval=5e-4",
-    ]
+    case, over = COARSE_CASE, list(COARSE_OVERRIDES)
     kw = dict(max_cells=2, openings=[0.0, 1e-4, 1e-3], currents=[0.0, 0.05, 0.2])
     a, b = (
         calibrate_case(case, str(tmp_path / f"a{k}.toml"), over, cell_flux="armature", **kw) for k in (1, 2)
