@@ -5,7 +5,9 @@ of Table 5.2 (solid armature, 16 N, 100 um opening, ``cosim/gallery/fem.py``) wi
 * the lumped reference without eddy cells (``cosim.lumped.reference``; gap ``x0 + x`` with
   ``x0`` = 12.6 um residual + 100 um opening, so both start at the same gap), and
 * the lumped reference with the Foster eddy cells fitted to a held-armature FEM
-  transient at contact (``data/calibration/fem_solid.toml``), an extra check of the
+  transient at contact and a moving run, on the coil's flux
+  (``data/calibration/fem_solid_coilflux.toml``: the analytic law has no armature flux of
+  its own for the armature-flux cells of ``fem_solid.toml``), an extra check of the
   calibration away from the gap it was fitted at.
 
 Notes: largest drop of ``V_sens`` and opening at 20 ms of each, and the RMS difference
@@ -23,7 +25,7 @@ from ..thesis_data import scenario
 
 FIGURE = "6.5"
 TITLE = "FEM against the lumped model without eddy currents (solid armature)"
-CALIBRATION = Path(__file__).resolve().parents[2] / "data" / "calibration" / "fem_solid.toml"
+CALIBRATION = Path(__file__).resolve().parents[2] / "data" / "calibration" / "fem_solid_coilflux.toml"
 
 
 def lumped(fast: bool, eddy: bool):
