@@ -13,7 +13,9 @@ from cosim.thesis_data import scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 BH = ROOT / "data/fem/tables_bh.csv"
-CELLS = ROOT / "data/calibration/fem_solid.toml"
+#: cells on the coil's flux (cell_flux = coil, the table law of this file); the armature-flux
+#: law against the reference: tests/fmus/test_fmu_coil_armature.py
+CELLS = ROOT / "data/calibration/fem_solid_coilflux.toml"
 H = 1e-4
 
 
