@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[2]
 LINEAR = ROOT / "data/fem/tables_linear.csv"
 H = 1e-4
 OUT = ["i", "V_sens", "x", "v", "psi", "f_m", "W_mag", "x_eddy", "P_eddy", "E_eddy", "E_ohm", "W_mech", "q"]
-# the four cells of data/calibration/fem_solid.toml (A/Wb, S)
+# four cells on the coil's flux (the earlier solid calibration, fem_solid_coilflux.toml; A/Wb, S)
 R_E = [5611133.34, 116834.926, 13643.1378, 2972.89917]
 G_E = [45.0688528, 134.153853, 473.690285, 823.296948]
 
@@ -156,9 +156,14 @@ def _init_error(path, p):
     return " ".join(m[2] for m in s.messages)
 
 
-def test_missing_psi_a_column_fails_at_initialisation(fmu_paths):
-    text = _init_error(fmu_paths["coil"], params(LINEAR, cell_flux=1))
-    assert "cell_flux = armature needs the column 'psi_a'" in text and str(LINEAR) in text
+def test_missing_psi_a_column_fails_at_initialisation(fmu_paths, tmp_path):
+    # a table as `selfsense fem tables` wrote it before the psi_a column (x, i, psi, ...)
+    d = np.genfromtxt(LINEAR, delimiter=",", names=True)
+    old = tmp_path / "no_psi_a.csv"
+    cols = np.column_stack([d["x"], d["i"], d["psi"], d["W_co"], d["f_m"]])
+    np.savetxt(old, cols, delimiter=",", header="x,i,psi,W_co,f_m", comments="", fmt="%.17g")
+    text = _init_error(fmu_paths["coil"], params(old, cell_flux=1))
+    assert "cell_flux = armature needs the column 'psi_a'" in text and str(old) in text
 
 
 def test_bad_armature_settings_are_refused(fmu_paths, tmp_path):
@@ -268,7 +273,8 @@ def test_matches_the_reference(fmu_paths, tables, name, V, F):
     )
     ref = simulate(sc)
     coil = coil_from_scenario(sc["coil"])
-    p = dict(params(tables[name], cells=coil.n_eddy, cell_flux=1, rtol=1e-12), initial=1)
+    # the calibration's own cells (set below), not the four of R_E
+    p = dict(params(tables[name], cells=0, cell_flux=1, rtol=1e-12), initial=1, n_e=coil.n_eddy)
     p.update(
         N=coil.N, A_eq=coil.A_eq, l=coil.l, x0=coil.x0, R_c=coil.R_c, m=coil.m, table_x_ref=coil.law.x_ref
     )
