@@ -28,8 +28,9 @@ def test_demo_table_and_plots(cli, fmu_dir, tmp_path):
         assert f"alarm at {s['t_detect'] * 1e3:.1f} ms" in line
         assert line.endswith("HELD: the 35 in test passes")
         assert s["t_detect"] is not None and s["t_activate"] is not None
-    # the cells on the coil flux: the demo runs the FMUs, whose coil takes no cell_flux yet
-    assert load_scenario(sol["scenario"])["coil"]["calibration"].endswith("fem_solid_coilflux.toml")
+    # the FEM-calibrated cells on the armature's flux, through the coil FMU's cell_flux
+    sol_coil = load_scenario(sol["scenario"])["coil"]
+    assert sol_coil["calibration"].endswith("fem_solid.toml") and sol_coil["cell_flux"] == "armature"
     # the solid armature's eddy cells slow the flux: larger opening, later restoration
     assert sol["x_max"] > lam["x_max"] and sol["t_safe"] > lam["t_safe"]
     assert sol["E_eddy"] > 0 and lam["E_eddy"] == 0
