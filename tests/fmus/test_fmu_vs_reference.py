@@ -267,7 +267,7 @@ def test_cosimulation_against_the_reference(fmu_paths, scenario):
     # communication grid, >= 2 H): the alarm sample, the activation and the whole motion
     # up to the restoration agree; the restoration itself lands one or two communication
     # points after the crossing. ul1034_35in_solid_table: the demo's solid armature (FEM
-    # table, four cells), which holds with the delay (x_max 1.29 mm; i within 1.2e-5).
+    # table, six cells on the armature's flux), which holds with the delay.
     from fmu_master import cosimulate
 
     from cosim.fmu_system import lock_system
