@@ -243,8 +243,9 @@ def test_inductor_junction_rules_hold(fmu_paths, tables, junction):
         assert abs(E_join) < 1e-12 * W0
 
 
-@pytest.mark.parametrize("name", ["scaled", "leak"])
-@pytest.mark.parametrize("V, F", [(12.0, 300.0), (95.0, 0.0)])
+# each table with one drive: the reference's 6-cell armature law at rtol 1e-10 costs
+# about 30 s a run, so the two other pairings are left out
+@pytest.mark.parametrize("name, V, F", [("scaled", 12.0, 300.0), ("leak", 95.0, 0.0)])
 def test_matches_the_reference(fmu_paths, tables, name, V, F):
     # the FMU alone with a constant drive (no coupling error) against the monolithic
     # reference's armature law (cosim.lumped.coil_armature, its own root in i_a): a
