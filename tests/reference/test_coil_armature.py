@@ -24,7 +24,7 @@ from cosim.thesis_data import scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 LIN = ROOT / "data/fem/tables_linear.csv"
-CELLS = ROOT / "data/calibration/fem_solid.toml"
+CELLS = ROOT / "data/calibration/fem_solid_coilflux.toml"  # cells fitted on the coil flux (no cell_flux key)
 DEMO = ROOT / "data/scenarios/ul1034_35in_solid_table.toml"
 N, A_EQ, L_CORE, X0 = 870.0, 0.0016, 6.11e-5, 12.6e-6
 
@@ -277,7 +277,8 @@ def test_scenario_key_and_errors(tables, tmp_path):
         DEMO, [f"coil.table={tables['leak']}", f"coil.calibration={cal}", "coil.cell_flux=coil"]
     )
     assert sc["coil"]["cell_flux"] == "coil"
-    assert load_scenario(DEMO)["coil"]["cell_flux"] == "coil"
+    # the demo's solid scenario: the calibration's [eddy] cell_flux (fem_solid.toml)
+    assert load_scenario(DEMO)["coil"]["cell_flux"] == "armature"
     with pytest.raises(InputError, match="coil.cell_flux.*'coil', 'armature'"):
         load_scenario(DEMO, ["coil.cell_flux=leakage"])
     with pytest.raises(InputError, match=r"coil\.table.*psi_a"):
@@ -336,5 +337,6 @@ def test_validate_takes_the_calibrations_cell_flux(tables, tmp_path, monkeypatch
     for spacer in (0.0, x_s):
         c = val._coil("solid", "table+cells", spacer, case)
         assert c.cell_flux == "armature" and c.law.arm is not None
-    assert val._coil("solid", "analytic+cells", 0.0, case) is None
+    # the analytic law has no psi_a: it takes the cells fitted on the coil's flux
+    assert val._coil("solid", "analytic+cells", 0.0, case).cell_flux == "coil"
     assert val._coil("solid", "table", 0.0, case).cell_flux == "coil"  # no cells
