@@ -30,6 +30,12 @@ run joins the fit, each over its own range.
    coil's), and the cells carry ``i - i_a(psi_a(t), x(t))`` driven by ``psi_a(t)`` (the
    held switch-on too: its static current is then the table's ``i_a`` at contact, not
    ``R_m``). The file gets ``cell_flux = "armature"`` in ``[eddy]``.
+6. with ``x_eddy_weight > 0`` (``--x-eddy-weight W``) the objective adds ``W`` times the
+   moving runs' squared x_eddy errors over their peaks (:func:`x_eddy_factors`): a current
+   error at a low flux, as after a 95 V switch from the stand-by, weighs as much as the
+   x_eddy error it makes. The count is then the fewest cells within 1e-3 of the least
+   objective: the largest current error no longer ranks the counts (two cells already meet
+   0.5 % on the partial armature, where more cells still lower the x_eddy part).
 
 The calibration TOML holds ``[eddy]``, ``[static]``, ``[table]`` (its path) and
 ``[provenance]`` (case, overrides, mesh, commands, the residual of every ``n``).
@@ -43,6 +49,7 @@ joined in order, so the table and the cells are those of the in-process run.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -94,13 +101,59 @@ def _training(path: str, armature: str, overrides, progress=None):
 
 
 def _moving_training(path: str, overrides, progress=None):
-    """The moving training run: (time, i, psi, x, its overrides)."""
+    """The moving training run: (time, i, psi, x, its overrides, its x_eddy factors)."""
     from .fem_case import load_case, simulate
 
-    fr = simulate(load_case(path, list(overrides)), progress=progress)
+    case = load_case(path, list(overrides))
+    fr = simulate(case, progress=progress)
     if fr.interrupted:
         raise KeyboardInterrupt
-    return fr.time, fr.table["i"], fr.table["psi"], fr.table["x"], list(overrides)
+    t, i, psi, x = fr.time, fr.table["i"], fr.table["psi"], fr.table["x"]
+    t0 = float(case["solver"]["hold_until"]) or float(case["load"]["t_start"])
+    return t, i, psi, x, list(overrides), x_eddy_factors(t, i, psi, x, case["coil"], t0)
+
+
+def x_eddy_factors(t, i, psi, x, coil: dict, t0: float) -> np.ndarray:
+    """The x_eddy error over its peak per ampere of current error, at each sample (1/A).
+
+    At a given flux linkage the eddy-displacement (5.43, :func:`fem.extraction.eddy_quantities`)
+    is ``mu0 N^2 A_eq i / psi - (l + x0 + x)``, so a current error ``e`` moves it by
+    ``mu0 N^2 A_eq e / psi``; over the run's peak ``max |x_eddy|`` from ``t0`` on (the
+    window of ``selfsense validate``), 0 before ``t0``.
+
+    Parameters
+    ----------
+    t, i, psi, x : array_like
+        Time (s), current (A), flux linkage (Wb) and opening (m) of the FEM run.
+    coil : dict
+        The case's ``[coil]`` (``N``, ``A_eq`` in m^2, ``l`` and ``x0`` in m).
+    t0 : float
+        Load onset, s.
+
+    Examples
+    --------
+    >>> from fem.extraction import eddy_quantities
+    >>> coil = {"N": 100, "A_eq": 1e-3, "l": 1e-4, "x0": 0.0}
+    >>> f = x_eddy_factors([0.0, 1.0], [0.1, 0.2], [1e-3, 1e-3], [0.0, 0.0], coil, 0.5)
+    >>> float(f[0])                       # before the load onset
+    0.0
+    >>> xe = lambda c: eddy_quantities([c], [1e-5], [0.0], 100, 1e-3, 1e-4)["x_eddy"][0]
+    >>> round(float((xe(0.2 + 1e-6) - xe(0.2)) / abs(xe(0.2)) / 1e-6 / f[1]), 6)
+    1.0
+    """
+    from fem.extraction import eddy_quantities
+    from fem.materials import MU0
+
+    t, i, psi, x = (np.asarray(a, float) for a in (t, i, psi, x))
+    N, A_eq = float(coil["N"]), float(coil["A_eq"])
+    xe = eddy_quantities(i, psi / N, x, N, A_eq, float(coil["l"]), float(coil["x0"]))["x_eddy"]
+    sel = t >= t0
+    peak = float(np.abs(xe[sel]).max()) if sel.any() else 0.0
+    if peak <= 0.0:
+        return np.zeros(t.size)
+    with np.errstate(divide="ignore"):
+        f = MU0 * N * N * A_eq / (np.abs(psi) * peak)
+    return np.where(sel & (psi != 0), f, 0.0)
 
 
 def _static_current(table: Path, psi, x):
@@ -147,14 +200,18 @@ def armature_drive(table: Path, i, psi, x):
     return psi_a, i_a
 
 
-def _fits(held, moving, table: Path, N: float, R_m: float, counts, cell_flux: str = "coil"):
+def _fits(
+    held, moving, table: Path, N: float, R_m: float, counts, cell_flux: str = "coil", x_weight: float = 0.0
+):
     """The fit of every cell count: the held run alone (``R_m`` fixed, or for the armature's
     flux its static current), or with the moving runs (all over the table's static
-    current); ``{n: (fit, max error / range)}``."""
+    current; ``moving`` entries ``(t, i, psi, x, x_eddy factors)``, the factors in the
+    objective with ``x_weight``); ``{n: (fit, max error / range)}``."""
     from .lumped.fit import fit_cells, fit_cells_runs
 
     t, i, psi = held
-    runs = [(t, i, psi, np.zeros(t.size))] + list(moving or [])
+    runs = [(t, i, psi, np.zeros(t.size))] + [m[:4] for m in moving or []]
+    xe = [None] + [m[4] for m in moving or []]
     if cell_flux == "armature":
         runs = [(r[0], r[1], *armature_drive(table, r[1], r[2], r[3])) for r in runs]
     elif moving is None:
@@ -163,7 +220,8 @@ def _fits(held, moving, table: Path, N: float, R_m: float, counts, cell_flux: st
         runs = [(r[0], r[1], r[2], _static_current(table, r[2], r[3])) for r in runs]
     if len(runs) == 1:
         return {n: (f, f.max_err / f.i_range) for n in counts for f in [fit_cells_runs(runs, N, n)]}
-    return {n: (f, max(f.per_run)) for n in counts for f in [fit_cells_runs(runs, N, n)]}
+    fits = {n: fit_cells_runs(runs, N, n, x_eddy=xe, x_eddy_weight=x_weight) for n in counts}
+    return {n: (f, max(f.per_run)) for n, f in fits.items()}
 
 
 def _fallback(fits: dict, residuals: dict, joint: bool) -> int:
@@ -232,6 +290,8 @@ def _toml_text(src: dict, how: dict, fit, n: int, residuals: dict) -> str:
     if cell_flux != "coil":  # the full command (the older files carry it written by hand)
         cmd += "".join(f" --set {o}" for o in src["overrides"])
         cmd += f" --cells {how['max_cells']} --cell-flux {cell_flux}"
+    if how["x_eddy_weight"] > 0.0:
+        cmd += f" --x-eddy-weight {how['x_eddy_weight']:g}"
     if not moving and cell_flux == "coil":
         rm_note = "fixed in the fit"
     else:
@@ -242,6 +302,11 @@ def _toml_text(src: dict, how: dict, fit, n: int, residuals: dict) -> str:
         else f" in {'both' if len(moving) == 1 else 'all'} runs, else the fewest cells within 1e-3 "
         "of the least fit objective"
     )
+    if how["x_eddy_weight"] > 0.0:
+        crit_note = ""
+        tol_text = "the fewest cells within 1e-3 of the least fit objective (current and x_eddy errors)"
+    else:
+        tol_text = f"smallest n with max current error <= {tol:g} of its range{crit_note}"
     flux_line = (
         ""
         if cell_flux == "coil"
@@ -259,7 +324,7 @@ def _toml_text(src: dict, how: dict, fit, n: int, residuals: dict) -> str:
         f"overrides = {json.dumps(src['overrides'])}\n"
         f"training_overrides = {json.dumps(src['over'])}\n"
         f"mesh = {_inline(src['mesh'])}\n"
-        f'criterion = "smallest n with max current error <= {tol:g} of its range{crit_note}"\n'
+        f'criterion = "{tol_text}"\n'
         f"cells = {n}\n"
         f"max_error_over_range = {_inline({f'n{k}': float(f'{v:.6g}') for k, v in residuals.items()})}\n"
     )
@@ -274,6 +339,11 @@ def _toml_text(src: dict, how: dict, fit, n: int, residuals: dict) -> str:
         )
         if cell_flux != "coil":
             text += f"rms_error_over_range_per_run = {rms_run}\n"
+        x_run = [float(f"{v:.6g}") for v in fit.per_run_x_eddy[1:]]
+        text += (
+            f"max_x_eddy_error_over_peak_per_run = {x_run}   # the motion cases\n"
+            f"x_eddy_weight = {how['x_eddy_weight']:g}   # of their x_eddy errors in the fit's objective\n"
+        )
     return text
 
 
@@ -290,6 +360,7 @@ def calibrate_case(
     motion=None,
     log=None,
     cell_flux: str = "coil",
+    x_eddy_weight: float = 0.0,
 ) -> CaseCalibration:
     """Regenerate the lumped coil of a FEM case (see the module docstring).
 
@@ -322,7 +393,12 @@ def calibrate_case(
         start (None: no estimate).
     cell_flux : {"coil", "armature"}
         The flux the cells follow (module docstring, step 5).
+    x_eddy_weight : float
+        Weight of the moving runs' x_eddy errors in the fit's objective (module
+        docstring, step 6; 0: the current alone).
     """
+    if not (x_eddy_weight >= 0.0 and math.isfinite(x_eddy_weight)):
+        raise ValueError(f"x_eddy_weight {x_eddy_weight!r}: expected a finite number >= 0")
     if cell_flux not in CELL_FLUX_CHOICES:
         raise ValueError(f"cell_flux {cell_flux!r}: expected one of {', '.join(CELL_FLUX_CHOICES)}")
     motions = [] if motion is None else [motion] if isinstance(motion, str) else list(motion)
@@ -357,14 +433,23 @@ def calibrate_case(
     R_m = coil["N"] ** 2 / L0
     moving = [_moving_training(str(m), overrides) for m in motions]
     counts = range(0, max_cells + 1 if fi.armature.sigma > 0 else 1)
-    got = _fits((t, i, psi), [m[:4] for m in moving] or None, table, coil["N"], R_m, counts, cell_flux)
+    runs = [(*m[:4], m[5]) for m in moving] or None
+    got = _fits((t, i, psi), runs, table, coil["N"], R_m, counts, cell_flux, x_eddy_weight)
     fits, residuals = {n: f for n, (f, _) in got.items()}, {n: r for n, (_, r) in got.items()}
-    ok = [n for n in sorted(residuals) if residuals[n] <= tol]
+    ok = [n for n in sorted(residuals) if residuals[n] <= tol] if x_eddy_weight == 0.0 else []
     n = ok[0] if ok else _fallback(fits, residuals, bool(moving))
     mesh = {k: case["mesh"][k] for k in ("h_core", "h_air", "h_skin", "n_gap", "refine")}
     text = _toml_text(
         dict(path=path, table=table, armature=armature, overrides=list(overrides), over=over, mesh=mesh),
-        dict(motions=motions, moving=moving, cell_flux=cell_flux, tol=tol, R_m=R_m, max_cells=max_cells),
+        dict(
+            motions=motions,
+            moving=moving,
+            cell_flux=cell_flux,
+            tol=tol,
+            R_m=R_m,
+            max_cells=max_cells,
+            x_eddy_weight=x_eddy_weight,
+        ),
         fits[n],
         n,
         residuals,

@@ -57,6 +57,14 @@ def register(sub) -> None:
         "--set overrides); the cells are fitted to it and the held switch-on at once (repeatable)",
     )
     p.add_argument(
+        "--x-eddy-weight",
+        type=float,
+        default=0.0,
+        metavar="W",
+        help="with a case TOML and --motion: weight of the moving runs' x_eddy errors (over "
+        "their peaks) in the fit's objective beside the current errors (default 0: the current alone)",
+    )
+    p.add_argument(
         "--cell-flux",
         dest="cell_flux",
         choices=("coil", "armature"),
@@ -97,6 +105,10 @@ def _run_case(args) -> int:
 
     if not 0 <= args.cells <= 8:
         raise UserError(f"--cells {args.cells}: expected an integer from 0 to 8 (the most tried)")
+    if not (0.0 <= args.x_eddy_weight < float("inf")):
+        raise UserError(f"--x-eddy-weight {args.x_eddy_weight}: expected a finite number >= 0")
+    if args.x_eddy_weight > 0.0 and not args.motion:
+        raise UserError("--x-eddy-weight needs --motion (the x_eddy errors are the moving runs')")
     check_options(args)
     dask = None if in_process(args) else {"scheduler": args.scheduler, "workers": args.workers}
     from ..progress import ProgressBar
@@ -113,13 +125,18 @@ def _run_case(args) -> int:
             motion=args.motion,
             log=lambda line: print(line, file=sys.stderr, flush=True),
             cell_flux=args.cell_flux,
+            x_eddy_weight=args.x_eddy_weight,
         )
     finally:
         bar.close()
-    print(
-        f"{r.n_cells} cells (criterion: smallest n with max current error <= 0.5 % of its range"
+    crit = (
+        "the fewest cells within 1e-3 of the least fit objective, current and x_eddy errors"
+        if args.x_eddy_weight > 0.0
+        else "smallest n with max current error <= 0.5 % of its range"
         + (", of every training run" if args.motion else "")
-        + "); "
+    )
+    print(
+        f"{r.n_cells} cells (criterion: {crit}); "
         "max error / range by n: " + ", ".join(f"{k}: {v:.3%}" for k, v in r.residuals.items())
     )
     print(f"wrote {r.path} and the static table {r.table}")
@@ -132,10 +149,16 @@ def run(args) -> int:
     check_file(args.out)
     if str(args.results).endswith(".toml"):
         return _run_case(args)
-    if args.motion or args.cell_flux != "coil":
+    if args.motion or args.cell_flux != "coil" or args.x_eddy_weight != 0.0:
         from ..errors import UserError
 
-        opt = f"--motion {args.motion[0]}" if args.motion else f"--cell-flux {args.cell_flux}"
+        opt = (
+            f"--motion {args.motion[0]}"
+            if args.motion
+            else f"--cell-flux {args.cell_flux}"
+            if args.cell_flux != "coil"
+            else f"--x-eddy-weight {args.x_eddy_weight:g}"
+        )
         raise UserError(f"{opt}: needs a FEM case TOML to calibrate from, not {args.results}")
     from ..calibration import write_calibration
     from ..errors import UserError

@@ -15,7 +15,11 @@ equivalent length follows (``l + x0 + x = mu0 A_eq R_m``).
 static law's current ``i_static(psi, x)`` along its own ``x(t)`` (a run with the armature
 moving, or a high-voltage activation, besides the held switch-on); the objective is the
 sum of the squared errors over all samples, each run's over its own current range (so a
-run's weight is its number of samples, whatever its amplitude).
+run's weight is its number of samples, whatever its amplitude). With ``x_eddy`` factors
+and a weight ``x_eddy_weight > 0`` it adds, on the runs that have them, the squared error
+of the eddy-displacement (5.43) over its peak: at a given flux linkage ``psi`` a current
+error ``e`` moves ``x_eddy`` by ``mu0 N^2 A_eq e / psi``, so a small current error at a
+low flux (a high-voltage switch from the stand-by) is a large ``x_eddy`` error.
 """
 
 from __future__ import annotations
@@ -54,7 +58,10 @@ class Fit:
     per_run_rms : tuple of float
         RMS residual / current range of each training run.
     cost : float
-        The fit's objective: the sum over all samples of (error / its run's range)^2.
+        The fit's objective: the sum over all samples of (error / its run's range)^2,
+        plus ``x_eddy_weight`` times the sum of (x_eddy error / its run's peak)^2.
+    per_run_x_eddy : tuple of float
+        Largest x_eddy error / peak of each run (NaN for a run without ``x_eddy``).
     """
 
     R_m: float
@@ -66,6 +73,7 @@ class Fit:
     per_run: tuple = ()
     per_run_rms: tuple = ()
     cost: float = math.nan
+    per_run_x_eddy: tuple = ()
 
     @property
     def tau(self) -> np.ndarray:
@@ -138,9 +146,10 @@ def _weight(i, n_runs: int) -> float:
     return _scale(i) if n_runs > 1 else 1.0
 
 
-def _stacked(runs, taus, N, R_m):
+def _stacked(runs, taus, N, R_m, xw=()):
     """The weighted design and right-hand side of all runs: each run's rows over its own
-    current range; ``R_m`` None (fitted), a number (fixed) or NaN (the static currents)."""
+    current range; ``R_m`` None (fitted), a number (fixed) or NaN (the static currents);
+    ``xw`` per run the x_eddy rows' weights (1/A, None: no rows), appended below."""
     As, bs = [], []
     for t, i, psi, i_st in runs:
         A = _design(t, psi, taus, N)
@@ -154,13 +163,17 @@ def _stacked(runs, taus, N, R_m):
         else:
             As.append(w * A)
             bs.append(w * i)
+    for (t, i, psi, i_st), f in zip(runs, xw):
+        if f is not None:  # only runs with i_static carry x_eddy rows (fit_cells_runs)
+            As.append(f[:, None] * _design(t, psi, taus, N)[:, 1:])
+            bs.append(f * (i - i_st))
     return np.vstack(As), np.concatenate(bs)
 
 
-def _solve_runs(runs, taus, N, R_m):
+def _solve_runs(runs, taus, N, R_m, xw=()):
     """Non-negative reluctances of all runs for the time constants ``taus``: ``(R_m,
     R_e...)`` (``R_m`` as given when fixed, NaN with static currents)."""
-    A, rhs = _stacked(runs, taus, N, R_m)
+    A, rhs = _stacked(runs, taus, N, R_m, xw)
     if A.shape[1] == 0:
         return np.array([R_m])
     scale = np.linalg.norm(A, axis=0)
@@ -175,7 +188,57 @@ def _errors(runs, taus, N, coef):
     return [_model(t, psi, taus, N, coef, i_st) - i for t, i, psi, i_st in runs]
 
 
-def fit_cells_runs(runs, N: float, cells: int, R_m: float | None = None) -> Fit:
+def _x_weights(runs, x_eddy, x_eddy_weight: float) -> tuple:
+    """Per run the x_eddy rows' weights ``sqrt(x_eddy_weight) * factor`` (1/A), or None."""
+    if x_eddy is None or x_eddy_weight <= 0.0:
+        return ()
+    if len(x_eddy) != len(runs):
+        raise ValueError(f"fit_cells_runs: x_eddy has {len(x_eddy)} entries for {len(runs)} runs")
+    out = []
+    for r, f in zip(runs, x_eddy):
+        if f is not None and (r[3] is None or np.shape(f) != r[0].shape):
+            raise ValueError("fit_cells_runs: x_eddy factors need a run with i_static, one per sample")
+        out.append(None if f is None else math.sqrt(x_eddy_weight) * np.asarray(f, float))
+    return tuple(out)
+
+
+def _search_taus(runs, N: float, cells: int, fixed, xw) -> np.ndarray:
+    """The time constants (s) of the least objective (a few log-spaced starts)."""
+    h_min = min(float(np.min(np.diff(r[0]))) for r in runs)
+    span = max(float(r[0][-1] - r[0][0]) for r in runs)
+    lo, hi = math.log(h_min) - 3.0, math.log(span) + 3.0
+
+    def residual(u):
+        tt = np.exp(u)
+        coef = _solve_runs(runs, tt, N, fixed, xw)
+        err = _errors(runs, tt, N, coef)
+        rows = [e * _scale(r[1]) for e, r in zip(err, runs)]
+        rows += [e * f for e, f in zip(err, xw) if f is not None]
+        return np.concatenate(rows)
+
+    best = None
+    # a few log-spaced starts: the cost has local minima where cells swap
+    for shift in (-0.25, 0.0, 0.25):
+        u0 = np.linspace(lo + 4.0, hi - 4.0, cells) + shift * (hi - lo) / (cells + 1)
+        r = least_squares(
+            residual,
+            np.clip(u0, lo, hi),
+            bounds=(lo, hi),
+            x_scale=1.0,
+            xtol=1e-12,
+            ftol=1e-15,
+            gtol=1e-15,
+            max_nfev=400,
+        )
+        if best is None or r.cost < best.cost:
+            best = r
+    assert best is not None  # three starts ran
+    return np.exp(best.x)
+
+
+def fit_cells_runs(
+    runs, N: float, cells: int, R_m: float | None = None, x_eddy=None, x_eddy_weight: float = 0.0
+) -> Fit:
     """Fit ``cells`` Foster eddy cells to several training transients at once.
 
     Parameters
@@ -191,6 +254,12 @@ def fit_cells_runs(runs, N: float, cells: int, R_m: float | None = None) -> Fit:
         Number of eddy cells.
     R_m : float, optional
         Static reluctance (A/Wb) of the runs without ``i_static``; fitted when omitted.
+    x_eddy : sequence, optional
+        Per run None or, at each sample, the x_eddy error over the run's x_eddy peak per
+        ampere of current error (1/A; 0 outside the compared window), e.g.
+        ``mu0 N^2 A_eq / (|psi| peak)``; runs with ``i_static`` only.
+    x_eddy_weight : float
+        Weight of the x_eddy term in the objective (0: the current alone).
 
     Returns
     -------
@@ -210,36 +279,9 @@ def fit_cells_runs(runs, N: float, cells: int, R_m: float | None = None) -> Fit:
     elif any(r[3] is not None for r in runs) and R_m is None:
         raise ValueError("fit_cells_runs: runs with and without i_static need a fixed R_m")
     fixed = None if R_m is None else R_m
-    taus = np.zeros(0)
-    if cells > 0:
-        h_min = min(float(np.min(np.diff(r[0]))) for r in runs)
-        span = max(float(r[0][-1] - r[0][0]) for r in runs)
-        lo, hi = math.log(h_min) - 3.0, math.log(span) + 3.0
-
-        def residual(u):
-            tt = np.exp(u)
-            coef = _solve_runs(runs, tt, N, fixed)
-            return np.concatenate([e * _scale(r[1]) for e, r in zip(_errors(runs, tt, N, coef), runs)])
-
-        best = None
-        # a few log-spaced starts: the cost has local minima where cells swap
-        for shift in (-0.25, 0.0, 0.25):
-            u0 = np.linspace(lo + 4.0, hi - 4.0, cells) + shift * (hi - lo) / (cells + 1)
-            r = least_squares(
-                residual,
-                np.clip(u0, lo, hi),
-                bounds=(lo, hi),
-                x_scale=1.0,
-                xtol=1e-12,
-                ftol=1e-15,
-                gtol=1e-15,
-                max_nfev=400,
-            )
-            if best is None or r.cost < best.cost:
-                best = r
-        assert best is not None  # three starts ran
-        taus = np.exp(best.x)
-    coef = _solve_runs(runs, taus, N, fixed)
+    xw = _x_weights(runs, x_eddy, x_eddy_weight)
+    taus = _search_taus(runs, N, cells, fixed, xw) if cells > 0 else np.zeros(0)
+    coef = _solve_runs(runs, taus, N, fixed, xw)
     R_m_fit, R_e = float(coef[0]), coef[1:]
     keep = R_e > 0
     R_e, taus = R_e[keep], taus[keep]
@@ -247,6 +289,8 @@ def fit_cells_runs(runs, N: float, cells: int, R_m: float | None = None) -> Fit:
     R_e, taus = R_e[order], taus[order]
     err = _errors(runs, taus, N, np.concatenate([[R_m_fit], R_e]))
     allerr = np.concatenate(err)
+    x_cost = sum(float(np.sum((e * f) ** 2)) for e, f in zip(err, xw) if f is not None)
+    factors = x_eddy if x_eddy is not None else [None] * len(runs)
     return Fit(
         R_m_fit,
         R_e,
@@ -256,7 +300,11 @@ def fit_cells_runs(runs, N: float, cells: int, R_m: float | None = None) -> Fit:
         max(float(np.ptp(r[1])) for r in runs),
         tuple(float(np.max(np.abs(e)) * _scale(r[1])) for e, r in zip(err, runs)),
         tuple(float(np.sqrt(np.mean(e**2)) * _scale(r[1])) for e, r in zip(err, runs)),
-        float(sum(np.sum((e * _scale(r[1])) ** 2) for e, r in zip(err, runs))),
+        float(sum(np.sum((e * _scale(r[1])) ** 2) for e, r in zip(err, runs))) + x_cost,
+        tuple(
+            math.nan if f is None else float(np.max(np.abs(e * np.asarray(f, float))))
+            for e, f in zip(err, factors)
+        ),
     )
 
 

@@ -117,6 +117,59 @@ def test_laminated_needs_no_cell():
     assert f.max_err < 1e-6 * f.i_range
 
 
+def _two_cell_runs():
+    """A held and a moving run made by a two-cell law (the joint-fit test's oracle)."""
+    N, R_m, R_e, tau = 870.0, 3.6e4, np.array([2e5, 2e4]), np.array([1e-3, 2e-2])
+    t = np.linspace(0.0, 0.1, 2001)
+    runs = []
+    for psi, st in (
+        (0.1 * (1 - np.exp(-t / 0.01)), lambda p: R_m * p / N**2),
+        (0.1 + 0.09 * np.sin(2 * np.pi * 30 * t), lambda p: R_m * (1 + 40 * t) * p / N**2),
+    ):
+        i = st(psi) + sum(r * (psi - lowpass(t, psi, k)) for r, k in zip(R_e, tau)) / N**2
+        runs.append((t, i, psi, st(psi)))
+    return N, R_e, tau, runs
+
+
+def test_x_eddy_weight_keeps_exact_cells_and_moves_a_short_fit_to_low_flux():
+    # with data the cell law makes, any weight of the x_eddy rows returns the cells (their
+    # residual is zero at the true cells); with one cell for two the weighted fit trades
+    # current error at high flux for error at low flux, where the x_eddy factor
+    # (~ 1 / psi) is large: its largest x_eddy error must fall and its squared current
+    # error (the unweighted objective, least for the unweighted fit) rise
+    N, R_e, tau, runs = _two_cell_runs()
+    psi = runs[1][2]
+    factor = [None, 1.0 / np.abs(psi)]
+    for w in (0.0, 1.0, 100.0):
+        f = fit_cells_runs(runs, N, 2, x_eddy=factor, x_eddy_weight=w)
+        np.testing.assert_allclose(f.R_e, R_e, rtol=1e-6)
+        np.testing.assert_allclose(f.tau, tau, rtol=1e-6)
+        assert np.isnan(f.per_run_x_eddy[0]) and f.per_run_x_eddy[1] < 1e-6
+    a = fit_cells_runs(runs, N, 1, x_eddy=factor)
+    b = fit_cells_runs(runs, N, 1, x_eddy=factor, x_eddy_weight=1e4)
+    assert b.per_run_x_eddy[1] < 0.5 * a.per_run_x_eddy[1]
+    current_cost = lambda f: sum(r[0].size * e**2 for r, e in zip(runs, f.per_run_rms))  # noqa: E731
+    assert current_cost(a) == pytest.approx(a.cost, rel=1e-9)
+    assert current_cost(b) > current_cost(a) and b.cost > current_cost(b)
+    with pytest.raises(ValueError, match="entries for 2 runs"):
+        fit_cells_runs(runs, N, 1, x_eddy=factor[:1], x_eddy_weight=1.0)
+    with pytest.raises(ValueError, match="one per sample"):
+        fit_cells_runs(runs, N, 1, x_eddy=[None, psi[:5]], x_eddy_weight=1.0)
+
+
+def test_cli_refuses_an_x_eddy_weight_it_cannot_use(cli, tmp_path):
+    out = tmp_path / "c.toml"
+    code, _, err = cli("calibrate", COARSE_CASE, "--x-eddy-weight", "1", "--out", out)
+    assert code == 2 and "--x-eddy-weight needs --motion" in err and len(err.strip().splitlines()) == 1
+    code, _, err = cli("calibrate", COARSE_CASE, "--x-eddy-weight", "-1", "--motion", "m.toml", "--out", out)
+    assert code == 2 and "expected a finite number >= 0" in err
+    code, _, err = cli(
+        "calibrate", DATA / "fem" / "switch_on_solid.csv", "--x-eddy-weight", "1", "--out", out
+    )
+    assert code == 2 and "--x-eddy-weight 1" in err and "FEM case TOML" in err
+    assert not out.exists()
+
+
 def test_cli_refuses_a_moving_armature_and_bad_files(cli, tmp_path):
     code, _, err = cli("calibrate", DATA / "fem" / "separation_solid.csv", "--out", tmp_path / "c.toml")
     assert code == 2 and "armature moves" in err
@@ -221,7 +274,8 @@ def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
     # data/fem/cases/default.toml --motion training_motion.toml --motion
     # training_activation.toml --set materials.armature=<armature> --set mesh.h_skin=1e-4
     # --set solver.step=5e-5 --set run.output_interval=1e-4 --cells 6 --cell-flux
-    # armature`; the case's mesh before its finer skin grading; 25-30 s each on the loaded
+    # armature`, partial with `--x-eddy-weight 0.3`; the case's mesh before its finer
+    # skin grading; 25-30 s each on the loaded
     # machine): the same FEM inputs give the same parameters to 1e-6 (the required band;
     # the runs are deterministic) and the same table to 1e-6 of each column's range
     import tomllib
@@ -241,8 +295,18 @@ def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
     ]
     assert doc["provenance"]["overrides"] == over and doc["eddy"]["cell_flux"] == "armature"
     motion = [str(root / m) for m in doc["provenance"]["motion_case"]]
+    weight = float(doc["provenance"]["x_eddy_weight"])
+    assert (weight > 0) == (armature == "partial") and doc["source"].endswith(
+        f" --x-eddy-weight {weight:g}" if weight > 0 else "--cell-flux armature"
+    )
     new = calibrate_case(
-        case, str(tmp_path / "p.toml"), over, max_cells=6, motion=motion, cell_flux="armature"
+        case,
+        str(tmp_path / "p.toml"),
+        over,
+        max_cells=6,
+        motion=motion,
+        cell_flux="armature",
+        x_eddy_weight=weight,
     )
     assert new.n_cells == len(doc["eddy"]["R_e"]) == doc["provenance"]["cells"]
     np.testing.assert_allclose(new.fit.R_e, doc["eddy"]["R_e"], rtol=1e-6)

@@ -108,6 +108,18 @@ def test_tables_and_cells_each_earn_their_place_in_replay(profile, variant):
     assert calm["t_glr_s"] <= val.BOUNDS["t_glr_s"] * (1 + 1e-9)
 
 
+@pytest.mark.parametrize("profile", ["recovery_8ms", "recovery_12ms", "recovery_16ms"])
+def test_partial_cells_meet_the_x_eddy_bound_on_the_95_V_recoveries(profile):
+    # the partial armature's 5 cells, fitted with the training runs' x_eddy errors in the
+    # objective (calibrate --x-eddy-weight 0.3): measured x_eddy / peak 3.81 / 3.73 / 1.67 %
+    # (replay) and 4.17 / 2.20 / 1.01 % (coupled) on the recoveries at 8 / 12 / 16 ms,
+    # against 11-40 % with the 2 cells the current criterion alone picked. The bound is the
+    # required one, 5 % of the FEM curve's peak, with every other bound of the row
+    for r in val.validate_profile(profile, "partial", ("table+cells",)):
+        assert r.metrics["x_eddy_over_peak"] <= val.BOUNDS["x_eddy_over_peak"], (r.mode, r.metrics)
+        assert r.passed(), (r.mode, r.metrics)
+
+
 def test_inductor_junction_row_is_left_out_and_the_flux_rule_follows_the_fem():
     # the inductor's flux junction jumps i and psi at 12 ms; the FEM's row there is the
     # state before the junction, the coupled reference's the state after it. Compared, that
