@@ -114,10 +114,17 @@ def test_partial_cells_meet_the_x_eddy_bound_on_the_95_V_recoveries(profile):
     # objective (calibrate --x-eddy-weight 0.3): measured x_eddy / peak 3.81 / 3.73 / 1.67 %
     # (replay) and 4.17 / 2.20 / 1.01 % (coupled) on the recoveries at 8 / 12 / 16 ms,
     # against 11-40 % with the 2 cells the current criterion alone picked. The bound is the
-    # required one, 5 % of the FEM curve's peak, with every other bound of the row
-    for r in val.validate_profile(profile, "partial", ("table+cells",)):
-        assert r.metrics["x_eddy_over_peak"] <= val.BOUNDS["x_eddy_over_peak"], (r.mode, r.metrics)
-        assert r.passed(), (r.mode, r.metrics)
+    # required one, 5 % of the FEM curve's peak, with every other bound of the row; and
+    # again on the FEM written at every step (5e-5 s, about 1 s a run), not only on the
+    # stored 0.2 ms rows, which under-sample the first 0.2 ms after the switch (measured:
+    # the same 3.8 / 3.7 / 1.7 % and 4.2 / 2.5 / 1.0 %; the solid cells read 13 % there
+    # against 9.4 % on the stored rows)
+    fine = fem_curves(PROFILES[profile], "partial", extra=("run.output_interval=5e-5",))
+    assert fine["time"].size > 3 * read_results(stored_path(PROFILES[profile], "partial"))["time"].size
+    for fem in (None, fine):
+        for r in val.validate_profile(profile, "partial", ("table+cells",), fem=fem):
+            assert r.metrics["x_eddy_over_peak"] <= val.BOUNDS["x_eddy_over_peak"], (r.mode, r.metrics)
+            assert r.passed(), (r.mode, r.metrics)
 
 
 def test_inductor_junction_row_is_left_out_and_the_flux_rule_follows_the_fem():
