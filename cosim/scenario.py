@@ -269,6 +269,18 @@ def check_armature(coil: dict, law, where: str) -> None:
         raise InputError(
             where, "coil.cell_flux", "armature", "'coil' with coil.eddy = 'curve' (the curve holds no cells)"
         )
+    bad = law.negative_leakage()
+    if bad is not None:
+        from .lumped.coil_table import LEAKAGE_FLOOR
+
+        raise InputError(
+            where,
+            "coil.table",
+            coil["table"],
+            f"a table whose leakage psi - psi_a is >= -{100 * LEAKAGE_FLOOR:g} % of psi at every grid "
+            f"point when coil.cell_flux = 'armature' (here {100 * bad[2]:.3g} % at x = {bad[0]:g} m, "
+            f"i = {bad[1]:g} A: psi_a above psi)",
+        )
 
 
 def cell_flux_default(coil: dict) -> str:

@@ -86,6 +86,14 @@ class CoilParams:
                 raise ValueError("cell_flux = 'armature' needs a table law with the psi_a column")
             if self.curve is not None:
                 raise ValueError("cell_flux = 'armature' does not take an eddy-displacement curve")
+            bad = self.law.negative_leakage()
+            if bad is not None:
+                from .coil_table import LEAKAGE_FLOOR
+
+                raise ValueError(
+                    f"cell_flux = 'armature': the table's leakage psi - psi_a is {100 * bad[2]:.3g} % of psi "
+                    f"at x = {bad[0]:g} m, i = {bad[1]:g} A (allowed >= -{100 * LEAKAGE_FLOOR:g} %: psi_a above psi)"
+                )
 
     @property
     def armature(self) -> bool:

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["TableLaw", "pchip_slopes", "spline_operator", "load_table_law"]
+__all__ = ["TableLaw", "LEAKAGE_FLOOR", "pchip_slopes", "spline_operator", "load_table_law"]
 
 
 def pchip_slopes(t: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -100,6 +100,14 @@ def spline_operator(u: np.ndarray) -> np.ndarray:
     return np.linalg.solve(A, R)
 
 
+#: The most negative leakage share ``(psi - psi_a) / psi`` a table may hold for the cells
+#: on the armature's flux (-): the shipped B-H table reaches -0.086 % (contact, 1.83 A: the
+#: mid-line cut's linkage against the coil's at saturation), the linear one 0; beyond 1 %
+#: the armature would link more than the coil (a wrong ``psi`` or ``psi_a`` column). The
+#: coil FMU refuses the same tables.
+LEAKAGE_FLOOR = 0.01
+
+
 class TableLaw:
     """Static magnetic law of the coil from ``psi`` on the grid ``x`` x ``i``.
 
@@ -155,6 +163,29 @@ class TableLaw:
                 self.arm = TableLaw(x, cur, psi_a, x_ref)
             except ValueError as exc:
                 raise ValueError(str(exc).replace("psi", "psi_a")) from None
+
+    def negative_leakage(self) -> tuple[float, float, float] | None:
+        """The grid point ``(x, i, share)`` (m, A, -) of the most negative leakage share
+        ``(psi - psi_a) / psi`` when it is below ``-LEAKAGE_FLOOR``; None when every point is
+        within it or the table has no ``psi_a``.
+
+        Examples
+        --------
+        >>> x, i = np.array([0.0, 1e-3]), np.array([0.0, 0.1])
+        >>> psi = np.array([[0.0, 2.0], [0.0, 1.0]])
+        >>> TableLaw(x, i, psi, 1e-5, psi_a=0.9 * psi).negative_leakage() is None
+        True
+        >>> TableLaw(x, i, psi, 1e-5, psi_a=np.array([[0.0, 2.0], [0.0, 1.1]])).negative_leakage()
+        (0.001, 0.1, -0.1)
+        """
+        if self.arm is None:
+            return None
+        share = np.zeros_like(self.p)
+        np.divide(self.p - self.arm.p, self.p, out=share, where=self.p > 0)
+        j, k = np.unravel_index(int(np.argmin(share)), share.shape)
+        if share[j, k] >= -LEAKAGE_FLOOR:
+            return None
+        return float(self.x[j]), float(self.i[k]), round(float(share[j, k]), 12)
 
     def shifted(self, x_s: float) -> TableLaw:
         """The same law seen from a spacer at opening ``x_s`` (m, a tabulated opening):

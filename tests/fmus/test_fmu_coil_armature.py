@@ -171,6 +171,18 @@ def test_bad_armature_settings_are_refused(fmu_paths, tmp_path):
     assert "psi_a must be 0 at i = 0 and increase with i" in _init_error(
         fmu_paths["coil"], params(bad, cell_flux=1)
     )
+    # psi_a above psi by 5 % (a wrong column; the floor is -1 % of psi, the shipped B-H
+    # table's most negative share -0.086 %): refused, naming the file and the floor
+    over = table(tmp_path, "over", lambda x, i, psi: psi * 1.05)
+    text = _init_error(fmu_paths["coil"], params(over, cell_flux=1))
+    assert (
+        "leakage share (psi - psi_a) / psi is -0.05" in text
+        and "allowed: >= -0.01" in text
+        and str(over) in text
+    )
+    Slave(
+        fmu_paths["coil"], params=params(table(tmp_path, "near", lambda x, i, psi: psi * 1.005), cell_flux=1)
+    )
     analytic = {"cell_flux": 1, "n_e": 1}
     assert "needs a table_file" in _init_error(fmu_paths["coil"], analytic)
     curve = tmp_path / "curve.csv"

@@ -306,6 +306,29 @@ def test_scenario_key_and_errors(tables, tmp_path):
         load_table_law(bad)
 
 
+def test_a_table_whose_armature_links_more_than_the_coil_is_refused(cli, tmp_path):
+    # psi_a 5 % above psi beyond 1 mm (a wrong column) is refused for the armature-flux
+    # cells, naming the file, the key and the allowed floor (-1 % of psi; the shipped B-H
+    # table's most negative share is -0.086 %), with no result folder; 0.5 % above psi is
+    # within the floor, and the coil-flux law does not read psi_a at all
+    over = tmp_path / "over.csv"
+    _with_psi_a(over, lambda x, i, psi: psi * (1.05 if x > 1e-3 else 0.9))
+    near = tmp_path / "near.csv"
+    _with_psi_a(near, lambda x, i, psi: psi * 1.005)
+    assert load_table_law(near).negative_leakage() is None
+    x, i, share = load_table_law(over).negative_leakage()
+    assert x > 1e-3 and i > 0 and share == pytest.approx(-0.05, rel=1e-9)
+    with pytest.raises(InputError, match=r"coil\.table.*>= -1 % of psi.*-5 %"):
+        load_scenario(DEMO, [f"coil.table={over}", "coil.cell_flux=armature"])
+    assert load_scenario(DEMO, [f"coil.table={over}", "coil.cell_flux=coil"])["coil"]["cell_flux"] == "coil"
+    with pytest.raises(ValueError, match="leakage psi - psi_a is -5 %"):
+        CoilParams(N, A_EQ, L_CORE, X0, 54.5, 1.58, law=load_table_law(over), cell_flux="armature")
+    out = tmp_path / "run"
+    code, _, err = cli("run", DEMO, "--set", f"coil.table={over}", "--out", out)
+    assert code == 2 and "coil.table" in err and str(DEMO.name) in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
 def test_the_fmu_engine_takes_the_key_or_refuses_it(tables):
     # selfsense run: a coil FMU with the parameter cell_flux gets its code (armature = 1);
     # one without it refuses "armature" rather than run the cells on the coil's flux

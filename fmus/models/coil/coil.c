@@ -377,6 +377,13 @@ static char *read_file(Instance *c, const char *path) {
 static int header_column(const char *line, const char *name);
 static int csv_field(const char *line, int col, double *v);
 
+/* The most negative leakage share (psi - psi_a) / psi a table may hold (cell_flux =
+ * armature): the shipped B-H table reaches -0.086 % at contact and 1.83 A (the mid-line
+ * cut's linkage against the coil's at saturation), the linear one 0; beyond 1 % the
+ * armature would link more than the coil (swapped or wrong columns). cosim.lumped.coil_table
+ * refuses the same tables (LEAKAGE_FLOOR). */
+#define LEAKAGE_FLOOR 0.01
+
 /* rows "x,i,psi[,...]" (header skipped) in x-major order on a full grid; with arm, also
  * the column psi_a the header names (the linkage of the armature's flux) */
 static fmi2Status parse_coil_table(Instance *c, char *text, const char *path, int arm) {
@@ -441,6 +448,13 @@ static fmi2Status parse_coil_table(Instance *c, char *text, const char *path, in
         out = FMU_ERROR(c, "coil: %s: %d rows are not a full grid of openings x currents in x-major order", path, n);
         goto done;
     }
+    for (r = 0; arm && r < n; r++)
+        if (p[r] > 0.0 && p[r] - pa[r] < -LEAKAGE_FLOOR * p[r]) {
+            out = FMU_ERROR(c, "coil: %s: at x = %g m, i = %g A the leakage share (psi - psi_a) / psi is %.3g; "
+                               "allowed: >= -%g at every grid point (cell_flux = armature; psi_a above psi means a "
+                               "wrong psi or psi_a column)", path, x[r], i[r], (p[r] - pa[r]) / p[r], LEAKAGE_FLOOR);
+            goto done;
+        }
     for (r = 0; r < J; r++) x[r] = x[r * K];
     st = table_law_init(&c->ms.law, J, K, x, i, p, RV(table_x_ref), law_alloc, c);
     if (st == -1) out = FMU_ERROR(c, "coil: out of memory for the table");
