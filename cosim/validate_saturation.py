@@ -136,13 +136,21 @@ def fem_activation(run: str, write: bool = False) -> dict:
     write : bool
         Rewrite the stored curve.
     """
+    return _fem_curves(_case(run), ("i", "V_sens", "psi", "x", "f_m"), stored(run) if write else None)
+
+
+def _fem_curves(case: dict, columns, path: Path | None, metadata: bool = True) -> dict:
+    """Run the FEM of ``case``; ``{"time": ..., column: ...}`` (SI) of ``columns``,
+    also written to ``path`` when given (``metadata``: the results file's header)."""
     from .fem_case import simulate
     from .results import write_results
 
-    fr = simulate(_case(run))
-    cols = {k: fr.table[k] for k in ("i", "V_sens", "psi", "x", "f_m")}
-    if write:
-        write_results(stored(run), fr.time, cols)
+    fr = simulate(case)
+    if fr.interrupted:
+        raise KeyboardInterrupt
+    cols = {k: fr.table[k] for k in columns}
+    if path is not None:
+        write_results(path, fr.time, cols, metadata=metadata)
     return {"time": fr.time, **cols}
 
 
@@ -332,16 +340,10 @@ def fem_recovery(armature: str, write: bool = False) -> dict:
     write : bool
         Rewrite the stored curve.
     """
-    from .fem_case import load_case, simulate
-    from .results import write_results
+    from .fem_case import load_case
 
-    fr = simulate(load_case(RECOVERY_CASE, [f"materials.armature={armature}"]))
-    if fr.interrupted:
-        raise KeyboardInterrupt
-    cols = {k: fr.table[k] for k in RECOVERY_COLUMNS}
-    if write:
-        write_results(recovery_stored(armature), fr.time, cols, metadata=False)
-    return {"time": fr.time, **cols}
+    case = load_case(RECOVERY_CASE, [f"materials.armature={armature}"])
+    return _fem_curves(case, RECOVERY_COLUMNS, recovery_stored(armature) if write else None, metadata=False)
 
 
 def validate_recovery(

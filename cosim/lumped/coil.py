@@ -91,8 +91,9 @@ class CoilParams:
                 from .coil_table import LEAKAGE_FLOOR
 
                 raise ValueError(
-                    f"cell_flux = 'armature': the table's leakage psi - psi_a is {100 * bad[2]:.3g} % of psi "
-                    f"at x = {bad[0]:g} m, i = {bad[1]:g} A (allowed >= -{100 * LEAKAGE_FLOOR:g} %: psi_a above psi)"
+                    f"cell_flux = 'armature': the table's leakage psi - psi_a is {100 * bad[2]:.3g} % of "
+                    f"psi at x = {bad[0]:g} m, i = {bad[1]:g} A (allowed >= -{100 * LEAKAGE_FLOOR:g} %: "
+                    "psi_a above psi)"
                 )
 
     @property
