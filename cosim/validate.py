@@ -113,9 +113,10 @@ class Row:
         ) and self.metrics.get("held_same", True)
 
 
-def _coil(variant: str, name: str, x_s: float, case: dict, fem: dict | None = None):
+def _coil(variant: str, name: str, x_s: float, case: dict, fem: dict | None = None, cells_file=None):
     """CoilParams of ``name`` for ``variant``; ``x_s`` the spacer opening (coupled mode);
-    ``fem`` the FEM curves (the baseline replays their ``x_eddy``)."""
+    ``fem`` the FEM curves (the baseline replays their ``x_eddy``); ``cells_file`` a
+    calibration file in place of the variant's shipped one (the table coils')."""
     from .calibration import load_cell_flux, load_eddy
     from .lumped.coil import CoilParams
     from .lumped.coil_table import load_table_law
@@ -132,7 +133,9 @@ def _coil(variant: str, name: str, x_s: float, case: dict, fem: dict | None = No
         return CoilParams(c["N"], c["A_eq"], c["l"], c["x0"] + x_s, c["R_c"], c["m"], NO_EDDY, law, curve)
     cells = name.endswith("+cells")
     path = (
-        CELLS.get(variant) if name.startswith("table") else CELLS_COIL_FLUX.get(variant, CELLS.get(variant))
+        (cells_file or CELLS.get(variant))
+        if name.startswith("table")
+        else CELLS_COIL_FLUX.get(variant, CELLS.get(variant))
     )
     if cells and variant != "laminated" and path is None:
         return None  # no cells shipped for this variant
@@ -370,7 +373,12 @@ def is_calibrated(variant: str, coil: str) -> bool:
 
 
 def validate_profile(
-    profile: str, variant: str, coils=COILS, modes=("replay", "coupled"), fem: dict | None = None
+    profile: str,
+    variant: str,
+    coils=COILS,
+    modes=("replay", "coupled"),
+    fem: dict | None = None,
+    cells=None,
 ) -> list[Row]:
     """Every (coil, mode) comparison of one armature variant on one held-out profile.
 
@@ -387,6 +395,9 @@ def validate_profile(
     fem : dict, optional
         The FEM columns (``time`` and the ``results.csv`` columns, SI) to compare with,
         e.g. from :mod:`cosim.validate_rerun`; default the profile's stored CSV.
+    cells : path, optional
+        A calibration file for the table coils' cells in place of the variant's shipped
+        one (:data:`CELLS`), e.g. a refit of ``selfsense calibrate``.
     """
     from .fem_case import drive
     from .results import read_results
@@ -410,7 +421,7 @@ def validate_profile(
     jump = t_act >= 0 and case["circuit"]["activation"] == "inductor"
     rows = []
     for name in coils:
-        c_rep = _coil(variant, name, 0.0, case, fem)
+        c_rep = _coil(variant, name, 0.0, case, fem, cells)
         if c_rep is None:
             continue
         cal = is_calibrated(variant, name)
@@ -418,7 +429,7 @@ def validate_profile(
             if mode == "replay":
                 lum = _replay(c_rep, t, fem["x"], fem.get("v"), case, t_act, (V_th, R_th))
             else:
-                lum = _coupled(_coil(variant, name, x_s, case, fem), case, t)
+                lum = _coupled(_coil(variant, name, x_s, case, fem, cells), case, t)
                 lum["x"] = lum["x"] + x_s
             coupled = mode == "coupled"
             lum["x_eddy"] = _x_eddy(lum, lum["x"] if coupled else fem["x"], case["coil"])

@@ -127,6 +127,26 @@ def test_partial_cells_meet_the_x_eddy_bound_on_the_95_V_recoveries(profile):
             assert r.passed(), (r.mode, r.metrics)
 
 
+def test_a_refitted_calibration_replaces_the_shipped_cells(tmp_path):
+    # validate_profile(cells=...): the table coil takes that file's cells. The shipped file
+    # given explicitly is the default to the bit; the 2 cells the current criterion alone
+    # picked for the partial armature (shipped before the x_eddy weight) miss the x_eddy
+    # bound on the 8 ms recovery as measured then (29.4 % of the peak), the 5 cells meet it
+    old = tmp_path / "fem_partial_2cells.toml"
+    old.write_text(
+        '[eddy]\nR_e = [48018.2969, 5529.51954]\nG_e = [45.9712772, 85.6779892]\ncell_flux = "armature"\n'
+    )
+    got = {}
+    for key, cells in (("default", None), ("same", val.CELLS["partial"]), ("old", old)):
+        (row,) = val.validate_profile("recovery_8ms", "partial", ("table+cells",), ("replay",), cells=cells)
+        got[key] = row.metrics
+    same = got["same"].keys() == got["default"].keys() and all(
+        np.array_equal(got["same"][k], got["default"][k], equal_nan=True) for k in got["default"]
+    )
+    assert same and got["default"]["x_eddy_over_peak"] < 0.05
+    assert got["old"]["x_eddy_over_peak"] == pytest.approx(0.294, abs=0.005)
+
+
 def test_inductor_junction_row_is_left_out_and_the_flux_rule_follows_the_fem():
     # the inductor's flux junction jumps i and psi at 12 ms; the FEM's row there is the
     # state before the junction, the coupled reference's the state after it. Compared, that
