@@ -296,16 +296,15 @@ def _toml_text(src: dict, how: dict, fit, n: int, residuals: dict) -> str:
         rm_note = "fixed in the fit"
     else:
         rm_note = "the table's static current in the fit"
-    crit_note = (
-        ""
-        if not moving
-        else f" in {'both' if len(moving) == 1 else 'all'} runs, else the fewest cells within 1e-3 "
-        "of the least fit objective"
-    )
     if how["x_eddy_weight"] > 0.0:
-        crit_note = ""
         tol_text = "the fewest cells within 1e-3 of the least fit objective (current and x_eddy errors)"
     else:
+        crit_note = (
+            ""
+            if not moving
+            else f" in {'both' if len(moving) == 1 else 'all'} runs, else the fewest cells within 1e-3 "
+            "of the least fit objective"
+        )
         tol_text = f"smallest n with max current error <= {tol:g} of its range{crit_note}"
     flux_line = (
         ""

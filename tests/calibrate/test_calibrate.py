@@ -55,21 +55,30 @@ def test_recovers_known_cells(tmp_path):
     assert f.R_m == pytest.approx((6.11e-5 + 1.26e-5) / (MU0 * 0.0016), rel=1e-6)
 
 
+def _two_cell_runs(swing: float):
+    """A held and a "moving" run made by a two-cell law: ``(N, R_e, tau, runs)``. The
+    moving run's flux is ``0.1 + swing sin(2 pi 30 t)`` Wb (a larger swing reaches lower
+    flux, where the x_eddy factor ~ 1/psi is large)."""
+    N, R_m, R_e, tau = 870.0, 3.6e4, np.array([2e5, 2e4]), np.array([1e-3, 2e-2])
+    t = np.linspace(0.0, 0.1, 2001)
+    runs = []
+    for psi, st in (
+        (0.1 * (1 - np.exp(-t / 0.01)), lambda p: R_m * p / N**2),
+        (0.1 + swing * np.sin(2 * np.pi * 30 * t), lambda p: R_m * (1 + 40 * t) * p / N**2),
+    ):
+        i = st(psi) + sum(r * (psi - lowpass(t, psi, k)) for r, k in zip(R_e, tau)) / N**2
+        runs.append((t, i, psi, st(psi)))
+    return N, R_e, tau, runs
+
+
 def test_joint_fit_recovers_known_cells_from_a_held_and_a_moving_run():
     # oracle: two runs made by the cell law itself, i = i_static + sum R_e (psi - psi_k) / N^2
     # with psi_k the exact low-pass of the piecewise-linear psi (cosim.lumped.fit.lowpass):
     # a held run (i_static = R_m psi / N^2) and a "moving" one with another static law
     # (i_static of a gap opening in time). The joint fit must return the cells (1e-6), a
     # residual at rounding, and each run's errors.
-    N, R_m, R_e, tau = 870.0, 3.6e4, np.array([2e5, 2e4]), np.array([1e-3, 2e-2])
-    t = np.linspace(0.0, 0.1, 2001)
-    runs = []
-    for psi, st in (
-        (0.1 * (1 - np.exp(-t / 0.01)), lambda p: R_m * p / N**2),
-        (0.1 + 0.03 * np.sin(2 * np.pi * 30 * t), lambda p: R_m * (1 + 40 * t) * p / N**2),
-    ):
-        i = st(psi) + sum(r * (psi - lowpass(t, psi, k)) for r, k in zip(R_e, tau)) / N**2
-        runs.append((t, i, psi, st(psi)))
+    N, R_e, tau, runs = _two_cell_runs(0.03)
+    t = runs[0][0]
     f = fit_cells_runs(runs, N, 2)
     np.testing.assert_allclose(f.R_e, R_e, rtol=1e-6)
     np.testing.assert_allclose(f.tau, tau, rtol=1e-6)
@@ -117,27 +126,13 @@ def test_laminated_needs_no_cell():
     assert f.max_err < 1e-6 * f.i_range
 
 
-def _two_cell_runs():
-    """A held and a moving run made by a two-cell law (the joint-fit test's oracle)."""
-    N, R_m, R_e, tau = 870.0, 3.6e4, np.array([2e5, 2e4]), np.array([1e-3, 2e-2])
-    t = np.linspace(0.0, 0.1, 2001)
-    runs = []
-    for psi, st in (
-        (0.1 * (1 - np.exp(-t / 0.01)), lambda p: R_m * p / N**2),
-        (0.1 + 0.09 * np.sin(2 * np.pi * 30 * t), lambda p: R_m * (1 + 40 * t) * p / N**2),
-    ):
-        i = st(psi) + sum(r * (psi - lowpass(t, psi, k)) for r, k in zip(R_e, tau)) / N**2
-        runs.append((t, i, psi, st(psi)))
-    return N, R_e, tau, runs
-
-
 def test_x_eddy_weight_keeps_exact_cells_and_moves_a_short_fit_to_low_flux():
     # with data the cell law makes, any weight of the x_eddy rows returns the cells (their
     # residual is zero at the true cells); with one cell for two the weighted fit trades
     # current error at high flux for error at low flux, where the x_eddy factor
     # (~ 1 / psi) is large: its largest x_eddy error must fall and its squared current
     # error (the unweighted objective, least for the unweighted fit) rise
-    N, R_e, tau, runs = _two_cell_runs()
+    N, R_e, tau, runs = _two_cell_runs(0.09)
     psi = runs[1][2]
     factor = [None, 1.0 / np.abs(psi)]
     for w in (0.0, 1.0, 100.0):
