@@ -29,6 +29,7 @@ __all__ = [
     "STORED_COLUMNS",
     "stored_path",
     "fem_curves",
+    "case_curves",
     "regenerate",
     "load_profile_case",
     "STEP",
@@ -162,12 +163,26 @@ def fem_curves(profile: Profile, variant: str, extra=()) -> dict:
     extra : sequence of str
         Further ``--set`` overrides of the case.
     """
+    return case_curves(load_profile_case(profile, variant, extra))
+
+
+def case_curves(case: dict, columns=STORED_COLUMNS) -> dict:
+    """Run the FEM of a loaded ``case``; ``{"time": ..., column: ...}`` (SI) of ``columns``
+    (default :data:`STORED_COLUMNS`). An interrupted run raises ``KeyboardInterrupt``.
+
+    Parameters
+    ----------
+    case : dict
+        A FEM case (:func:`cosim.fem_case.load_case`).
+    columns : sequence of str
+        ``results.csv`` columns to keep.
+    """
     from .fem_case import simulate
 
-    fr = simulate(load_profile_case(profile, variant, extra))
+    fr = simulate(case)
     if fr.interrupted:
         raise KeyboardInterrupt
-    return {"time": fr.time, **{k: fr.table[k] for k in STORED_COLUMNS}}
+    return {"time": fr.time, **{k: fr.table[k] for k in columns}}
 
 
 def regenerate(names=None, out: Path | None = None, log=print, variants=None) -> list[Path]:

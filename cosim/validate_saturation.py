@@ -142,16 +142,13 @@ def fem_activation(run: str, write: bool = False) -> dict:
 def _fem_curves(case: dict, columns, path: Path | None, metadata: bool = True) -> dict:
     """Run the FEM of ``case``; ``{"time": ..., column: ...}`` (SI) of ``columns``,
     also written to ``path`` when given (``metadata``: the results file's header)."""
-    from .fem_case import simulate
     from .results import write_results
+    from .validate_profiles import case_curves
 
-    fr = simulate(case)
-    if fr.interrupted:
-        raise KeyboardInterrupt
-    cols = {k: fr.table[k] for k in columns}
+    got = case_curves(case, columns)
     if path is not None:
-        write_results(path, fr.time, cols, metadata=metadata)
-    return {"time": fr.time, **cols}
+        write_results(path, got["time"], {k: got[k] for k in columns}, metadata=metadata)
+    return got
 
 
 def _coil(table, cells, x_s: float = 0.0):
