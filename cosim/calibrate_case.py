@@ -21,7 +21,10 @@ Steps, each from the case file alone:
    not fall below a floor, so the largest error stops ranking the counts).
 
 ``--motion`` may be given more than once (e.g. a separation and a 95 V activation): every
-run joins the fit, each over its own range.
+run joins the fit, each over its own range. A ``--motion`` case may also hold the armature
+at an opening (``solver.motion = false``, e.g. ``training_held_95V_200um.toml``): its
+static current is then the table's at that constant ``x``, and it counts as the moving
+runs do (criterion, x_eddy weight).
 
 5. with ``cell_flux = "armature"`` (``--cell-flux armature``) the cells follow the
    armature's flux, leakage apart (docs/lumped-model.md): each run's coil flux linkage

@@ -53,15 +53,16 @@ def register(sub) -> None:
         action="append",
         default=[],
         metavar="CASE",
-        help="with a case TOML: a FEM case of a training run with the armature moving (the same "
-        "--set overrides); the cells are fitted to it and the held switch-on at once (repeatable)",
+        help="with a case TOML: a FEM case of a further training run, the armature moving or "
+        "held at an opening (solver.motion = false), with the same --set overrides; the cells "
+        "are fitted to it and the held switch-on at once (repeatable)",
     )
     p.add_argument(
         "--x-eddy-weight",
         type=float,
         default=0.0,
         metavar="W",
-        help="with a case TOML and --motion: weight of the moving runs' x_eddy errors (over "
+        help="with a case TOML and --motion: weight of those runs' x_eddy errors (over "
         "their peaks) in the fit's objective beside the current errors (default 0: the current alone)",
     )
     p.add_argument(

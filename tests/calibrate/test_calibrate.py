@@ -269,7 +269,8 @@ def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
     # data/fem/cases/default.toml --motion training_motion.toml --motion
     # training_activation.toml --set materials.armature=<armature> --set mesh.h_skin=1e-4
     # --set solver.step=5e-5 --set run.output_interval=1e-4 --cells 6 --cell-flux
-    # armature`, partial with `--x-eddy-weight 0.3`; the case's mesh before its finer
+    # armature --x-eddy-weight 0.3`, solid with the three held 95 V runs
+    # training_held_95V_*um.toml as further --motion cases; the case's mesh before its finer
     # skin grading; 25-30 s each on the loaded
     # machine): the same FEM inputs give the same parameters to 1e-6 (the required band;
     # the runs are deterministic) and the same table to 1e-6 of each column's range
@@ -291,9 +292,8 @@ def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
     assert doc["provenance"]["overrides"] == over and doc["eddy"]["cell_flux"] == "armature"
     motion = [str(root / m) for m in doc["provenance"]["motion_case"]]
     weight = float(doc["provenance"]["x_eddy_weight"])
-    assert (weight > 0) == (armature == "partial") and doc["source"].endswith(
-        f" --x-eddy-weight {weight:g}" if weight > 0 else "--cell-flux armature"
-    )
+    assert weight == 0.3 and doc["source"].endswith(f" --x-eddy-weight {weight:g}")
+    assert (len(motion) == 5) == (armature == "solid"), motion
     new = calibrate_case(
         case,
         str(tmp_path / "p.toml"),

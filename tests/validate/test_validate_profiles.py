@@ -151,12 +151,14 @@ def test_inductor_junction_row_is_left_out_and_the_flux_rule_follows_the_fem():
     # the inductor's flux junction jumps i and psi at 12 ms; the FEM's row there is the
     # state before the junction, the coupled reference's the state after it. Compared, that
     # one row gave x_eddy 1085 % of the FEM's peak and i NRMSE 9.4 % (solid, cells on the
-    # armature flux); left out, measured: coupled x_eddy 9.6 %, i NRMSE 1.05 %, psi NRMSE
-    # 0.09 %; replay x_eddy 9.7 %, i NRMSE 0.20 %. Bounds 1.5 x measured (the jump row
-    # back in the coupled metrics is 75 x the x_eddy bound)
+    # armature flux); left out, measured with the cells fitted with the held 95 V runs
+    # (5 us fastest cell): coupled x_eddy 15.8 %, i NRMSE 1.05 %, psi NRMSE 0.08 %; replay
+    # x_eddy 16.0 %, i NRMSE 0.23 % (the cells before them: 9.6 / 9.7 %, the miss on the
+    # row after the junction, docs/validation.md). Bounds 1.5 x measured (the jump row back
+    # in the coupled metrics is 75 x the x_eddy bound)
     got = val.validate_profile("recovery_ind_flux_12ms", "solid", ("table+cells",))
     rows = {r.mode: r.metrics for r in got}
-    for mode, xe, i_n in (("replay", 0.146, 0.003), ("coupled", 0.144, 0.0158)):
+    for mode, xe, i_n in (("replay", 0.24, 0.0035), ("coupled", 0.237, 0.0158)):
         m = rows[mode]
         assert m["x_eddy_over_peak"] < xe and m["i_nrmse"] < i_n, (mode, m)
     assert rows["coupled"]["psi_nrmse"] < 0.0013, rows["coupled"]
