@@ -270,10 +270,10 @@ def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
     # training_activation.toml --set materials.armature=<armature> --set mesh.h_skin=1e-4
     # --set solver.step=5e-5 --set run.output_interval=1e-4 --cells 6 --cell-flux
     # armature --x-eddy-weight 0.3`, solid with the three held 95 V runs
-    # training_held_95V_*um.toml as further --motion cases; the case's mesh before its finer
-    # skin grading; 25-30 s each on the loaded
-    # machine): the same FEM inputs give the same parameters to 1e-6 (the required band;
-    # the runs are deterministic) and the same table to 1e-6 of each column's range
+    # training_held_95V_*um.toml as further --motion cases and output every 5e-5 s; the
+    # case's mesh before its finer skin grading; 25-60 s each on the loaded machine): the
+    # same FEM inputs give the same parameters to 1e-6 (the required band; the runs are
+    # deterministic) and the same table to 1e-6 of each column's range
     import tomllib
     from pathlib import Path
 
@@ -283,11 +283,14 @@ def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
     case = str(root / "data/fem/cases/default.toml")
     path = root / f"data/calibration/fem_{armature}.toml"
     doc = tomllib.loads(path.read_text())
+    # solid: written every FEM step (5e-5 s), so that the fit sees the first 50 us after
+    # the held runs' 95 V switch
+    out = "5e-5" if armature == "solid" else "1e-4"
     over = [
         f"materials.armature={armature}",
         "mesh.h_skin=1e-4",
         "solver.step=5e-5",
-        "run.output_interval=1e-4",
+        f"run.output_interval={out}",
     ]
     assert doc["provenance"]["overrides"] == over and doc["eddy"]["cell_flux"] == "armature"
     motion = [str(root / m) for m in doc["provenance"]["motion_case"]]

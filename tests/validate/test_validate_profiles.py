@@ -127,6 +127,39 @@ def test_partial_cells_meet_the_x_eddy_bound_on_the_95_V_recoveries(profile):
             assert r.passed(), (r.mode, r.metrics)
 
 
+@pytest.mark.parametrize("profile", ["recovery_8ms", "recovery_12ms", "recovery_16ms"])
+def test_solid_cells_meet_the_x_eddy_bound_coupled_on_the_95_V_recoveries(profile):
+    # the solid armature's 6 cells fitted with three held 95 V activations (0, 200, 500 um)
+    # as training runs: measured x_eddy / peak coupled 2.8 / 2.5 / 2.9 % (8 / 12 / 16 ms;
+    # 7.1-9.9 % with the cells fitted without them), every other bound of the row met; the
+    # replay still misses (6.0 / 8.0 / 6.4 %, at the return to contact: docs/validation.md)
+    (row,) = val.validate_profile(profile, "solid", ("table+cells",), ("coupled",))
+    assert row.metrics["x_eddy_over_peak"] <= val.BOUNDS["x_eddy_over_peak"], row.metrics
+    assert row.passed(), row.metrics
+
+
+def test_held_95_V_training_lowers_the_solid_miss_right_after_the_switch(tmp_path):
+    # on the FEM written at every step (5e-5 s), where the first 50 us after the 95 V
+    # switch show: the shipped solid cells (training output every 5e-5 s, held 95 V runs)
+    # miss x_eddy by 10.0 % of the peak in replay on the 16 ms recovery, the cells fitted
+    # without the held runs (output every 1e-4 s) by 13.2 %, both at the first row after
+    # the switch. Asserted: the shipped cells at least 2 points better
+    before = tmp_path / "fem_solid_before.toml"
+    before.write_text(
+        "[eddy]\nR_e = [953834.71, 93466.6697, 49884.6891, 14446.2471, 7029.78281, 1788.53821]\n"
+        "G_e = [29.2336998, 29.5730845, 98.5179555, 209.896999, 468.051808, 636.650676]\n"
+        'cell_flux = "armature"\n'
+    )
+    fine = fem_curves(PROFILES["recovery_16ms"], "solid", extra=("run.output_interval=5e-5",))
+    got = {}
+    for key, cells in (("shipped", None), ("before", before)):
+        (row,) = val.validate_profile(
+            "recovery_16ms", "solid", ("table+cells",), ("replay",), fem=fine, cells=cells
+        )
+        got[key] = row.metrics["x_eddy_over_peak"]
+    assert got["shipped"] < got["before"] - 0.02, got
+
+
 def test_a_refitted_calibration_replaces_the_shipped_cells(tmp_path):
     # validate_profile(cells=...): the table coil takes that file's cells. The shipped file
     # given explicitly is the default to the bit; the 2 cells the current criterion alone
@@ -152,13 +185,13 @@ def test_inductor_junction_row_is_left_out_and_the_flux_rule_follows_the_fem():
     # state before the junction, the coupled reference's the state after it. Compared, that
     # one row gave x_eddy 1085 % of the FEM's peak and i NRMSE 9.4 % (solid, cells on the
     # armature flux); left out, measured with the cells fitted with the held 95 V runs
-    # (5 us fastest cell): coupled x_eddy 15.8 %, i NRMSE 1.05 %, psi NRMSE 0.08 %; replay
-    # x_eddy 16.0 %, i NRMSE 0.23 % (the cells before them: 9.6 / 9.7 %, the miss on the
+    # (2.8 us fastest cell): coupled x_eddy 5.25 %, i NRMSE 1.04 %, psi NRMSE 0.08 %; replay
+    # x_eddy 4.64 %, i NRMSE 0.20 % (the cells before them: 9.6 / 9.7 %, the miss on the
     # row after the junction, docs/validation.md). Bounds 1.5 x measured (the jump row back
     # in the coupled metrics is 75 x the x_eddy bound)
     got = val.validate_profile("recovery_ind_flux_12ms", "solid", ("table+cells",))
     rows = {r.mode: r.metrics for r in got}
-    for mode, xe, i_n in (("replay", 0.24, 0.0035), ("coupled", 0.237, 0.0158)):
+    for mode, xe, i_n in (("replay", 0.07, 0.003), ("coupled", 0.079, 0.0158)):
         m = rows[mode]
         assert m["x_eddy_over_peak"] < xe and m["i_nrmse"] < i_n, (mode, m)
     assert rows["coupled"]["psi_nrmse"] < 0.0013, rows["coupled"]
