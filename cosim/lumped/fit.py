@@ -122,9 +122,10 @@ def _design(t, psi, taus, N):
     return np.column_stack(cols)
 
 
-def _model(t, psi, taus, N, coef, i_static=None):
-    """The lumped current of the fitted coefficients (A)."""
-    A = _design(t, psi, taus, N)
+def _model(t, psi, taus, N, coef, i_static=None, A=None):
+    """The lumped current of the fitted coefficients (A); ``A`` the run's design when
+    already formed (:func:`_design`)."""
+    A = _design(t, psi, taus, N) if A is None else A
     if i_static is not None:
         return i_static + A[:, 1:] @ coef[1:]
     return A @ coef
@@ -146,13 +147,14 @@ def _weight(i, n_runs: int) -> float:
     return _scale(i) if n_runs > 1 else 1.0
 
 
-def _stacked(runs, taus, N, R_m, xw=()):
+def _stacked(runs, taus, N, R_m, xw=(), designs=None):
     """The weighted design and right-hand side of all runs: each run's rows over its own
     current range; ``R_m`` None (fitted), a number (fixed) or NaN (the static currents);
-    ``xw`` per run the x_eddy rows' weights (1/A, None: no rows), appended below."""
+    ``xw`` per run the x_eddy rows' weights (1/A, None: no rows), appended below;
+    ``designs`` the runs' designs when already formed (:func:`_design`)."""
+    designs = [_design(r[0], r[2], taus, N) for r in runs] if designs is None else designs
     As, bs = [], []
-    for t, i, psi, i_st in runs:
-        A = _design(t, psi, taus, N)
+    for (_, i, _, i_st), A in zip(runs, designs):
         w = _weight(i, len(runs))
         if i_st is not None:
             As.append(w * A[:, 1:])
@@ -163,17 +165,17 @@ def _stacked(runs, taus, N, R_m, xw=()):
         else:
             As.append(w * A)
             bs.append(w * i)
-    for (t, i, psi, i_st), f in zip(runs, xw):
+    for (_, i, _, i_st), f, A in zip(runs, xw, designs):
         if f is not None:  # only runs with i_static carry x_eddy rows (fit_cells_runs)
-            As.append(f[:, None] * _design(t, psi, taus, N)[:, 1:])
+            As.append(f[:, None] * A[:, 1:])
             bs.append(f * (i - i_st))
     return np.vstack(As), np.concatenate(bs)
 
 
-def _solve_runs(runs, taus, N, R_m, xw=()):
+def _solve_runs(runs, taus, N, R_m, xw=(), designs=None):
     """Non-negative reluctances of all runs for the time constants ``taus``: ``(R_m,
     R_e...)`` (``R_m`` as given when fixed, NaN with static currents)."""
-    A, rhs = _stacked(runs, taus, N, R_m, xw)
+    A, rhs = _stacked(runs, taus, N, R_m, xw, designs)
     if A.shape[1] == 0:
         return np.array([R_m])
     scale = np.linalg.norm(A, axis=0)
@@ -183,9 +185,10 @@ def _solve_runs(runs, taus, N, R_m, xw=()):
     return coef if R_m is None else np.concatenate([[R_m], coef])
 
 
-def _errors(runs, taus, N, coef):
-    """The current error (A) of each run."""
-    return [_model(t, psi, taus, N, coef, i_st) - i for t, i, psi, i_st in runs]
+def _errors(runs, taus, N, coef, designs=None):
+    """The current error (A) of each run (``designs`` as in :func:`_stacked`)."""
+    designs = [None] * len(runs) if designs is None else designs
+    return [_model(t, psi, taus, N, coef, i_st, A) - i for (t, i, psi, i_st), A in zip(runs, designs)]
 
 
 def _x_weights(runs, x_eddy, x_eddy_weight: float) -> tuple:
@@ -210,8 +213,9 @@ def _search_taus(runs, N: float, cells: int, fixed, xw) -> np.ndarray:
 
     def residual(u):
         tt = np.exp(u)
-        coef = _solve_runs(runs, tt, N, fixed, xw)
-        err = _errors(runs, tt, N, coef)
+        designs = [_design(r[0], r[2], tt, N) for r in runs]  # formed once per evaluation
+        coef = _solve_runs(runs, tt, N, fixed, xw, designs)
+        err = _errors(runs, tt, N, coef, designs)
         rows = [e * _scale(r[1]) for e, r in zip(err, runs)]
         rows += [e * f for e, f in zip(err, xw) if f is not None]
         return np.concatenate(rows)
