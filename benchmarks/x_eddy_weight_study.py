@@ -4,9 +4,9 @@ For each armature and weight ``W`` the cells are refitted on the three training 
 the shipped partial calibration (the solid one adds three held 95 V runs and output every
 5e-5 s, docs/validation.md "Held 95 V activations as training"; this study's solid rows
 are the fits before them): ``selfsense calibrate data/fem/cases/default.toml --motion
-training_motion.toml --motion training_activation.toml --set materials.armature=<armature> --set mesh.h_skin=1e-4 --set
-solver.step=5e-5 --set run.output_interval=1e-4 --cell-flux armature --cells N
---x-eddy-weight W``, into a scratch folder, and compared with the FEM on every profile of
+training_motion.toml --motion training_activation.toml --set materials.armature=<armature>
+--set mesh.h_skin=1e-4 --set solver.step=5e-5 --set run.output_interval=1e-4 --cell-flux
+armature --cells N --x-eddy-weight W``, into a scratch folder, and compared with the FEM on every profile of
 ``selfsense validate`` (table + the refitted cells, replay and coupled). One line per fit:
 the cell count, the fastest time constant, the recoveries' x_eddy at 8 / 12 / 16 ms
 (replay), the largest V_sens RMS / dip and the rows that miss a bound. The table is in
