@@ -268,12 +268,12 @@ def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
     # what the file's `source` command writes (`selfsense calibrate
     # data/fem/cases/default.toml --motion training_motion.toml --motion
     # training_activation.toml --set materials.armature=<armature> --set mesh.h_skin=1e-4
-    # --set solver.step=5e-5 --set run.output_interval=1e-4 --cells 6 --cell-flux
+    # --set solver.step=1.25e-5 --set run.output_interval=5e-5 --cells 6 --cell-flux
     # armature --x-eddy-weight 0.3`, solid with the three held 95 V runs
-    # training_held_95V_*um.toml as further --motion cases and output every 5e-5 s; the
-    # case's mesh before its finer skin grading; 25-60 s each on the loaded machine): the
-    # same FEM inputs give the same parameters to 1e-6 (the required band; the runs are
-    # deterministic) and the same table to 1e-6 of each column's range
+    # training_held_95V_*um.toml as further --motion cases; the case's mesh before its
+    # finer skin grading; 30-60 s each on the loaded machine): the same FEM inputs give the
+    # same parameters to 1e-6 (the required band; the runs are deterministic) and the same
+    # table to 1e-6 of each column's range
     import tomllib
     from pathlib import Path
 
@@ -283,14 +283,14 @@ def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
     case = str(root / "data/fem/cases/default.toml")
     path = root / f"data/calibration/fem_{armature}.toml"
     doc = tomllib.loads(path.read_text())
-    # solid: written every FEM step (5e-5 s), so that the fit sees the first 50 us after
-    # the held runs' 95 V switch
-    out = "5e-5" if armature == "solid" else "1e-4"
+    # a step-converged 1.25e-5 s (at 5e-5 s the first row after a 95 V switch is off by
+    # 1.8 % of training_activation's x_eddy peak), written every 5e-5 s so that the fit
+    # sees the first 50 us after each switch (docs/validation.md, "Step-converged training")
     over = [
         f"materials.armature={armature}",
         "mesh.h_skin=1e-4",
-        "solver.step=5e-5",
-        f"run.output_interval={out}",
+        "solver.step=1.25e-5",
+        "run.output_interval=5e-5",
     ]
     assert doc["provenance"]["overrides"] == over and doc["eddy"]["cell_flux"] == "armature"
     motion = [str(root / m) for m in doc["provenance"]["motion_case"]]

@@ -43,15 +43,15 @@ DRIVE = {"V_th", "R_th", "L_th", "S_th", "i_join"}  # circuit outputs, constant 
 # with the same inputs; what differs is libcosim's clock (integer ns, passed as
 # n * 1e5 ns * 1e-9) against ours (n H), which moves the coil's events by rounding only
 RTOL = 1e-9
-# with the solid armature's calibrated cells (the table coil's fastest 2.8 us, the analytic
+# with the solid armature's calibrated cells (the table coil's fastest 2.5 us, the analytic
 # coil's 8 us, far below the 100 us communication step) the coil's Dormand-Prince solver
-# runs at its stability limit, and that rounding also changes its accepted steps: the two
-# runs then differ by its own tolerance (rtol 1e-9 per step) accumulated over the run;
-# measured of each column's largest value: ul1034_35in_solid_table P_eddy 1.8e-6 (the
-# fast cell's dissipation), x_eddy 7.8e-7 (a ratio of the cells' MMF to the flux), i
-# 1.6e-7, the rest <= 7e-9; ul1034_35in_solid x_eddy 2.4e-7, P_eddy 1.4e-7. A wiring or
-# parameter difference between the two masters is O(1)
-RTOL_CELLS = 3e-6
+# can run at its stability limit, and that rounding also changes its accepted steps: the
+# two runs then differ by its own tolerance (rtol 1e-9 per step) accumulated over the run;
+# measured of each column's largest value: ul1034_35in_solid x_eddy 2.4e-7, P_eddy 1.4e-7,
+# i 2.9e-9; ul1034_35in_solid_table P_eddy 1.3e-9, x_eddy 6.0e-10 (1.8e-6 on P_eddy with the
+# cells before, fastest 2.8 us, when this was 3e-6). A wiring or parameter difference
+# between the two masters is O(1)
+RTOL_CELLS = 1e-6
 
 
 @pytest.mark.parametrize("name", MODELS)

@@ -110,16 +110,18 @@ def test_tables_and_cells_each_earn_their_place_in_replay(profile, variant):
 
 @pytest.mark.parametrize("profile", ["recovery_8ms", "recovery_12ms", "recovery_16ms"])
 def test_partial_cells_meet_the_x_eddy_bound_on_the_95_V_recoveries(profile):
-    # the partial armature's 5 cells, fitted with the training runs' x_eddy errors in the
-    # objective (calibrate --x-eddy-weight 0.3): measured x_eddy / peak 3.81 / 3.73 / 1.67 %
-    # (replay) and 4.17 / 2.20 / 1.01 % (coupled) on the recoveries at 8 / 12 / 16 ms,
-    # against 11-40 % with the 2 cells the current criterion alone picked. The bound is the
-    # required one, 5 % of the FEM curve's peak, with every other bound of the row; and
-    # again on the FEM written at every step (5e-5 s, about 1 s a run), not only on the
-    # stored 0.2 ms rows, which under-sample the first 0.2 ms after the switch (measured:
-    # the same 3.8 / 3.7 / 1.7 % and 4.2 / 2.5 / 1.0 %; the solid cells read 13 % there
-    # against 9.4 % on the stored rows)
-    fine = fem_curves(PROFILES[profile], "partial", extra=("run.output_interval=5e-5",))
+    # the partial armature's 6 cells, fitted with the training runs' x_eddy errors in the
+    # objective (calibrate --x-eddy-weight 0.3) on a step-converged FEM (1.25e-5 s, written
+    # every 5e-5 s): measured x_eddy / peak 3.83 / 3.72 / 1.66 % (replay) and 4.14 / 2.18 /
+    # 1.00 % (coupled) on the recoveries at 8 / 12 / 16 ms, against 11-40 % with the 2
+    # cells the current criterion alone picked. The bound is the required one, 5 % of the
+    # FEM curve's peak, with every other bound of the row; and again on the FEM written
+    # every 5e-5 s at the converged step, not only on the stored 0.2 ms rows, which skip
+    # the first 0.2 ms after the switch (measured 3.95 / 3.68 / 1.68 % and 4.13 / 2.51 /
+    # 0.99 %; the cells fitted at the 5e-5 s step, written every 1e-4 s, shipped before,
+    # read 6.2 / 6.0 / 2.2 % and 8.3 / 5.7 / 2.0 % there, at the first row after the
+    # switch: docs/validation.md, "Step-converged training")
+    fine = fem_curves(PROFILES[profile], "partial", extra=("solver.step=1.25e-5", "run.output_interval=5e-5"))
     assert fine["time"].size > 3 * read_results(stored_path(PROFILES[profile], "partial"))["time"].size
     for fem in (None, fine):
         for r in val.validate_profile(profile, "partial", ("table+cells",), fem=fem):
@@ -139,25 +141,39 @@ def test_solid_cells_meet_the_x_eddy_bound_coupled_on_the_95_V_recoveries(profil
 
 
 def test_held_95_V_training_lowers_the_solid_miss_right_after_the_switch(tmp_path):
-    # on the FEM written at every step (5e-5 s), where the first 50 us after the 95 V
-    # switch show: the shipped solid cells (training output every 5e-5 s, held 95 V runs)
-    # miss x_eddy by 10.0 % of the peak in replay on the 16 ms recovery, the cells fitted
-    # without the held runs (output every 1e-4 s) by 13.2 %, both at the first row after
-    # the switch. Asserted: the shipped cells at least 2 points better
+    # on the FEM written every 5e-5 s at a step-converged 1.25e-5 s (at the 5e-5 s step
+    # the first row after the 95 V switch is 4.0 % of the x_eddy peak off,
+    # docs/validation.md "Step-converged profiles"), 16 ms recovery, replay: the cells
+    # fitted without the held 95 V runs (output every 1e-4 s) miss x_eddy by 11.2 % of
+    # the peak, at 16.10 ms, 0.1 ms after the switch; the shipped cells by 4.9 % in the
+    # 0.5 ms after the switch (6.0 % trained at the 5e-5 s step), their worst row (8.9 %)
+    # is the one at the return to contact. Asserted: the old cells' worst row right after
+    # the switch, the shipped cells 4 points better there (measured 6.3) and their worst
+    # row at the contact
     before = tmp_path / "fem_solid_before.toml"
     before.write_text(
         "[eddy]\nR_e = [953834.71, 93466.6697, 49884.6891, 14446.2471, 7029.78281, 1788.53821]\n"
         "G_e = [29.2336998, 29.5730845, 98.5179555, 209.896999, 468.051808, 636.650676]\n"
         'cell_flux = "armature"\n'
     )
-    fine = fem_curves(PROFILES["recovery_16ms"], "solid", extra=("run.output_interval=5e-5",))
+    fine = fem_curves(
+        PROFILES["recovery_16ms"], "solid", extra=("solver.step=1.25e-5", "run.output_interval=5e-5")
+    )
+    t = fine["time"]
+    t_contact = t[np.nonzero((t > 0.016) & (fine["x"] <= 0.0))[0][0]]
+    switch = (t >= 0.016) & (t <= 0.0165)
     got = {}
     for key, cells in (("shipped", None), ("before", before)):
         (row,) = val.validate_profile(
             "recovery_16ms", "solid", ("table+cells",), ("replay",), fem=fine, cells=cells
         )
-        got[key] = row.metrics["x_eddy_over_peak"]
-    assert got["shipped"] < got["before"] - 0.02, got
+        xe = row.curves["fem"]["x_eddy"]
+        err = np.abs(row.curves["lumped"]["x_eddy"] - xe) / np.abs(xe[t >= 0.005]).max()
+        err = np.where(t >= 0.005, err, 0.0)
+        got[key] = (float(err[switch].max()), float(t[np.argmax(err)]))
+    assert 0.016 < got["before"][1] <= 0.0165, got
+    assert got["shipped"][0] < got["before"][0] - 0.04, got
+    assert got["shipped"][1] >= t_contact, got
 
 
 def test_a_refitted_calibration_replaces_the_shipped_cells(tmp_path):
@@ -184,9 +200,10 @@ def test_inductor_junction_row_is_left_out_and_the_flux_rule_follows_the_fem():
     # the inductor's flux junction jumps i and psi at 12 ms; the FEM's row there is the
     # state before the junction, the coupled reference's the state after it. Compared, that
     # one row gave x_eddy 1085 % of the FEM's peak and i NRMSE 9.4 % (solid, cells on the
-    # armature flux); left out, measured with the cells fitted with the held 95 V runs
-    # (2.8 us fastest cell): coupled x_eddy 5.25 %, i NRMSE 1.04 %, psi NRMSE 0.08 %; replay
-    # x_eddy 4.64 %, i NRMSE 0.20 % (the cells before them: 9.6 / 9.7 %, the miss on the
+    # armature flux); left out, measured with the cells fitted with the held 95 V runs on
+    # the step-converged FEM (2.5 us fastest cell): coupled x_eddy 5.22 %, i NRMSE 1.04 %,
+    # psi NRMSE 0.08 %; replay x_eddy 4.65 %, i NRMSE 0.20 % (the same within 0.03 points
+    # with the 5e-5 s training; the cells before the held runs: 9.6 / 9.7 %, the miss on the
     # row after the junction, docs/validation.md). Bounds 1.5 x measured (the jump row back
     # in the coupled metrics is 75 x the x_eddy bound)
     got = val.validate_profile("recovery_ind_flux_12ms", "solid", ("table+cells",))
