@@ -1,15 +1,17 @@
 """The x_eddy weight of ``selfsense calibrate`` against every held-out profile.
 
 For each armature and weight ``W`` the cells are refitted on the three training runs of
-the shipped partial calibration (the solid one adds three held 95 V runs and output every
-5e-5 s, docs/validation.md "Held 95 V activations as training"; this study's solid rows
-are the fits before them): ``selfsense calibrate data/fem/cases/default.toml --motion
-training_motion.toml --motion training_activation.toml --set materials.armature=<armature>
---set mesh.h_skin=1e-4 --set solver.step=5e-5 --set run.output_interval=1e-4 --cell-flux
-armature --cells N --x-eddy-weight W``, into a scratch folder, and compared with the FEM on every profile of
-``selfsense validate`` (table + the refitted cells, replay and coupled). One line per fit:
-the cell count, the fastest time constant, the recoveries' x_eddy at 8 / 12 / 16 ms
-(replay), the largest V_sens RMS / dip and the rows that miss a bound. The table is in
+the partial calibration as the weight was chosen on them (the FEM at its 5e-5 s step,
+written every 1e-4 s; the shipped calibrations train at 1.25e-5 s, written every 5e-5 s,
+and the solid one adds three held 95 V runs, docs/validation.md "Step-converged training"
+and "Held 95 V activations as training"): ``selfsense calibrate
+data/fem/cases/default.toml --motion training_motion.toml --motion training_activation.toml
+--set materials.armature=<armature> --set mesh.h_skin=1e-4 --set solver.step=5e-5 --set
+run.output_interval=1e-4 --cell-flux armature --cells N --x-eddy-weight W``, into a
+scratch folder, and compared with the FEM on every profile of ``selfsense validate``
+(table + the refitted cells, replay and coupled). One line per fit: the cell count, the
+fastest time constant, the recoveries' x_eddy at 8 / 12 / 16 ms (replay), the largest
+V_sens RMS / dip and the rows that miss a bound. The table is in
 docs/validation.md, "The x_eddy weight" (about 1.5 min a fit on the loaded 2-core machine).
 
     python benchmarks/x_eddy_weight_study.py [--armature partial] [--weights 0 0.3 1 3] [--cells 6]
@@ -33,8 +35,8 @@ RECOVERIES = ("recovery_8ms", "recovery_12ms", "recovery_16ms")
 
 def refit(armature: str, weight: float, cells: int, out: Path):
     """The cells of ``armature`` refitted with the x_eddy weight ``weight`` on the three
-    training runs (the partial calibration's command, into ``out``); the
-    :class:`cosim.calibrate_case.CaseCalibration`."""
+    training runs (the partial calibration's command as the weight was chosen on it, into
+    ``out``); the :class:`cosim.calibrate_case.CaseCalibration`."""
     over = [
         f"materials.armature={armature}",
         "mesh.h_skin=1e-4",
