@@ -1,6 +1,8 @@
 """Calibration of lumped eddy cells: recovery of known cells, and the FEM solid-armature
 transient reproduced by the reference model with the fitted cells."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -261,9 +263,63 @@ def test_armature_drive_needs_the_psi_a_column(tmp_path):
         armature_drive(tmp_path / "old.csv", [0.1], [0.2], [0.0])
 
 
+ROOT = Path(__file__).resolve().parents[2]
+REGEN = ("partial", "solid")
+
+
+def _shipped_overrides(armature: str) -> list:
+    # a step-converged 1.25e-5 s (at 5e-5 s the first row after a 95 V switch is off by
+    # 1.8 % of training_activation's x_eddy peak), written every 5e-5 s so that the fit
+    # sees the first 50 us after each switch (docs/validation.md, "Step-converged training")
+    return [
+        f"materials.armature={armature}",
+        "mesh.h_skin=1e-4",
+        "solver.step=1.25e-5",
+        "run.output_interval=5e-5",
+    ]
+
+
+@pytest.fixture(scope="module")
+def regenerated(tmp_path_factory):
+    """Both shipped calibrations rerun from the expected command, one Dask worker each
+    (the 2 cores at once: 45 s instead of 70 s): ``{armature: CaseCalibration}``."""
+    import tomllib
+
+    from cosim.calibrate_case import calibrate_case
+    from cosim.cluster import map_runs
+
+    out = tmp_path_factory.mktemp("regen")
+    case = str(ROOT / "data/fem/cases/default.toml")
+    args = []
+    for armature in REGEN:
+        doc = tomllib.loads((ROOT / f"data/calibration/fem_{armature}.toml").read_text())
+        motion = [str(ROOT / m) for m in doc["provenance"]["motion_case"]]
+        # calibrate_case(path, out, overrides, max_cells, tol, openings, currents, dask,
+        # progress, motion, log, cell_flux, x_eddy_weight)
+        over = _shipped_overrides(armature)
+        args.append(
+            (
+                case,
+                str(out / f"{armature}.toml"),
+                over,
+                6,
+                0.005,
+                None,
+                None,
+                None,
+                None,
+                motion,
+                None,
+                "armature",
+                0.3,
+            )
+        )
+    return dict(zip(REGEN, map_runs(calibrate_case, args, None, 2, name="selfsense-test-regen")))
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("armature", ["partial", "solid"])
-def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
+@pytest.mark.parametrize("armature", REGEN)
+def test_shipped_calibration_and_linear_table_regenerate(regenerated, armature):
     # the shipped data/calibration/fem_<armature>.toml and data/fem/tables_linear.csv are
     # what the file's `source` command writes (`selfsense calibrate
     # data/fem/cases/default.toml --motion training_motion.toml --motion
@@ -271,44 +327,23 @@ def test_shipped_calibration_and_linear_table_regenerate(tmp_path, armature):
     # --set solver.step=1.25e-5 --set run.output_interval=5e-5 --cells 6 --cell-flux
     # armature --x-eddy-weight 0.3`, solid with the three held 95 V runs
     # training_held_95V_*um.toml as further --motion cases; the case's mesh before its
-    # finer skin grading; 30-60 s each on the loaded machine): the same FEM inputs give the
-    # same parameters to 1e-6 (the required band; the runs are deterministic) and the same
-    # table to 1e-6 of each column's range
+    # finer skin grading; 25-45 s each on the loaded machine, the two at once): the same
+    # FEM inputs give the same parameters to 1e-6 (the required band; the runs are
+    # deterministic) and the same table to 1e-6 of each column's range
     import tomllib
-    from pathlib import Path
 
-    from cosim.calibrate_case import calibrate_case
-
-    root = Path(__file__).resolve().parents[2]
-    case = str(root / "data/fem/cases/default.toml")
-    path = root / f"data/calibration/fem_{armature}.toml"
-    doc = tomllib.loads(path.read_text())
-    # a step-converged 1.25e-5 s (at 5e-5 s the first row after a 95 V switch is off by
-    # 1.8 % of training_activation's x_eddy peak), written every 5e-5 s so that the fit
-    # sees the first 50 us after each switch (docs/validation.md, "Step-converged training")
-    over = [
-        f"materials.armature={armature}",
-        "mesh.h_skin=1e-4",
-        "solver.step=1.25e-5",
-        "run.output_interval=5e-5",
-    ]
-    assert doc["provenance"]["overrides"] == over and doc["eddy"]["cell_flux"] == "armature"
-    motion = [str(root / m) for m in doc["provenance"]["motion_case"]]
+    doc = tomllib.loads((ROOT / f"data/calibration/fem_{armature}.toml").read_text())
+    assert (
+        doc["provenance"]["overrides"] == _shipped_overrides(armature)
+        and doc["eddy"]["cell_flux"] == "armature"
+    )
     weight = float(doc["provenance"]["x_eddy_weight"])
     assert weight == 0.3 and doc["source"].endswith(f" --x-eddy-weight {weight:g}")
-    assert (len(motion) == 5) == (armature == "solid"), motion
-    new = calibrate_case(
-        case,
-        str(tmp_path / "p.toml"),
-        over,
-        max_cells=6,
-        motion=motion,
-        cell_flux="armature",
-        x_eddy_weight=weight,
-    )
+    assert (len(doc["provenance"]["motion_case"]) == 5) == (armature == "solid"), doc["provenance"]
+    new = regenerated[armature]
     assert new.n_cells == len(doc["eddy"]["R_e"]) == doc["provenance"]["cells"]
     np.testing.assert_allclose(new.fit.R_e, doc["eddy"]["R_e"], rtol=1e-6)
     np.testing.assert_allclose(new.fit.G_e, doc["eddy"]["G_e"], rtol=1e-6)
-    a, b = read_results(new.table), read_results(root / "data/fem/tables_linear.csv")
+    a, b = read_results(new.table), read_results(ROOT / "data/fem/tables_linear.csv")
     for k in ("x", "i", "psi", "psi_a", "W_co", "f_m"):
         assert np.abs(a[k] - b[k]).max() <= 1e-6 * np.ptp(b[k]), k
