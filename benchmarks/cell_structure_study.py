@@ -46,15 +46,13 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares, lsq_linear
 
-from cosim.calibrate_case import x_eddy_factors
+from cosim.calibrate_case import armature_laws, x_eddy_factors
 from cosim.fem_case import load_case, simulate
-from cosim.lumped.coil_table import TableLaw
 from cosim.lumped.fit import lowpass
 from cosim.results import read_results
 from cosim.validate import window
 from cosim.validate_profiles import PROFILES, fem_curves, load_profile_case, stored_path
 from fem.statics import armature_flux_linkage
-from fem.tables import read_tables
 
 __all__ = ["STRUCTURES", "training_runs", "held_out_runs", "bypass_law", "fit_structure", "x_eddy_error"]
 
@@ -78,13 +76,10 @@ STRUCTURES = {
 
 
 class _Laws:
-    """The table's ``psi(x, i)`` and ``psi_a(x, i)`` laws."""
+    """The table's laws (:func:`cosim.calibrate_case.armature_laws`), read once."""
 
     def __init__(self):
-        tab = read_tables(TABLE)
-        x_ref = tab.meta.get("x0_m", 12.6e-6)
-        self.psi = TableLaw(tab.x, tab.i, tab.psi, x_ref)
-        self.arm = TableLaw(tab.x, tab.i, tab.psi_a, x_ref)
+        self.psi, self.arm = armature_laws(TABLE)
 
     def leakage(self, x, i) -> np.ndarray:
         """The static leakage linkage ``psi - psi_a`` (Wb) at each ``(x, i)``."""
@@ -272,14 +267,16 @@ def main() -> None:
     )
     print("x_eddy error / peak, % (training motion cases in-sample; held out)")
     print("structure | objective | training motion cases | " + " | ".join(held))
+    # each run's drive and target, without and with the bypass, formed once
+    runs = {
+        bypass: ([_fit_run(r, law) for r in train], [_fit_run(r, law) for r in held.values()])
+        for bypass, law in ((False, None), (True, (a, b)))
+    }
     for name, structure in STRUCTURES.items():
-        law = (a, b) if structure[2] else None
-        tr = [_fit_run(r, law) for r in train]
+        tr, ho_runs = runs[structure[2]]
         taus, coef, cost = fit_structure(tr, structure, args.cells)
         ins = " / ".join(f"{100 * x_eddy_error(r, taus, coef, structure):.1f}" for r in tr[1:])
-        ho = " | ".join(
-            f"{100 * x_eddy_error(_fit_run(r, law), taus, coef, structure):.2f}" for r in held.values()
-        )
+        ho = " | ".join(f"{100 * x_eddy_error(r, taus, coef, structure):.2f}" for r in ho_runs)
         print(f"{name} | {cost:.4f} | {ins} | {ho}", flush=True)
 
 

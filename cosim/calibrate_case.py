@@ -58,7 +58,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["CaseCalibration", "calibrate_case", "CELL_FLUX_CHOICES", "armature_drive"]
+__all__ = ["CaseCalibration", "calibrate_case", "CELL_FLUX_CHOICES", "armature_laws", "armature_drive"]
 
 #: The fluxes the cells can follow (``[eddy] cell_flux``).
 CELL_FLUX_CHOICES = ("coil", "armature")
@@ -167,21 +167,15 @@ def _static_current(table: Path, psi, x):
     return np.array([law.current(float(xx), float(pp)) for pp, xx in zip(psi, x)])
 
 
-def armature_drive(table: Path, i, psi, x):
-    """The armature-flux drive of a run: ``(psi_a(t), i_a(t))`` (Wb, A).
-
-    ``psi_a = psi - psi_l(x, i)`` with ``psi_l`` the table's leakage linkage, the
-    difference of the ``psi`` and ``psi_a`` interpolants (as the coil's law: the monotone
-    cubic in ``i`` is not linear in the data, so an interpolant of the ``psi - psi_a``
-    column would differ), and ``i_a = i_a(psi_a, x)`` the inverse of the table's
-    ``psi_a(x, .)`` (:class:`cosim.lumped.coil_table.TableLaw`).
+def armature_laws(table: Path):
+    """The table's coil and armature laws ``(psi(x, i), psi_a(x, i))``
+    (:class:`cosim.lumped.coil_table.TableLaw`, openings from contact); the leakage
+    linkage ``psi_l`` is their difference.
 
     Parameters
     ----------
     table : Path
         Table CSV with the ``psi_a`` column.
-    i, psi, x : array_like
-        Current (A), flux linkage (Wb) and opening (m) of the run.
 
     Raises
     ------
@@ -196,7 +190,31 @@ def armature_drive(table: Path, i, psi, x):
     if not np.all(np.isfinite(tab.psi_a)):
         raise ValueError(f"{table}: no column 'psi_a' (needed for cell_flux = \"armature\")")
     x_ref = tab.meta.get("x0_m", 12.6e-6)
-    law, law_a = TableLaw(tab.x, tab.i, tab.psi, x_ref), TableLaw(tab.x, tab.i, tab.psi_a, x_ref)
+    return TableLaw(tab.x, tab.i, tab.psi, x_ref), TableLaw(tab.x, tab.i, tab.psi_a, x_ref)
+
+
+def armature_drive(table: Path, i, psi, x):
+    """The armature-flux drive of a run: ``(psi_a(t), i_a(t))`` (Wb, A).
+
+    ``psi_a = psi - psi_l(x, i)`` with ``psi_l`` the table's leakage linkage, the
+    difference of the ``psi`` and ``psi_a`` interpolants (as the coil's law: the monotone
+    cubic in ``i`` is not linear in the data, so an interpolant of the ``psi - psi_a``
+    column would differ), and ``i_a = i_a(psi_a, x)`` the inverse of the table's
+    ``psi_a(x, .)`` (:func:`armature_laws`).
+
+    Parameters
+    ----------
+    table : Path
+        Table CSV with the ``psi_a`` column.
+    i, psi, x : array_like
+        Current (A), flux linkage (Wb) and opening (m) of the run.
+
+    Raises
+    ------
+    ValueError
+        If the table has no ``psi_a`` column.
+    """
+    law, law_a = armature_laws(table)
     psi_l = [law.psi(float(xx), float(c)) - law_a.psi(float(xx), float(c)) for xx, c in zip(x, i)]
     psi_a = np.asarray(psi, float) - np.array(psi_l)
     i_a = np.array([law_a.current(float(xx), float(p)) for p, xx in zip(psi_a, x)])
