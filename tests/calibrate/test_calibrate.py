@@ -283,38 +283,23 @@ def _shipped_overrides(armature: str) -> list:
 def regenerated(tmp_path_factory):
     """Both shipped calibrations rerun from the expected command, one Dask worker each
     (the 2 cores at once: 45 s instead of 70 s): ``{armature: CaseCalibration}``."""
+    import operator
     import tomllib
+    from functools import partial
 
     from cosim.calibrate_case import calibrate_case
     from cosim.cluster import map_runs
 
     out = tmp_path_factory.mktemp("regen")
     case = str(ROOT / "data/fem/cases/default.toml")
-    args = []
+    calls = []
     for armature in REGEN:
         doc = tomllib.loads((ROOT / f"data/calibration/fem_{armature}.toml").read_text())
         motion = [str(ROOT / m) for m in doc["provenance"]["motion_case"]]
-        # calibrate_case(path, out, overrides, max_cells, tol, openings, currents, dask,
-        # progress, motion, log, cell_flux, x_eddy_weight)
-        over = _shipped_overrides(armature)
-        args.append(
-            (
-                case,
-                str(out / f"{armature}.toml"),
-                over,
-                6,
-                0.005,
-                None,
-                None,
-                None,
-                None,
-                motion,
-                None,
-                "armature",
-                0.3,
-            )
-        )
-    return dict(zip(REGEN, map_runs(calibrate_case, args, None, 2, name="selfsense-test-regen")))
+        over, dest = _shipped_overrides(armature), str(out / f"{armature}.toml")
+        kw = dict(max_cells=6, motion=motion, cell_flux="armature", x_eddy_weight=0.3)
+        calls.append((partial(calibrate_case, case, dest, over, **kw),))
+    return dict(zip(REGEN, map_runs(operator.call, calls, None, 2, name="selfsense-test-regen")))
 
 
 @pytest.mark.slow
